@@ -1,0 +1,78 @@
+cmake_minimum_required(VERSION 3.16)
+# C is enabled on purpose: VTK's config (pulled in by PCL) looks for MPI::MPI_C (DESIGN §11).
+project(pcl_consensus VERSION 0.1.0 LANGUAGES C CXX)
+
+option(PCL_CONSENSUS_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(PCL_CONSENSUS_BUILD_APPS "Build the command-line applications" ON)
+option(PCL_CONSENSUS_BUILD_EXAMPLES "Build the example programs" ON)
+option(PCL_CONSENSUS_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
+set(PCL_CONSENSUS_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(PclConsensusHelpers)
+pcl_consensus_enable_ccache()
+
+find_package(PCL 1.13 REQUIRED COMPONENTS common search kdtree octree features surface io)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(FLANN QUIET) # PCL's config already locates FLANN for kdtree; this is informative only
+find_package(Boost 1.74 REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+# ---------------------------------------------------------------- library
+set(PCL_CONSENSUS_SOURCES
+    src/triangle_votes.cpp)
+
+add_library(pcl_consensus ${PCL_CONSENSUS_SOURCES})
+add_library(pcl_consensus::pcl_consensus ALIAS pcl_consensus)
+target_include_directories(pcl_consensus PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_include_directories(pcl_consensus SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
+target_compile_definitions(pcl_consensus PUBLIC ${PCL_DEFINITIONS})
+target_link_libraries(pcl_consensus PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen OpenMP::OpenMP_CXX)
+pcl_consensus_set_warnings(pcl_consensus)
+pcl_consensus_apply_sanitizers(pcl_consensus)
+set_target_properties(pcl_consensus PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+
+# ---------------------------------------------------------------- parts
+if(PCL_CONSENSUS_BUILD_APPS AND EXISTS ${PROJECT_SOURCE_DIR}/apps/CMakeLists.txt)
+  add_subdirectory(apps)
+endif()
+if(PCL_CONSENSUS_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/CMakeLists.txt)
+  add_subdirectory(examples)
+endif()
+if(PCL_CONSENSUS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()
+if(PCL_CONSENSUS_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+# ---------------------------------------------------------------- install
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(PCL_CONSENSUS_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/pcl_consensus)
+install(TARGETS pcl_consensus EXPORT pcl_consensusTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/pcl_consensus DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT pcl_consensusTargets NAMESPACE pcl_consensus:: DESTINATION ${PCL_CONSENSUS_CMAKE_DIR})
+configure_package_config_file(cmake/pcl_consensusConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/pcl_consensusConfig.cmake
+  INSTALL_DESTINATION ${PCL_CONSENSUS_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/pcl_consensusConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/pcl_consensusConfig.cmake
+  ${PROJECT_BINARY_DIR}/pcl_consensusConfigVersion.cmake
+  DESTINATION ${PCL_CONSENSUS_CMAKE_DIR})

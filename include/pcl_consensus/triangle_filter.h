@@ -1,0 +1,49 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl_consensus/triangle.h>
+#include <pcl_consensus/triangle_votes.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace pcl_consensus {
+
+/** \brief A pluggable veto on triangles about to be added to the consensus mesh M.
+ *
+ * The consensus core is topological (indices only, DESIGN §4.3); anything that needs
+ * positions — the geometric clash test first of all — is a filter. The extractor calls
+ * accept() only for triangles it is about to add (the popped best candidate, a seed, or a
+ * gap-crossing pair), and insert() for every triangle that enters M, constraints included.
+ * A rejection must be permanent (M only grows): a rejected candidate is discarded.
+ */
+class TriangleFilter
+{
+public:
+  using Ptr = std::shared_ptr<TriangleFilter>;
+
+  virtual ~TriangleFilter() = default;
+
+  /** \brief Called once before an extraction, with M empty and the candidates to come. */
+  virtual void
+  reset(const std::vector<VotedTriangle>& candidates) = 0;
+
+  /** \brief May triangles \a tris[0..n) (n is 1 or 2) be added to M together? Tests them
+   * against M and, when n = 2, against each other.
+   */
+  virtual bool
+  accept(const Triangle* tris, std::size_t n) = 0;
+
+  /** \brief Triangle \a t has entered M. */
+  virtual void
+  insert(const Triangle& t) = 0;
+
+  virtual std::string
+  getClassName() const = 0;
+};
+
+} // namespace pcl_consensus

@@ -1,0 +1,123 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl_consensus/triangle.h>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace pcl_consensus {
+
+/** \brief One distinct oriented triangle and its vote count f (DESIGN §4.2). */
+struct VotedTriangle
+{
+  Triangle triangle; ///< canonical form
+  std::uint32_t votes = 0;
+};
+
+/** \brief The vote table of consensus meshing (DESIGN §4.2).
+ *
+ * f(t) is the number of samples that contain the oriented triangle t; a sample counts a
+ * triangle once however often it lists it, and degenerate triples are never counted.
+ * Storage is a flat open-addressing hash table (linear probing, load ≤ 0.5) of canonical
+ * keys: ~16 bytes per distinct triangle at rest, no node allocation.
+ *
+ * Thread use: the table is not internally synchronised. Build one table per thread and
+ * merge() them; because the candidate order depends only on the counts and the keys,
+ * merging in any order gives exactly the table one thread would have built.
+ */
+class TriangleVotes
+{
+public:
+  using Ptr = std::shared_ptr<TriangleVotes>;
+  using ConstPtr = std::shared_ptr<const TriangleVotes>;
+
+  TriangleVotes() = default;
+
+  /** \brief Count one sample mesh. Cost O(m log m) for m triangles (dedup), plus O(m)
+   * expected hash work.
+   */
+  void
+  addSample(const Triangles& sample);
+
+  /** \brief Add every count of \a other to this table (and its sample count). O(|other|). */
+  void
+  merge(const TriangleVotes& other);
+
+  /** \brief f(t) for t in any rotation; 0 when unseen or degenerate. */
+  std::uint32_t
+  getVotes(const Triangle& t) const;
+
+  /** \brief f̄(t) = f(t) / max f, in [0, 1]; 0 for an empty table. */
+  float
+  getFrequency(const Triangle& t) const;
+
+  /** \brief Number of distinct oriented triangles seen. */
+  std::size_t
+  size() const
+  {
+    return size_;
+  }
+
+  bool
+  empty() const
+  {
+    return size_ == 0;
+  }
+
+  /** \brief Number of samples added (directly or through merge). */
+  std::uint32_t
+  getNumberOfSamples() const
+  {
+    return samples_;
+  }
+
+  /** \brief max f over the table; 0 when empty. */
+  std::uint32_t
+  getMaxVotes() const
+  {
+    return max_votes_;
+  }
+
+  /** \brief All distinct triangles in the deterministic candidate order of §4.2:
+   * descending f, ties by canonical key ascending. O(n log n).
+   */
+  std::vector<VotedTriangle>
+  getCandidates() const;
+
+  /** \brief Threshold mesh M_r = {t : f(t) > r} (r in votes), in candidate order. */
+  Triangles
+  getThresholdMesh(double r) const;
+
+  /** \brief Threshold mesh on the normalised frequency: {t : f̄(t) > r}, r in [0, 1]. */
+  Triangles
+  getThresholdMeshNormalized(double r) const;
+
+  /** \brief Remove every vote and sample. */
+  void
+  clear();
+
+private:
+  /** \brief Add \a count votes to canonical, non-degenerate key \a key. */
+  void
+  addVotes(const Triangle& key, std::uint32_t count);
+
+  std::size_t
+  findSlot(const Triangle& key) const;
+
+  void
+  grow();
+
+  std::vector<Triangle> keys_;        ///< open-addressing slots; empty slots hold kEmpty
+  std::vector<std::uint32_t> counts_; ///< parallel to keys_
+  std::size_t size_ = 0;
+  std::uint32_t samples_ = 0;
+  std::uint32_t max_votes_ = 0;
+  Triangles scratch_; ///< per-sample dedup buffer, reused to avoid allocation per sample
+};
+
+} // namespace pcl_consensus

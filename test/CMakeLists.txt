@@ -1,0 +1,35 @@
+# One GoogleTest executable per public header (test_<header>.cpp), each registered with ctest.
+find_package(GTest 1.12 REQUIRED)
+
+# Shared data lives beside the project checkout; a test that needs it skips itself with a
+# message when the folder is absent (a user's checkout), CI always has it.
+set(PCL_CONSENSUS_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test data")
+
+function(pcl_consensus_add_test name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "LABELS" ${ARGN})
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE pcl_consensus GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    PCL_CONSENSUS_TEST_DATA_DIR="${PCL_CONSENSUS_TEST_DATA_DIR}")
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  pcl_consensus_set_warnings(${name})
+  add_test(NAME ${name} COMMAND ${name})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 600)
+  endif()
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT})
+  if(ARG_LABELS)
+    set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}")
+  endif()
+endfunction()
+
+pcl_consensus_add_test(test_triangle)
+pcl_consensus_add_test(test_triangle_votes)
+
+# The installed package works from an outside project (find_package + imported target).
+add_test(NAME install_consumer
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+          -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 900 LABELS install)

@@ -1,0 +1,122 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl_consensus/triangle_votes.h>
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <random>
+
+using namespace pcl_consensus;
+
+TEST(TriangleVotes, SampleCountsATriangleOnce)
+{
+  TriangleVotes votes;
+  votes.addSample({{0, 1, 2}, {1, 2, 0}, {2, 0, 1}, {0, 2, 1}, {3, 3, 4}});
+  votes.addSample({{0, 1, 2}});
+  EXPECT_EQ(votes.getNumberOfSamples(), 2u);
+  EXPECT_EQ(votes.size(), 2u); // (0,1,2) and its opposite (0,2,1); degenerate dropped
+  EXPECT_EQ(votes.getVotes({2, 0, 1}), 2u);
+  EXPECT_EQ(votes.getVotes({1, 0, 2}), 1u);
+  EXPECT_EQ(votes.getVotes({3, 3, 4}), 0u);
+  EXPECT_EQ(votes.getVotes({5, 6, 7}), 0u);
+  EXPECT_EQ(votes.getMaxVotes(), 2u);
+  EXPECT_FLOAT_EQ(votes.getFrequency({0, 1, 2}), 1.0f);
+  EXPECT_FLOAT_EQ(votes.getFrequency({0, 2, 1}), 0.5f);
+}
+
+TEST(TriangleVotes, CandidateOrderIsVotesDescendingThenKey)
+{
+  TriangleVotes votes;
+  votes.addSample({{5, 6, 7}, {1, 2, 3}, {9, 4, 8}});
+  votes.addSample({{5, 6, 7}, {9, 4, 8}});
+  votes.addSample({{8, 9, 4}});
+  const auto c = votes.getCandidates();
+  ASSERT_EQ(c.size(), 3u);
+  EXPECT_EQ(c[0].triangle, Triangle(4, 8, 9));
+  EXPECT_EQ(c[0].votes, 3u);
+  EXPECT_EQ(c[1].triangle, Triangle(5, 6, 7));
+  EXPECT_EQ(c[2].triangle, Triangle(1, 2, 3));
+  EXPECT_EQ(votes.getThresholdMesh(1.0), Triangles({{4, 8, 9}, {5, 6, 7}}));
+  EXPECT_EQ(votes.getThresholdMesh(2.0), Triangles({{4, 8, 9}}));
+  EXPECT_EQ(votes.getThresholdMeshNormalized(0.5), Triangles({{4, 8, 9}, {5, 6, 7}}));
+  votes.clear();
+  EXPECT_TRUE(votes.empty());
+  EXPECT_TRUE(votes.getCandidates().empty());
+}
+
+// A slow reference: std::map over canonical keys, a set per sample.
+static std::map<Triangle, std::uint32_t>
+referenceCounts(const std::vector<Triangles>& samples)
+{
+  std::map<Triangle, std::uint32_t> counts;
+  for (const Triangles& s : samples) {
+    std::map<Triangle, bool> once;
+    for (const Triangle& t : s)
+      if (!t.isDegenerate())
+        once[t.canonical()] = true;
+    for (const auto& kv : once)
+      ++counts[kv.first];
+  }
+  return counts;
+}
+
+TEST(TriangleVotes, MergedThreadTablesEqualOneTableAndTheReference)
+{
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<std::uint32_t> vert(0, 40); // small range: many repeats
+  std::vector<Triangles> samples(60);
+  for (Triangles& s : samples) {
+    s.resize(400);
+    for (Triangle& t : s)
+      t = Triangle(vert(rng), vert(rng), vert(rng));
+  }
+  TriangleVotes one;
+  for (const Triangles& s : samples)
+    one.addSample(s);
+  // "Threads": 4 tables over an interleaved split, merged in two different orders.
+  std::vector<TriangleVotes> local(4);
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    local[(i * 7) % 4].addSample(samples[i]);
+  TriangleVotes forward, backward;
+  for (int i = 0; i < 4; ++i)
+    forward.merge(local[i]);
+  for (int i = 3; i >= 0; --i)
+    backward.merge(local[i]);
+
+  const auto ref = referenceCounts(samples);
+  const auto c = one.getCandidates();
+  ASSERT_EQ(c.size(), ref.size());
+  for (const VotedTriangle& v : c)
+    EXPECT_EQ(ref.at(v.triangle), v.votes);
+  for (std::size_t i = 1; i < c.size(); ++i)
+    EXPECT_TRUE(c[i - 1].votes > c[i].votes ||
+                (c[i - 1].votes == c[i].votes && c[i - 1].triangle < c[i].triangle));
+
+  for (const TriangleVotes* m : {&forward, &backward}) {
+    const auto cm = m->getCandidates();
+    ASSERT_EQ(cm.size(), c.size());
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      EXPECT_EQ(cm[i].triangle, c[i].triangle);
+      EXPECT_EQ(cm[i].votes, c[i].votes);
+    }
+    EXPECT_EQ(m->getNumberOfSamples(), one.getNumberOfSamples());
+    EXPECT_EQ(m->getMaxVotes(), one.getMaxVotes());
+  }
+}
+
+TEST(TriangleVotes, LargeIndicesAndGrowth)
+{
+  TriangleVotes votes;
+  Triangles s;
+  const std::uint32_t big = 4000000000u;
+  for (std::uint32_t i = 0; i < 100000; ++i)
+    s.push_back({big - i, i, big - 2 * i - 1});
+  votes.addSample(s);
+  votes.addSample(s);
+  EXPECT_EQ(votes.size(), 100000u);
+  for (std::uint32_t i = 0; i < 100000; i += 997)
+    EXPECT_EQ(votes.getVotes({i, big - 2 * i - 1, big - i}), 2u);
+}
