@@ -59,8 +59,8 @@ TriangleVotes::merge(const TriangleVotes& other)
 std::size_t
 TriangleVotes::findSlot(const Triangle& key) const
 {
-  // Linear probing; capacity is a power of two and the table is never more than half full,
-  // so the probe ends at the key or at an empty slot.
+  // Linear probing; capacity is a power of two and the table is never more than half
+  // full, so the probe ends at the key or at an empty slot.
   const std::size_t mask = keys_.size() - 1;
   std::size_t i = TriangleHash{}(key)&mask;
   while (!isEmpty(keys_[i]) && keys_[i] != key)
@@ -109,8 +109,9 @@ TriangleVotes::getVotes(const Triangle& t) const
 float
 TriangleVotes::getFrequency(const Triangle& t) const
 {
-  return max_votes_ == 0 ? 0.0f
-                         : static_cast<float>(getVotes(t)) / static_cast<float>(max_votes_);
+  return max_votes_ == 0
+           ? 0.0f
+           : static_cast<float>(getVotes(t)) / static_cast<float>(max_votes_);
 }
 
 std::vector<VotedTriangle>

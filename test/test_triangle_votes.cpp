@@ -92,8 +92,8 @@ TEST(TriangleVotes, MergedThreadTablesEqualOneTableAndTheReference)
   for (const VotedTriangle& v : c)
     EXPECT_EQ(ref.at(v.triangle), v.votes);
   for (std::size_t i = 1; i < c.size(); ++i)
-    EXPECT_TRUE(c[i - 1].votes > c[i].votes ||
-                (c[i - 1].votes == c[i].votes && c[i - 1].triangle < c[i].triangle));
+    EXPECT_TRUE(c[i - 1].votes > c[i].votes
+                || (c[i - 1].votes == c[i].votes && c[i - 1].triangle < c[i].triangle));
 
   for (const TriangleVotes* m : {&forward, &backward}) {
     const auto cm = m->getCandidates();

@@ -31,22 +31,22 @@ enum class SeedMode
  */
 enum class ScoreMode
 {
-  Frequency,          ///< f, the vote count (default)
-  Quality,            ///< the quality function only (e.g. radius ratio in [0, 1])
+  Frequency,            ///< f, the vote count (default)
+  Quality,              ///< the quality function only (e.g. radius ratio in [0, 1])
   FrequencyTimesQuality ///< f̄ · quality (paper §5.3)
 };
 
 /** \brief What one extraction did. */
 struct ExtractionStats
 {
-  std::size_t candidates = 0;       ///< candidates considered (after min votes, constraints)
-  std::size_t below_min_votes = 0;  ///< candidates dropped by setMinVotes()
-  std::size_t added = 0;            ///< candidates added to M (seeds and pairs included)
-  std::size_t seeds = 0;            ///< of those, component seeds (grow mode)
-  std::size_t pairs = 0;            ///< gap-crossing pairs added (two triangles each)
-  std::size_t discarded = 0;        ///< found incompatible with M (topology)
-  std::size_t filtered = 0;         ///< vetoed by the TriangleFilter
-  std::size_t skipped = 0;          ///< left at the end, never addable
+  std::size_t candidates = 0; ///< candidates considered (after min votes, constraints)
+  std::size_t below_min_votes = 0; ///< candidates dropped by setMinVotes()
+  std::size_t added = 0;           ///< candidates added to M (seeds and pairs included)
+  std::size_t seeds = 0;           ///< of those, component seeds (grow mode)
+  std::size_t pairs = 0;           ///< gap-crossing pairs added (two triangles each)
+  std::size_t discarded = 0;       ///< found incompatible with M (topology)
+  std::size_t filtered = 0;        ///< vetoed by the TriangleFilter
+  std::size_t skipped = 0;         ///< left at the end, never addable
   std::size_t constraints_added = 0;
   std::size_t constraints_rejected = 0;
 };
@@ -58,8 +58,8 @@ struct ExtractionStats
  * first addable one, restart from the top. The implementation is event-driven and gives
  * exactly the same mesh: a candidate's state depends only on the fans of its three
  * vertices, so after each addition only the candidates incident to the changed vertices
- * are re-tested, and the addable ones sit in a bitmap ordered by rank, whose first set bit
- * is the reference's "first addable". Cost O(C log C) to sort plus O(Σ deg) re-tests.
+ * are re-tested, and the addable ones sit in a bitmap ordered by rank, whose first set
+ * bit is the reference's "first addable". Cost O(C log C) to sort plus O(Σ deg) re-tests.
  */
 class ConsensusExtractor
 {
@@ -72,137 +72,64 @@ public:
   ConsensusExtractor() = default;
 
   /** \brief Seeding mode; default SeedMode::Grow. */
-  void
-  setSeedMode(SeedMode mode)
-  {
-    seed_mode_ = mode;
-  }
-  SeedMode
-  getSeedMode() const
-  {
-    return seed_mode_;
-  }
+  void setSeedMode(SeedMode mode) { seed_mode_ = mode; }
+  SeedMode getSeedMode() const { return seed_mode_; }
 
   /** \brief Gap-crossing pair extraction (§4.6); default true. */
-  void
-  setPairExtraction(bool enabled)
-  {
-    pairs_ = enabled;
-  }
-  bool
-  getPairExtraction() const
-  {
-    return pairs_;
-  }
+  void setPairExtraction(bool enabled) { pairs_ = enabled; }
+  bool getPairExtraction() const { return pairs_; }
 
   /** \brief Pair partner window: a partner t_j needs score(t_j) ≥ window · score(t_k);
    * default 0.9, in (0, 1].
    */
-  void
-  setPairWindow(float window)
-  {
-    pair_window_ = window;
-  }
-  float
-  getPairWindow() const
-  {
-    return pair_window_;
-  }
+  void setPairWindow(float window) { pair_window_ = window; }
+  float getPairWindow() const { return pair_window_; }
 
   /** \brief Candidates with fewer votes are ignored; default 1 (keep all). */
-  void
-  setMinVotes(std::uint32_t votes)
-  {
-    min_votes_ = votes;
-  }
-  std::uint32_t
-  getMinVotes() const
-  {
-    return min_votes_;
-  }
+  void setMinVotes(std::uint32_t votes) { min_votes_ = votes; }
+  std::uint32_t getMinVotes() const { return min_votes_; }
 
   /** \brief Score used to order candidates; default ScoreMode::Frequency. The other modes
    * need setQualityFunction().
    */
-  void
-  setScoreMode(ScoreMode mode)
-  {
-    score_mode_ = mode;
-  }
-  ScoreMode
-  getScoreMode() const
-  {
-    return score_mode_;
-  }
+  void setScoreMode(ScoreMode mode) { score_mode_ = mode; }
+  ScoreMode getScoreMode() const { return score_mode_; }
 
   /** \brief Triangle quality in [0, 1] for the Quality score modes; default none. */
-  void
-  setQualityFunction(QualityFunction f)
-  {
-    quality_ = std::move(f);
-  }
+  void setQualityFunction(QualityFunction f) { quality_ = std::move(f); }
 
   /** \brief Triangles added first, in order, exactly as given (§4.7); default none.
    * Degenerate or incompatible ones are reported (PCL_WARN) and skipped.
    */
-  void
-  setConstraints(const Triangles& constraints)
-  {
-    constraints_ = constraints;
-  }
-  const Triangles&
-  getConstraints() const
-  {
-    return constraints_;
-  }
+  void setConstraints(const Triangles& constraints) { constraints_ = constraints; }
+  const Triangles& getConstraints() const { return constraints_; }
 
-  /** \brief Geometric (or any) veto on additions, e.g. TriangleClashFilter; default none. */
-  void
-  setFilter(const TriangleFilter::Ptr& filter)
-  {
-    filter_ = filter;
-  }
-  TriangleFilter::Ptr
-  getFilter() const
-  {
-    return filter_;
-  }
+  /** \brief Geometric (or any) veto on additions, e.g. TriangleClashFilter; default none.
+   */
+  void setFilter(const TriangleFilter::Ptr& filter) { filter_ = filter; }
+  TriangleFilter::Ptr getFilter() const { return filter_; }
 
   /** \brief Extract the consensus mesh of \a candidates (any order, any rotation; they
    * are canonicalised, de-duplicated by summing votes, and sorted by score).
    * \param[out] triangles the mesh: accepted constraints first, then additions in order
-   * \param[out] scores one score per output triangle (constraints: their candidate's score,
-   *             0 if not a candidate)
-   * \return false, after a PCL_ERROR and with empty outputs, on invalid settings.
+   * \param[out] scores one score per output triangle (constraints: their candidate's
+   * score, 0 if not a candidate) \return false, after a PCL_ERROR and with empty outputs,
+   * on invalid settings.
    */
-  bool
-  extract(const std::vector<VotedTriangle>& candidates,
-          Triangles& triangles,
-          std::vector<float>& scores);
+  bool extract(const std::vector<VotedTriangle>& candidates, Triangles& triangles,
+               std::vector<float>& scores);
 
   /** \brief Same, with the candidates of a vote table. */
-  bool
-  extract(const TriangleVotes& votes, Triangles& triangles, std::vector<float>& scores);
+  bool extract(const TriangleVotes& votes, Triangles& triangles,
+               std::vector<float>& scores);
 
   /** \brief Statistics of the last extract(). */
-  const ExtractionStats&
-  getStats() const
-  {
-    return stats_;
-  }
+  const ExtractionStats& getStats() const { return stats_; }
 
   /** \brief Constraints rejected by the last extract(), in the order given. */
-  const Triangles&
-  getRejectedConstraints() const
-  {
-    return rejected_constraints_;
-  }
+  const Triangles& getRejectedConstraints() const { return rejected_constraints_; }
 
-  std::string
-  getClassName() const
-  {
-    return "ConsensusExtractor";
-  }
+  std::string getClassName() const { return "ConsensusExtractor"; }
 
 private:
   SeedMode seed_mode_ = SeedMode::Grow;

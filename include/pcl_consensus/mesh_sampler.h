@@ -18,14 +18,13 @@ namespace pcl_consensus {
 /** \brief A source of sample meshes over one fixed point set (DESIGN §3, §5).
  *
  * A sampler is given the input cloud (and optionally indices, as PCL does); after
- * prepare() succeeds it can produce sample i for every i < getNumberOfSamples(). Triangles
- * index the input cloud itself, never a copy, and use only points in the indices.
- * generateSample() must be safe to call concurrently for distinct i after prepare():
- * vote() runs samples in parallel with thread-local vote tables merged in thread order,
- * which gives the same table for any thread count (TriangleVotes::merge).
+ * prepare() succeeds it can produce sample i for every i < getNumberOfSamples().
+ * Triangles index the input cloud itself, never a copy, and use only points in the
+ * indices. generateSample() must be safe to call concurrently for distinct i after
+ * prepare(): vote() runs samples in parallel with thread-local vote tables merged in
+ * thread order, which gives the same table for any thread count (TriangleVotes::merge).
  */
-template <typename PointT>
-class MeshSampler
+template <typename PointT> class MeshSampler
 {
 public:
   using Ptr = std::shared_ptr<MeshSampler<PointT>>;
@@ -36,52 +35,32 @@ public:
   virtual ~MeshSampler() = default;
 
   /** \brief The point set every sample meshes. */
-  virtual void
-  setInputCloud(const PointCloudConstPtr& cloud)
-  {
-    input_ = cloud;
-  }
-  PointCloudConstPtr
-  getInputCloud() const
-  {
-    return input_;
-  }
+  virtual void setInputCloud(const PointCloudConstPtr& cloud) { input_ = cloud; }
+  PointCloudConstPtr getInputCloud() const { return input_; }
 
   /** \brief Restrict the samples to these points (default: the whole cloud). */
-  virtual void
-  setIndices(const pcl::IndicesConstPtr& indices)
-  {
-    indices_ = indices;
-  }
-  pcl::IndicesConstPtr
-  getIndices() const
-  {
-    return indices_;
-  }
+  virtual void setIndices(const pcl::IndicesConstPtr& indices) { indices_ = indices; }
+  pcl::IndicesConstPtr getIndices() const { return indices_; }
 
   /** \brief Build whatever the samples share (search structures, radii). Returns false,
    * after a PCL_ERROR, on unusable input.
    */
-  virtual bool
-  prepare() = 0;
+  virtual bool prepare() = 0;
 
   /** \brief Number of samples available after prepare(). */
-  virtual std::size_t
-  getNumberOfSamples() const = 0;
+  virtual std::size_t getNumberOfSamples() const = 0;
 
-  /** \brief Produce sample \a i into \a out (cleared first). Thread-safe for distinct i. */
-  virtual void
-  generateSample(std::size_t i, Triangles& out) const = 0;
+  /** \brief Produce sample \a i into \a out (cleared first). Thread-safe for distinct i.
+   */
+  virtual void generateSample(std::size_t i, Triangles& out) const = 0;
 
   /** \brief Class name for messages. */
-  virtual std::string
-  getClassName() const = 0;
+  virtual std::string getClassName() const = 0;
 
   /** \brief prepare(), then run every sample on \a threads threads (0 = all) and add them
    * to \a votes. Returns false when prepare() fails.
    */
-  bool
-  vote(TriangleVotes& votes, unsigned threads = 0);
+  bool vote(TriangleVotes& votes, unsigned threads = 0);
 
 protected:
   PointCloudConstPtr input_;

@@ -29,22 +29,16 @@ struct Triangle
   Triangle() = default;
   constexpr Triangle(VertexIndex a, VertexIndex b, VertexIndex c) : v{{a, b, c}} {}
 
-  constexpr VertexIndex
-  operator[](std::size_t i) const
-  {
-    return v[i];
-  }
+  constexpr VertexIndex operator[](std::size_t i) const { return v[i]; }
 
   /** \brief True when two of the three indices are equal. */
-  constexpr bool
-  isDegenerate() const
+  constexpr bool isDegenerate() const
   {
     return v[0] == v[1] || v[1] == v[2] || v[0] == v[2];
   }
 
   /** \brief The same oriented triangle rotated so that its smallest index comes first. */
-  constexpr Triangle
-  canonical() const
+  constexpr Triangle canonical() const
   {
     if (v[1] < v[0] && v[1] < v[2])
       return {v[1], v[2], v[0]};
@@ -54,47 +48,39 @@ struct Triangle
   }
 
   /** \brief The opposite orientation (a,c,b), not canonicalised. */
-  constexpr Triangle
-  flipped() const
-  {
-    return {v[0], v[2], v[1]};
-  }
+  constexpr Triangle flipped() const { return {v[0], v[2], v[1]}; }
 
   /** \brief True when the triangle uses vertex \a x. */
-  constexpr bool
-  contains(VertexIndex x) const
+  constexpr bool contains(VertexIndex x) const
   {
     return v[0] == x || v[1] == x || v[2] == x;
   }
 
   /** \brief True when the directed edge a->b is one of the triangle's three edges. */
-  constexpr bool
-  hasDirectedEdge(VertexIndex a, VertexIndex b) const
+  constexpr bool hasDirectedEdge(VertexIndex a, VertexIndex b) const
   {
-    return (v[0] == a && v[1] == b) || (v[1] == a && v[2] == b) || (v[2] == a && v[0] == b);
+    return (v[0] == a && v[1] == b) || (v[1] == a && v[2] == b)
+           || (v[2] == a && v[0] == b);
   }
 
   /** \brief Same oriented triangle (any rotation). */
-  constexpr bool
-  sameOriented(const Triangle& o) const
+  constexpr bool sameOriented(const Triangle& o) const
   {
     return canonical() == o.canonical();
   }
 
   /** \brief Component-wise equality (NOT rotation-invariant: compare canonical forms). */
-  friend constexpr bool
-  operator==(const Triangle& a, const Triangle& b)
+  friend constexpr bool operator==(const Triangle& a, const Triangle& b)
   {
     return a.v[0] == b.v[0] && a.v[1] == b.v[1] && a.v[2] == b.v[2];
   }
-  friend constexpr bool
-  operator!=(const Triangle& a, const Triangle& b)
+  friend constexpr bool operator!=(const Triangle& a, const Triangle& b)
   {
     return !(a == b);
   }
-  /** \brief Lexicographic order; on canonical forms this is the tie-break order of §4.2. */
-  friend constexpr bool
-  operator<(const Triangle& a, const Triangle& b)
+  /** \brief Lexicographic order; on canonical forms this is the tie-break order of §4.2.
+   */
+  friend constexpr bool operator<(const Triangle& a, const Triangle& b)
   {
     if (a.v[0] != b.v[0])
       return a.v[0] < b.v[0];
@@ -114,8 +100,7 @@ using Triangles = std::vector<Triangle>;
  */
 struct TriangleHash
 {
-  std::size_t
-  operator()(const Triangle& t) const noexcept
+  std::size_t operator()(const Triangle& t) const noexcept
   {
     std::uint64_t h = (static_cast<std::uint64_t>(t.v[0]) << 32) ^ t.v[1];
     h ^= static_cast<std::uint64_t>(t.v[2]) * 0x9E3779B97F4A7C15ull;
@@ -131,7 +116,7 @@ struct TriangleHash
 } // namespace pcl_consensus
 
 namespace std {
-template <>
-struct hash<pcl_consensus::Triangle> : pcl_consensus::TriangleHash
-{};
+template <> struct hash<pcl_consensus::Triangle> : pcl_consensus::TriangleHash
+{
+};
 } // namespace std

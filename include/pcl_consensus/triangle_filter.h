@@ -18,8 +18,9 @@ namespace pcl_consensus {
  * The consensus core is topological (indices only, DESIGN §4.3); anything that needs
  * positions — the geometric clash test first of all — is a filter. The extractor calls
  * accept() only for triangles it is about to add (the popped best candidate, a seed, or a
- * gap-crossing pair), and insert() for every triangle that enters M, constraints included.
- * A rejection must be permanent (M only grows): a rejected candidate is discarded.
+ * gap-crossing pair), and insert() for every triangle that enters M, constraints
+ * included. A rejection must be permanent (M only grows): a rejected candidate is
+ * discarded.
  */
 class TriangleFilter
 {
@@ -29,21 +30,17 @@ public:
   virtual ~TriangleFilter() = default;
 
   /** \brief Called once before an extraction, with M empty and the candidates to come. */
-  virtual void
-  reset(const std::vector<VotedTriangle>& candidates) = 0;
+  virtual void reset(const std::vector<VotedTriangle>& candidates) = 0;
 
   /** \brief May triangles \a tris[0..n) (n is 1 or 2) be added to M together? Tests them
    * against M and, when n = 2, against each other.
    */
-  virtual bool
-  accept(const Triangle* tris, std::size_t n) = 0;
+  virtual bool accept(const Triangle* tris, std::size_t n) = 0;
 
   /** \brief Triangle \a t has entered M. */
-  virtual void
-  insert(const Triangle& t) = 0;
+  virtual void insert(const Triangle& t) = 0;
 
-  virtual std::string
-  getClassName() const = 0;
+  virtual std::string getClassName() const = 0;
 };
 
 } // namespace pcl_consensus

@@ -41,76 +41,50 @@ public:
   /** \brief Count one sample mesh. Cost O(m log m) for m triangles (dedup), plus O(m)
    * expected hash work.
    */
-  void
-  addSample(const Triangles& sample);
+  void addSample(const Triangles& sample);
 
-  /** \brief Add every count of \a other to this table (and its sample count). O(|other|). */
-  void
-  merge(const TriangleVotes& other);
+  /** \brief Add every count of \a other to this table (and its sample count). O(|other|).
+   */
+  void merge(const TriangleVotes& other);
 
   /** \brief f(t) for t in any rotation; 0 when unseen or degenerate. */
-  std::uint32_t
-  getVotes(const Triangle& t) const;
+  std::uint32_t getVotes(const Triangle& t) const;
 
   /** \brief f̄(t) = f(t) / max f, in [0, 1]; 0 for an empty table. */
-  float
-  getFrequency(const Triangle& t) const;
+  float getFrequency(const Triangle& t) const;
 
   /** \brief Number of distinct oriented triangles seen. */
-  std::size_t
-  size() const
-  {
-    return size_;
-  }
+  std::size_t size() const { return size_; }
 
-  bool
-  empty() const
-  {
-    return size_ == 0;
-  }
+  bool empty() const { return size_ == 0; }
 
   /** \brief Number of samples added (directly or through merge). */
-  std::uint32_t
-  getNumberOfSamples() const
-  {
-    return samples_;
-  }
+  std::uint32_t getNumberOfSamples() const { return samples_; }
 
   /** \brief max f over the table; 0 when empty. */
-  std::uint32_t
-  getMaxVotes() const
-  {
-    return max_votes_;
-  }
+  std::uint32_t getMaxVotes() const { return max_votes_; }
 
   /** \brief All distinct triangles in the deterministic candidate order of §4.2:
    * descending f, ties by canonical key ascending. O(n log n).
    */
-  std::vector<VotedTriangle>
-  getCandidates() const;
+  std::vector<VotedTriangle> getCandidates() const;
 
   /** \brief Threshold mesh M_r = {t : f(t) > r} (r in votes), in candidate order. */
-  Triangles
-  getThresholdMesh(double r) const;
+  Triangles getThresholdMesh(double r) const;
 
   /** \brief Threshold mesh on the normalised frequency: {t : f̄(t) > r}, r in [0, 1]. */
-  Triangles
-  getThresholdMeshNormalized(double r) const;
+  Triangles getThresholdMeshNormalized(double r) const;
 
   /** \brief Remove every vote and sample. */
-  void
-  clear();
+  void clear();
 
 private:
   /** \brief Add \a count votes to canonical, non-degenerate key \a key. */
-  void
-  addVotes(const Triangle& key, std::uint32_t count);
+  void addVotes(const Triangle& key, std::uint32_t count);
 
-  std::size_t
-  findSlot(const Triangle& key) const;
+  std::size_t findSlot(const Triangle& key) const;
 
-  void
-  grow();
+  void grow();
 
   std::vector<Triangle> keys_;        ///< open-addressing slots; empty slots hold kEmpty
   std::vector<std::uint32_t> counts_; ///< parallel to keys_
