@@ -1,0 +1,213 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl_consensus/triangle.h>
+
+#include <pcl/Vertices.h>
+#include <pcl/surface/reconstruction.h>
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace pcl_consensus {
+
+/** \brief Points, unit normals and a static kd-tree, built once and then shared read-only
+ * by any number of concurrent ball-pivoting runs (DESIGN §5.1).
+ *
+ * Points are stored in kd-tree leaf order (spatially coherent, so the pivot loop walks
+ * memory that is close together); cloudIndex() maps a stored point back to the index of
+ * the input cloud it came from. Building costs O(n log n) time and ~40 bytes per point;
+ * every query is read-only, so one index can serve many threads.
+ */
+class BallPivotingIndex
+{
+public:
+  using Ptr = std::shared_ptr<BallPivotingIndex>;
+  using ConstPtr = std::shared_ptr<const BallPivotingIndex>;
+
+  /** \brief Build from parallel arrays. \a normals must be unit length, \a cloud_indices
+   * gives each point's index in the input cloud. Replaces any previous content.
+   */
+  void build(const std::vector<Eigen::Vector3f>& points,
+             const std::vector<Eigen::Vector3f>& normals,
+             const std::vector<VertexIndex>& cloud_indices);
+
+  std::size_t size() const { return points_.size(); }
+  bool empty() const { return points_.empty(); }
+  const Eigen::Vector3f& point(std::uint32_t i) const { return points_[i]; }
+  const Eigen::Vector3f& normal(std::uint32_t i) const { return normals_[i]; }
+  VertexIndex cloudIndex(std::uint32_t i) const { return cloud_indices_[i]; }
+
+  /** \brief Indices (into this index) of every point within \a radius of \a center, in a
+   * deterministic order. \a out is cleared first; it only allocates when it must grow, so
+   * a reused buffer makes the query allocation-free.
+   */
+  void radiusSearch(const Eigen::Vector3f& center, float radius,
+                    std::vector<std::uint32_t>& out) const;
+
+  /** \brief Distances from point \a i to its \a k nearest other points, ascending, into
+   * \a out (fewer when the index is smaller). O(log n + k) expected per call.
+   */
+  void nearestDistances(std::uint32_t i, unsigned k, std::vector<float>& out) const;
+
+private:
+  struct Node
+  {
+    float split = 0.f;       ///< split value (inner nodes)
+    std::uint32_t begin = 0; ///< first point (leaves) / left child (inner)
+    std::uint32_t end = 0;   ///< one past the last point (leaves) / right child (inner)
+    std::int32_t axis = -1;  ///< split axis, -1 for a leaf
+  };
+
+  std::uint32_t buildNode(std::vector<std::uint32_t>& order, std::uint32_t begin,
+                          std::uint32_t end, const std::vector<Eigen::Vector3f>& points);
+
+  std::vector<Eigen::Vector3f> points_;
+  std::vector<Eigen::Vector3f> normals_;
+  std::vector<VertexIndex> cloud_indices_;
+  std::vector<Node> nodes_;
+};
+
+/** \brief Parameters of one ball-pivoting run besides its radii. */
+struct BallPivotingOptions
+{
+  /** Largest angle (radians) allowed between a triangle's normal and each of its three
+   * vertex normals. Default π/2: every vertex normal must point to the triangle's front.
+   */
+  double max_normal_angle = 1.5707963267948966;
+  /** Re-pivot edges that failed only for topological reasons (a join would have made a
+   * bow-tie or a third face) once more at the end of each radius, after the front has
+   * moved on. Default true; costs one extra pivot per such edge. */
+  bool retry_topological_failures = true;
+};
+
+/** \brief Ball pivoting (Bernardini et al. 1999) over a prebuilt index, as a plain
+ * function.
+ *
+ * \a radii are processed in ascending order (duplicates and invalid values must be
+ * removed by the caller; see BallPivoting::setRadii): at each radius every border edge
+ * left by the smaller radii is pivoted again with the larger ball, then new seeds are
+ * searched over all still unused points. Output triangles index the input cloud
+ * (BallPivotingIndex::cloudIndex) and are oriented so that their normals agree with the
+ * input normals. By construction no edge gets a third face, no same-direction half-edge
+ * pair appears, no vertex gets two separate fans (bow-tie), a vertex whose fan closed is
+ * never touched again, every triangle's circumradius is ≤ its ball radius and its ball
+ * holds no other input point (checked explicitly, with a 1e-7 relative tolerance).
+ *
+ * Thread-safe: all working state is local, so concurrent calls may share one index.
+ * Cost: O(n + F · k) per radius for F triangles and k points within 2r of an edge; memory
+ * O(n + F). \a out is cleared first. Returns false (with \a out empty) when \a radii is
+ * empty or holds a value that is not finite and positive; never throws.
+ */
+bool ballPivot(const BallPivotingIndex& index, const std::vector<double>& radii,
+               const BallPivotingOptions& options, Triangles& out);
+
+/** \brief Ball-pivoting surface reconstruction as a PCL class (DESIGN §5.1, §6).
+ *
+ * Interpolates the input points: every output polygon is a triangle of input points whose
+ * circumscribed ball of the current radius is empty. Needs oriented normals: they pick
+ * the side the ball rolls on and the orientation of each triangle. With several radii it
+ * runs Bernardini's multi-radius passes (the border is re-pivoted with each larger ball
+ * and new seeds are searched at every radius, so regions the small ball cannot reach
+ * still get meshed). The output is manifold and consistently oriented by construction.
+ *
+ * The class builds its own flat kd-tree (BallPivotingIndex) from the input; a search
+ * method given through setSearchMethod() is not used. Points with a non-finite position
+ * or normal, or a zero normal, are left out (a PCL_WARN says how many).
+ * The (points, polygons) form returns the input points unchanged.
+ *
+ * \tparam PointNT a point type with xyz and normal fields (PointNormal,
+ * PointXYZRGBNormal, PointXYZINormal are precompiled; define PCL_NO_PRECOMPILE for
+ * others).
+ */
+template <typename PointNT>
+class BallPivoting : public pcl::SurfaceReconstruction<PointNT>
+{
+public:
+  using Ptr = std::shared_ptr<BallPivoting<PointNT>>;
+  using ConstPtr = std::shared_ptr<const BallPivoting<PointNT>>;
+  using PointCloud = pcl::PointCloud<PointNT>;
+  using pcl::SurfaceReconstruction<PointNT>::reconstruct;
+
+  BallPivoting() { this->check_tree_ = false; } // our own index replaces PCL's tree_
+
+  /** \brief One ball radius, in the cloud's units. Replaces any list. Default: none set;
+   * reconstruct() fails with a PCL_ERROR until a radius is given.
+   */
+  void setRadius(double radius) { radii_.assign(1, radius); }
+
+  /** \brief Several radii (cloud units) for the multi-radius passes; they are used in
+   * ascending order whatever the order given, duplicates are ignored.
+   */
+  void setRadii(const std::vector<double>& radii) { radii_ = radii; }
+
+  /** \brief The radii as given. */
+  const std::vector<double>& getRadii() const { return radii_; }
+
+  /** \brief Largest angle in radians between a triangle normal and each of its vertex
+   * normals; in (0, π]. Default π/2.
+   */
+  void setMaxNormalAngle(double radians) { options_.max_normal_angle = radians; }
+  double getMaxNormalAngle() const { return options_.max_normal_angle; }
+
+  /** \brief Retry edges that failed for topological reasons once per radius. Default on.
+   */
+  void setRetryTopologicalFailures(bool retry)
+  {
+    options_.retry_topological_failures = retry;
+  }
+  bool getRetryTopologicalFailures() const { return options_.retry_topological_failures; }
+
+  /** \brief Run on the input (and indices) and return the triangles indexing the input
+   * cloud, without building a PolygonMesh. Returns false after a PCL_ERROR on bad input.
+   */
+  bool reconstructTriangles(Triangles& triangles);
+
+  /** \brief Same as the base class, plus an error instead of a crash when no input is set
+   * (both forms). */
+  void reconstruct(pcl::PolygonMesh& output) override;
+  void reconstruct(PointCloud& points, std::vector<pcl::Vertices>& polygons) override;
+
+  /** \brief Build the flat index over \a cloud (restricted to \a indices when not null).
+   * Skips points with non-finite positions or non-finite/zero normals and reports how
+   * many through \a skipped (when given). O(n log n). Usable once for many ballPivot()
+   * calls.
+   */
+  static void buildIndex(const PointCloud& cloud, const pcl::Indices* indices,
+                         BallPivotingIndex& index, std::size_t* skipped = nullptr);
+
+  /** \brief Check radii: at least one, all finite and > 0. Returns them sorted, unique.
+   */
+  static bool normaliseRadii(const std::vector<double>& in, std::vector<double>& out);
+
+protected:
+  std::string getClassName() const override { return "BallPivoting"; }
+
+  void performReconstruction(pcl::PolygonMesh& output) override;
+
+  void performReconstruction(PointCloud& points,
+                             std::vector<pcl::Vertices>& polygons) override;
+
+  using pcl::SurfaceReconstruction<PointNT>::input_;
+  using pcl::SurfaceReconstruction<PointNT>::indices_;
+
+private:
+  /** \brief Shared body of both performReconstruction forms. */
+  bool run(std::vector<pcl::Vertices>& polygons);
+
+  std::vector<double> radii_;
+  BallPivotingOptions options_;
+};
+
+} // namespace pcl_consensus
+
+#ifdef PCL_NO_PRECOMPILE
+#include <pcl_consensus/impl/ball_pivoting.hpp>
+#endif

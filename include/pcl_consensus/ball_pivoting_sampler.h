@@ -1,0 +1,146 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl_consensus/ball_pivoting.h>
+#include <pcl_consensus/mesh_sampler.h>
+
+#include <string>
+#include <vector>
+
+namespace pcl_consensus {
+
+/** \brief Radius sweep over ball pivoting: sample i is one single-radius BallPivoting run
+ * with radius r_i (DESIGN §5.1).
+ *
+ * Radius rule (used unless an explicit list or range is given): the neighbourhood edge
+ * lengths are the distances from every point to each of its k nearest neighbours
+ * (k = setNeighbourCount(), default 6, about the valence of a surface triangulation).
+ * r_min is their lower percentile (default 1st) and r_max their upper percentile (default
+ * 99th), each multiplied by its scale (default 1). On an even sampling of spacing s this
+ * gives roughly [0.7 s, 1.7 s]: the smallest ball still spans the local triangles
+ * (circumradius s/√3) and the largest crosses the widest ordinary gaps; a cloud whose
+ * density varies gets a range spanning its sparse and dense parts. N radii are spread
+ * over [r_min, r_max] linearly, geometrically (default: constant ratio, denser at small
+ * radii) or quadratically (denser still at small radii).
+ *
+ * prepare() builds the flat index once (O(n log n)) and computes the radii (O(n k log
+ * n)); generateSample() only reads them, so samples run concurrently and each sample's
+ * triangles depend on its radius alone: the votes are the same for any thread count.
+ */
+template <typename PointNT> class BallPivotingSampler : public MeshSampler<PointNT>
+{
+public:
+  using Ptr = std::shared_ptr<BallPivotingSampler<PointNT>>;
+  using ConstPtr = std::shared_ptr<const BallPivotingSampler<PointNT>>;
+
+  /** \brief How the N radii are spread over [r_min, r_max]. */
+  enum class Spacing
+  {
+    linear,    ///< r_i = r_min + (r_max − r_min)·t_i
+    geometric, ///< r_i = r_min·(r_max/r_min)^t_i (constant ratio)
+    quadratic  ///< r_i = r_min + (r_max − r_min)·t_i²
+  };
+
+  /** \brief Number of radii (= samples) when they are derived. Default 10; ≥ 1. */
+  void setNumberOfRadii(std::size_t n) { num_radii_ = n; }
+  std::size_t getNumberOfRadii() const { return num_radii_; }
+
+  /** \brief Spacing of the derived radii. Default Spacing::geometric. */
+  void setSpacing(Spacing spacing) { spacing_ = spacing; }
+  Spacing getSpacing() const { return spacing_; }
+
+  /** \brief k of the k-NN edge lengths. Default 6; ≥ 1. */
+  void setNeighbourCount(unsigned k) { k_ = k; }
+  unsigned getNeighbourCount() const { return k_; }
+
+  /** \brief Percentiles (in [0, 1], lo < hi) of the edge lengths that give r_min and
+   * r_max. Default 0.01 and 0.99.
+   */
+  void setPercentiles(double lo, double hi)
+  {
+    percentile_lo_ = lo;
+    percentile_hi_ = hi;
+  }
+  double getLowerPercentile() const { return percentile_lo_; }
+  double getUpperPercentile() const { return percentile_hi_; }
+
+  /** \brief Factors applied to the two percentiles (> 0). Default 1 and 1. */
+  void setRadiusScales(double min_scale, double max_scale)
+  {
+    min_scale_ = min_scale;
+    max_scale_ = max_scale;
+  }
+  double getMinRadiusScale() const { return min_scale_; }
+  double getMaxRadiusScale() const { return max_scale_; }
+
+  /** \brief Use [r_min, r_max] (cloud units, 0 < r_min ≤ r_max) instead of deriving it.
+   * Pass (0, 0) to derive again (the default).
+   */
+  void setRadiusRange(double r_min, double r_max)
+  {
+    range_min_ = r_min;
+    range_max_ = r_max;
+  }
+
+  /** \brief Explicit radii (cloud units), one sample each, in the given order; overrides
+   * the range and the rule. An empty list (default) means: derive them.
+   */
+  void setRadii(const std::vector<double>& radii) { explicit_radii_ = radii; }
+
+  /** \brief Options of every BallPivoting run (normal angle, retries). */
+  void setOptions(const BallPivotingOptions& options) { options_ = options; }
+  const BallPivotingOptions& getOptions() const { return options_; }
+
+  /** \brief The radii of the samples, valid after prepare(). */
+  const std::vector<double>& getSampleRadii() const { return radii_; }
+
+  /** \brief The shared index, valid after prepare(). */
+  const BallPivotingIndex& getIndex() const { return index_; }
+
+  bool prepare() override;
+
+  std::size_t getNumberOfSamples() const override { return radii_.size(); }
+
+  void generateSample(std::size_t i, Triangles& out) const override;
+
+  std::string getClassName() const override { return "BallPivotingSampler"; }
+
+  /** \brief The radius rule alone: [r_min, r_max] from \a index by the settings above.
+   * Returns false when the index has fewer than two points.
+   */
+  bool deriveRadiusRange(const BallPivotingIndex& index, double& r_min,
+                         double& r_max) const;
+
+  /** \brief N values spread over [r_min, r_max] by \a spacing (N = 1 gives r_min). */
+  static std::vector<double> spreadRadii(double r_min, double r_max, std::size_t n,
+                                         Spacing spacing);
+
+protected:
+  using MeshSampler<PointNT>::input_;
+  using MeshSampler<PointNT>::indices_;
+
+private:
+  std::size_t num_radii_ = 10;
+  Spacing spacing_ = Spacing::geometric;
+  unsigned k_ = 6;
+  double percentile_lo_ = 0.01;
+  double percentile_hi_ = 0.99;
+  double min_scale_ = 1.0;
+  double max_scale_ = 1.0;
+  double range_min_ = 0.0;
+  double range_max_ = 0.0;
+  std::vector<double> explicit_radii_;
+  BallPivotingOptions options_;
+
+  BallPivotingIndex index_;
+  std::vector<double> radii_;
+};
+
+} // namespace pcl_consensus
+
+#ifdef PCL_NO_PRECOMPILE
+#include <pcl_consensus/impl/ball_pivoting_sampler.hpp>
+#endif

@@ -1,0 +1,187 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl_consensus/ball_pivoting.h>
+
+#include <pcl/common/io.h>
+#include <pcl/console/print.h>
+#include <pcl/conversions.h>
+#include <pcl/type_traits.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace pcl_consensus {
+
+template <typename PointNT>
+void
+BallPivoting<PointNT>::buildIndex(const PointCloud& cloud, const pcl::Indices* indices,
+                                  BallPivotingIndex& index, std::size_t* skipped)
+{
+  static_assert(pcl::traits::has_normal_v<PointNT>,
+                "BallPivoting needs a point type with normals");
+  const std::size_t n = indices ? indices->size() : cloud.size();
+  std::vector<Eigen::Vector3f> points, normals;
+  std::vector<VertexIndex> ids;
+  points.reserve(n);
+  normals.reserve(n);
+  ids.reserve(n);
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto id = indices ? static_cast<std::size_t>((*indices)[i]) : i;
+    if (id >= cloud.size()) {
+      ++bad;
+      continue;
+    }
+    const PointNT& p = cloud[id];
+    const Eigen::Vector3f xyz(p.x, p.y, p.z);
+    Eigen::Vector3f nrm(p.normal_x, p.normal_y, p.normal_z);
+    const float len = nrm.norm();
+    if (!xyz.allFinite() || !std::isfinite(len) || len <= 1e-12f) {
+      ++bad;
+      continue;
+    }
+    points.push_back(xyz);
+    normals.push_back(nrm / len);
+    ids.push_back(static_cast<VertexIndex>(id));
+  }
+  index.build(points, normals, ids);
+  if (skipped)
+    *skipped = bad;
+}
+
+template <typename PointNT>
+bool
+BallPivoting<PointNT>::normaliseRadii(const std::vector<double>& in,
+                                      std::vector<double>& out)
+{
+  out.clear();
+  if (in.empty())
+    return false;
+  for (double r : in)
+    if (!std::isfinite(r) || r <= 0.0)
+      return false;
+  out = in;
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return true;
+}
+
+template <typename PointNT>
+bool
+BallPivoting<PointNT>::reconstructTriangles(Triangles& triangles)
+{
+  triangles.clear();
+  if (!input_) {
+    PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] No input cloud set.\n",
+              getClassName().c_str());
+    return false;
+  }
+  if (!this->initCompute())
+    return false;
+  std::vector<double> radii;
+  if (!normaliseRadii(radii_, radii)) {
+    PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] Radii must be given, finite and "
+              "> 0 (setRadius / setRadii).\n",
+              getClassName().c_str());
+    this->deinitCompute();
+    return false;
+  }
+  if (!(options_.max_normal_angle > 0.0 && options_.max_normal_angle <= M_PI)) {
+    PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] Max normal angle must be in "
+              "(0, pi], got %g.\n",
+              getClassName().c_str(), options_.max_normal_angle);
+    this->deinitCompute();
+    return false;
+  }
+  BallPivotingIndex index;
+  std::size_t skipped = 0;
+  buildIndex(*input_, indices_.get(), index, &skipped);
+  if (index.empty()) {
+    PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] No point with a finite position "
+              "and a non-zero normal (%zu of %zu points rejected).\n",
+              getClassName().c_str(), skipped, indices_->size());
+    this->deinitCompute();
+    return false;
+  }
+  if (skipped > 0)
+    PCL_WARN("[pcl_consensus::%s::reconstructTriangles] %zu points without a finite "
+             "position and normal were left out.\n",
+             getClassName().c_str(), skipped);
+  const bool ok = ballPivot(index, radii, options_, triangles);
+  if (!ok)
+    PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] Out of memory.\n",
+              getClassName().c_str());
+  this->deinitCompute();
+  return ok;
+}
+
+template <typename PointNT>
+void
+BallPivoting<PointNT>::reconstruct(pcl::PolygonMesh& output)
+{
+  if (!input_) {
+    PCL_ERROR("[pcl_consensus::%s::reconstruct] No input cloud set.\n",
+              getClassName().c_str());
+    output = pcl::PolygonMesh();
+    return;
+  }
+  pcl::SurfaceReconstruction<PointNT>::reconstruct(output);
+}
+
+template <typename PointNT>
+void
+BallPivoting<PointNT>::reconstruct(PointCloud& points,
+                                   std::vector<pcl::Vertices>& polygons)
+{
+  if (!input_) {
+    PCL_ERROR("[pcl_consensus::%s::reconstruct] No input cloud set.\n",
+              getClassName().c_str());
+    points.clear();
+    polygons.clear();
+    return;
+  }
+  pcl::SurfaceReconstruction<PointNT>::reconstruct(points, polygons);
+}
+
+template <typename PointNT>
+bool
+BallPivoting<PointNT>::run(std::vector<pcl::Vertices>& polygons)
+{
+  polygons.clear();
+  Triangles triangles;
+  if (!reconstructTriangles(triangles))
+    return false;
+  polygons.resize(triangles.size());
+  for (std::size_t i = 0; i < triangles.size(); ++i)
+    polygons[i].vertices.assign(triangles[i].v.begin(), triangles[i].v.end());
+  return true;
+}
+
+template <typename PointNT>
+void
+BallPivoting<PointNT>::performReconstruction(pcl::PolygonMesh& output)
+{
+  if (!run(output.polygons)) {
+    output.polygons.clear();
+    output.cloud.data
+      .clear(); // bad input: empty output, as PCL does on initCompute failure
+    output.cloud.width = output.cloud.height = 0;
+  }
+}
+
+template <typename PointNT>
+void
+BallPivoting<PointNT>::performReconstruction(PointCloud& points,
+                                             std::vector<pcl::Vertices>& polygons)
+{
+  if (run(polygons))
+    points = *input_; // the mesh indexes the input cloud itself
+  else
+    points.clear();
+}
+
+} // namespace pcl_consensus

@@ -1,0 +1,149 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl_consensus/ball_pivoting_sampler.h>
+#include <pcl_consensus/impl/ball_pivoting.hpp>
+
+#include <pcl/console/print.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace pcl_consensus {
+
+template <typename PointNT>
+std::vector<double>
+BallPivotingSampler<PointNT>::spreadRadii(double r_min, double r_max, std::size_t n,
+                                          Spacing spacing)
+{
+  std::vector<double> radii(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = n == 1 ? 0.0 : static_cast<double>(i) / static_cast<double>(n - 1);
+    switch (spacing) {
+      case Spacing::linear:
+        radii[i] = r_min + (r_max - r_min) * t;
+        break;
+      case Spacing::geometric:
+        radii[i] = r_min * std::pow(r_max / r_min, t);
+        break;
+      case Spacing::quadratic:
+        radii[i] = r_min + (r_max - r_min) * t * t;
+        break;
+    }
+  }
+  return radii;
+}
+
+template <typename PointNT>
+bool
+BallPivotingSampler<PointNT>::deriveRadiusRange(const BallPivotingIndex& index,
+                                                double& r_min, double& r_max) const
+{
+  if (index.size() < 2)
+    return false;
+  // All k-NN edge lengths; n·k floats (≈ 8.7 MB for 362k points, k = 6).
+  std::vector<float> lengths, local;
+  lengths.reserve(index.size() * k_);
+  for (std::uint32_t i = 0; i < index.size(); ++i) {
+    index.nearestDistances(i, k_, local);
+    for (float d : local)
+      if (d > 0.f) // duplicates say nothing about spacing
+        lengths.push_back(d);
+  }
+  if (lengths.empty())
+    return false;
+  auto percentile = [&](double q) {
+    const auto pos
+      = static_cast<std::size_t>(q * static_cast<double>(lengths.size() - 1));
+    std::nth_element(lengths.begin(), lengths.begin() + pos, lengths.end());
+    return static_cast<double>(lengths[pos]);
+  };
+  r_min = percentile(percentile_lo_) * min_scale_;
+  r_max = percentile(percentile_hi_) * max_scale_;
+  if (r_max < r_min)
+    r_max = r_min;
+  return r_min > 0.0;
+}
+
+template <typename PointNT>
+bool
+BallPivotingSampler<PointNT>::prepare()
+{
+  radii_.clear();
+  if (!input_) {
+    PCL_ERROR("[pcl_consensus::%s::prepare] No input cloud set.\n",
+              getClassName().c_str());
+    return false;
+  }
+  const bool explicit_list = !explicit_radii_.empty();
+  const bool explicit_range = range_min_ != 0.0 || range_max_ != 0.0;
+  if (explicit_list) {
+    for (double r : explicit_radii_)
+      if (!std::isfinite(r) || r <= 0.0) {
+        PCL_ERROR("[pcl_consensus::%s::prepare] Radii must be finite and > 0.\n",
+                  getClassName().c_str());
+        return false;
+      }
+  } else if (explicit_range
+             && !(std::isfinite(range_min_) && std::isfinite(range_max_)
+                  && range_min_ > 0.0 && range_max_ >= range_min_)) {
+    PCL_ERROR(
+      "[pcl_consensus::%s::prepare] Radius range must satisfy 0 < r_min <= r_max, "
+      "got [%g, %g].\n",
+      getClassName().c_str(), range_min_, range_max_);
+    return false;
+  } else if (num_radii_ == 0 || k_ == 0 || !(percentile_lo_ >= 0.0)
+             || !(percentile_hi_ <= 1.0) || !(percentile_lo_ <= percentile_hi_)
+             || !(min_scale_ > 0.0) || !(max_scale_ > 0.0)) {
+    PCL_ERROR("[pcl_consensus::%s::prepare] Need N >= 1, k >= 1, 0 <= lo <= hi <= 1 and "
+              "positive scales.\n",
+              getClassName().c_str());
+    return false;
+  }
+  if (!(options_.max_normal_angle > 0.0 && options_.max_normal_angle <= M_PI)) {
+    PCL_ERROR("[pcl_consensus::%s::prepare] Max normal angle must be in (0, pi].\n",
+              getClassName().c_str());
+    return false;
+  }
+  std::size_t skipped = 0;
+  BallPivoting<PointNT>::buildIndex(*input_, indices_.get(), index_, &skipped);
+  if (index_.empty()) {
+    PCL_ERROR(
+      "[pcl_consensus::%s::prepare] No point with a finite position and a non-zero "
+      "normal.\n",
+      getClassName().c_str());
+    return false;
+  }
+  if (skipped > 0)
+    PCL_WARN("[pcl_consensus::%s::prepare] %zu points without a finite position and "
+             "normal were left out.\n",
+             getClassName().c_str(), skipped);
+  if (explicit_list) {
+    radii_ = explicit_radii_;
+    return true;
+  }
+  double r_min = range_min_, r_max = range_max_;
+  if (!explicit_range && !deriveRadiusRange(index_, r_min, r_max)) {
+    PCL_ERROR("[pcl_consensus::%s::prepare] Too few distinct points to derive radii.\n",
+              getClassName().c_str());
+    return false;
+  }
+  radii_ = spreadRadii(r_min, r_max, num_radii_, spacing_);
+  return true;
+}
+
+template <typename PointNT>
+void
+BallPivotingSampler<PointNT>::generateSample(std::size_t i, Triangles& out) const
+{
+  out.clear();
+  if (i >= radii_.size())
+    return;
+  // Allocates its own working state: concurrent calls only share the read-only index.
+  ballPivot(index_, std::vector<double>{radii_[i]}, options_, out);
+}
+
+} // namespace pcl_consensus

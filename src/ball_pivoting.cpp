@@ -1,0 +1,438 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl_consensus/ball_pivoting.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace pcl_consensus {
+
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+
+constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+constexpr double kTwoPi = 6.283185307179586;
+// A point closer to a ball's centre than r·(1 − 1e-5) is inside it. Points on the sphere
+// (co-spherical samples, e.g. a regular grid) are not inside; the tolerance only absorbs
+// the rounding of float input.
+constexpr double kInsideScale = (1.0 - 1e-5) * (1.0 - 1e-5);
+// Rotation angles closer than this are the same hit (co-spherical points): all of them
+// are tried, in angle order, before the edge is given up.
+constexpr double kAngleTie = 1e-6;
+
+/** Half-edge a->b of the triangle (a, b, opp), waiting to be pivoted. */
+struct FrontEdge
+{
+  std::uint32_t a, b, opp;
+};
+
+/** A point the pivoting ball touches, at rotation angle theta from its start. */
+struct Hit
+{
+  double theta;
+  std::uint32_t k;
+  double pu, pw; ///< ball centre in the (u, w) frame of the pivot circle
+};
+
+enum class PivotResult
+{
+  added,
+  geometric_failure,  ///< nothing hit, or the hit gives a bad triangle: a true border
+  topological_failure ///< the hit triangle would break the manifold: may work later
+};
+
+/** Circumcentre of a non-degenerate triangle; false when (near) collinear. */
+bool
+circumcenter(const Vec3& a, const Vec3& b, const Vec3& c, Vec3& out)
+{
+  const Vec3 ab = b - a, ac = c - a;
+  const Vec3 n = ab.cross(ac);
+  const double n2 = n.squaredNorm();
+  if (n2 <= 1e-30 * ab.squaredNorm() * ac.squaredNorm() || n2 == 0.0)
+    return false;
+  out
+    = a + (ac.squaredNorm() * n.cross(ab) + ab.squaredNorm() * ac.cross(n)) / (2.0 * n2);
+  return true;
+}
+
+/** All working state of one run. Everything is flat and reused across pivots, so the
+ * pivot loop itself never allocates once the buffers have reached their working size.
+ */
+class Pivoter
+{
+public:
+  Pivoter(const BallPivotingIndex& index, const BallPivotingOptions& options) :
+    idx_(index), cos_max_(std::cos(options.max_normal_angle)),
+    retry_(options.retry_topological_failures), corner_head_(index.size(), kNone),
+    border_count_(index.size(), 0), used_(index.size(), 0)
+  {}
+
+  void run(const std::vector<double>& radii)
+  {
+    for (double r : radii) {
+      r_ = r;
+      // Bernardini's multi-radius pass: the border left by the smaller balls is pivoted
+      // again with this one, then seeds are searched over the points still unused.
+      queue_.swap(border_);
+      border_.clear();
+      head_ = 0;
+      expandFront();
+      for (std::uint32_t v = 0; v < idx_.size(); ++v)
+        if (!used_[v] && trySeed(v))
+          expandFront();
+      // Edges that failed only because a join would have broken the manifold get another
+      // chance now that the fronts around them have moved (bounded: two sweeps).
+      for (int sweep = 0; sweep < 2 && !retry_list_.empty(); ++sweep) {
+        queue_.swap(retry_list_);
+        retry_list_.clear();
+        head_ = 0;
+        sweeping_ = sweep == 1;
+        expandFront();
+      }
+      sweeping_ = false;
+      border_.insert(border_.end(), retry_list_.begin(), retry_list_.end());
+      retry_list_.clear();
+    }
+  }
+
+  void output(Triangles& out) const
+  {
+    out.clear();
+    out.reserve(tris_.size());
+    for (const auto& t : tris_)
+      out.emplace_back(idx_.cloudIndex(t[0]), idx_.cloudIndex(t[1]),
+                       idx_.cloudIndex(t[2]));
+  }
+
+private:
+  Vec3 pos(std::uint32_t i) const { return idx_.point(i).cast<double>(); }
+
+  bool normalsAgree(const Vec3& unit_normal, std::uint32_t a, std::uint32_t b,
+                    std::uint32_t c) const
+  {
+    return unit_normal.dot(idx_.normal(a).cast<double>()) > cos_max_
+           && unit_normal.dot(idx_.normal(b).cast<double>()) > cos_max_
+           && unit_normal.dot(idx_.normal(c).cast<double>()) > cos_max_;
+  }
+
+  /** True when no indexed point in \a nbrs other than a, b, c is inside the ball. */
+  bool ballEmpty(const Vec3& center, std::uint32_t a, std::uint32_t b,
+                 std::uint32_t c) const
+  {
+    const double limit = r_ * r_ * kInsideScale;
+    for (std::uint32_t p : nbrs_) {
+      if (p == a || p == b || p == c)
+        continue;
+      if ((pos(p) - center).squaredNorm() < limit)
+        return false;
+    }
+    return true;
+  }
+
+  /** Number of faces on the undirected edge {u, v} (0, 1 or 2) and whether one of them
+   * holds the directed edge u->v. Walks u's corner list: O(valence).
+   */
+  int edgeFaces(std::uint32_t u, std::uint32_t v, bool& has_uv) const
+  {
+    int count = 0;
+    has_uv = false;
+    for (std::uint32_t c = corner_head_[u]; c != kNone; c = corner_next_[c]) {
+      const auto& t = tris_[c / 3];
+      const std::uint32_t slot = c % 3;
+      if (t[(slot + 1) % 3] == v) {
+        ++count;
+        has_uv = true;
+      } else if (t[(slot + 2) % 3] == v)
+        ++count;
+    }
+    return count;
+  }
+
+  /** The manifold tests of DESIGN §4.3 for the oriented triangle (a, b, c). \a shared
+   * receives, per edge (a,b), (b,c), (c,a), whether it glues onto an existing face.
+   */
+  bool canAdd(std::uint32_t a, std::uint32_t b, std::uint32_t c,
+              std::array<bool, 3>& shared) const
+  {
+    const std::array<std::uint32_t, 3> v{{a, b, c}};
+    for (int e = 0; e < 3; ++e) {
+      bool same_dir = false;
+      const int n = edgeFaces(v[e], v[(e + 1) % 3], same_dir);
+      if (n >= 2 || same_dir)
+        return false; // third face, or orientation clash
+      shared[e] = n == 1;
+    }
+    for (int i = 0; i < 3; ++i) {
+      if (!used_[v[i]])
+        continue;
+      if (border_count_[v[i]] == 0)
+        return false; // closed fan: an interior vertex takes no more faces
+      // The vertex has one open fan; the triangle must touch it through one of its two
+      // edges at the vertex, or the vertex would get a second fan (bow-tie).
+      if (!shared[i] && !shared[(i + 2) % 3])
+        return false;
+    }
+    return true;
+  }
+
+  void addTriangle(std::uint32_t a, std::uint32_t b, std::uint32_t c,
+                   const std::array<bool, 3>& shared)
+  {
+    const auto t = static_cast<std::uint32_t>(tris_.size());
+    tris_.push_back({{a, b, c}});
+    const std::array<std::uint32_t, 3> v{{a, b, c}};
+    for (std::uint32_t i = 0; i < 3; ++i) {
+      corner_next_.push_back(corner_head_[v[i]]);
+      corner_head_[v[i]] = 3 * t + i;
+      used_[v[i]] = 1;
+    }
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t p = v[e], q = v[(e + 1) % 3];
+      if (shared[e]) {
+        --border_count_[p];
+        --border_count_[q];
+      } else {
+        ++border_count_[p];
+        ++border_count_[q];
+        queue_.push_back({p, q, v[(e + 2) % 3]});
+      }
+    }
+  }
+
+  bool trySeed(std::uint32_t v)
+  {
+    const Vec3 pv = pos(v);
+    idx_.radiusSearch(idx_.point(v), static_cast<float>(2.0 * r_), nbrs_);
+    // Unused neighbours by increasing distance (Bernardini): the closest pairs are the
+    // most likely to have an empty ball, so most seeds are found in the first tries.
+    seed_cands_.clear();
+    for (std::uint32_t p : nbrs_)
+      if (p != v && !used_[p])
+        seed_cands_.push_back({(pos(p) - pv).squaredNorm(), p, 0.0, 0.0});
+    std::sort(seed_cands_.begin(), seed_cands_.end(), [](const Hit& x, const Hit& y) {
+      return x.theta < y.theta || (x.theta == y.theta && x.k < y.k);
+    });
+    const double r2 = r_ * r_;
+    const Vec3 nv = idx_.normal(v).cast<double>();
+    for (std::size_t i = 0; i < seed_cands_.size(); ++i) {
+      for (std::size_t j = i + 1; j < seed_cands_.size(); ++j) {
+        std::uint32_t a = seed_cands_[i].k, b = seed_cands_[j].k;
+        Vec3 pa = pos(a), pb = pos(b);
+        if ((pa - pb).squaredNorm() > 4.0 * r2)
+          continue;
+        Vec3 n = (pa - pv).cross(pb - pv);
+        const double len = n.norm();
+        if (len == 0.0)
+          continue;
+        n /= len;
+        if (n.dot(nv + idx_.normal(a).cast<double>() + idx_.normal(b).cast<double>())
+            < 0) {
+          std::swap(a, b);
+          std::swap(pa, pb);
+          n = -n;
+        }
+        if (!normalsAgree(n, v, a, b))
+          continue;
+        Vec3 cc;
+        if (!circumcenter(pv, pa, pb, cc))
+          continue;
+        const double h2 = r2 - (cc - pv).squaredNorm();
+        if (h2 < 0.0)
+          continue; // circumradius > r: the ball cannot touch all three
+        const Vec3 center = cc + std::sqrt(h2) * n;
+        if (!ballEmpty(center, v, a, b))
+          continue;
+        // All three are unused, so the seed is always a valid manifold start.
+        addTriangle(v, a, b, {{false, false, false}});
+        return true;
+      }
+    }
+    return false;
+  }
+
+  void expandFront()
+  {
+    while (head_ < queue_.size()) {
+      const FrontEdge e = queue_[head_++];
+      bool same_dir = false;
+      if (edgeFaces(e.a, e.b, same_dir) != 1)
+        continue; // glued since it was queued
+      switch (pivot(e)) {
+        case PivotResult::added:
+          break;
+        case PivotResult::geometric_failure:
+          border_.push_back(e);
+          break;
+        case PivotResult::topological_failure:
+          (retry_ && !sweeping_ ? retry_list_ : border_).push_back(e);
+          break;
+      }
+    }
+    queue_.clear();
+    head_ = 0;
+  }
+
+  /** Rotate the r-ball resting on the triangle (a, b, opp) about the edge a->b, away from
+   * opp; the first point it touches forms the new triangle (b, a, k).
+   */
+  PivotResult pivot(const FrontEdge& e)
+  {
+    const Vec3 pa = pos(e.a), pb = pos(e.b), po = pos(e.opp);
+    const double r2 = r_ * r_;
+    const Vec3 m = 0.5 * (pa + pb);
+    Vec3 axis = pb - pa;
+    const double edge_len = axis.norm();
+    axis /= edge_len;
+    Vec3 cc;
+    if (!circumcenter(pa, pb, po, cc))
+      return PivotResult::geometric_failure;
+    const Vec3 n_old = (pb - pa).cross(po - pa).normalized();
+    const double h2 = r2 - (cc - pa).squaredNorm();
+    if (h2 < 0.0)
+      return PivotResult::geometric_failure; // triangle too big for this ball
+    // Start centre s; the centre moves on the circle of radius rho about m in the plane
+    // normal to the edge. (u, w) spans that plane with w = axis × u, so a positive
+    // rotation about the axis moves the ball from above the old face outward.
+    const Vec3 s = cc + std::sqrt(h2) * n_old - m;
+    const double rho = s.norm();
+    if (rho < 1e-9 * r_)
+      return PivotResult::geometric_failure; // diametral ball: it cannot roll
+    const Vec3 u = s / rho;
+    const Vec3 w = axis.cross(u);
+    const double rho2 = rho * rho;
+
+    idx_.radiusSearch(m.cast<float>(), static_cast<float>(2.0 * r_), nbrs_);
+    hits_.clear();
+    double best = kTwoPi;
+    for (std::uint32_t k : nbrs_) {
+      if (k == e.a || k == e.b || k == e.opp)
+        continue;
+      const Vec3 d = pos(k) - m;
+      const double z = d.dot(axis);
+      const double rq2 = r2 - z * z; // squared radius of k's sphere cut by the plane
+      if (rq2 <= 0.0)
+        continue;
+      const double qu = d.dot(u), qw = d.dot(w);
+      const double dq2 = qu * qu + qw * qw;
+      if (dq2 <= 1e-18 * r2)
+        continue; // on the edge's line
+      const double dq = std::sqrt(dq2);
+      // Intersect the centre circle (0, rho) with k's circle (q, sqrt(rq2)); the ball
+      // enters k at the solution reached first, a·q̂ − h·q̂⊥.
+      const double along = (rho2 - rq2 + dq2) / (2.0 * dq);
+      const double hh = rho2 - along * along;
+      if (hh < 0.0)
+        continue; // the rolling ball never touches k
+      const double h = std::sqrt(hh);
+      const double pu = (along * qu + h * qw) / dq;
+      const double pw = (along * qw - h * qu) / dq;
+      double theta = std::atan2(pw, pu);
+      if (theta < 0.0)
+        theta += kTwoPi;
+      if (theta > kTwoPi - kAngleTie)
+        theta -= kTwoPi; // touching at the start: co-spherical with the old ball
+      hits_.push_back({theta, k, pu, pw});
+      best = std::min(best, theta);
+    }
+    if (hits_.empty())
+      return PivotResult::geometric_failure;
+    // The first hit wins. Ties (co-spherical points) are tried in angle order: they share
+    // one empty ball, so any of them is a correct triangle.
+    auto tied_end = std::partition(hits_.begin(), hits_.end(), [&](const Hit& hit) {
+      return hit.theta <= best + kAngleTie;
+    });
+    std::sort(hits_.begin(), tied_end, [](const Hit& x, const Hit& y) {
+      return x.theta < y.theta || (x.theta == y.theta && x.k < y.k);
+    });
+    PivotResult result = PivotResult::geometric_failure;
+    for (auto it = hits_.begin(); it != tied_end; ++it) {
+      const std::uint32_t k = it->k;
+      const Vec3 center = m + it->pu * u + it->pw * w;
+      const Vec3 pk = pos(k);
+      Vec3 n = (pa - pb).cross(pk - pb); // normal of (b, a, k)
+      const double len = n.norm();
+      if (len == 0.0)
+        continue;
+      n /= len;
+      if (n.dot(center - m) <= 0.0 || !normalsAgree(n, e.a, e.b, k)
+          || !ballEmpty(center, e.a, e.b, k))
+        continue;
+      std::array<bool, 3> shared;
+      if (!canAdd(e.b, e.a, k, shared)) {
+        result = PivotResult::topological_failure;
+        continue;
+      }
+      addTriangle(e.b, e.a, k, shared);
+      return PivotResult::added;
+    }
+    return result;
+  }
+
+  const BallPivotingIndex& idx_;
+  const double cos_max_;
+  const bool retry_;
+  double r_ = 0.0;
+  bool sweeping_ = false; ///< last retry sweep: failures become border edges
+
+  // Per vertex: first incident corner (3·triangle + slot), border-edge count, in-mesh
+  // flag.
+  std::vector<std::uint32_t> corner_head_;
+  std::vector<std::uint16_t> border_count_;
+  std::vector<std::uint8_t> used_;
+  // Per corner: next corner of the same vertex (singly linked lists in one flat array).
+  std::vector<std::uint32_t> corner_next_;
+  std::vector<std::array<std::uint32_t, 3>> tris_;
+
+  std::vector<FrontEdge> queue_; ///< front edges to pivot, FIFO from head_
+  std::size_t head_ = 0;
+  std::vector<FrontEdge> border_;     ///< edges that failed at the current radius
+  std::vector<FrontEdge> retry_list_; ///< topological failures awaiting a retry sweep
+
+  // Scratch reused by every query.
+  std::vector<std::uint32_t> nbrs_;
+  std::vector<Hit> hits_;
+  std::vector<Hit> seed_cands_;
+};
+
+} // namespace
+
+bool
+ballPivot(const BallPivotingIndex& index, const std::vector<double>& radii,
+          const BallPivotingOptions& options, Triangles& out)
+{
+  out.clear();
+  if (radii.empty())
+    return false;
+  for (std::size_t i = 0; i < radii.size(); ++i)
+    if (!std::isfinite(radii[i]) || radii[i] <= 0.0
+        || (i > 0 && radii[i] <= radii[i - 1]))
+      return false;
+  if (index.size() < 3)
+    return true;
+  try {
+    Pivoter pivoter(index, options);
+    pivoter.run(radii);
+    pivoter.output(out);
+  } catch (...) { // bad_alloc: report failure, never throw across the API
+    out.clear();
+    return false;
+  }
+  return true;
+}
+
+} // namespace pcl_consensus
+
+#ifndef PCL_NO_PRECOMPILE
+#include <pcl_consensus/impl/ball_pivoting.hpp>
+
+#include <pcl/impl/instantiate.hpp>
+#include <pcl/point_types.h>
+
+#define PCL_INSTANTIATE_BallPivoting(T) template class pcl_consensus::BallPivoting<T>;
+PCL_INSTANTIATE(BallPivoting,
+                (pcl::PointNormal)(pcl::PointXYZRGBNormal)(pcl::PointXYZINormal))
+#endif

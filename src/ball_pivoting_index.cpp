@@ -1,0 +1,159 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl_consensus/ball_pivoting.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace pcl_consensus {
+
+namespace {
+// Small leaves keep the number of distance tests near the number of hits; 12 was the
+// fastest of {6, 12, 24} for 2r queries on the bunny (fewer nodes, still tight boxes).
+constexpr std::uint32_t kLeafSize = 12;
+// A balanced tree over 2^32 points is 32 levels deep; the stack never holds more than
+// one pending sibling per level.
+constexpr int kMaxDepth = 64;
+} // namespace
+
+void
+BallPivotingIndex::build(const std::vector<Eigen::Vector3f>& points,
+                         const std::vector<Eigen::Vector3f>& normals,
+                         const std::vector<VertexIndex>& cloud_indices)
+{
+  const std::size_t n = points.size();
+  nodes_.clear();
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  if (n > 0) {
+    nodes_.reserve(2 * (n / kLeafSize + 1));
+    buildNode(order, 0, static_cast<std::uint32_t>(n), points);
+  }
+  // Store the points in leaf order so a query touches contiguous memory.
+  points_.resize(n);
+  normals_.resize(n);
+  cloud_indices_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    points_[i] = points[order[i]];
+    normals_[i] = normals[order[i]];
+    cloud_indices_[i] = cloud_indices[order[i]];
+  }
+}
+
+std::uint32_t
+BallPivotingIndex::buildNode(std::vector<std::uint32_t>& order, std::uint32_t begin,
+                             std::uint32_t end,
+                             const std::vector<Eigen::Vector3f>& points)
+{
+  const auto id = static_cast<std::uint32_t>(nodes_.size());
+  nodes_.emplace_back();
+  if (end - begin <= kLeafSize) {
+    nodes_[id].begin = begin;
+    nodes_[id].end = end;
+    return id;
+  }
+  Eigen::Vector3f lo = points[order[begin]], hi = lo;
+  for (std::uint32_t i = begin + 1; i < end; ++i) {
+    lo = lo.cwiseMin(points[order[i]]);
+    hi = hi.cwiseMax(points[order[i]]);
+  }
+  int axis = 0;
+  (hi - lo).maxCoeff(&axis);
+  const std::uint32_t mid = begin + (end - begin) / 2;
+  // Ties broken by index so the tree (and every query order) is the same on any platform.
+  std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
+                   [&](std::uint32_t a, std::uint32_t b) {
+                     const float pa = points[a][axis], pb = points[b][axis];
+                     return pa < pb || (pa == pb && a < b);
+                   });
+  const float split = points[order[mid]][axis];
+  const std::uint32_t left = buildNode(order, begin, mid, points);
+  const std::uint32_t right = buildNode(order, mid, end, points);
+  nodes_[id].split = split;
+  nodes_[id].begin = left;
+  nodes_[id].end = right;
+  nodes_[id].axis = axis;
+  return id;
+}
+
+void
+BallPivotingIndex::radiusSearch(const Eigen::Vector3f& center, float radius,
+                                std::vector<std::uint32_t>& out) const
+{
+  out.clear();
+  if (nodes_.empty())
+    return;
+  const float r2 = radius * radius;
+  std::array<std::uint32_t, kMaxDepth> stack;
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& node = nodes_[stack[--top]];
+    if (node.axis < 0) {
+      for (std::uint32_t i = node.begin; i < node.end; ++i)
+        if ((points_[i] - center).squaredNorm() <= r2)
+          out.push_back(i);
+      continue;
+    }
+    const float c = center[node.axis];
+    // Push right first so the left subtree is visited first: a fixed, documented order.
+    if (c + radius >= node.split)
+      stack[top++] = node.end;
+    if (c - radius <= node.split)
+      stack[top++] = node.begin;
+  }
+}
+
+void
+BallPivotingIndex::nearestDistances(std::uint32_t i, unsigned k,
+                                    std::vector<float>& out) const
+{
+  out.clear();
+  k = static_cast<unsigned>(std::min<std::size_t>(k, points_.size() - 1));
+  if (k == 0 || points_.size() < 2)
+    return;
+  // Sorted list of the k best squared distances; k is small (the sampler uses ~6).
+  out.assign(k, std::numeric_limits<float>::infinity());
+  const Eigen::Vector3f& q = points_[i];
+  struct Entry
+  {
+    std::uint32_t node;
+    float plane_d2;
+  };
+  std::array<Entry, kMaxDepth> stack;
+  int top = 0;
+  stack[top++] = {0, 0.f};
+  while (top > 0) {
+    const Entry e = stack[--top];
+    if (e.plane_d2 > out[k - 1])
+      continue;
+    const Node& node = nodes_[e.node];
+    if (node.axis < 0) {
+      for (std::uint32_t j = node.begin; j < node.end; ++j) {
+        if (j == i)
+          continue;
+        const float d2 = (points_[j] - q).squaredNorm();
+        if (d2 < out[k - 1]) {
+          auto pos = std::upper_bound(out.begin(), out.end(), d2);
+          std::copy_backward(pos, out.end() - 1, out.end());
+          *pos = d2;
+        }
+      }
+      continue;
+    }
+    const float diff = q[node.axis] - node.split;
+    const std::uint32_t near_child = diff <= 0.f ? node.begin : node.end;
+    const std::uint32_t far_child = diff <= 0.f ? node.end : node.begin;
+    stack[top++] = {far_child, diff * diff}; // visited after the near side
+    stack[top++] = {near_child, 0.f};
+  }
+  for (float& d : out)
+    d = std::sqrt(d);
+}
+
+} // namespace pcl_consensus

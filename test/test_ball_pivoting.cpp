@@ -1,0 +1,377 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl_consensus/ball_pivoting.h>
+
+#include "cloud_generators.h"
+#include "mesh_checks.h"
+
+#include <pcl/io/ply_io.h>
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <set>
+#include <string>
+
+namespace {
+
+using namespace pcl_consensus;
+using pcl_consensus::test::Cloud;
+
+Triangles
+runBpa(const Cloud::ConstPtr& cloud, const std::vector<double>& radii)
+{
+  BallPivoting<pcl::PointNormal> bpa;
+  bpa.setInputCloud(cloud);
+  bpa.setRadii(radii);
+  Triangles tris;
+  EXPECT_TRUE(bpa.reconstructTriangles(tris));
+  return tris;
+}
+
+/** The guarantees of the issue, checked independently: manifold, oriented, no bow-tie,
+ * agreeing with the normals, circumradius ≤ ball radius, empty balls.
+ */
+void
+expectValidBpaMesh(const Cloud::ConstPtr& cloud, const Triangles& tris,
+                   const std::vector<double>& radii)
+{
+  ASSERT_FALSE(tris.empty());
+  const auto topo = test::countTopology(tris);
+  EXPECT_EQ(topo.degenerate_faces, 0u);
+  EXPECT_EQ(topo.nonmanifold_edges, 0u);
+  EXPECT_EQ(topo.same_direction_pairs, 0u);
+  EXPECT_EQ(topo.nonmanifold_vertices, 0u);
+  EXPECT_GE(test::normalAgreement(*cloud, tris), 0.999);
+  const auto balls = test::checkBalls<pcl::PointNormal>(cloud, tris, radii);
+  EXPECT_EQ(balls.circumradius_too_big, 0u);
+  EXPECT_EQ(balls.ball_not_empty, 0u);
+  for (const Triangle& t : tris)
+    for (int k = 0; k < 3; ++k)
+      ASSERT_LT(t[k], cloud->size());
+}
+
+double
+coverage(const Cloud& cloud, const Triangles& tris)
+{
+  std::set<VertexIndex> used;
+  for (const Triangle& t : tris)
+    used.insert(t.v.begin(), t.v.end());
+  return static_cast<double>(used.size()) / static_cast<double>(cloud.size());
+}
+
+TEST(BallPivoting, EvenSphereIsClosed)
+{
+  const std::size_t n = 3000;
+  auto cloud = test::evenSphere(n);
+  const double spacing = std::sqrt(4.0 * M_PI / static_cast<double>(n));
+  const std::vector<double> radii{1.2 * spacing};
+  const Triangles tris = runBpa(cloud, radii);
+  expectValidBpaMesh(cloud, tris, radii);
+  const auto topo = test::countTopology(tris);
+  EXPECT_EQ(topo.boundary_edges, 0u);
+  EXPECT_EQ(topo.vertices_used, n);
+  EXPECT_EQ(topo.euler, 2); // a closed genus-0 surface
+  EXPECT_EQ(tris.size(), 2 * n - 4);
+}
+
+TEST(BallPivoting, JitteredSphereRandomNormalsOrientation)
+{
+  // Inward normals flip every triangle: the ball rolls on the inside.
+  auto cloud = test::evenSphere(2000, 1.f, 0.2f, 7);
+  for (auto& p : *cloud) {
+    p.normal_x = -p.normal_x;
+    p.normal_y = -p.normal_y;
+    p.normal_z = -p.normal_z;
+  }
+  const double spacing = std::sqrt(4.0 * M_PI / 2000.0);
+  const std::vector<double> radii{1.5 * spacing};
+  const Triangles tris = runBpa(cloud, radii);
+  expectValidBpaMesh(cloud, tris, radii);
+  EXPECT_GT(coverage(*cloud, tris), 0.99);
+}
+
+TEST(BallPivoting, Torus)
+{
+  auto cloud = test::torus(150, 50);
+  const std::vector<double> radii{0.05};
+  const Triangles tris = runBpa(cloud, radii);
+  expectValidBpaMesh(cloud, tris, radii);
+  EXPECT_GT(coverage(*cloud, tris), 0.99);
+}
+
+TEST(BallPivoting, OpenPatch)
+{
+  auto cloud = test::openPatch(1.f, 0.02f);
+  const std::vector<double> radii{0.025};
+  const Triangles tris = runBpa(cloud, radii);
+  expectValidBpaMesh(cloud, tris, radii);
+  const auto topo = test::countTopology(tris);
+  EXPECT_GT(coverage(*cloud, tris), 0.99);
+  EXPECT_GT(topo.boundary_edges, 0u); // an open patch keeps its border
+  EXPECT_EQ(topo.euler, 1);           // one disc: no holes, no handles
+}
+
+TEST(BallPivoting, VariableDensityMultiRadiusCoversMore)
+{
+  auto cloud = test::variableDensityStrip(0.01f);
+  const std::vector<double> small{0.012};
+  const std::vector<double> multi{0.012, 0.025, 0.05, 0.1, 0.15};
+  const Triangles t_small = runBpa(cloud, small);
+  const Triangles t_multi = runBpa(cloud, multi);
+  expectValidBpaMesh(cloud, t_small, small);
+  expectValidBpaMesh(cloud, t_multi, multi);
+  const double c_small = coverage(*cloud, t_small), c_multi = coverage(*cloud, t_multi);
+  EXPECT_GT(c_multi, c_small + 0.05);
+  EXPECT_GT(c_multi, 0.98);
+  // The small ball's mesh is kept: multi-radius only adds to it.
+  EXPECT_GE(t_multi.size(), t_small.size());
+}
+
+TEST(BallPivoting, RadiusOrderDoesNotMatter)
+{
+  auto cloud = test::variableDensityStrip(0.02f, 1.f, 0.2f);
+  const Triangles a = runBpa(cloud, {0.025, 0.1, 0.05});
+  const Triangles b = runBpa(cloud, {0.1, 0.05, 0.025, 0.05});
+  EXPECT_EQ(a, b);
+}
+
+Cloud::Ptr
+loadBunny()
+{
+  const std::string dir = PCL_CONSENSUS_TEST_DATA_DIR;
+  if (!std::filesystem::is_directory(dir))
+    return nullptr;
+  Cloud::Ptr cloud(new Cloud);
+  if (pcl::io::loadPLYFile(dir + "/bunny_34834_normals.ply", *cloud) != 0)
+    return nullptr;
+  return cloud;
+}
+
+TEST(BallPivoting, Bunny)
+{
+  if (!std::filesystem::is_directory(PCL_CONSENSUS_TEST_DATA_DIR))
+    GTEST_SKIP() << "shared test data folder " << PCL_CONSENSUS_TEST_DATA_DIR
+                 << " is missing";
+  auto cloud = loadBunny();
+  ASSERT_TRUE(cloud) << "cannot read bunny_34834_normals.ply";
+  ASSERT_EQ(cloud->size(), 34834u);
+  const std::vector<double> single{0.0015};
+  const std::vector<double> multi{0.0015, 0.003, 0.006};
+  const Triangles t_single = runBpa(cloud, single);
+  const Triangles t_multi = runBpa(cloud, multi);
+  expectValidBpaMesh(cloud, t_single, single);
+  expectValidBpaMesh(cloud, t_multi, multi);
+  EXPECT_GT(coverage(*cloud, t_single), 0.97);
+  EXPECT_GT(coverage(*cloud, t_multi), coverage(*cloud, t_single));
+}
+
+TEST(BallPivoting, PolygonMeshAndPointsForms)
+{
+  auto cloud = test::openPatch(0.5f, 0.02f);
+  BallPivoting<pcl::PointNormal> bpa;
+  bpa.setInputCloud(cloud);
+  bpa.setRadius(0.025);
+  pcl::PolygonMesh mesh;
+  bpa.reconstruct(mesh);
+  ASSERT_FALSE(mesh.polygons.empty());
+  EXPECT_EQ(mesh.cloud.width * mesh.cloud.height, cloud->size());
+  Cloud points;
+  std::vector<pcl::Vertices> polygons;
+  bpa.reconstruct(points, polygons);
+  ASSERT_EQ(points.size(), cloud->size());
+  EXPECT_EQ(points[5].x, (*cloud)[5].x);
+  ASSERT_EQ(polygons.size(), mesh.polygons.size());
+  for (std::size_t i = 0; i < polygons.size(); ++i) {
+    ASSERT_EQ(polygons[i].vertices.size(), 3u);
+    EXPECT_EQ(polygons[i].vertices, mesh.polygons[i].vertices);
+  }
+  // Re-running the same object gives the same mesh.
+  pcl::PolygonMesh again;
+  bpa.reconstruct(again);
+  ASSERT_EQ(again.polygons.size(), mesh.polygons.size());
+  for (std::size_t i = 0; i < again.polygons.size(); ++i)
+    EXPECT_EQ(again.polygons[i].vertices, mesh.polygons[i].vertices);
+}
+
+TEST(BallPivoting, IndicesRestrictTheInput)
+{
+  auto cloud = test::openPatch(1.f, 0.02f);
+  pcl::IndicesPtr half(new pcl::Indices);
+  for (std::size_t i = 0; i < cloud->size(); ++i)
+    if ((*cloud)[i].x < 0.5f)
+      half->push_back(static_cast<int>(i));
+  BallPivoting<pcl::PointNormal> bpa;
+  bpa.setInputCloud(cloud);
+  bpa.setIndices(half);
+  bpa.setRadius(0.025);
+  Triangles tris;
+  ASSERT_TRUE(bpa.reconstructTriangles(tris));
+  ASSERT_FALSE(tris.empty());
+  const std::set<int> allowed(half->begin(), half->end());
+  for (const Triangle& t : tris)
+    for (int k = 0; k < 3; ++k)
+      EXPECT_TRUE(allowed.count(static_cast<int>(t[k])));
+  // Balls are empty of the indexed points only, so check topology here.
+  const auto topo = test::countTopology(tris);
+  EXPECT_EQ(topo.nonmanifold_edges, 0u);
+  EXPECT_EQ(topo.same_direction_pairs, 0u);
+  EXPECT_EQ(topo.nonmanifold_vertices, 0u);
+}
+
+TEST(BallPivoting, ErrorPathsGiveEmptyOutput)
+{
+  BallPivoting<pcl::PointNormal> bpa;
+  pcl::PolygonMesh mesh;
+  Triangles tris;
+  // No input at all.
+  bpa.setRadius(0.1);
+  bpa.reconstruct(mesh);
+  EXPECT_TRUE(mesh.polygons.empty());
+  EXPECT_FALSE(bpa.reconstructTriangles(tris));
+  Cloud points;
+  std::vector<pcl::Vertices> polygons;
+  bpa.reconstruct(points, polygons);
+  EXPECT_TRUE(polygons.empty());
+  // Empty cloud.
+  bpa.setInputCloud(Cloud::Ptr(new Cloud));
+  bpa.reconstruct(mesh);
+  EXPECT_TRUE(mesh.polygons.empty());
+  EXPECT_FALSE(bpa.reconstructTriangles(tris));
+  // Bad radii.
+  auto cloud = test::openPatch(0.3f, 0.02f);
+  bpa.setInputCloud(cloud);
+  for (double r : {0.0, -0.1, std::numeric_limits<double>::quiet_NaN(),
+                   std::numeric_limits<double>::infinity()}) {
+    bpa.setRadius(r);
+    bpa.reconstruct(mesh);
+    EXPECT_TRUE(mesh.polygons.empty()) << r;
+    EXPECT_EQ(mesh.cloud.data.size(), 0u) << r;
+    EXPECT_FALSE(bpa.reconstructTriangles(tris)) << r;
+    EXPECT_TRUE(tris.empty());
+  }
+  bpa.setRadii({});
+  EXPECT_FALSE(bpa.reconstructTriangles(tris));
+  bpa.setRadii({0.03, -1.0});
+  EXPECT_FALSE(bpa.reconstructTriangles(tris));
+  // Bad normal angle.
+  bpa.setRadius(0.03);
+  bpa.setMaxNormalAngle(0.0);
+  EXPECT_FALSE(bpa.reconstructTriangles(tris));
+  bpa.setMaxNormalAngle(M_PI / 2);
+  EXPECT_TRUE(bpa.reconstructTriangles(tris));
+  EXPECT_FALSE(tris.empty());
+  // Missing normals: zero, then NaN.
+  Cloud::Ptr no_normals(new Cloud(*cloud));
+  for (auto& p : *no_normals)
+    p.normal_x = p.normal_y = p.normal_z = 0.f;
+  bpa.setInputCloud(no_normals);
+  bpa.reconstruct(mesh);
+  EXPECT_TRUE(mesh.polygons.empty());
+  EXPECT_FALSE(bpa.reconstructTriangles(tris));
+  for (auto& p : *no_normals)
+    p.normal_x = p.normal_y = p.normal_z = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(bpa.reconstructTriangles(tris));
+  EXPECT_TRUE(tris.empty());
+  // The plain function rejects bad radii too.
+  BallPivotingIndex index;
+  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+  EXPECT_FALSE(ballPivot(index, {}, BallPivotingOptions(), tris));
+  EXPECT_FALSE(
+    ballPivot(index, {0.05, 0.02}, BallPivotingOptions(), tris)); // not ascending
+  EXPECT_TRUE(ballPivot(index, {0.03}, BallPivotingOptions(), tris));
+}
+
+TEST(BallPivoting, NanPointsAreSkipped)
+{
+  auto cloud = test::openPatch(0.5f, 0.02f);
+  (*cloud)[3].x = std::numeric_limits<float>::quiet_NaN();
+  (*cloud)[10].normal_z = std::numeric_limits<float>::quiet_NaN();
+  const Triangles tris = runBpa(cloud, {0.025});
+  ASSERT_FALSE(tris.empty());
+  for (const Triangle& t : tris) {
+    EXPECT_FALSE(t.contains(3));
+    EXPECT_FALSE(t.contains(10));
+  }
+}
+
+TEST(BallPivoting, PlainFunctionIsThreadSafeOnASharedIndex)
+{
+  auto cloud = test::torus(100, 40);
+  BallPivotingIndex index;
+  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+  const std::vector<std::vector<double>> runs{{0.05}, {0.06}, {0.05, 0.08}, {0.07}};
+  std::vector<Triangles> serial(runs.size()), parallel(runs.size());
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    ASSERT_TRUE(ballPivot(index, runs[i], BallPivotingOptions(), serial[i]));
+#pragma omp parallel for num_threads(2) schedule(dynamic, 1)
+  for (int i = 0; i < static_cast<int>(runs.size()); ++i)
+    ballPivot(index, runs[static_cast<std::size_t>(i)], BallPivotingOptions(),
+              parallel[static_cast<std::size_t>(i)]);
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    EXPECT_EQ(serial[i], parallel[i]);
+}
+
+template <typename PointT>
+void
+runOtherPointType()
+{
+  auto src = test::evenSphere(1000);
+  typename pcl::PointCloud<PointT>::Ptr cloud(new pcl::PointCloud<PointT>);
+  for (const auto& p : *src) {
+    PointT q;
+    q.getVector3fMap() = p.getVector3fMap();
+    q.getNormalVector3fMap() = p.getNormalVector3fMap();
+    cloud->push_back(q);
+  }
+  BallPivoting<PointT> bpa;
+  bpa.setInputCloud(cloud);
+  bpa.setRadius(1.2 * std::sqrt(4.0 * M_PI / 1000.0));
+  pcl::PolygonMesh mesh;
+  bpa.reconstruct(mesh);
+  EXPECT_EQ(mesh.polygons.size(), 2u * 1000u - 4u);
+}
+
+TEST(BallPivoting, OtherPointTypes)
+{
+  runOtherPointType<pcl::PointXYZRGBNormal>();
+  runOtherPointType<pcl::PointXYZINormal>();
+}
+
+TEST(BallPivotingIndex, RadiusSearchMatchesBruteForce)
+{
+  auto cloud = test::torus(60, 20);
+  BallPivotingIndex index;
+  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+  ASSERT_EQ(index.size(), cloud->size());
+  std::vector<std::uint32_t> found;
+  for (std::uint32_t q = 0; q < index.size(); q += 37) {
+    index.radiusSearch(index.point(q), 0.15f, found);
+    std::set<VertexIndex> got;
+    for (auto i : found)
+      got.insert(index.cloudIndex(i));
+    std::set<VertexIndex> want;
+    for (std::size_t i = 0; i < cloud->size(); ++i)
+      if (((*cloud)[i].getVector3fMap() - index.point(q)).squaredNorm() <= 0.15f * 0.15f)
+        want.insert(static_cast<VertexIndex>(i));
+    EXPECT_EQ(got, want);
+    std::vector<float> knn;
+    index.nearestDistances(q, 4, knn);
+    ASSERT_EQ(knn.size(), 4u);
+    std::vector<float> all;
+    for (std::size_t i = 0; i < cloud->size(); ++i)
+      if (i != index.cloudIndex(q))
+        all.push_back(((*cloud)[i].getVector3fMap() - index.point(q)).norm());
+    std::sort(all.begin(), all.end());
+    for (int k = 0; k < 4; ++k)
+      EXPECT_NEAR(knn[static_cast<std::size_t>(k)], all[static_cast<std::size_t>(k)],
+                  1e-6);
+  }
+}
+
+} // namespace

@@ -1,0 +1,177 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl_consensus/ball_pivoting_sampler.h>
+
+#include "cloud_generators.h"
+#include "mesh_checks.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace {
+
+using namespace pcl_consensus;
+using pcl_consensus::test::Cloud;
+using Sampler = BallPivotingSampler<pcl::PointNormal>;
+
+TEST(BallPivotingSampler, DerivedRadiiFollowTheRule)
+{
+  auto cloud = test::openPatch(1.f, 0.02f, 0.f, 0.f); // exact grid, spacing 0.02
+  Sampler sampler;
+  sampler.setInputCloud(cloud);
+  sampler.setNumberOfRadii(5);
+  ASSERT_TRUE(sampler.prepare());
+  const auto& radii = sampler.getSampleRadii();
+  ASSERT_EQ(radii.size(), 5u);
+  ASSERT_EQ(sampler.getNumberOfSamples(), 5u);
+  // 6-NN edge lengths on a grid of spacing s: s (4 neighbours) and s√2 (diagonals)
+  // inside, up to 2s on the border rows, which hold ~8% of the points here.
+  EXPECT_NEAR(radii.front(), 0.02, 1e-4);
+  EXPECT_GE(radii.back(), 0.02 * std::sqrt(2.0) - 1e-4);
+  EXPECT_LE(radii.back(), 0.04 + 1e-4);
+  for (std::size_t i = 1; i < radii.size(); ++i) {
+    EXPECT_GT(radii[i], radii[i - 1]);
+    // Geometric spacing (default): constant ratio.
+    EXPECT_NEAR(radii[i] / radii[i - 1], radii[1] / radii[0], 1e-9);
+  }
+}
+
+TEST(BallPivotingSampler, SpacingsAreDenserAtSmallRadii)
+{
+  const auto lin = Sampler::spreadRadii(1.0, 5.0, 5, Sampler::Spacing::linear);
+  const auto geo = Sampler::spreadRadii(1.0, 5.0, 5, Sampler::Spacing::geometric);
+  const auto quad = Sampler::spreadRadii(1.0, 5.0, 5, Sampler::Spacing::quadratic);
+  EXPECT_DOUBLE_EQ(lin[1] - lin[0], lin[4] - lin[3]);
+  for (const auto* r : {&lin, &geo, &quad}) {
+    EXPECT_DOUBLE_EQ(r->front(), 1.0);
+    EXPECT_NEAR(r->back(), 5.0, 1e-12);
+  }
+  EXPECT_LT(geo[1] - geo[0], geo[4] - geo[3]);
+  EXPECT_LT(quad[1] - quad[0], quad[4] - quad[3]);
+  EXPECT_EQ(Sampler::spreadRadii(2.0, 3.0, 1, Sampler::Spacing::linear),
+            std::vector<double>{2.0});
+}
+
+TEST(BallPivotingSampler, ExplicitRadiiAndRange)
+{
+  auto cloud = test::openPatch(0.5f, 0.02f);
+  Sampler sampler;
+  sampler.setInputCloud(cloud);
+  sampler.setRadiusRange(0.02, 0.04);
+  sampler.setNumberOfRadii(3);
+  sampler.setSpacing(Sampler::Spacing::linear);
+  ASSERT_TRUE(sampler.prepare());
+  EXPECT_EQ(sampler.getSampleRadii(), (std::vector<double>{0.02, 0.03, 0.04}));
+  sampler.setRadii({0.05, 0.025});
+  ASSERT_TRUE(sampler.prepare());
+  EXPECT_EQ(sampler.getSampleRadii(), (std::vector<double>{0.05, 0.025}));
+  // Each sample is exactly a single-radius BallPivoting run.
+  Triangles sample, direct;
+  sampler.generateSample(1, sample);
+  BallPivoting<pcl::PointNormal> bpa;
+  bpa.setInputCloud(cloud);
+  bpa.setRadius(0.025);
+  ASSERT_TRUE(bpa.reconstructTriangles(direct));
+  EXPECT_EQ(sample, direct);
+  sampler.generateSample(7, sample); // out of range: empty
+  EXPECT_TRUE(sample.empty());
+}
+
+TEST(BallPivotingSampler, SamplesAreValidMeshes)
+{
+  auto cloud = test::torus(100, 36);
+  Sampler sampler;
+  sampler.setInputCloud(cloud);
+  sampler.setNumberOfRadii(4);
+  ASSERT_TRUE(sampler.prepare());
+  Triangles sample;
+  for (std::size_t i = 0; i < sampler.getNumberOfSamples(); ++i) {
+    sampler.generateSample(i, sample);
+    ASSERT_FALSE(sample.empty()) << "radius " << sampler.getSampleRadii()[i];
+    const auto topo = test::countTopology(sample);
+    EXPECT_EQ(topo.nonmanifold_edges, 0u);
+    EXPECT_EQ(topo.same_direction_pairs, 0u);
+    EXPECT_EQ(topo.nonmanifold_vertices, 0u);
+    EXPECT_GE(test::normalAgreement(*cloud, sample), 0.999);
+  }
+}
+
+TEST(BallPivotingSampler, SameVotesForOneAndTwoThreads)
+{
+  auto cloud = test::variableDensityStrip(0.015f, 1.f, 0.25f);
+  Sampler sampler;
+  sampler.setInputCloud(cloud);
+  sampler.setNumberOfRadii(6);
+  TriangleVotes one, two;
+  ASSERT_TRUE(sampler.vote(one, 1));
+  ASSERT_TRUE(sampler.vote(two, 2));
+  EXPECT_EQ(one.getNumberOfSamples(), 6u);
+  EXPECT_EQ(two.getNumberOfSamples(), 6u);
+  ASSERT_GT(one.size(), 0u);
+  const auto a = one.getCandidates(), b = two.getCandidates();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].triangle, b[i].triangle);
+    EXPECT_EQ(a[i].votes, b[i].votes);
+  }
+  // Consecutive radii agree on most triangles: some get several votes.
+  EXPECT_GT(one.getMaxVotes(), 1u);
+}
+
+TEST(BallPivotingSampler, IndicesAreRespected)
+{
+  auto cloud = test::openPatch(1.f, 0.02f);
+  pcl::IndicesPtr some(new pcl::Indices);
+  for (std::size_t i = 0; i < cloud->size(); ++i)
+    if ((*cloud)[i].y > 0.5f)
+      some->push_back(static_cast<int>(i));
+  Sampler sampler;
+  sampler.setInputCloud(cloud);
+  sampler.setIndices(some);
+  sampler.setNumberOfRadii(2);
+  ASSERT_TRUE(sampler.prepare());
+  Triangles sample;
+  sampler.generateSample(0, sample);
+  ASSERT_FALSE(sample.empty());
+  for (const Triangle& t : sample)
+    for (int k = 0; k < 3; ++k)
+      EXPECT_GT((*cloud)[t[k]].y, 0.5f);
+}
+
+TEST(BallPivotingSampler, BadInputFailsPrepare)
+{
+  Sampler sampler;
+  EXPECT_FALSE(sampler.prepare()); // no input
+  sampler.setInputCloud(Cloud::Ptr(new Cloud));
+  EXPECT_FALSE(sampler.prepare()); // empty
+  TriangleVotes votes;
+  EXPECT_FALSE(sampler.vote(votes, 1));
+  EXPECT_EQ(votes.size(), 0u);
+  auto cloud = test::openPatch(0.3f, 0.02f);
+  sampler.setInputCloud(cloud);
+  sampler.setRadii({0.02, std::numeric_limits<double>::quiet_NaN()});
+  EXPECT_FALSE(sampler.prepare());
+  sampler.setRadii({});
+  sampler.setRadiusRange(0.05, 0.01);
+  EXPECT_FALSE(sampler.prepare());
+  sampler.setRadiusRange(0.0, 0.0);
+  sampler.setNumberOfRadii(0);
+  EXPECT_FALSE(sampler.prepare());
+  sampler.setNumberOfRadii(3);
+  sampler.setPercentiles(0.9, 0.1);
+  EXPECT_FALSE(sampler.prepare());
+  sampler.setPercentiles(0.01, 0.99);
+  EXPECT_TRUE(sampler.prepare());
+  Cloud::Ptr no_normals(new Cloud(*cloud));
+  for (auto& p : *no_normals)
+    p.normal_x = p.normal_y = p.normal_z = 0.f;
+  sampler.setInputCloud(no_normals);
+  EXPECT_FALSE(sampler.prepare());
+  EXPECT_EQ(sampler.getNumberOfSamples(), 0u);
+}
+
+} // namespace
