@@ -1,0 +1,416 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl_consensus/geometry.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace pcl_consensus {
+namespace geometry {
+
+namespace {
+
+using V = Eigen::Vector3d;
+
+/** What a (scaled) triangle is once the tolerance is applied. */
+enum class Shape
+{
+  Triangle,
+  Segment,
+  Point
+};
+
+/** Classify triangle p under tolerance tol (absolute, in the scaled frame). A Segment is
+ * returned as its longest edge (s0, s1): the third vertex is within tol of it and, the
+ * edge being the longest, projects inside it. A Point is returned as s0 = s1 = p[0].
+ */
+Shape
+classifyShape(const V (&p)[3], double tol, V& s0, V& s1)
+{
+  const V e[3] = {p[1] - p[0], p[2] - p[1], p[0] - p[2]};
+  const double l2[3] = {e[0].squaredNorm(), e[1].squaredNorm(), e[2].squaredNorm()};
+  const int k = (l2[0] >= l2[1] && l2[0] >= l2[2]) ? 0 : (l2[1] >= l2[2] ? 1 : 2);
+  const double lmax = std::sqrt(l2[k]);
+  if (lmax <= tol) {
+    s0 = s1 = p[0];
+    return Shape::Point;
+  }
+  // |e_k × e_{k+1}| = 2A = lmax · height over the longest edge.
+  const double twice_area = e[k].cross(e[(k + 1) % 3]).norm();
+  if (twice_area <= tol * lmax) {
+    s0 = p[k];
+    s1 = p[(k + 1) % 3];
+    return Shape::Segment;
+  }
+  return Shape::Triangle;
+}
+
+bool
+isFlat(const V& x0, const V& x1, const V& x2, double tol)
+{
+  const V p[3] = {x0, x1, x2};
+  V s0, s1;
+  return classifyShape(p, tol, s0, s1) != Shape::Triangle;
+}
+
+/** Does \a axis separate the two point triples by more than tol·|axis|? Sound for any
+ * axis (a gap along any direction bounds the distance from below), so zero or noisy
+ * cross products can only fail to separate, never separate wrongly. */
+inline bool
+separates(const V& axis, const V (&p)[3], const V (&q)[3], double tol)
+{
+  const double p0 = axis.dot(p[0]), p1 = axis.dot(p[1]), p2 = axis.dot(p[2]);
+  const double q0 = axis.dot(q[0]), q1 = axis.dot(q[1]), q2 = axis.dot(q[2]);
+  const double pmin = std::min(p0, std::min(p1, p2)),
+               pmax = std::max(p0, std::max(p1, p2));
+  const double qmin = std::min(q0, std::min(q1, q2)),
+               qmax = std::max(q0, std::max(q1, q2));
+  const double slack = tol * axis.norm();
+  return qmin - pmax > slack || pmin - qmax > slack;
+}
+
+/** Separating axis test of two closed triangles, at least one of them non-flat (then the
+ * axis set below is complete: the faces of their Minkowski difference). */
+bool
+satIntersect(const V (&p)[3], const V (&q)[3], double tol)
+{
+  const V e[3] = {p[1] - p[0], p[2] - p[1], p[0] - p[2]};
+  const V f[3] = {q[1] - q[0], q[2] - q[1], q[0] - q[2]};
+  const V np = e[0].cross(p[2] - p[0]);
+  const V nq = f[0].cross(q[2] - q[0]);
+  if (separates(np, p, q, tol) || separates(nq, p, q, tol))
+    return false;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (separates(e[i].cross(f[j]), p, q, tol))
+        return false;
+  // In-plane edge normals: needed for coplanar pairs and for flat (segment) triangles.
+  for (int i = 0; i < 3; ++i) {
+    if (separates(np.cross(e[i]), p, q, tol) || separates(np.cross(f[i]), p, q, tol)
+        || separates(nq.cross(e[i]), p, q, tol) || separates(nq.cross(f[i]), p, q, tol))
+      return false;
+  }
+  return true;
+}
+
+inline double
+clamp01(double x)
+{
+  return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x);
+}
+
+/** Squared distance between segments [p1,q1] and [p2,q2] (Ericson, Real-Time Collision
+ * Detection §5.1.9); either may be a point. */
+double
+segmentSegmentDistance2(const V& p1, const V& q1, const V& p2, const V& q2)
+{
+  const V d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  constexpr double eps = std::numeric_limits<double>::min();
+  double s = 0.0, t = 0.0;
+  if (a <= eps && e <= eps)
+    return r.squaredNorm();
+  if (a <= eps) {
+    t = clamp01(f / e);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= eps) {
+      s = clamp01(-c / a);
+    } else {
+      const double b = d1.dot(d2);
+      const double denom = a * e - b * b;
+      s = denom > 0.0 ? clamp01((b * f - c * e) / denom) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = clamp01(-c / a);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = clamp01((b - c) / a);
+      }
+    }
+  }
+  return ((p1 + d1 * s) - (p2 + d2 * t)).squaredNorm();
+}
+
+/** Closed-set intersection of two scaled triples (triangles, flat or not), tolerance tol
+ * absolute in the scaled frame. */
+bool
+closedSetsIntersect(const V (&p)[3], const V (&q)[3], double tol)
+{
+  V a0, a1, b0, b1;
+  const Shape sp = classifyShape(p, tol, a0, a1);
+  const Shape sq = classifyShape(q, tol, b0, b1);
+  if (sp == Shape::Triangle || sq == Shape::Triangle) {
+    // A flat triangle is its longest edge (documented semantics of the tolerance).
+    const V ps[3] = {a0, a1, a1};
+    const V qs[3] = {b0, b1, b1};
+    return satIntersect(sp == Shape::Triangle ? p : ps, sq == Shape::Triangle ? q : qs,
+                        tol);
+  }
+  return segmentSegmentDistance2(a0, a1, b0, b1) <= tol * tol;
+}
+
+inline double
+maxExtent(const V& a, const V& b, const V& c)
+{
+  return (a.cwiseMax(b).cwiseMax(c) - a.cwiseMin(b).cwiseMin(c)).maxCoeff();
+}
+
+inline double
+cross2(double ax, double ay, double bx, double by)
+{
+  return ax * by - ay * bx;
+}
+
+/** Is direction x inside the closed wedge from p to q (counter-clockwise, angle < π),
+ * with an angular tolerance tol (radians, as a sine)? */
+inline bool
+inWedge(const Eigen::Vector2d& x, const Eigen::Vector2d& p, const Eigen::Vector2d& q,
+        double tol)
+{
+  const double nx = x.norm();
+  return cross2(p.x(), p.y(), x.x(), x.y()) >= -tol * p.norm() * nx
+         && cross2(x.x(), x.y(), q.x(), q.y()) >= -tol * nx * q.norm();
+}
+
+/** One shared vertex: A = (v,a,b), B = (v,c,d), offsets already relative to v and scaled
+ * so that the larger box extent is 1. */
+ClashType
+sharedVertexClash(const V& a, const V& b, const V& c, const V& d, double tol,
+                  double fold_angle)
+{
+  const V zero = V::Zero();
+  if (fold_angle >= 0.0 && !isFlat(zero, a, b, tol) && !isFlat(zero, c, d, tol)) {
+    const V n1 = a.cross(b), n2 = c.cross(d);
+    const double cosine = n1.dot(n2);
+    const double plane_angle = std::atan2(n1.cross(n2).norm(), std::abs(cosine));
+    if (plane_angle <= fold_angle + tol) {
+      // Nearly coplanar: overlap of the two wedges at v in the mean plane.
+      V m = n1.normalized() + (cosine < 0.0 ? -1.0 : 1.0) * n2.normalized();
+      m.normalize();
+      const V e1 = m.unitOrthogonal();
+      const V e2 = m.cross(e1);
+      Eigen::Vector2d pa(a.dot(e1), a.dot(e2)), pb(b.dot(e1), b.dot(e2));
+      Eigen::Vector2d pc(c.dot(e1), c.dot(e2)), pd(d.dot(e1), d.dot(e2));
+      if (cross2(pa.x(), pa.y(), pb.x(), pb.y()) < 0.0)
+        std::swap(pa, pb);
+      if (cross2(pc.x(), pc.y(), pd.x(), pd.y()) < 0.0)
+        std::swap(pc, pd);
+      // Two closed arcs shorter than π meet iff one contains an endpoint of the other.
+      const bool overlap = inWedge(pc, pa, pb, tol) || inWedge(pd, pa, pb, tol)
+                           || inWedge(pa, pc, pd, tol) || inWedge(pb, pc, pd, tol);
+      return overlap ? ClashType::SharedVertexOverlap : ClashType::None;
+    }
+  }
+  // Exact: T1 ∩ T2 ≠ {v} iff the edge opposite v of one meets the other (closed sets).
+  // Every vertex of the convex set T1 ∩ T2 other than v is a vertex of one triangle
+  // inside the other or an edge crossing; crossings of two edges through v other than at
+  // v imply collinear overlap, which again puts a vertex inside the other triangle.
+  const V ab[3] = {a, b, b}, cd[3] = {c, d, d};
+  const V t1[3] = {zero, a, b}, t2[3] = {zero, c, d};
+  if (closedSetsIntersect(ab, t2, tol) || closedSetsIntersect(cd, t1, tol))
+    return ClashType::SharedVertexOverlap;
+  return ClashType::None;
+}
+
+} // namespace
+
+Eigen::Vector3d
+triangleAreaVector(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                   const Eigen::Vector3d& c)
+{
+  return 0.5 * (b - a).cross(c - a);
+}
+
+Eigen::Vector3d
+triangleNormal(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+               const Eigen::Vector3d& c)
+{
+  const V n = (b - a).cross(c - a);
+  const double len = n.norm();
+  return len > 0.0 ? V(n / len) : V(V::Zero());
+}
+
+double
+triangleArea(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c)
+{
+  return triangleAreaVector(a, b, c).norm();
+}
+
+bool
+circumcenter(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+             Eigen::Vector3d& center)
+{
+  const V u = b - a, v = c - a;
+  const V w = u.cross(v);
+  const double w2 = w.squaredNorm();
+  if (!(w2 > 0.0))
+    return false;
+  center = a + (u.squaredNorm() * v - v.squaredNorm() * u).cross(w) / (2.0 * w2);
+  return true;
+}
+
+double
+circumradius(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c)
+{
+  const double area = triangleArea(a, b, c);
+  if (!(area > 0.0))
+    return std::numeric_limits<double>::infinity();
+  return (b - a).norm() * (c - b).norm() * (a - c).norm() / (4.0 * area);
+}
+
+double
+inradius(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c)
+{
+  const double perimeter = (b - a).norm() + (c - b).norm() + (a - c).norm();
+  if (!(perimeter > 0.0))
+    return 0.0;
+  return 2.0 * triangleArea(a, b, c) / perimeter;
+}
+
+double
+radiusRatio(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c)
+{
+  const double l0 = (b - a).norm(), l1 = (c - b).norm(), l2 = (a - c).norm();
+  const double denom = (l0 + l1 + l2) * l0 * l1 * l2;
+  if (!(denom > 0.0))
+    return 0.0;
+  const double area2 = triangleAreaVector(a, b, c).squaredNorm();
+  return clamp01(16.0 * area2 / denom);
+}
+
+double
+meanRatio(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c)
+{
+  const double sum
+    = (b - a).squaredNorm() + (c - b).squaredNorm() + (a - c).squaredNorm();
+  if (!(sum > 0.0))
+    return 0.0;
+  return clamp01(4.0 * std::sqrt(3.0) * triangleArea(a, b, c) / sum);
+}
+
+bool
+trianglesIntersect(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                   const Eigen::Vector3d& p2, const Eigen::Vector3d& q0,
+                   const Eigen::Vector3d& q1, const Eigen::Vector3d& q2,
+                   double relative_tolerance)
+{
+  const double rel = relative_tolerance > 0.0 ? relative_tolerance : 0.0;
+  if (!(p0.allFinite() && p1.allFinite() && p2.allFinite() && q0.allFinite()
+        && q1.allFinite() && q2.allFinite()))
+    return true; // non-finite input: conservatively a contact
+  const V lo_p = p0.cwiseMin(p1).cwiseMin(p2), hi_p = p0.cwiseMax(p1).cwiseMax(p2);
+  const V lo_q = q0.cwiseMin(q1).cwiseMin(q2), hi_q = q0.cwiseMax(q1).cwiseMax(q2);
+  const double extent = std::max((hi_p - lo_p).maxCoeff(), (hi_q - lo_q).maxCoeff());
+  const double tau = rel * extent;
+  for (int k = 0; k < 3; ++k)
+    if (lo_q[k] - hi_p[k] > tau || lo_p[k] - hi_q[k] > tau)
+      return false;
+  if (!(extent > 0.0)) // two coincident points
+    return true;
+  const double inv = 1.0 / extent;
+  const V o = lo_p.cwiseMin(lo_q);
+  const V p[3] = {(p0 - o) * inv, (p1 - o) * inv, (p2 - o) * inv};
+  const V q[3] = {(q0 - o) * inv, (q1 - o) * inv, (q2 - o) * inv};
+  return closedSetsIntersect(p, q, rel);
+}
+
+ClashType
+classifyClash(const Triangle& s, const Eigen::Vector3d& s0, const Eigen::Vector3d& s1,
+              const Eigen::Vector3d& s2, const Triangle& t, const Eigen::Vector3d& t0,
+              const Eigen::Vector3d& t1, const Eigen::Vector3d& t2, double fold_angle)
+{
+  if (s.isDegenerate() || t.isDegenerate())
+    return ClashType::None;
+  fold_angle = std::min(std::max(fold_angle, 0.0), 1.5707963267948966 /* π/2 */);
+  // Order the pair by canonical key so that the result never depends on argument order.
+  const bool swap = t.canonical() < s.canonical();
+  const Triangle& A = swap ? t : s;
+  const Triangle& B = swap ? s : t;
+  const V pa[3] = {swap ? t0 : s0, swap ? t1 : s1, swap ? t2 : s2};
+  const V pb[3] = {swap ? s0 : t0, swap ? s1 : t1, swap ? s2 : t2};
+
+  int in_b[3]; // for each vertex of A, its position in B or -1
+  int shared = 0;
+  for (int i = 0; i < 3; ++i) {
+    in_b[i] = -1;
+    for (int j = 0; j < 3; ++j)
+      if (A[i] == B[j])
+        in_b[i] = j;
+    shared += in_b[i] >= 0;
+  }
+  if (shared == 0)
+    return trianglesIntersect(pa[0], pa[1], pa[2], pb[0], pb[1], pb[2])
+             ? ClashType::Intersection
+             : ClashType::None;
+  if (shared == 3)
+    return ClashType::Duplicate;
+
+  // Shared vertices: work relative to one of them (A's copy), scaled by the larger box
+  // extent so that the tolerance is relative as in trianglesIntersect().
+  if (!(pa[0].allFinite() && pa[1].allFinite() && pa[2].allFinite() && pb[0].allFinite()
+        && pb[1].allFinite() && pb[2].allFinite()))
+    return shared == 1 ? ClashType::SharedVertexOverlap : ClashType::Fold; // conservative
+  const double extent
+    = std::max(maxExtent(pa[0], pa[1], pa[2]), maxExtent(pb[0], pb[1], pb[2]));
+  if (!(extent > 0.0))
+    return ClashType::None; // every vertex at one position: they meet only there
+  const double inv = 1.0 / extent;
+  const double tol = kIntersectionTolerance;
+
+  if (shared == 1) {
+    int i = 0;
+    while (in_b[i] < 0)
+      ++i;
+    const int j = in_b[i];
+    const V& v = pa[i];
+    const V a = (pa[(i + 1) % 3] - v) * inv, b = (pa[(i + 2) % 3] - v) * inv;
+    const V c = (pb[(j + 1) % 3] - v) * inv, d = (pb[(j + 2) % 3] - v) * inv;
+    return sharedVertexClash(a, b, c, d, tol, fold_angle);
+  }
+
+  // shared == 2: A = (a, b, c) with edge a-b shared, B's third vertex d.
+  int k = 0;
+  while (in_b[k] >= 0)
+    ++k;
+  int m = 0;
+  while (B[m] == A[0] || B[m] == A[1] || B[m] == A[2])
+    ++m;
+  const V& a = pa[(k + 1) % 3];
+  const V e = (pa[(k + 2) % 3] - a) * inv;
+  const double len = e.norm();
+  if (len <= tol)
+    return ClashType::None; // zero-length shared edge: no fold direction
+  const V ehat = e / len;
+  V u = (pa[k] - a) * inv;
+  V w = (pb[m] - a) * inv;
+  u -= u.dot(ehat) * ehat;
+  w -= w.dot(ehat) * ehat;
+  if (u.norm() <= tol || w.norm() <= tol)
+    return ClashType::None; // a flat triangle on the edge line meets the other on ab only
+  const double phi = std::atan2(u.cross(w).norm(), u.dot(w));
+  return phi <= fold_angle + tol ? ClashType::Fold : ClashType::None;
+}
+
+ClashType
+classifyClash(const Triangle& s, const Triangle& t,
+              const std::vector<Eigen::Vector3f>& positions, double fold_angle)
+{
+  const std::size_t n = positions.size();
+  for (int i = 0; i < 3; ++i)
+    if (s[i] >= n || t[i] >= n)
+      return ClashType::None;
+  return classifyClash(s, positions[s[0]].cast<double>(), positions[s[1]].cast<double>(),
+                       positions[s[2]].cast<double>(), t, positions[t[0]].cast<double>(),
+                       positions[t[1]].cast<double>(), positions[t[2]].cast<double>(),
+                       fold_angle);
+}
+
+} // namespace geometry
+} // namespace pcl_consensus

@@ -1,0 +1,467 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl_consensus/triangle_clash_filter.h>
+
+#include <pcl/console/print.h>
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+
+namespace pcl_consensus {
+
+namespace {
+
+/** Cell coordinate of a scaled value, clamped so that no cloud can overflow int64. */
+inline std::int64_t
+toCell(double v)
+{
+  constexpr double lim = 1e18;
+  if (!(v > -lim))
+    return static_cast<std::int64_t>(-lim);
+  if (!(v < lim))
+    return static_cast<std::int64_t>(lim);
+  return static_cast<std::int64_t>(std::floor(v));
+}
+
+inline std::size_t
+hashCell(std::int64_t x, std::int64_t y, std::int64_t z)
+{
+  std::uint64_t h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull;
+  h ^= static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4Full;
+  h ^= static_cast<std::uint64_t>(z) * 0x165667B19E3779F9ull;
+  h ^= h >> 29;
+  h *= 0xBF58476D1CE4E5B9ull;
+  h ^= h >> 32;
+  return static_cast<std::size_t>(h);
+}
+
+inline bool
+finite3(const Eigen::Vector3f& p)
+{
+  return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
+}
+
+/** Mean edge length of the (valid) triangles, visiting at most ~2^20 of them at an even
+ * stride so that reset() stays cheap on multi-million candidate sets. 0 if none. */
+template <typename Get>
+double
+meanEdgeLength(std::size_t count, Get get, const std::vector<Eigen::Vector3f>& positions)
+{
+  const std::size_t stride = count / (std::size_t(1) << 20) + 1;
+  double sum = 0.0;
+  std::size_t edges = 0;
+  const std::size_t n = positions.size();
+  for (std::size_t i = 0; i < count; i += stride) {
+    const Triangle& t = get(i);
+    if (t[0] >= n || t[1] >= n || t[2] >= n || t.isDegenerate())
+      continue;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3f& a = positions[t[k]];
+      const Eigen::Vector3f& b = positions[t[(k + 1) % 3]];
+      if (!finite3(a) || !finite3(b))
+        continue;
+      sum += (b.cast<double>() - a.cast<double>()).norm();
+      ++edges;
+    }
+  }
+  return edges > 0 ? sum / static_cast<double>(edges) : 0.0;
+}
+
+} // namespace
+
+// ---------------------------------------------------------------- TriangleBox
+
+TriangleBox
+TriangleBox::of(const Triangle& t, const std::vector<Eigen::Vector3f>& positions)
+{
+  TriangleBox box;
+  const Eigen::Vector3f& a = positions[t[0]];
+  const Eigen::Vector3f& b = positions[t[1]];
+  const Eigen::Vector3f& c = positions[t[2]];
+  for (int k = 0; k < 3; ++k) {
+    box.min[k] = std::min(a[k], std::min(b[k], c[k]));
+    box.max[k] = std::max(a[k], std::max(b[k], c[k]));
+  }
+  return box;
+}
+
+float
+TriangleBox::extent() const
+{
+  return std::max(max[0] - min[0], std::max(max[1] - min[1], max[2] - min[2]));
+}
+
+// ---------------------------------------------------------------- TriangleBoxGrid
+
+void
+TriangleBoxGrid::reset(double cell_size, const Eigen::Vector3d& origin)
+{
+  if (!(cell_size > 0.0) || !std::isfinite(cell_size))
+    cell_size = 1.0;
+  cell_size_ = cell_size;
+  inv_cell_ = 1.0 / cell_size;
+  origin_ = origin.allFinite() ? origin : Eigen::Vector3d::Zero();
+  if (table_.empty())
+    table_.resize(1024);
+  for (Cell& c : table_)
+    c.head = kNone;
+  used_ = 0;
+  entries_.clear();
+  large_.clear();
+  ids_.clear();
+  std::fill(stamp_.begin(), stamp_.end(), 0u);
+  current_stamp_ = 0;
+}
+
+bool
+TriangleBoxGrid::cellRange(const TriangleBox& box, std::int64_t lo[3],
+                           std::int64_t hi[3]) const
+{
+  // Grown by 4·rel·extent: two boxes within the clash tolerance τ = rel·max(extents)
+  // then overlap, with a factor 4 to spare for the rounding of the scaled coordinates.
+  const double margin = 4.0 * geometry::kIntersectionTolerance * box.extent();
+  double cells = 1.0;
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = toCell(((static_cast<double>(box.min[k]) - origin_[k]) - margin) * inv_cell_);
+    hi[k] = toCell(((static_cast<double>(box.max[k]) - origin_[k]) + margin) * inv_cell_);
+    cells *= static_cast<double>(hi[k] - lo[k]) + 1.0;
+  }
+  return cells <= static_cast<double>(max_cells_);
+}
+
+std::size_t
+TriangleBoxGrid::findSlot(std::int64_t x, std::int64_t y, std::int64_t z) const
+{
+  assert(!table_.empty() && (table_.size() & (table_.size() - 1)) == 0);
+  const std::size_t mask = table_.size() - 1;
+  std::size_t i = hashCell(x, y, z) & mask;
+  while (table_[i].head != kNone
+         && !(table_[i].x == x && table_[i].y == y && table_[i].z == z))
+    i = (i + 1) & mask;
+  return i;
+}
+
+void
+TriangleBoxGrid::growTable()
+{
+  std::vector<Cell> old;
+  old.swap(table_);
+  table_.assign(old.size() * 2, Cell{0, 0, 0, kNone});
+  for (const Cell& c : old)
+    if (c.head != kNone)
+      table_[findSlot(c.x, c.y, c.z)] = c;
+}
+
+void
+TriangleBoxGrid::insert(std::uint32_t id, const TriangleBox& box)
+{
+  assert(id != kNone);
+  ids_.push_back(id);
+  if (id >= stamp_.size())
+    stamp_.resize(static_cast<std::size_t>(id) + 1, 0u);
+  std::int64_t lo[3], hi[3];
+  if (!cellRange(box, lo, hi)) {
+    large_.push_back(id);
+    return;
+  }
+  for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
+    for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
+      for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
+        const std::size_t slot = findSlot(x, y, z);
+        Cell& cell = table_[slot];
+        if (cell.head == kNone) {
+          cell.x = x;
+          cell.y = y;
+          cell.z = z;
+          ++used_;
+        }
+        entries_.push_back({id, cell.head});
+        cell.head = static_cast<std::uint32_t>(entries_.size() - 1);
+        if (2 * used_ > table_.size())
+          growTable(); // load ≤ 0.5 keeps probes short
+      }
+}
+
+inline void
+TriangleBoxGrid::mark(std::uint32_t id, std::vector<std::uint32_t>& out)
+{
+  if (stamp_[id] != current_stamp_) {
+    stamp_[id] = current_stamp_;
+    out.push_back(id);
+  }
+}
+
+void
+TriangleBoxGrid::query(const TriangleBox& box, std::vector<std::uint32_t>& out)
+{
+  out.clear();
+  if (ids_.empty())
+    return;
+  if (++current_stamp_ == 0) { // wrapped after 2^32 queries: restart the stamps
+    std::fill(stamp_.begin(), stamp_.end(), 0u);
+    current_stamp_ = 1;
+  }
+  for (const std::uint32_t id : large_)
+    mark(id, out);
+  std::int64_t lo[3], hi[3];
+  if (!cellRange(box, lo, hi)) {
+    for (const std::uint32_t id : ids_)
+      mark(id, out);
+    return;
+  }
+  for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
+    for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
+      for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
+        const Cell& cell = table_[findSlot(x, y, z)];
+        for (std::uint32_t e = cell.head; e != kNone; e = entries_[e].next)
+          mark(entries_[e].id, out);
+      }
+}
+
+// ---------------------------------------------------------------- TriangleClashFilter
+
+TriangleClashFilter::TriangleClashFilter(std::vector<Eigen::Vector3f> positions) :
+  positions_(std::move(positions))
+{
+  finite_.resize(positions_.size());
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
+  Eigen::Vector3d hi = Eigen::Vector3d::Constant(std::numeric_limits<double>::lowest());
+  for (std::size_t i = 0; i < positions_.size(); ++i) {
+    finite_[i] = finite3(positions_[i]) ? 1 : 0;
+    if (finite_[i]) {
+      lo = lo.cwiseMin(positions_[i].cast<double>());
+      hi = hi.cwiseMax(positions_[i].cast<double>());
+    }
+  }
+  if (lo.x() <= hi.x()) {
+    origin_ = lo;
+    const double extent = (hi - lo).maxCoeff();
+    fallback_cell_ = extent > 0.0 ? extent / 64.0 : 1.0;
+  }
+  grid_.reset(fallback_cell_, origin_);
+}
+
+void
+TriangleClashFilter::setFoldAngle(double radians)
+{
+  if (!(radians >= 0.0) || radians > 1.5707963267948966) {
+    PCL_WARN(
+      "[pcl_consensus::%s::setFoldAngle] fold angle %g outside [0, pi/2], clamped.\n",
+      getClassName().c_str(), radians);
+    radians = radians > 0.0 ? 1.5707963267948966 : 0.0;
+  }
+  fold_angle_ = radians;
+}
+
+bool
+TriangleClashFilter::valid(const Triangle& t) const
+{
+  const std::size_t n = positions_.size();
+  return t[0] < n && t[1] < n && t[2] < n && finite_[t[0]] && finite_[t[1]]
+         && finite_[t[2]];
+}
+
+void
+TriangleClashFilter::warnInvalid(const Triangle& t, const char* where)
+{
+  if (warned_)
+    return;
+  warned_ = true;
+  PCL_WARN("[pcl_consensus::%s::%s] triangle (%u, %u, %u) has an index out of range "
+           "(%zu positions) or a non-finite position; rejected (reported once).\n",
+           getClassName().c_str(), where, t[0], t[1], t[2], positions_.size());
+}
+
+void
+TriangleClashFilter::reset(const std::vector<VotedTriangle>& candidates)
+{
+  mesh_.clear();
+  pair_tests_ = 0;
+  rejections_ = 0;
+  last_clash_ = geometry::ClashType::None;
+  warned_ = false;
+  double cell = cell_size_;
+  if (!(cell > 0.0)) {
+    const double mean = meanEdgeLength(
+      candidates.size(),
+      [&](std::size_t i) -> const Triangle& { return candidates[i].triangle; },
+      positions_);
+    cell = mean > 0.0 ? cell_size_factor_ * mean : fallback_cell_;
+  }
+  grid_.reset(cell, origin_);
+}
+
+geometry::ClashType
+TriangleClashFilter::clashWithMesh(const Triangle& t)
+{
+  grid_.query(TriangleBox::of(t, positions_), near_);
+  for (const std::uint32_t id : near_) {
+    ++pair_tests_;
+    const geometry::ClashType c
+      = geometry::classifyClash(t, mesh_[id], positions_, fold_angle_);
+    if (c != geometry::ClashType::None)
+      return c;
+  }
+  return geometry::ClashType::None;
+}
+
+bool
+TriangleClashFilter::accept(const Triangle* tris, std::size_t n)
+{
+  last_clash_ = geometry::ClashType::None;
+  if (!tris || n == 0 || n > 2) {
+    PCL_ERROR("[pcl_consensus::%s::accept] expected 1 or 2 triangles, got %zu.\n",
+              getClassName().c_str(), tris ? n : std::size_t(0));
+    ++rejections_;
+    return false;
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (!valid(tris[i])) {
+      warnInvalid(tris[i], "accept");
+      ++rejections_;
+      return false;
+    }
+  if (n == 2) {
+    ++pair_tests_;
+    last_clash_ = geometry::classifyClash(tris[0], tris[1], positions_, fold_angle_);
+    if (last_clash_ != geometry::ClashType::None) {
+      ++rejections_;
+      return false;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    last_clash_ = clashWithMesh(tris[i]);
+    if (last_clash_ != geometry::ClashType::None) {
+      ++rejections_;
+      return false;
+    }
+  }
+  return true;
+}
+
+void
+TriangleClashFilter::insert(const Triangle& t)
+{
+  if (!valid(t)) {
+    warnInvalid(t, "insert");
+    return;
+  }
+  grid_.insert(static_cast<std::uint32_t>(mesh_.size()), TriangleBox::of(t, positions_));
+  mesh_.push_back(t);
+}
+
+// ---------------------------------------------------------------- counting
+
+namespace {
+
+/** Valid faces for counting: in range, no repeated index, finite positions. */
+std::vector<std::uint8_t>
+validFaces(const std::vector<Eigen::Vector3f>& positions, const Triangles& faces,
+           const char* who)
+{
+  std::vector<std::uint8_t> ok(faces.size(), 0);
+  const std::size_t n = positions.size();
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    const Triangle& t = faces[i];
+    ok[i] = t[0] < n && t[1] < n && t[2] < n && !t.isDegenerate()
+            && finite3(positions[t[0]]) && finite3(positions[t[1]])
+            && finite3(positions[t[2]]);
+    bad += !ok[i];
+  }
+  if (bad > 0)
+    PCL_WARN("[pcl_consensus::%s] %zu of %zu faces have a repeated or out-of-range index "
+             "or a non-finite position; they are skipped.\n",
+             who, bad, faces.size());
+  return ok;
+}
+
+std::size_t
+finish(std::vector<std::uint8_t>& flags, std::vector<std::uint8_t>* clashing)
+{
+  const std::size_t count
+    = static_cast<std::size_t>(std::count(flags.begin(), flags.end(), std::uint8_t(1)));
+  if (clashing)
+    clashing->swap(flags);
+  return count;
+}
+
+} // namespace
+
+std::size_t
+countClashingFaces(const std::vector<Eigen::Vector3f>& positions, const Triangles& faces,
+                   std::vector<std::uint8_t>* clashing, double fold_angle,
+                   double cell_size)
+{
+  const std::vector<std::uint8_t> ok = validFaces(positions, faces, "countClashingFaces");
+  std::vector<std::uint8_t> flags(faces.size(), 0);
+  if (faces.size() >= std::size_t(0xFFFFFFFFu)) {
+    PCL_ERROR("[pcl_consensus::countClashingFaces] too many faces (%zu).\n",
+              faces.size());
+    return finish(flags, clashing);
+  }
+  // Cell size and origin from the valid faces.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
+  std::vector<TriangleBox> boxes(faces.size());
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    if (ok[i]) {
+      boxes[i] = TriangleBox::of(faces[i], positions);
+      lo
+        = lo.cwiseMin(Eigen::Vector3d(boxes[i].min[0], boxes[i].min[1], boxes[i].min[2]));
+    }
+  if (!(lo.x() < std::numeric_limits<double>::max()))
+    return finish(flags, clashing); // no valid face
+  if (!(cell_size > 0.0)) {
+    const double mean = meanEdgeLength(
+      faces.size(), [&](std::size_t i) -> const Triangle& { return faces[i]; },
+      positions);
+    cell_size = mean > 0.0 ? 2.0 * mean : 1.0;
+  }
+  TriangleBoxGrid grid;
+  grid.reset(cell_size, lo);
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    if (ok[i])
+      grid.insert(static_cast<std::uint32_t>(i), boxes[i]);
+  // Each unordered pair is tested once, from its smaller id; a pair whose two faces are
+  // already flagged cannot change the result and is skipped.
+  std::vector<std::uint32_t> near;
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    if (!ok[i])
+      continue;
+    grid.query(boxes[i], near);
+    for (const std::uint32_t j : near) {
+      if (j <= i || (flags[i] && flags[j]))
+        continue;
+      if (geometry::classifyClash(faces[i], faces[j], positions, fold_angle)
+          != geometry::ClashType::None)
+        flags[i] = flags[j] = 1;
+    }
+  }
+  return finish(flags, clashing);
+}
+
+std::size_t
+countClashingFacesBruteForce(const std::vector<Eigen::Vector3f>& positions,
+                             const Triangles& faces, std::vector<std::uint8_t>* clashing,
+                             double fold_angle)
+{
+  const std::vector<std::uint8_t> ok
+    = validFaces(positions, faces, "countClashingFacesBruteForce");
+  std::vector<std::uint8_t> flags(faces.size(), 0);
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    if (!ok[i])
+      continue;
+    for (std::size_t j = i + 1; j < faces.size(); ++j)
+      if (ok[j]
+          && geometry::classifyClash(faces[i], faces[j], positions, fold_angle)
+               != geometry::ClashType::None)
+        flags[i] = flags[j] = 1;
+  }
+  return finish(flags, clashing);
+}
+
+} // namespace pcl_consensus
