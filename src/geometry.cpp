@@ -35,14 +35,13 @@ classifyShape(const V (&p)[3], double tol, V& s0, V& s1)
   const V e[3] = {p[1] - p[0], p[2] - p[1], p[0] - p[2]};
   const double l2[3] = {e[0].squaredNorm(), e[1].squaredNorm(), e[2].squaredNorm()};
   const int k = (l2[0] >= l2[1] && l2[0] >= l2[2]) ? 0 : (l2[1] >= l2[2] ? 1 : 2);
-  const double lmax = std::sqrt(l2[k]);
-  if (lmax <= tol) {
+  const double tol2 = tol * tol;
+  if (l2[k] <= tol2) {
     s0 = s1 = p[0];
     return Shape::Point;
   }
-  // |e_k × e_{k+1}| = 2A = lmax · height over the longest edge.
-  const double twice_area = e[k].cross(e[(k + 1) % 3]).norm();
-  if (twice_area <= tol * lmax) {
+  // |e_k × e_{k+1}| = 2A = lmax · height over the longest edge (squared: no sqrt).
+  if (e[k].cross(e[(k + 1) % 3]).squaredNorm() <= tol2 * l2[k]) {
     s0 = p[k];
     s1 = p[(k + 1) % 3];
     return Shape::Segment;
@@ -50,12 +49,26 @@ classifyShape(const V (&p)[3], double tol, V& s0, V& s1)
   return Shape::Triangle;
 }
 
-bool
-isFlat(const V& x0, const V& x1, const V& x2, double tol)
+/** classifyShape() != Triangle for (0, a, b), whose area vector a×b is \a n. */
+inline bool
+isFlatAtOrigin(const V& a, const V& b, const V& n, double tol)
 {
-  const V p[3] = {x0, x1, x2};
-  V s0, s1;
-  return classifyShape(p, tol, s0, s1) != Shape::Triangle;
+  const double l2
+    = std::max(a.squaredNorm(), std::max(b.squaredNorm(), (b - a).squaredNorm()));
+  return n.squaredNorm() <= tol * tol * l2;
+}
+
+/** tan of min(angle, just below π/2), cached per thread: the fold angle is a parameter
+ * that rarely changes, and tan costs as much as the rest of a shared-edge test. */
+inline double
+cachedTan(double angle)
+{
+  thread_local double last_angle = -1.0, last_tan = 0.0;
+  if (angle != last_angle) {
+    last_angle = angle;
+    last_tan = std::tan(std::min(angle, 1.5707963267948966 - 1e-12));
+  }
+  return last_tan;
 }
 
 /** Does \a axis separate the two point triples by more than tol·|axis|? Sound for any
@@ -70,8 +83,9 @@ separates(const V& axis, const V (&p)[3], const V (&q)[3], double tol)
                pmax = std::max(p0, std::max(p1, p2));
   const double qmin = std::min(q0, std::min(q1, q2)),
                qmax = std::max(q0, std::max(q1, q2));
-  const double slack = tol * axis.norm();
-  return qmin - pmax > slack || pmin - qmax > slack;
+  const double gap = std::max(qmin - pmax, pmin - qmax);
+  // gap > tol·|axis|, squared to avoid a sqrt per axis.
+  return gap > 0.0 && gap * gap > tol * tol * axis.squaredNorm();
 }
 
 /** Separating axis test of two closed triangles, at least one of them non-flat (then the
@@ -143,6 +157,10 @@ segmentSegmentDistance2(const V& p1, const V& q1, const V& p2, const V& q2)
 bool
 closedSetsIntersect(const V (&p)[3], const V (&q)[3], double tol)
 {
+  // The two plane axes first: sound for any shape, and they reject most pairs cheaply.
+  if (separates((p[1] - p[0]).cross(p[2] - p[0]), p, q, tol)
+      || separates((q[1] - q[0]).cross(q[2] - q[0]), p, q, tol))
+    return false;
   V a0, a1, b0, b1;
   const Shape sp = classifyShape(p, tol, a0, a1);
   const Shape sq = classifyShape(q, tol, b0, b1);
@@ -162,21 +180,16 @@ maxExtent(const V& a, const V& b, const V& c)
   return (a.cwiseMax(b).cwiseMax(c) - a.cwiseMin(b).cwiseMin(c)).maxCoeff();
 }
 
-inline double
-cross2(double ax, double ay, double bx, double by)
-{
-  return ax * by - ay * bx;
-}
-
-/** Is direction x inside the closed wedge from p to q (counter-clockwise, angle < π),
- * with an angular tolerance tol (radians, as a sine)? */
+/** Is direction x inside the closed wedge from p to q (counter-clockwise about n, angle
+ * < π), with an angular tolerance tol (as a sine)? All in 3D: the 2D cross product in the
+ * plane ⊥ n is the triple product with n; squared comparisons, no sqrt. */
 inline bool
-inWedge(const Eigen::Vector2d& x, const Eigen::Vector2d& p, const Eigen::Vector2d& q,
-        double tol)
+inWedge(const V& x, const V& p, const V& q, const V& n, double tol)
 {
-  const double nx = x.norm();
-  return cross2(p.x(), p.y(), x.x(), x.y()) >= -tol * p.norm() * nx
-         && cross2(x.x(), x.y(), q.x(), q.y()) >= -tol * nx * q.norm();
+  const double tol2n2x2 = tol * tol * n.squaredNorm() * x.squaredNorm();
+  const double s1 = p.cross(x).dot(n), s2 = x.cross(q).dot(n);
+  return (s1 >= 0.0 || s1 * s1 <= tol2n2x2 * p.squaredNorm())
+         && (s2 >= 0.0 || s2 * s2 <= tol2n2x2 * q.squaredNorm());
 }
 
 /** One shared vertex: A = (v,a,b), B = (v,c,d), offsets already relative to v and scaled
@@ -186,25 +199,24 @@ sharedVertexClash(const V& a, const V& b, const V& c, const V& d, double tol,
                   double fold_angle)
 {
   const V zero = V::Zero();
-  if (fold_angle >= 0.0 && !isFlat(zero, a, b, tol) && !isFlat(zero, c, d, tol)) {
-    const V n1 = a.cross(b), n2 = c.cross(d);
+  const V n1 = a.cross(b), n2 = c.cross(d);
+  if (!isFlatAtOrigin(a, b, n1, tol) && !isFlatAtOrigin(c, d, n2, tol)) {
+    // Angle between the (unoriented) planes ≤ fold angle (+ tol), without atan2:
+    // |n1×n2| ≤ tan(angle)·|n1·n2|.
     const double cosine = n1.dot(n2);
-    const double plane_angle = std::atan2(n1.cross(n2).norm(), std::abs(cosine));
-    if (plane_angle <= fold_angle + tol) {
-      // Nearly coplanar: overlap of the two wedges at v in the mean plane.
-      V m = n1.normalized() + (cosine < 0.0 ? -1.0 : 1.0) * n2.normalized();
-      m.normalize();
-      const V e1 = m.unitOrthogonal();
-      const V e2 = m.cross(e1);
-      Eigen::Vector2d pa(a.dot(e1), a.dot(e2)), pb(b.dot(e1), b.dot(e2));
-      Eigen::Vector2d pc(c.dot(e1), c.dot(e2)), pd(d.dot(e1), d.dot(e2));
-      if (cross2(pa.x(), pa.y(), pb.x(), pb.y()) < 0.0)
+    const double t = cachedTan(fold_angle + tol);
+    if (n1.cross(n2).squaredNorm() <= t * t * cosine * cosine) {
+      // Nearly coplanar: overlap of the two wedges at v seen along the mean normal.
+      const double l1 = n1.norm(), l2 = n2.norm();
+      const V m = n1 * l2 + (cosine < 0.0 ? -l1 : l1) * n2;
+      V pa = a, pb = b, pc = c, pd = d;
+      if (n1.dot(m) < 0.0)
         std::swap(pa, pb);
-      if (cross2(pc.x(), pc.y(), pd.x(), pd.y()) < 0.0)
+      if (n2.dot(m) < 0.0)
         std::swap(pc, pd);
       // Two closed arcs shorter than π meet iff one contains an endpoint of the other.
-      const bool overlap = inWedge(pc, pa, pb, tol) || inWedge(pd, pa, pb, tol)
-                           || inWedge(pa, pc, pd, tol) || inWedge(pb, pc, pd, tol);
+      const bool overlap = inWedge(pc, pa, pb, m, tol) || inWedge(pd, pa, pb, m, tol)
+                           || inWedge(pa, pc, pd, m, tol) || inWedge(pb, pc, pd, m, tol);
       return overlap ? ClashType::SharedVertexOverlap : ClashType::None;
     }
   }
@@ -392,10 +404,13 @@ classifyClash(const Triangle& s, const Eigen::Vector3d& s0, const Eigen::Vector3
   V w = (pb[m] - a) * inv;
   u -= u.dot(ehat) * ehat;
   w -= w.dot(ehat) * ehat;
-  if (u.norm() <= tol || w.norm() <= tol)
+  if (u.squaredNorm() <= tol * tol || w.squaredNorm() <= tol * tol)
     return ClashType::None; // a flat triangle on the edge line meets the other on ab only
-  const double phi = std::atan2(u.cross(w).norm(), u.dot(w));
-  return phi <= fold_angle + tol ? ClashType::Fold : ClashType::None;
+  // φ = angle(u, w) ≤ fold angle (+ tol) ⇔ u·w > 0 and |u×w| ≤ tan(fold)·(u·w).
+  const double dot = u.dot(w);
+  const double tf = cachedTan(fold_angle + tol);
+  return dot > 0.0 && u.cross(w).squaredNorm() <= tf * tf * dot * dot ? ClashType::Fold
+                                                                      : ClashType::None;
 }
 
 ClashType
