@@ -28,7 +28,15 @@ constexpr double kAngleTie = 1e-6;
 struct FrontEdge
 {
   std::uint32_t a, b, opp;
+  std::uint32_t
+    deferrals; ///< times it went back to the queue after a topological failure
 };
+
+// A pivot whose first hit is a front vertex that is not next to the edge would give that
+// vertex a second fan. Usually the front around that vertex closes a few pivots later,
+// and then the same hit glues cleanly, so the edge is sent back to the end of the queue
+// up to this many times before it waits for the end-of-radius retry sweep.
+constexpr std::uint32_t kMaxDeferrals = 3;
 
 /** A point the pivoting ball touches, at rotation angle theta from its start. */
 struct Hit
@@ -97,15 +105,17 @@ public:
       border_.insert(border_.end(), retry_list_.begin(), retry_list_.end());
       retry_list_.clear();
     }
+    removeBowTies();
   }
 
   void output(Triangles& out) const
   {
     out.clear();
     out.reserve(tris_.size());
-    for (const auto& t : tris_)
-      out.emplace_back(idx_.cloudIndex(t[0]), idx_.cloudIndex(t[1]),
-                       idx_.cloudIndex(t[2]));
+    for (std::size_t i = 0; i < tris_.size(); ++i)
+      if (!removed_[i])
+        out.emplace_back(idx_.cloudIndex(tris_[i][0]), idx_.cloudIndex(tris_[i][1]),
+                         idx_.cloudIndex(tris_[i][2]));
   }
 
 private:
@@ -152,8 +162,108 @@ private:
     return count;
   }
 
-  /** The manifold tests of DESIGN §4.3 for the oriented triangle (a, b, c). \a shared
-   * receives, per edge (a,b), (b,c), (c,a), whether it glues onto an existing face.
+  /** Vertices left with several fans once every radius is done (fronts that met at a
+   * vertex and never closed around it) keep their largest fan; the faces of the others
+   * are dropped, and the vertices of dropped faces are checked again, since dropping a
+   * face can split another vertex's fan. Only runs where border_count_ > 2, i.e. at the
+   * rare multi-fan vertices; O(valence²) each.
+   */
+  void removeBowTies()
+  {
+    removed_.assign(tris_.size(), 0);
+    std::vector<std::uint32_t> work;
+    for (std::uint32_t v = 0; v < idx_.size(); ++v)
+      if (border_count_[v] > 2)
+        work.push_back(v);
+    std::vector<std::uint32_t> faces, parent;
+    while (!work.empty()) {
+      const std::uint32_t v = work.back();
+      work.pop_back();
+      faces.clear();
+      for (std::uint32_t c = corner_head_[v]; c != kNone; c = corner_next_[c])
+        if (!removed_[c / 3])
+          faces.push_back(c / 3);
+      if (faces.size() < 2)
+        continue;
+      std::sort(faces.begin(), faces.end());
+      parent.resize(faces.size());
+      for (std::uint32_t i = 0; i < parent.size(); ++i)
+        parent[i] = i;
+      auto find = [&](std::uint32_t x) {
+        while (parent[x] != x)
+          x = parent[x] = parent[parent[x]];
+        return x;
+      };
+      for (std::size_t i = 0; i < faces.size(); ++i)
+        for (std::size_t j = i + 1; j < faces.size(); ++j) {
+          int common = 0;
+          for (std::uint32_t p : tris_[faces[i]])
+            for (std::uint32_t q : tris_[faces[j]])
+              common += p == q;
+          if (common >= 2) // they share v and one more vertex: an edge at v
+            parent[find(static_cast<std::uint32_t>(i))]
+              = find(static_cast<std::uint32_t>(j));
+        }
+      std::vector<std::uint32_t> size(faces.size(), 0);
+      for (std::uint32_t i = 0; i < faces.size(); ++i)
+        ++size[find(i)];
+      // Keep the largest fan; ties go to the fan with the oldest face (deterministic).
+      std::uint32_t keep = find(0);
+      for (std::uint32_t i = 1; i < faces.size(); ++i)
+        if (size[find(i)] > size[keep])
+          keep = find(i);
+      for (std::uint32_t i = 0; i < faces.size(); ++i) {
+        if (find(i) == keep)
+          continue;
+        removed_[faces[i]] = 1;
+        for (std::uint32_t p : tris_[faces[i]])
+          if (p != v)
+            work.push_back(p);
+      }
+    }
+  }
+
+  /** The face holding the directed edge u->w, or kNone. O(valence of u). */
+  std::uint32_t faceWith(std::uint32_t u, std::uint32_t w) const
+  {
+    for (std::uint32_t c = corner_head_[u]; c != kNone; c = corner_next_[c])
+      if (tris_[c / 3][(c % 3 + 1) % 3] == w)
+        return c / 3;
+    return kNone;
+  }
+
+  /** Walk the fan of \a v that starts at its border half-edge v->p and return the vertex
+   * x of the border half-edge x->v that ends it. O(valence²), only run at vertices that
+   * have more than one fan.
+   */
+  std::uint32_t fanEnd(std::uint32_t v, std::uint32_t p) const
+  {
+    std::uint32_t cur = p;
+    for (std::uint32_t guard = 0; guard < tris_.size(); ++guard) {
+      const std::uint32_t t = faceWith(v, cur);
+      if (t == kNone)
+        break;
+      const auto& tri = tris_[t];
+      std::uint32_t z = tri[0];
+      for (int i = 0; i < 3; ++i)
+        if (tri[i] == cur)
+          z = tri[(i + 1) % 3]; // tri is (v, cur, z) up to rotation
+      if (faceWith(v, z) == kNone)
+        return z; // z->v has no twin: the fan's other border
+      cur = z;
+    }
+    return kNone;
+  }
+
+  /** The edge tests of DESIGN §4.3 for the oriented triangle (a, b, c), plus the fan
+   * rules at its vertices. \a shared receives, per edge (a,b), (b,c), (c,a), whether it
+   * glues onto an existing face.
+   *
+   * Like Bernardini's join, a triangle may touch a front vertex through no edge (two
+   * fronts meeting must first meet at a vertex); that vertex then has two open fans
+   * until the fronts close around it, and finish() removes any that stay. Never allowed:
+   * a third face on an edge, a same-direction half-edge, a face at an interior vertex, or
+   * closing one fan of a vertex that has another (that could never be repaired).
    */
   bool canAdd(std::uint32_t a, std::uint32_t b, std::uint32_t c,
               std::array<bool, 3>& shared) const
@@ -167,13 +277,16 @@ private:
       shared[e] = n == 1;
     }
     for (int i = 0; i < 3; ++i) {
-      if (!used_[v[i]])
+      const std::uint32_t x = v[i];
+      if (!used_[x])
         continue;
-      if (border_count_[v[i]] == 0)
+      if (border_count_[x] == 0)
         return false; // closed fan: an interior vertex takes no more faces
-      // The vertex has one open fan; the triangle must touch it through one of its two
-      // edges at the vertex, or the vertex would get a second fan (bow-tie).
-      if (!shared[i] && !shared[(i + 2) % 3])
+      // Gluing both edges at x closes a fan when both belong to the same fan; with only
+      // that fan (two border edges) x becomes interior, with more it is a lasting
+      // bow-tie.
+      if (shared[i] && shared[(i + 2) % 3] && border_count_[x] > 2
+          && fanEnd(x, v[(i + 2) % 3]) == v[(i + 1) % 3])
         return false;
     }
     return true;
@@ -198,7 +311,7 @@ private:
       } else {
         ++border_count_[p];
         ++border_count_[q];
-        queue_.push_back({p, q, v[(e + 2) % 3]});
+        queue_.push_back({p, q, v[(e + 2) % 3], 0});
       }
     }
   }
@@ -268,7 +381,10 @@ private:
           border_.push_back(e);
           break;
         case PivotResult::topological_failure:
-          (retry_ && !sweeping_ ? retry_list_ : border_).push_back(e);
+          if (e.deferrals < kMaxDeferrals)
+            queue_.push_back({e.a, e.b, e.opp, e.deferrals + 1});
+          else
+            (retry_ && !sweeping_ ? retry_list_ : border_).push_back(e);
           break;
       }
     }
@@ -386,6 +502,7 @@ private:
   // Per corner: next corner of the same vertex (singly linked lists in one flat array).
   std::vector<std::uint32_t> corner_next_;
   std::vector<std::array<std::uint32_t, 3>> tris_;
+  std::vector<std::uint8_t> removed_; ///< per face, set by removeBowTies()
 
   std::vector<FrontEdge> queue_; ///< front edges to pivot, FIFO from head_
   std::size_t head_ = 0;
