@@ -18,11 +18,13 @@ namespace {
 
 constexpr std::uint32_t kNone = 0xFFFFFFFFu;
 
+/** Candidate states; the first three are "live". */
 enum State : std::uint8_t
 {
-  kNotYet,
-  kAddable,
-  kDiscarded,
+  kNotYet,    ///< classified: not addable now
+  kAddable,   ///< classified: addable now
+  kDirty,     ///< a vertex changed since it was classified
+  kDiscarded, ///< incompatible or vetoed by the filter, forever
   kAdded
 };
 
@@ -53,7 +55,34 @@ normaliseCandidates(const std::vector<VotedTriangle>& input)
   return c;
 }
 
-/** Everything one extraction needs; lives for one extract() call. */
+/** Canonical, non-degenerate and strictly in candidate order (votes descending, key
+ * ascending)? Then keys are unique within each vote count. O(C).
+ */
+bool
+isCandidateOrdered(const std::vector<VotedTriangle>& c)
+{
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const Triangle& t = c[i].triangle;
+    if (t.isDegenerate() || !(t == t.canonical()))
+      return false;
+    if (i > 0
+        && !(c[i - 1].votes > c[i].votes
+             || (c[i - 1].votes == c[i].votes && c[i - 1].triangle < t)))
+      return false;
+  }
+  return true;
+}
+
+/** Everything one extraction needs; lives for one extract() call.
+ *
+ * Laziness keeps it fast and exact. A candidate's state depends only on the fans of its
+ * three vertices, so when a face is added its incident candidates are merely marked
+ * dirty (O(1) each); a dirty candidate is classified only when the reference algorithm
+ * would look at it: when it is the best pending rank, the best remaining candidate, or a
+ * pair partner. `pending_` holds the ranks that are addable or dirty, so its smallest
+ * clean-addable member, found by classifying dirty ranks in order, is exactly the
+ * reference's "first addable candidate".
+ */
 class Run
 {
 public:
@@ -66,7 +95,7 @@ public:
     score_ = std::move(scores);
     const std::size_t n = tris_.size();
     state_.assign(n, kNotYet);
-    addable_.reset(n);
+    pending_.reset(n);
     builder_.reset(nv);
     grow_ = cfg_.getSeedMode() == SeedMode::Grow;
     filter_ = cfg_.getFilter().get();
@@ -117,17 +146,30 @@ public:
     stats_.constraints_rejected = rejected.size();
   }
 
-  /** The greedy loop of §4.4–§4.6, event-driven. */
+  /** The greedy loop of §4.4–§4.6. */
   void extract()
   {
-    for (std::uint32_t i = 0; i < tris_.size(); ++i)
-      update(i);
+    const std::size_t n = tris_.size();
+    // Initial states. Empty M: every candidate is addable in islands mode and none in
+    // grow mode (no edge to share), no classification needed. After constraints: all
+    // dirty.
+    for (std::size_t i = 0; i < n; ++i)
+      if (builder_.size() > 0)
+        markDirty(i);
+      else if (!grow_) {
+        state_[i] = kAddable;
+        pending_.insert(i);
+      }
     std::size_t top = 0, seed = 0;
     for (;;) {
-      // t_k: the best remaining (not added, not discarded) candidate.
-      while (top < tris_.size() && !live(top))
-        ++top;
-      if (top == tris_.size())
+      // t_k: the best remaining (not added, not incompatible) candidate.
+      for (; top < n; ++top) {
+        if (state_[top] == kDirty)
+          update(top);
+        if (live(top))
+          break;
+      }
+      if (top == n)
         break;
       std::size_t choice = RankBitmap::npos;
       bool is_seed = false;
@@ -136,7 +178,7 @@ public:
       else {
         if (cfg_.getPairExtraction() && tryPair(top))
           continue;
-        choice = addable_.first();
+        choice = firstAddable();
         if (choice == RankBitmap::npos && grow_) {
           choice = nextSeed(seed);
           is_seed = true;
@@ -153,10 +195,14 @@ public:
       added(choice);
       stats_.seeds += is_seed;
       for (VertexIndex v : tris_[choice].v)
-        retest(v);
+        touch(v);
     }
-    for (std::size_t i = top; i < tris_.size(); ++i)
+    // Settle the dirty leftovers so the statistics are those of the reference.
+    for (std::size_t i = top; i < n; ++i) {
+      if (state_[i] == kDirty)
+        update(i);
       stats_.skipped += live(i);
+    }
   }
 
   const std::vector<std::uint32_t>& order() const { return order_; }
@@ -183,26 +229,53 @@ public:
     }
   }
 
+  /** Does a canonical key occur twice? Equal keys share their smallest vertex v, so only
+   * the pairs (v1, v2) of the candidates starting at v are compared. O(C log k).
+   */
+  bool hasRepeatedKeys() const
+  {
+    std::vector<std::uint64_t> keys;
+    for (std::size_t v = 0; v + 1 < offset_.size(); ++v) {
+      keys.clear();
+      for (std::uint32_t r = offset_[v]; r < offset_[v] + length_[v]; ++r) {
+        const Triangle& t = tris_[ids_[r]];
+        if (t.v[0] == v)
+          keys.push_back((static_cast<std::uint64_t>(t.v[1]) << 32) | t.v[2]);
+      }
+      std::sort(keys.begin(), keys.end());
+      if (std::adjacent_find(keys.begin(), keys.end()) != keys.end())
+        return true;
+    }
+    return false;
+  }
+
 private:
-  bool live(std::size_t i) const { return state_[i] <= kAddable; }
+  /** Not added and not known to be incompatible (dirty candidates count as live). */
+  bool live(std::size_t i) const { return state_[i] <= kDirty; }
 
   void discard(std::size_t i)
   {
     state_[i] = kDiscarded;
-    addable_.erase(i);
+    pending_.erase(i);
+  }
+
+  void markDirty(std::size_t i)
+  {
+    state_[i] = kDirty;
+    pending_.insert(i);
   }
 
   void added(std::size_t i)
   {
     state_[i] = kAdded;
-    addable_.erase(i);
+    pending_.erase(i);
     order_.push_back(static_cast<std::uint32_t>(i));
     ++stats_.added;
     if (filter_)
       filter_->insert(tris_[i]);
   }
 
-  /** Re-derive candidate i's state from M. */
+  /** Classify candidate i against M. O(deg) of its three vertices. */
   void update(std::size_t i)
   {
     const Classification c = builder_.classify(tris_[i]);
@@ -211,34 +284,45 @@ private:
       discard(i);
     } else if (c.status == AddStatus::Addable && (c.shares_edge || !grow_)) {
       state_[i] = kAddable;
-      addable_.insert(i);
+      pending_.insert(i);
     } else {
       state_[i] = kNotYet;
-      addable_.erase(i);
+      pending_.erase(i);
     }
   }
 
-  /** Vertex v's fan changed: only its candidates can change state. Compacts the list. */
-  void retest(VertexIndex v)
+  /** The smallest addable rank: classify dirty pending ranks in order until one is. */
+  std::size_t firstAddable()
+  {
+    for (std::size_t i = pending_.first(); i != RankBitmap::npos; i = pending_.first()) {
+      if (state_[i] == kDirty)
+        update(i);
+      if (state_[i] == kAddable)
+        return i;
+    }
+    return RankBitmap::npos;
+  }
+
+  /** Vertex v's fan changed: its live candidates become dirty; dead ones are compacted
+   * out of its list. A closed fan makes all of them incompatible at once.
+   */
+  void touch(VertexIndex v)
   {
     std::uint32_t* ids = ids_.data() + offset_[v];
     const std::uint32_t n = length_[v];
-    if (builder_.isInterior(v)) { // every remaining candidate at v is incompatible now
-      for (std::uint32_t r = 0; r < n; ++r)
-        if (live(ids[r])) {
-          ++stats_.discarded;
-          discard(ids[r]);
-        }
-      length_[v] = 0;
-      return;
-    }
+    const bool interior = builder_.isInterior(v);
     std::uint32_t w = 0;
     for (std::uint32_t r = 0; r < n; ++r) {
       const std::uint32_t i = ids[r];
       if (!live(i))
         continue;
+      if (interior) {
+        ++stats_.discarded;
+        discard(i);
+        continue;
+      }
       ids[w++] = i;
-      update(i);
+      markDirty(i);
     }
     length_[v] = w;
   }
@@ -252,7 +336,7 @@ private:
       const Triangle& t = tris_[cursor];
       if (live(cursor) && !builder_.isUsed(t.v[0]) && !builder_.isUsed(t.v[1])
           && !builder_.isUsed(t.v[2]))
-        return cursor;
+        return cursor; // all vertices unused: compatible even if still marked dirty
     }
     return RankBitmap::npos;
   }
@@ -263,7 +347,7 @@ private:
    */
   bool tryPair(std::size_t k)
   {
-    const Triangle& tk = tris_[k];
+    const Triangle tk = tris_[k];
     const Classification c = builder_.classify(tk);
     if (c.fan_failures != 1)
       return false;
@@ -282,6 +366,11 @@ private:
       const Triangle& t = tris_[i];
       if (!t.contains(x) && !t.contains(y))
         continue;
+      if (state_[i] == kDirty) {
+        update(i);
+        if (!live(i))
+          continue;
+      }
       if (!builder_.canAddPair(tk, t))
         continue;
       const Triangle both[2] = {tk, t};
@@ -292,7 +381,7 @@ private:
     }
     if (j == RankBitmap::npos)
       return false;
-    const std::size_t n = addable_.first();
+    const std::size_t n = firstAddable();
     if (n != RankBitmap::npos
         && !((static_cast<double>(score_[k]) + score_[j]) / 2.0 > score_[n]))
       return false;
@@ -302,7 +391,7 @@ private:
     ++stats_.pairs;
     for (const std::size_t i : {k, j})
       for (VertexIndex v : tris_[i].v)
-        retest(v);
+        touch(v);
     return true;
   }
 
@@ -313,13 +402,86 @@ private:
   std::vector<Triangle> tris_;
   std::vector<float> score_;
   std::vector<std::uint8_t> state_;
-  RankBitmap addable_;
+  RankBitmap pending_; ///< ranks that are addable or dirty
   ManifoldBuilder builder_;
   std::vector<std::uint32_t> offset_, length_, ids_;
   std::vector<std::uint32_t> order_; ///< ranks in the order they were added
 };
 
+/** Number of vertices the flat per-vertex arrays need: max index + 1. */
+std::size_t
+vertexCount(const std::vector<Triangle>& tris)
+{
+  std::size_t nv = 0;
+  for (const Triangle& t : tris)
+    nv = std::max<std::size_t>(nv, std::max({t.v[0], t.v[1], t.v[2]}) + std::size_t{1});
+  return nv;
+}
+
 } // namespace
+
+void
+ConsensusExtractor::rankCandidates(const std::vector<VotedTriangle>& input,
+                                   bool presorted, std::vector<Triangle>& tris,
+                                   std::vector<float>& scores)
+{
+  tris.clear();
+  scores.clear();
+  stats_.below_min_votes = 0;
+  if (presorted) { // already canonical, unique (checked later) and ranked by votes
+    tris.reserve(input.size());
+    scores.reserve(input.size());
+    for (const VotedTriangle& c : input) {
+      if (c.votes < min_votes_) {
+        ++stats_.below_min_votes;
+        continue;
+      }
+      tris.push_back(c.triangle);
+      scores.push_back(static_cast<float>(c.votes));
+    }
+    stats_.candidates = tris.size();
+    return;
+  }
+  // Normalise, filter, score, rank. O(C log C).
+  const std::vector<VotedTriangle> cands = normaliseCandidates(input);
+  std::uint32_t max_votes = 0;
+  for (const VotedTriangle& c : cands)
+    max_votes = std::max(max_votes, c.votes);
+  struct Ranked
+  {
+    Triangle t;
+    float score;
+  };
+  std::vector<Ranked> ranked;
+  ranked.reserve(cands.size());
+  for (const VotedTriangle& c : cands) {
+    if (c.votes < min_votes_) {
+      ++stats_.below_min_votes;
+      continue;
+    }
+    float s = static_cast<float>(c.votes);
+    if (score_mode_ != ScoreMode::Frequency) {
+      float q = quality_(c.triangle);
+      if (!std::isfinite(q))
+        q = 0.0f;
+      s = score_mode_ == ScoreMode::Quality
+            ? q
+            : static_cast<float>(c.votes) / static_cast<float>(max_votes) * q;
+    }
+    ranked.push_back({c.triangle, s});
+  }
+  // Keys are unique, so (score desc, key asc) is a strict order: deterministic.
+  std::sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) {
+    return a.score != b.score ? a.score > b.score : a.t < b.t;
+  });
+  tris.resize(ranked.size());
+  scores.resize(ranked.size());
+  for (std::size_t i = 0; i < ranked.size(); ++i) {
+    tris[i] = ranked[i].t;
+    scores[i] = ranked[i].score;
+  }
+  stats_.candidates = tris.size();
+}
 
 bool
 ConsensusExtractor::extract(const TriangleVotes& votes, Triangles& triangles,
@@ -348,61 +510,21 @@ ConsensusExtractor::extract(const std::vector<VotedTriangle>& input, Triangles& 
     return false;
   }
 
-  // Candidates: normalised, min-vote filtered, scored, ranked. O(C log C).
-  std::vector<VotedTriangle> cands = normaliseCandidates(input);
-  std::uint32_t max_votes = 0;
-  for (const VotedTriangle& c : cands)
-    max_votes = std::max(max_votes, c.votes);
-  struct Ranked
-  {
-    Triangle t;
-    float score;
-  };
-  std::vector<Ranked> ranked;
-  ranked.reserve(cands.size());
-  for (const VotedTriangle& c : cands) {
-    if (c.votes < min_votes_) {
-      ++stats_.below_min_votes;
-      continue;
-    }
-    float s = static_cast<float>(c.votes);
-    if (score_mode_ != ScoreMode::Frequency) {
-      float q = quality_(c.triangle);
-      if (!std::isfinite(q))
-        q = 0.0f;
-      s = score_mode_ == ScoreMode::Quality
-            ? q
-            : static_cast<float>(c.votes) / static_cast<float>(max_votes) * q;
-    }
-    ranked.push_back({c.triangle, s});
-  }
-  cands.clear();
-  cands.shrink_to_fit();
-  // Keys are unique, so (score desc, key asc) is a strict order: the sort is
-  // deterministic.
-  std::sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) {
-    return a.score != b.score ? a.score > b.score : a.t < b.t;
-  });
-  stats_.candidates = ranked.size();
-
-  // Vertex range: indices are used directly (flat per-vertex arrays of max index + 1).
-  std::size_t nv = 0;
-  for (const Ranked& r : ranked)
-    nv = std::max<std::size_t>(nv, std::max({r.t.v[0], r.t.v[1], r.t.v[2]}) + 1);
-  for (const Triangle& t : constraints_)
-    nv = std::max<std::size_t>(nv, std::max({t.v[0], t.v[1], t.v[2]}) + std::size_t{1});
-
-  std::vector<Triangle> tris(ranked.size());
-  std::vector<float> rank_score(ranked.size());
-  for (std::size_t i = 0; i < ranked.size(); ++i) {
-    tris[i] = ranked[i].t;
-    rank_score[i] = ranked[i].score;
-  }
-  ranked.clear();
-  ranked.shrink_to_fit();
-
+  // Candidates ranked by score. Input that is already canonical and in candidate order
+  // (TriangleVotes::getCandidates()) skips the O(C log C) normalisation and sort, unless
+  // the incidence lists reveal a repeated key, in which case the general path runs.
+  const bool presorted = score_mode_ == ScoreMode::Frequency && isCandidateOrdered(input);
+  std::vector<Triangle> tris;
+  std::vector<float> rank_score;
+  rankCandidates(input, presorted, tris, rank_score);
   Run run(*this, stats_);
+  std::size_t nv = std::max(vertexCount(tris), vertexCount(constraints_));
   run.init(std::move(tris), std::move(rank_score), nv);
+  if (presorted && run.hasRepeatedKeys()) {
+    rankCandidates(input, false, tris, rank_score);
+    nv = std::max(vertexCount(tris), vertexCount(constraints_));
+    run.init(std::move(tris), std::move(rank_score), nv);
+  }
   if (filter_)
     filter_->reset(input);
   std::vector<std::size_t> rejected;

@@ -29,14 +29,16 @@ void
 ManifoldBuilder::reset(std::size_t num_vertices)
 {
   fans_.assign(num_vertices, VertexFan{});
-  corners_.clear();
+  overflow_.clear();
   triangles_.clear();
 }
 
 bool
 ManifoldBuilder::mergeFan(const VertexFan& fan, const Corner* arcs, int n, VertexFan& out)
 {
-  out = fan;
+  out.first = fan.first;
+  out.last = fan.last;
+  out.state = fan.state;
   if (fan.state == Fan::Closed)
     return false;
   // Reduce the new arcs to fragments: chains of new faces around the vertex.
@@ -100,16 +102,15 @@ ManifoldBuilder::edgeTestsAt(const Triangle& t, int i, bool& shares_edge) const
   VertexIndex v, x, y;
   arcAt(t, i, v, x, y);
   // t has v->x and y->v. A face (v, cx, cy) of M has v->cx and cy->v.
-  for (std::uint32_t c = fans_[v].head; c != kNoCorner; c = corners_[c].next) {
-    const Corner& k = corners_[c];
-    if (k.x == x || k.y == y)
+  return forEachCorner(v, [&](VertexIndex cx, VertexIndex cy) {
+    if (cx == x || cy == y)
       return false; // same-direction edge: orientation clash (or an interior edge)
-    if (k.x == y && k.y == x)
+    if (cx == y && cy == x)
       return false; // t is in M with the opposite orientation
-    if (k.y == x || k.x == y)
+    if (cy == x || cx == y)
       shares_edge = true;
-  }
-  return true;
+    return true;
+  });
 }
 
 Classification
@@ -176,10 +177,21 @@ ManifoldBuilder::canAddPair(const Triangle& t1, const Triangle& t2) const
 }
 
 void
-ManifoldBuilder::pushCorner(VertexIndex v, VertexIndex x, VertexIndex y)
+ManifoldBuilder::commit(VertexIndex v, const VertexFan& merged, VertexIndex x,
+                        VertexIndex y)
 {
-  corners_.push_back(Corner{x, y, fans_[v].head});
-  fans_[v].head = static_cast<std::uint32_t>(corners_.size() - 1);
+  VertexFan& r = fans_[v];
+  r.first = merged.first;
+  r.last = merged.last;
+  r.state = merged.state;
+  if (r.count < kInline) {
+    r.x[r.count] = x;
+    r.y[r.count] = y;
+    ++r.count;
+    return;
+  }
+  overflow_.push_back(Corner{x, y, r.overflow});
+  r.overflow = static_cast<std::uint32_t>(overflow_.size() - 1);
 }
 
 void
@@ -194,8 +206,7 @@ ManifoldBuilder::add(const Triangle& t)
     const bool ok = mergeFan(fans_[v], &arc, 1, merged);
     assert(ok);
     (void)ok;
-    fans_[v] = merged; // mergeFan keeps the corner list head
-    pushCorner(v, x, y);
+    commit(v, merged, x, y);
   }
   triangles_.push_back(t);
 }
@@ -204,7 +215,7 @@ void
 ManifoldBuilder::addPair(const Triangle& t1, const Triangle& t2)
 {
   assert(canAddPair(t1, t2));
-  // Merge every vertex's fan with all its new arcs first, then record the corners.
+  // Merge every vertex's fan with all its new arcs, then record the corners.
   for (const Triangle* t : {&t1, &t2})
     for (int i = 0; i < 3; ++i) {
       const VertexIndex v = t->v[i];
@@ -220,34 +231,24 @@ ManifoldBuilder::addPair(const Triangle& t1, const Triangle& t2)
       const bool ok = mergeFan(fans_[v], arcs, n, merged);
       assert(ok);
       (void)ok;
-      fans_[v] = merged;
+      for (int a = 0; a < n; ++a)
+        commit(v, merged, arcs[a].x, arcs[a].y);
     }
-  for (const Triangle* t : {&t1, &t2}) {
-    for (int i = 0; i < 3; ++i) {
-      VertexIndex v, x, y;
-      arcAt(*t, i, v, x, y);
-      pushCorner(v, x, y);
-    }
-    triangles_.push_back(*t);
-  }
+  triangles_.push_back(t1);
+  triangles_.push_back(t2);
 }
 
 bool
 ManifoldBuilder::hasDirectedEdge(VertexIndex a, VertexIndex b) const
 {
-  for (std::uint32_t c = fans_[a].head; c != kNoCorner; c = corners_[c].next)
-    if (corners_[c].x == b)
-      return true;
-  return false;
+  return !forEachCorner(a, [b](VertexIndex x, VertexIndex) { return x != b; });
 }
 
 bool
 ManifoldBuilder::contains(const Triangle& t) const
 {
-  for (std::uint32_t c = fans_[t.v[0]].head; c != kNoCorner; c = corners_[c].next)
-    if (corners_[c].x == t.v[1] && corners_[c].y == t.v[2])
-      return true;
-  return false;
+  return !forEachCorner(
+    t.v[0], [&t](VertexIndex x, VertexIndex y) { return !(x == t.v[1] && y == t.v[2]); });
 }
 
 std::vector<VertexIndex>
@@ -257,17 +258,18 @@ ManifoldBuilder::getFanNeighbors(VertexIndex v) const
   const VertexFan& f = fans_[v];
   if (f.state == Fan::Empty)
     return ring;
-  VertexIndex cur = f.state == Fan::Open ? f.first : corners_[f.head].x;
+  VertexIndex cur = f.state == Fan::Open ? f.first : f.x[0];
   const VertexIndex start = cur;
   ring.push_back(cur);
   for (;;) {
     bool found = false;
-    for (std::uint32_t c = f.head; c != kNoCorner; c = corners_[c].next)
-      if (corners_[c].x == cur) {
-        cur = corners_[c].y;
-        found = true;
-        break;
-      }
+    forEachCorner(v, [&](VertexIndex x, VertexIndex y) {
+      if (x != cur)
+        return true;
+      cur = y;
+      found = true;
+      return false;
+    });
     if (!found || cur == start)
       break;
     ring.push_back(cur);

@@ -474,3 +474,23 @@ TEST(ConsensusExtractor, ClosedSphereFromNoisyVotes)
       EXPECT_EQ(directedCount(out, f.v[(i + 1) % 3], f.v[i]), 1);
   EXPECT_EQ(out.size(), truth.size());
 }
+
+TEST(ConsensusExtractor, RepeatedKeysAreSummedEvenInCandidateOrder)
+{
+  // In candidate order (votes descending) but (0,1,2) appears twice, once rotated: the
+  // votes add up to 6 and beat (3,4,5)'s 5; (2,1,6) then grows from it.
+  const std::vector<VotedTriangle> unordered
+    = {{{0, 1, 2}, 4}, {{3, 4, 5}, 4}, {{1, 2, 0}, 2}, {{1, 6, 2}, 1}};
+  const std::vector<VotedTriangle> presorted
+    = {{{0, 1, 2}, 5}, {{3, 4, 5}, 4}, {{1, 6, 2}, 2}, {{0, 1, 2}, 1}};
+  ConsensusExtractor ex;
+  Triangles out;
+  std::vector<float> s;
+  ASSERT_TRUE(ex.extract(presorted, out, s));
+  EXPECT_EQ(out, Triangles({{0, 1, 2}, {1, 6, 2}, {3, 4, 5}}));
+  EXPECT_EQ(s, std::vector<float>({6, 2, 4}));
+  EXPECT_EQ(ex.getStats().candidates, 3u);
+  ASSERT_TRUE(ex.extract(unordered, out, s));
+  EXPECT_EQ(out, Triangles({{0, 1, 2}, {1, 6, 2}, {3, 4, 5}}));
+  EXPECT_EQ(s, std::vector<float>({6, 1, 4})); // grow mode: the neighbour before the seed
+}

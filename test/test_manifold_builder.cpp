@@ -142,3 +142,21 @@ TEST(ManifoldBuilder, AgreesWithBruteForceOnRandomAdditions)
     }
   }
 }
+
+TEST(ManifoldBuilder, HighDegreeVertexUsesOverflowCorners)
+{
+  // A closed fan of 11 faces around vertex 0 (more than the six inline corners).
+  ManifoldBuilder b(16);
+  for (VertexIndex i = 1; i <= 11; ++i) {
+    const Triangle t(0, i, i == 11 ? 1 : i + 1);
+    ASSERT_EQ(b.classify(t).status, AddStatus::Addable) << i;
+    b.add(t);
+  }
+  EXPECT_TRUE(b.isInterior(0));
+  EXPECT_EQ(b.getFanNeighbors(0).size(), 11u);
+  EXPECT_TRUE(b.hasDirectedEdge(0, 9));
+  EXPECT_TRUE(b.contains({10, 11, 0}));
+  EXPECT_EQ(b.classify({9, 0, 12}).status, AddStatus::Incompatible);
+  EXPECT_EQ(b.classify({11, 10, 12}).status, AddStatus::Addable);
+  EXPECT_EQ(pcl_consensus::test::checkMesh(b.getTriangles()), "");
+}

@@ -132,6 +132,12 @@ public:
   std::string getClassName() const { return "ConsensusExtractor"; }
 
 private:
+  /** \brief Ranked candidates (score descending, key ascending) of \a input; with
+   * \a presorted the input is trusted to be canonical and in candidate order.
+   */
+  void rankCandidates(const std::vector<VotedTriangle>& input, bool presorted,
+                      std::vector<Triangle>& tris, std::vector<float>& scores);
+
   SeedMode seed_mode_ = SeedMode::Grow;
   bool pairs_ = true;
   float pair_window_ = 0.9f;

@@ -41,12 +41,12 @@ struct Classification
  * is empty, open (a chain of faces from a first to a last neighbour) or closed
  * (interior).
  *
- * Representation, chosen for cache-friendliness over node graphs: per vertex its fan
- * state (first and last neighbour of the open fan) and the head of a singly linked list
- * of its corners; per corner the arc (next, previous vertex) and the next corner, all in
- * flat arrays. A face (v,x,y) contributes the arc x->y to v. Testing a triangle costs
- * O(deg(a)+deg(b)+deg(c)); adding one is O(1). Memory: 16 bytes per vertex plus 36 per
- * face.
+ * Representation, chosen for cache behaviour: one 64-byte record per vertex holding its
+ * fan state (first and last neighbour of an open fan) and up to six corners inline; a
+ * face (v,x,y) contributes the corner arc x->y to v. Corners beyond six (rare: degree >
+ * 6) go to a flat overflow list. Testing a triangle reads three cache lines in the common
+ * case, O(deg(a)+deg(b)+deg(c)) in general; adding one is O(1). Memory: 64 bytes per
+ * vertex plus 12 per face (the face list) and 12 per overflow corner.
  */
 class ManifoldBuilder
 {
@@ -110,35 +110,55 @@ public:
 
 private:
   static constexpr std::uint32_t kNoCorner = 0xFFFFFFFFu;
-
-  struct VertexFan
-  {
-    VertexIndex first = 0; ///< open fan: neighbour whose edge v->first has no twin
-    VertexIndex last = 0;  ///< open fan: neighbour whose edge last->v has no twin
-    std::uint32_t head = kNoCorner;
-    Fan state = Fan::Empty;
-  };
+  static constexpr int kInline = 6;
 
   /** \brief A face (v, x, y) seen from v: the arc x -> y. */
   struct Corner
   {
     VertexIndex x;
     VertexIndex y;
-    std::uint32_t next;
+    std::uint32_t next; ///< overflow list link
   };
 
+  /** \brief One vertex: its fan and its first corners, in one cache line. */
+  struct alignas(64) VertexFan
+  {
+    VertexIndex first = 0; ///< open fan: neighbour whose edge v->first has no twin
+    VertexIndex last = 0;  ///< open fan: neighbour whose edge last->v has no twin
+    std::uint32_t overflow = kNoCorner;
+    Fan state = Fan::Empty;
+    std::uint8_t count = 0; ///< inline corners used
+    VertexIndex x[kInline];
+    VertexIndex y[kInline];
+  };
+
+  /** \brief Calls f(x, y) for every corner of v until f returns false. */
+  template <typename F> bool forEachCorner(VertexIndex v, F&& f) const
+  {
+    const VertexFan& r = fans_[v];
+    for (int i = 0; i < r.count; ++i)
+      if (!f(r.x[i], r.y[i]))
+        return false;
+    for (std::uint32_t c = r.overflow; c != kNoCorner; c = overflow_[c].next)
+      if (!f(overflow_[c].x, overflow_[c].y))
+        return false;
+    return true;
+  }
+
   /** \brief Does a fan accept arcs a[0..n) (n = 1 or 2, from distinct faces)? Writes the
-   * merged fan to \a out. Only fan endpoints matter: the edge tests rule out the rest.
+   * merged fan state to \a out (first, last, state only). Only fan endpoints matter: the
+   * edge tests rule out the rest.
    */
   static bool mergeFan(const VertexFan& fan, const Corner* arcs, int n, VertexFan& out);
 
   /** \brief Edge and face tests of \a t at vertex slot \a i; false when incompatible. */
   bool edgeTestsAt(const Triangle& t, int i, bool& shares_edge) const;
 
-  void pushCorner(VertexIndex v, VertexIndex x, VertexIndex y);
+  /** \brief Set v's fan to \a merged (endpoints and state) and record corner x -> y. */
+  void commit(VertexIndex v, const VertexFan& merged, VertexIndex x, VertexIndex y);
 
   std::vector<VertexFan> fans_;
-  std::vector<Corner> corners_;
+  std::vector<Corner> overflow_;
   Triangles triangles_;
 };
 
