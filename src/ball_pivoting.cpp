@@ -15,7 +15,9 @@ namespace {
 using Vec3 = Eigen::Vector3d;
 
 constexpr std::uint32_t kNone = 0xFFFFFFFFu;
-constexpr double kTwoPi = 6.283185307179586;
+// Rotation angles are compared through a pseudo-angle in [0, 4) that increases with the
+// true angle (no atan2 in the pivot loop, which was ~15% of a pass).
+constexpr double kFullTurn = 4.0;
 // A point closer to a ball's centre than r·(1 − 1e-5) is inside it. Points on the sphere
 // (co-spherical samples, e.g. a regular grid) are not inside; the tolerance only absorbs
 // the rounding of float input.
@@ -52,6 +54,14 @@ enum class PivotResult
   geometric_failure,  ///< nothing hit, or the hit gives a bad triangle: a true border
   topological_failure ///< the hit triangle would break the manifold: may work later
 };
+
+/** Pseudo-angle of (x, y): monotone in atan2(y, x) taken in [0, 2π), mapped to [0, 4). */
+inline double
+pseudoAngle(double x, double y)
+{
+  const double p = x / (std::abs(x) + std::abs(y));
+  return y < 0.0 ? 3.0 + p : 1.0 - p;
+}
 
 /** Circumcentre of a non-degenerate triangle; false when (near) collinear. */
 bool
@@ -323,13 +333,21 @@ private:
     // Unused neighbours by increasing distance (Bernardini): the closest pairs are the
     // most likely to have an empty ball, so most seeds are found in the first tries.
     seed_cands_.clear();
-    for (std::uint32_t p : nbrs_)
+    const double r2 = r_ * r_;
+    for (std::uint32_t p : nbrs_) {
+      const double d2 = (pos(p) - pv).squaredNorm();
+      // A point within r of an interior vertex lies on (or just off) that vertex's closed
+      // fan: the surface there is already meshed, so it starts no new sheet. This is what
+      // keeps the second and later layers of overlapping scans from being seeded, and it
+      // skips the O(k²) pair search for them.
+      if (used_[p] && border_count_[p] == 0 && d2 < r2)
+        return false;
       if (p != v && !used_[p])
-        seed_cands_.push_back({(pos(p) - pv).squaredNorm(), p, 0.0, 0.0});
+        seed_cands_.push_back({d2, p, 0.0, 0.0});
+    }
     std::sort(seed_cands_.begin(), seed_cands_.end(), [](const Hit& x, const Hit& y) {
       return x.theta < y.theta || (x.theta == y.theta && x.k < y.k);
     });
-    const double r2 = r_ * r_;
     const Vec3 nv = idx_.normal(v).cast<double>();
     for (std::size_t i = 0; i < seed_cands_.size(); ++i) {
       for (std::size_t j = i + 1; j < seed_cands_.size(); ++j) {
@@ -423,7 +441,7 @@ private:
 
     idx_.radiusSearch(m.cast<float>(), static_cast<float>(2.0 * r_), nbrs_);
     hits_.clear();
-    double best = kTwoPi;
+    double best = kFullTurn;
     for (std::uint32_t k : nbrs_) {
       if (k == e.a || k == e.b || k == e.opp)
         continue;
@@ -446,11 +464,9 @@ private:
       const double h = std::sqrt(hh);
       const double pu = (along * qu + h * qw) / dq;
       const double pw = (along * qw - h * qu) / dq;
-      double theta = std::atan2(pw, pu);
-      if (theta < 0.0)
-        theta += kTwoPi;
-      if (theta > kTwoPi - kAngleTie)
-        theta -= kTwoPi; // touching at the start: co-spherical with the old ball
+      double theta = pseudoAngle(pu, pw);
+      if (theta > kFullTurn - kAngleTie)
+        theta -= kFullTurn; // touching at the start: co-spherical with the old ball
       hits_.push_back({theta, k, pu, pw});
       best = std::min(best, theta);
     }

@@ -13,12 +13,19 @@
 namespace pcl_consensus {
 
 namespace {
-// Small leaves keep the number of distance tests near the number of hits; 12 was the
-// fastest of {6, 12, 24} for 2r queries on the bunny (fewer nodes, still tight boxes).
+// Small leaves keep the number of distance tests near the number of hits.
 constexpr std::uint32_t kLeafSize = 12;
-// A balanced tree over 2^32 points is 32 levels deep; the stack never holds more than
-// one pending sibling per level.
-constexpr int kMaxDepth = 64;
+// A median-split tree over 2^32 points is 32 levels deep; a query's stack holds at most
+// two entries per level.
+constexpr int kMaxStack = 96;
+
+/** Squared distance from \a q to the box [lo, hi] (0 inside). */
+inline float
+boxDistance2(const Eigen::Vector3f& q, const Eigen::Vector3f& lo,
+             const Eigen::Vector3f& hi)
+{
+  return (lo - q).cwiseMax(q - hi).cwiseMax(0.f).squaredNorm();
+}
 } // namespace
 
 void
@@ -52,15 +59,17 @@ BallPivotingIndex::buildNode(std::vector<std::uint32_t>& order, std::uint32_t be
 {
   const auto id = static_cast<std::uint32_t>(nodes_.size());
   nodes_.emplace_back();
-  if (end - begin <= kLeafSize) {
-    nodes_[id].begin = begin;
-    nodes_[id].end = end;
-    return id;
-  }
   Eigen::Vector3f lo = points[order[begin]], hi = lo;
   for (std::uint32_t i = begin + 1; i < end; ++i) {
     lo = lo.cwiseMin(points[order[i]]);
     hi = hi.cwiseMax(points[order[i]]);
+  }
+  nodes_[id].lo = lo;
+  nodes_[id].hi = hi;
+  if (end - begin <= kLeafSize) {
+    nodes_[id].begin = begin;
+    nodes_[id].end = end;
+    return id;
   }
   int axis = 0;
   (hi - lo).maxCoeff(&axis);
@@ -71,13 +80,11 @@ BallPivotingIndex::buildNode(std::vector<std::uint32_t>& order, std::uint32_t be
                      const float pa = points[a][axis], pb = points[b][axis];
                      return pa < pb || (pa == pb && a < b);
                    });
-  const float split = points[order[mid]][axis];
   const std::uint32_t left = buildNode(order, begin, mid, points);
   const std::uint32_t right = buildNode(order, mid, end, points);
-  nodes_[id].split = split;
   nodes_[id].begin = left;
   nodes_[id].end = right;
-  nodes_[id].axis = axis;
+  nodes_[id].leaf = false;
   return id;
 }
 
@@ -89,23 +96,23 @@ BallPivotingIndex::radiusSearch(const Eigen::Vector3f& center, float radius,
   if (nodes_.empty())
     return;
   const float r2 = radius * radius;
-  std::array<std::uint32_t, kMaxDepth> stack;
+  std::array<std::uint32_t, kMaxStack> stack;
   int top = 0;
   stack[top++] = 0;
   while (top > 0) {
     const Node& node = nodes_[stack[--top]];
-    if (node.axis < 0) {
+    // Box pruning is much tighter than split planes for thin surface samples.
+    if (boxDistance2(center, node.lo, node.hi) > r2)
+      continue;
+    if (node.leaf) {
       for (std::uint32_t i = node.begin; i < node.end; ++i)
         if ((points_[i] - center).squaredNorm() <= r2)
           out.push_back(i);
       continue;
     }
-    const float c = center[node.axis];
-    // Push right first so the left subtree is visited first: a fixed, documented order.
-    if (c + radius >= node.split)
-      stack[top++] = node.end;
-    if (c - radius <= node.split)
-      stack[top++] = node.begin;
+    // Right pushed first so the left subtree is visited first: a fixed order.
+    stack[top++] = node.end;
+    stack[top++] = node.begin;
   }
 }
 
@@ -114,8 +121,10 @@ BallPivotingIndex::nearestDistances(std::uint32_t i, unsigned k,
                                     std::vector<float>& out) const
 {
   out.clear();
+  if (points_.size() < 2)
+    return;
   k = static_cast<unsigned>(std::min<std::size_t>(k, points_.size() - 1));
-  if (k == 0 || points_.size() < 2)
+  if (k == 0)
     return;
   // Sorted list of the k best squared distances; k is small (the sampler uses ~6).
   out.assign(k, std::numeric_limits<float>::infinity());
@@ -123,17 +132,17 @@ BallPivotingIndex::nearestDistances(std::uint32_t i, unsigned k,
   struct Entry
   {
     std::uint32_t node;
-    float plane_d2;
+    float box_d2;
   };
-  std::array<Entry, kMaxDepth> stack;
+  std::array<Entry, kMaxStack> stack;
   int top = 0;
   stack[top++] = {0, 0.f};
   while (top > 0) {
     const Entry e = stack[--top];
-    if (e.plane_d2 > out[k - 1])
+    if (e.box_d2 > out[k - 1])
       continue;
     const Node& node = nodes_[e.node];
-    if (node.axis < 0) {
+    if (node.leaf) {
       for (std::uint32_t j = node.begin; j < node.end; ++j) {
         if (j == i)
           continue;
@@ -146,11 +155,17 @@ BallPivotingIndex::nearestDistances(std::uint32_t i, unsigned k,
       }
       continue;
     }
-    const float diff = q[node.axis] - node.split;
-    const std::uint32_t near_child = diff <= 0.f ? node.begin : node.end;
-    const std::uint32_t far_child = diff <= 0.f ? node.end : node.begin;
-    stack[top++] = {far_child, diff * diff}; // visited after the near side
-    stack[top++] = {near_child, 0.f};
+    const Node& l = nodes_[node.begin];
+    const Node& r = nodes_[node.end];
+    const float dl = boxDistance2(q, l.lo, l.hi), dr = boxDistance2(q, r.lo, r.hi);
+    // Nearer child on top of the stack: visited first, so the far one is often pruned.
+    if (dl <= dr) {
+      stack[top++] = {node.end, dr};
+      stack[top++] = {node.begin, dl};
+    } else {
+      stack[top++] = {node.begin, dl};
+      stack[top++] = {node.end, dr};
+    }
   }
   for (float& d : out)
     d = std::sqrt(d);

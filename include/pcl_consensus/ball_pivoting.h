@@ -60,10 +60,10 @@ public:
 private:
   struct Node
   {
-    float split = 0.f;       ///< split value (inner nodes)
+    Eigen::Vector3f lo, hi;  ///< bounding box of the node's points (prunes queries)
     std::uint32_t begin = 0; ///< first point (leaves) / left child (inner)
     std::uint32_t end = 0;   ///< one past the last point (leaves) / right child (inner)
-    std::int32_t axis = -1;  ///< split axis, -1 for a leaf
+    bool leaf = true;
   };
 
   std::uint32_t buildNode(std::vector<std::uint32_t>& order, std::uint32_t begin,
