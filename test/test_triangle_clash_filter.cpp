@@ -212,6 +212,47 @@ TEST(TriangleClashFilter, AcceptsEveryTriangleOfAProperMesh)
   EXPECT_LT(filter.getNumberOfPairTests(), 40u * s.t.size());
 }
 
+TEST(TriangleClashFilter, AcceptsEveryTriangleOfAClosedSphere)
+{
+  // UV spheres: thin sliver fans at the poles, every dihedral near 180°, float positions;
+  // once exact and once with radial noise of 20% of the ring spacing.
+  for (const float noise : {0.0f, 0.2f}) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    std::vector<Eigen::Vector3f> p;
+    const int rings = 40, cols = 80;
+    const float spacing = 3.14159265f / static_cast<float>(rings + 1);
+    auto radius = [&]() { return 1.0f + noise * spacing * u(rng); };
+    p.emplace_back(0.0f, 0.0f, radius());
+    p.emplace_back(0.0f, 0.0f, -radius());
+    for (int r = 0; r < rings; ++r)
+      for (int c = 0; c < cols; ++c) {
+        const float th = spacing * static_cast<float>(r + 1);
+        const float ph = 6.2831853f * static_cast<float>(c) / static_cast<float>(cols);
+        p.push_back(radius()
+                    * Eigen::Vector3f(std::sin(th) * std::cos(ph),
+                                      std::sin(th) * std::sin(ph), std::cos(th)));
+      }
+    std::mt19937 tri_rng(3);
+    const Triangles tris = test::sphereTriangulation(rings, cols, tri_rng, 0.0);
+    EXPECT_EQ(test::checkMesh(tris), "");
+    TriangleClashFilter filter(p);
+    std::vector<VotedTriangle> voted;
+    for (const Triangle& t : tris)
+      voted.push_back({t, 1});
+    filter.reset(voted);
+    std::size_t rejected = 0;
+    for (const Triangle& t : tris) {
+      if (acceptOne(filter, t))
+        filter.insert(t);
+      else
+        ++rejected;
+    }
+    EXPECT_EQ(rejected, 0u) << "noise " << noise;
+    EXPECT_EQ(countClashingFaces(p, tris), 0u) << "noise " << noise;
+  }
+}
+
 TEST(TriangleClashFilter, RejectsIntersectionsOverlapsAndFolds)
 {
   Soup s;
@@ -530,6 +571,30 @@ TEST(ClashRejection, SmallCrossingSheetsMatchTheReferenceWithAndWithoutFilter)
     else
       EXPECT_GT(countClashingFacesBruteForce(s.p, fast), 0u);
   }
+}
+
+TEST(ClashRejection, InterleavedNoisyScanLayers)
+{
+  // Two scans of one plane: independent samplings, z noise larger than their offset, so
+  // the two triangulations intersect each other everywhere (DESIGN §4.3: stacked sheets).
+  std::mt19937 rng(21);
+  Soup s;
+  s.addSheet({0, 0, 0}, {0.1f, 0, 0}, {0, 0.1f, 0}, 20, 20, &rng, 0.01f);
+  s.addSheet({0.05f, 0.043f, 0.002f}, {0.1f, 0, 0}, {0, 0.1f, 0}, 20, 20, &rng, 0.01f);
+  const std::vector<VotedTriangle> soup = s.voted(2);
+  ASSERT_GT(countClashingFacesBruteForce(s.p, s.t), s.t.size() / 4);
+  ConsensusExtractor ex;
+  ex.setFilter(std::make_shared<TriangleClashFilter>(s.p));
+  Triangles out;
+  std::vector<float> scores;
+  ASSERT_TRUE(ex.extract(soup, out, scores));
+  EXPECT_EQ(test::checkMesh(out), "");
+  EXPECT_EQ(countClashingFacesBruteForce(s.p, out), 0u);
+  EXPECT_GE(out.size(), s.t.size() * 45 / 100); // about one layer's worth
+  // Without the filter the stack is kept.
+  ConsensusExtractor plain;
+  ASSERT_TRUE(plain.extract(soup, out, scores));
+  EXPECT_GT(countClashingFacesBruteForce(s.p, out), out.size() / 4);
 }
 
 TEST(ClashRejection, FilterIsNeutralWhenNothingClashes)
