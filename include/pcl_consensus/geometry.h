@@ -87,7 +87,9 @@ double meanRatio(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
  * axis separates only when the projected gap exceeds τ·|axis| (see
  * kIntersectionTolerance), so a zero or noisy axis can never wrongly separate. A flat
  * triangle is replaced by its longest edge; two flat ones are compared by the
- * segment–segment distance (≤ τ intersects). Cost: ~200 flops after the box test.
+ * segment–segment distance (≤ τ intersects). Cost: a box test, then usually the two
+ * plane axes (~40 flops, no sqrt); the full 23 axes (~600 flops) only for close pairs.
+ * Non-finite input returns true (conservatively a contact).
  * Every intersecting pair returns true; pairs closer than about τ may return true too.
  */
 bool trianglesIntersect(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
@@ -129,8 +131,10 @@ enum class ClashType : std::uint8_t
  * Index-degenerate triangles (a repeated index) and a shared edge of length ≤ τ yield
  * None. The result does not depend on the order of \a s and \a t (they are ordered by
  * canonical key first), so counts built on it are order independent.
- * \param[in] fold_angle radians, ≥ 0; default kDefaultFoldAngle (1°). 0 makes the
- *            shared-vertex and shared-edge tests exact.
+ * Non-finite coordinates are a (conservative) clash. Thread-safe. Cost: ~50–150 ns.
+ * \param[in] fold_angle radians, clamped to [0, π/2]; default kDefaultFoldAngle (1°).
+ *            0 makes the shared-vertex and shared-edge tests exact (up to τ, and an
+ *            angular tolerance of 1e-9 rad).
  */
 ClashType classifyClash(const Triangle& s, const Eigen::Vector3d& s0,
                         const Eigen::Vector3d& s1, const Eigen::Vector3d& s2,
