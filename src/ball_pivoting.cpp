@@ -271,9 +271,10 @@ private:
    *
    * Like Bernardini's join, a triangle may touch a front vertex through no edge (two
    * fronts meeting must first meet at a vertex); that vertex then has two open fans
-   * until the fronts close around it, and finish() removes any that stay. Never allowed:
-   * a third face on an edge, a same-direction half-edge, a face at an interior vertex, or
-   * closing one fan of a vertex that has another (that could never be repaired).
+   * until the fronts close around it, and removeBowTies() drops any that stay. Never
+   * allowed: a third face on an edge, a same-direction half-edge, a face at an interior
+   * vertex, or closing one fan of a vertex that has another (that could never be
+   * repaired).
    */
   bool canAdd(std::uint32_t a, std::uint32_t b, std::uint32_t c,
               std::array<bool, 3>& shared) const

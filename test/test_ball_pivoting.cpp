@@ -133,6 +133,25 @@ TEST(BallPivoting, VariableDensityMultiRadiusCoversMore)
   EXPECT_GE(t_multi.size(), t_small.size());
 }
 
+TEST(BallPivoting, OverlappingLayersAreNotStacked)
+{
+  // Two registrations of one patch, 0.2 spacing apart (like merged scans): the covered
+  // layer must not get a second sheet on top of the first.
+  auto a = test::openPatch(1.f, 0.02f, 0.05f, 0.3f, 11);
+  auto b = test::openPatch(1.f, 0.02f, 0.05f, 0.3f, 12);
+  Cloud::Ptr both(new Cloud(*a));
+  for (auto p : *b) {
+    p.z += 0.004f;
+    both->push_back(p);
+  }
+  const std::vector<double> radii{0.025, 0.04};
+  const Triangles single = runBpa(a, radii);
+  const Triangles layered = runBpa(both, radii);
+  expectValidBpaMesh(both, layered, radii);
+  EXPECT_LT(static_cast<double>(layered.size()),
+            1.3 * static_cast<double>(single.size()));
+}
+
 TEST(BallPivoting, RadiusOrderDoesNotMatter)
 {
   auto cloud = test::variableDensityStrip(0.02f, 1.f, 0.2f);
@@ -167,7 +186,7 @@ TEST(BallPivoting, Bunny)
   const Triangles t_multi = runBpa(cloud, multi);
   expectValidBpaMesh(cloud, t_single, single);
   expectValidBpaMesh(cloud, t_multi, multi);
-  EXPECT_GT(coverage(*cloud, t_single), 0.97);
+  EXPECT_GT(coverage(*cloud, t_single), 0.999);
   EXPECT_GT(coverage(*cloud, t_multi), coverage(*cloud, t_single));
 }
 

@@ -82,24 +82,33 @@ struct BallPivotingOptions
    * vertex normals. Default π/2: every vertex normal must point to the triangle's front.
    */
   double max_normal_angle = 1.5707963267948966;
-  /** Re-pivot edges that failed only for topological reasons (a join would have made a
-   * bow-tie or a third face) once more at the end of each radius, after the front has
-   * moved on. Default true; costs one extra pivot per such edge. */
+  /** An edge whose hit fails only for topological reasons (a third face on an edge, or
+   * closing one of several fans of a vertex) goes back to the end of the queue up to 3
+   * times; with this on it also gets up to two more tries at the end of each radius,
+   * after the fronts around it have moved. Default true; costs at most two extra pivots
+   * per such edge (rare: ~20 on the bunny). */
   bool retry_topological_failures = true;
 };
 
 /** \brief Ball pivoting (Bernardini et al. 1999) over a prebuilt index, as a plain
  * function.
  *
- * \a radii are processed in ascending order (duplicates and invalid values must be
- * removed by the caller; see BallPivoting::setRadii): at each radius every border edge
- * left by the smaller radii is pivoted again with the larger ball, then new seeds are
- * searched over all still unused points. Output triangles index the input cloud
- * (BallPivotingIndex::cloudIndex) and are oriented so that their normals agree with the
- * input normals. By construction no edge gets a third face, no same-direction half-edge
- * pair appears, no vertex gets two separate fans (bow-tie), a vertex whose fan closed is
- * never touched again, every triangle's circumradius is ≤ its ball radius and its ball
- * holds no other input point (checked explicitly, with a 1e-7 relative tolerance).
+ * \a radii must be ascending (BallPivoting::normaliseRadii sorts and checks them). At
+ * each radius every border edge left by the smaller radii is pivoted again with the
+ * larger ball, then new seeds are searched over all still unused points. The pivot uses
+ * every point within 2r of the edge midpoint; the first point the rolling ball touches
+ * wins (co-spherical ties are tried in angle order), and its triangle is kept only if its
+ * normal agrees with the three vertex normals and its ball is empty.
+ *
+ * Guarantees of the output, by construction: triangles index the input cloud
+ * (BallPivotingIndex::cloudIndex) and face the way the input normals point; no edge has a
+ * third face; no two faces share a half-edge direction; no face is ever added at a vertex
+ * whose fan has closed (an interior vertex), and no unused point within r of an interior
+ * vertex — one lying on that vertex's fan — seeds a new sheet later; every circumradius
+ * is ≤ the ball radius and every ball holds no other indexed point deeper than 1e-5·r.
+ * Fronts that meet at a vertex give it a second fan for a while (Bernardini's join);
+ * the fans merge once the fronts close around it, and the few vertices that still have
+ * several fans at the end keep only their largest one, so no output vertex is a bow-tie.
  *
  * Thread-safe: all working state is local, so concurrent calls may share one index.
  * Cost: O(n + F · k) per radius for F triangles and k points within 2r of an edge; memory

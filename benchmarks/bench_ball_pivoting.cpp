@@ -1,0 +1,206 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ *
+ * One ball-pivoting pass, timed on the clean bunny (34,834 points) and on the merged real
+ * scans (362,272 points), against Open3D's CreateFromPointCloudBallPivoting at the same
+ * radius when built with -DPCL_CONSENSUS_BENCH_PEERS=ON. Not a test: it asserts nothing.
+ *
+ *   xz -dc ../shared/data/bunny_scans_362272_normals.ply.xz > /tmp/scans.ply
+ *   bench_ball_pivoting [--scans /tmp/scans.ply] [--bunny-radius R] [--scans-radius R]
+ *                       [--write DIR] [google-benchmark flags]
+ *
+ * --write DIR saves every mesh as DIR/<library>_<cloud>.ply (binary, input points as
+ * vertices) for /work/shared/tools/meshcheck.py MESH --input CLOUD. Counters report faces,
+ * vertices used, non-manifold edges and vertices, same-direction half-edge pairs and
+ * boundary edges of the mesh from the last iteration (computed outside the timing).
+ */
+#include <pcl_consensus/ball_pivoting.h>
+
+#include "mesh_checks.h"
+
+#include <pcl/io/ply_io.h>
+#include <pcl/point_types.h>
+
+#include <benchmark/benchmark.h>
+
+#ifdef PCL_CONSENSUS_HAVE_OPEN3D
+#include <open3d/geometry/PointCloud.h>
+#include <open3d/geometry/TriangleMesh.h>
+#endif
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointNormal>;
+using pcl_consensus::Triangles;
+
+std::string g_write_dir;
+
+void
+setCounters(benchmark::State& state, const Triangles& tris)
+{
+  const auto topo = pcl_consensus::test::countTopology(tris);
+  state.counters["faces"] = static_cast<double>(topo.faces);
+  state.counters["vertices_used"] = static_cast<double>(topo.vertices_used);
+  state.counters["nonmanifold_edges"] = static_cast<double>(topo.nonmanifold_edges);
+  state.counters["nonmanifold_vertices"] = static_cast<double>(topo.nonmanifold_vertices);
+  state.counters["same_dir_pairs"] = static_cast<double>(topo.same_direction_pairs);
+  state.counters["boundary_edges"] = static_cast<double>(topo.boundary_edges);
+}
+
+void
+writeMesh(const Cloud& cloud, const Triangles& tris, const std::string& name)
+{
+  if (g_write_dir.empty())
+    return;
+  std::filesystem::create_directories(g_write_dir);
+  std::ofstream out(g_write_dir + "/" + name + ".ply", std::ios::binary);
+  out << "ply\nformat binary_little_endian 1.0\nelement vertex " << cloud.size()
+      << "\nproperty float x\nproperty float y\nproperty float z\nelement face "
+      << tris.size() << "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (const auto& p : cloud) {
+    const float xyz[3] = {p.x, p.y, p.z};
+    out.write(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+  }
+  for (const auto& t : tris) {
+    const unsigned char n = 3;
+    const int v[3] = {static_cast<int>(t[0]), static_cast<int>(t[1]),
+                      static_cast<int>(t[2])};
+    out.write(reinterpret_cast<const char*>(&n), 1);
+    out.write(reinterpret_cast<const char*>(v), sizeof(v));
+  }
+}
+
+/** A full pass as a user calls it: index build + pivoting (what Open3D's call does too). */
+void
+benchOurs(benchmark::State& state, Cloud::ConstPtr cloud, double radius, std::string name)
+{
+  Triangles tris;
+  for (auto _ : state) {
+    pcl_consensus::BallPivoting<pcl::PointNormal> bpa;
+    bpa.setInputCloud(cloud);
+    bpa.setRadius(radius);
+    bpa.reconstructTriangles(tris);
+    benchmark::DoNotOptimize(tris.data());
+  }
+  setCounters(state, tris);
+  writeMesh(*cloud, tris, "ours_" + name);
+}
+
+/** Pivoting alone on a prebuilt index: the cost of one sampler sample. */
+void
+benchOursPrebuilt(benchmark::State& state, Cloud::ConstPtr cloud, double radius)
+{
+  pcl_consensus::BallPivotingIndex index;
+  pcl_consensus::BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+  Triangles tris;
+  for (auto _ : state) {
+    pcl_consensus::ballPivot(index, {radius}, pcl_consensus::BallPivotingOptions(), tris);
+    benchmark::DoNotOptimize(tris.data());
+  }
+  state.counters["faces"] = static_cast<double>(tris.size());
+}
+
+#ifdef PCL_CONSENSUS_HAVE_OPEN3D
+void
+benchOpen3d(benchmark::State& state, Cloud::ConstPtr cloud, double radius, std::string name)
+{
+  open3d::geometry::PointCloud pcd;
+  for (const auto& p : *cloud) {
+    pcd.points_.emplace_back(p.x, p.y, p.z);
+    pcd.normals_.emplace_back(p.normal_x, p.normal_y, p.normal_z);
+  }
+  std::shared_ptr<open3d::geometry::TriangleMesh> mesh;
+  for (auto _ : state) {
+    mesh = open3d::geometry::TriangleMesh::CreateFromPointCloudBallPivoting(pcd, {radius});
+    benchmark::DoNotOptimize(mesh.get());
+  }
+  // Open3D keeps the input points as its vertices, in order, so indices compare directly.
+  Triangles tris;
+  for (const auto& t : mesh->triangles_)
+    tris.emplace_back(static_cast<pcl_consensus::VertexIndex>(t[0]),
+                      static_cast<pcl_consensus::VertexIndex>(t[1]),
+                      static_cast<pcl_consensus::VertexIndex>(t[2]));
+  setCounters(state, tris);
+  writeMesh(*cloud, tris, "open3d_" + name);
+}
+#endif
+
+Cloud::Ptr
+load(const std::string& path)
+{
+  Cloud::Ptr cloud(new Cloud);
+  if (pcl::io::loadPLYFile(path, *cloud) != 0 || cloud->empty()) {
+    std::fprintf(stderr, "cannot read %s\n", path.c_str());
+    return nullptr;
+  }
+  return cloud;
+}
+
+void
+registerCloud(const std::string& name, Cloud::ConstPtr cloud, double radius, int iters)
+{
+  const std::string suffix = "/" + name + "/r=" + std::to_string(radius);
+  benchmark::RegisterBenchmark(("BallPivoting" + suffix).c_str(), benchOurs, cloud, radius,
+                               name)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(iters);
+  benchmark::RegisterBenchmark(("BallPivotingPrebuiltIndex" + suffix).c_str(),
+                               benchOursPrebuilt, cloud, radius)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(iters);
+#ifdef PCL_CONSENSUS_HAVE_OPEN3D
+  benchmark::RegisterBenchmark(("Open3D" + suffix).c_str(), benchOpen3d, cloud, radius,
+                               name)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(iters);
+#endif
+}
+
+} // namespace
+
+int
+main(int argc, char** argv)
+{
+  std::string scans = "/tmp/scans.ply";
+  double bunny_radius = 0.0015, scans_radius = 0.001;
+  std::vector<char*> rest{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--scans" && i + 1 < argc)
+      scans = argv[++i];
+    else if (a == "--bunny-radius" && i + 1 < argc)
+      bunny_radius = std::atof(argv[++i]);
+    else if (a == "--scans-radius" && i + 1 < argc)
+      scans_radius = std::atof(argv[++i]);
+    else if (a == "--write" && i + 1 < argc)
+      g_write_dir = argv[++i];
+    else
+      rest.push_back(argv[i]);
+  }
+  int n = static_cast<int>(rest.size());
+  benchmark::Initialize(&n, rest.data());
+
+  const std::string bunny = std::string(PCL_CONSENSUS_TEST_DATA_DIR) +
+                            "/bunny_34834_normals.ply";
+  if (auto cloud = load(bunny))
+    registerCloud("bunny34834", cloud, bunny_radius, 5);
+  if (std::filesystem::exists(scans)) {
+    if (auto cloud = load(scans))
+      registerCloud("scans362272", cloud, scans_radius, 2);
+  }
+  else
+    std::fprintf(stderr, "%s missing: xz -dc bunny_scans_362272_normals.ply.xz > %s\n",
+                 scans.c_str(), scans.c_str());
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
