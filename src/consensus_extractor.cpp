@@ -113,36 +113,24 @@ public:
         ids_[offset_[v] + length_[v]++] = i;
   }
 
-  /** §4.7: constraints first, exactly as given. A constraint that would only make a
-   * bow-tie now (its neighbours come later in the list) is retried after the others, so a
-   * valid constraint mesh is accepted in any order.
+  /** §4.7: constraints first, in order, exactly as given. A constraint may leave a vertex
+   * with several fans (a subset of a manifold mesh has such bow-ties); only degenerate or
+   * incompatible ones are rejected. O(1) each.
    */
   void addConstraints(const Triangles& constraints, std::vector<std::size_t>& rejected)
   {
-    std::vector<std::size_t> pending;
-    for (std::size_t i = 0; i < constraints.size(); ++i)
-      pending.push_back(i);
-    for (bool progress = true; progress && !pending.empty();) {
-      progress = false;
-      std::vector<std::size_t> later;
-      for (std::size_t i : pending) {
-        const Triangle& t = constraints[i];
-        const Classification c = builder_.classify(t);
-        if (c.status == AddStatus::Addable) {
-          builder_.add(t);
-          if (filter_)
-            filter_->insert(t);
-          ++stats_.constraints_added;
-          progress = true;
-        } else if (c.status == AddStatus::Incompatible)
-          rejected.push_back(i);
-        else
-          later.push_back(i);
-      }
-      pending.swap(later);
+    for (std::size_t i = 0; i < constraints.size(); ++i) {
+      const Triangle& t = constraints[i];
+      const bool in_range = t.v[0] < builder_.getNumberOfVertices()
+                            && t.v[1] < builder_.getNumberOfVertices()
+                            && t.v[2] < builder_.getNumberOfVertices();
+      if (in_range && builder_.addConstraint(t)) {
+        if (filter_)
+          filter_->insert(t);
+        ++stats_.constraints_added;
+      } else
+        rejected.push_back(i);
     }
-    rejected.insert(rejected.end(), pending.begin(), pending.end());
-    std::sort(rejected.begin(), rejected.end());
     stats_.constraints_rejected = rejected.size();
   }
 

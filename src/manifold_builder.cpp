@@ -4,6 +4,7 @@
  */
 #include <pcl_consensus/manifold_builder.h>
 
+#include <algorithm>
 #include <cassert>
 
 namespace pcl_consensus {
@@ -30,70 +31,123 @@ ManifoldBuilder::reset(std::size_t num_vertices)
 {
   fans_.assign(num_vertices, VertexFan{});
   overflow_.clear();
+  multi_fans_.clear();
   triangles_.clear();
 }
 
 bool
-ManifoldBuilder::mergeFan(const VertexFan& fan, const Corner* arcs, int n, VertexFan& out)
+ManifoldBuilder::attachFast(const VertexFan& fan, VertexIndex p, VertexIndex q, Ends& out,
+                            Fan& state)
 {
-  out.first = fan.first;
-  out.last = fan.last;
-  out.state = fan.state;
+  // One open fan or none, one new arc p -> q: the hot path of classify() and add().
+  out = {fan.first, fan.last};
+  state = fan.state;
   if (fan.state == Fan::Closed)
     return false;
-  // Reduce the new arcs to fragments: chains of new faces around the vertex.
-  VertexIndex p1 = arcs[0].x, q1 = arcs[0].y, p2 = 0, q2 = 0;
-  bool two_fragments = false;
-  if (n == 2) {
-    const Corner& a = arcs[0];
-    const Corner& b = arcs[1];
-    if (a.y == b.x && b.y == a.x)
-      return false; // the faces are each other's reverse around this vertex
-    if (a.y == b.x) {
-      p1 = a.x;
-      q1 = b.y;
-    } else if (b.y == a.x) {
-      p1 = b.x;
-      q1 = a.y;
-    } else {
-      two_fragments = true;
-      p2 = b.x;
-      q2 = b.y;
-    }
+  if (fan.state == Fan::Empty) {
+    out = {p, q};
+    state = Fan::Open;
+    return true;
   }
-  if (!two_fragments) {
-    if (fan.state == Fan::Empty) {
-      out.first = p1;
-      out.last = q1;
-      out.state = Fan::Open;
+  const bool at_back = p == fan.last;
+  const bool at_front = q == fan.first;
+  if (at_back && at_front)
+    state = Fan::Closed;
+  else if (at_back)
+    out.last = q;
+  else if (at_front)
+    out.first = p;
+  else
+    return false; // a second fan: bow-tie
+  return true;
+}
+
+bool
+ManifoldBuilder::attach(FanSet& f, VertexIndex p, VertexIndex q, bool allow_new)
+{
+  if (f.closed)
+    return false;
+  int i = -1, j = -1;
+  for (int k = 0; k < f.count; ++k) {
+    if (f.ends[k].last == p)
+      i = k;
+    if (f.ends[k].first == q)
+      j = k;
+  }
+  if (i >= 0 && j >= 0) {
+    if (i == j) { // closes the fan: only if it is the vertex's only one
+      if (f.count != 1)
+        return false;
+      f.closed = true;
       return true;
     }
-    const bool at_back = p1 == fan.last;
-    const bool at_front = q1 == fan.first;
-    if (at_back && at_front)
-      out.state = Fan::Closed;
-    else if (at_back)
-      out.last = q1;
-    else if (at_front)
-      out.first = p1;
-    else
-      return false; // a second fan: bow-tie
+    const Ends joined{f.ends[i].first, f.ends[j].last};
+    f.ends[std::min(i, j)] = joined;
+    f.ends[std::max(i, j)] = f.ends[--f.count];
     return true;
   }
-  // Two separate fragments must fill both ends of an open fan.
-  if (fan.state == Fan::Empty)
-    return false;
-  if (p1 == fan.last && q2 == fan.first) {
-    out.first = p2;
-    out.last = q1;
-    return true;
+  if (i >= 0)
+    f.ends[i].last = q;
+  else if (j >= 0)
+    f.ends[j].first = p;
+  else if (f.count == 0 || (allow_new && f.count < kMaxFans))
+    f.ends[f.count++] = {p, q};
+  else
+    return false; // a new separate fan: bow-tie
+  return true;
+}
+
+void
+ManifoldBuilder::loadFans(VertexIndex v, FanSet& f) const
+{
+  const VertexFan& r = fans_[v];
+  f.closed = r.state == Fan::Closed;
+  if (r.multi) {
+    const std::vector<Ends>& list = multi_fans_.at(v);
+    f.count = static_cast<int>(list.size());
+    std::copy(list.begin(), list.end(), f.ends);
+  } else {
+    f.count = r.state == Fan::Empty ? 0 : 1;
+    f.ends[0] = {r.first, r.last};
   }
-  if (p2 == fan.last && q1 == fan.first) {
-    out.first = p1;
-    out.last = q2;
-    return true;
+}
+
+void
+ManifoldBuilder::storeFans(VertexIndex v, const FanSet& f)
+{
+  VertexFan& r = fans_[v];
+  r.state = f.closed ? Fan::Closed : (f.count == 0 ? Fan::Empty : Fan::Open);
+  if (f.count > 1) {
+    r.multi = true;
+    multi_fans_[v].assign(f.ends, f.ends + f.count);
+    return;
   }
-  return false;
+  if (r.multi) {
+    r.multi = false;
+    multi_fans_.erase(v);
+  }
+  r.first = f.ends[0].first;
+  r.last = f.ends[0].last;
+}
+
+bool
+ManifoldBuilder::mergeAt(VertexIndex v, const Corner* arcs, int n, bool allow_new,
+                         FanSet& out) const
+{
+  loadFans(v, out);
+  if (n == 1)
+    return attach(out, arcs[0].x, arcs[0].y, allow_new);
+  // Two arcs: one chain when they share an edge at v, else two separate fragments.
+  const Corner& a = arcs[0];
+  const Corner& b = arcs[1];
+  if (a.y == b.x && b.y == a.x)
+    return false; // the faces are each other's reverse around this vertex
+  if (a.y == b.x)
+    return attach(out, a.x, b.y, allow_new);
+  if (b.y == a.x)
+    return attach(out, b.x, a.y, allow_new);
+  // Separate fragments each attach on their own; the order does not change the result.
+  return attach(out, a.x, a.y, allow_new) && attach(out, b.x, b.y, allow_new);
 }
 
 bool
@@ -130,9 +184,17 @@ ManifoldBuilder::classify(const Triangle& t) const
   for (int i = 0; i < 3; ++i) {
     VertexIndex v, x, y;
     arcAt(t, i, v, x, y);
-    const Corner arc{x, y, kNoCorner};
-    VertexFan merged;
-    if (!mergeFan(fans_[v], &arc, 1, merged)) {
+    bool ok;
+    if (!fans_[v].multi) {
+      Ends ends;
+      Fan state;
+      ok = attachFast(fans_[v], x, y, ends, state);
+    } else {
+      const Corner arc{x, y, kNoCorner};
+      FanSet merged;
+      ok = mergeAt(v, &arc, 1, false, merged);
+    }
+    if (!ok) {
       ++r.fan_failures;
       r.fan_failure_vertex = v;
     }
@@ -142,48 +204,82 @@ ManifoldBuilder::classify(const Triangle& t) const
 }
 
 bool
-ManifoldBuilder::canAddPair(const Triangle& t1, const Triangle& t2) const
+ManifoldBuilder::compatibleWithM(const Triangle& t) const
 {
-  if (t1.isDegenerate() || t2.isDegenerate() || sameVertexSet(t1, t2))
+  if (t.isDegenerate())
     return false;
-  for (const Triangle* t : {&t1, &t2}) {
-    bool shares = false;
-    for (int i = 0; i < 3; ++i) {
-      assert(t->v[i] < fans_.size());
-      if (fans_[t->v[i]].state == Fan::Closed || !edgeTestsAt(*t, i, shares))
-        return false;
-    }
+  bool shares = false;
+  for (int i = 0; i < 3; ++i) {
+    assert(t.v[i] < fans_.size());
+    if (fans_[t.v[i]].state == Fan::Closed || !edgeTestsAt(t, i, shares))
+      return false;
   }
-  for (int i = 0; i < 3; ++i)
-    if (t1.hasDirectedEdge(t2.v[i], t2.v[(i + 1) % 3]))
-      return false; // the two clash with each other
-  // Every vertex of the union must end with one fan.
-  for (const Triangle* t : {&t1, &t2})
+  return true;
+}
+
+template <typename F>
+bool
+ManifoldBuilder::forEachVertexArcs(const Triangle* tris, int n, F&& f)
+{
+  // Every vertex of the union once, with its arcs from both faces.
+  for (int t = 0; t < n; ++t)
     for (int i = 0; i < 3; ++i) {
-      const VertexIndex v = t->v[i];
-      if (t == &t2 && t1.contains(v))
-        continue; // already merged with both arcs
+      const VertexIndex v = tris[t].v[i];
+      if (t == 1 && tris[0].contains(v))
+        continue;
       Corner arcs[2];
-      int n = 0;
-      for (const Triangle* s : {&t1, &t2})
+      int m = 0;
+      for (int s = 0; s < n; ++s)
         for (int j = 0; j < 3; ++j)
-          if (s->v[j] == v)
-            arcs[n++] = Corner{s->v[(j + 1) % 3], s->v[(j + 2) % 3], kNoCorner};
-      VertexFan merged;
-      if (!mergeFan(fans_[v], arcs, n, merged))
+          if (tris[s].v[j] == v)
+            arcs[m++] = Corner{tris[s].v[(j + 1) % 3], tris[s].v[(j + 2) % 3], kNoCorner};
+      if (!f(v, arcs, m))
         return false;
     }
   return true;
 }
 
+bool
+ManifoldBuilder::canMergeAll(const Triangle* tris, int n, bool allow_new) const
+{
+  return forEachVertexArcs(tris, n, [&](VertexIndex v, const Corner* arcs, int m) {
+    FanSet merged;
+    return mergeAt(v, arcs, m, allow_new, merged);
+  });
+}
+
 void
-ManifoldBuilder::commit(VertexIndex v, const VertexFan& merged, VertexIndex x,
-                        VertexIndex y)
+ManifoldBuilder::applyAll(const Triangle* tris, int n, bool allow_new)
+{
+  forEachVertexArcs(tris, n, [&](VertexIndex v, const Corner* arcs, int m) {
+    FanSet merged;
+    const bool ok = mergeAt(v, arcs, m, allow_new, merged);
+    assert(ok);
+    (void)ok;
+    storeFans(v, merged);
+    for (int k = 0; k < m; ++k)
+      pushCorner(v, arcs[k].x, arcs[k].y);
+    return true;
+  });
+  triangles_.insert(triangles_.end(), tris, tris + n);
+}
+
+bool
+ManifoldBuilder::canAddPair(const Triangle& t1, const Triangle& t2) const
+{
+  if (sameVertexSet(t1, t2) || !compatibleWithM(t1) || !compatibleWithM(t2))
+    return false;
+  for (int i = 0; i < 3; ++i)
+    if (t1.hasDirectedEdge(t2.v[i], t2.v[(i + 1) % 3]))
+      return false; // the two clash with each other
+  const Triangle both[2] = {t1, t2};
+  return canMergeAll(both, 2, false);
+}
+
+void
+ManifoldBuilder::pushCorner(VertexIndex v, VertexIndex x, VertexIndex y)
 {
   VertexFan& r = fans_[v];
-  r.first = merged.first;
-  r.last = merged.last;
-  r.state = merged.state;
   if (r.count < kInline) {
     r.x[r.count] = x;
     r.y[r.count] = y;
@@ -198,15 +294,22 @@ void
 ManifoldBuilder::add(const Triangle& t)
 {
   assert(classify(t).status == AddStatus::Addable);
+  if (fans_[t.v[0]].multi || fans_[t.v[1]].multi || fans_[t.v[2]].multi) {
+    applyAll(&t, 1, false);
+    return;
+  }
   for (int i = 0; i < 3; ++i) {
     VertexIndex v, x, y;
     arcAt(t, i, v, x, y);
-    const Corner arc{x, y, kNoCorner};
-    VertexFan merged;
-    const bool ok = mergeFan(fans_[v], &arc, 1, merged);
+    Ends ends;
+    Fan state;
+    const bool ok = attachFast(fans_[v], x, y, ends, state);
     assert(ok);
     (void)ok;
-    commit(v, merged, x, y);
+    fans_[v].first = ends.first;
+    fans_[v].last = ends.last;
+    fans_[v].state = state;
+    pushCorner(v, x, y);
   }
   triangles_.push_back(t);
 }
@@ -215,27 +318,17 @@ void
 ManifoldBuilder::addPair(const Triangle& t1, const Triangle& t2)
 {
   assert(canAddPair(t1, t2));
-  // Merge every vertex's fan with all its new arcs, then record the corners.
-  for (const Triangle* t : {&t1, &t2})
-    for (int i = 0; i < 3; ++i) {
-      const VertexIndex v = t->v[i];
-      if (t == &t2 && t1.contains(v))
-        continue;
-      Corner arcs[2];
-      int n = 0;
-      for (const Triangle* s : {&t1, &t2})
-        for (int j = 0; j < 3; ++j)
-          if (s->v[j] == v)
-            arcs[n++] = Corner{s->v[(j + 1) % 3], s->v[(j + 2) % 3], kNoCorner};
-      VertexFan merged;
-      const bool ok = mergeFan(fans_[v], arcs, n, merged);
-      assert(ok);
-      (void)ok;
-      for (int a = 0; a < n; ++a)
-        commit(v, merged, arcs[a].x, arcs[a].y);
-    }
-  triangles_.push_back(t1);
-  triangles_.push_back(t2);
+  const Triangle both[2] = {t1, t2};
+  applyAll(both, 2, false);
+}
+
+bool
+ManifoldBuilder::addConstraint(const Triangle& t)
+{
+  if (!compatibleWithM(t) || !canMergeAll(&t, 1, true))
+    return false;
+  applyAll(&t, 1, true);
+  return true;
 }
 
 bool
@@ -249,6 +342,15 @@ ManifoldBuilder::contains(const Triangle& t) const
 {
   return !forEachCorner(
     t.v[0], [&t](VertexIndex x, VertexIndex y) { return !(x == t.v[1] && y == t.v[2]); });
+}
+
+int
+ManifoldBuilder::getNumberOfFans(VertexIndex v) const
+{
+  const VertexFan& r = fans_[v];
+  if (r.multi)
+    return static_cast<int>(multi_fans_.at(v).size());
+  return r.state == Fan::Empty ? 0 : 1;
 }
 
 std::vector<VertexIndex>

@@ -72,6 +72,44 @@ linkComponents(const Triangles& faces, VertexIndex v, bool* closed = nullptr)
   return comps;
 }
 
+/** The link of \a v as components: each a node set and whether it is a cycle. */
+struct LinkComponent
+{
+  std::set<VertexIndex> nodes;
+  bool cycle = true;
+};
+
+inline std::vector<LinkComponent>
+linkGraph(const Triangles& faces, VertexIndex v)
+{
+  std::map<VertexIndex, std::vector<VertexIndex>> adj;
+  for (const Triangle& f : faces)
+    for (int i = 0; i < 3; ++i)
+      if (f.v[i] == v) {
+        adj[f.v[(i + 1) % 3]].push_back(f.v[(i + 2) % 3]);
+        adj[f.v[(i + 2) % 3]].push_back(f.v[(i + 1) % 3]);
+      }
+  std::vector<LinkComponent> comps;
+  std::set<VertexIndex> seen;
+  for (const auto& kv : adj) {
+    if (seen.count(kv.first))
+      continue;
+    comps.emplace_back();
+    std::vector<VertexIndex> stack{kv.first};
+    while (!stack.empty()) {
+      const VertexIndex x = stack.back();
+      stack.pop_back();
+      if (!seen.insert(x).second)
+        continue;
+      comps.back().nodes.insert(x);
+      comps.back().cycle = comps.back().cycle && adj[x].size() == 2;
+      for (VertexIndex y : adj[x])
+        stack.push_back(y);
+    }
+  }
+  return comps;
+}
+
 /** Independent output check: every undirected edge has ≤ 2 faces, opposite directions
  * when 2; no face twice (either orientation); every vertex's faces form one fan; every
  * constraint is present with its orientation. Returns "" or the first problem found.
@@ -95,10 +133,19 @@ checkMesh(const Triangles& faces, const Triangles& required = {})
       vertices.insert(f.v[i]);
     }
   }
-  // With unique directed edges, an undirected edge has at most two faces.
-  for (VertexIndex v : vertices)
-    if (linkComponents(faces, v) != 1)
+  // With unique directed edges, an undirected edge has at most two faces. A vertex where
+  // the required faces alone form several fans may keep several (never a closed one
+  // beside others); every other vertex has exactly one fan.
+  for (VertexIndex v : vertices) {
+    const std::vector<LinkComponent> comps = linkGraph(faces, v);
+    if (comps.size() == 1)
+      continue;
+    if (linkGraph(required, v).size() < 2)
       return "vertex " + std::to_string(v) + " has more than one fan";
+    for (const LinkComponent& c : comps)
+      if (c.cycle)
+        return "vertex " + std::to_string(v) + " has a closed fan beside another";
+  }
   for (const Triangle& c : required) {
     bool found = false;
     for (const Triangle& f : faces)
@@ -148,8 +195,11 @@ public:
     return true;
   }
 
-  /** Vertices of \a extra that would have more than one fan in M ∪ extra. */
-  int fanFailures(const Triangles& extra, VertexIndex* which = nullptr) const
+  /** Vertices of \a extra whose fans M ∪ extra would break: a new separate fan (unless
+   * \a allow_new, for constraints), or a closed fan beside another one.
+   */
+  int fanFailures(const Triangles& extra, VertexIndex* which = nullptr,
+                  bool allow_new = false) const
   {
     Triangles all = m_;
     all.insert(all.end(), extra.begin(), extra.end());
@@ -157,12 +207,30 @@ public:
     for (const Triangle& t : extra)
       vs.insert(t.v.begin(), t.v.end());
     int n = 0;
-    for (VertexIndex v : vs)
-      if (linkComponents(all, v) > 1) {
+    for (VertexIndex v : vs) {
+      const std::vector<LinkComponent> before = linkGraph(m_, v);
+      const std::vector<LinkComponent> after = linkGraph(all, v);
+      bool fail = false;
+      for (const LinkComponent& c : after)
+        fail = fail || (c.cycle && after.size() > 1);
+      if (!allow_new) {
+        if (before.empty())
+          fail = fail || after.size() != 1;
+        else
+          for (const LinkComponent& c : after) {
+            bool old = false;
+            for (const LinkComponent& b : before)
+              for (VertexIndex x : c.nodes)
+                old = old || b.nodes.count(x) > 0;
+            fail = fail || !old;
+          }
+      }
+      if (fail) {
         ++n;
         if (which)
           *which = v;
       }
+    }
     return n;
   }
 
@@ -235,29 +303,16 @@ public:
     std::vector<float> scores;
     if (cfg_.getFilter())
       cfg_.getFilter()->reset({});
-    // Constraints: add when valid, retry bow-tie ones until nothing changes.
-    std::vector<std::size_t> pending;
-    for (std::size_t i = 0; i < cfg_.getConstraints().size(); ++i)
-      pending.push_back(i);
-    for (bool progress = true; progress;) {
-      progress = false;
-      std::vector<std::size_t> later;
-      for (std::size_t i : pending) {
-        const Triangle& c = cfg_.getConstraints()[i];
-        if (c.isDegenerate() || inM(c) || !compatible(c))
-          continue;
-        if (fanFailures({c}) == 0) {
-          insert(c);
-          float s = 0.0f;
-          for (const RefCandidate& rc : cands)
-            if (rc.t.sameOriented(c))
-              s = rc.score;
-          scores.push_back(s);
-          progress = true;
-        } else
-          later.push_back(i);
-      }
-      pending.swap(later);
+    // Constraints in order: kept when compatible, even if they start a further fan.
+    for (const Triangle& c : cfg_.getConstraints()) {
+      if (c.isDegenerate() || inM(c) || !compatible(c) || fanFailures({c}, nullptr, true))
+        continue;
+      insert(c);
+      float s = 0.0f;
+      for (const RefCandidate& rc : cands)
+        if (rc.t.sameOriented(c))
+          s = rc.score;
+      scores.push_back(s);
     }
     const float window = cfg_.getPairWindow();
     TriangleFilter* filter = cfg_.getFilter().get();

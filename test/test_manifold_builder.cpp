@@ -160,3 +160,37 @@ TEST(ManifoldBuilder, HighDegreeVertexUsesOverflowCorners)
   EXPECT_EQ(b.classify({11, 10, 12}).status, AddStatus::Addable);
   EXPECT_EQ(pcl_consensus::test::checkMesh(b.getTriangles()), "");
 }
+
+TEST(ManifoldBuilder, ConstraintsMayLeaveSeveralFansThatLaterFacesJoin)
+{
+  ManifoldBuilder b(16);
+  EXPECT_TRUE(b.addConstraint({0, 1, 2}));
+  EXPECT_TRUE(b.addConstraint({0, 4, 5})); // a second fan at 0
+  EXPECT_EQ(b.getNumberOfFans(0), 2);
+  EXPECT_FALSE(b.addConstraint({0, 2, 1})); // incompatible: the reverse of the first
+  EXPECT_EQ(b.getNumberOfFans(0), 2);
+  // Ordinary faces may extend a fan but not start a third one.
+  EXPECT_EQ(b.classify({0, 3, 4}).status, AddStatus::Addable);
+  EXPECT_EQ(b.classify({0, 7, 8}).status, AddStatus::NotYet);
+  // (0,2,4) joins both fans into one: first 1, last 5.
+  ASSERT_EQ(b.classify({0, 2, 4}).status, AddStatus::Addable);
+  b.add({0, 2, 4});
+  EXPECT_EQ(b.getNumberOfFans(0), 1);
+  EXPECT_EQ(b.getFanNeighbors(0), std::vector<VertexIndex>({1, 2, 4, 5}));
+  EXPECT_EQ(b.classify({0, 5, 1}).status, AddStatus::Addable); // closes it
+  EXPECT_EQ(pcl_consensus::test::checkMesh(b.getTriangles()), "");
+}
+
+TEST(ManifoldBuilder, ClosingOneOfSeveralFansIsRefused)
+{
+  ManifoldBuilder b(16);
+  for (const Triangle& t : Triangles{{0, 1, 2}, {0, 2, 3}, {0, 5, 6}})
+    ASSERT_TRUE(b.addConstraint(t));
+  // (0,3,1) would close the fan 1..3 while 5..6 is still open at 0.
+  EXPECT_EQ(b.classify({0, 3, 1}).status, AddStatus::NotYet);
+  EXPECT_FALSE(b.addConstraint({0, 3, 1}));
+  EXPECT_EQ(b.getTriangles().size(), 3u);
+  // A pair may join and extend in one step: (0,3,5) joins, (0,6,7) extends.
+  EXPECT_TRUE(b.canAddPair({0, 3, 5}, {0, 6, 7}));
+  EXPECT_FALSE(b.canAddPair({0, 3, 5}, {0, 8, 9})); // the second starts a new fan
+}

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <unordered_map>
 #include <vector>
 
 namespace pcl_consensus {
@@ -84,6 +85,18 @@ public:
   /** \brief Add two triangles at once; precondition canAddPair(t1, t2). */
   void addPair(const Triangle& t1, const Triangle& t2);
 
+  /** \brief Add a constraint triangle (DESIGN §4.7) if it is compatible with M: unlike
+   * add(), it may start a further fan at a vertex (a subset of a manifold mesh, such as
+   * the kept triangles of a tiling band, has such bow-ties until the gaps are filled).
+   * Later faces may extend or join those fans; a fan may close only when it is the
+   * vertex's only one. Returns false, changing nothing, when incompatible, when it would
+   * close one of several fans, or beyond 16 fans at a vertex.
+   */
+  bool addConstraint(const Triangle& t);
+
+  /** \brief Number of separate fans at \a v (0, 1, or more after constraints). */
+  int getNumberOfFans(VertexIndex v) const;
+
   /** \brief Triangles of M in insertion order, as given. */
   const Triangles& getTriangles() const { return triangles_; }
 
@@ -128,6 +141,7 @@ private:
     std::uint32_t overflow = kNoCorner;
     Fan state = Fan::Empty;
     std::uint8_t count = 0; ///< inline corners used
+    bool multi = false;     ///< several open fans, kept in multi_fans_
     VertexIndex x[kInline];
     VertexIndex y[kInline];
   };
@@ -145,20 +159,65 @@ private:
     return true;
   }
 
-  /** \brief Does a fan accept arcs a[0..n) (n = 1 or 2, from distinct faces)? Writes the
-   * merged fan state to \a out (first, last, state only). Only fan endpoints matter: the
-   * edge tests rule out the rest.
+  static constexpr int kMaxFans = 16;
+
+  /** \brief The two ends of an open fan. */
+  struct Ends
+  {
+    VertexIndex first;
+    VertexIndex last;
+  };
+
+  /** \brief All fans of one vertex, copied out for a merge. */
+  struct FanSet
+  {
+    Ends ends[kMaxFans];
+    int count = 0;
+    bool closed = false;
+  };
+
+  /** \brief One open fan or none plus one arc p -> q (the hot path). */
+  static bool attachFast(const VertexFan& fan, VertexIndex p, VertexIndex q, Ends& out,
+                         Fan& state);
+
+  /** \brief Attach the chain p -> ... -> q to the fans in \a f: extend one, join two,
+   * close the only one, or (allow_new, or no fan yet) start a new one.
    */
-  static bool mergeFan(const VertexFan& fan, const Corner* arcs, int n, VertexFan& out);
+  static bool attach(FanSet& f, VertexIndex p, VertexIndex q, bool allow_new);
+
+  void loadFans(VertexIndex v, FanSet& f) const;
+
+  void storeFans(VertexIndex v, const FanSet& f);
+
+  /** \brief Fans of v after the arcs a[0..n) (n = 1 or 2, from distinct faces). Only fan
+   * endpoints matter: the edge tests rule out the rest.
+   */
+  bool mergeAt(VertexIndex v, const Corner* arcs, int n, bool allow_new,
+               FanSet& out) const;
+
+  /** \brief Calls f(v, arcs, m) for every vertex v of faces tris[0..n) (n = 1 or 2),
+   * once, with its m arcs from those faces; stops when f returns false.
+   */
+  template <typename F> static bool forEachVertexArcs(const Triangle* tris, int n, F&& f);
+
+  /** \brief Would every vertex accept faces tris[0..n) together? */
+  bool canMergeAll(const Triangle* tris, int n, bool allow_new) const;
+
+  /** \brief Add faces tris[0..n); precondition canMergeAll(tris, n, allow_new). */
+  void applyAll(const Triangle* tris, int n, bool allow_new);
+
+  /** \brief Degenerate-free, no closed vertex, no clash with M (edge and face tests). */
+  bool compatibleWithM(const Triangle& t) const;
 
   /** \brief Edge and face tests of \a t at vertex slot \a i; false when incompatible. */
   bool edgeTestsAt(const Triangle& t, int i, bool& shares_edge) const;
 
-  /** \brief Set v's fan to \a merged (endpoints and state) and record corner x -> y. */
-  void commit(VertexIndex v, const VertexFan& merged, VertexIndex x, VertexIndex y);
+  /** \brief Record corner x -> y at v. */
+  void pushCorner(VertexIndex v, VertexIndex x, VertexIndex y);
 
   std::vector<VertexFan> fans_;
   std::vector<Corner> overflow_;
+  std::unordered_map<VertexIndex, std::vector<Ends>> multi_fans_; ///< constraint bow-ties
   Triangles triangles_;
 };
 

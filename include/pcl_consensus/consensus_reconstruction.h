@@ -1,0 +1,133 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl_consensus/consensus_extractor.h>
+#include <pcl_consensus/mesh_sampler.h>
+#include <pcl_consensus/triangle_votes.h>
+
+#include <pcl/PolygonMesh.h>
+#include <pcl/Vertices.h>
+#include <pcl/surface/reconstruction.h>
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace pcl_consensus {
+
+/** \brief Consensus meshing as a PCL reconstruction class (DESIGN §3, §6).
+ *
+ * Runs every sampler over the input cloud (each sample mesh votes for its triangles),
+ * then extracts the manifold, consistently oriented mesh the samples agree on most
+ * (ConsensusExtractor). The output mesh's cloud is the input cloud; polygons index it.
+ * Used like any PCL mesher:
+ * \code
+ * pcl_consensus::ConsensusReconstruction<pcl::PointNormal> cr;
+ * cr.setInputCloud(cloud_with_normals);
+ * pcl::PolygonMesh mesh;
+ * cr.reconstruct(mesh);
+ * \endcode
+ * Normals must be oriented consistently (the samplers use them to orient triangles).
+ * With no sampler set, a BallPivotingSampler with its defaults is used. Re-running the
+ * same object is supported; results are identical for any thread count.
+ */
+template <typename PointNT>
+class ConsensusReconstruction : public pcl::SurfaceReconstruction<PointNT>
+{
+public:
+  using Ptr = std::shared_ptr<ConsensusReconstruction<PointNT>>;
+  using ConstPtr = std::shared_ptr<const ConsensusReconstruction<PointNT>>;
+  using Sampler = MeshSampler<PointNT>;
+  using SamplerPtr = typename Sampler::Ptr;
+  using PointCloud = pcl::PointCloud<PointNT>;
+
+  using pcl::SurfaceReconstruction<PointNT>::reconstruct;
+
+  ConsensusReconstruction();
+
+  /** \brief Add a source of sample meshes; all samplers vote into one table. Default:
+   * none set, meaning one BallPivotingSampler with its defaults.
+   */
+  void addSampler(const SamplerPtr& sampler) { samplers_.push_back(sampler); }
+  void setSamplers(const std::vector<SamplerPtr>& samplers) { samplers_ = samplers; }
+  const std::vector<SamplerPtr>& getSamplers() const { return samplers_; }
+
+  /** \brief The extraction settings (seed mode, pairs, min votes, score, constraints). */
+  ConsensusExtractor& getExtractor() { return extractor_; }
+  const ConsensusExtractor& getExtractor() const { return extractor_; }
+
+  /** \brief Constraint triangles (input-cloud indices), added first and kept exactly
+   * (DESIGN §4.7). Default none.
+   */
+  void setConstraints(const Triangles& constraints)
+  {
+    extractor_.setConstraints(constraints);
+  }
+
+  /** \brief Reject candidates that intersect the mesh built so far (DESIGN §4.3, last
+   * point). Default true: real multi-scan data otherwise stacks intersecting sheets.
+   */
+  void setClashRejection(bool enabled) { clash_rejection_ = enabled; }
+  bool getClashRejection() const { return clash_rejection_; }
+
+  /** \brief Threads for the samplers (0 = all, the default). */
+  void setNumberOfThreads(unsigned threads) { threads_ = threads; }
+  unsigned getNumberOfThreads() const { return threads_; }
+
+  /** \brief The vote table of the last run. */
+  const TriangleVotes& getVotes() const { return votes_; }
+
+  /** \brief One consensus score per output polygon of the last run (votes by default). */
+  const std::vector<float>& getFaceScores() const { return scores_; }
+
+  /** \brief The triangles of the last run (same order as the polygons). */
+  const Triangles& getTriangles() const { return triangles_; }
+
+  /** \brief Statistics of the last extraction. */
+  const ExtractionStats& getExtractionStats() const { return extractor_.getStats(); }
+
+  /** \brief Wall-clock seconds of each stage of the last run ("sampling", "extraction").
+   */
+  const std::vector<std::pair<std::string, double>>& getStageSeconds() const
+  {
+    return stage_seconds_;
+  }
+
+protected:
+  std::string getClassName() const override { return "ConsensusReconstruction"; }
+
+  void performReconstruction(pcl::PolygonMesh& output) override;
+
+  void performReconstruction(PointCloud& points,
+                             std::vector<pcl::Vertices>& polygons) override;
+
+  using pcl::SurfaceReconstruction<PointNT>::input_;
+  using pcl::SurfaceReconstruction<PointNT>::indices_;
+  using pcl::SurfaceReconstruction<PointNT>::check_tree_;
+
+private:
+  /** \brief Sample, vote, extract; fills triangles_ and scores_. False after a PCL_ERROR.
+   */
+  bool run();
+
+  void toPolygons(std::vector<pcl::Vertices>& polygons) const;
+
+  std::vector<SamplerPtr> samplers_;
+  ConsensusExtractor extractor_;
+  bool clash_rejection_ = true;
+  unsigned threads_ = 0;
+  TriangleVotes votes_;
+  Triangles triangles_;
+  std::vector<float> scores_;
+  std::vector<std::pair<std::string, double>> stage_seconds_;
+};
+
+} // namespace pcl_consensus
+
+#ifdef PCL_NO_PRECOMPILE
+#include <pcl_consensus/impl/consensus_reconstruction.hpp>
+#endif

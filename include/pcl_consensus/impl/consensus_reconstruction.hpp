@@ -1,0 +1,119 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl_consensus/ball_pivoting_sampler.h>
+#include <pcl_consensus/consensus_reconstruction.h>
+#include <pcl_consensus/triangle_clash_filter.h>
+
+#include <pcl/common/time.h>
+#include <pcl/console/print.h>
+
+#include <algorithm>
+
+namespace pcl_consensus {
+
+template <typename PointNT> ConsensusReconstruction<PointNT>::ConsensusReconstruction()
+{
+  // The samplers build their own search structures; the base class's k-d tree would be
+  // built and never used.
+  check_tree_ = false;
+}
+
+template <typename PointNT>
+bool
+ConsensusReconstruction<PointNT>::run()
+{
+  votes_.clear();
+  triangles_.clear();
+  scores_.clear();
+  stage_seconds_.clear();
+  if (!input_ || input_->empty()) {
+    PCL_ERROR("[pcl_consensus::%s::reconstruct] the input cloud is empty.\n",
+              getClassName().c_str());
+    return false;
+  }
+  std::vector<SamplerPtr> samplers = samplers_;
+  if (samplers.empty())
+    samplers.push_back(std::make_shared<BallPivotingSampler<PointNT>>());
+
+  pcl::StopWatch watch;
+  for (const SamplerPtr& sampler : samplers) {
+    if (!sampler) {
+      PCL_ERROR("[pcl_consensus::%s::reconstruct] a sampler is null.\n",
+                getClassName().c_str());
+      return false;
+    }
+    sampler->setInputCloud(input_);
+    sampler->setIndices(indices_);
+    if (!sampler->vote(votes_, threads_)) {
+      PCL_ERROR("[pcl_consensus::%s::reconstruct] sampler %s failed; no mesh.\n",
+                getClassName().c_str(), sampler->getClassName().c_str());
+      votes_.clear();
+      return false;
+    }
+  }
+  stage_seconds_.emplace_back("sampling", watch.getTimeSeconds());
+
+  watch.reset();
+  std::vector<VotedTriangle> candidates = votes_.getCandidates();
+  // A sampler must only index the input cloud; anything else is dropped, not trusted.
+  const std::size_t n = input_->size();
+  const auto out_of_range = [n](const VotedTriangle& c) {
+    return c.triangle.v[0] >= n || c.triangle.v[1] >= n || c.triangle.v[2] >= n;
+  };
+  const auto bad = std::remove_if(candidates.begin(), candidates.end(), out_of_range);
+  if (bad != candidates.end()) {
+    PCL_WARN("[pcl_consensus::%s::reconstruct] dropped %zu candidates indexing points "
+             "outside the input cloud.\n",
+             getClassName().c_str(), static_cast<std::size_t>(candidates.end() - bad));
+    candidates.erase(bad, candidates.end());
+  }
+  extractor_.setFilter(clash_rejection_ ? std::make_shared<TriangleClashFilter>(*input_)
+                                        : TriangleFilter::Ptr());
+  const bool ok = extractor_.extract(candidates, triangles_, scores_);
+  extractor_.setFilter(TriangleFilter::Ptr());
+  stage_seconds_.emplace_back("extraction", watch.getTimeSeconds());
+  return ok;
+}
+
+template <typename PointNT>
+void
+ConsensusReconstruction<PointNT>::toPolygons(std::vector<pcl::Vertices>& polygons) const
+{
+  polygons.resize(triangles_.size());
+  for (std::size_t i = 0; i < triangles_.size(); ++i) {
+    const Triangle& t = triangles_[i];
+    polygons[i].vertices
+      = {static_cast<pcl::index_t>(t.v[0]), static_cast<pcl::index_t>(t.v[1]),
+         static_cast<pcl::index_t>(t.v[2])};
+  }
+}
+
+template <typename PointNT>
+void
+ConsensusReconstruction<PointNT>::performReconstruction(pcl::PolygonMesh& output)
+{
+  // The base class has already copied the input cloud into output.cloud.
+  output.polygons.clear();
+  if (run())
+    toPolygons(output.polygons);
+}
+
+template <typename PointNT>
+void
+ConsensusReconstruction<PointNT>::performReconstruction(
+  PointCloud& points, std::vector<pcl::Vertices>& polygons)
+{
+  points = *input_;
+  polygons.clear();
+  if (run())
+    toPolygons(polygons);
+}
+
+} // namespace pcl_consensus
+
+#define PCL_INSTANTIATE_ConsensusReconstruction(T)                                       \
+  template class PCL_EXPORTS pcl_consensus::ConsensusReconstruction<T>;
