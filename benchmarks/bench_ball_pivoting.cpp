@@ -11,11 +11,12 @@
  *                       [--write DIR] [google-benchmark flags]
  *
  * --write DIR saves every mesh as DIR/<library>_<cloud>.ply (binary, input points as
- * vertices) for /work/shared/tools/meshcheck.py MESH --input CLOUD. Counters report faces,
- * vertices used, non-manifold edges and vertices, same-direction half-edge pairs and
- * boundary edges of the mesh from the last iteration (computed outside the timing).
+ * vertices) for /work/shared/tools/meshcheck.py MESH --input CLOUD. Counters report
+ * faces, vertices used, non-manifold edges and vertices, same-direction half-edge pairs
+ * and boundary edges of the mesh from the last iteration (computed outside the timing).
  */
 #include <pcl_consensus/ball_pivoting.h>
+#include <pcl_consensus/ball_pivoting_sampler.h>
 
 #include "mesh_checks.h"
 
@@ -72,14 +73,15 @@ writeMesh(const Cloud& cloud, const Triangles& tris, const std::string& name)
   }
   for (const auto& t : tris) {
     const unsigned char n = 3;
-    const int v[3] = {static_cast<int>(t[0]), static_cast<int>(t[1]),
-                      static_cast<int>(t[2])};
+    const int v[3]
+      = {static_cast<int>(t[0]), static_cast<int>(t[1]), static_cast<int>(t[2])};
     out.write(reinterpret_cast<const char*>(&n), 1);
     out.write(reinterpret_cast<const char*>(v), sizeof(v));
   }
 }
 
-/** A full pass as a user calls it: index build + pivoting (what Open3D's call does too). */
+/** A full pass as a user calls it: index build + pivoting (what Open3D's call does too).
+ */
 void
 benchOurs(benchmark::State& state, Cloud::ConstPtr cloud, double radius, std::string name)
 {
@@ -109,9 +111,27 @@ benchOursPrebuilt(benchmark::State& state, Cloud::ConstPtr cloud, double radius)
   state.counters["faces"] = static_cast<double>(tris.size());
 }
 
+/** The default sweep (10 derived radii): prepare() once + every sample, on one thread. */
+void
+benchSweep(benchmark::State& state, Cloud::ConstPtr cloud)
+{
+  pcl_consensus::BallPivotingSampler<pcl::PointNormal> sampler;
+  sampler.setInputCloud(cloud);
+  pcl_consensus::TriangleVotes votes;
+  for (auto _ : state) {
+    votes.clear();
+    sampler.vote(votes, static_cast<unsigned>(state.range(0)));
+  }
+  const auto& radii = sampler.getSampleRadii();
+  state.counters["r_min"] = radii.empty() ? 0.0 : radii.front();
+  state.counters["r_max"] = radii.empty() ? 0.0 : radii.back();
+  state.counters["distinct_triangles"] = static_cast<double>(votes.size());
+}
+
 #ifdef PCL_CONSENSUS_HAVE_OPEN3D
 void
-benchOpen3d(benchmark::State& state, Cloud::ConstPtr cloud, double radius, std::string name)
+benchOpen3d(benchmark::State& state, Cloud::ConstPtr cloud, double radius,
+            std::string name)
 {
   open3d::geometry::PointCloud pcd;
   for (const auto& p : *cloud) {
@@ -120,7 +140,8 @@ benchOpen3d(benchmark::State& state, Cloud::ConstPtr cloud, double radius, std::
   }
   std::shared_ptr<open3d::geometry::TriangleMesh> mesh;
   for (auto _ : state) {
-    mesh = open3d::geometry::TriangleMesh::CreateFromPointCloudBallPivoting(pcd, {radius});
+    mesh
+      = open3d::geometry::TriangleMesh::CreateFromPointCloudBallPivoting(pcd, {radius});
     benchmark::DoNotOptimize(mesh.get());
   }
   // Open3D keeps the input points as its vertices, in order, so indices compare directly.
@@ -149,14 +170,21 @@ void
 registerCloud(const std::string& name, Cloud::ConstPtr cloud, double radius, int iters)
 {
   const std::string suffix = "/" + name + "/r=" + std::to_string(radius);
-  benchmark::RegisterBenchmark(("BallPivoting" + suffix).c_str(), benchOurs, cloud, radius,
-                               name)
+  benchmark::RegisterBenchmark(("BallPivoting" + suffix).c_str(), benchOurs, cloud,
+                               radius, name)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(iters);
   benchmark::RegisterBenchmark(("BallPivotingPrebuiltIndex" + suffix).c_str(),
                                benchOursPrebuilt, cloud, radius)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(iters);
+  benchmark::RegisterBenchmark(("BallPivotingSampler10/" + name).c_str(), benchSweep,
+                               cloud)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime();
 #ifdef PCL_CONSENSUS_HAVE_OPEN3D
   benchmark::RegisterBenchmark(("Open3D" + suffix).c_str(), benchOpen3d, cloud, radius,
                                name)
@@ -189,15 +217,14 @@ main(int argc, char** argv)
   int n = static_cast<int>(rest.size());
   benchmark::Initialize(&n, rest.data());
 
-  const std::string bunny = std::string(PCL_CONSENSUS_TEST_DATA_DIR) +
-                            "/bunny_34834_normals.ply";
+  const std::string bunny
+    = std::string(PCL_CONSENSUS_TEST_DATA_DIR) + "/bunny_34834_normals.ply";
   if (auto cloud = load(bunny))
     registerCloud("bunny34834", cloud, bunny_radius, 5);
   if (std::filesystem::exists(scans)) {
     if (auto cloud = load(scans))
       registerCloud("scans362272", cloud, scans_radius, 2);
-  }
-  else
+  } else
     std::fprintf(stderr, "%s missing: xz -dc bunny_scans_362272_normals.ply.xz > %s\n",
                  scans.c_str(), scans.c_str());
   benchmark::RunSpecifiedBenchmarks();

@@ -28,11 +28,10 @@ TEST(BallPivotingSampler, DerivedRadiiFollowTheRule)
   const auto& radii = sampler.getSampleRadii();
   ASSERT_EQ(radii.size(), 5u);
   ASSERT_EQ(sampler.getNumberOfSamples(), 5u);
-  // 6-NN edge lengths on a grid of spacing s: s (4 neighbours) and s√2 (diagonals)
-  // inside, up to 2s on the border rows, which hold ~8% of the points here.
-  EXPECT_NEAR(radii.front(), 0.02, 1e-4);
-  EXPECT_GE(radii.back(), 0.02 * std::sqrt(2.0) - 1e-4);
-  EXPECT_LE(radii.back(), 0.04 + 1e-4);
+  // 6th-neighbour distance on a grid of spacing s: s√2 inside (4 at s, 4 at s√2), 2s on
+  // the border rows, which hold ~8% of the points here (> 1%).
+  EXPECT_NEAR(radii.front(), 0.75 * std::sqrt(2.0) * 0.02, 1e-5);
+  EXPECT_NEAR(radii.back(), 0.04, 1e-5);
   for (std::size_t i = 1; i < radii.size(); ++i) {
     EXPECT_GT(radii[i], radii[i - 1]);
     // Geometric spacing (default): constant ratio.

@@ -15,16 +15,18 @@ namespace pcl_consensus {
 /** \brief Radius sweep over ball pivoting: sample i is one single-radius BallPivoting run
  * with radius r_i (DESIGN §5.1).
  *
- * Radius rule (used unless an explicit list or range is given): the neighbourhood edge
- * lengths are the distances from every point to each of its k nearest neighbours
- * (k = setNeighbourCount(), default 6, about the valence of a surface triangulation).
- * r_min is their lower percentile (default 1st) and r_max their upper percentile (default
- * 99th), each multiplied by its scale (default 1). On an even sampling of spacing s this
- * gives roughly [0.7 s, 1.7 s]: the smallest ball still spans the local triangles
- * (circumradius s/√3) and the largest crosses the widest ordinary gaps; a cloud whose
- * density varies gets a range spanning its sparse and dense parts. N radii are spread
- * over [r_min, r_max] linearly, geometrically (default: constant ratio, denser at small
- * radii) or quadratically (denser still at small radii).
+ * Radius rule (used unless an explicit list or range is given): each point's
+ * neighbourhood radius is its distance to its k-th nearest neighbour (k =
+ * setNeighbourCount(), default 6: the first ring of a surface triangulation). r_min is
+ * their lower percentile (default 1st) times 0.75 and r_max their upper percentile
+ * (default 99th) times 1 (setRadiusScales). On an even sampling of spacing s the 6th
+ * neighbour is at s..1.4 s, so the sweep starts near s — above the circumradius s/√3 of
+ * the local triangles — and ends where the sparsest ordinary neighbourhoods are bridged;
+ * a cloud whose density varies gets a range spanning its dense and sparse parts, and
+ * merged scans are not pulled down by the tiny gaps between overlapping layers (bunny:
+ * [1.2, 2.4] mm; its 362k merged scans: [0.32, 1.03] mm). N radii are spread over
+ * [r_min, r_max] linearly, geometrically (default: constant ratio, denser at small radii)
+ * or quadratically (denser still at small radii).
  *
  * prepare() builds the flat index once (O(n log n)) and computes the radii (O(n k log
  * n)); generateSample() only reads them, so samples run concurrently and each sample's
@@ -52,12 +54,12 @@ public:
   void setSpacing(Spacing spacing) { spacing_ = spacing; }
   Spacing getSpacing() const { return spacing_; }
 
-  /** \brief k of the k-NN edge lengths. Default 6; ≥ 1. */
+  /** \brief k of the k-th nearest neighbour distance. Default 6; ≥ 1. */
   void setNeighbourCount(unsigned k) { k_ = k; }
   unsigned getNeighbourCount() const { return k_; }
 
-  /** \brief Percentiles (in [0, 1], lo < hi) of the edge lengths that give r_min and
-   * r_max. Default 0.01 and 0.99.
+  /** \brief Percentiles (in [0, 1], lo <= hi) of the neighbourhood radii that give r_min
+   * and r_max. Default 0.01 and 0.99.
    */
   void setPercentiles(double lo, double hi)
   {
@@ -67,7 +69,7 @@ public:
   double getLowerPercentile() const { return percentile_lo_; }
   double getUpperPercentile() const { return percentile_hi_; }
 
-  /** \brief Factors applied to the two percentiles (> 0). Default 1 and 1. */
+  /** \brief Factors applied to the two percentiles (> 0). Default 0.75 and 1. */
   void setRadiusScales(double min_scale, double max_scale)
   {
     min_scale_ = min_scale;
@@ -128,7 +130,7 @@ private:
   unsigned k_ = 6;
   double percentile_lo_ = 0.01;
   double percentile_hi_ = 0.99;
-  double min_scale_ = 1.0;
+  double min_scale_ = 0.75;
   double max_scale_ = 1.0;
   double range_min_ = 0.0;
   double range_max_ = 0.0;

@@ -44,14 +44,15 @@ BallPivotingSampler<PointNT>::deriveRadiusRange(const BallPivotingIndex& index,
 {
   if (index.size() < 2)
     return false;
-  // All k-NN edge lengths; n·k floats (≈ 8.7 MB for 362k points, k = 6).
+  // One neighbourhood radius per point: the distance to its k-th nearest neighbour.
+  // (All k-NN edge lengths would be dominated, on merged scans, by the tiny gaps between
+  // overlapping layers.) n floats; O(n k log n).
   std::vector<float> lengths, local;
-  lengths.reserve(index.size() * k_);
+  lengths.reserve(index.size());
   for (std::uint32_t i = 0; i < index.size(); ++i) {
     index.nearestDistances(i, k_, local);
-    for (float d : local)
-      if (d > 0.f) // duplicates say nothing about spacing
-        lengths.push_back(d);
+    if (!local.empty() && local.back() > 0.f) // duplicates say nothing about spacing
+      lengths.push_back(local.back());
   }
   if (lengths.empty())
     return false;
