@@ -28,7 +28,16 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # ---------------------------------------------------------------- library
 set(PCL_CONSENSUS_SOURCES
-    src/triangle_votes.cpp)
+    src/triangle_votes.cpp
+    src/mesh_report.cpp
+    src/geometry.cpp
+    src/triangle_clash_filter.cpp
+    src/ball_pivoting_index.cpp
+    src/ball_pivoting.cpp
+    src/ball_pivoting_sampler.cpp
+    src/manifold_builder.cpp
+    src/consensus_extractor.cpp
+    src/consensus_reconstruction.cpp)
 
 add_library(pcl_consensus ${PCL_CONSENSUS_SOURCES})
 add_library(pcl_consensus::pcl_consensus ALIAS pcl_consensus)

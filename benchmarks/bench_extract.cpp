@@ -10,6 +10,8 @@
 #include <pcl_consensus/consensus_extractor.h>
 #include <pcl_consensus/triangle_votes.h>
 
+#include "consensus_reference.h" // the soup generators the tests use
+
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -24,36 +26,17 @@ soup()
   static const std::vector<VotedTriangle> candidates = [] {
     const int w = 450;
     std::mt19937 rng(2024);
-    std::bernoulli_distribution diag(0.5), flip(0.1);
     std::uniform_int_distribution<int> cell(0, w - 1), step(-2, 2);
     auto id = [w](int i, int j) { return static_cast<VertexIndex>(i * w + j); };
     TriangleVotes votes;
     for (int s = 0; s < 10; ++s) {
-      Triangles t;
-      t.reserve(2 * w * w + 150000);
-      for (int i = 0; i + 1 < w; ++i)
-        for (int j = 0; j + 1 < w; ++j) {
-          const VertexIndex a = id(i, j), b = id(i, j + 1), c = id(i + 1, j + 1),
-                            d = id(i + 1, j);
-          if (diag(rng)) {
-            t.push_back({a, b, c});
-            t.push_back({a, c, d});
-          }
-          else {
-            t.push_back({a, b, d});
-            t.push_back({b, c, d});
-          }
-        }
+      Triangles t = test::gridTriangulation(w, w, rng, 0.1);
       for (int n = 0; n < 150000; ++n) {
         const int i = cell(rng), j = cell(rng);
         auto clampi = [w](int x) { return std::min(std::max(x, 0), w - 1); };
-        t.push_back({id(i, j),
-                     id(clampi(i + step(rng)), clampi(j + step(rng))),
+        t.push_back({id(i, j), id(clampi(i + step(rng)), clampi(j + step(rng))),
                      id(clampi(i + step(rng)), clampi(j + step(rng)))});
       }
-      for (Triangle& f : t)
-        if (flip(rng))
-          f = f.flipped();
       votes.addSample(t);
     }
     return votes.getCandidates();
@@ -73,8 +56,8 @@ BM_Extract(benchmark::State& state)
     ex.extract(c, out, scores);
     benchmark::DoNotOptimize(out.data());
   }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
-                          static_cast<std::int64_t>(c.size()));
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations())
+                          * static_cast<std::int64_t>(c.size()));
   state.counters["candidates"] = static_cast<double>(c.size());
   state.counters["faces"] = static_cast<double>(out.size());
   state.counters["pairs"] = static_cast<double>(ex.getStats().pairs);

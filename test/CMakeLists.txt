@@ -25,6 +25,15 @@ endfunction()
 
 pcl_consensus_add_test(test_triangle)
 pcl_consensus_add_test(test_triangle_votes)
+pcl_consensus_add_test(test_geometry)
+pcl_consensus_add_test(test_triangle_clash_filter)
+pcl_consensus_add_test(test_ball_pivoting)
+pcl_consensus_add_test(test_ball_pivoting_sampler)
+pcl_consensus_add_test(test_rank_bitmap)
+pcl_consensus_add_test(test_manifold_builder)
+pcl_consensus_add_test(test_consensus_extractor)
+pcl_consensus_add_test(test_consensus_reconstruction)
+pcl_consensus_add_test(test_mesh_report)
 
 # The installed package works from an outside project (find_package + imported target).
 add_test(NAME install_consumer

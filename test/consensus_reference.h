@@ -425,29 +425,41 @@ rankCandidates(const std::vector<VotedTriangle>& input, const ConsensusExtractor
 
 // ------------------------------------------------------------------ soup generators
 
-/** Two triangles per cell of a W×H grid, CCW in the plane; \a diag picks each diagonal.
- */
+/** Two CCW triangles for the CCW quad (a,b,c,d), split along a-c or along b-d. */
+inline void
+appendQuad(Triangles& out, VertexIndex a, VertexIndex b, VertexIndex c, VertexIndex d,
+           bool along_ac)
+{
+  if (along_ac) {
+    out.push_back({a, b, c});
+    out.push_back({a, c, d});
+  } else {
+    out.push_back({a, b, d});
+    out.push_back({b, c, d});
+  }
+}
+
+/** Reverse each triangle with probability \a p. */
+inline void
+flipSome(Triangles& tris, std::mt19937& rng, double p)
+{
+  std::bernoulli_distribution flip(p);
+  for (Triangle& t : tris)
+    if (flip(rng))
+      t = t.flipped();
+}
+
+/** Two triangles per cell of a W×H grid, CCW in the plane, random diagonals. */
 inline Triangles
 gridTriangulation(int w, int h, std::mt19937& rng, double flip_probability)
 {
   Triangles out;
-  std::bernoulli_distribution diag(0.5), flip(flip_probability);
+  std::bernoulli_distribution diag(0.5);
   auto id = [w](int i, int j) { return static_cast<VertexIndex>(i * w + j); };
   for (int i = 0; i + 1 < h; ++i)
-    for (int j = 0; j + 1 < w; ++j) {
-      const VertexIndex a = id(i, j), b = id(i, j + 1), c = id(i + 1, j + 1),
-                        d = id(i + 1, j);
-      if (diag(rng)) {
-        out.push_back({a, b, c});
-        out.push_back({a, c, d});
-      } else {
-        out.push_back({a, b, d});
-        out.push_back({b, c, d});
-      }
-    }
-  for (Triangle& t : out)
-    if (flip(rng))
-      t = t.flipped();
+    for (int j = 0; j + 1 < w; ++j)
+      appendQuad(out, id(i, j), id(i, j + 1), id(i + 1, j + 1), id(i + 1, j), diag(rng));
+  flipSome(out, rng, flip_probability);
   return out;
 }
 
@@ -456,7 +468,7 @@ inline Triangles
 sphereTriangulation(int rings, int cols, std::mt19937& rng, double flip_probability)
 {
   Triangles out;
-  std::bernoulli_distribution diag(0.5), flip(flip_probability);
+  std::bernoulli_distribution diag(0.5);
   auto id = [cols](int r, int c) {
     return static_cast<VertexIndex>(2 + r * cols + (c % cols));
   };
@@ -465,20 +477,9 @@ sphereTriangulation(int rings, int cols, std::mt19937& rng, double flip_probabil
     out.push_back({1, id(rings - 1, c + 1), id(rings - 1, c)});
   }
   for (int r = 0; r + 1 < rings; ++r)
-    for (int c = 0; c < cols; ++c) {
-      const VertexIndex a = id(r, c), b = id(r + 1, c), e = id(r + 1, c + 1),
-                        d = id(r, c + 1);
-      if (diag(rng)) {
-        out.push_back({a, b, e});
-        out.push_back({a, e, d});
-      } else {
-        out.push_back({a, b, d});
-        out.push_back({b, e, d});
-      }
-    }
-  for (Triangle& t : out)
-    if (flip(rng))
-      t = t.flipped();
+    for (int c = 0; c < cols; ++c)
+      appendQuad(out, id(r, c), id(r + 1, c), id(r + 1, c + 1), id(r, c + 1), diag(rng));
+  flipSome(out, rng, flip_probability);
   return out;
 }
 
