@@ -22,22 +22,22 @@ constexpr double kFullTurn = 4.0;
 // (co-spherical samples, e.g. a regular grid) are not inside; the tolerance only absorbs
 // the rounding of float input.
 constexpr double kInsideScale = (1.0 - 1e-5) * (1.0 - 1e-5);
-// Rotation angles closer than this are the same hit (co-spherical points): all of them
-// are tried, in angle order, before the edge is given up.
+// Pseudo-angles closer than this (≈ 1e-6 rad) are the same hit (co-spherical points):
+// all of them are tried, in angle order, before the edge is given up.
 constexpr double kAngleTie = 1e-6;
 
 /** Half-edge a->b of the triangle (a, b, opp), waiting to be pivoted. */
 struct FrontEdge
 {
   std::uint32_t a, b, opp;
-  std::uint32_t
-    deferrals; ///< times it went back to the queue after a topological failure
+  /// Times it went back to the queue after a topological failure.
+  std::uint32_t deferrals;
 };
 
-// A pivot whose first hit is a front vertex that is not next to the edge would give that
-// vertex a second fan. Usually the front around that vertex closes a few pivots later,
-// and then the same hit glues cleanly, so the edge is sent back to the end of the queue
-// up to this many times before it waits for the end-of-radius retry sweep.
+// A hit that fails topologically (a third face on an edge, or closing one of several fans
+// of a vertex) often glues cleanly once the neighbouring front edges have been pivoted,
+// so the edge goes back to the end of the queue up to this many times before it waits
+// for the end-of-radius retry sweep.
 constexpr std::uint32_t kMaxDeferrals = 3;
 
 /** A point the pivoting ball touches, at rotation angle theta from its start. */

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
 
 namespace pcl_consensus {
 
@@ -99,7 +100,15 @@ BallPivoting<PointNT>::reconstructTriangles(Triangles& triangles)
   }
   BallPivotingIndex index;
   std::size_t skipped = 0;
-  buildIndex(*input_, indices_.get(), index, &skipped);
+  try {
+    buildIndex(*input_, indices_.get(), index, &skipped);
+  } catch (const std::bad_alloc&) {
+    PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] Out of memory building the "
+              "index.\n",
+              getClassName().c_str());
+    this->deinitCompute();
+    return false;
+  }
   if (index.empty()) {
     PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] No point with a finite position "
               "and a non-zero normal (%zu of %zu points rejected).\n",

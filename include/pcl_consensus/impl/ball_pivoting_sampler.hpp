@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
 
 namespace pcl_consensus {
 
@@ -110,7 +111,14 @@ BallPivotingSampler<PointNT>::prepare()
     return false;
   }
   std::size_t skipped = 0;
-  BallPivoting<PointNT>::buildIndex(*input_, indices_.get(), index_, &skipped);
+  try {
+    BallPivoting<PointNT>::buildIndex(*input_, indices_.get(), index_, &skipped);
+  } catch (const std::bad_alloc&) {
+    PCL_ERROR("[pcl_consensus::%s::prepare] Out of memory building the index.\n",
+              getClassName().c_str());
+    index_ = BallPivotingIndex();
+    return false;
+  }
   if (index_.empty()) {
     PCL_ERROR(
       "[pcl_consensus::%s::prepare] No point with a finite position and a non-zero "
@@ -127,9 +135,17 @@ BallPivotingSampler<PointNT>::prepare()
     return true;
   }
   double r_min = range_min_, r_max = range_max_;
-  if (!explicit_range && !deriveRadiusRange(index_, r_min, r_max)) {
-    PCL_ERROR("[pcl_consensus::%s::prepare] Too few distinct points to derive radii.\n",
-              getClassName().c_str());
+  bool derived = explicit_range;
+  try {
+    derived = derived || deriveRadiusRange(index_, r_min, r_max);
+  } catch (const std::bad_alloc&) {
+    derived = false;
+  }
+  if (!derived) {
+    PCL_ERROR(
+      "[pcl_consensus::%s::prepare] Cannot derive radii (too few distinct points, "
+      "or out of memory).\n",
+      getClassName().c_str());
     return false;
   }
   radii_ = spreadRadii(r_min, r_max, num_radii_, spacing_);
