@@ -42,3 +42,15 @@ add_test(NAME install_consumer
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
           -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 900 LABELS install)
+
+# The thin apps, end to end.
+if(TARGET pcl_consensus_report)
+  add_test(NAME app_report_bunny
+    COMMAND pcl_consensus_report ${PCL_CONSENSUS_TEST_DATA_DIR}/bun_zipper.ply --summary)
+  set_tests_properties(app_report_bunny PROPERTIES
+    PASS_REGULAR_EXPRESSION "points 35947, faces 69451, coverage 96.90%, non-manifold 0")
+  add_test(NAME app_report_usage COMMAND pcl_consensus_report)
+  set_tests_properties(app_report_usage PROPERTIES WILL_FAIL TRUE)
+  add_test(NAME app_report_missing_file COMMAND pcl_consensus_report /nonexistent/x.ply)
+  set_tests_properties(app_report_missing_file PROPERTIES WILL_FAIL TRUE)
+endif()
