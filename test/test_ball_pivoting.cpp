@@ -80,7 +80,7 @@ TEST(BallPivoting, EvenSphereIsClosed)
   EXPECT_EQ(tris.size(), 2 * n - 4);
 }
 
-TEST(BallPivoting, JitteredSphereRandomNormalsOrientation)
+TEST(BallPivoting, InwardNormalsFlipTheOrientation)
 {
   // Inward normals flip every triangle: the ball rolls on the inside.
   auto cloud = test::evenSphere(2000, 1.f, 0.2f, 7);
