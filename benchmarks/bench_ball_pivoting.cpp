@@ -83,13 +83,14 @@ writeMesh(const Cloud& cloud, const Triangles& tris, const std::string& name)
 /** A full pass as a user calls it: index build + pivoting (what Open3D's call does too).
  */
 void
-benchOurs(benchmark::State& state, Cloud::ConstPtr cloud, double radius, std::string name)
+benchOurs(benchmark::State& state, Cloud::ConstPtr cloud, std::vector<double> radii,
+          std::string name)
 {
   Triangles tris;
   for (auto _ : state) {
     pcl_consensus::BallPivoting<pcl::PointNormal> bpa;
     bpa.setInputCloud(cloud);
-    bpa.setRadius(radius);
+    bpa.setRadii(radii);
     bpa.reconstructTriangles(tris);
     benchmark::DoNotOptimize(tris.data());
   }
@@ -130,7 +131,7 @@ benchSweep(benchmark::State& state, Cloud::ConstPtr cloud)
 
 #ifdef PCL_CONSENSUS_HAVE_OPEN3D
 void
-benchOpen3d(benchmark::State& state, Cloud::ConstPtr cloud, double radius,
+benchOpen3d(benchmark::State& state, Cloud::ConstPtr cloud, std::vector<double> radii,
             std::string name)
 {
   open3d::geometry::PointCloud pcd;
@@ -140,8 +141,7 @@ benchOpen3d(benchmark::State& state, Cloud::ConstPtr cloud, double radius,
   }
   std::shared_ptr<open3d::geometry::TriangleMesh> mesh;
   for (auto _ : state) {
-    mesh
-      = open3d::geometry::TriangleMesh::CreateFromPointCloudBallPivoting(pcd, {radius});
+    mesh = open3d::geometry::TriangleMesh::CreateFromPointCloudBallPivoting(pcd, radii);
     benchmark::DoNotOptimize(mesh.get());
   }
   // Open3D keeps the input points as its vertices, in order, so indices compare directly.
@@ -166,18 +166,49 @@ load(const std::string& path)
   return cloud;
 }
 
-void
-registerCloud(const std::string& name, Cloud::ConstPtr cloud, double radius, int iters)
+std::string
+radiiLabel(const std::vector<double>& radii)
 {
-  const std::string suffix = "/" + name + "/r=" + std::to_string(radius);
+  std::string label = "r=";
+  for (std::size_t i = 0; i < radii.size(); ++i)
+    label += (i ? "," : "") + std::to_string(radii[i]);
+  return label;
+}
+
+void
+registerCloud(const std::string& name, Cloud::ConstPtr cloud, double radius,
+              const std::vector<double>& multi, int iters)
+{
+  const std::string suffix = "/" + name + "/" + radiiLabel({radius});
   benchmark::RegisterBenchmark(("BallPivoting" + suffix).c_str(), benchOurs, cloud,
-                               radius, name)
+                               std::vector<double>{radius}, name)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(iters);
+#ifdef PCL_CONSENSUS_HAVE_OPEN3D
+  benchmark::RegisterBenchmark(("Open3D" + suffix).c_str(), benchOpen3d, cloud,
+                               std::vector<double>{radius}, name)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(iters);
+#endif
   benchmark::RegisterBenchmark(("BallPivotingPrebuiltIndex" + suffix).c_str(),
                                benchOursPrebuilt, cloud, radius)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(iters);
+  if (!multi.empty()) {
+    // Multi-radius passes: Open3D re-pivots the border but seeds no new patches at the
+    // larger radii, so regions the first ball misses stay empty there.
+    const std::string msuffix = "/" + name + "/" + radiiLabel(multi);
+    benchmark::RegisterBenchmark(("BallPivotingMulti" + msuffix).c_str(), benchOurs,
+                                 cloud, multi, name + "_multi")
+      ->Unit(benchmark::kMillisecond)
+      ->Iterations(iters);
+#ifdef PCL_CONSENSUS_HAVE_OPEN3D
+    benchmark::RegisterBenchmark(("Open3DMulti" + msuffix).c_str(), benchOpen3d, cloud,
+                                 multi, name + "_multi")
+      ->Unit(benchmark::kMillisecond)
+      ->Iterations(iters);
+#endif
+  }
   benchmark::RegisterBenchmark(("BallPivotingSampler10/" + name).c_str(), benchSweep,
                                cloud)
     ->Unit(benchmark::kMillisecond)
@@ -185,12 +216,6 @@ registerCloud(const std::string& name, Cloud::ConstPtr cloud, double radius, int
     ->Arg(1)
     ->Arg(2)
     ->UseRealTime();
-#ifdef PCL_CONSENSUS_HAVE_OPEN3D
-  benchmark::RegisterBenchmark(("Open3D" + suffix).c_str(), benchOpen3d, cloud, radius,
-                               name)
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(iters);
-#endif
 }
 
 } // namespace
@@ -220,10 +245,10 @@ main(int argc, char** argv)
   const std::string bunny
     = std::string(PCL_CONSENSUS_TEST_DATA_DIR) + "/bunny_34834_normals.ply";
   if (auto cloud = load(bunny))
-    registerCloud("bunny34834", cloud, bunny_radius, 5);
+    registerCloud("bunny34834", cloud, bunny_radius, {0.001, 0.002, 0.004}, 5);
   if (std::filesystem::exists(scans)) {
     if (auto cloud = load(scans))
-      registerCloud("scans362272", cloud, scans_radius, 2);
+      registerCloud("scans362272", cloud, scans_radius, {}, 2);
   } else
     std::fprintf(stderr, "%s missing: xz -dc bunny_scans_362272_normals.ply.xz > %s\n",
                  scans.c_str(), scans.c_str());
