@@ -80,6 +80,30 @@ TEST(BallPivoting, EvenSphereIsClosed)
   EXPECT_EQ(tris.size(), 2 * n - 4);
 }
 
+TEST(BallPivoting, PointsUnderAClosedFanAreNotAddedLater)
+{
+  // A closed sphere plus a small dense patch just beneath its surface (a second,
+  // misregistered layer). The larger second radius must not mesh the patch or touch the
+  // closed surface: the sphere stays closed and the patch points stay unused.
+  const std::size_t n = 3000;
+  auto cloud = test::evenSphere(n);
+  const double spacing = std::sqrt(4.0 * M_PI / static_cast<double>(n));
+  auto cap = test::evenSphere(20000, 0.97f, 0.f, 5);
+  for (const auto& p : *cap)
+    if (p.z > 0.985f * 0.97f)
+      cloud->push_back(p);
+  ASSERT_GT(cloud->size(), n + 20);
+  const std::vector<double> radii{1.2 * spacing, 2.5 * spacing};
+  const Triangles tris = runBpa(cloud, radii);
+  expectValidBpaMesh(cloud, tris, radii);
+  const auto topo = test::countTopology(tris);
+  EXPECT_EQ(topo.boundary_edges, 0u);
+  EXPECT_EQ(topo.euler, 2);
+  for (const Triangle& t : tris)
+    for (int k = 0; k < 3; ++k)
+      EXPECT_LT(t[k], n) << "a point under the closed surface was meshed";
+}
+
 TEST(BallPivoting, InwardNormalsFlipTheOrientation)
 {
   // Inward normals flip every triangle: the ball rolls on the inside.
