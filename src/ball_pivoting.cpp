@@ -343,7 +343,9 @@ private:
       // skips the O(k²) pair search for them.
       if (used_[p] && border_count_[p] == 0 && d2 < r2)
         return false;
-      if (p != v && !used_[p])
+      // Exact duplicates of v can never form a triangle with it; skipping them keeps a
+      // stack of duplicates from costing O(k²) pair tests per seed attempt.
+      if (p != v && !used_[p] && d2 > 0.0)
         seed_cands_.push_back({d2, p, 0.0, 0.0});
     }
     std::sort(seed_cands_.begin(), seed_cands_.end(), [](const Hit& x, const Hit& y) {

@@ -330,6 +330,24 @@ TEST(BallPivoting, ErrorPathsGiveEmptyOutput)
   EXPECT_TRUE(ballPivot(index, {0.03}, BallPivotingOptions(), tris));
 }
 
+TEST(BallPivoting, DuplicatePointsKeepTheMeshValid)
+{
+  auto patch = test::openPatch(0.5f, 0.02f);
+  Cloud::Ptr cloud(new Cloud);
+  for (const auto& p : *patch)
+    for (int copy = 0; copy < 3; ++copy)
+      cloud->push_back(p);
+  const Triangles tris = runBpa(cloud, {0.025});
+  expectValidBpaMesh(cloud, tris, {0.025});
+  // Every position is meshed (by one of its copies).
+  std::set<std::size_t> positions;
+  for (const Triangle& t : tris)
+    for (int k = 0; k < 3; ++k)
+      positions.insert(t[k] / 3);
+  EXPECT_GT(static_cast<double>(positions.size()),
+            0.99 * static_cast<double>(patch->size()));
+}
+
 TEST(BallPivoting, NanPointsAreSkipped)
 {
   auto cloud = test::openPatch(0.5f, 0.02f);
