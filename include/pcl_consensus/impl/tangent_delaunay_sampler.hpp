@@ -1,0 +1,126 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl_consensus/tangent_delaunay_sampler.h>
+
+#include <pcl/console/print.h>
+
+#include <cmath>
+#include <limits>
+#include <new>
+
+namespace pcl_consensus {
+
+template <typename PointNT>
+bool
+TangentDelaunaySampler<PointNT>::prepare()
+{
+  core_.clear();
+  cloud_index_.clear();
+  seeds_.clear();
+  const char* name = "TangentDelaunaySampler";
+  if (!input_ || input_->empty()) {
+    PCL_ERROR("[pcl_consensus::%s::prepare] The input cloud is empty or not set.\n",
+              name);
+    return false;
+  }
+  const TangentDelaunayOptions& o = options_;
+  if (o.k < 3 || stride_ < 1 || o.graph_neighbours < 2
+      || !(o.disk_fraction > 0.0 && o.disk_fraction <= 1.0)
+      || !(o.max_normal_angle > 0.0 && o.max_normal_angle <= M_PI)
+      || !(o.distortion_lo > 0.0 && o.distortion_lo <= 1.0 && o.distortion_hi >= 1.0
+           && std::isfinite(o.distortion_hi))) {
+    PCL_ERROR("[pcl_consensus::%s::prepare] Need k >= 3, stride >= 1, graph neighbours "
+              ">= 2, disk fraction in (0, 1], max normal angle in (0, pi] and distortion "
+              "bounds 0 < lo <= 1 <= hi (got k %zu, stride %zu, graph %u, alpha %g, "
+              "angle %g, bounds [%g, %g]).\n",
+              name, o.k, stride_, o.graph_neighbours, o.disk_fraction, o.max_normal_angle,
+              o.distortion_lo, o.distortion_hi);
+    return false;
+  }
+  const std::size_t n_in = indices_ ? indices_->size() : input_->size();
+  if (input_->size() >= std::numeric_limits<VertexIndex>::max()) {
+    PCL_ERROR("[pcl_consensus::%s::prepare] Too many points for 32-bit indices.\n", name);
+    return false;
+  }
+  try {
+    std::vector<Eigen::Vector3f> points, normals;
+    points.reserve(n_in);
+    normals.reserve(n_in);
+    cloud_index_.reserve(n_in);
+    std::size_t skipped = 0, out_of_range = 0;
+    for (std::size_t j = 0; j < n_in; ++j) {
+      const auto i = indices_ ? static_cast<std::size_t>((*indices_)[j]) : j;
+      if (i >= input_->size()) {
+        ++out_of_range;
+        continue;
+      }
+      const PointNT& p = (*input_)[i];
+      const Eigen::Vector3f x = p.getVector3fMap();
+      const Eigen::Vector3f nv = p.getNormalVector3fMap();
+      const float len = nv.norm();
+      if (!x.allFinite() || !std::isfinite(len) || len <= 1e-12f) {
+        ++skipped;
+        continue;
+      }
+      points.push_back(x);
+      normals.push_back(nv / len);
+      cloud_index_.push_back(static_cast<VertexIndex>(i));
+    }
+    if (out_of_range > 0) {
+      PCL_ERROR("[pcl_consensus::%s::prepare] %zu indices are outside the input cloud.\n",
+                name, out_of_range);
+      cloud_index_.clear();
+      return false;
+    }
+    if (points.size() < 3) {
+      PCL_ERROR("[pcl_consensus::%s::prepare] Fewer than 3 points with a finite position "
+                "and a non-zero finite normal (%zu skipped): normals missing?\n",
+                name, skipped);
+      cloud_index_.clear();
+      return false;
+    }
+    if (skipped > 0)
+      PCL_WARN("[pcl_consensus::%s::prepare] %zu points without a finite position or "
+               "normal are not meshed.\n",
+               name, skipped);
+    const std::size_t n = points.size();
+    if (!core_.build(std::move(points), std::move(normals), options_)) {
+      PCL_ERROR("[pcl_consensus::%s::prepare] Could not build the neighbour graph.\n",
+                name);
+      cloud_index_.clear();
+      return false;
+    }
+    seeds_.reserve((n + stride_ - 1) / stride_);
+    for (std::size_t s = 0; s < n; s += stride_)
+      seeds_.push_back(static_cast<std::uint32_t>(s));
+  } catch (const std::bad_alloc&) {
+    PCL_ERROR("[pcl_consensus::%s::prepare] Out of memory.\n", name);
+    core_.clear();
+    cloud_index_.clear();
+    seeds_.clear();
+    return false;
+  }
+  return true;
+}
+
+template <typename PointNT>
+void
+TangentDelaunaySampler<PointNT>::generateSample(std::size_t i, Triangles& out) const
+{
+  out.clear();
+  if (i >= seeds_.size())
+    return;
+  core_.meshSeed(seeds_[i], out);
+  for (Triangle& t : out)
+    for (VertexIndex& v : t.v)
+      v = cloud_index_[v];
+}
+
+} // namespace pcl_consensus
+
+#define PCL_INSTANTIATE_TangentDelaunaySampler(T)                                        \
+  template class pcl_consensus::TangentDelaunaySampler<T>;

@@ -1,0 +1,200 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl_consensus/delaunay_2d.h>
+#include <pcl_consensus/exponential_map.h>
+#include <pcl_consensus/mesh_sampler.h>
+#include <pcl_consensus/neighbour_graph.h>
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace pcl_consensus {
+
+/** \brief Settings of the tangent-space Delaunay sampler (see TangentDelaunaySampler). */
+struct TangentDelaunayOptions
+{
+  /** Points per neighbourhood, seed included (k of the paper). Default 200; ≥ 3. */
+  std::size_t k = 200;
+  /** Neighbours per point of the Dijkstra graph (before symmetrisation). Default 10;
+   * ≥ 2. More makes graph distances closer to geodesics and the map smoother, at a
+   * linear cost. */
+  unsigned graph_neighbours = 10;
+  /** α of the circumdisk test |c| + r ≤ α·d_max (d_max: graph distance of the farthest
+   * mapped point). Default 0.8; in (0, 1]. Smaller keeps fewer, safer triangles. */
+  double disk_fraction = 0.8;
+  /** Largest angle (radians) between a kept triangle's normal and each of its vertex
+   * normals. Default π/2 (every vertex normal on the triangle's front side); in (0, π].
+   */
+  double max_normal_angle = 1.5707963267948966;
+  /** Only triangles incident to the seed (the paper's cheaper "star" mode). Default
+   * false. */
+  bool star = false;
+  /** Distortion guard of the map, see ExponentialMap::setDistortionBounds(). */
+  double distortion_lo = 0.5, distortion_hi = 1.3;
+};
+
+namespace detail {
+
+/** \brief The non-template part of TangentDelaunaySampler: the point set as flat arrays,
+ * its graph, and the per-seed meshing. Thread-safe after build(): every call of
+ * meshSeed() takes a scratch set (map + Delaunay + buffers) from a pool, so concurrent
+ * seeds share nothing mutable and steady-state seeds allocate nothing.
+ */
+class TangentDelaunayCore
+{
+public:
+  /** \brief Take the point set (finite, unit normals; the template checks) and build
+   * the graph. False when the graph cannot be built. */
+  bool build(std::vector<Eigen::Vector3f>&& points,
+             std::vector<Eigen::Vector3f>&& normals,
+             const TangentDelaunayOptions& options);
+
+  /** \brief The local mesh of \a seed: triangles over point numbers (the order given to
+   * build()), counter-clockwise in the seed's tangent plane, i.e. facing n_s. */
+  void meshSeed(std::uint32_t seed, Triangles& out) const;
+
+  std::size_t size() const { return points_.size(); }
+  const NeighbourGraph& getGraph() const { return graph_; }
+  const std::vector<Eigen::Vector3f>& getPoints() const { return points_; }
+  const std::vector<Eigen::Vector3f>& getNormals() const { return normals_; }
+  void clear();
+
+private:
+  struct Scratch
+  {
+    ExponentialMap map;
+    Delaunay2D delaunay;
+  };
+  std::unique_ptr<Scratch> acquire() const;
+  void release(std::unique_ptr<Scratch> scratch) const;
+
+  TangentDelaunayOptions options_;
+  std::vector<Eigen::Vector3f> points_, normals_;
+  NeighbourGraph graph_;
+  double cos_max_normal_angle_ = 0.0;
+  mutable std::mutex pool_mutex_;
+  mutable std::vector<std::unique_ptr<Scratch>> pool_;
+};
+
+} // namespace detail
+
+/** \brief Local Delaunay meshes in discrete-exponential-map tangent spaces (DESIGN
+ * §5.2): the paper's second sampler, which makes consensus meshing local-to-global.
+ *
+ * Sample i is the local mesh of seed i (every point, or every stride-th one, in index
+ * order): the k points nearest to the seed along the surface are parameterised by the
+ * robust ExponentialMap, triangulated by Delaunay2D in the seed's tangent plane, and the
+ * triangles kept are those
+ * - whose circumdisk lies well inside the parameterised disk, |c| + r ≤ α·d_max (near
+ *   the rim the neighbourhood is incomplete and Delaunay triangles are wrong);
+ * - not folded: their 3D normal points to the seed normal's side (they are CCW in u);
+ * - whose normal is within the max normal angle of each of their vertex normals;
+ * - incident to the seed, in star mode.
+ * Triangles are oriented counter-clockwise in u, i.e. along n_s. The consensus glues the
+ * overlapping local meshes into one.
+ *
+ * \code
+ * auto tsd = std::make_shared<pcl_consensus::TangentDelaunaySampler<pcl::PointNormal>>();
+ * tsd->setK(200);
+ * pcl_consensus::ConsensusReconstruction<pcl::PointNormal> cr;
+ * cr.addSampler(tsd);
+ * cr.setInputCloud(cloud_with_oriented_normals);
+ * cr.reconstruct(mesh);
+ * \endcode
+ *
+ * Points without a finite position and a non-zero finite normal are skipped (PCL_WARN);
+ * prepare() fails (PCL_ERROR) when fewer than three remain or a setting is out of range.
+ * Normals are normalised; they must be consistently oriented.
+ *
+ * Cost: prepare() builds the k-NN graph once (O(n log n), parallel); each sample is one
+ * map + one Delaunay of k points, ~60 µs for k = 200, independent of n. Samples are
+ * independent, so votes are the same for any thread count.
+ */
+template <typename PointNT> class TangentDelaunaySampler : public MeshSampler<PointNT>
+{
+public:
+  using Ptr = std::shared_ptr<TangentDelaunaySampler<PointNT>>;
+  using ConstPtr = std::shared_ptr<const TangentDelaunaySampler<PointNT>>;
+
+  /** \brief Points per neighbourhood (seed included). Default 200; ≥ 3. */
+  void setK(std::size_t k) { options_.k = k; }
+  std::size_t getK() const { return options_.k; }
+
+  /** \brief Seed every stride-th usable point (index order). Default 1 (every point);
+   * ≥ 1. */
+  void setSeedStride(std::size_t stride) { stride_ = stride; }
+  std::size_t getSeedStride() const { return stride_; }
+
+  /** \brief Neighbours per point of the Dijkstra graph. Default 10; ≥ 2. */
+  void setGraphNeighbours(unsigned k) { options_.graph_neighbours = k; }
+  unsigned getGraphNeighbours() const { return options_.graph_neighbours; }
+
+  /** \brief α of the circumdisk test (dimensionless). Default 0.8; in (0, 1]. */
+  void setDiskFraction(double alpha) { options_.disk_fraction = alpha; }
+  double getDiskFraction() const { return options_.disk_fraction; }
+
+  /** \brief Largest triangle/vertex normal angle in radians. Default π/2; in (0, π]. */
+  void setMaxNormalAngle(double radians) { options_.max_normal_angle = radians; }
+  double getMaxNormalAngle() const { return options_.max_normal_angle; }
+
+  /** \brief Star mode: keep only the triangles incident to the seed. Default false. */
+  void setStarMode(bool star) { options_.star = star; }
+  bool getStarMode() const { return options_.star; }
+
+  /** \brief Distortion guard of the map (fractions of the graph distance). Defaults 0.5
+   * and 1.3; 0 < lo ≤ 1 ≤ hi. */
+  void setDistortionBounds(double lo, double hi)
+  {
+    options_.distortion_lo = lo;
+    options_.distortion_hi = hi;
+  }
+
+  /** \brief All settings at once. */
+  void setOptions(const TangentDelaunayOptions& options) { options_ = options; }
+  const TangentDelaunayOptions& getOptions() const { return options_; }
+
+  bool prepare() override;
+
+  std::size_t getNumberOfSamples() const override { return seeds_.size(); }
+
+  void generateSample(std::size_t i, Triangles& out) const override;
+
+  std::string getClassName() const override { return "TangentDelaunaySampler"; }
+
+  /** \brief Input-cloud index of the seed of sample \a i (after prepare()). */
+  VertexIndex getSeed(std::size_t i) const { return cloud_index_[seeds_[i]]; }
+
+  /** \brief Number of points used (valid position and normal), after prepare(). */
+  std::size_t getNumberOfUsablePoints() const { return core_.size(); }
+
+  /** \brief The shared point set and graph, after prepare() (point numbers are the order
+   * of the usable points; getCloudIndex() maps them to the input). */
+  const detail::TangentDelaunayCore& getCore() const { return core_; }
+  VertexIndex getCloudIndex(std::uint32_t point) const { return cloud_index_[point]; }
+
+protected:
+  using MeshSampler<PointNT>::input_;
+  using MeshSampler<PointNT>::indices_;
+
+private:
+  TangentDelaunayOptions options_;
+  std::size_t stride_ = 1;
+
+  detail::TangentDelaunayCore core_;
+  std::vector<VertexIndex> cloud_index_; ///< point number -> input-cloud index
+  std::vector<std::uint32_t> seeds_;     ///< point numbers of the seeds
+};
+
+} // namespace pcl_consensus
+
+#ifdef PCL_NO_PRECOMPILE
+#include <pcl_consensus/impl/tangent_delaunay_sampler.hpp>
+#endif

@@ -1,0 +1,125 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl_consensus/tangent_delaunay_sampler.h>
+
+#include <cmath>
+#include <new>
+
+namespace pcl_consensus {
+namespace detail {
+
+void
+TangentDelaunayCore::clear()
+{
+  points_.clear();
+  normals_.clear();
+  graph_.clear();
+  std::lock_guard<std::mutex> lock(pool_mutex_);
+  pool_.clear();
+}
+
+bool
+TangentDelaunayCore::build(std::vector<Eigen::Vector3f>&& points,
+                           std::vector<Eigen::Vector3f>&& normals,
+                           const TangentDelaunayOptions& options)
+{
+  clear();
+  options_ = options;
+  points_ = std::move(points);
+  normals_ = std::move(normals);
+  cos_max_normal_angle_ = std::cos(options.max_normal_angle);
+  if (!graph_.build(points_, options.graph_neighbours)) {
+    clear();
+    return false;
+  }
+  return true;
+}
+
+std::unique_ptr<TangentDelaunayCore::Scratch>
+TangentDelaunayCore::acquire() const
+{
+  {
+    std::lock_guard<std::mutex> lock(pool_mutex_);
+    if (!pool_.empty()) {
+      std::unique_ptr<Scratch> s = std::move(pool_.back());
+      pool_.pop_back();
+      return s;
+    }
+  }
+  // First seed of a thread: a new set. Its buffers grow to their steady size within a
+  // few seeds and are kept in the pool afterwards.
+  std::unique_ptr<Scratch> s(new Scratch);
+  s->map.setSurface(&graph_, &points_, &normals_);
+  s->map.setMaxPoints(options_.k);
+  s->map.setDistortionBounds(options_.distortion_lo, options_.distortion_hi);
+  return s;
+}
+
+void
+TangentDelaunayCore::release(std::unique_ptr<Scratch> scratch) const
+{
+  std::lock_guard<std::mutex> lock(pool_mutex_);
+  pool_.push_back(std::move(scratch));
+}
+
+void
+TangentDelaunayCore::meshSeed(std::uint32_t seed, Triangles& out) const
+{
+  out.clear();
+  if (seed >= points_.size())
+    return;
+  std::unique_ptr<Scratch> scratch;
+  try {
+    scratch = acquire();
+    ExponentialMap& map = scratch->map;
+    if (!map.compute(seed) || map.size() < 3) {
+      release(std::move(scratch));
+      return;
+    }
+    const std::vector<Eigen::Vector2d>& u = map.getCoordinates();
+    const std::vector<std::uint32_t>& idx = map.getIndices();
+    const double d_max = map.getDistances().back(); // Dijkstra order: the largest
+    const double limit = options_.disk_fraction * d_max;
+    const Eigen::Vector3f ns = normals_[seed];
+
+    Delaunay2D& del = scratch->delaunay;
+    del.triangulate(u.data(), u.size(), map.getParents().data());
+    for (const Delaunay2D::Face& f : del.getTriangles()) {
+      if (options_.star && f[0] != 0 && f[1] != 0 && f[2] != 0)
+        continue;
+      // Circumdisk in u (double; the snapped triangle is CCW so its area is > 0 up to
+      // rounding; a near-flat one gets a huge radius and fails the test).
+      const Eigen::Vector2d& a = u[f[0]];
+      const Eigen::Vector2d b = u[f[1]] - a, c = u[f[2]] - a;
+      const double det = 2.0 * (b.x() * c.y() - b.y() * c.x());
+      if (!(det > 0.0))
+        continue;
+      const double b2 = b.squaredNorm(), c2 = c.squaredNorm();
+      const Eigen::Vector2d off((c.y() * b2 - b.y() * c2) / det,
+                                (b.x() * c2 - c.x() * b2) / det);
+      const double r = off.norm();
+      if ((a + off).norm() + r > limit)
+        continue;
+      // 3D checks: facing n_s (not folded by the map), and agreeing with the three
+      // vertex normals within the max angle.
+      const Eigen::Vector3f& p0 = points_[idx[f[0]]];
+      const Eigen::Vector3f n = (points_[idx[f[1]]] - p0).cross(points_[idx[f[2]]] - p0);
+      const float len = n.norm();
+      if (!(len > 0.f) || !(n.dot(ns) > 0.f))
+        continue;
+      const float min_dot = static_cast<float>(cos_max_normal_angle_) * len;
+      if (n.dot(normals_[idx[f[0]]]) < min_dot || n.dot(normals_[idx[f[1]]]) < min_dot
+          || n.dot(normals_[idx[f[2]]]) < min_dot)
+        continue;
+      out.push_back({idx[f[0]], idx[f[1]], idx[f[2]]});
+    }
+    release(std::move(scratch));
+  } catch (const std::bad_alloc&) {
+    out.clear(); // an empty sample; the scratch (if any) is dropped
+  }
+}
+
+} // namespace detail
+} // namespace pcl_consensus
