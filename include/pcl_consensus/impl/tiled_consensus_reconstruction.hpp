@@ -1,0 +1,378 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl_consensus/impl/consensus_reconstruction.hpp>
+#include <pcl_consensus/manifold_builder.h>
+#include <pcl_consensus/mesh_list_sampler.h>
+#include <pcl_consensus/tiled_consensus_reconstruction.h>
+
+#include <pcl/common/time.h>
+#include <pcl/console/print.h>
+
+#include <omp.h>
+
+#include <atomic>
+#include <cmath>
+#include <unordered_map>
+
+namespace pcl_consensus {
+
+template <typename PointNT>
+TiledConsensusReconstruction<PointNT>::TiledConsensusReconstruction()
+{
+  check_tree_ = false; // cells and bands build their own search structures
+}
+
+template <typename PointNT>
+bool
+TiledConsensusReconstruction<PointNT>::meshRegion(
+  const Factory& factory, const std::vector<std::uint32_t>& points,
+  const Triangles& constraints, const std::vector<Triangles>& given, Triangles& out,
+  std::vector<float>& out_scores) const
+{
+  if (points.size() < 3)
+    return true;
+  // Local cloud: the region's points first (the samplers' indices), then the constraint
+  // vertices outside the region, which only constraints may use.
+  std::unordered_map<std::uint32_t, std::uint32_t> local;
+  local.reserve(points.size() * 2);
+  std::vector<std::uint32_t> global(points);
+  for (std::uint32_t i = 0; i < points.size(); ++i)
+    local.emplace(points[i], i);
+  const auto toLocal = [&](const Triangle& t) {
+    Triangle l;
+    for (int k = 0; k < 3; ++k) {
+      const auto it = local.emplace(t.v[k], static_cast<std::uint32_t>(global.size()));
+      if (it.second)
+        global.push_back(t.v[k]);
+      l.v[k] = it.first->second;
+    }
+    return l;
+  };
+  Triangles local_constraints;
+  local_constraints.reserve(constraints.size());
+  for (const Triangle& t : constraints)
+    local_constraints.push_back(toLocal(t));
+  std::vector<Triangles> local_given(given.size());
+  for (std::size_t g = 0; g < given.size(); ++g)
+    for (const Triangle& t : given[g])
+      local_given[g].push_back(toLocal(t)); // given triangles use region points only
+  typename PointCloud::Ptr cloud(new PointCloud);
+  cloud->resize(global.size());
+  for (std::size_t i = 0; i < global.size(); ++i)
+    (*cloud)[i] = (*input_)[global[i]];
+  pcl::IndicesPtr region(new pcl::Indices(points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i)
+    (*region)[i] = static_cast<pcl::index_t>(i);
+
+  const typename CellReconstruction::Ptr rec = factory();
+  if (!rec)
+    return false;
+  rec->setInputCloud(cloud);
+  rec->setIndices(region);
+  rec->setConstraints(local_constraints);
+  if (!local_given.empty()) {
+    // The given meshes vote beside the reconstruction's own samplers.
+    if (rec->getSamplers().empty())
+      rec->addSampler(std::make_shared<BallPivotingSampler<PointNT>>());
+    rec->addSampler(std::make_shared<MeshListSampler<PointNT>>(std::move(local_given)));
+  }
+  PointCloud unused;
+  std::vector<pcl::Vertices> polygons;
+  rec->reconstruct(unused, polygons);
+  const ExtractionStats& st = rec->getExtractionStats();
+  if (st.constraints_rejected > 0) {
+    // Cannot happen for constraints taken from a manifold mesh; if it does, adding the
+    // band's triangles could break the global mesh, so the band stays open instead.
+    PCL_WARN("[pcl_consensus::%s::reconstruct] a band rejected %zu constraints; its "
+             "triangles are dropped.\n",
+             getClassName().c_str(), st.constraints_rejected);
+    return true;
+  }
+  const Triangles& tris = rec->getTriangles();
+  const std::vector<float>& scores = rec->getFaceScores();
+  for (std::size_t i = st.constraints_added; i < tris.size(); ++i) {
+    out.push_back({global[tris[i].v[0]], global[tris[i].v[1]], global[tris[i].v[2]]});
+    out_scores.push_back(scores[i]);
+  }
+  if (!local_constraints.empty())
+    for (const Triangle& t : fillTriangularHoles(tris, points.size(), cloud->size())) {
+      out.push_back({global[t.v[0]], global[t.v[1]], global[t.v[2]]});
+      out_scores.push_back(0.0f);
+    }
+  return true;
+}
+
+template <typename PointNT>
+Triangles
+TiledConsensusReconstruction<PointNT>::fillTriangularHoles(const Triangles& mesh,
+                                                           std::size_t region,
+                                                           std::size_t vertices)
+{
+  // Where a band meets its constraints, the samplers may lack the one triangle that
+  // closes a three-edge hole. Every face of the region's vertices is in \a mesh, so the
+  // builder's verdict on the closing face is the global one. O(F log F).
+  ManifoldBuilder b(vertices);
+  for (const Triangle& t : mesh)
+    b.addConstraint(t);
+  std::vector<std::pair<VertexIndex, VertexIndex>> boundary; // directed, without twin
+  for (const Triangle& t : mesh)
+    for (int k = 0; k < 3; ++k)
+      if (!b.hasDirectedEdge(t.v[(k + 1) % 3], t.v[k]))
+        boundary.emplace_back(t.v[k], t.v[(k + 1) % 3]);
+  std::sort(boundary.begin(), boundary.end());
+  const auto next = [&](VertexIndex a, VertexIndex& out) {
+    const auto it = std::lower_bound(boundary.begin(), boundary.end(),
+                                     std::make_pair(a, VertexIndex{0}));
+    if (it == boundary.end() || it->first != a
+        || (it + 1 != boundary.end() && (it + 1)->first == a))
+      return false; // none, or ambiguous at a bow-tie
+    out = it->second;
+    return true;
+  };
+  Triangles filled;
+  for (const auto& e : boundary) {
+    VertexIndex c, back;
+    if (!next(e.second, c) || !next(c, back) || back != e.first)
+      continue;
+    const Triangle t(e.first, c, e.second); // reverses a->b, b->c, c->a
+    if (t.v[0] >= region || t.v[1] >= region || t.v[2] >= region || t.isDegenerate())
+      continue;
+    if (b.classify(t).status == AddStatus::Addable) {
+      b.add(t);
+      filled.push_back(t);
+    }
+  }
+  return filled;
+}
+
+template <typename PointNT>
+bool
+TiledConsensusReconstruction<PointNT>::run()
+{
+  const char* name = "[pcl_consensus::TiledConsensusReconstruction::reconstruct]";
+  cells_.clear();
+  faces_.clear();
+  triangles_.clear();
+  scores_.clear();
+  origins_.clear();
+  stage_seconds_.clear();
+  if (!input_ || input_->empty()) {
+    PCL_ERROR("%s the input cloud is empty.\n", name);
+    return false;
+  }
+  if (!(band_ > 0.0 && band_ <= 0.5)) {
+    PCL_ERROR("%s band width %g is not in (0, 0.5].\n", name, band_);
+    return false;
+  }
+  if (target_points_ < 16) {
+    PCL_ERROR("%s target points per cell %zu is below 16.\n", name, target_points_);
+    return false;
+  }
+  const Factory cell_factory = cell_factory_ ? cell_factory_ : [] {
+    return std::make_shared<CellReconstruction>();
+  };
+  const Factory stitch_factory = stitch_factory_ ? stitch_factory_ : cell_factory;
+
+  std::vector<Eigen::Vector3f> positions(input_->size());
+  for (std::size_t i = 0; i < input_->size(); ++i)
+    positions[i] = (*input_)[i].getVector3fMap();
+  std::vector<std::uint32_t> valid;
+  valid.reserve(indices_->size());
+  for (const pcl::index_t i : *indices_)
+    if (positions[static_cast<std::size_t>(i)].allFinite())
+      valid.push_back(static_cast<std::uint32_t>(i));
+
+  pcl::StopWatch watch;
+  cells_ = computeTileCells(positions, valid, mode_, target_points_, grid_);
+  faces_ = computeTileFaces(cells_);
+  const std::size_t nc = cells_.size();
+
+  // 1. Cells in parallel; each result lands in its own slot, so the order is fixed.
+  std::vector<Triangles> cell_tris(nc);
+  std::vector<std::vector<float>> cell_scores(nc);
+  std::atomic<std::size_t> done{0};
+  const int nthreads = threads_ == 0 ? omp_get_max_threads() : static_cast<int>(threads_);
+  const Factory single_threaded = [&cell_factory] {
+    typename CellReconstruction::Ptr r = cell_factory();
+    if (r)
+      r->setNumberOfThreads(1);
+    return r;
+  };
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
+  for (std::ptrdiff_t c = 0; c < static_cast<std::ptrdiff_t>(nc); ++c) {
+    meshRegion(single_threaded, cells_[c].points, {}, {}, cell_tris[c], cell_scores[c]);
+    const std::size_t d = ++done;
+    if (progress_)
+      progress_(d, nc);
+  }
+  stage_seconds_.emplace_back("cells", watch.getTimeSeconds());
+  watch.reset();
+
+  // Band width per face: the fraction of the cell size, but never under a few mesh edge
+  // lengths, or a thin cell's band could not hold the rows that close the crack.
+  double edge_sum = 0.0;
+  std::size_t edge_count = 0;
+  for (const Triangles& tris : cell_tris)
+    for (const Triangle& t : tris)
+      for (int k = 0; k < 3; ++k, ++edge_count)
+        edge_sum += (positions[t.v[k]] - positions[t.v[(k + 1) % 3]]).norm();
+  const double min_width = edge_count ? kMinBandEdges * edge_sum / edge_count : 0.0;
+  for (TileFace& f : faces_)
+    f.width = std::max(band_ * f.size, min_width);
+
+  // 2. Drop every triangle with a vertex in a band B (half width w/2).
+  std::vector<std::uint8_t> in_band(input_->size(), 0);
+  for (std::size_t fi = 0; fi < faces_.size(); ++fi) {
+    const TileFace& f = faces_[fi];
+    const double w = f.width;
+    for (const std::uint32_t c : {f.i, f.j})
+      for (std::uint32_t p : cells_[c].points)
+        in_band[p] |= inTileBand(f, positions[p], 0.5 * w);
+  }
+  // Corner points of a third cell can lie in a band too: test every cell near a face.
+  for (std::size_t fi = 0; fi < faces_.size(); ++fi) {
+    const TileFace& f = faces_[fi];
+    const double w = f.width;
+    for (std::uint32_t c = 0; c < nc; ++c) {
+      if (c == f.i || c == f.j)
+        continue;
+      const TileCell& cell = cells_[c];
+      bool near = true;
+      for (int a = 0; a < 3; ++a)
+        near = near && cell.lo[a] <= f.hi[a] + w && cell.hi[a] >= f.lo[a] - w;
+      if (near)
+        for (std::uint32_t p : cell.points)
+          in_band[p] |= inTileBand(f, positions[p], 0.5 * w);
+    }
+  }
+  std::vector<Triangles> dropped(nc);
+  for (std::size_t c = 0; c < nc; ++c) {
+    std::size_t w = 0;
+    for (std::size_t t = 0; t < cell_tris[c].size(); ++t) {
+      const Triangle& tri = cell_tris[c][t];
+      if (in_band[tri.v[0]] || in_band[tri.v[1]] || in_band[tri.v[2]]) {
+        dropped[c].push_back(tri);
+        continue;
+      }
+      cell_tris[c][w] = tri;
+      cell_scores[c][w++] = cell_scores[c][t];
+    }
+    cell_tris[c].resize(w);
+    cell_scores[c].resize(w);
+  }
+
+  // 3. Stitch faces in order. A band's constraints are all current triangles touching
+  // its points: they can only come from cells or earlier bands whose box meets it.
+  struct Chunk
+  {
+    Eigen::Vector3d lo, hi;
+    Triangles* tris;
+  };
+  std::vector<Chunk> chunks;
+  for (std::size_t c = 0; c < nc; ++c)
+    chunks.push_back({cells_[c].lo, cells_[c].hi, &cell_tris[c]});
+  std::vector<Triangles> band_tris(faces_.size());
+  std::vector<std::vector<float>> band_scores(faces_.size());
+  std::vector<std::uint32_t> stamp(input_->size(), 0);
+  for (std::size_t fi = 0; fi < faces_.size(); ++fi) {
+    const TileFace& f = faces_[fi];
+    const double w = f.width;
+    Eigen::Vector3d lo = f.lo.array() - w, hi = f.hi.array() + w;
+    const auto meets = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+      return (a.array() <= hi.array()).all() && (b.array() >= lo.array()).all();
+    };
+    std::vector<std::uint32_t> points;
+    for (std::uint32_t c = 0; c < nc; ++c)
+      if (meets(cells_[c].lo, cells_[c].hi))
+        for (std::uint32_t p : cells_[c].points)
+          if (inTileBand(f, positions[p], w)) {
+            points.push_back(p);
+            stamp[p] = static_cast<std::uint32_t>(fi + 1);
+          }
+    Triangles constraints;
+    for (const Chunk& ch : chunks)
+      if (meets(ch.lo, ch.hi))
+        for (const Triangle& t : *ch.tris)
+          if (stamp[t.v[0]] == fi + 1 || stamp[t.v[1]] == fi + 1
+              || stamp[t.v[2]] == fi + 1)
+            constraints.push_back(t);
+    const Factory threaded = [&stitch_factory, this] {
+      typename CellReconstruction::Ptr r = stitch_factory();
+      if (r)
+        r->setNumberOfThreads(threads_);
+      return r;
+    };
+    // The cells' own (dropped) triangles inside the band vote too, one sample per cell:
+    // they continue each side's kept mesh exactly, the band's samplers bridge the crack.
+    std::vector<Triangles> given;
+    for (std::uint32_t c = 0; c < nc; ++c) {
+      Triangles inside;
+      for (const Triangle& t : dropped[c])
+        if (stamp[t.v[0]] == fi + 1 && stamp[t.v[1]] == fi + 1 && stamp[t.v[2]] == fi + 1)
+          inside.push_back(t);
+      if (!inside.empty())
+        for (int r = 0; r < kGivenWeight; ++r)
+          given.push_back(inside);
+    }
+    meshRegion(threaded, points, constraints, given, band_tris[fi], band_scores[fi]);
+    chunks.push_back({lo, hi, &band_tris[fi]});
+  }
+  stage_seconds_.emplace_back("stitching", watch.getTimeSeconds());
+
+  // Output: kept cell triangles in cell order, then band triangles in face order.
+  for (std::size_t c = 0; c < nc; ++c) {
+    triangles_.insert(triangles_.end(), cell_tris[c].begin(), cell_tris[c].end());
+    scores_.insert(scores_.end(), cell_scores[c].begin(), cell_scores[c].end());
+    origins_.insert(origins_.end(), cell_tris[c].size(), static_cast<std::uint32_t>(c));
+  }
+  for (std::size_t fi = 0; fi < faces_.size(); ++fi) {
+    triangles_.insert(triangles_.end(), band_tris[fi].begin(), band_tris[fi].end());
+    scores_.insert(scores_.end(), band_scores[fi].begin(), band_scores[fi].end());
+    origins_.insert(origins_.end(), band_tris[fi].size(),
+                    static_cast<std::uint32_t>(nc + fi));
+  }
+  for (TileCell& c : cells_) {
+    c.points.clear();
+    c.points.shrink_to_fit();
+  }
+  return true;
+}
+
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::performReconstruction(pcl::PolygonMesh& output)
+{
+  output.polygons.clear();
+  if (!run())
+    return;
+  output.polygons.resize(triangles_.size());
+  for (std::size_t i = 0; i < triangles_.size(); ++i)
+    output.polygons[i].vertices = {static_cast<pcl::index_t>(triangles_[i].v[0]),
+                                   static_cast<pcl::index_t>(triangles_[i].v[1]),
+                                   static_cast<pcl::index_t>(triangles_[i].v[2])};
+}
+
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::performReconstruction(
+  PointCloud& points, std::vector<pcl::Vertices>& polygons)
+{
+  points = *input_;
+  polygons.clear();
+  if (!run())
+    return;
+  polygons.resize(triangles_.size());
+  for (std::size_t i = 0; i < triangles_.size(); ++i)
+    polygons[i].vertices = {static_cast<pcl::index_t>(triangles_[i].v[0]),
+                            static_cast<pcl::index_t>(triangles_[i].v[1]),
+                            static_cast<pcl::index_t>(triangles_[i].v[2])};
+}
+
+} // namespace pcl_consensus
+
+#define PCL_INSTANTIATE_TiledConsensusReconstruction(T)                                  \
+  template class PCL_EXPORTS pcl_consensus::TiledConsensusReconstruction<T>;

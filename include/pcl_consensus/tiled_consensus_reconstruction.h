@@ -1,0 +1,168 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl_consensus/consensus_reconstruction.h>
+#include <pcl_consensus/tiling.h>
+
+#include <pcl/PolygonMesh.h>
+#include <pcl/surface/reconstruction.h>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace pcl_consensus {
+
+/** \brief Tiled consensus meshing (DESIGN §7, paper §5.4): cells meshed independently
+ * and in parallel, then stitched by constrained consensus in thin bands along the faces
+ * between cells.
+ *
+ * 1. The valid input points are split into cells (TilingMode; octree by default).
+ * 2. Each cell is meshed by its own ConsensusReconstruction over its points only
+ *    (OpenMP, dynamic schedule). Cells share no point, so their union is manifold.
+ * 3. Triangles with a vertex in a band B_ij (width w = band fraction × the smaller cell
+ *    size, at least 6 mean edge lengths, centred on the face) are dropped.
+ * 4. Faces are stitched in a fixed order: the points of the doubled band B'_ij are meshed
+ *    by constrained consensus whose constraints are all current triangles touching them;
+ *    the new triangles use B'_ij points only, so the global mesh stays manifold and
+ *    consistently oriented by construction.
+ * The output is the same for any number of threads. Memory is bounded by the cells in
+ * flight plus the output.
+ */
+template <typename PointNT>
+class TiledConsensusReconstruction : public pcl::SurfaceReconstruction<PointNT>
+{
+public:
+  using Ptr = std::shared_ptr<TiledConsensusReconstruction<PointNT>>;
+  using ConstPtr = std::shared_ptr<const TiledConsensusReconstruction<PointNT>>;
+  using PointCloud = pcl::PointCloud<PointNT>;
+  using CellReconstruction = ConsensusReconstruction<PointNT>;
+  /** \brief Makes the reconstruction of one cell or band (called once per cell/band). */
+  using Factory = std::function<typename CellReconstruction::Ptr()>;
+
+  using pcl::SurfaceReconstruction<PointNT>::reconstruct;
+
+  TiledConsensusReconstruction();
+
+  /** \brief How cells are made; default TilingMode::Octree. */
+  void setTilingMode(TilingMode mode) { mode_ = mode; }
+  TilingMode getTilingMode() const { return mode_; }
+
+  /** \brief Target points per cell (octree leaves, slab size); default 50,000. */
+  void setTargetPointsPerCell(std::size_t points) { target_points_ = points; }
+  std::size_t getTargetPointsPerCell() const { return target_points_; }
+
+  /** \brief Divisions per axis for TilingMode::Grid; default 2×2×2. */
+  void setGridDivisions(const Eigen::Vector3i& divisions) { grid_ = divisions; }
+
+  /** \brief Band width as a fraction of the cell size across the face; default 0.075
+   * (the paper's 5–10%). Must be in (0, 0.5].
+   */
+  void setBandWidth(double fraction) { band_ = fraction; }
+  double getBandWidth() const { return band_; }
+
+  /** \brief Reconstruction used per cell; default a ConsensusReconstruction with its
+   * defaults. Its thread count is set to 1 (cells run in parallel).
+   */
+  void setCellFactory(Factory f) { cell_factory_ = std::move(f); }
+
+  /** \brief Reconstruction used per band; default: the cell factory. */
+  void setStitchFactory(Factory f) { stitch_factory_ = std::move(f); }
+
+  /** \brief Threads over cells (0 = all, the default). */
+  void setNumberOfThreads(unsigned threads) { threads_ = threads; }
+  unsigned getNumberOfThreads() const { return threads_; }
+
+  /** \brief Cells of the last run (boxes and point counts; points are cleared). */
+  const std::vector<TileCell>& getCells() const { return cells_; }
+
+  /** \brief Faces between cells of the last run, in stitching order. */
+  const std::vector<TileFace>& getFaces() const { return faces_; }
+
+  /** \brief Triangles of the last run (input-cloud indices), polygon order. */
+  const Triangles& getTriangles() const { return triangles_; }
+
+  /** \brief Consensus score of every output triangle. */
+  const std::vector<float>& getFaceScores() const { return scores_; }
+
+  /** \brief Cell index of every output triangle; cells().size() + face index for the
+   * triangles a stitch added. For colouring and diagnostics.
+   */
+  const std::vector<std::uint32_t>& getTriangleOrigins() const { return origins_; }
+
+  /** \brief Wall-clock seconds of "cells" and "stitching" in the last run. */
+  const std::vector<std::pair<std::string, double>>& getStageSeconds() const
+  {
+    return stage_seconds_;
+  }
+
+  /** \brief Progress callback: (cells done, cells total), called from the thread that
+   * finished a cell; default none.
+   */
+  void setProgressCallback(std::function<void(std::size_t, std::size_t)> f)
+  {
+    progress_ = std::move(f);
+  }
+
+protected:
+  std::string getClassName() const override { return "TiledConsensusReconstruction"; }
+
+  void performReconstruction(pcl::PolygonMesh& output) override;
+
+  void performReconstruction(PointCloud& points,
+                             std::vector<pcl::Vertices>& polygons) override;
+
+  using pcl::SurfaceReconstruction<PointNT>::input_;
+  using pcl::SurfaceReconstruction<PointNT>::indices_;
+  using pcl::SurfaceReconstruction<PointNT>::check_tree_;
+
+private:
+  bool run();
+
+  /** \brief Mesh \a points (cloud indices) with \a constraints (cloud indices) by a fresh
+   * reconstruction from \a factory, with the meshes \a given (over \a points) voting as
+   * extra samples; new triangles use only \a points. Appends the non-constraint
+   * triangles, in cloud indices, to \a out.
+   */
+  bool meshRegion(const Factory& factory, const std::vector<std::uint32_t>& points,
+                  const Triangles& constraints, const std::vector<Triangles>& given,
+                  Triangles& out, std::vector<float>& out_scores) const;
+
+  /** \brief Faces closing the three-edge holes of \a mesh (all faces at its first
+   * \a region vertices) whose corners are region vertices, when manifold.
+   */
+  static Triangles fillTriangularHoles(const Triangles& mesh, std::size_t region,
+                                       std::size_t vertices);
+
+  /** Bands are at least this many mean edge lengths wide. */
+  static constexpr double kMinBandEdges = 6.0;
+  /** Votes of a cell's own triangles in its bands. */
+  static constexpr int kGivenWeight = 1;
+
+  TilingMode mode_ = TilingMode::Octree;
+  std::size_t target_points_ = 50000;
+  Eigen::Vector3i grid_ = Eigen::Vector3i(2, 2, 2);
+  double band_ = 0.075;
+  Factory cell_factory_;
+  Factory stitch_factory_;
+  unsigned threads_ = 0;
+  std::function<void(std::size_t, std::size_t)> progress_;
+
+  std::vector<TileCell> cells_;
+  std::vector<TileFace> faces_;
+  Triangles triangles_;
+  std::vector<float> scores_;
+  std::vector<std::uint32_t> origins_;
+  std::vector<std::pair<std::string, double>> stage_seconds_;
+};
+
+} // namespace pcl_consensus
+
+#ifdef PCL_NO_PRECOMPILE
+#include <pcl_consensus/impl/tiled_consensus_reconstruction.hpp>
+#endif

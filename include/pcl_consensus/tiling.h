@@ -1,0 +1,73 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+namespace pcl_consensus {
+
+/** \brief How a cloud is split into cells for tiled meshing (DESIGN §7). */
+enum class TilingMode
+{
+  Octree, ///< recursive 8-way split at box midpoints until a cell holds ≤ the target
+  Slabs,  ///< N×1×1: equal-count slabs along the longest axis (the paper's split)
+  Grid    ///< a fixed nx×ny×nz grid over the bounding box
+};
+
+/** \brief One cell: an axis-aligned box and the points (cloud indices) inside it. Boxes
+ * are half-open [lo, hi) except on the cloud's bounding box, and neighbouring boxes share
+ * their face coordinate exactly, so every point lies in exactly one cell.
+ */
+struct TileCell
+{
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero();
+  Eigen::Vector3d hi = Eigen::Vector3d::Zero();
+  std::vector<std::uint32_t> points;
+};
+
+/** \brief A face shared by two cells i < j: the plane x[axis] = coord over the rectangle
+ * [lo, hi] in the other two axes (lo/hi of the axis itself equal coord).
+ */
+struct TileFace
+{
+  std::uint32_t i = 0;
+  std::uint32_t j = 0;
+  int axis = 0;
+  double coord = 0.0;
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero();
+  Eigen::Vector3d hi = Eigen::Vector3d::Zero();
+  /** Extent of the smaller of the two cells along the axis: the band width scale. */
+  double size = 0.0;
+  /** Band width w used by the tiled reconstruction (set by it; 0 until then). */
+  double width = 0.0;
+};
+
+/** \brief Split \a points (indices into \a positions, finite ones only) into cells.
+ * \param target  points per cell: octree leaves hold at most this many (unless a box
+ *                gets too small to split), slabs are ceil(n / target) equal-count slabs
+ * \param grid    divisions per axis for TilingMode::Grid
+ * Empty cells are dropped; the order is deterministic (depth-first octants, slabs by
+ * coordinate, grid in x-fastest order). O(n log n).
+ */
+std::vector<TileCell> computeTileCells(const std::vector<Eigen::Vector3f>& positions,
+                                       const std::vector<std::uint32_t>& points,
+                                       TilingMode mode, std::size_t target,
+                                       const Eigen::Vector3i& grid
+                                       = Eigen::Vector3i(2, 2, 2));
+
+/** \brief All faces shared by two cells with a rectangle of positive area, sorted by
+ * (i, j, axis). O(cells²), cells are few.
+ */
+std::vector<TileFace> computeTileFaces(const std::vector<TileCell>& cells);
+
+/** \brief Is \a p within \a half_width of the face plane and over its rectangle grown by
+ * \a half_width? (The band B_ij has half width w/2, the doubled band B'_ij w.)
+ */
+bool inTileBand(const TileFace& face, const Eigen::Vector3f& p, double half_width);
+
+} // namespace pcl_consensus

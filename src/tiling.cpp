@@ -1,0 +1,202 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl_consensus/tiling.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace pcl_consensus {
+
+namespace {
+
+void
+boundingBox(const std::vector<Eigen::Vector3f>& positions,
+            const std::vector<std::uint32_t>& points, Eigen::Vector3d& lo,
+            Eigen::Vector3d& hi)
+{
+  lo.setConstant(0.0);
+  hi.setConstant(0.0);
+  if (points.empty())
+    return;
+  lo = hi = positions[points[0]].cast<double>();
+  for (std::uint32_t i : points) {
+    lo = lo.cwiseMin(positions[i].cast<double>());
+    hi = hi.cwiseMax(positions[i].cast<double>());
+  }
+}
+
+/** Depth-first octree split. A box whose points all coincide (or that is tiny) is a
+ * leaf whatever its count, so the recursion ends.
+ */
+void
+splitOctree(const std::vector<Eigen::Vector3f>& positions, TileCell cell,
+            std::size_t target, int depth, std::vector<TileCell>& out)
+{
+  const double extent = (cell.hi - cell.lo).maxCoeff();
+  if (cell.points.size() <= target || depth >= 20 || !(extent > 0.0)) {
+    if (!cell.points.empty())
+      out.push_back(std::move(cell));
+    return;
+  }
+  const Eigen::Vector3d mid = 0.5 * (cell.lo + cell.hi);
+  TileCell child[8];
+  for (int c = 0; c < 8; ++c)
+    for (int a = 0; a < 3; ++a) {
+      const bool upper = (c >> a) & 1;
+      child[c].lo[a] = upper ? mid[a] : cell.lo[a];
+      child[c].hi[a] = upper ? cell.hi[a] : mid[a];
+    }
+  for (std::uint32_t i : cell.points) {
+    const Eigen::Vector3d p = positions[i].cast<double>();
+    const int c
+      = (p.x() >= mid.x()) | ((p.y() >= mid.y()) << 1) | ((p.z() >= mid.z()) << 2);
+    child[c].points.push_back(i);
+  }
+  cell.points.clear();
+  cell.points.shrink_to_fit();
+  for (TileCell& c : child)
+    splitOctree(positions, std::move(c), target, depth + 1, out);
+}
+
+} // namespace
+
+std::vector<TileCell>
+computeTileCells(const std::vector<Eigen::Vector3f>& positions,
+                 const std::vector<std::uint32_t>& points, TilingMode mode,
+                 std::size_t target, const Eigen::Vector3i& grid)
+{
+  std::vector<TileCell> out;
+  if (points.empty())
+    return out;
+  target = std::max<std::size_t>(target, 1);
+  TileCell all;
+  boundingBox(positions, points, all.lo, all.hi);
+  if (mode == TilingMode::Octree) {
+    all.points = points;
+    splitOctree(positions, std::move(all), target, 0, out);
+    return out;
+  }
+  if (mode == TilingMode::Slabs) {
+    int axis = 0;
+    (all.hi - all.lo).maxCoeff(&axis);
+    std::vector<std::uint32_t> sorted = points;
+    // Ties broken by index: a deterministic order for equal coordinates.
+    std::sort(sorted.begin(), sorted.end(), [&](std::uint32_t a, std::uint32_t b) {
+      const float pa = positions[a][axis], pb = positions[b][axis];
+      return pa != pb ? pa < pb : a < b;
+    });
+    // Cut indices at equal counts, moved forward past equal coordinates so that a cut
+    // always falls between two distinct values.
+    const std::size_t n = sorted.size(), slabs = (n + target - 1) / target;
+    std::vector<std::size_t> cuts{0};
+    for (std::size_t s = 1; s < slabs; ++s) {
+      std::size_t c = std::max(s * n / slabs, cuts.back() + 1);
+      while (c < n && positions[sorted[c]][axis] == positions[sorted[c - 1]][axis])
+        ++c;
+      if (c < n)
+        cuts.push_back(c);
+    }
+    cuts.push_back(n);
+    for (std::size_t s = 0; s + 1 < cuts.size(); ++s) {
+      TileCell c = all;
+      if (s > 0)
+        c.lo[axis] = out.back().hi[axis];
+      if (s + 2 < cuts.size())
+        c.hi[axis] = 0.5
+                     * (static_cast<double>(positions[sorted[cuts[s + 1] - 1]][axis])
+                        + positions[sorted[cuts[s + 1]]][axis]);
+      c.points.assign(sorted.begin() + static_cast<long>(cuts[s]),
+                      sorted.begin() + static_cast<long>(cuts[s + 1]));
+      out.push_back(std::move(c));
+    }
+    return out;
+  }
+  // Grid: boundaries lo + k·(hi − lo)/n, computed once per k so neighbours share them.
+  const Eigen::Vector3i n = grid.cwiseMax(Eigen::Vector3i::Ones());
+  std::vector<TileCell> cells(static_cast<std::size_t>(n.prod()));
+  std::vector<double> bounds[3];
+  for (int a = 0; a < 3; ++a)
+    for (int k = 0; k <= n[a]; ++k)
+      bounds[a].push_back(k == n[a] ? all.hi[a]
+                                    : all.lo[a] + (all.hi[a] - all.lo[a]) * k / n[a]);
+  for (int z = 0; z < n.z(); ++z)
+    for (int y = 0; y < n.y(); ++y)
+      for (int x = 0; x < n.x(); ++x) {
+        TileCell& c = cells[static_cast<std::size_t>((z * n.y() + y) * n.x() + x)];
+        c.lo = Eigen::Vector3d(bounds[0][x], bounds[1][y], bounds[2][z]);
+        c.hi = Eigen::Vector3d(bounds[0][x + 1], bounds[1][y + 1], bounds[2][z + 1]);
+      }
+  for (std::uint32_t i : points) {
+    int k[3];
+    for (int a = 0; a < 3; ++a) {
+      const auto it = std::upper_bound(bounds[a].begin() + 1, bounds[a].end() - 1,
+                                       static_cast<double>(positions[i][a]));
+      k[a] = static_cast<int>(it - bounds[a].begin()) - 1;
+    }
+    cells[static_cast<std::size_t>((k[2] * n.y() + k[1]) * n.x() + k[0])]
+      .points.push_back(i);
+  }
+  for (TileCell& c : cells)
+    if (!c.points.empty())
+      out.push_back(std::move(c));
+  return out;
+}
+
+std::vector<TileFace>
+computeTileFaces(const std::vector<TileCell>& cells)
+{
+  std::vector<TileFace> faces;
+  for (std::uint32_t i = 0; i < cells.size(); ++i)
+    for (std::uint32_t j = i + 1; j < cells.size(); ++j)
+      for (int a = 0; a < 3; ++a) {
+        const TileCell& ci = cells[i];
+        const TileCell& cj = cells[j];
+        double coord;
+        if (ci.hi[a] == cj.lo[a])
+          coord = ci.hi[a];
+        else if (cj.hi[a] == ci.lo[a])
+          coord = ci.lo[a];
+        else
+          continue;
+        TileFace f;
+        f.i = i;
+        f.j = j;
+        f.axis = a;
+        f.coord = coord;
+        bool overlap = true;
+        for (int b = 0; b < 3; ++b) {
+          if (b == a) {
+            f.lo[b] = f.hi[b] = coord;
+            continue;
+          }
+          f.lo[b] = std::max(ci.lo[b], cj.lo[b]);
+          f.hi[b] = std::min(ci.hi[b], cj.hi[b]);
+          // Positive overlap, or both cells flat in this axis (a planar cloud).
+          const bool flat = ci.lo[b] == ci.hi[b] && cj.lo[b] == cj.hi[b];
+          overlap = overlap && (f.hi[b] > f.lo[b] || (flat && f.hi[b] == f.lo[b]));
+        }
+        if (!overlap)
+          continue;
+        f.size = std::min(ci.hi[a] - ci.lo[a], cj.hi[a] - cj.lo[a]);
+        faces.push_back(f);
+      }
+  return faces;
+}
+
+bool
+inTileBand(const TileFace& face, const Eigen::Vector3f& p, double half_width)
+{
+  for (int b = 0; b < 3; ++b) {
+    const double x = p[b];
+    if (b == face.axis) {
+      if (!(std::abs(x - face.coord) < half_width))
+        return false;
+    } else if (x < face.lo[b] - half_width || x > face.hi[b] + half_width)
+      return false;
+  }
+  return true;
+}
+
+} // namespace pcl_consensus

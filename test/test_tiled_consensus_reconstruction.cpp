@@ -1,0 +1,149 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl_consensus/tiled_consensus_reconstruction.h>
+
+#include "cloud_generators.h"
+#include "mesh_checks.h"
+
+#include <pcl/point_types.h>
+
+#include <gtest/gtest.h>
+
+using namespace pcl_consensus;
+using pcl_consensus::test::countTopology;
+
+namespace {
+std::size_t
+used(const Triangles& t, std::size_t n)
+{
+  std::vector<bool> u(n, false);
+  std::size_t k = 0;
+  for (const Triangle& f : t)
+    for (VertexIndex v : f.v)
+      if (!u[v]) {
+        u[v] = true;
+        ++k;
+      }
+  return k;
+}
+} // namespace
+
+TEST(Tiling, EveryPointInExactlyOneCellInsideItsBox)
+{
+  const auto cloud = pcl_consensus::test::torus(120, 50);
+  std::vector<Eigen::Vector3f> pos;
+  std::vector<std::uint32_t> all;
+  for (std::uint32_t i = 0; i < cloud->size(); ++i) {
+    pos.push_back((*cloud)[i].getVector3fMap());
+    all.push_back(i);
+  }
+  for (TilingMode mode : {TilingMode::Octree, TilingMode::Slabs, TilingMode::Grid}) {
+    const std::vector<TileCell> cells = computeTileCells(pos, all, mode, 800);
+    std::vector<int> seen(pos.size(), 0);
+    for (const TileCell& c : cells) {
+      if (mode == TilingMode::Octree) {
+        EXPECT_LE(c.points.size(), 800u);
+      }
+      for (std::uint32_t p : c.points) {
+        ++seen[p];
+        for (int a = 0; a < 3; ++a) {
+          EXPECT_GE(pos[p][a], c.lo[a]);
+          EXPECT_LE(pos[p][a], c.hi[a]);
+        }
+      }
+    }
+    for (int s : seen)
+      ASSERT_EQ(s, 1);
+    EXPECT_GE(cells.size(), mode == TilingMode::Grid ? 4u : 8u);
+    // Faces join cells whose boxes touch along the face's axis.
+    for (const TileFace& f : computeTileFaces(cells)) {
+      EXPECT_LT(f.i, f.j);
+      const double a = cells[f.i].hi[f.axis], b = cells[f.j].lo[f.axis];
+      EXPECT_TRUE(a == f.coord || b == f.coord || cells[f.i].lo[f.axis] == f.coord);
+      EXPECT_GT(f.size, 0.0);
+    }
+  }
+}
+
+TEST(Tiling, SlabsHaveEqualCounts)
+{
+  std::vector<Eigen::Vector3f> pos;
+  std::vector<std::uint32_t> all;
+  for (std::uint32_t i = 0; i < 1000; ++i) {
+    pos.emplace_back(static_cast<float>(i % 100) * 0.37f, static_cast<float>(i) * 0.01f,
+                     0.f);
+    all.push_back(i);
+  }
+  const std::vector<TileCell> cells = computeTileCells(pos, all, TilingMode::Slabs, 250);
+  ASSERT_EQ(cells.size(), 4u);
+  for (const TileCell& c : cells)
+    EXPECT_NEAR(static_cast<double>(c.points.size()), 250.0, 10.0);
+  EXPECT_EQ(computeTileFaces(cells).size(), 3u);
+}
+
+TEST(TiledConsensusReconstruction, SlabsCloseASphereExactly)
+{
+  const auto cloud = pcl_consensus::test::evenSphere(12000);
+  TiledConsensusReconstruction<pcl::PointNormal> t;
+  t.setInputCloud(cloud);
+  t.setTilingMode(TilingMode::Slabs);
+  t.setTargetPointsPerCell(3000);
+  pcl::PolygonMesh mesh;
+  t.reconstruct(mesh);
+  EXPECT_EQ(t.getCells().size(), 4u);
+  const auto topo = countTopology(t.getTriangles());
+  EXPECT_EQ(topo.same_direction_pairs, 0u);
+  EXPECT_EQ(topo.nonmanifold_edges, 0u);
+  EXPECT_EQ(topo.nonmanifold_vertices, 0u);
+  // No crack along the three cut planes: closed, every point used, Euler 2.
+  EXPECT_EQ(topo.boundary_edges, 0u);
+  EXPECT_EQ(used(t.getTriangles(), cloud->size()), cloud->size());
+  EXPECT_EQ(topo.euler, 2);
+  EXPECT_EQ(mesh.polygons.size(), t.getTriangles().size());
+  EXPECT_EQ(t.getFaceScores().size(), t.getTriangles().size());
+  EXPECT_EQ(t.getTriangleOrigins().size(), t.getTriangles().size());
+}
+
+TEST(TiledConsensusReconstruction, OctreeIsGloballyManifoldAndThreadIndependent)
+{
+  const auto cloud = pcl_consensus::test::torus(160, 60);
+  std::vector<Triangles> results;
+  for (unsigned threads : {1u, 2u}) {
+    TiledConsensusReconstruction<pcl::PointNormal> t;
+    t.setInputCloud(cloud);
+    t.setTargetPointsPerCell(1500);
+    t.setNumberOfThreads(threads);
+    pcl::PolygonMesh mesh;
+    t.reconstruct(mesh);
+    EXPECT_GE(t.getCells().size(), 8u);
+    results.push_back(t.getTriangles());
+    const auto topo = countTopology(t.getTriangles());
+    EXPECT_EQ(topo.same_direction_pairs, 0u);
+    EXPECT_EQ(topo.nonmanifold_edges, 0u);
+    EXPECT_EQ(topo.nonmanifold_vertices, 0u);
+    EXPECT_GE(static_cast<double>(used(t.getTriangles(), cloud->size())),
+              0.995 * cloud->size());
+    EXPECT_GE(pcl_consensus::test::normalAgreement(*cloud, t.getTriangles()), 0.999);
+  }
+  EXPECT_EQ(results[0], results[1]);
+}
+
+TEST(TiledConsensusReconstruction, BadSettingsGiveAnEmptyMesh)
+{
+  const auto cloud = pcl_consensus::test::evenSphere(2000);
+  TiledConsensusReconstruction<pcl::PointNormal> t;
+  t.setInputCloud(cloud);
+  pcl::PolygonMesh mesh;
+  t.setBandWidth(0.0);
+  t.reconstruct(mesh);
+  EXPECT_TRUE(mesh.polygons.empty());
+  t.setBandWidth(0.075);
+  t.setTargetPointsPerCell(3);
+  t.reconstruct(mesh);
+  EXPECT_TRUE(mesh.polygons.empty());
+  t.setTargetPointsPerCell(500);
+  t.reconstruct(mesh);
+  EXPECT_FALSE(mesh.polygons.empty());
+}
