@@ -1,0 +1,114 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl_consensus/triangle.h>
+
+#include <pcl/PolygonMesh.h>
+#include <pcl/Vertices.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace pcl_consensus {
+
+/** \brief File formats of readCloud(), readMeshFile() and writeMesh(), chosen by the file
+ * name's extension (case-insensitive). */
+enum class FileFormat
+{
+  Unknown,
+  Pcd, ///< .pcd (PCL; read only)
+  Ply, ///< .ply (read and write)
+  Xyz, ///< .xyz or .pwn: one point per line, `x y z [nx ny nz]` (read only)
+  Obj, ///< .obj (read and write)
+  Off, ///< .off (read and write; also COFF/NOFF/CNOFF headers)
+  Vtk  ///< .vtk, legacy POLYDATA (write; read through PCL for meshes)
+};
+
+/** \brief The format named by \a path's extension, FileFormat::Unknown otherwise. */
+FileFormat fileFormatFromPath(const std::string& path);
+
+/** \brief What readCloud() found. */
+struct CloudReadInfo
+{
+  FileFormat format = FileFormat::Unknown;
+  std::size_t points_in_file = 0; ///< points (or mesh vertices) the file holds
+  /** Points dropped because a coordinate is NaN or infinite (e.g. an organized Kinect
+   * frame's invalid pixels). The cloud keeps the others in file order. */
+  std::size_t dropped_non_finite = 0;
+  bool has_normals = false; ///< the file has normal fields (normal_x.. / nx ny nz)
+  /** Of the kept points, those whose normal is non-finite or zero (0 without normals). */
+  std::size_t invalid_normals = 0;
+  bool organized = false; ///< the file's cloud was organized (height > 1)
+  /** The sensor position when the file has one: a PCD whose VIEWPOINT origin is not zero,
+   * or any organized cloud (a depth image, seen from its origin). */
+  bool has_sensor_origin = false;
+  Eigen::Vector3f sensor_origin = Eigen::Vector3f::Zero();
+  std::string error; ///< why reading failed; empty on success
+};
+
+/** \brief Reads a point cloud from \a path: PCD, PLY, XYZ/PWN, or the vertices of an
+ * OBJ/OFF mesh (faces are ignored).
+ *
+ * Output vertex order: the file's point order with the dropped points removed (a point is
+ * dropped when x, y or z is NaN/Inf); the cloud is unorganized (height 1) and dense.
+ * Normals are copied when the file has them (PLY `nx ny nz` or `normal_x..`, PCD
+ * `normal_x..`, XYZ/PWN six columns, NOFF), else set to NaN; they are not normalised or
+ * checked here (see info.invalid_normals). XYZ/PWN: blank lines and lines starting with
+ * `#` are skipped; every other line must have the column count of the first (3 or 6).
+ *
+ * \return false, with info.error set (one line naming the file and the problem) and \a
+ * cloud empty, when the file cannot be read, has an unknown extension or holds no point.
+ * Never throws. Cost: one pass over the file; PCD and PLY go through PCL's readers.
+ */
+bool readCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
+               CloudReadInfo& info);
+
+/** \brief Reads a triangle mesh (PLY, OBJ, OFF, VTK): vertex positions and polygons (any
+ * size; the caller fans them). Vertex normals are not read.
+ * \return false with \a error set when the file cannot be read. Never throws.
+ */
+bool readMeshFile(const std::string& path, std::vector<Eigen::Vector3f>& positions,
+                  std::vector<pcl::Vertices>& polygons, std::string& error);
+
+/** \brief Options of writeMesh(). */
+struct MeshWriteOptions
+{
+  /** PLY only: ASCII instead of binary little-endian (default false: binary). */
+  bool ascii = false;
+  /** Write the vertex normals (PLY nx ny nz, OBJ vn, VTK NORMALS). Default true. */
+  bool normals = true;
+  /** One value per face, or nullptr (default). PLY: `property float <face_value_name>`;
+   * VTK: a CELL_DATA scalar; OBJ and OFF cannot store it. */
+  const std::vector<float>* face_values = nullptr;
+  std::string face_value_name = "quality";
+  /** With face_values: also write per-face colours from the values, red = 0 → blue = 1
+   * (valueToColor()). PLY `red green blue` face properties, OFF per-face RGB, VTK
+   * COLOR_SCALARS; OBJ has no face colours. Default false. */
+  bool face_colors = false;
+};
+
+/** \brief Writes the mesh (\a cloud's points, \a triangles indexing them) to \a path in
+ * the format of its extension: PLY (own writer, since PCL's has no face properties),
+ * OBJ, OFF or legacy ASCII VTK. Every point is written, used or not, so vertex i of the
+ * file is point i of \a cloud.
+ * \return false with \a error set (file and problem) on an unknown extension, a face
+ * index out of range, a face_values size mismatch or an I/O failure. Never throws. Cost:
+ * one buffered pass, ~50 MB/s ASCII and disk speed binary.
+ */
+bool writeMesh(const std::string& path, const pcl::PointCloud<pcl::PointNormal>& cloud,
+               const Triangles& triangles, const MeshWriteOptions& options,
+               std::string& error);
+
+/** \brief The colour of \a value in [0, 1] (clamped; NaN gives grey): hue from red (0)
+ * through yellow, green and cyan to blue (1), full saturation. */
+void valueToColor(float value, unsigned char rgb[3]);
+
+} // namespace pcl_consensus
