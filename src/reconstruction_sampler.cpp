@@ -1,0 +1,17 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl_consensus/reconstruction_sampler.h>
+
+#ifndef PCL_NO_PRECOMPILE
+#include <pcl_consensus/impl/reconstruction_sampler.hpp>
+
+#include <pcl/impl/instantiate.hpp>
+#include <pcl/point_types.h>
+
+// Explicit instantiation for the normal-bearing point types (DESIGN §6); other types use
+// the header-only path with PCL_NO_PRECOMPILE.
+PCL_INSTANTIATE(ReconstructionSampler,
+                (pcl::PointNormal)(pcl::PointXYZRGBNormal)(pcl::PointXYZINormal))
+#endif
