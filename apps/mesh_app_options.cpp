@@ -410,8 +410,10 @@ Interpolating triangle mesh of a point cloud by consensus meshing (pcl_consensus
           input order (vertex i of OUTPUT = i-th finite point of INPUT)
   OUTPUT  .ply (binary; --ascii for text) .obj .vtk .off
 
-  --method consensus|bpa|tiled   consensus (default) or one plain ball-pivoting run
-  --sampler bpa|tsd|both|gp3     consensus samplers (this build: bpa)
+  --method consensus|bpa|tiled   consensus (default), one plain ball-pivoting run, or
+                                 tiled consensus (cells in parallel, stitched bands)
+  --sampler bpa|tsd|both|gp3     consensus samplers: BPA radius sweep (default),
+                                 tangent-space Delaunay, both (gp3: not in this build)
   --samples N                    BPA radii in the sweep (1..1000; default: the library's;
                                  with --method bpa: passes, default 3)
   --radii r1,r2,...              explicit radii in cloud units (sweep, or bpa passes)
@@ -421,7 +423,8 @@ Interpolating triangle mesh of a point cloud by consensus meshing (pcl_consensus
   --pairs on|off  --clash on|off  --seeds grow|islands  --min-votes N   (1..1000000)
                                  extractor options; unset ones keep the library defaults
   --threads N                    0 = all cores (default), at most 4096
-  --tile-points N                points per tile (--method tiled only)
+  --tile-points N                target points per cell (--method tiled only; library
+                                 default)
   --normals auto|keep|estimate   auto (default): keep the input's normals when all are
                                  valid, else estimate; keep: fail without valid normals
   --normal-k N                   neighbours for normal estimation and orientation (3..1000,

@@ -23,6 +23,8 @@
 #include <pcl_consensus/geometry.h>
 #include <pcl_consensus/mesh_report.h>
 #include <pcl_consensus/normal_orientation.h>
+#include <pcl_consensus/tangent_delaunay_sampler.h>
+#include <pcl_consensus/tiled_consensus_reconstruction.h>
 
 #include <pcl/common/point_tests.h>
 #include <pcl/common/time.h>
@@ -268,6 +270,39 @@ jsonString(const std::string& s)
   return out + "\"";
 }
 
+/** Samplers (--sampler, --samples, --radii, --k) and extractor options of a consensus
+ * run; unset options keep the library defaults. With --from-meshes the caller adds the
+ * given meshes as the only sampler. */
+void
+configureConsensus(const MeshAppOptions& o, ConsensusReconstruction<pcl::PointNormal>& cr)
+{
+  if (o.from_meshes.empty()) {
+    if (o.sampler == "bpa" || o.sampler == "both") {
+      auto sweep = std::make_shared<BallPivotingSampler<pcl::PointNormal>>();
+      if (o.samples)
+        sweep->setNumberOfRadii(*o.samples);
+      if (!o.radii.empty())
+        sweep->setRadii(o.radii);
+      cr.addSampler(sweep);
+    }
+    if (o.sampler == "tsd" || o.sampler == "both") {
+      auto tsd = std::make_shared<TangentDelaunaySampler<pcl::PointNormal>>();
+      if (o.k)
+        tsd->setK(*o.k);
+      cr.addSampler(tsd);
+    }
+  }
+  ConsensusExtractor& ex = cr.getExtractor();
+  if (o.pairs)
+    ex.setPairExtraction(*o.pairs);
+  if (o.islands)
+    ex.setSeedMode(*o.islands ? SeedMode::Islands : SeedMode::Grow);
+  if (o.min_votes)
+    ex.setMinVotes(*o.min_votes);
+  if (o.clash)
+    cr.setClashRejection(*o.clash);
+}
+
 int
 runApp(const MeshAppOptions& o)
 {
@@ -350,31 +385,42 @@ runApp(const MeshAppOptions& o)
     run.end();
     samples = 1;
     candidates = triangles.size();
+  } else if (o.method == Method::Tiled) {
+    TiledConsensusReconstruction<pcl::PointNormal> tiled;
+    if (o.tile_points)
+      tiled.setTargetPointsPerCell(*o.tile_points);
+    tiled.setCellFactory([&o]() {
+      auto cell = std::make_shared<ConsensusReconstruction<pcl::PointNormal>>();
+      configureConsensus(o, *cell);
+      return cell;
+    });
+    tiled.setNumberOfThreads(o.threads);
+    if (o.progress)
+      tiled.setProgressCallback([](std::size_t done, std::size_t total) {
+        std::fprintf(stderr, "%s: tiled: %zu of %zu cells meshed\n", g_argv0, done,
+                     total);
+      });
+    tiled.setInputCloud(cloud);
+    run.begin("tiled", "sampler " + o.sampler);
+    Cloud points;
+    std::vector<pcl::Vertices> polygons;
+    tiled.reconstruct(points, polygons);
+    triangles = tiled.getTriangles();
+    scores = tiled.getFaceScores();
+    run.end();
+    run.note("tiled: %zu cells, %zu faces stitched", tiled.getCells().size(),
+             tiled.getFaces().size());
+    for (const auto& s : tiled.getStageSeconds())
+      run.add(s.first, s.second);
   } else {
     ConsensusReconstruction<pcl::PointNormal> cr;
     if (from_meshes)
       cr.addSampler(std::make_shared<GivenMeshesSampler>(std::move(matched.meshes)));
-    else {
-      auto sweep = std::make_shared<BallPivotingSampler<pcl::PointNormal>>();
-      if (o.samples)
-        sweep->setNumberOfRadii(*o.samples);
-      if (!o.radii.empty())
-        sweep->setRadii(o.radii);
-      cr.addSampler(sweep);
-    }
-    ConsensusExtractor& ex = cr.getExtractor();
-    if (o.pairs)
-      ex.setPairExtraction(*o.pairs);
-    if (o.islands)
-      ex.setSeedMode(*o.islands ? SeedMode::Islands : SeedMode::Grow);
-    if (o.min_votes)
-      ex.setMinVotes(*o.min_votes);
-    if (o.clash)
-      cr.setClashRejection(*o.clash);
+    configureConsensus(o, cr);
     cr.setNumberOfThreads(o.threads);
     cr.setInputCloud(cloud);
     run.begin("consensus", from_meshes ? std::to_string(o.from_meshes.size()) + " meshes"
-                                       : std::string("BPA radius sweep"));
+                                       : "sampler " + o.sampler);
     Cloud points;
     std::vector<pcl::Vertices> polygons;
     cr.reconstruct(points, polygons);
@@ -428,9 +474,10 @@ runApp(const MeshAppOptions& o)
   report.samples = samples;
   report.points_moved = o.denoise == Denoise::Mls;
   report.peak_memory_bytes = peakMemoryBytes();
-  // Stage names are JSON keys: the library's "sampling"/"extraction" replace "consensus".
+  // Stage names are JSON keys: the library's own stages ("sampling"/"extraction", or
+  // "cells"/"stitching") replace the app's "consensus" or "tiled".
   for (const auto& s : run.seconds())
-    if (s.first != "consensus")
+    if (s.first != "consensus" && s.first != "tiled")
       report.stage_seconds.push_back(s);
 
   if (!o.report.empty()) {
@@ -493,16 +540,10 @@ main(int argc, char** argv)
     std::fprintf(stderr, "%s: %s\n", g_argv0, error.c_str());
     return 2;
   }
-  if (options.method == Method::Tiled) {
+  if (options.sampler == "gp3") {
     std::fprintf(stderr,
-                 "%s: --method tiled is not available in this build "
-                 "(TiledConsensusReconstruction is not implemented yet)\n",
+                 "%s: --sampler gp3 is not available in this build (bpa, tsd, both)\n",
                  g_argv0);
-    return 2;
-  }
-  if (options.sampler != "bpa") {
-    std::fprintf(stderr, "%s: --sampler %s is not available in this build (only bpa)\n",
-                 g_argv0, options.sampler.c_str());
     return 2;
   }
   if (options.quiet)

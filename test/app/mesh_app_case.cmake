@@ -168,6 +168,20 @@ elseif(CASE STREQUAL "bpa_and_mls")
   endif()
   run(0 "" "${EXAMPLE}" "${W}/mls2.ply" --denoise mls --mls-radius 0.006 --quiet)
 
+elseif(CASE STREQUAL "samplers")
+  # Tangent-space Delaunay, both samplers, and the tiled reconstruction.
+  run(0 "" "${EXAMPLE}" "${W}/tsd.ply" --sampler tsd --k 50 --report "${W}/tsd.json")
+  check_report("${W}/tsd.json" 0.99 0.99)
+  run(0 "" "${EXAMPLE}" "${W}/both.ply" --sampler both --samples 4 --k 40 --report
+      "${W}/both.json")
+  check_report("${W}/both.json" 0.99 0.99)
+  run(0 "tiled: [0-9]+ cells" "${EXAMPLE}" "${W}/tiled.ply" --method tiled --tile-points 3000
+      --samples 4 --report "${W}/tiled.json")
+  check_report("${W}/tiled.json" 0.99 0.99)
+  json_get(cells "${W}/tiled.json" stage_seconds cells)
+  json_get(faces "${W}/tiled.json" faces)
+  check_readback("${W}/tiled.ply" ${faces})
+
 elseif(CASE STREQUAL "bunny_from_meshes")
   need_data()
   # The original zippered bunny and a consensus mesh of the same points: their consensus.
@@ -248,9 +262,8 @@ elseif(CASE STREQUAL "usage_errors")
   run(2 "'voronoi' for --method" "${EXAMPLE}" "${O}" --method voronoi)
   run(2 "'hue' for --color-by" "${EXAMPLE}" "${O}" --color-by hue)
   run(2 "--quiet takes no value" "${EXAMPLE}" "${O}" --quiet=yes)
-  run(2 "--method tiled is not available" "${EXAMPLE}" "${O}" --method tiled)
+  run(2 "'50' for --tile-points" "${EXAMPLE}" "${O}" --method tiled --tile-points 50)
   run(2 "--tile-points needs --method tiled" "${EXAMPLE}" "${O}" --tile-points 5000)
-  run(2 "--sampler tsd is not available" "${EXAMPLE}" "${O}" --sampler tsd)
   run(2 "--sampler gp3 is not available" "${EXAMPLE}" "${O}" --sampler gp3)
   run(2 "--k applies to" "${EXAMPLE}" "${O}" --k 50)
   run(2 "--samples or --radii" "${EXAMPLE}" "${O}" --samples 3 --radii 0.1)
