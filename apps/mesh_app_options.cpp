@@ -363,6 +363,10 @@ validateMeshAppOptions(const MeshAppOptions& o, std::string& error)
     error = "--color-by score needs --method consensus (plain BPA has no votes)";
     return false;
   }
+  if ((o.samples || !o.radii.empty()) && o.sampler != "bpa" && o.sampler != "both") {
+    error = "--samples and --radii apply to --sampler bpa or both";
+    return false;
+  }
   if (o.k && o.sampler != "tsd" && o.sampler != "both") {
     error = "--k applies to --sampler tsd or both";
     return false;
@@ -413,7 +417,8 @@ Interpolating triangle mesh of a point cloud by consensus meshing (pcl_consensus
   --method consensus|bpa|tiled   consensus (default), one plain ball-pivoting run, or
                                  tiled consensus (cells in parallel, stitched bands)
   --sampler bpa|tsd|both|gp3     consensus samplers: BPA radius sweep (default),
-                                 tangent-space Delaunay, both (gp3: not in this build)
+                                 tangent-space Delaunay, both of these, or PCL's greedy
+                                 projection (GP3) over a mu x radius grid
   --samples N                    BPA radii in the sweep (1..1000; default: the library's;
                                  with --method bpa: passes, default 3)
   --radii r1,r2,...              explicit radii in cloud units (sweep, or bpa passes)

@@ -23,6 +23,7 @@
 #include <pcl_consensus/geometry.h>
 #include <pcl_consensus/mesh_report.h>
 #include <pcl_consensus/normal_orientation.h>
+#include <pcl_consensus/reconstruction_sampler.h>
 #include <pcl_consensus/tangent_delaunay_sampler.h>
 #include <pcl_consensus/tiled_consensus_reconstruction.h>
 
@@ -285,6 +286,8 @@ configureConsensus(const MeshAppOptions& o, ConsensusReconstruction<pcl::PointNo
         sweep->setRadii(o.radii);
       cr.addSampler(sweep);
     }
+    if (o.sampler == "gp3") // PCL's greedy projection over a mu x radius grid
+      cr.addSampler(makeGreedyProjectionSweep<pcl::PointNormal>());
     if (o.sampler == "tsd" || o.sampler == "both") {
       auto tsd = std::make_shared<TangentDelaunaySampler<pcl::PointNormal>>();
       if (o.k)
@@ -538,12 +541,6 @@ main(int argc, char** argv)
   }
   if (!validateMeshAppOptions(options, error)) {
     std::fprintf(stderr, "%s: %s\n", g_argv0, error.c_str());
-    return 2;
-  }
-  if (options.sampler == "gp3") {
-    std::fprintf(stderr,
-                 "%s: --sampler gp3 is not available in this build (bpa, tsd, both)\n",
-                 g_argv0);
     return 2;
   }
   if (options.quiet)

@@ -175,6 +175,8 @@ elseif(CASE STREQUAL "samplers")
   run(0 "" "${EXAMPLE}" "${W}/both.ply" --sampler both --samples 4 --k 40 --report
       "${W}/both.json")
   check_report("${W}/both.json" 0.99 0.99)
+  run(0 "" "${EXAMPLE}" "${W}/gp3.ply" --sampler gp3 --report "${W}/gp3.json")
+  check_report("${W}/gp3.json" 0.99 0.99)
   run(0 "tiled: [0-9]+ cells" "${EXAMPLE}" "${W}/tiled.ply" --method tiled --tile-points 3000
       --samples 4 --report "${W}/tiled.json")
   check_report("${W}/tiled.json" 0.99 0.99)
@@ -264,7 +266,8 @@ elseif(CASE STREQUAL "usage_errors")
   run(2 "--quiet takes no value" "${EXAMPLE}" "${O}" --quiet=yes)
   run(2 "'50' for --tile-points" "${EXAMPLE}" "${O}" --method tiled --tile-points 50)
   run(2 "--tile-points needs --method tiled" "${EXAMPLE}" "${O}" --tile-points 5000)
-  run(2 "--sampler gp3 is not available" "${EXAMPLE}" "${O}" --sampler gp3)
+  run(2 "--samples and --radii apply to --sampler bpa or both" "${EXAMPLE}" "${O}"
+      --sampler gp3 --samples 3)
   run(2 "--k applies to" "${EXAMPLE}" "${O}" --k 50)
   run(2 "--samples or --radii" "${EXAMPLE}" "${O}" --samples 3 --radii 0.1)
   run(2 "--mls-radius needs --denoise mls" "${EXAMPLE}" "${O}" --mls-radius 0.1)
