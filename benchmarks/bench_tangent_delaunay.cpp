@@ -9,7 +9,8 @@
  * merged real scans (362,272 points) when given. Not a test: it asserts nothing.
  *
  *   xz -dc ../shared/data/bunny_scans_362272_normals.ply.xz > /tmp/scans.ply
- *   bench_tangent_delaunay [--scans /tmp/scans.ply] [--k K] [google-benchmark flags]
+ *   bench_tangent_delaunay [--scans /tmp/scans.ply] [--k K] [--alpha A]
+ *                          [google-benchmark flags]
  *
  * Counters of the consensus runs are the DESIGN §9 figures of computeMeshReport() for
  * the mesh of the last iteration (computed outside the timing): coverage, faces,
@@ -40,6 +41,7 @@ using namespace pcl_consensus;
 
 std::string g_scans;
 std::size_t g_k = 200;
+double g_alpha = 0.8;
 
 const std::string kData = PCL_CONSENSUS_TEST_DATA_DIR;
 
@@ -118,6 +120,7 @@ runConsensus(benchmark::State& state, const Cloud::Ptr& cloud)
   for (auto _ : state) {
     auto tsd = std::make_shared<TangentDelaunaySampler<pcl::PointNormal>>();
     tsd->setK(g_k);
+    tsd->setDiskFraction(g_alpha);
     cr.setSamplers({tsd});
     cr.setInputCloud(cloud);
     cr.reconstruct(mesh);
@@ -231,6 +234,8 @@ main(int argc, char** argv)
   for (int i = 0; i < argc; ++i) {
     if (std::strcmp(argv[i], "--scans") == 0 && i + 1 < argc)
       g_scans = argv[++i];
+    else if (std::strcmp(argv[i], "--alpha") == 0 && i + 1 < argc)
+      g_alpha = std::atof(argv[++i]);
     else if (std::strcmp(argv[i], "--k") == 0 && i + 1 < argc)
       g_k = static_cast<std::size_t>(std::atol(argv[++i]));
     else

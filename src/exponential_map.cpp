@@ -94,9 +94,9 @@ ExponentialMap::compute(std::uint32_t seed)
       continue; // stale entry (lazy deletion)
     freeze(v, top.first, top.second.second);
 
-    const Eigen::Vector3f& xv = (*points_)[v];
-    for (const std::uint32_t* w = graph_->begin(v); w != graph_->end(v); ++w) {
-      const double nd = top.first + static_cast<double>(((*points_)[*w] - xv).norm());
+    const float* length = graph_->lengths(v);
+    for (const std::uint32_t* w = graph_->begin(v); w != graph_->end(v); ++w, ++length) {
+      const double nd = top.first + static_cast<double>(*length);
       VertexState& sw = state_[*w];
       if (sw.stamp != now) {
         sw.stamp = now;

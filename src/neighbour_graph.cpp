@@ -20,6 +20,7 @@ NeighbourGraph::clear()
 {
   offsets_.clear();
   adjacency_.clear();
+  lengths_.clear();
   median_edge_ = 0.0;
 }
 
@@ -91,6 +92,10 @@ NeighbourGraph::build(const std::vector<Eigen::Vector3f>& points, unsigned k,
     }
     for (std::size_t i = 0; i < n; ++i)
       std::sort(adjacency_.begin() + offsets_[i], adjacency_.begin() + offsets_[i + 1]);
+    lengths_.resize(adjacency_.size());
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t e = offsets_[i]; e < offsets_[i + 1]; ++e)
+        lengths_[e] = (points[adjacency_[e]] - points[i]).norm();
 
     std::vector<float> lengths(pairs.size());
     for (std::size_t e = 0; e < pairs.size(); ++e)

@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 using namespace pcl_consensus;
@@ -167,7 +168,8 @@ TEST(ExponentialMap, CylinderIsNearlyIsometric)
     return (unrolled[i] - unrolled[k]).norm();
   };
   const double err = maxPairError(map, geodesic, 3 * h);
-  EXPECT_LT(err, 0.02);
+  RecordProperty("max_pair_error", std::to_string(err));
+  EXPECT_LT(err, 2e-3); // measured 1.2e-4
   EXPECT_EQ(map.getNumberRescaled(), 0u);
 }
 
@@ -211,14 +213,19 @@ TEST(ExponentialMap, SphereDistortionGrowsWithRadius)
         }
     }
     stretch /= static_cast<double>(edges);
+    RecordProperty("k" + std::to_string(k), "rho " + std::to_string(rho) + " stretch "
+                                              + std::to_string(stretch) + " radial "
+                                              + std::to_string(radial));
     // Tangential stretch of the true log map at radius ρ is ρ / sin ρ − 1 ≈ ρ²/6; the
     // mean over all edges stays below it.
     EXPECT_LT(stretch, rho / std::sin(rho) - 1.0 + 0.01) << "k " << k;
-    EXPECT_LT(radial, 0.05) << "k " << k;
+    EXPECT_LT(radial, 0.005) << "k " << k; // measured ≤ 1.1e-3
     EXPECT_GT(stretch, previous) << "k " << k;
     previous = stretch;
   }
-  EXPECT_GT(previous, 0.01); // the 1600-point patch (ρ ≈ 0.57) is visibly distorted
+  // The 1600-point patch (ρ ≈ 0.58) is visibly distorted (measured stretch 0.0009,
+  // 0.0035, 0.0143 for k = 100, 400, 1600: ∝ ρ², as the log map's).
+  EXPECT_GT(previous, 0.01);
 }
 
 TEST(ExponentialMap, DuplicatesAndFlippedNormalsAreHarmless)

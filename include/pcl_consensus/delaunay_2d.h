@@ -56,13 +56,18 @@ int inCircle(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by,
  * duplicates: skipped (getDuplicateOf()).
  *
  * Algorithm: Bowyer–Watson insertion in the given order with "ghost" triangles at the
- * infinite vertex (no super-triangle, so the hull is exact): visibility walk from the
- * last created triangle, cavity of triangles whose open circumdisk holds the point
- * (a ghost's is the open outer half-plane of its edge plus the open edge), star
- * retriangulation. Expected O(n^1.5) for the walk on unordered input, ~25 µs for 200
- * points inserted in geodesic order. Buffers are reused across calls: after the first
- * call of a given size, triangulate() does not allocate. Not thread-safe; one object
- * per thread.
+ * infinite vertex (no super-triangle, so the hull is exact): visibility walk from a
+ * triangle at the hinted nearby point (or the last created one), cavity of triangles
+ * whose open circumdisk holds the point (a ghost's is the open outer half-plane of its
+ * edge plus the open edge), star retriangulation. Expected O(n^1.5) for the walk on
+ * unordered input, ~27 µs for 200 points inserted in geodesic order. Buffers are reused
+ * across calls: after the first call of a given size, triangulate() does not allocate.
+ * Not thread-safe; one object per thread.
+ *
+ * Why this and not Boost.Polygon's Voronoi (also robust): that one needs integer input
+ * too, builds a full Voronoi diagram and gives no control over allocation; here the
+ * whole triangulation of a 200-point neighbourhood costs ~27 µs with no allocation, and
+ * the exact predicates are 20 lines that the tests check against brute force.
  */
 class Delaunay2D
 {

@@ -37,7 +37,7 @@ namespace pcl_consensus {
  *
  * One object per thread: compute() reuses its buffers (the per-vertex Dijkstra state is
  * sized to the graph once and reset by a stamp, not cleared), so after the first call
- * there is no allocation. Cost per seed: O(k · deg · log(k · deg)), ~30 µs for k = 200
+ * there is no allocation. Cost per seed: O(k · deg · log(k · deg)), ~55 µs for k = 200
  * on the bunny. The graph, points and normals are referenced, not copied: they must
  * outlive the object (or the next setSurface()).
  */

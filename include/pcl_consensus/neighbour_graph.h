@@ -18,8 +18,9 @@ namespace pcl_consensus {
  * the graph is undirected: sparse regions next to dense ones stay connected (a plain
  * k-NN graph is directed and can strand a sparse point). Each adjacency list is sorted
  * by index, so everything built on the graph is deterministic. Used by the exponential
- * map (DESIGN §5.2) as its Dijkstra graph; edge lengths are not stored (recomputing
- * |x_i − x_j| is cheaper than the memory traffic).
+ * map (DESIGN §5.2) as its Dijkstra graph. Edge lengths are stored beside the
+ * adjacency (float, 4 bytes per directed edge): Dijkstra's relaxation then never loads
+ * the neighbour's position, which is a cache miss per edge.
  *
  * Cost of build(): n k-NN queries on a FLANN k-d tree (parallel, OpenMP), then a sort of
  * the 2·n·k directed pairs: ~0.3 s for 362k points and k = 10 on two cores; memory
@@ -50,6 +51,10 @@ public:
   }
   std::size_t degree(std::uint32_t i) const { return offsets_[i + 1] - offsets_[i]; }
 
+  /** \brief Length of the edge to *(begin(i) + k), in cloud units (parallel to the
+   * adjacency: lengths(i)[k]). */
+  const float* lengths(std::uint32_t i) const { return lengths_.data() + offsets_[i]; }
+
   /** \brief Median length of the graph's edges (cloud units); 0 for an empty graph. The
    * natural length scale of the sampling, used for the duplicate tolerance. */
   double getMedianEdgeLength() const { return median_edge_; }
@@ -62,6 +67,7 @@ public:
 private:
   std::vector<std::uint32_t> offsets_;
   std::vector<std::uint32_t> adjacency_;
+  std::vector<float> lengths_;
   double median_edge_ = 0.0;
 };
 

@@ -115,7 +115,8 @@ private:
  * Normals are normalised; they must be consistently oriented.
  *
  * Cost: prepare() builds the k-NN graph once (O(n log n), parallel); each sample is one
- * map + one Delaunay of k points, ~60 µs for k = 200, independent of n. Samples are
+ * map + one Delaunay of k points, ~0.13 ms CPU for k = 200 (bench_tangent_delaunay,
+ * this 2-core VM), independent of n. Samples are
  * independent, so votes are the same for any thread count.
  */
 template <typename PointNT> class TangentDelaunaySampler : public MeshSampler<PointNT>
