@@ -579,6 +579,14 @@ private:
   std::string& buf_;
 };
 
+/** Text formats get 0 for a non-finite normal component: several readers (VTK's, some
+ * OBJ loaders) reject "nan". Binary PLY keeps the NaN. */
+float
+textNormal(float v)
+{
+  return std::isfinite(v) ? v : 0.f;
+}
+
 template <typename T>
 void
 appendBinary(std::string& buf, const T& v)
@@ -678,7 +686,8 @@ writePly(ChunkedFile& file, const pcl::PointCloud<pcl::PointNormal>& cloud,
     if (o.ascii) {
       t << p.x << ' ' << p.y << ' ' << p.z;
       if (o.normals)
-        t << ' ' << p.normal_x << ' ' << p.normal_y << ' ' << p.normal_z;
+        t << ' ' << textNormal(p.normal_x) << ' ' << textNormal(p.normal_y) << ' '
+          << textNormal(p.normal_z);
       t << '\n';
     } else {
       appendBinary(b, p.x);
@@ -732,7 +741,8 @@ writeObj(ChunkedFile& file, const pcl::PointCloud<pcl::PointNormal>& cloud,
   }
   if (o.normals)
     for (const pcl::PointNormal& p : cloud) {
-      t << "vn " << p.normal_x << ' ' << p.normal_y << ' ' << p.normal_z << '\n';
+      t << "vn " << textNormal(p.normal_x) << ' ' << textNormal(p.normal_y) << ' '
+        << textNormal(p.normal_z) << '\n';
       file.maybeFlush();
     }
   for (const Triangle& tri : tris) {
@@ -798,7 +808,8 @@ writeVtk(ChunkedFile& file, const pcl::PointCloud<pcl::PointNormal>& cloud,
   if (o.normals) {
     t << "POINT_DATA " << n << "\nNORMALS normals float\n";
     for (const pcl::PointNormal& p : cloud) {
-      t << p.normal_x << ' ' << p.normal_y << ' ' << p.normal_z << '\n';
+      t << textNormal(p.normal_x) << ' ' << textNormal(p.normal_y) << ' '
+        << textNormal(p.normal_z) << '\n';
       file.maybeFlush();
     }
   }

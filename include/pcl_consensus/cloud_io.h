@@ -101,7 +101,8 @@ struct MeshWriteOptions
  * file is point i of \a cloud.
  * \return false with \a error set (file and problem) on an unknown extension, a face
  * index out of range, a face_values size mismatch or an I/O failure. Never throws. Cost:
- * one buffered pass, ~50 MB/s ASCII and disk speed binary.
+ * one buffered pass, ~50 MB/s ASCII and disk speed binary. Text formats write 0 for a
+ * non-finite normal component (binary PLY keeps NaN).
  */
 bool writeMesh(const std::string& path, const pcl::PointCloud<pcl::PointNormal>& cloud,
                const Triangles& triangles, const MeshWriteOptions& options,
