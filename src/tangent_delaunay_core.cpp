@@ -5,6 +5,7 @@
 #include <pcl_consensus/tangent_delaunay_sampler.h>
 
 #include <cmath>
+#include <limits>
 #include <new>
 
 namespace pcl_consensus {
@@ -78,15 +79,47 @@ TangentDelaunayCore::meshSeed(std::uint32_t seed, Triangles& out) const
       release(std::move(scratch));
       return;
     }
-    const std::vector<Eigen::Vector2d>& u = map.getCoordinates();
-    const std::vector<std::uint32_t>& idx = map.getIndices();
+    const std::vector<Eigen::Vector2d>& all_u = map.getCoordinates();
+    const std::vector<std::uint32_t>& all_idx = map.getIndices();
+    const std::vector<std::uint32_t>& parents = map.getParents();
     const double d_max = map.getDistances().back(); // Dijkstra order: the largest
     const double limit = options_.disk_fraction * d_max;
     const Eigen::Vector3f ns = normals_[seed];
 
+    // Only points with |u| ≤ α·d_max can be vertices of, or lie inside the circumdisk
+    // of, a kept triangle (its circumdisk is inside that radius), so the others cannot
+    // change the kept triangles (up to cocircular ties): leave them out of the Delaunay
+    // (a third of its cost at α = 0.8).
+    std::vector<Eigen::Vector2d>& u = scratch->u;
+    std::vector<std::uint32_t>& idx = scratch->point;
+    std::vector<std::uint32_t>& near = scratch->near;
+    std::vector<std::uint32_t>& compact = scratch->compact;
+    u.clear();
+    idx.clear();
+    near.clear();
+    compact.resize(all_u.size());
+    const double limit2 = limit * limit * (1.0 + 1e-9); // never drop a boundary case
+    for (std::size_t i = 0; i < all_u.size(); ++i) {
+      if (all_u[i].squaredNorm() > limit2) {
+        compact[i] = std::numeric_limits<std::uint32_t>::max();
+        continue;
+      }
+      const auto c = static_cast<std::uint32_t>(u.size());
+      compact[i] = c;
+      const std::uint32_t p = compact[parents[i]]; // parents[i] < i (or the seed)
+      near.push_back(p < c ? p : (c > 0 ? c - 1 : 0));
+      u.push_back(all_u[i]);
+      idx.push_back(all_idx[i]);
+    }
+    if (u.size() < 3) {
+      release(std::move(scratch));
+      return;
+    }
+
     Delaunay2D& del = scratch->delaunay;
-    del.triangulate(u.data(), u.size(), map.getParents().data());
+    del.triangulate(u.data(), u.size(), near.data());
     for (const Delaunay2D::Face& f : del.getTriangles()) {
+      // The seed (map position 0, |u| = 0) is always compacted position 0.
       if (options_.star && f[0] != 0 && f[1] != 0 && f[2] != 0)
         continue;
       // Circumdisk in u (double; the snapped triangle is CCW so its area is > 0 up to

@@ -72,6 +72,10 @@ private:
   {
     ExponentialMap map;
     Delaunay2D delaunay;
+    std::vector<Eigen::Vector2d> u;     ///< coordinates of the points inside α·d_max
+    std::vector<std::uint32_t> point;   ///< their graph vertices
+    std::vector<std::uint32_t> near;    ///< location hints (compacted parents)
+    std::vector<std::uint32_t> compact; ///< map position -> compacted position
   };
   std::unique_ptr<Scratch> acquire() const;
   void release(std::unique_ptr<Scratch> scratch) const;
