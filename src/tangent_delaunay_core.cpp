@@ -4,9 +4,11 @@
  */
 #include <pcl_consensus/tangent_delaunay_sampler.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <new>
+#include <utility>
 
 namespace pcl_consensus {
 namespace detail {
@@ -16,6 +18,8 @@ TangentDelaunayCore::clear()
 {
   points_.clear();
   normals_.clear();
+  external_.clear();
+  internal_.clear();
   graph_.clear();
   std::lock_guard<std::mutex> lock(pool_mutex_);
   pool_.clear();
@@ -28,9 +32,49 @@ TangentDelaunayCore::build(std::vector<Eigen::Vector3f>&& points,
 {
   clear();
   options_ = options;
-  points_ = std::move(points);
-  normals_ = std::move(normals);
   cos_max_normal_angle_ = std::cos(options.max_normal_angle);
+  const std::size_t n = points.size();
+  if (n == 0 || normals.size() != n)
+    return false;
+  // Morton order: 21 bits per axis over the bounding box, ties by point number.
+  Eigen::Vector3f lo = points[0], hi = points[0];
+  for (const Eigen::Vector3f& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Eigen::Vector3f extent = (hi - lo).cwiseMax(Eigen::Vector3f::Constant(1e-30f));
+  const auto spread = [](std::uint64_t x) { // 21 bits -> every third bit of 63
+    x &= 0x1FFFFF;
+    x = (x | x << 32) & 0x1F00000000FFFFull;
+    x = (x | x << 16) & 0x1F0000FF0000FFull;
+    x = (x | x << 8) & 0x100F00F00F00F00Full;
+    x = (x | x << 4) & 0x10C30C30C30C30C3ull;
+    x = (x | x << 2) & 0x1249249249249249ull;
+    return x;
+  };
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3f q = (points[i] - lo).cwiseQuotient(extent) * 2097151.f;
+    const auto c = [&](int a) {
+      return static_cast<std::uint64_t>(std::min(2097151.f, std::max(0.f, q[a])));
+    };
+    keys[i] = {spread(c(0)) | spread(c(1)) << 1 | spread(c(2)) << 2,
+               static_cast<std::uint32_t>(i)};
+  }
+  std::sort(keys.begin(), keys.end());
+  external_.resize(n);
+  internal_.resize(n);
+  points_.resize(n);
+  normals_.resize(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::uint32_t i = keys[j].second;
+    external_[j] = i;
+    internal_[i] = static_cast<std::uint32_t>(j);
+    points_[j] = points[i];
+    normals_[j] = normals[i];
+  }
+  points.clear();
+  normals.clear();
   if (!graph_.build(points_, options.graph_neighbours)) {
     clear();
     return false;
@@ -71,6 +115,7 @@ TangentDelaunayCore::meshSeed(std::uint32_t seed, Triangles& out) const
   out.clear();
   if (seed >= points_.size())
     return;
+  seed = internal_[seed];
   std::unique_ptr<Scratch> scratch;
   try {
     scratch = acquire();
@@ -146,7 +191,7 @@ TangentDelaunayCore::meshSeed(std::uint32_t seed, Triangles& out) const
       if (n.dot(normals_[idx[f[0]]]) < min_dot || n.dot(normals_[idx[f[1]]]) < min_dot
           || n.dot(normals_[idx[f[2]]]) < min_dot)
         continue;
-      out.push_back({idx[f[0]], idx[f[1]], idx[f[2]]});
+      out.push_back({external_[idx[f[0]]], external_[idx[f[1]]], external_[idx[f[2]]]});
     }
     release(std::move(scratch));
   } catch (const std::bad_alloc&) {

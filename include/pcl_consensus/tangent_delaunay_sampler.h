@@ -47,6 +47,12 @@ namespace detail {
  * its graph, and the per-seed meshing. Thread-safe after build(): every call of
  * meshSeed() takes a scratch set (map + Delaunay + buffers) from a pool, so concurrent
  * seeds share nothing mutable and steady-state seeds allocate nothing.
+ *
+ * Internally the points are stored in Morton (Z-curve) order of their positions, so
+ * that graph neighbours are close in memory: the Dijkstra state and positions a map
+ * touches then sit in a few cache lines instead of one miss per neighbour (scan files
+ * list points scan line by scan line, far from any spatial order). The interface speaks
+ * only the caller's point numbers.
  */
 class TangentDelaunayCore
 {
@@ -62,9 +68,6 @@ public:
   void meshSeed(std::uint32_t seed, Triangles& out) const;
 
   std::size_t size() const { return points_.size(); }
-  const NeighbourGraph& getGraph() const { return graph_; }
-  const std::vector<Eigen::Vector3f>& getPoints() const { return points_; }
-  const std::vector<Eigen::Vector3f>& getNormals() const { return normals_; }
   void clear();
 
 private:
@@ -81,7 +84,9 @@ private:
   void release(std::unique_ptr<Scratch> scratch) const;
 
   TangentDelaunayOptions options_;
-  std::vector<Eigen::Vector3f> points_, normals_;
+  std::vector<Eigen::Vector3f> points_, normals_; ///< Morton order
+  std::vector<std::uint32_t> external_;           ///< Morton position -> point number
+  std::vector<std::uint32_t> internal_;           ///< point number -> Morton position
   NeighbourGraph graph_;
   double cos_max_normal_angle_ = 0.0;
   mutable std::mutex pool_mutex_;
@@ -179,11 +184,6 @@ public:
 
   /** \brief Number of points used (valid position and normal), after prepare(). */
   std::size_t getNumberOfUsablePoints() const { return core_.size(); }
-
-  /** \brief The shared point set and graph, after prepare() (point numbers are the order
-   * of the usable points; getCloudIndex() maps them to the input). */
-  const detail::TangentDelaunayCore& getCore() const { return core_; }
-  VertexIndex getCloudIndex(std::uint32_t point) const { return cloud_index_[point]; }
 
 protected:
   using MeshSampler<PointNT>::input_;
