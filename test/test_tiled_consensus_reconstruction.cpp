@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
 using namespace pcl_consensus;
 using pcl_consensus::test::countTopology;
 
@@ -27,6 +29,30 @@ used(const Triangles& t, std::size_t n)
         ++k;
       }
   return k;
+}
+/** Boundary edges whose midpoint lies in some band: cracks the stitching left. */
+std::size_t
+bandBoundaryEdges(const TiledConsensusReconstruction<pcl::PointNormal>& t,
+                  const pcl::PointCloud<pcl::PointNormal>& cloud)
+{
+  std::map<std::pair<VertexIndex, VertexIndex>, int> edges;
+  for (const Triangle& f : t.getTriangles())
+    for (int k = 0; k < 3; ++k)
+      ++edges[{std::min(f.v[k], f.v[(k + 1) % 3]), std::max(f.v[k], f.v[(k + 1) % 3])}];
+  std::size_t n = 0;
+  for (const auto& e : edges) {
+    if (e.second != 1)
+      continue;
+    const Eigen::Vector3f m = 0.5f
+                              * (cloud[e.first.first].getVector3fMap()
+                                 + cloud[e.first.second].getVector3fMap());
+    for (const TileFace& f : t.getFaces())
+      if (inTileBand(f, m, f.width)) {
+        ++n;
+        break;
+      }
+  }
+  return n;
 }
 } // namespace
 
@@ -126,8 +152,27 @@ TEST(TiledConsensusReconstruction, OctreeIsGloballyManifoldAndThreadIndependent)
     EXPECT_GE(static_cast<double>(used(t.getTriangles(), cloud->size())),
               0.995 * cloud->size());
     EXPECT_GE(pcl_consensus::test::normalAgreement(*cloud, t.getTriangles()), 0.999);
+    EXPECT_EQ(bandBoundaryEdges(t, *cloud), 0u); // no crack along the cell faces
   }
   EXPECT_EQ(results[0], results[1]);
+}
+
+TEST(TiledConsensusReconstruction, CrossingBandsCloseASphere)
+{
+  // A 2×2 grid: two cut planes cross at the poles, where stitches meet stitches.
+  const auto cloud = pcl_consensus::test::evenSphere(20000);
+  TiledConsensusReconstruction<pcl::PointNormal> t;
+  t.setInputCloud(cloud);
+  t.setTilingMode(TilingMode::Grid);
+  t.setGridDivisions(Eigen::Vector3i(2, 2, 1));
+  pcl::PolygonMesh mesh;
+  t.reconstruct(mesh);
+  const auto topo = countTopology(t.getTriangles());
+  EXPECT_EQ(topo.same_direction_pairs, 0u);
+  EXPECT_EQ(topo.nonmanifold_vertices, 0u);
+  EXPECT_EQ(topo.boundary_edges, 0u);
+  EXPECT_EQ(topo.euler, 2);
+  EXPECT_EQ(bandBoundaryEdges(t, *cloud), 0u);
 }
 
 TEST(TiledConsensusReconstruction, BadSettingsGiveAnEmptyMesh)

@@ -31,6 +31,9 @@ namespace pcl_consensus {
  *    by constrained consensus whose constraints are all current triangles touching them;
  *    the new triangles use B'_ij points only, so the global mesh stays manifold and
  *    consistently oriented by construction.
+ * 5. Where bands cross, a stitch may leave a crack it cannot close from its side: up to
+ *    four repair passes un-mesh a neighbourhood of the remaining band cracks (radius w)
+ *    and mesh it again the same way, the crack now in the middle of the region.
  * The output is the same for any number of threads. Memory is bounded by the cells in
  * flight plus the output.
  */
@@ -141,6 +144,8 @@ private:
 
   /** Bands are at least this many mean edge lengths wide. */
   static constexpr double kMinBandEdges = 6.0;
+  /** Crack repair passes after stitching. */
+  static constexpr int kRepairPasses = 4;
   /** Votes of a cell's own triangles in its bands. */
   static constexpr int kGivenWeight = 1;
 

@@ -16,6 +16,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 
 namespace pcl_consensus {
@@ -321,6 +322,96 @@ TiledConsensusReconstruction<PointNT>::run()
     meshRegion(threaded, points, constraints, given, band_tris[fi], band_scores[fi]);
     chunks.push_back({lo, hi, &band_tris[fi]});
   }
+  // 4. Repair: where bands cross, a stitch can leave a crack it cannot close from its
+  // side. Each pass un-meshes a neighbourhood of the remaining band cracks and meshes it
+  // again, the crack now in the middle of the region, with everything around it as
+  // constraints. O(T log T) per pass.
+  std::vector<Triangles> repair_tris(kRepairPasses);
+  std::vector<std::vector<float>> repair_scores(kRepairPasses);
+  double repair_radius = std::numeric_limits<double>::max();
+  for (const TileFace& f : faces_)
+    repair_radius = std::min(repair_radius, f.width);
+  for (int pass = 0; pass < kRepairPasses && !faces_.empty(); ++pass) {
+    std::vector<std::pair<VertexIndex, VertexIndex>> directed;
+    for (const Chunk& ch : chunks)
+      for (const Triangle& t : *ch.tris)
+        for (int k = 0; k < 3; ++k)
+          directed.emplace_back(t.v[k], t.v[(k + 1) % 3]);
+    std::sort(directed.begin(), directed.end());
+    std::vector<std::uint32_t> crack;
+    for (const auto& e : directed)
+      if (!std::binary_search(directed.begin(), directed.end(),
+                              std::make_pair(e.second, e.first))) {
+        const Eigen::Vector3f m = 0.5f * (positions[e.first] + positions[e.second]);
+        for (const TileFace& f : faces_)
+          if (inTileBand(f, m, f.width)) {
+            crack.push_back(e.first);
+            crack.push_back(e.second);
+            break;
+          }
+      }
+    if (crack.empty())
+      break;
+    // Points near a crack vertex, by a hash grid of the crack vertices (cell = radius).
+    const double radius = repair_radius;
+    std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;
+    const auto key = [radius](const Eigen::Vector3f& p, int dx, int dy, int dz) {
+      const std::int64_t x = static_cast<std::int64_t>(std::floor(p.x() / radius)) + dx;
+      const std::int64_t y = static_cast<std::int64_t>(std::floor(p.y() / radius)) + dy;
+      const std::int64_t z = static_cast<std::int64_t>(std::floor(p.z() / radius)) + dz;
+      return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
+    };
+    for (std::uint32_t v : crack)
+      grid[key(positions[v], 0, 0, 0)].push_back(v);
+    const auto nearest = [&](const Eigen::Vector3f& p) {
+      double best = std::numeric_limits<double>::max();
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const auto it = grid.find(key(p, dx, dy, dz));
+            if (it != grid.end())
+              for (std::uint32_t v : it->second)
+                best = std::min(best, static_cast<double>((positions[v] - p).norm()));
+          }
+      return best;
+    };
+    const std::uint32_t mark = static_cast<std::uint32_t>(faces_.size() + 1 + pass);
+    std::vector<std::uint32_t> points;
+    std::vector<std::uint8_t> inner(input_->size(), 0);
+    for (std::uint32_t p : valid) {
+      const double d = nearest(positions[p]);
+      if (d < radius) {
+        points.push_back(p);
+        stamp[p] = mark;
+        inner[p] = d < 0.5 * radius;
+      }
+    }
+    // Un-mesh the inner neighbourhood, keep the rest as constraints.
+    Triangles constraints;
+    for (const Chunk& ch : chunks) {
+      Triangles& tris = *ch.tris;
+      std::size_t w = 0;
+      for (std::size_t t = 0; t < tris.size(); ++t) {
+        const Triangle& tri = tris[t];
+        if (inner[tri.v[0]] || inner[tri.v[1]] || inner[tri.v[2]])
+          continue;
+        if (stamp[tri.v[0]] == mark || stamp[tri.v[1]] == mark || stamp[tri.v[2]] == mark)
+          constraints.push_back(tri);
+        tris[w++] = tri;
+      }
+      tris.resize(w);
+    }
+    const Factory threaded = [&stitch_factory, this] {
+      typename CellReconstruction::Ptr r = stitch_factory();
+      if (r)
+        r->setNumberOfThreads(threads_);
+      return r;
+    };
+    meshRegion(threaded, points, constraints, {}, repair_tris[pass], repair_scores[pass]);
+    chunks.push_back({Eigen::Vector3d::Constant(-std::numeric_limits<double>::max()),
+                      Eigen::Vector3d::Constant(std::numeric_limits<double>::max()),
+                      &repair_tris[pass]});
+  }
   stage_seconds_.emplace_back("stitching", watch.getTimeSeconds());
 
   // Output: kept cell triangles in cell order, then band triangles in face order.
@@ -328,6 +419,13 @@ TiledConsensusReconstruction<PointNT>::run()
     triangles_.insert(triangles_.end(), cell_tris[c].begin(), cell_tris[c].end());
     scores_.insert(scores_.end(), cell_scores[c].begin(), cell_scores[c].end());
     origins_.insert(origins_.end(), cell_tris[c].size(), static_cast<std::uint32_t>(c));
+  }
+  for (int pass = 0; pass < kRepairPasses; ++pass) {
+    triangles_.insert(triangles_.end(), repair_tris[pass].begin(),
+                      repair_tris[pass].end());
+    scores_.insert(scores_.end(), repair_scores[pass].begin(), repair_scores[pass].end());
+    origins_.insert(origins_.end(), repair_tris[pass].size(),
+                    static_cast<std::uint32_t>(nc + faces_.size() + pass));
   }
   for (std::size_t fi = 0; fi < faces_.size(); ++fi) {
     triangles_.insert(triangles_.end(), band_tris[fi].begin(), band_tris[fi].end());
