@@ -200,3 +200,81 @@ inTileBand(const TileFace& face, const Eigen::Vector3f& p, double half_width)
 }
 
 } // namespace pcl_consensus
+
+namespace pcl_consensus {
+
+std::vector<std::uint32_t>
+largestFanFaces(const Triangles& all)
+{
+  std::vector<std::uint32_t> kept(all.size());
+  for (std::uint32_t f = 0; f < all.size(); ++f)
+    kept[f] = f;
+  for (;;) {
+    // Corners sorted by vertex; faces around a vertex are joined (union-find over face
+    // ids) when they share an edge at it, i.e. the next vertex of one is the previous of
+    // the other.
+    struct Corner
+    {
+      VertexIndex v, next, prev;
+      std::uint32_t face;
+    };
+    std::vector<Corner> corners;
+    corners.reserve(3 * kept.size());
+    for (std::uint32_t f = 0; f < kept.size(); ++f) {
+      const Triangle& t = all[kept[f]];
+      for (int k = 0; k < 3; ++k)
+        corners.push_back({t.v[k], t.v[(k + 1) % 3], t.v[(k + 2) % 3], f});
+    }
+    std::sort(corners.begin(), corners.end(), [](const Corner& a, const Corner& b) {
+      return a.v != b.v ? a.v < b.v : a.face < b.face;
+    });
+    std::vector<bool> drop(kept.size(), false);
+    std::vector<std::uint32_t> parent, size;
+    for (std::size_t b = 0, e; b < corners.size(); b = e) {
+      e = b;
+      while (e < corners.size() && corners[e].v == corners[b].v)
+        ++e;
+      const std::size_t n = e - b;
+      if (n < 2)
+        continue;
+      parent.resize(n);
+      for (std::size_t i = 0; i < n; ++i)
+        parent[i] = static_cast<std::uint32_t>(i);
+      const auto find = [&](std::uint32_t x) {
+        while (parent[x] != x)
+          x = parent[x] = parent[parent[x]];
+        return x;
+      };
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t j = i + 1; j < n; ++j)
+          if (corners[b + i].next == corners[b + j].prev
+              || corners[b + i].prev == corners[b + j].next)
+            parent[find(static_cast<std::uint32_t>(i))]
+              = find(static_cast<std::uint32_t>(j));
+      size.assign(n, 0);
+      std::size_t roots = 0;
+      for (std::size_t i = 0; i < n; ++i)
+        roots += size[find(static_cast<std::uint32_t>(i))]++ == 0;
+      if (roots < 2)
+        continue;
+      std::uint32_t best = find(0);
+      for (std::size_t i = 1; i < n; ++i) {
+        const std::uint32_t r = find(static_cast<std::uint32_t>(i));
+        if (size[r] > size[best])
+          best = r;
+      }
+      for (std::size_t i = 0; i < n; ++i)
+        if (find(static_cast<std::uint32_t>(i)) != best)
+          drop[corners[b + i].face] = true;
+    }
+    std::size_t w = 0;
+    for (std::size_t f = 0; f < kept.size(); ++f)
+      if (!drop[f])
+        kept[w++] = kept[f];
+    if (w == kept.size())
+      return kept;
+    kept.resize(w);
+  }
+}
+
+} // namespace pcl_consensus

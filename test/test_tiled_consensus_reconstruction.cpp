@@ -109,6 +109,17 @@ TEST(Tiling, SlabsHaveEqualCounts)
   EXPECT_EQ(computeTileFaces(cells).size(), 3u);
 }
 
+TEST(Tiling, LargestFansRemoveBowTies)
+{
+  // Vertex 0 has a fan of two faces and a fan of one: the single face goes. The faces of
+  // (5,6,7) are untouched.
+  const Triangles t = {{0, 1, 2}, {0, 2, 3}, {0, 4, 9}, {5, 6, 7}};
+  EXPECT_EQ(largestFanFaces(t), std::vector<std::uint32_t>({0, 1, 3}));
+  const Triangles ok = {{0, 1, 2}, {0, 2, 3}};
+  EXPECT_EQ(largestFanFaces(ok), std::vector<std::uint32_t>({0, 1}));
+  EXPECT_TRUE(largestFanFaces({}).empty());
+}
+
 TEST(TiledConsensusReconstruction, SlabsCloseASphereExactly)
 {
   const auto cloud = pcl_consensus::test::evenSphere(12000);

@@ -4,6 +4,8 @@
  */
 #pragma once
 
+#include <pcl_consensus/triangle.h>
+
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -69,5 +71,17 @@ std::vector<TileFace> computeTileFaces(const std::vector<TileCell>& cells);
  * \a half_width? (The band B_ij has half width w/2, the doubled band B'_ij w.)
  */
 bool inTileBand(const TileFace& face, const Eigen::Vector3f& p, double half_width);
+
+} // namespace pcl_consensus
+
+namespace pcl_consensus {
+
+/** \brief The faces of \a tris (indices, ascending) that remain when every vertex keeps
+ * only its largest fan (ties: the fan holding the earliest face) and the others' faces
+ * are dropped. Dropping can split a fan elsewhere, so it repeats until every vertex has
+ * one fan. The input must have unique directed edges. O(F log F) per round; rounds are
+ * few.
+ */
+std::vector<std::uint32_t> largestFanFaces(const Triangles& tris);
 
 } // namespace pcl_consensus

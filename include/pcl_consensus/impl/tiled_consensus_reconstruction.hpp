@@ -433,6 +433,19 @@ TiledConsensusReconstruction<PointNT>::run()
     origins_.insert(origins_.end(), band_tris[fi].size(),
                     static_cast<std::uint32_t>(nc + fi));
   }
+  // Dropping band faces can leave a vertex just outside a band with two fans; when the
+  // stitch did not join them again, keep the largest so the mesh stays manifold.
+  const std::vector<std::uint32_t> keep = largestFanFaces(triangles_);
+  if (keep.size() != triangles_.size()) {
+    for (std::size_t k = 0; k < keep.size(); ++k) {
+      triangles_[k] = triangles_[keep[k]];
+      scores_[k] = scores_[keep[k]];
+      origins_[k] = origins_[keep[k]];
+    }
+    triangles_.resize(keep.size());
+    scores_.resize(keep.size());
+    origins_.resize(keep.size());
+  }
   for (TileCell& c : cells_) {
     c.points.clear();
     c.points.shrink_to_fit();
