@@ -28,6 +28,8 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # ---------------------------------------------------------------- library
 set(PCL_CONSENSUS_SOURCES
+    src/cloud_io.cpp
+    src/normal_orientation.cpp
     src/triangle_votes.cpp
     src/mesh_report.cpp
     src/geometry.cpp
@@ -37,7 +39,15 @@ set(PCL_CONSENSUS_SOURCES
     src/ball_pivoting_sampler.cpp
     src/manifold_builder.cpp
     src/consensus_extractor.cpp
-    src/consensus_reconstruction.cpp)
+    src/neighbour_graph.cpp
+    src/exponential_map.cpp
+    src/delaunay_2d.cpp
+    src/tangent_delaunay_core.cpp
+    src/tangent_delaunay_sampler.cpp
+    src/reconstruction_sampler.cpp
+    src/consensus_reconstruction.cpp
+    src/tiling.cpp
+    src/tiled_consensus_reconstruction.cpp)
 
 add_library(pcl_consensus ${PCL_CONSENSUS_SOURCES})
 add_library(pcl_consensus::pcl_consensus ALIAS pcl_consensus)

@@ -7,3 +7,6 @@ function(pcl_consensus_add_app name)
 endfunction()
 
 pcl_consensus_add_app(pcl_consensus_report)
+
+pcl_consensus_add_app(pcl_consensus_mesh)
+target_sources(pcl_consensus_mesh PRIVATE mesh_app_options.cpp mesh_app_from_meshes.cpp)

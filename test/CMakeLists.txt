@@ -34,6 +34,13 @@ pcl_consensus_add_test(test_manifold_builder)
 pcl_consensus_add_test(test_consensus_extractor)
 pcl_consensus_add_test(test_consensus_reconstruction)
 pcl_consensus_add_test(test_mesh_report)
+pcl_consensus_add_test(test_tiled_consensus_reconstruction)
+pcl_consensus_add_test(test_cloud_io)
+pcl_consensus_add_test(test_normal_orientation)
+pcl_consensus_add_test(test_exponential_map)
+pcl_consensus_add_test(test_delaunay_2d)
+pcl_consensus_add_test(test_tangent_delaunay_sampler)
+pcl_consensus_add_test(test_reconstruction_sampler)
 
 # The installed package works from an outside project (find_package + imported target).
 add_test(NAME install_consumer
@@ -53,4 +60,21 @@ if(TARGET pcl_consensus_report)
   set_tests_properties(app_report_usage PROPERTIES WILL_FAIL TRUE)
   add_test(NAME app_report_missing_file COMMAND pcl_consensus_report /nonexistent/x.ply)
   set_tests_properties(app_report_missing_file PROPERTIES WILL_FAIL TRUE)
+endif()
+
+# pcl_consensus_mesh end to end: exit codes, messages, topology of the written meshes
+# (its --report and pcl_consensus_report reading the file back), every format.
+if(TARGET pcl_consensus_mesh AND TARGET pcl_consensus_report)
+  foreach(case example formats bpa_and_mls samplers bunny_from_meshes kinect_nan estimated_normals
+          usage_errors input_errors no_mesh)
+    add_test(NAME app_mesh_${case}
+      COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:pcl_consensus_mesh>
+              -DREPORT_APP=$<TARGET_FILE:pcl_consensus_report>
+              -DDATA=${PCL_CONSENSUS_TEST_DATA_DIR}
+              -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/data/bunny_8709_normals.ply
+              -DWORK=${CMAKE_CURRENT_BINARY_DIR}/app_mesh_work -DCASE=${case}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/app/mesh_app_case.cmake)
+    set_tests_properties(app_mesh_${case} PROPERTIES TIMEOUT 600
+      SKIP_REGULAR_EXPRESSION "SKIPPED:")
+  endforeach()
 endif()
