@@ -78,6 +78,20 @@ gridSampler(int cols, GridMesher::Mode mode)
   return s;
 }
 
+/** Under AddressSanitizer Eigen switches to its own aligned malloc (Memory.h: not with
+ * __SANITIZE_ADDRESS__), while the prebuilt libpcl_surface allocates GP3's aligned
+ * vectors with plain malloc: the inline GP3 destructor in this (sanitized) file then
+ * frees them the other way and ASan reports a heap overflow inside PCL. Not a bug of
+ * the sampler; the GP3 tests run in every non-sanitized build. */
+#if defined(__SANITIZE_ADDRESS__)
+#define SKIP_GP3_UNDER_ASAN()                                                            \
+  GTEST_SKIP() << "GP3 from the prebuilt PCL mixes Eigen allocators under ASan"
+#else
+#define SKIP_GP3_UNDER_ASAN()                                                            \
+  do {                                                                                   \
+  } while (false)
+#endif
+
 } // namespace
 
 TEST(ReconstructionSampler, MapsOutputVerticesAndOrientsAlongNormals)
@@ -132,6 +146,7 @@ TEST(ReconstructionSampler, RejectsSamplesWithForeignVerticesOrFailures)
 
 TEST(ReconstructionSampler, GreedyProjectionSweepConsensus)
 {
+  SKIP_GP3_UNDER_ASAN();
   const auto cloud = test::evenSphere(2000, 1.f, 0.2f, 3);
   auto gp3 = makeGreedyProjectionSweep<pcl::PointNormal>();
   gp3->setInputCloud(cloud);
@@ -160,6 +175,7 @@ TEST(ReconstructionSampler, GreedyProjectionSweepConsensus)
 
 TEST(ReconstructionSampler, IndicesAndThreads)
 {
+  SKIP_GP3_UNDER_ASAN();
   const auto cloud = test::evenSphere(1500, 1.f, 0.2f, 5);
   pcl::IndicesPtr top(new pcl::Indices);
   for (std::size_t i = 0; i < cloud->size(); ++i)
