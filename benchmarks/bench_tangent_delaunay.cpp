@@ -16,10 +16,12 @@
  * the mesh of the last iteration (computed outside the timing): coverage, faces,
  * non-manifold edges/vertices, orientation conflicts (same-direction half-edge pairs),
  * boundary loops, components, clashing faces, radius ratio mean/median, and the
- * sampling/extraction seconds of the reconstruction.
+ * sampling/extraction seconds of the reconstruction. BM_GreedyProjectionSweepBunny runs
+ * the black-box GP3 sweep (ReconstructionSampler) on the bunny for comparison.
  */
 #include <pcl_consensus/consensus_reconstruction.h>
 #include <pcl_consensus/mesh_report.h>
+#include <pcl_consensus/reconstruction_sampler.h>
 #include <pcl_consensus/tangent_delaunay_sampler.h>
 
 #include <pcl/conversions.h>
@@ -153,6 +155,25 @@ BM_ConsensusScans(benchmark::State& state)
   runConsensus(state, cloud);
 }
 
+/** The black box for comparison: consensus of the ready GP3 sweep (8 samples). */
+void
+BM_GreedyProjectionSweepBunny(benchmark::State& state)
+{
+  static const Cloud::Ptr cloud = loadCloud(kData + "/bunny_34834_normals.ply");
+  if (!cloud) {
+    state.SkipWithError("cloud not found");
+    return;
+  }
+  pcl::PolygonMesh mesh;
+  ConsensusReconstruction<pcl::PointNormal> cr;
+  for (auto _ : state) {
+    cr.setSamplers({makeGreedyProjectionSweep<pcl::PointNormal>()});
+    cr.setInputCloud(cloud);
+    cr.reconstruct(mesh);
+  }
+  reportCounters(state, *cloud, cr, mesh);
+}
+
 /** One sample (map + Delaunay + filters) per iteration, cycling through the seeds. */
 void
 BM_Sample(benchmark::State& state)
@@ -222,6 +243,10 @@ BENCHMARK(BM_MapAndDelaunay)
 BENCHMARK(BM_Sample)->Arg(200)->ArgName("k")->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ConsensusBunny)->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
 BENCHMARK(BM_ConsensusRetileZipper)
+  ->Iterations(1)
+  ->UseRealTime()
+  ->Unit(benchmark::kSecond);
+BENCHMARK(BM_GreedyProjectionSweepBunny)
   ->Iterations(1)
   ->UseRealTime()
   ->Unit(benchmark::kSecond);
