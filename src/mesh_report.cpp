@@ -405,6 +405,16 @@ computeMeshReport(const std::vector<Eigen::Vector3f>& positions,
 }
 
 void
+trianglesToPolygons(const Triangles& triangles, std::vector<pcl::Vertices>& polygons)
+{
+  polygons.resize(triangles.size());
+  for (std::size_t i = 0; i < triangles.size(); ++i)
+    polygons[i].vertices = {static_cast<pcl::index_t>(triangles[i].v[0]),
+                            static_cast<pcl::index_t>(triangles[i].v[1]),
+                            static_cast<pcl::index_t>(triangles[i].v[2])};
+}
+
+void
 polygonsToTriangles(const std::vector<pcl::Vertices>& polygons, Triangles& triangles)
 {
   triangles.clear();

@@ -33,45 +33,6 @@ directedCount(const Triangles& faces, VertexIndex a, VertexIndex b)
   return n;
 }
 
-/** Connected components of the link of \a v (faces around v, joined through shared
- * neighbours), and whether the link is a single closed cycle. O(|faces|).
- */
-inline int
-linkComponents(const Triangles& faces, VertexIndex v, bool* closed = nullptr)
-{
-  std::map<VertexIndex, std::vector<VertexIndex>> adj;
-  for (const Triangle& f : faces)
-    for (int i = 0; i < 3; ++i)
-      if (f.v[i] == v) {
-        const VertexIndex x = f.v[(i + 1) % 3], y = f.v[(i + 2) % 3];
-        adj[x].push_back(y);
-        adj[y].push_back(x);
-      }
-  std::set<VertexIndex> seen;
-  int comps = 0;
-  for (const auto& kv : adj) {
-    if (seen.count(kv.first))
-      continue;
-    ++comps;
-    std::vector<VertexIndex> stack{kv.first};
-    while (!stack.empty()) {
-      const VertexIndex x = stack.back();
-      stack.pop_back();
-      if (!seen.insert(x).second)
-        continue;
-      for (VertexIndex y : adj[x])
-        stack.push_back(y);
-    }
-  }
-  if (closed) {
-    bool all_two = !adj.empty();
-    for (const auto& kv : adj)
-      all_two = all_two && kv.second.size() == 2;
-    *closed = comps == 1 && all_two;
-  }
-  return comps;
-}
-
 /** The link of \a v as components: each a node set and whether it is a cycle. */
 struct LinkComponent
 {
@@ -184,10 +145,9 @@ public:
         return false;
       if (directedCount(m_, a, b) + directedCount(m_, b, a) >= 2)
         return false;
-      bool closed = false;
-      linkComponents(m_, a, &closed);
-      if (closed)
-        return false;
+      const std::vector<LinkComponent> link = linkGraph(m_, a);
+      if (link.size() == 1 && link[0].cycle)
+        return false; // interior vertex
     }
     for (const Triangle& f : m_)
       if (f.contains(t.v[0]) && f.contains(t.v[1]) && f.contains(t.v[2]))

@@ -114,8 +114,6 @@ private:
    */
   bool run();
 
-  void toPolygons(std::vector<pcl::Vertices>& polygons) const;
-
   std::vector<SamplerPtr> samplers_;
   ConsensusExtractor extractor_;
   bool clash_rejection_ = true;

@@ -6,6 +6,7 @@
 
 #include <pcl_consensus/ball_pivoting_sampler.h>
 #include <pcl_consensus/consensus_reconstruction.h>
+#include <pcl_consensus/mesh_report.h>
 #include <pcl_consensus/triangle_clash_filter.h>
 
 #include <pcl/common/time.h>
@@ -81,25 +82,12 @@ ConsensusReconstruction<PointNT>::run()
 
 template <typename PointNT>
 void
-ConsensusReconstruction<PointNT>::toPolygons(std::vector<pcl::Vertices>& polygons) const
-{
-  polygons.resize(triangles_.size());
-  for (std::size_t i = 0; i < triangles_.size(); ++i) {
-    const Triangle& t = triangles_[i];
-    polygons[i].vertices
-      = {static_cast<pcl::index_t>(t.v[0]), static_cast<pcl::index_t>(t.v[1]),
-         static_cast<pcl::index_t>(t.v[2])};
-  }
-}
-
-template <typename PointNT>
-void
 ConsensusReconstruction<PointNT>::performReconstruction(pcl::PolygonMesh& output)
 {
   // The base class has already copied the input cloud into output.cloud.
   output.polygons.clear();
   if (run())
-    toPolygons(output.polygons);
+    trianglesToPolygons(triangles_, output.polygons);
 }
 
 template <typename PointNT>
@@ -110,7 +98,7 @@ ConsensusReconstruction<PointNT>::performReconstruction(
   points = *input_;
   polygons.clear();
   if (run())
-    toPolygons(polygons);
+    trianglesToPolygons(triangles_, polygons);
 }
 
 } // namespace pcl_consensus

@@ -458,13 +458,8 @@ void
 TiledConsensusReconstruction<PointNT>::performReconstruction(pcl::PolygonMesh& output)
 {
   output.polygons.clear();
-  if (!run())
-    return;
-  output.polygons.resize(triangles_.size());
-  for (std::size_t i = 0; i < triangles_.size(); ++i)
-    output.polygons[i].vertices = {static_cast<pcl::index_t>(triangles_[i].v[0]),
-                                   static_cast<pcl::index_t>(triangles_[i].v[1]),
-                                   static_cast<pcl::index_t>(triangles_[i].v[2])};
+  if (run())
+    trianglesToPolygons(triangles_, output.polygons);
 }
 
 template <typename PointNT>
@@ -474,13 +469,8 @@ TiledConsensusReconstruction<PointNT>::performReconstruction(
 {
   points = *input_;
   polygons.clear();
-  if (!run())
-    return;
-  polygons.resize(triangles_.size());
-  for (std::size_t i = 0; i < triangles_.size(); ++i)
-    polygons[i].vertices = {static_cast<pcl::index_t>(triangles_[i].v[0]),
-                            static_cast<pcl::index_t>(triangles_[i].v[1]),
-                            static_cast<pcl::index_t>(triangles_[i].v[2])};
+  if (run())
+    trianglesToPolygons(triangles_, polygons);
 }
 
 } // namespace pcl_consensus
