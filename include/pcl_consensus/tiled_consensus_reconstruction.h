@@ -125,7 +125,52 @@ protected:
   using pcl::SurfaceReconstruction<PointNT>::check_tree_;
 
 private:
+  /** A block of current triangles and the box their vertices lie in. */
+  struct Chunk
+  {
+    Eigen::Vector3d lo, hi;
+    Triangles* tris;
+  };
+
   bool run();
+
+  /** \brief Flag the points within \a fraction × width of some face (B: 0.5). */
+  void markBands(const std::vector<Eigen::Vector3f>& positions, double fraction,
+                 std::vector<std::uint8_t>& flags) const;
+
+  /** \brief Stitch face \a fi: mesh its doubled band with every triangle of \a chunks
+   * touching it as constraints and the cells' \a dropped triangles voting.
+   * \a stamp is scratch of the cloud's size (marks are face-unique).
+   */
+  void stitchFace(const Factory& factory, std::size_t fi,
+                  const std::vector<Chunk>& chunks, const std::vector<Triangles>& dropped,
+                  const std::vector<Eigen::Vector3f>& positions,
+                  std::vector<std::uint32_t>& stamp, Triangles& out,
+                  std::vector<float>& scores) const;
+
+  /** \brief One crack repair pass over \a chunks (which lose the un-meshed triangles);
+   * false when there is no crack left outside the \a settled vertices.
+   */
+  bool repairCracks(const Factory& factory, const std::vector<Eigen::Vector3f>& positions,
+                    const std::vector<std::uint32_t>& valid,
+                    const std::vector<std::uint8_t>& settled, std::uint32_t mark,
+                    std::vector<Chunk>& chunks, std::vector<std::uint32_t>& stamp,
+                    Triangles& out, std::vector<float>& scores) const;
+
+  /** \brief Flags of the points in blocks where the cells' own meshes were open (the
+   * data's holes): boundary edges between two of them are not cracks to repair.
+   */
+  std::vector<std::uint8_t>
+  dataHoleVertices(const std::vector<Eigen::Vector3f>& positions,
+                   const std::vector<std::uint32_t>& valid,
+                   const std::vector<Triangles>& cell_tris) const;
+
+  /** \brief Crack repair radius: the narrowest band width. */
+  double repairRadius() const;
+
+  /** \brief Hash key of the grid cell of size \a cell at \a p, shifted by (dx,dy,dz). */
+  static std::int64_t gridKey(const Eigen::Vector3f& p, double cell, int dx, int dy,
+                              int dz);
 
   /** \brief Mesh \a points (cloud indices) with \a constraints (cloud indices) by a fresh
    * reconstruction from \a factory, with the meshes \a given (over \a points) voting as
@@ -146,8 +191,8 @@ private:
   static constexpr double kMinBandEdges = 6.0;
   /** Crack repair passes after stitching. */
   static constexpr int kRepairPasses = 4;
-  /** Votes of a cell's own triangles in its bands. */
-  static constexpr int kGivenWeight = 1;
+  /** Blocks with more open cell-mesh vertices than this fraction are the data's holes. */
+  static constexpr double kOpenFraction = 0.02;
 
   TilingMode mode_ = TilingMode::Octree;
   std::size_t target_points_ = 50000;

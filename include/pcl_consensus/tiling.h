@@ -72,6 +72,39 @@ std::vector<TileFace> computeTileFaces(const std::vector<TileCell>& cells);
  */
 bool inTileBand(const TileFace& face, const Eigen::Vector3f& p, double half_width);
 
+/** \brief Colour classes for parallel stitching. Two faces whose doubled bands can
+ * share a point (their rectangles grown by their widths overlap) get different colours,
+ * so the faces of one class touch disjoint points: stitching them concurrently gives
+ * exactly what stitching them one after another would. Greedy colouring in face order;
+ * classes in colour order, faces ascending within a class. O(F²), faces are few.
+ */
+std::vector<std::vector<std::uint32_t>>
+colourTileFaces(const std::vector<TileFace>& faces);
+
+/** \brief The vertices of band cracks, ascending: boundary edges of \a meshes whose
+ * midpoint lies in at least \a min_bands doubled bands (half width face.width), except
+ * edges with both ends flagged in \a data_hole (vertices on a hole of the data rather
+ * than of the tiling). O(T log T) in the triangles of \a meshes.
+ */
+std::vector<std::uint32_t> findBandCracks(const std::vector<const Triangles*>& meshes,
+                                          const std::vector<Eigen::Vector3f>& positions,
+                                          const std::vector<TileFace>& faces,
+                                          const std::vector<std::uint8_t>& data_hole,
+                                          int min_bands = 1);
+
+/** \brief Clusters of \a vertices that lie more than \a separation apart: vertices in
+ * neighbouring (26-connected) grid cells of size \a separation share a cluster. Returns
+ * the cluster of every vertex, numbered in order of first appearance. O(n).
+ */
+std::vector<std::uint32_t> clusterVertices(const std::vector<std::uint32_t>& vertices,
+                                           const std::vector<Eigen::Vector3f>& positions,
+                                           double separation);
+
+/** \brief Directed edges of \a a ∪ \b b without their twin (boundary edges of the
+ * union). O(T log T).
+ */
+std::size_t countOpenEdges(const Triangles& a, const Triangles& b);
+
 } // namespace pcl_consensus
 
 namespace pcl_consensus {

@@ -14,9 +14,11 @@
 
 #include <omp.h>
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <unordered_map>
 
 namespace pcl_consensus {
@@ -151,6 +153,209 @@ TiledConsensusReconstruction<PointNT>::fillTriangularHoles(const Triangles& mesh
 }
 
 template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::markBands(
+  const std::vector<Eigen::Vector3f>& positions, double fraction,
+  std::vector<std::uint8_t>& flags) const
+{
+  // A face's band holds points of its two cells and, at corners, of cells near it: test
+  // the points of every cell whose box comes within the band. O(n · cells near a face).
+  for (const TileFace& f : faces_) {
+    const double h = fraction * f.width;
+    for (std::uint32_t c = 0; c < cells_.size(); ++c) {
+      const TileCell& cell = cells_[c];
+      bool near = true;
+      for (int a = 0; a < 3; ++a)
+        near = near && cell.lo[a] <= f.hi[a] + h && cell.hi[a] >= f.lo[a] - h;
+      if (near)
+        for (std::uint32_t p : cell.points)
+          flags[p] |= inTileBand(f, positions[p], h);
+    }
+  }
+}
+
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::stitchFace(
+  const Factory& factory, std::size_t fi, const std::vector<Chunk>& chunks,
+  const std::vector<Triangles>& dropped, const std::vector<Eigen::Vector3f>& positions,
+  std::vector<std::uint32_t>& stamp, Triangles& out, std::vector<float>& scores) const
+{
+  const TileFace& f = faces_[fi];
+  const double w = f.width;
+  const Eigen::Vector3d lo = f.lo.array() - w, hi = f.hi.array() + w;
+  const auto meets = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return (a.array() <= hi.array()).all() && (b.array() >= lo.array()).all();
+  };
+  // The doubled band's points, stamped with this face's mark (marks are unique per
+  // face, so a thread's stamp array never needs clearing).
+  const std::uint32_t mark = static_cast<std::uint32_t>(fi + 1);
+  std::vector<std::uint32_t> points;
+  for (const TileCell& cell : cells_)
+    if (meets(cell.lo, cell.hi))
+      for (std::uint32_t p : cell.points)
+        if (inTileBand(f, positions[p], w)) {
+          points.push_back(p);
+          stamp[p] = mark;
+        }
+  // Constraints: every current triangle touching those points. Only cells and earlier
+  // bands whose box meets this band can hold one.
+  const auto touches = [&](const Triangle& t) {
+    return stamp[t.v[0]] == mark || stamp[t.v[1]] == mark || stamp[t.v[2]] == mark;
+  };
+  Triangles constraints;
+  for (const Chunk& ch : chunks)
+    if (meets(ch.lo, ch.hi))
+      for (const Triangle& t : *ch.tris)
+        if (touches(t))
+          constraints.push_back(t);
+  // The cells' own (dropped) triangles inside the band vote too, one sample per cell:
+  // they continue each side's kept mesh exactly, the band's samplers bridge the crack.
+  std::vector<Triangles> given;
+  for (std::uint32_t c = 0; c < cells_.size(); ++c) {
+    if (!meets(cells_[c].lo, cells_[c].hi))
+      continue;
+    Triangles inside;
+    for (const Triangle& t : dropped[c])
+      if (stamp[t.v[0]] == mark && stamp[t.v[1]] == mark && stamp[t.v[2]] == mark)
+        inside.push_back(t);
+    if (!inside.empty())
+      given.push_back(std::move(inside));
+  }
+  meshRegion(factory, points, constraints, given, out, scores);
+}
+
+template <typename PointNT>
+bool
+TiledConsensusReconstruction<PointNT>::repairCracks(
+  const Factory& factory, const std::vector<Eigen::Vector3f>& positions,
+  const std::vector<std::uint32_t>& valid, const std::vector<std::uint8_t>& settled,
+  std::uint32_t mark, std::vector<Chunk>& chunks, std::vector<std::uint32_t>& stamp,
+  Triangles& out, std::vector<float>& scores) const
+{
+  std::vector<const Triangles*> meshes;
+  for (const Chunk& ch : chunks)
+    meshes.push_back(ch.tris);
+  const std::vector<std::uint32_t> crack
+    = findBandCracks(meshes, positions, faces_, settled);
+  PCL_DEBUG("[pcl_consensus::%s::reconstruct] %zu crack vertices left in the bands.\n",
+            getClassName().c_str(), crack.size());
+  if (crack.empty())
+    return false;
+  // Points near a crack vertex, by a hash grid of the crack vertices (cell = radius).
+  const double radius = repairRadius();
+  std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;
+  for (std::uint32_t v : crack)
+    grid[gridKey(positions[v], radius, 0, 0, 0)].push_back(v);
+  const auto nearest = [&](const Eigen::Vector3f& p) {
+    double best = std::numeric_limits<double>::max();
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = grid.find(gridKey(p, radius, dx, dy, dz));
+          if (it != grid.end())
+            for (std::uint32_t v : it->second)
+              best = std::min(best, static_cast<double>((positions[v] - p).norm()));
+        }
+    return best;
+  };
+  std::vector<std::uint32_t> points;
+  std::vector<std::uint8_t> inner(positions.size(), 0);
+  for (std::uint32_t p : valid) {
+    const double d = nearest(positions[p]);
+    if (d < radius) {
+      points.push_back(p);
+      stamp[p] = mark;
+      inner[p] = d < 0.5 * radius;
+    }
+  }
+  // Un-mesh the inner neighbourhood, keep the rest as constraints. (The un-meshed
+  // triangles do not vote: they would only propose the crack again.)
+  Triangles constraints;
+  for (const Chunk& ch : chunks) {
+    Triangles& tris = *ch.tris;
+    std::size_t w = 0;
+    for (const Triangle& t : tris) {
+      if (inner[t.v[0]] || inner[t.v[1]] || inner[t.v[2]])
+        continue;
+      if (stamp[t.v[0]] == mark || stamp[t.v[1]] == mark || stamp[t.v[2]] == mark)
+        constraints.push_back(t);
+      tris[w++] = t;
+    }
+    tris.resize(w);
+  }
+  meshRegion(factory, points, constraints, {}, out, scores);
+  return true;
+}
+
+template <typename PointNT>
+double
+TiledConsensusReconstruction<PointNT>::repairRadius() const
+{
+  double radius = std::numeric_limits<double>::max();
+  for (const TileFace& f : faces_)
+    radius = std::min(radius, f.width);
+  return radius;
+}
+
+template <typename PointNT>
+std::int64_t
+TiledConsensusReconstruction<PointNT>::gridKey(const Eigen::Vector3f& p, double cell,
+                                               int dx, int dy, int dz)
+{
+  const std::int64_t x = static_cast<std::int64_t>(std::floor(p.x() / cell)) + dx;
+  const std::int64_t y = static_cast<std::int64_t>(std::floor(p.y() / cell)) + dy;
+  const std::int64_t z = static_cast<std::int64_t>(std::floor(p.z() / cell)) + dz;
+  return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
+}
+
+template <typename PointNT>
+std::vector<std::uint8_t>
+TiledConsensusReconstruction<PointNT>::dataHoleVertices(
+  const std::vector<Eigen::Vector3f>& positions, const std::vector<std::uint32_t>& valid,
+  const std::vector<Triangles>& cell_tris) const
+{
+  // Open vertices: on a boundary edge of their cell's mesh, or unused by it.
+  std::vector<std::uint8_t> open(positions.size(), 1);
+  for (const Triangles& tris : cell_tris) {
+    std::vector<std::pair<VertexIndex, VertexIndex>> directed;
+    directed.reserve(3 * tris.size());
+    for (const Triangle& t : tris)
+      for (int k = 0; k < 3; ++k)
+        directed.emplace_back(t.v[k], t.v[(k + 1) % 3]);
+    std::sort(directed.begin(), directed.end());
+    for (const auto& e : directed)
+      open[e.first] = 0;
+    for (const auto& e : directed)
+      if (!std::binary_search(directed.begin(), directed.end(),
+                              std::make_pair(e.second, e.first)))
+        open[e.first] = open[e.second] = 1;
+  }
+  // A block (4 repair radii) whose cell meshes were closed away from the faces (under
+  // kOpenFraction of its points open, the faces' own borders not counted) can only
+  // have cracks from the tiling; elsewhere the data has holes of its own, and
+  // re-meshing them would not close them. O(n).
+  std::vector<std::uint8_t> near_face(positions.size(), 0);
+  markBands(positions, 0.25, near_face);
+  const double block = 4.0 * repairRadius();
+  std::unordered_map<std::int64_t, std::pair<std::size_t, std::size_t>> counts;
+  for (std::uint32_t p : valid)
+    if (!near_face[p]) {
+      auto& c = counts[gridKey(positions[p], block, 0, 0, 0)];
+      c.first += open[p];
+      ++c.second;
+    }
+  std::vector<std::uint8_t> settled(positions.size(), 0);
+  for (std::uint32_t p : valid) {
+    const auto it = counts.find(gridKey(positions[p], block, 0, 0, 0));
+    settled[p] = it != counts.end()
+                 && static_cast<double>(it->second.first)
+                      > kOpenFraction * static_cast<double>(it->second.second);
+  }
+  return settled;
+}
+
+template <typename PointNT>
 bool
 TiledConsensusReconstruction<PointNT>::run()
 {
@@ -177,6 +382,15 @@ TiledConsensusReconstruction<PointNT>::run()
     return std::make_shared<CellReconstruction>();
   };
   const Factory stitch_factory = stitch_factory_ ? stitch_factory_ : cell_factory;
+  const int nthreads = threads_ == 0 ? omp_get_max_threads() : static_cast<int>(threads_);
+  const auto withThreads = [](const Factory& factory, unsigned threads) -> Factory {
+    return [factory, threads] {
+      typename CellReconstruction::Ptr r = factory();
+      if (r)
+        r->setNumberOfThreads(threads);
+      return r;
+    };
+  };
 
   std::vector<Eigen::Vector3f> positions(input_->size());
   for (std::size_t i = 0; i < input_->size(); ++i)
@@ -192,20 +406,23 @@ TiledConsensusReconstruction<PointNT>::run()
   faces_ = computeTileFaces(cells_);
   const std::size_t nc = cells_.size();
 
-  // 1. Cells in parallel; each result lands in its own slot, so the order is fixed.
+  // 1. Cells in parallel, largest first (the dynamic schedule then balances the tail);
+  // each result lands in its own slot, so the output order is fixed.
+  std::vector<std::uint32_t> by_size(nc);
+  for (std::uint32_t c = 0; c < nc; ++c)
+    by_size[c] = c;
+  std::stable_sort(by_size.begin(), by_size.end(),
+                   [this](std::uint32_t a, std::uint32_t b) {
+                     return cells_[a].points.size() > cells_[b].points.size();
+                   });
   std::vector<Triangles> cell_tris(nc);
   std::vector<std::vector<float>> cell_scores(nc);
   std::atomic<std::size_t> done{0};
-  const int nthreads = threads_ == 0 ? omp_get_max_threads() : static_cast<int>(threads_);
-  const Factory single_threaded = [&cell_factory] {
-    typename CellReconstruction::Ptr r = cell_factory();
-    if (r)
-      r->setNumberOfThreads(1);
-    return r;
-  };
+  const Factory single = withThreads(cell_factory, 1);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
-  for (std::ptrdiff_t c = 0; c < static_cast<std::ptrdiff_t>(nc); ++c) {
-    meshRegion(single_threaded, cells_[c].points, {}, {}, cell_tris[c], cell_scores[c]);
+  for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(nc); ++k) {
+    const std::uint32_t c = by_size[k];
+    meshRegion(single, cells_[c].points, {}, {}, cell_tris[c], cell_scores[c]);
     const std::size_t d = ++done;
     if (progress_)
       progress_(d, nc);
@@ -227,29 +444,8 @@ TiledConsensusReconstruction<PointNT>::run()
 
   // 2. Drop every triangle with a vertex in a band B (half width w/2).
   std::vector<std::uint8_t> in_band(input_->size(), 0);
-  for (std::size_t fi = 0; fi < faces_.size(); ++fi) {
-    const TileFace& f = faces_[fi];
-    const double w = f.width;
-    for (const std::uint32_t c : {f.i, f.j})
-      for (std::uint32_t p : cells_[c].points)
-        in_band[p] |= inTileBand(f, positions[p], 0.5 * w);
-  }
-  // Corner points of a third cell can lie in a band too: test every cell near a face.
-  for (std::size_t fi = 0; fi < faces_.size(); ++fi) {
-    const TileFace& f = faces_[fi];
-    const double w = f.width;
-    for (std::uint32_t c = 0; c < nc; ++c) {
-      if (c == f.i || c == f.j)
-        continue;
-      const TileCell& cell = cells_[c];
-      bool near = true;
-      for (int a = 0; a < 3; ++a)
-        near = near && cell.lo[a] <= f.hi[a] + w && cell.hi[a] >= f.lo[a] - w;
-      if (near)
-        for (std::uint32_t p : cell.points)
-          in_band[p] |= inTileBand(f, positions[p], 0.5 * w);
-    }
-  }
+  markBands(positions, 0.5, in_band);
+  const std::vector<std::uint8_t> settled = dataHoleVertices(positions, valid, cell_tris);
   std::vector<Triangles> dropped(nc);
   for (std::size_t c = 0; c < nc; ++c) {
     std::size_t w = 0;
@@ -266,61 +462,33 @@ TiledConsensusReconstruction<PointNT>::run()
     cell_scores[c].resize(w);
   }
 
-  // 3. Stitch faces in order. A band's constraints are all current triangles touching
-  // its points: they can only come from cells or earlier bands whose box meets it.
-  struct Chunk
-  {
-    Eigen::Vector3d lo, hi;
-    Triangles* tris;
-  };
+  // 3. Stitch the faces class by class (colourTileFaces): the faces of a class touch
+  // disjoint points, so they run in parallel and give what a sequential run would; a
+  // face sees the cells and the bands of earlier classes.
   std::vector<Chunk> chunks;
   for (std::size_t c = 0; c < nc; ++c)
     chunks.push_back({cells_[c].lo, cells_[c].hi, &cell_tris[c]});
   std::vector<Triangles> band_tris(faces_.size());
   std::vector<std::vector<float>> band_scores(faces_.size());
-  std::vector<std::uint32_t> stamp(input_->size(), 0);
-  for (std::size_t fi = 0; fi < faces_.size(); ++fi) {
-    const TileFace& f = faces_[fi];
-    const double w = f.width;
-    Eigen::Vector3d lo = f.lo.array() - w, hi = f.hi.array() + w;
-    const auto meets = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-      return (a.array() <= hi.array()).all() && (b.array() >= lo.array()).all();
-    };
-    std::vector<std::uint32_t> points;
-    for (std::uint32_t c = 0; c < nc; ++c)
-      if (meets(cells_[c].lo, cells_[c].hi))
-        for (std::uint32_t p : cells_[c].points)
-          if (inTileBand(f, positions[p], w)) {
-            points.push_back(p);
-            stamp[p] = static_cast<std::uint32_t>(fi + 1);
-          }
-    Triangles constraints;
-    for (const Chunk& ch : chunks)
-      if (meets(ch.lo, ch.hi))
-        for (const Triangle& t : *ch.tris)
-          if (stamp[t.v[0]] == fi + 1 || stamp[t.v[1]] == fi + 1
-              || stamp[t.v[2]] == fi + 1)
-            constraints.push_back(t);
-    const Factory threaded = [&stitch_factory, this] {
-      typename CellReconstruction::Ptr r = stitch_factory();
-      if (r)
-        r->setNumberOfThreads(threads_);
-      return r;
-    };
-    // The cells' own (dropped) triangles inside the band vote too, one sample per cell:
-    // they continue each side's kept mesh exactly, the band's samplers bridge the crack.
-    std::vector<Triangles> given;
-    for (std::uint32_t c = 0; c < nc; ++c) {
-      Triangles inside;
-      for (const Triangle& t : dropped[c])
-        if (stamp[t.v[0]] == fi + 1 && stamp[t.v[1]] == fi + 1 && stamp[t.v[2]] == fi + 1)
-          inside.push_back(t);
-      if (!inside.empty())
-        for (int r = 0; r < kGivenWeight; ++r)
-          given.push_back(inside);
+  std::vector<std::vector<std::uint32_t>> stamps(static_cast<std::size_t>(nthreads));
+  for (const std::vector<std::uint32_t>& cls : colourTileFaces(faces_)) {
+    // Few faces in a class: the threads go to the samplers inside each stitch instead.
+    const bool wide = cls.size() >= 2 && nthreads > 1;
+    const Factory factory = withThreads(stitch_factory, wide ? 1u : threads_);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(wide ? nthreads : 1)
+    for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(cls.size()); ++k) {
+      std::vector<std::uint32_t>& stamp
+        = stamps[static_cast<std::size_t>(omp_get_thread_num())];
+      if (stamp.empty())
+        stamp.assign(input_->size(), 0);
+      const std::uint32_t fi = cls[k];
+      stitchFace(factory, fi, chunks, dropped, positions, stamp, band_tris[fi],
+                 band_scores[fi]);
     }
-    meshRegion(threaded, points, constraints, given, band_tris[fi], band_scores[fi]);
-    chunks.push_back({lo, hi, &band_tris[fi]});
+    for (const std::uint32_t fi : cls) {
+      const TileFace& f = faces_[fi];
+      chunks.push_back({f.lo.array() - f.width, f.hi.array() + f.width, &band_tris[fi]});
+    }
   }
   // 4. Repair: where bands cross, a stitch can leave a crack it cannot close from its
   // side. Each pass un-meshes a neighbourhood of the remaining band cracks and meshes it
@@ -328,93 +496,22 @@ TiledConsensusReconstruction<PointNT>::run()
   // constraints. O(T log T) per pass.
   std::vector<Triangles> repair_tris(kRepairPasses);
   std::vector<std::vector<float>> repair_scores(kRepairPasses);
-  double repair_radius = std::numeric_limits<double>::max();
-  for (const TileFace& f : faces_)
-    repair_radius = std::min(repair_radius, f.width);
+  if (stamps[0].empty())
+    stamps[0].assign(input_->size(), 0);
+  const Factory threaded = withThreads(stitch_factory, threads_);
   for (int pass = 0; pass < kRepairPasses && !faces_.empty(); ++pass) {
-    std::vector<std::pair<VertexIndex, VertexIndex>> directed;
-    for (const Chunk& ch : chunks)
-      for (const Triangle& t : *ch.tris)
-        for (int k = 0; k < 3; ++k)
-          directed.emplace_back(t.v[k], t.v[(k + 1) % 3]);
-    std::sort(directed.begin(), directed.end());
-    std::vector<std::uint32_t> crack;
-    for (const auto& e : directed)
-      if (!std::binary_search(directed.begin(), directed.end(),
-                              std::make_pair(e.second, e.first))) {
-        const Eigen::Vector3f m = 0.5f * (positions[e.first] + positions[e.second]);
-        for (const TileFace& f : faces_)
-          if (inTileBand(f, m, f.width)) {
-            crack.push_back(e.first);
-            crack.push_back(e.second);
-            break;
-          }
-      }
-    if (crack.empty())
-      break;
-    // Points near a crack vertex, by a hash grid of the crack vertices (cell = radius).
-    const double radius = repair_radius;
-    std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;
-    const auto key = [radius](const Eigen::Vector3f& p, int dx, int dy, int dz) {
-      const std::int64_t x = static_cast<std::int64_t>(std::floor(p.x() / radius)) + dx;
-      const std::int64_t y = static_cast<std::int64_t>(std::floor(p.y() / radius)) + dy;
-      const std::int64_t z = static_cast<std::int64_t>(std::floor(p.z() / radius)) + dz;
-      return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
-    };
-    for (std::uint32_t v : crack)
-      grid[key(positions[v], 0, 0, 0)].push_back(v);
-    const auto nearest = [&](const Eigen::Vector3f& p) {
-      double best = std::numeric_limits<double>::max();
-      for (int dx = -1; dx <= 1; ++dx)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dz = -1; dz <= 1; ++dz) {
-            const auto it = grid.find(key(p, dx, dy, dz));
-            if (it != grid.end())
-              for (std::uint32_t v : it->second)
-                best = std::min(best, static_cast<double>((positions[v] - p).norm()));
-          }
-      return best;
-    };
     const std::uint32_t mark = static_cast<std::uint32_t>(faces_.size() + 1 + pass);
-    std::vector<std::uint32_t> points;
-    std::vector<std::uint8_t> inner(input_->size(), 0);
-    for (std::uint32_t p : valid) {
-      const double d = nearest(positions[p]);
-      if (d < radius) {
-        points.push_back(p);
-        stamp[p] = mark;
-        inner[p] = d < 0.5 * radius;
-      }
-    }
-    // Un-mesh the inner neighbourhood, keep the rest as constraints.
-    Triangles constraints;
-    for (const Chunk& ch : chunks) {
-      Triangles& tris = *ch.tris;
-      std::size_t w = 0;
-      for (std::size_t t = 0; t < tris.size(); ++t) {
-        const Triangle& tri = tris[t];
-        if (inner[tri.v[0]] || inner[tri.v[1]] || inner[tri.v[2]])
-          continue;
-        if (stamp[tri.v[0]] == mark || stamp[tri.v[1]] == mark || stamp[tri.v[2]] == mark)
-          constraints.push_back(tri);
-        tris[w++] = tri;
-      }
-      tris.resize(w);
-    }
-    const Factory threaded = [&stitch_factory, this] {
-      typename CellReconstruction::Ptr r = stitch_factory();
-      if (r)
-        r->setNumberOfThreads(threads_);
-      return r;
-    };
-    meshRegion(threaded, points, constraints, {}, repair_tris[pass], repair_scores[pass]);
+    if (!repairCracks(threaded, positions, valid, settled, mark, chunks, stamps[0],
+                      repair_tris[pass], repair_scores[pass]))
+      break;
     chunks.push_back({Eigen::Vector3d::Constant(-std::numeric_limits<double>::max()),
                       Eigen::Vector3d::Constant(std::numeric_limits<double>::max()),
                       &repair_tris[pass]});
   }
   stage_seconds_.emplace_back("stitching", watch.getTimeSeconds());
 
-  // Output: kept cell triangles in cell order, then band triangles in face order.
+  // Output: kept cell triangles in cell order, then repairs, then band triangles in
+  // face order.
   for (std::size_t c = 0; c < nc; ++c) {
     triangles_.insert(triangles_.end(), cell_tris[c].begin(), cell_tris[c].end());
     scores_.insert(scores_.end(), cell_scores[c].begin(), cell_scores[c].end());
