@@ -5,10 +5,8 @@
 #include <pcl_consensus/tiling.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdint>
-#include <map>
 
 namespace pcl_consensus {
 
@@ -232,7 +230,7 @@ std::vector<std::uint32_t>
 findBandCracks(const std::vector<const Triangles*>& meshes,
                const std::vector<Eigen::Vector3f>& positions,
                const std::vector<TileFace>& faces,
-               const std::vector<std::uint8_t>& data_hole, int min_bands)
+               const std::vector<std::uint8_t>& data_hole)
 {
   std::vector<std::pair<VertexIndex, VertexIndex>> directed;
   for (const Triangles* tris : meshes)
@@ -247,9 +245,8 @@ findBandCracks(const std::vector<const Triangles*>& meshes,
                               std::make_pair(e.second, e.first)))
       continue;
     const Eigen::Vector3f m = 0.5f * (positions[e.first] + positions[e.second]);
-    int bands = 0;
     for (const TileFace& f : faces)
-      if (inTileBand(f, m, f.width) && ++bands == min_bands) {
+      if (inTileBand(f, m, f.width)) {
         crack.push_back(e.first);
         crack.push_back(e.second);
         break;
@@ -258,64 +255,6 @@ findBandCracks(const std::vector<const Triangles*>& meshes,
   std::sort(crack.begin(), crack.end());
   crack.erase(std::unique(crack.begin(), crack.end()), crack.end());
   return crack;
-}
-
-std::vector<std::uint32_t>
-clusterVertices(const std::vector<std::uint32_t>& vertices,
-                const std::vector<Eigen::Vector3f>& positions, double separation)
-{
-  using Key = std::array<std::int64_t, 3>;
-  std::map<Key, std::uint32_t> cells; // occupied grid cell -> union-find node
-  std::vector<std::uint32_t> node(vertices.size()), parent;
-  for (std::size_t i = 0; i < vertices.size(); ++i) {
-    Key k;
-    for (int a = 0; a < 3; ++a)
-      k[a]
-        = static_cast<std::int64_t>(std::floor(positions[vertices[i]][a] / separation));
-    const auto it = cells.emplace(k, static_cast<std::uint32_t>(parent.size()));
-    if (it.second)
-      parent.push_back(it.first->second);
-    node[i] = it.first->second;
-  }
-  const auto find = [&parent](std::uint32_t x) {
-    while (parent[x] != x)
-      x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (const auto& c : cells)
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = cells.find({c.first[0] + dx, c.first[1] + dy, c.first[2] + dz});
-          if (it != cells.end())
-            parent[find(it->second)] = find(c.second);
-        }
-  std::vector<std::uint32_t> id(parent.size(), UINT32_MAX), out(vertices.size());
-  std::uint32_t next = 0;
-  for (std::size_t i = 0; i < vertices.size(); ++i) {
-    std::uint32_t& r = id[find(node[i])];
-    if (r == UINT32_MAX)
-      r = next++;
-    out[i] = r;
-  }
-  return out;
-}
-
-std::size_t
-countOpenEdges(const Triangles& a, const Triangles& b)
-{
-  std::vector<std::pair<VertexIndex, VertexIndex>> directed;
-  directed.reserve(3 * (a.size() + b.size()));
-  for (const Triangles* tris : {&a, &b})
-    for (const Triangle& t : *tris)
-      for (int k = 0; k < 3; ++k)
-        directed.emplace_back(t.v[k], t.v[(k + 1) % 3]);
-  std::sort(directed.begin(), directed.end());
-  std::size_t open = 0;
-  for (const auto& e : directed)
-    open += !std::binary_search(directed.begin(), directed.end(),
-                                std::make_pair(e.second, e.first));
-  return open;
 }
 
 } // namespace pcl_consensus

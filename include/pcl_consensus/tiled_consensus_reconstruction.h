@@ -27,13 +27,19 @@ namespace pcl_consensus {
  *    (OpenMP, dynamic schedule). Cells share no point, so their union is manifold.
  * 3. Triangles with a vertex in a band B_ij (width w = band fraction × the smaller cell
  *    size, at least 6 mean edge lengths, centred on the face) are dropped.
- * 4. Faces are stitched in a fixed order: the points of the doubled band B'_ij are meshed
- *    by constrained consensus whose constraints are all current triangles touching them;
- *    the new triangles use B'_ij points only, so the global mesh stays manifold and
- *    consistently oriented by construction.
+ * 4. Faces are stitched class by class (colourTileFaces): the points of the doubled band
+ *    B'_ij are meshed by constrained consensus whose constraints are all current
+ *    triangles touching them, the cells' dropped triangles there voting beside the
+ *    samplers; the new triangles use B'_ij points only, so the global mesh stays
+ *    manifold and consistently oriented by construction. The faces of one class have
+ *    disjoint doubled bands and run in parallel with exactly the sequential result.
  * 5. Where bands cross, a stitch may leave a crack it cannot close from its side: up to
  *    four repair passes un-mesh a neighbourhood of the remaining band cracks (radius w)
- *    and mesh it again the same way, the crack now in the middle of the region.
+ *    and mesh it again the same way, the crack now in the middle of the region. Only
+ *    cracks where the cells' own meshes were closed are repaired: on real scans most
+ *    boundary edges in a band are the data's (layers ending, holes), and re-meshing
+ *    them costs time and closes nothing.
+ * 6. A vertex left with two fans (dropping can split one) keeps its largest.
  * The output is the same for any number of threads. Memory is bounded by the cells in
  * flight plus the output.
  */

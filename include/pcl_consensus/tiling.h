@@ -82,28 +82,14 @@ std::vector<std::vector<std::uint32_t>>
 colourTileFaces(const std::vector<TileFace>& faces);
 
 /** \brief The vertices of band cracks, ascending: boundary edges of \a meshes whose
- * midpoint lies in at least \a min_bands doubled bands (half width face.width), except
- * edges with both ends flagged in \a data_hole (vertices on a hole of the data rather
- * than of the tiling). O(T log T) in the triangles of \a meshes.
+ * midpoint lies in some doubled band (half width face.width), except edges with both ends
+ * flagged in \a data_hole (vertices on a hole of the data rather than of the tiling). O(T
+ * log T) in the triangles of \a meshes.
  */
 std::vector<std::uint32_t> findBandCracks(const std::vector<const Triangles*>& meshes,
                                           const std::vector<Eigen::Vector3f>& positions,
                                           const std::vector<TileFace>& faces,
-                                          const std::vector<std::uint8_t>& data_hole,
-                                          int min_bands = 1);
-
-/** \brief Clusters of \a vertices that lie more than \a separation apart: vertices in
- * neighbouring (26-connected) grid cells of size \a separation share a cluster. Returns
- * the cluster of every vertex, numbered in order of first appearance. O(n).
- */
-std::vector<std::uint32_t> clusterVertices(const std::vector<std::uint32_t>& vertices,
-                                           const std::vector<Eigen::Vector3f>& positions,
-                                           double separation);
-
-/** \brief Directed edges of \a a ∪ \b b without their twin (boundary edges of the
- * union). O(T log T).
- */
-std::size_t countOpenEdges(const Triangles& a, const Triangles& b);
+                                          const std::vector<std::uint8_t>& data_hole);
 
 } // namespace pcl_consensus
 

@@ -14,11 +14,9 @@
 
 #include <omp.h>
 
-#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <unordered_map>
 
 namespace pcl_consensus {
