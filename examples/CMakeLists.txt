@@ -6,3 +6,4 @@ function(pcl_consensus_add_example name)
 endfunction()
 
 pcl_consensus_add_example(example_consensus_reconstruction)
+pcl_consensus_add_example(example_generate_big_cloud)

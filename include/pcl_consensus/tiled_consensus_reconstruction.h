@@ -104,7 +104,8 @@ public:
    */
   const std::vector<std::uint32_t>& getTriangleOrigins() const { return origins_; }
 
-  /** \brief Wall-clock seconds of "cells" and "stitching" in the last run. */
+  /** \brief Wall-clock seconds of "cells", "stitching" (drop and bands) and "repair"
+   * (cracks and the final fan cleanup) in the last run. */
   const std::vector<std::pair<std::string, double>>& getStageSeconds() const
   {
     return stage_seconds_;

@@ -156,12 +156,15 @@ TiledConsensusReconstruction<PointNT>::markBands(
   const std::vector<Eigen::Vector3f>& positions, double fraction,
   std::vector<std::uint8_t>& flags) const
 {
-  // A face's band holds points of its two cells and, at corners, of cells near it: test
-  // the points of every cell whose box comes within the band. O(n · cells near a face).
-  for (const TileFace& f : faces_) {
-    const double h = fraction * f.width;
-    for (std::uint32_t c = 0; c < cells_.size(); ++c) {
-      const TileCell& cell = cells_[c];
+  // A face's band holds points of its two cells and, at corners, of cells near it: each
+  // cell tests its points against every face whose band its box reaches. Cells share no
+  // point, so they run in parallel. O(n · faces near a cell).
+  const int nthreads = threads_ == 0 ? omp_get_max_threads() : static_cast<int>(threads_);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
+  for (std::ptrdiff_t c = 0; c < static_cast<std::ptrdiff_t>(cells_.size()); ++c) {
+    const TileCell& cell = cells_[c];
+    for (const TileFace& f : faces_) {
+      const double h = fraction * f.width;
       bool near = true;
       for (int a = 0; a < 3; ++a)
         near = near && cell.lo[a] <= f.hi[a] + h && cell.hi[a] >= f.lo[a] - h;
@@ -314,8 +317,12 @@ TiledConsensusReconstruction<PointNT>::dataHoleVertices(
   const std::vector<Triangles>& cell_tris) const
 {
   // Open vertices: on a boundary edge of their cell's mesh, or unused by it.
+  // Cells share no vertex: they run in parallel.
   std::vector<std::uint8_t> open(positions.size(), 1);
-  for (const Triangles& tris : cell_tris) {
+  const int nthreads = threads_ == 0 ? omp_get_max_threads() : static_cast<int>(threads_);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
+  for (std::ptrdiff_t c = 0; c < static_cast<std::ptrdiff_t>(cell_tris.size()); ++c) {
+    const Triangles& tris = cell_tris[c];
     std::vector<std::pair<VertexIndex, VertexIndex>> directed;
     directed.reserve(3 * tris.size());
     for (const Triangle& t : tris)
@@ -488,6 +495,9 @@ TiledConsensusReconstruction<PointNT>::run()
       chunks.push_back({f.lo.array() - f.width, f.hi.array() + f.width, &band_tris[fi]});
     }
   }
+  stage_seconds_.emplace_back("stitching", watch.getTimeSeconds());
+  watch.reset();
+
   // 4. Repair: where bands cross, a stitch can leave a crack it cannot close from its
   // side. Each pass un-meshes a neighbourhood of the remaining band cracks and meshes it
   // again, the crack now in the middle of the region, with everything around it as
@@ -506,7 +516,6 @@ TiledConsensusReconstruction<PointNT>::run()
                       Eigen::Vector3d::Constant(std::numeric_limits<double>::max()),
                       &repair_tris[pass]});
   }
-  stage_seconds_.emplace_back("stitching", watch.getTimeSeconds());
 
   // Output: kept cell triangles in cell order, then repairs, then band triangles in
   // face order.
@@ -541,6 +550,7 @@ TiledConsensusReconstruction<PointNT>::run()
     scores_.resize(keep.size());
     origins_.resize(keep.size());
   }
+  stage_seconds_.emplace_back("repair", watch.getTimeSeconds());
   for (TileCell& c : cells_) {
     c.points.clear();
     c.points.shrink_to_fit();
