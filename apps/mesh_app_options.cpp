@@ -285,8 +285,10 @@ parseMeshAppOptions(int argc, const char* const* argv, MeshAppOptions& o,
         o.color_by = ColorBy::Score;
       else if (value == "quality")
         o.color_by = ColorBy::Quality;
+      else if (value == "cell")
+        o.color_by = ColorBy::Cell;
       else {
-        error = bad(arg, value, "score or quality");
+        error = bad(arg, value, "score, quality or cell");
         return false;
       }
     } else if (arg == "--seed") {
@@ -361,6 +363,10 @@ validateMeshAppOptions(const MeshAppOptions& o, std::string& error)
   }
   if (o.method == Method::Bpa && o.color_by == ColorBy::Score) {
     error = "--color-by score needs --method consensus (plain BPA has no votes)";
+    return false;
+  }
+  if (o.method != Method::Tiled && o.color_by == ColorBy::Cell) {
+    error = "--color-by cell needs --method tiled (only tiles have cells)";
     return false;
   }
   if ((o.samples || !o.radii.empty()) && o.sampler != "bpa" && o.sampler != "both") {
@@ -439,9 +445,10 @@ Interpolating triangle mesh of a point cloud by consensus meshing (pcl_consensus
   --mls-radius R                 MLS search radius in cloud units (default 2.5 x the
                                  median 6th-neighbour distance)
   --report FILE.json             coverage, topology, quality, stage timings, peak memory
-  --color-by score|quality       per-face colours (red = 0 -> blue = 1) and the value as
+  --color-by score|quality|cell  per-face colours (red = 0 -> blue = 1) and the value as
                                  PLY face property 'quality' (score: votes / max votes;
-                                 quality: radius ratio)
+                                 quality: radius ratio; cell, --method tiled only: one
+                                 hue per cell, grey for the faces stitching added)
   --progress                     stage, percent and elapsed time on stderr
   --quiet                        no summary line, no notes
   --seed S                       recorded in the report; the current samplers are

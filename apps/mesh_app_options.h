@@ -36,7 +36,8 @@ enum class ColorBy
 {
   None,
   Score,
-  Quality
+  Quality,
+  Cell ///< --method tiled: the cell (or stitch) that made each face
 };
 
 /** Everything the command line sets; unset optionals keep the library defaults. */

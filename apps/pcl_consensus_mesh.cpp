@@ -38,10 +38,12 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <exception>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <new>
 #include <sstream>
@@ -232,13 +234,22 @@ denoiseMls(const MeshAppOptions& o, Cloud::Ptr& cloud, double& radius)
   return moved;
 }
 
-/** Per-face values for --color-by: f/max f, or the radius ratio. */
+/** Per-face values for --color-by: f/max f, the radius ratio, or a value per cell.
+ * Cells: neighbouring cells have consecutive indices, so the golden-ratio sequence
+ * spreads them over the hue range (adjacent cells get distinct colours); a face a stitch
+ * added (origin ≥ cells) gets NaN, which valueToColor() paints grey. */
 std::vector<float>
 faceValues(ColorBy by, const Cloud& cloud, const Triangles& tris,
-           const std::vector<float>& scores)
+           const std::vector<float>& scores, const std::vector<std::uint32_t>& origins,
+           std::size_t cells)
 {
   std::vector<float> v(tris.size(), 0.f);
-  if (by == ColorBy::Score) {
+  if (by == ColorBy::Cell) {
+    for (std::size_t f = 0; f < tris.size() && f < origins.size(); ++f)
+      v[f] = origins[f] < cells
+               ? static_cast<float>(std::fmod(0.618033988749895 * origins[f], 1.0))
+               : std::numeric_limits<float>::quiet_NaN();
+  } else if (by == ColorBy::Score) {
     float max_score = 0.f;
     for (float s : scores)
       max_score = std::max(max_score, s);
@@ -366,6 +377,8 @@ runApp(const MeshAppOptions& o)
   // ------------------------------------------------------------ mesh
   Triangles triangles;
   std::vector<float> scores;
+  std::vector<std::uint32_t> origins; // --method tiled: each face's cell (or stitch)
+  std::size_t cells = 0;
   std::size_t candidates = 0, samples = 0;
   if (o.method == Method::Bpa) {
     std::vector<double> radii = o.radii;
@@ -410,6 +423,8 @@ runApp(const MeshAppOptions& o)
     tiled.reconstruct(points, polygons);
     triangles = tiled.getTriangles();
     scores = tiled.getFaceScores();
+    origins = tiled.getTriangleOrigins();
+    cells = tiled.getCells().size();
     run.end();
     run.note("tiled: %zu cells, %zu faces stitched", tiled.getCells().size(),
              tiled.getFaces().size());
@@ -448,7 +463,7 @@ runApp(const MeshAppOptions& o)
   wo.ascii = o.ascii;
   std::vector<float> values;
   if (o.color_by != ColorBy::None) {
-    values = faceValues(o.color_by, *cloud, triangles, scores);
+    values = faceValues(o.color_by, *cloud, triangles, scores, origins, cells);
     wo.face_values = &values;
     wo.face_colors = true;
   }
@@ -489,9 +504,10 @@ runApp(const MeshAppOptions& o)
     std::ostringstream extra;
     extra << ",\n  \"run\": {\"input\": " << jsonString(o.input)
           << ", \"output\": " << jsonString(o.output) << ", \"method\": \""
-          << (o.method == Method::Bpa ? "bpa"
-              : from_meshes           ? "from-meshes"
-                                      : "consensus")
+          << (o.method == Method::Bpa     ? "bpa"
+              : o.method == Method::Tiled ? "tiled"
+              : from_meshes               ? "from-meshes"
+                                          : "consensus")
           << "\", \"points_in_file\": " << info.points_in_file
           << ", \"dropped_non_finite\": " << info.dropped_non_finite
           << ", \"normals\": " << jsonString(normals_how)

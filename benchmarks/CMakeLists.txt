@@ -18,3 +18,23 @@ if(PCL_CONSENSUS_BENCH_PEERS)
   target_link_libraries(bench_ball_pivoting PRIVATE Open3D::Open3D)
   target_compile_definitions(bench_ball_pivoting PRIVATE PCL_CONSENSUS_HAVE_OPEN3D)
 endif()
+
+# End-to-end comparison (README "How it compares"; benchmarks/compare.sh runs it). The
+# peers are optional and found only here: the library never depends on them.
+add_executable(bench_compare bench_compare.cpp bench_compare_open3d.cpp
+                             bench_compare_cgal.cpp)
+target_link_libraries(bench_compare PRIVATE pcl_consensus)
+pcl_consensus_set_warnings(bench_compare)
+if(PCL_CONSENSUS_BENCH_PEERS)
+  target_link_libraries(bench_compare PRIVATE Open3D::Open3D)
+  target_compile_definitions(bench_compare PRIVATE PCL_CONSENSUS_HAVE_OPEN3D)
+  find_package(CGAL QUIET)
+  if(CGAL_FOUND)
+    set_source_files_properties(bench_compare_cgal.cpp PROPERTIES
+      COMPILE_DEFINITIONS PCL_CONSENSUS_HAVE_CGAL)
+    target_link_libraries(bench_compare PRIVATE CGAL::CGAL)
+  else()
+    message(WARNING "PCL_CONSENSUS_BENCH_PEERS: CGAL not found (apt libcgal-dev); "
+                    "bench_compare runs without CGAL's advancing front")
+  endif()
+endif()

@@ -2,9 +2,10 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  *
- * One ball-pivoting pass, timed on the clean bunny (34,834 points) and on the merged real
- * scans (362,272 points), against Open3D's CreateFromPointCloudBallPivoting at the same
- * radius when built with -DPCL_CONSENSUS_BENCH_PEERS=ON. Not a test: it asserts nothing.
+ * BM_BallPivotingPass (items = points): one ball-pivoting pass, timed on the clean bunny
+ * (34,834 points) and on the merged real scans (362,272 points), against Open3D's
+ * CreateFromPointCloudBallPivoting at the same radius when built with
+ * -DPCL_CONSENSUS_BENCH_PEERS=ON. Not a test: it asserts nothing.
  *
  *   xz -dc ../shared/data/bunny_scans_362272_normals.ply.xz > /tmp/scans.ply
  *   bench_ball_pivoting [--scans /tmp/scans.ply] [--bunny-radius R] [--scans-radius R]
@@ -94,6 +95,8 @@ benchOurs(benchmark::State& state, Cloud::ConstPtr cloud, std::vector<double> ra
     bpa.reconstructTriangles(tris);
     benchmark::DoNotOptimize(tris.data());
   }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations())
+                          * static_cast<std::int64_t>(cloud->size()));
   setCounters(state, tris);
   writeMesh(*cloud, tris, "ours_" + name);
 }
@@ -109,6 +112,8 @@ benchOursPrebuilt(benchmark::State& state, Cloud::ConstPtr cloud, double radius)
     pcl_consensus::ballPivot(index, {radius}, pcl_consensus::BallPivotingOptions(), tris);
     benchmark::DoNotOptimize(tris.data());
   }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations())
+                          * static_cast<std::int64_t>(cloud->size()));
   state.counters["faces"] = static_cast<double>(tris.size());
 }
 
@@ -144,6 +149,8 @@ benchOpen3d(benchmark::State& state, Cloud::ConstPtr cloud, std::vector<double> 
     mesh = open3d::geometry::TriangleMesh::CreateFromPointCloudBallPivoting(pcd, radii);
     benchmark::DoNotOptimize(mesh.get());
   }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations())
+                          * static_cast<std::int64_t>(cloud->size()));
   // Open3D keeps the input points as its vertices, in order, so indices compare directly.
   Triangles tris;
   for (const auto& t : mesh->triangles_)
@@ -180,7 +187,7 @@ registerCloud(const std::string& name, Cloud::ConstPtr cloud, double radius,
               const std::vector<double>& multi, int iters)
 {
   const std::string suffix = "/" + name + "/" + radiiLabel({radius});
-  benchmark::RegisterBenchmark(("BallPivoting" + suffix).c_str(), benchOurs, cloud,
+  benchmark::RegisterBenchmark(("BM_BallPivotingPass" + suffix).c_str(), benchOurs, cloud,
                                std::vector<double>{radius}, name)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(iters);
@@ -190,7 +197,7 @@ registerCloud(const std::string& name, Cloud::ConstPtr cloud, double radius,
     ->Unit(benchmark::kMillisecond)
     ->Iterations(iters);
 #endif
-  benchmark::RegisterBenchmark(("BallPivotingPrebuiltIndex" + suffix).c_str(),
+  benchmark::RegisterBenchmark(("BM_BallPivotingPassPrebuiltIndex" + suffix).c_str(),
                                benchOursPrebuilt, cloud, radius)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(iters);

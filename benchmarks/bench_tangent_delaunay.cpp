@@ -198,6 +198,36 @@ BM_Sample(benchmark::State& state)
     = static_cast<double>(faces) / static_cast<double>(state.iterations());
 }
 
+/** BM_TangentDelaunaySeeds (items = seeds): one DEM + local Delaunay (+ filters) per
+ * seed, over 1,000 seeds spread evenly through the bunny per iteration; one thread. */
+void
+BM_TangentDelaunaySeeds(benchmark::State& state)
+{
+  static const Cloud::Ptr cloud = loadCloud(kData + "/bunny_34834_normals.ply");
+  if (!cloud) {
+    state.SkipWithError(
+      "bunny_34834_normals.ply not found in " PCL_CONSENSUS_TEST_DATA_DIR);
+    return;
+  }
+  TangentDelaunaySampler<pcl::PointNormal> tsd;
+  tsd.setK(static_cast<std::size_t>(state.range(0)));
+  tsd.setInputCloud(cloud);
+  tsd.prepare();
+  const std::size_t seeds = 1000, n = tsd.getNumberOfSamples();
+  Triangles out;
+  std::size_t faces = 0;
+  for (auto _ : state)
+    for (std::size_t s = 0; s < seeds; ++s) {
+      tsd.generateSample(s * n / seeds, out);
+      faces += out.size();
+    }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations())
+                          * static_cast<std::int64_t>(seeds));
+  state.counters["faces_per_seed"]
+    = static_cast<double>(faces)
+      / static_cast<double>(state.iterations() * static_cast<std::int64_t>(seeds));
+}
+
 /** The exponential map alone, and Delaunay2D alone on the map's coordinates. */
 void
 BM_MapAndDelaunay(benchmark::State& state)
@@ -241,6 +271,7 @@ BENCHMARK(BM_MapAndDelaunay)
   ->ArgNames({"k", "delaunay_only"})
   ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Sample)->Arg(200)->ArgName("k")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TangentDelaunaySeeds)->Arg(200)->ArgName("k")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ConsensusBunny)->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
 BENCHMARK(BM_ConsensusRetileZipper)
   ->Iterations(1)
