@@ -16,14 +16,16 @@
  *                         from the front view along −z (default 0,0)
  *   --focus X,Y,Z         focal point in mesh units (default: centre of the first mesh)
  *   --zoom Z              zoom factor after fitting the first mesh (default 1)
- *   --labels a,b,...      one caption per mesh
+ *   --labels "a;b;..."    one caption per mesh, separated by semicolons
  *   --edges               draw triangle edges (for close-ups)
+ *   --plain               one neutral colour even where the file has face colours
  *
  * Exit codes: 0 ok; 2 bad usage; 3 unreadable mesh.
  */
 #include <vtkActor.h>
 #include <vtkCamera.h>
 #include <vtkCellData.h>
+#include <vtkCoordinate.h>
 #include <vtkNew.h>
 #include <vtkPLYReader.h>
 #include <vtkPNGWriter.h>
@@ -57,6 +59,7 @@ struct RenderOptions
   double focus[3] = {0.0, 0.0, 0.0};
   std::vector<std::string> labels;
   bool edges = false;
+  bool plain = false; ///< ignore face colours: compare shapes, not scores
 };
 
 /** Parses "a,b,c" into exactly \a n numbers. */
@@ -83,7 +86,7 @@ usage(const char* why)
   std::fprintf(stderr,
                "pcl_consensus_render: %s\nusage: pcl_consensus_render MESH.ply "
                "[MESH2.ply ...] OUT.png [--size WxH] [--view AZ,EL] [--focus X,Y,Z] "
-               "[--zoom Z] [--labels a,b] [--edges]\n",
+               "[--zoom Z] [--labels \"a;b\"] [--edges] [--plain]\n",
                why);
   return 2;
 }
@@ -128,10 +131,12 @@ parse(int argc, char** argv, RenderOptions& o, std::string& error)
       o.zoom = v[0];
     } else if (a == "--labels" && has_value) {
       std::stringstream s(argv[++i]);
-      for (std::string label; std::getline(s, label, ',');)
+      for (std::string label; std::getline(s, label, ';');)
         o.labels.push_back(label);
     } else if (a == "--edges")
       o.edges = true;
+    else if (a == "--plain")
+      o.plain = true;
     else if (!a.empty() && a[0] == '-') {
       error = "unknown option " + a;
       return false;
@@ -155,7 +160,7 @@ parse(int argc, char** argv, RenderOptions& o, std::string& error)
 /** An actor for \a mesh: face colours as they are, flat shading from the face normals
  * (the file's vertex normals are dropped so that shading shows the triangles). */
 vtkSmartPointer<vtkActor>
-meshActor(vtkPolyData* mesh, bool edges)
+meshActor(vtkPolyData* mesh, bool edges, bool plain)
 {
   mesh->GetPointData()->SetNormals(nullptr);
   vtkNew<vtkPolyDataMapper> mapper;
@@ -163,7 +168,7 @@ meshActor(vtkPolyData* mesh, bool edges)
   vtkDataArray* rgb = mesh->GetCellData()->GetScalars();
   if (!rgb)
     rgb = mesh->GetCellData()->GetArray("RGB");
-  if (rgb && rgb->GetNumberOfComponents() >= 3) {
+  if (!plain && rgb && rgb->GetNumberOfComponents() >= 3) {
     mesh->GetCellData()->SetScalars(rgb);
     mapper->SetScalarModeToUseCellData();
     mapper->SetColorModeToDirectScalars();
@@ -222,14 +227,18 @@ main(int argc, char** argv)
     renderer->SetViewport(static_cast<double>(i) / n, 0.0, static_cast<double>(i + 1) / n,
                           1.0);
     renderer->SetBackground(1.0, 1.0, 1.0);
-    renderer->AddActor(meshActor(mesh, o.edges));
+    renderer->AddActor(meshActor(mesh, o.edges, o.plain));
     renderer->SetActiveCamera(camera); // one camera: the same region in every viewport
     if (!o.labels.empty()) {
       vtkNew<vtkTextActor> text;
       text->SetInput(o.labels[static_cast<std::size_t>(i)].c_str());
       text->GetTextProperty()->SetFontSize(std::max(12, o.height / 28));
       text->GetTextProperty()->SetColor(0.1, 0.1, 0.1);
-      text->SetDisplayPosition(10, 10);
+      text->GetTextProperty()->SetBackgroundColor(1.0, 1.0, 1.0);
+      text->GetTextProperty()->SetBackgroundOpacity(0.8);
+      // Viewport coordinates: display ones would all land in the first viewport.
+      text->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+      text->GetPositionCoordinate()->SetValue(0.02, 0.02);
       renderer->AddActor2D(text);
     }
     window->AddRenderer(renderer);
@@ -263,6 +272,7 @@ main(int argc, char** argv)
   grab->Update();
   vtkNew<vtkPNGWriter> png;
   png->SetFileName(o.output.c_str());
+  png->SetCompressionLevel(9); // README pictures: smallest file, speed is irrelevant
   png->SetInputConnection(grab->GetOutputPort());
   png->Write();
   if (png->GetErrorCode() != 0 || !std::filesystem::exists(o.output)) {

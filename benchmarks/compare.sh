@@ -14,14 +14,15 @@
 #    same settings on the bunny (every mesh measure; times and memory excepted).
 #
 # Environment: BUILD (default build-compare), OUT (default $BUILD/compare), DATA
-# (default ../shared/data), SCANS (default /tmp/scans.ply), CLOUDS (override the cloud
+# (default ../shared/data), SCANS (default /tmp/bunny_scans_362272_normals.ply), CLOUDS
+# (override the cloud
 # list), JOBS (default 2). The 362k scans take ~5 minutes on 2 cores.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${BUILD:-$ROOT/build-compare}
 OUT=${OUT:-$BUILD/compare}
 DATA=${DATA:-$ROOT/../shared/data}
-SCANS=${SCANS:-/tmp/scans.ply}
+SCANS=${SCANS:-/tmp/bunny_scans_362272_normals.ply}
 JOBS=${JOBS:-2}
 BUNNY=$DATA/bunny_34834_normals.ply
 
