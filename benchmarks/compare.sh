@@ -15,8 +15,8 @@
 #
 # Environment: BUILD (default build-compare), OUT (default $BUILD/compare), DATA
 # (default ../shared/data), SCANS (default /tmp/bunny_scans_362272_normals.ply), CLOUDS
-# (override the cloud
-# list), JOBS (default 2). The 362k scans take ~5 minutes on 2 cores.
+# (override the cloud list; the app check needs the bunny in it), JOBS (default 2). The
+# whole run takes ~6 minutes on 2 cores; docs/images/render.sh then makes the pictures.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${BUILD:-$ROOT/build-compare}

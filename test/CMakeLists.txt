@@ -78,3 +78,17 @@ if(TARGET pcl_consensus_mesh AND TARGET pcl_consensus_report)
       SKIP_REGULAR_EXPRESSION "SKIPPED:")
   endforeach()
 endif()
+
+# pcl_consensus_render: usage errors need no display; the picture itself is rendered only
+# under xvfb-run (Debian's xvfb), else the test says SKIPPED.
+if(TARGET pcl_consensus_render AND TARGET pcl_consensus_mesh)
+  find_program(PCL_CONSENSUS_XVFB_RUN xvfb-run)
+  add_test(NAME app_render
+    COMMAND ${CMAKE_COMMAND} -DRENDER=$<TARGET_FILE:pcl_consensus_render>
+            -DAPP=$<TARGET_FILE:pcl_consensus_mesh> -DXVFB_RUN=${PCL_CONSENSUS_XVFB_RUN}
+            -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/data/bunny_8709_normals.ply
+            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/app_render_work
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/app/render_case.cmake)
+  set_tests_properties(app_render PROPERTIES TIMEOUT 120
+    SKIP_REGULAR_EXPRESSION "SKIPPED:")
+endif()
