@@ -190,17 +190,20 @@ registerCloud(const std::string& name, Cloud::ConstPtr cloud, double radius,
   benchmark::RegisterBenchmark(("BM_BallPivotingPass" + suffix).c_str(), benchOurs, cloud,
                                std::vector<double>{radius}, name)
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(iters);
+    ->Iterations(iters)
+    ->UseRealTime(); // OpenMP inside: items/s from wall time, not the main thread's CPU
 #ifdef PCL_CONSENSUS_HAVE_OPEN3D
   benchmark::RegisterBenchmark(("Open3D" + suffix).c_str(), benchOpen3d, cloud,
                                std::vector<double>{radius}, name)
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(iters);
+    ->Iterations(iters)
+    ->UseRealTime(); // OpenMP inside: items/s from wall time, not the main thread's CPU
 #endif
   benchmark::RegisterBenchmark(("BM_BallPivotingPassPrebuiltIndex" + suffix).c_str(),
                                benchOursPrebuilt, cloud, radius)
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(iters);
+    ->Iterations(iters)
+    ->UseRealTime(); // OpenMP inside: items/s from wall time, not the main thread's CPU
   if (!multi.empty()) {
     // Multi-radius passes: Open3D re-pivots the border but seeds no new patches at the
     // larger radii, so regions the first ball misses stay empty there.
@@ -208,12 +211,14 @@ registerCloud(const std::string& name, Cloud::ConstPtr cloud, double radius,
     benchmark::RegisterBenchmark(("BallPivotingMulti" + msuffix).c_str(), benchOurs,
                                  cloud, multi, name + "_multi")
       ->Unit(benchmark::kMillisecond)
-      ->Iterations(iters);
+      ->Iterations(iters)
+      ->UseRealTime();
 #ifdef PCL_CONSENSUS_HAVE_OPEN3D
     benchmark::RegisterBenchmark(("Open3DMulti" + msuffix).c_str(), benchOpen3d, cloud,
                                  multi, name + "_multi")
       ->Unit(benchmark::kMillisecond)
-      ->Iterations(iters);
+      ->Iterations(iters)
+      ->UseRealTime();
 #endif
   }
   benchmark::RegisterBenchmark(("BallPivotingSampler10/" + name).c_str(), benchSweep,

@@ -180,19 +180,28 @@ timed(MethodOutput& out, F&& f)
 // Each mirrors pcl_consensus_mesh's defaults for the same --method/--sampler (see
 // configureConsensus() and runApp() in apps/pcl_consensus_mesh.cpp).
 
+/** Runs a (tiled) consensus reconstruction as the app does: all threads, the
+ * (points, polygons) overload, triangles and scores from the getters. */
+template <typename Reconstruction>
+void
+runReconstruction(Reconstruction& r, const Cloud::ConstPtr& cloud, MethodOutput& out)
+{
+  r.setNumberOfThreads(0);
+  r.setInputCloud(cloud);
+  Cloud points;
+  std::vector<pcl::Vertices> polygons;
+  timed(out, [&] { r.reconstruct(points, polygons); });
+  out.triangles = r.getTriangles();
+  out.scores = r.getFaceScores();
+}
+
 template <typename MakeSampler>
 bool
 runConsensus(const Cloud::ConstPtr& cloud, MethodOutput& out, MakeSampler make)
 {
   ConsensusReconstruction<pcl::PointNormal> cr;
   cr.addSampler(make());
-  cr.setNumberOfThreads(0);
-  cr.setInputCloud(cloud);
-  Cloud points;
-  std::vector<pcl::Vertices> polygons;
-  timed(out, [&] { cr.reconstruct(points, polygons); });
-  out.triangles = cr.getTriangles();
-  out.scores = cr.getFaceScores();
+  runReconstruction(cr, cloud, out);
   out.settings = std::to_string(cr.getVotes().getNumberOfSamples()) + " samples";
   return true;
 }
@@ -206,13 +215,7 @@ runTiled(const Cloud::ConstPtr& cloud, const Spacing&, MethodOutput& out)
     cell->addSampler(std::make_shared<BallPivotingSampler<pcl::PointNormal>>());
     return cell;
   });
-  tiled.setNumberOfThreads(0);
-  tiled.setInputCloud(cloud);
-  Cloud points;
-  std::vector<pcl::Vertices> polygons;
-  timed(out, [&] { tiled.reconstruct(points, polygons); });
-  out.triangles = tiled.getTriangles();
-  out.scores = tiled.getFaceScores();
+  runReconstruction(tiled, cloud, out);
   out.settings = std::to_string(tiled.getCells().size()) + " cells";
   return true;
 }

@@ -271,7 +271,11 @@ BENCHMARK(BM_MapAndDelaunay)
   ->ArgNames({"k", "delaunay_only"})
   ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Sample)->Arg(200)->ArgName("k")->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_TangentDelaunaySeeds)->Arg(200)->ArgName("k")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TangentDelaunaySeeds)
+  ->Arg(200)
+  ->ArgName("k")
+  ->UseRealTime()
+  ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ConsensusBunny)->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
 BENCHMARK(BM_ConsensusRetileZipper)
   ->Iterations(1)
