@@ -15,7 +15,7 @@ endfunction()
 
 expect(2 "need at least one MESH.ply" "${RENDER}")
 expect(2 "'3' for --size" "${RENDER}" a.ply b.png --size 3)
-expect(2 "--labels needs one label per mesh" "${RENDER}" a.ply b.png --labels "x;y")
+expect(2 "--labels needs one label per mesh" "${RENDER}" a.ply c.ply b.png --labels x)
 expect(2 "unknown option --bogus" "${RENDER}" a.ply b.png --bogus)
 
 if(NOT XVFB_RUN)
@@ -25,9 +25,15 @@ endif()
 expect(0 "" "${APP}" "${EXAMPLE}" "${WORK}/m.ply" --samples 3 --color-by score --quiet)
 expect(3 "does not exist" "${XVFB_RUN}" -a "${RENDER}" "${WORK}/none.ply" "${WORK}/x.png")
 expect(0 "" "${XVFB_RUN}" -a "${RENDER}" "${WORK}/m.ply" "${WORK}/m.ply" "${WORK}/m.png"
-       --size 64x48 --view 30,10 --zoom 1.2 --labels "a;b")
+       --size 64x48 --view 30,10 --zoom 1.2)
+expect(0 "" "${XVFB_RUN}" -a "${RENDER}" "${WORK}/m.ply" "${WORK}/one.png" --size 32x32
+       --labels caption --plain --edges)
 file(READ "${WORK}/m.png" head LIMIT 24 HEX)
 # PNG signature, then the IHDR chunk: width 128 (two 64-pixel viewports), height 48.
 if(NOT head MATCHES "^89504e470d0a1a0a0000000d494844520000008000000030$")
   message(FATAL_ERROR "m.png is not a 128x48 PNG: ${head}")
+endif()
+file(READ "${WORK}/one.png" head LIMIT 24 HEX)
+if(NOT head MATCHES "^89504e470d0a1a0a0000000d494844520000002000000020$")
+  message(FATAL_ERROR "one.png is not a 32x32 PNG: ${head}")
 endif()
