@@ -13,6 +13,7 @@ DATA=${DATA:-$ROOT/../shared/data}
 IMAGES=$ROOT/docs/images
 MESHES=$OUT/meshes
 STEM=bunny_scans_362272_normals
+cmake --build "$BUILD" -j"${JOBS:-2}" --target pcl_consensus_render pcl_consensus_mesh
 RENDER=("$BUILD/apps/pcl_consensus_render")
 [ -n "${DISPLAY:-}" ] || RENDER=(xvfb-run -a "${RENDER[@]}")
 
