@@ -6,6 +6,7 @@ option(PCL_CONSENSUS_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PCL_CONSENSUS_BUILD_APPS "Build the command-line applications" ON)
 option(PCL_CONSENSUS_BUILD_EXAMPLES "Build the example programs" ON)
 option(PCL_CONSENSUS_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
+option(PCL_CONSENSUS_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 set(PCL_CONSENSUS_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -74,6 +75,9 @@ if(PCL_CONSENSUS_BUILD_TESTS)
 endif()
 if(PCL_CONSENSUS_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(PCL_CONSENSUS_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 # ---------------------------------------------------------------- install

@@ -3,6 +3,7 @@
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl_consensus/neighbour_graph.h>
+#include <pcl_consensus/parallel.h>
 
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
@@ -44,7 +45,7 @@ NeighbourGraph::build(const std::vector<Eigen::Vector3f>& points, unsigned k,
     // One slot per (point, neighbour): each pair stored as (min, max) so that the
     // symmetrisation is one sort + unique.
     std::vector<std::uint64_t> pairs(n * kk, std::numeric_limits<std::uint64_t>::max());
-    const int nthreads = threads == 0 ? omp_get_max_threads() : static_cast<int>(threads);
+    const int nthreads = threadCount(threads, n);
 #pragma omp parallel num_threads(nthreads)
     {
       pcl::Indices found;

@@ -3,6 +3,7 @@
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl_consensus/normal_orientation.h>
+#include <pcl_consensus/parallel.h>
 
 #include <pcl/common/io.h>
 #include <pcl/common/point_tests.h>
@@ -235,7 +236,7 @@ estimateNormals(pcl::PointCloud<pcl::PointNormal>& cloud, unsigned k, unsigned t
     pcl::PointCloud<pcl::PointXYZ>::Ptr xyz(new pcl::PointCloud<pcl::PointXYZ>);
     pcl::copyPointCloud(cloud, *xyz);
     pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(
-      threads == 0 ? static_cast<unsigned>(omp_get_max_threads()) : threads);
+      static_cast<unsigned>(threadCount(threads, cloud.size())));
     ne.setInputCloud(xyz);
     ne.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(
       new pcl::search::KdTree<pcl::PointXYZ>(false)));

@@ -41,6 +41,8 @@ pcl_consensus_add_test(test_exponential_map)
 pcl_consensus_add_test(test_delaunay_2d)
 pcl_consensus_add_test(test_tangent_delaunay_sampler)
 pcl_consensus_add_test(test_reconstruction_sampler)
+# Bad-input battery (issue 8): a hang fails through the timeout, not by waiting forever.
+pcl_consensus_add_test(test_robustness TIMEOUT 300 LABELS robustness)
 
 # The installed package works from an outside project (find_package + imported target).
 add_test(NAME install_consumer
@@ -77,4 +79,28 @@ if(TARGET pcl_consensus_mesh AND TARGET pcl_consensus_report)
     set_tests_properties(app_mesh_${case} PROPERTIES TIMEOUT 600
       SKIP_REGULAR_EXPRESSION "SKIPPED:")
   endforeach()
+endif()
+
+# pcl_consensus_mesh on bad inputs and parameters (exit codes, one-line messages, every
+# written mesh checked by the independent meshcheck.py), and byte-identical output over
+# runs and thread counts for every method.
+set(PCL_CONSENSUS_MESHCHECK "${PROJECT_SOURCE_DIR}/../shared/tools/meshcheck.py"
+    CACHE FILEPATH "Independent mesh checker (shared/tools/meshcheck.py)")
+find_package(Python3 COMPONENTS Interpreter)
+if(TARGET pcl_consensus_mesh AND Python3_Interpreter_FOUND)
+  foreach(mode battery determinism)
+    add_test(NAME app_${mode}
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/app/app_battery.py ${mode}
+              --app $<TARGET_FILE:pcl_consensus_mesh> --data ${PCL_CONSENSUS_TEST_DATA_DIR}
+              --checker ${PCL_CONSENSUS_MESHCHECK} --work ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(app_${mode} PROPERTIES TIMEOUT 900 LABELS robustness
+      SKIP_REGULAR_EXPRESSION "SKIPPED:")
+  endforeach()
+endif()
+
+# Sanitized builds stop at the first report, with a stack trace for UBSan too.
+if(PCL_CONSENSUS_SANITIZE)
+  get_property(pcl_consensus_tests DIRECTORY PROPERTY TESTS)
+  set_tests_properties(${pcl_consensus_tests} PROPERTIES ENVIRONMENT
+    "ASAN_OPTIONS=halt_on_error=1:abort_on_error=0:detect_leaks=1;UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
 endif()

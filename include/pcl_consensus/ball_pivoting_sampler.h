@@ -46,7 +46,12 @@ public:
     quadratic  ///< r_i = r_min + (r_max − r_min)·t_i²
   };
 
-  /** \brief Number of radii (= samples) when they are derived. Default 10; ≥ 1. */
+  /** \brief Largest number of derived radii: each is a full BPA run, so more is a
+   * mistake (and SIZE_MAX would not even fit in memory). */
+  static constexpr std::size_t kMaxNumberOfRadii = 100000;
+
+  /** \brief Number of radii (= samples) when they are derived. Default 10; in [1,
+   * kMaxNumberOfRadii], prepare() fails otherwise. */
   void setNumberOfRadii(std::size_t n) { num_radii_ = n; }
   std::size_t getNumberOfRadii() const { return num_radii_; }
 

@@ -110,9 +110,14 @@ protected:
   using pcl::SurfaceReconstruction<PointNT>::check_tree_;
 
 private:
-  /** \brief Sample, vote, extract; fills triangles_ and scores_. False after a PCL_ERROR.
+  /** \brief Sample, vote, extract; fills triangles_ and scores_. False after a PCL_ERROR,
+   * with empty results; no exception escapes (the PCL API reports errors, it does not
+   * throw).
    */
   bool run();
+
+  /** \brief The stages of run(); may throw (std::bad_alloc from a sampler). */
+  bool runStages();
 
   std::vector<SamplerPtr> samplers_;
   ConsensusExtractor extractor_;

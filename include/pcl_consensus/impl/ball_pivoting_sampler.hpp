@@ -97,12 +97,13 @@ BallPivotingSampler<PointNT>::prepare()
       "got [%g, %g].\n",
       getClassName().c_str(), range_min_, range_max_);
     return false;
-  } else if (num_radii_ == 0 || k_ == 0 || !(percentile_lo_ >= 0.0)
-             || !(percentile_hi_ <= 1.0) || !(percentile_lo_ <= percentile_hi_)
-             || !(min_scale_ > 0.0) || !(max_scale_ > 0.0)) {
-    PCL_ERROR("[pcl_consensus::%s::prepare] Need N >= 1, k >= 1, 0 <= lo <= hi <= 1 and "
-              "positive scales.\n",
-              getClassName().c_str());
+  } else if (num_radii_ == 0 || num_radii_ > kMaxNumberOfRadii || k_ == 0
+             || !(percentile_lo_ >= 0.0) || !(percentile_hi_ <= 1.0)
+             || !(percentile_lo_ <= percentile_hi_) || !(min_scale_ > 0.0)
+             || !(max_scale_ > 0.0)) {
+    PCL_ERROR("[pcl_consensus::%s::prepare] Need 1 <= N <= %zu, k >= 1, 0 <= lo <= hi "
+              "<= 1 and positive scales (got N %zu, k %u).\n",
+              getClassName().c_str(), kMaxNumberOfRadii, num_radii_, k_);
     return false;
   }
   if (!(options_.max_normal_angle > 0.0 && options_.max_normal_angle <= M_PI)) {

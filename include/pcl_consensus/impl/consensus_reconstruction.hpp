@@ -13,6 +13,7 @@
 #include <pcl/console/print.h>
 
 #include <algorithm>
+#include <exception>
 
 namespace pcl_consensus {
 
@@ -26,6 +27,25 @@ template <typename PointNT> ConsensusReconstruction<PointNT>::ConsensusReconstru
 template <typename PointNT>
 bool
 ConsensusReconstruction<PointNT>::run()
+{
+  try {
+    return runStages();
+  } catch (const std::exception& e) {
+    // Out of memory on a huge cloud, or a sampler's own failure: report, leave no
+    // half-made result behind.
+    PCL_ERROR("[pcl_consensus::%s::reconstruct] %s; no mesh.\n", getClassName().c_str(),
+              e.what());
+  }
+  extractor_.setFilter(TriangleFilter::Ptr());
+  votes_.clear();
+  triangles_.clear();
+  scores_.clear();
+  return false;
+}
+
+template <typename PointNT>
+bool
+ConsensusReconstruction<PointNT>::runStages()
 {
   votes_.clear();
   triangles_.clear();

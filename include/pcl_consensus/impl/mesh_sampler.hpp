@@ -5,6 +5,7 @@
 #pragma once
 
 #include <pcl_consensus/mesh_sampler.h>
+#include <pcl_consensus/parallel.h>
 
 #include <omp.h>
 
@@ -17,7 +18,7 @@ MeshSampler<PointT>::vote(TriangleVotes& votes, unsigned threads)
   if (!prepare())
     return false;
   const std::size_t n = getNumberOfSamples();
-  const int nthreads = threads == 0 ? omp_get_max_threads() : static_cast<int>(threads);
+  const int nthreads = threadCount(threads, n);
   // One table per thread; merged below in thread order. The candidate order depends only
   // on counts and keys, so the result is the same for any thread count.
   std::vector<TriangleVotes> local(static_cast<std::size_t>(nthreads));
