@@ -18,9 +18,9 @@ function(pcl_consensus_add_test name)
     set(ARG_TIMEOUT 600)
   endif()
   set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT})
-  if(ARG_LABELS)
-    set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}")
-  endif()
+  # "unit": the GoogleTest suites (what the sanitizer stage runs), plus any label given.
+  set(labels unit ${ARG_LABELS})
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}")
 endfunction()
 
 pcl_consensus_add_test(test_triangle)
