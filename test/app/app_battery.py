@@ -81,34 +81,47 @@ class Runner:
         self.failures, self.ran, self.skipped = [], 0, []
 
     def run(self, name, inp, allowed, *opts, out='o.ply'):
-        """Runs the app on \a inp; checks exit code, message and mesh. Returns rc."""
+        """Runs the app on \a inp; checks exit code, messages and mesh. Returns rc."""
         out_path = out if os.path.isabs(out) else os.path.join(self.work, name + '_' + out)
+        out_path = out_path.replace(' ', '_')
+        rc, err, cmd = self.launch(name, inp, out_path, opts)
+        if rc is None or rc < 0 or rc >= 128 or rc not in allowed:
+            if rc is not None and (rc < 0 or rc >= 128):
+                self.fail(name, 'killed by a signal (rc %d)\n%s' % (rc, err[-2000:]), cmd)
+            elif rc is not None:
+                self.fail(name, 'exit %d, expected one of %s; stderr: %s'
+                          % (rc, allowed, err), cmd)
+            return rc
+        # Everything on stderr is the app's own (no raw library output).
+        stray = [l for l in err.splitlines() if not l.startswith('pcl_consensus_mesh: ')]
+        if stray:
+            self.fail(name, 'stderr lines not from the app: %s' % stray[:3], cmd)
+        if rc != 0:
+            if os.path.exists(out_path):
+                self.fail(name, 'exit %d but OUTPUT was written' % rc, cmd)
+            # The error itself is one line (--quiet drops the notes).
+            qrc, qerr, qcmd = self.launch(name, inp, out_path, opts + ('--quiet',))
+            if qrc != rc or qerr.count('\n') != 1 or not qerr.endswith('\n'):
+                self.fail(name, '--quiet: exit %s, expected %d with a one-line message, '
+                          'got:\n%s' % (qrc, rc, qerr), qcmd)
+        else:
+            self.check_mesh(name, out_path, cmd)
+        print('%-36s exit %d %s' % (name, rc, err.strip().splitlines()[-1][:110]
+                                    if rc and err.strip() else ''))
+        return rc
+
+    def launch(self, name, inp, out_path, opts):
+        """One run of the app: (exit code or None on a timeout, stderr, command)."""
         if os.path.exists(out_path):
             os.remove(out_path)
-        cmd = [self.app, inp, out_path, '--quiet'] + list(opts)
+        cmd = [self.app, inp, out_path] + list(opts)
         self.ran += 1
         try:
             p = subprocess.run(cmd, capture_output=True, timeout=TIMEOUT)
         except subprocess.TimeoutExpired:
             self.fail(name, 'no exit within %d s (hang?)' % TIMEOUT, cmd)
-            return None
-        rc, err = p.returncode, p.stderr.decode(errors='replace')
-        if rc < 0 or rc >= 128:
-            self.fail(name, 'killed by a signal (rc %d)\n%s' % (rc, err[-2000:]), cmd)
-            return rc
-        if rc not in allowed:
-            self.fail(name, 'exit %d, expected one of %s; stderr: %s' % (rc, allowed, err),
-                      cmd)
-            return rc
-        if rc != 0:
-            if err.count('\n') != 1 or not err.endswith('\n'):
-                self.fail(name, 'expected a one-line message, got:\n%s' % err, cmd)
-            if os.path.exists(out_path):
-                self.fail(name, 'exit %d but OUTPUT was written' % rc, cmd)
-        else:
-            self.check_mesh(name, out_path, cmd)
-        print('%-34s exit %d %s' % (name, rc, err.strip()[:100] if rc else ''))
-        return rc
+            return None, '', cmd
+        return p.returncode, p.stderr.decode(errors='replace'), cmd
 
     def check_mesh(self, name, mesh, cmd):
         p = subprocess.run([sys.executable, self.checker, mesh], capture_output=True,
