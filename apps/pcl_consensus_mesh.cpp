@@ -527,8 +527,10 @@ runApp(const MeshAppOptions& o)
 int
 main(int argc, char** argv)
 {
-  // Library messages are kept to errors; our own one-line messages say what failed.
-  pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
+  // Library messages are silenced: every failure becomes one of our own one-line
+  // messages (exit 2/3/4), and a library PCL_ERROR beside it would make it two (e.g. a
+  // sampler that finds no usable point before "no mesh produced").
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   MeshAppOptions options;
   std::string error;
   if (!parseMeshAppOptions(argc, argv, options, error)) {
@@ -543,8 +545,6 @@ main(int argc, char** argv)
     std::fprintf(stderr, "%s: %s\n", g_argv0, error.c_str());
     return 2;
   }
-  if (options.quiet)
-    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   try {
     return runApp(options);
   } catch (const Failure& f) {
