@@ -42,7 +42,13 @@ pcl_consensus_add_test(test_delaunay_2d)
 pcl_consensus_add_test(test_tangent_delaunay_sampler)
 pcl_consensus_add_test(test_reconstruction_sampler)
 # Bad-input battery (issue 8): a hang fails through the timeout, not by waiting forever.
+# The tiled cases are their own ctest entry, so their outcome is seen apart.
 pcl_consensus_add_test(test_robustness TIMEOUT 300 LABELS robustness)
+set_tests_properties(test_robustness PROPERTIES
+  ENVIRONMENT "GTEST_FILTER=-RobustnessTiled.*")
+add_test(NAME test_robustness_tiled COMMAND test_robustness
+         --gtest_filter=RobustnessTiled.*)
+set_tests_properties(test_robustness_tiled PROPERTIES TIMEOUT 300 LABELS "unit;robustness")
 
 # The installed package works from an outside project (find_package + imported target).
 add_test(NAME install_consumer
@@ -86,11 +92,16 @@ endif()
 # runs and thread counts for every method.
 set(PCL_CONSENSUS_MESHCHECK "${PROJECT_SOURCE_DIR}/../shared/tools/meshcheck.py"
     CACHE FILEPATH "Independent mesh checker (shared/tools/meshcheck.py)")
-find_package(Python3 COMPONENTS Interpreter)
-if(TARGET pcl_consensus_mesh AND Python3_Interpreter_FOUND)
+# The system python3: its numpy/scipy are the apt packages of the Quick start (a python3
+# earlier on PATH, e.g. pyenv's, may have none).
+find_program(PCL_CONSENSUS_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT PCL_CONSENSUS_PYTHON3)
+  find_program(PCL_CONSENSUS_PYTHON3 NAMES python3)
+endif()
+if(TARGET pcl_consensus_mesh AND PCL_CONSENSUS_PYTHON3)
   foreach(mode battery determinism)
     add_test(NAME app_${mode}
-      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/app/app_battery.py ${mode}
+      COMMAND ${PCL_CONSENSUS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/app/app_battery.py ${mode}
               --app $<TARGET_FILE:pcl_consensus_mesh> --data ${PCL_CONSENSUS_TEST_DATA_DIR}
               --checker ${PCL_CONSENSUS_MESHCHECK} --work ${CMAKE_CURRENT_BINARY_DIR})
     set_tests_properties(app_${mode} PROPERTIES TIMEOUT 900 LABELS robustness
@@ -101,6 +112,7 @@ endif()
 # Sanitized builds stop at the first report, with a stack trace for UBSan too.
 if(PCL_CONSENSUS_SANITIZE)
   get_property(pcl_consensus_tests DIRECTORY PROPERTY TESTS)
-  set_tests_properties(${pcl_consensus_tests} PROPERTIES ENVIRONMENT
-    "ASAN_OPTIONS=halt_on_error=1:abort_on_error=0:detect_leaks=1;UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
+  set_property(TEST ${pcl_consensus_tests} APPEND PROPERTY ENVIRONMENT
+    "ASAN_OPTIONS=halt_on_error=1:detect_leaks=1"
+    "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
 endif()

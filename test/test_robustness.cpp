@@ -197,11 +197,13 @@ battery(const std::string& name, const Cloud::Ptr& cloud, const Params& p,
   }
 }
 
-/** Expected-empty cases: every path, tiled included, gives no face. */
+/** Expected-empty cases: every untiled path (or those of \a paths) gives no face. */
 void
-expectEmptyEverywhere(const std::string& name, const Cloud::Ptr& cloud, const Params& p)
+expectEmptyEverywhere(const std::string& name, const Cloud::Ptr& cloud, const Params& p,
+                      std::vector<Path> paths
+                      = {std::begin(kUntiled), std::end(kUntiled)})
 {
-  for (Path path : kUntiled) {
+  for (Path path : paths) {
     Params q = p;
     if (q.radii.empty())
       q.radii = {0.1};
@@ -410,11 +412,14 @@ TEST(RobustnessParams, BadRadii)
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
   for (double r : {-1.0, 0.0, nan, inf, -inf}) {
+    // Every path that uses radii fails as a whole (tangent Delaunay alone has none).
+    const std::vector<Path> with_radii
+      = {Path::ConsensusBpa, Path::ConsensusBoth, Path::Bpa};
     Params p;
     p.radii = {r};
-    expectEmptyEverywhere("radius " + std::to_string(r), c, p);
+    expectEmptyEverywhere("radius " + std::to_string(r), c, p, with_radii);
     p.radii = {0.2, r};
-    expectEmptyEverywhere("radii {0.2, " + std::to_string(r) + "}", c, p);
+    expectEmptyEverywhere("radii {0.2, " + std::to_string(r) + "}", c, p, with_radii);
   }
   // Absurdly large but finite: one ball spans the cloud; a valid (maybe empty) mesh.
   for (double r : {1e6, 1e30, 1e300}) {
@@ -572,11 +577,30 @@ TEST(RobustnessClouds, OrganizedKinectFrame)
 
 // Tiled reconstruction over the same cases (kept apart: its code is changed elsewhere,
 // so a failure here names the tiled class alone).
+// Each case runs in a child process (a gtest death test, "threadsafe" style: re-executed,
+// not forked under live OpenMP threads), so that one crash fails its own case and the
+// others still run: the child exits 0 only when the mesh is empty or valid.
+bool
+tiledValid(const Cloud::Ptr& cloud, const Params& p)
+{
+  const Outcome o = reconstructWith(Path::Tiled, cloud, p);
+  for (const Triangle& t : o.triangles)
+    for (VertexIndex v : t.v)
+      if (v >= o.cloud_size)
+        return false;
+  const test::TopologyCounts c = test::countTopology(o.triangles);
+  return c.degenerate_faces + c.nonmanifold_edges + c.nonmanifold_vertices
+           + c.same_direction_pairs
+         == 0;
+}
+
 TEST(RobustnessTiled, BadCloudsAndParameters)
 {
   const auto check
     = [](const std::string& name, const Cloud::Ptr& cloud, const Params& p) {
-        expectValid(reconstructWith(Path::Tiled, cloud, p), name + " / tiled");
+        EXPECT_EXIT(std::_Exit(tiledValid(cloud, p) ? 0 : 1),
+                    ::testing::ExitedWithCode(0), "")
+          << name << " / tiled: crashed or gave an invalid mesh";
       };
   check("0 points", Cloud::Ptr(new Cloud), Params{});
   Cloud::Ptr three(new Cloud);
@@ -623,6 +647,20 @@ TEST(RobustnessTiled, BadCloudsAndParameters)
   Params huge_cells;
   huge_cells.tile_points = std::numeric_limits<std::size_t>::max();
   check("unbounded cells", smallSphere(), huge_cells);
+}
+
+// No input set at all: an error and an empty mesh. Run in a child process, so that a
+// crash fails this test instead of ending the whole battery.
+TEST(RobustnessTiled, NoInputSet)
+{
+  EXPECT_EXIT(
+    {
+      TiledConsensusReconstruction<pcl::PointNormal> tiled;
+      pcl::PolygonMesh mesh;
+      tiled.reconstruct(mesh);
+      std::_Exit(mesh.polygons.empty() ? 0 : 1);
+    },
+    ::testing::ExitedWithCode(0), "");
 }
 
 // ---------------------------------------------------------------- readers
@@ -775,5 +813,6 @@ main(int argc, char** argv)
   // The battery provokes every error path on purpose; their messages are noise here.
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   ::testing::InitGoogleTest(&argc, argv);
+  ::testing::GTEST_FLAG(death_test_style) = "threadsafe";
   return RUN_ALL_TESTS();
 }

@@ -90,6 +90,11 @@ public:
   /** \brief Statistics of the last extraction. */
   const ExtractionStats& getExtractionStats() const { return extractor_.getStats(); }
 
+  /** \brief Same as the base class, plus a PCL_ERROR and an empty output instead of a
+   * crash when no input is set (PCL's reconstruct() reads the input's header first). */
+  void reconstruct(pcl::PolygonMesh& output) override;
+  void reconstruct(PointCloud& points, std::vector<pcl::Vertices>& polygons) override;
+
   /** \brief Wall-clock seconds of each stage of the last run ("sampling", "extraction").
    */
   const std::vector<std::pair<std::string, double>>& getStageSeconds() const
@@ -118,6 +123,9 @@ private:
 
   /** \brief The stages of run(); may throw (std::bad_alloc from a sampler). */
   bool runStages();
+
+  /** \brief Empty votes, triangles, scores and stage times (no stale last run). */
+  void clearResults();
 
   std::vector<SamplerPtr> samplers_;
   ConsensusExtractor extractor_;

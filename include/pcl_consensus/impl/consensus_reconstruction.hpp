@@ -37,20 +37,25 @@ ConsensusReconstruction<PointNT>::run()
               e.what());
   }
   extractor_.setFilter(TriangleFilter::Ptr());
+  clearResults();
+  return false;
+}
+
+template <typename PointNT>
+void
+ConsensusReconstruction<PointNT>::clearResults()
+{
   votes_.clear();
   triangles_.clear();
   scores_.clear();
-  return false;
+  stage_seconds_.clear();
 }
 
 template <typename PointNT>
 bool
 ConsensusReconstruction<PointNT>::runStages()
 {
-  votes_.clear();
-  triangles_.clear();
-  scores_.clear();
-  stage_seconds_.clear();
+  clearResults();
   if (!input_ || input_->empty()) {
     PCL_ERROR("[pcl_consensus::%s::reconstruct] the input cloud is empty.\n",
               getClassName().c_str());
@@ -98,6 +103,36 @@ ConsensusReconstruction<PointNT>::runStages()
   extractor_.setFilter(TriangleFilter::Ptr());
   stage_seconds_.emplace_back("extraction", watch.getTimeSeconds());
   return ok;
+}
+
+template <typename PointNT>
+void
+ConsensusReconstruction<PointNT>::reconstruct(pcl::PolygonMesh& output)
+{
+  if (!input_) {
+    PCL_ERROR("[pcl_consensus::%s::reconstruct] No input cloud set.\n",
+              getClassName().c_str());
+    output = pcl::PolygonMesh();
+    clearResults();
+    return;
+  }
+  pcl::SurfaceReconstruction<PointNT>::reconstruct(output);
+}
+
+template <typename PointNT>
+void
+ConsensusReconstruction<PointNT>::reconstruct(PointCloud& points,
+                                              std::vector<pcl::Vertices>& polygons)
+{
+  if (!input_) {
+    PCL_ERROR("[pcl_consensus::%s::reconstruct] No input cloud set.\n",
+              getClassName().c_str());
+    points.clear();
+    polygons.clear();
+    clearResults();
+    return;
+  }
+  pcl::SurfaceReconstruction<PointNT>::reconstruct(points, polygons);
 }
 
 template <typename PointNT>
