@@ -12,6 +12,8 @@
 
 #include <pcl/console/print.h>
 
+#include "fuzz_check.h"
+
 #include <unistd.h>
 
 #include <cmath>
@@ -21,20 +23,7 @@
 #include <string>
 
 using namespace pcl_consensus;
-
-namespace {
-
-void
-require(bool ok, const char* what, const std::string& detail = {})
-{
-  if (!ok) {
-    std::fprintf(stderr, "fuzz_cloud_io: invariant violated: %s %s\n", what,
-                 detail.c_str());
-    std::abort();
-  }
-}
-
-} // namespace
+using pcl_consensus::fuzz::require;
 
 extern "C" int
 LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)

@@ -18,23 +18,17 @@
 
 #include <pcl/console/print.h>
 
+#include "fuzz_check.h"
+
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <set>
 
 using namespace pcl_consensus;
+using pcl_consensus::fuzz::require;
 
 namespace {
-
-void
-require(bool ok, const char* what)
-{
-  if (!ok) {
-    std::fprintf(stderr, "fuzz_extractor: invariant violated: %s\n", what);
-    std::abort();
-  }
-}
 
 float
 quality(const Triangle& t)

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <pcl_consensus/ball_pivoting.h>
+#include <pcl_consensus/impl/missing_input.hpp>
 
 #include <pcl/common/io.h>
 #include <pcl/console/print.h>
@@ -132,12 +133,8 @@ template <typename PointNT>
 void
 BallPivoting<PointNT>::reconstruct(pcl::PolygonMesh& output)
 {
-  if (!input_) {
-    PCL_ERROR("[pcl_consensus::%s::reconstruct] No input cloud set.\n",
-              getClassName().c_str());
-    output = pcl::PolygonMesh();
+  if (detail::missingInput(input_, getClassName(), output))
     return;
-  }
   pcl::SurfaceReconstruction<PointNT>::reconstruct(output);
 }
 
@@ -146,13 +143,8 @@ void
 BallPivoting<PointNT>::reconstruct(PointCloud& points,
                                    std::vector<pcl::Vertices>& polygons)
 {
-  if (!input_) {
-    PCL_ERROR("[pcl_consensus::%s::reconstruct] No input cloud set.\n",
-              getClassName().c_str());
-    points.clear();
-    polygons.clear();
+  if (detail::missingInput(input_, getClassName(), points, polygons))
     return;
-  }
   pcl::SurfaceReconstruction<PointNT>::reconstruct(points, polygons);
 }
 

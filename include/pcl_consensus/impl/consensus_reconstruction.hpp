@@ -6,6 +6,7 @@
 
 #include <pcl_consensus/ball_pivoting_sampler.h>
 #include <pcl_consensus/consensus_reconstruction.h>
+#include <pcl_consensus/impl/missing_input.hpp>
 #include <pcl_consensus/mesh_report.h>
 #include <pcl_consensus/triangle_clash_filter.h>
 
@@ -109,10 +110,7 @@ template <typename PointNT>
 void
 ConsensusReconstruction<PointNT>::reconstruct(pcl::PolygonMesh& output)
 {
-  if (!input_) {
-    PCL_ERROR("[pcl_consensus::%s::reconstruct] No input cloud set.\n",
-              getClassName().c_str());
-    output = pcl::PolygonMesh();
+  if (detail::missingInput(input_, getClassName(), output)) {
     clearResults();
     return;
   }
@@ -124,11 +122,7 @@ void
 ConsensusReconstruction<PointNT>::reconstruct(PointCloud& points,
                                               std::vector<pcl::Vertices>& polygons)
 {
-  if (!input_) {
-    PCL_ERROR("[pcl_consensus::%s::reconstruct] No input cloud set.\n",
-              getClassName().c_str());
-    points.clear();
-    polygons.clear();
+  if (detail::missingInput(input_, getClassName(), points, polygons)) {
     clearResults();
     return;
   }

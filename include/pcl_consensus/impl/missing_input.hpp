@@ -1,0 +1,48 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl/PolygonMesh.h>
+#include <pcl/Vertices.h>
+#include <pcl/console/print.h>
+
+#include <string>
+#include <vector>
+
+namespace pcl_consensus {
+namespace detail {
+
+/** \brief PCL's SurfaceReconstruction::reconstruct() reads the input's header before it
+ * checks that there is an input, so a null input crashes there. The reconstruction
+ * classes call this first: true, after a PCL_ERROR and with \a output emptied, when
+ * \a input is null. */
+template <typename CloudConstPtr>
+bool
+missingInput(const CloudConstPtr& input, const std::string& class_name,
+             pcl::PolygonMesh& output)
+{
+  if (input)
+    return false;
+  PCL_ERROR("[pcl_consensus::%s::reconstruct] No input cloud set.\n", class_name.c_str());
+  output = pcl::PolygonMesh();
+  return true;
+}
+
+/** \brief The same for the (points, polygons) form: both are emptied. */
+template <typename CloudConstPtr, typename PointCloud>
+bool
+missingInput(const CloudConstPtr& input, const std::string& class_name,
+             PointCloud& points, std::vector<pcl::Vertices>& polygons)
+{
+  if (input)
+    return false;
+  PCL_ERROR("[pcl_consensus::%s::reconstruct] No input cloud set.\n", class_name.c_str());
+  points.clear();
+  polygons.clear();
+  return true;
+}
+
+} // namespace detail
+} // namespace pcl_consensus
