@@ -16,8 +16,6 @@ namespace pcl_consensus {
 
 namespace {
 
-constexpr std::uint32_t kNone = 0xFFFFFFFFu;
-
 /** Candidate states; the first three are "live". */
 enum State : std::uint8_t
 {
