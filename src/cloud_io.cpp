@@ -5,6 +5,7 @@
 #include <pcl_consensus/cloud_io.h>
 
 #include <pcl/PCLPointCloud2.h>
+#include <pcl/common/io.h>
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
@@ -399,12 +400,27 @@ struct FieldReader
   }
 };
 
+/** Bytes read() takes for \a datatype (an unknown one is read as a 4-byte float). */
+std::size_t
+readSize(std::uint8_t datatype)
+{
+  const int size = pcl::getFieldSize(datatype);
+  return size > 0 ? static_cast<std::size_t>(size) : 4;
+}
+
+/** The field \a name; \a fits is false when it lies (partly) outside a point, which a
+ * malformed header can declare (e.g. a PCD SIZE that disagrees with its TYPE): reading
+ * it would run past the point data. */
 FieldReader
-findField(const pcl::PCLPointCloud2& cloud, const char* name)
+findField(const pcl::PCLPointCloud2& cloud, const char* name, bool& fits)
 {
   for (const pcl::PCLPointField& f : cloud.fields)
-    if (f.name == name)
+    if (f.name == name) {
+      fits = fits
+             && static_cast<std::size_t>(f.offset) + readSize(f.datatype)
+                  <= static_cast<std::size_t>(cloud.point_step);
       return FieldReader{static_cast<int>(f.offset), f.datatype};
+    }
   return {};
 }
 
@@ -414,14 +430,20 @@ fromCloud2(const pcl::PCLPointCloud2& c2, const std::string& path,
            std::vector<Eigen::Vector3f>& pos, std::vector<Eigen::Vector3f>& nrm,
            bool& has_normals, std::string& error)
 {
-  const FieldReader fx = findField(c2, "x"), fy = findField(c2, "y"),
-                    fz = findField(c2, "z");
+  bool fits = true;
+  const FieldReader fx = findField(c2, "x", fits), fy = findField(c2, "y", fits),
+                    fz = findField(c2, "z", fits);
   if (!fx.valid() || !fy.valid() || !fz.valid()) {
     error = path + ": no x, y, z fields";
     return false;
   }
-  const FieldReader nx = findField(c2, "normal_x"), ny = findField(c2, "normal_y"),
-                    nz = findField(c2, "normal_z");
+  const FieldReader nx = findField(c2, "normal_x", fits),
+                    ny = findField(c2, "normal_y", fits),
+                    nz = findField(c2, "normal_z", fits);
+  if (!fits) {
+    error = path + ": a field lies outside the point size (malformed header)";
+    return false;
+  }
   has_normals = nx.valid() && ny.valid() && nz.valid();
   const std::size_t n = static_cast<std::size_t>(c2.width) * c2.height;
   if (c2.data.size() < n * c2.point_step) {
