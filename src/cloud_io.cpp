@@ -294,7 +294,9 @@ readOff(const std::string& path, std::vector<Eigen::Vector3f>& pos,
     error = path + ": OFF file has no counts line";
     return false;
   }
-  pos.reserve(static_cast<std::size_t>(nv));
+  // The counts are only claims: reserve no more than the rest of the file can hold (a
+  // vertex takes at least 6 bytes), so a corrupt header cannot ask for gigabytes.
+  pos.reserve(static_cast<std::size_t>(std::min<long long>(nv, (c.end - c.p) / 6)));
   c.nextLine();
   // Real OFF files may put several values per line; read value by value across lines.
   auto nextValue = [&c]() {
@@ -329,6 +331,11 @@ readOff(const std::string& path, std::vector<Eigen::Vector3f>& pos,
     long long k = 0;
     if (!nextValue() || !c.readLong(k) || k < 0) {
       error = where(path, c.line) + ": bad or missing face " + std::to_string(f);
+      return false;
+    }
+    if (k > (c.end - c.p) / 2) { // every corner takes at least two bytes
+      error = where(path, c.line) + ": face " + std::to_string(f) + " claims "
+              + std::to_string(k) + " corners, more than the file holds";
       return false;
     }
     pcl::Vertices poly;

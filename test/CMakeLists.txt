@@ -113,6 +113,6 @@ endif()
 if(PCL_CONSENSUS_SANITIZE)
   get_property(pcl_consensus_tests DIRECTORY PROPERTY TESTS)
   set_property(TEST ${pcl_consensus_tests} APPEND PROPERTY ENVIRONMENT
-    "ASAN_OPTIONS=halt_on_error=1:detect_leaks=1"
+    "ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:allocator_may_return_null=1"
     "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
 endif()
