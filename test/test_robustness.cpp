@@ -767,6 +767,14 @@ TEST_F(RobustnessReaders, HeaderOnlyAndTruncated)
   EXPECT_FALSE(readBoth(write("truncated_bin.ply", bin_ply)));
   std::string bin_pcd = pcdHeader(1000, "binary");
   bin_pcd += std::string(1000 * 12 / 2, '\x02');
+  EXPECT_FALSE(readBoth(write("truncated_bin.pcd", bin_pcd)));
+  std::string ascii_pcd = pcdHeader(5) + "0 0 0\n1 0 0\n0 1";
+  readBoth(write("truncated_ascii.pcd", ascii_pcd));
+  readBoth(write("truncated.xyz", "0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0"));
+  readBoth(write("truncated.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n"));
+  readBoth(write("truncated.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n"));
+  // A malformed SIZE (found by fuzz_cloud_io, verbatim): the fields lay outside PCL's
+  // point step and reading them ran past the data. Any outcome but that is fine.
   readBoth(write("size_mismatch.pcd",
                  "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z normal_x normal_y normal_z\n"
                  "SIZE 4 4 41/1/1 4 4 4\nTYPE F F F F F F\nCOUNT 1 1 1 1 1 1\nWIDTH 2\n"
