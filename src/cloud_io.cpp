@@ -84,6 +84,34 @@ readWholeFile(const std::string& path, std::string& text, std::string& error)
   return true;
 }
 
+/** Whether every element count in \a path's PLY header fits in the file (an element takes
+ * at least one byte). PCL's reader allocates what the header claims before reading, so a
+ * corrupt count (4e9 vertices in a small file) would ask for gigabytes. True when the
+ * header cannot be found: PCL then reports the parse error itself. */
+bool
+plyCountsFitFile(const std::string& path, std::string& error)
+{
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  std::string line;
+  for (int lines = 0; lines < 10000 && std::getline(in, line); ++lines) {
+    if (line.rfind("end_header", 0) == 0)
+      break;
+    std::istringstream words(line);
+    std::string keyword, name;
+    unsigned long long count = 0;
+    if (words >> keyword >> name >> count && keyword == "element"
+        && count > static_cast<unsigned long long>(std::max<std::streamoff>(size, 0))) {
+      error = path + ": PLY header claims " + std::to_string(count) + " " + name
+              + " elements, more than the file's " + std::to_string(size) + " bytes";
+      return false;
+    }
+  }
+  return true;
+}
+
 // ---------------------------------------------------------------- text tokenizing
 /** A cursor over a text buffer; tokens are separated by spaces/tabs/CR, lines by LF. */
 struct TextCursor
@@ -506,8 +534,12 @@ readCloudImpl(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
           if (rc >= 0)
             rc = reader.read(path, c2, origin, orientation, version);
         } else
-          rc = pcl::io::loadPLYFile(path, c2, origin, orientation);
+          rc = plyCountsFitFile(path, info.error)
+                 ? pcl::io::loadPLYFile(path, c2, origin, orientation)
+                 : -2;
       }
+      if (rc == -2) // plyCountsFitFile() said why
+        return false;
       if (rc < 0) {
         info.error = "cannot parse " + path + " as "
                      + (info.format == FileFormat::Pcd ? "PCD" : "PLY");
@@ -933,10 +965,12 @@ readMeshFile(const std::string& path, std::vector<Eigen::Vector3f>& positions,
         {
           QuietPcl quiet;
           if (fileFormatFromPath(path) == FileFormat::Ply)
-            rc = pcl::io::loadPLYFile(path, mesh);
+            rc = plyCountsFitFile(path, error) ? pcl::io::loadPLYFile(path, mesh) : -2;
           else
             rc = pcl::io::loadPolygonFileVTK(path, mesh) > 0 ? 0 : -1;
         }
+        if (rc == -2)
+          break;
         if (rc < 0) {
           error = "cannot parse " + path + " as a mesh";
           break;

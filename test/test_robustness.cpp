@@ -614,7 +614,8 @@ TEST(RobustnessTiled, BadCloudsAndParameters)
   check("collinear", line, Params{});
   check("coplanar patch", flatPatch(), Params{});
   Cloud::Ptr dup(new Cloud);
-  for (const auto& q : *flatPatch()) {
+  const Cloud::Ptr patch = flatPatch(); // held: a temporary would die before the loop
+  for (const auto& q : *patch) {
     dup->push_back(q);
     dup->push_back(q);
   }
