@@ -99,11 +99,16 @@ if(NOT PCL_CONSENSUS_PYTHON3)
   find_program(PCL_CONSENSUS_PYTHON3 NAMES python3)
 endif()
 if(TARGET pcl_consensus_mesh AND PCL_CONSENSUS_PYTHON3)
+  set(sanitized_flag "")
+  if(PCL_CONSENSUS_SANITIZE)
+    set(sanitized_flag --sanitized)
+  endif()
   foreach(mode battery determinism)
     add_test(NAME app_${mode}
       COMMAND ${PCL_CONSENSUS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/app/app_battery.py ${mode}
               --app $<TARGET_FILE:pcl_consensus_mesh> --data ${PCL_CONSENSUS_TEST_DATA_DIR}
-              --checker ${PCL_CONSENSUS_MESHCHECK} --work ${CMAKE_CURRENT_BINARY_DIR})
+              --checker ${PCL_CONSENSUS_MESHCHECK} --work ${CMAKE_CURRENT_BINARY_DIR}
+              ${sanitized_flag})
     set_tests_properties(app_${mode} PROPERTIES TIMEOUT 900 LABELS robustness
       SKIP_REGULAR_EXPRESSION "SKIPPED:")
   endforeach()

@@ -79,6 +79,7 @@ class Runner:
     def __init__(self, args, work):
         self.app, self.checker, self.work = args.app, args.checker, work
         self.failures, self.ran, self.skipped = [], 0, []
+        self.sanitized = args.sanitized
 
     def run(self, name, inp, allowed, *opts, out='o.ply'):
         """Runs the app on \a inp; checks exit code, messages and mesh. Returns rc."""
@@ -246,7 +247,10 @@ def battery(r, data):
     write_xyz(f('outlier_nonormals.xyz'), np.r_[sp, [[1e5, -1e5, 1e5]]])
     r.run('one far outlier, no normals', f('outlier_nonormals.xyz'), ok)
     kinect = os.path.join(data, 'office1_kinect_organized.pcd')
-    if os.path.exists(kinect):
+    if r.sanitized:
+        # 254k points take minutes under ASan; the library battery meshes a subsample.
+        r.skip('organized Kinect frame: too slow under the sanitizers')
+    elif os.path.exists(kinect):
         r.run('organized Kinect frame', kinect, ok, '--method', 'bpa', '--radii', '0.02')
     else:
         r.skip('organized Kinect frame: %s not found' % kinect)
@@ -275,8 +279,14 @@ def battery(r, data):
     r.run('--samples 1000 (the maximum)', f('3.xyz'), (0, 4), '--samples', '1000')
     r.run('--k 100000 (the maximum)', good, ok, '--sampler', 'tsd', '--k', '100000')
     r.run('--min-votes 1000000', good, (4,), '--min-votes', '1000000')
-    r.run('--mls-radius 1e30', good, (0, 3, 4), '--denoise', 'mls', '--mls-radius', '1e30')
-    r.run('--mls-radius 1e-30', good, ok, '--denoise', 'mls', '--mls-radius', '1e-30')
+    if r.sanitized:
+        # PCL's prebuilt MLS frees Eigen-aligned memory the sanitized Eigen allocated
+        # differently (the GP3 tests skip for the same reason).
+        r.skip('--denoise mls cases: prebuilt PCL MLS and sanitized Eigen allocators differ')
+    else:
+        r.run('--mls-radius 1e30', good, (0, 3, 4), '--denoise', 'mls', '--mls-radius',
+              '1e30')
+        r.run('--mls-radius 1e-30', good, ok, '--denoise', 'mls', '--mls-radius', '1e-30')
     r.run('OUTPUT in a missing directory', good, (2,), out=f('missing/dir/o.ply'))
     r.run('--report in a missing directory', good, (2,), '--report',
           f('missing/r.json'))
@@ -299,6 +309,9 @@ def determinism(r):
         ('tiled', inp, ['--method', 'tiled', '--tile-points', '300', '--samples', '3']),
         ('estimated-normals', nonormals, ['--samples', '3']),
     ]
+    if r.sanitized:  # the allocator mismatch of the GP3 tests (prebuilt PCL, sanitized Eigen)
+        r.skip('consensus-gp3: prebuilt PCL GP3 and sanitized Eigen allocators differ')
+        methods = [m for m in methods if m[0] != 'consensus-gp3']
     for name, src, opts in methods:
         outs = []
         for label, threads in (('t1', 1), ('t1again', 1), ('t2', 2), ('t4', 4)):
@@ -320,6 +333,8 @@ def main():
     ap.add_argument('--data', default='')
     ap.add_argument('--checker', required=True)
     ap.add_argument('--work', default=None)
+    ap.add_argument('--sanitized', action='store_true',
+                    help='the app is built with ASan: leave out what cannot run there')
     args = ap.parse_args()
     if not os.path.exists(args.checker):
         print('SKIPPED: mesh checker not found at %s' % args.checker)
