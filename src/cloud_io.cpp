@@ -112,6 +112,46 @@ plyCountsFitFile(const std::string& path, std::string& error)
   return true;
 }
 
+/** The same for a PCD header: PCL's readHeader() allocates WIDTH × HEIGHT (POINTS)
+ * points up front. A point takes at least one byte, except in binary_compressed data,
+ * whose LZF blocks are allowed a generous 1:4096. */
+bool
+pcdCountsFitFile(const std::string& path, std::string& error)
+{
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const auto size
+    = static_cast<unsigned long long>(std::max<std::streamoff>(in.tellg(), 0));
+  in.seekg(0, std::ios::beg);
+  unsigned long long width = 1, height = 1, points = 0;
+  std::string line;
+  for (int lines = 0; lines < 1000 && std::getline(in, line); ++lines) {
+    std::istringstream words(line);
+    std::string keyword;
+    words >> keyword;
+    if (keyword == "WIDTH")
+      words >> width;
+    else if (keyword == "HEIGHT")
+      words >> height;
+    else if (keyword == "POINTS")
+      words >> points;
+    else if (keyword == "DATA") {
+      std::string mode;
+      words >> mode;
+      const unsigned long long limit = mode == "binary_compressed" ? size * 4096 : size;
+      const unsigned long long claimed = std::max(
+        points, height != 0 && width > limit / height ? limit + 1 : width * height);
+      if (claimed > limit) {
+        error = path + ": PCD header claims more points than the file's "
+                + std::to_string(size) + " bytes can hold";
+        return false;
+      }
+      break;
+    }
+  }
+  return true;
+}
+
 // ---------------------------------------------------------------- text tokenizing
 /** A cursor over a text buffer; tokens are separated by spaces/tabs/CR, lines by LF. */
 struct TextCursor
@@ -527,8 +567,9 @@ readCloudImpl(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
           pcl::PCLPointCloud2 header;
           int version = 0, data_type = 0;
           unsigned int data_idx = 0;
-          rc = reader.readHeader(path, header, origin, orientation, version, data_type,
-                                 data_idx);
+          rc = pcdCountsFitFile(path, info.error) ? reader.readHeader(
+                 path, header, origin, orientation, version, data_type, data_idx)
+                                                  : -2;
           if (rc >= 0 && (header.fields.empty() || header.point_step == 0))
             rc = -1;
           if (rc >= 0)
@@ -538,7 +579,7 @@ readCloudImpl(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
                  ? pcl::io::loadPLYFile(path, c2, origin, orientation)
                  : -2;
       }
-      if (rc == -2) // plyCountsFitFile() said why
+      if (rc == -2) // the header check said why
         return false;
       if (rc < 0) {
         info.error = "cannot parse " + path + " as "
