@@ -5,6 +5,7 @@
 #include <pcl_consensus/cloud_io.h>
 
 #include <pcl/PCLPointCloud2.h>
+#include <pcl/common/io.h>
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
@@ -79,6 +80,74 @@ readWholeFile(const std::string& path, std::string& text, std::string& error)
   if (size > 0 && !in.read(&text[0], size)) {
     error = "cannot read " + path;
     return false;
+  }
+  return true;
+}
+
+/** Whether every element count in \a path's PLY header fits in the file (an element takes
+ * at least one byte). PCL's reader allocates what the header claims before reading, so a
+ * corrupt count (4e9 vertices in a small file) would ask for gigabytes. True when the
+ * header cannot be found: PCL then reports the parse error itself. */
+bool
+plyCountsFitFile(const std::string& path, std::string& error)
+{
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  std::string line;
+  for (int lines = 0; lines < 10000 && std::getline(in, line); ++lines) {
+    if (line.rfind("end_header", 0) == 0)
+      break;
+    std::istringstream words(line);
+    std::string keyword, name;
+    unsigned long long count = 0;
+    if (words >> keyword >> name >> count && keyword == "element"
+        && count > static_cast<unsigned long long>(std::max<std::streamoff>(size, 0))) {
+      error = path + ": PLY header claims " + std::to_string(count) + " " + name
+              + " elements, more than the file's " + std::to_string(size) + " bytes";
+      return false;
+    }
+  }
+  return true;
+}
+
+/** The same for a PCD header: PCL's readHeader() allocates WIDTH × HEIGHT (POINTS)
+ * points up front. A point takes at least one byte, except in binary_compressed data,
+ * whose LZF blocks are allowed a generous 1:4096. */
+bool
+pcdCountsFitFile(const std::string& path, std::string& error)
+{
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const auto size
+    = static_cast<unsigned long long>(std::max<std::streamoff>(in.tellg(), 0));
+  in.seekg(0, std::ios::beg);
+  unsigned long long width = 1, height = 1, points = 0;
+  std::string line;
+  for (int lines = 0; lines < 1000 && std::getline(in, line); ++lines) {
+    std::istringstream words(line);
+    std::string keyword;
+    words >> keyword;
+    if (keyword == "WIDTH")
+      words >> width;
+    else if (keyword == "HEIGHT")
+      words >> height;
+    else if (keyword == "POINTS")
+      words >> points;
+    else if (keyword == "DATA") {
+      std::string mode;
+      words >> mode;
+      const unsigned long long limit = mode == "binary_compressed" ? size * 4096 : size;
+      const unsigned long long claimed = std::max(
+        points, height != 0 && width > limit / height ? limit + 1 : width * height);
+      if (claimed > limit) {
+        error = path + ": PCD header claims more points than the file's "
+                + std::to_string(size) + " bytes can hold";
+        return false;
+      }
+      break;
+    }
   }
   return true;
 }
@@ -293,7 +362,9 @@ readOff(const std::string& path, std::vector<Eigen::Vector3f>& pos,
     error = path + ": OFF file has no counts line";
     return false;
   }
-  pos.reserve(static_cast<std::size_t>(nv));
+  // The counts are only claims: reserve no more than the rest of the file can hold (a
+  // vertex takes at least 6 bytes), so a corrupt header cannot ask for gigabytes.
+  pos.reserve(static_cast<std::size_t>(std::min<long long>(nv, (c.end - c.p) / 6)));
   c.nextLine();
   // Real OFF files may put several values per line; read value by value across lines.
   auto nextValue = [&c]() {
@@ -328,6 +399,11 @@ readOff(const std::string& path, std::vector<Eigen::Vector3f>& pos,
     long long k = 0;
     if (!nextValue() || !c.readLong(k) || k < 0) {
       error = where(path, c.line) + ": bad or missing face " + std::to_string(f);
+      return false;
+    }
+    if (k > (c.end - c.p) / 2) { // every corner takes at least two bytes
+      error = where(path, c.line) + ": face " + std::to_string(f) + " claims "
+              + std::to_string(k) + " corners, more than the file holds";
       return false;
     }
     pcl::Vertices poly;
@@ -399,12 +475,27 @@ struct FieldReader
   }
 };
 
+/** Bytes read() takes for \a datatype (an unknown one is read as a 4-byte float). */
+std::size_t
+readSize(std::uint8_t datatype)
+{
+  const int size = pcl::getFieldSize(datatype);
+  return size > 0 ? static_cast<std::size_t>(size) : 4;
+}
+
+/** The field \a name; \a fits is false when it lies (partly) outside a point, which a
+ * malformed header can declare (e.g. a PCD SIZE that disagrees with its TYPE): reading
+ * it would run past the point data. */
 FieldReader
-findField(const pcl::PCLPointCloud2& cloud, const char* name)
+findField(const pcl::PCLPointCloud2& cloud, const char* name, bool& fits)
 {
   for (const pcl::PCLPointField& f : cloud.fields)
-    if (f.name == name)
+    if (f.name == name) {
+      fits = fits
+             && static_cast<std::size_t>(f.offset) + readSize(f.datatype)
+                  <= static_cast<std::size_t>(cloud.point_step);
       return FieldReader{static_cast<int>(f.offset), f.datatype};
+    }
   return {};
 }
 
@@ -414,14 +505,20 @@ fromCloud2(const pcl::PCLPointCloud2& c2, const std::string& path,
            std::vector<Eigen::Vector3f>& pos, std::vector<Eigen::Vector3f>& nrm,
            bool& has_normals, std::string& error)
 {
-  const FieldReader fx = findField(c2, "x"), fy = findField(c2, "y"),
-                    fz = findField(c2, "z");
+  bool fits = true;
+  const FieldReader fx = findField(c2, "x", fits), fy = findField(c2, "y", fits),
+                    fz = findField(c2, "z", fits);
   if (!fx.valid() || !fy.valid() || !fz.valid()) {
     error = path + ": no x, y, z fields";
     return false;
   }
-  const FieldReader nx = findField(c2, "normal_x"), ny = findField(c2, "normal_y"),
-                    nz = findField(c2, "normal_z");
+  const FieldReader nx = findField(c2, "normal_x", fits),
+                    ny = findField(c2, "normal_y", fits),
+                    nz = findField(c2, "normal_z", fits);
+  if (!fits) {
+    error = path + ": a field lies outside the point size (malformed header)";
+    return false;
+  }
   has_normals = nx.valid() && ny.valid() && nz.valid();
   const std::size_t n = static_cast<std::size_t>(c2.width) * c2.height;
   if (c2.data.size() < n * c2.point_step) {
@@ -470,15 +567,20 @@ readCloudImpl(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
           pcl::PCLPointCloud2 header;
           int version = 0, data_type = 0;
           unsigned int data_idx = 0;
-          rc = reader.readHeader(path, header, origin, orientation, version, data_type,
-                                 data_idx);
+          rc = pcdCountsFitFile(path, info.error) ? reader.readHeader(
+                 path, header, origin, orientation, version, data_type, data_idx)
+                                                  : -2;
           if (rc >= 0 && (header.fields.empty() || header.point_step == 0))
             rc = -1;
           if (rc >= 0)
             rc = reader.read(path, c2, origin, orientation, version);
         } else
-          rc = pcl::io::loadPLYFile(path, c2, origin, orientation);
+          rc = plyCountsFitFile(path, info.error)
+                 ? pcl::io::loadPLYFile(path, c2, origin, orientation)
+                 : -2;
       }
+      if (rc == -2) // the header check said why
+        return false;
       if (rc < 0) {
         info.error = "cannot parse " + path + " as "
                      + (info.format == FileFormat::Pcd ? "PCD" : "PLY");
@@ -904,10 +1006,12 @@ readMeshFile(const std::string& path, std::vector<Eigen::Vector3f>& positions,
         {
           QuietPcl quiet;
           if (fileFormatFromPath(path) == FileFormat::Ply)
-            rc = pcl::io::loadPLYFile(path, mesh);
+            rc = plyCountsFitFile(path, error) ? pcl::io::loadPLYFile(path, mesh) : -2;
           else
             rc = pcl::io::loadPolygonFileVTK(path, mesh) > 0 ? 0 : -1;
         }
+        if (rc == -2)
+          break;
         if (rc < 0) {
           error = "cannot parse " + path + " as a mesh";
           break;

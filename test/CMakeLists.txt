@@ -18,9 +18,9 @@ function(pcl_consensus_add_test name)
     set(ARG_TIMEOUT 600)
   endif()
   set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT})
-  if(ARG_LABELS)
-    set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}")
-  endif()
+  # "unit": the GoogleTest suites (what the sanitizer stage runs), plus any label given.
+  set(labels unit ${ARG_LABELS})
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}")
 endfunction()
 
 pcl_consensus_add_test(test_triangle)
@@ -42,6 +42,14 @@ pcl_consensus_add_test(test_exponential_map)
 pcl_consensus_add_test(test_delaunay_2d)
 pcl_consensus_add_test(test_tangent_delaunay_sampler)
 pcl_consensus_add_test(test_reconstruction_sampler)
+# Bad-input battery (issue 8): a hang fails through the timeout, not by waiting forever.
+# The tiled cases are their own ctest entry, so their outcome is seen apart.
+pcl_consensus_add_test(test_robustness TIMEOUT 300 LABELS robustness)
+set_tests_properties(test_robustness PROPERTIES
+  ENVIRONMENT "GTEST_FILTER=-RobustnessTiled.*")
+add_test(NAME test_robustness_tiled COMMAND test_robustness
+         --gtest_filter=RobustnessTiled.*)
+set_tests_properties(test_robustness_tiled PROPERTIES TIMEOUT 300 LABELS "unit;robustness")
 
 # The installed package works from an outside project (find_package + imported target).
 add_test(NAME install_consumer
@@ -92,4 +100,39 @@ if(TARGET pcl_consensus_render AND TARGET pcl_consensus_mesh)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/app/render_case.cmake)
   set_tests_properties(app_render PROPERTIES TIMEOUT 120
     SKIP_REGULAR_EXPRESSION "SKIPPED:")
+endif()
+
+# pcl_consensus_mesh on bad inputs and parameters (exit codes, one-line messages, every
+# written mesh checked by the independent meshcheck.py), and byte-identical output over
+# runs and thread counts for every method.
+set(PCL_CONSENSUS_MESHCHECK "${PROJECT_SOURCE_DIR}/../shared/tools/meshcheck.py"
+    CACHE FILEPATH "Independent mesh checker (shared/tools/meshcheck.py)")
+# The system python3: its numpy/scipy are the apt packages of the Quick start (a python3
+# earlier on PATH, e.g. pyenv's, may have none).
+find_program(PCL_CONSENSUS_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT PCL_CONSENSUS_PYTHON3)
+  find_program(PCL_CONSENSUS_PYTHON3 NAMES python3)
+endif()
+if(TARGET pcl_consensus_mesh AND PCL_CONSENSUS_PYTHON3)
+  set(sanitized_flag "")
+  if(PCL_CONSENSUS_SANITIZE)
+    set(sanitized_flag --sanitized)
+  endif()
+  foreach(mode battery determinism)
+    add_test(NAME app_${mode}
+      COMMAND ${PCL_CONSENSUS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/app/app_battery.py ${mode}
+              --app $<TARGET_FILE:pcl_consensus_mesh> --data ${PCL_CONSENSUS_TEST_DATA_DIR}
+              --checker ${PCL_CONSENSUS_MESHCHECK} --work ${CMAKE_CURRENT_BINARY_DIR}
+              ${sanitized_flag})
+    set_tests_properties(app_${mode} PROPERTIES TIMEOUT 900 LABELS robustness
+      SKIP_REGULAR_EXPRESSION "SKIPPED:")
+  endforeach()
+endif()
+
+# Sanitized builds stop at the first report, with a stack trace for UBSan too.
+if(PCL_CONSENSUS_SANITIZE)
+  get_property(pcl_consensus_tests DIRECTORY PROPERTY TESTS)
+  set_property(TEST ${pcl_consensus_tests} APPEND PROPERTY ENVIRONMENT
+    "ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:allocator_may_return_null=1"
+    "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
 endif()

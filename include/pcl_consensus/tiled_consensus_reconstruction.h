@@ -54,7 +54,10 @@ public:
   /** \brief Makes the reconstruction of one cell or band (called once per cell/band). */
   using Factory = std::function<typename CellReconstruction::Ptr()>;
 
-  using pcl::SurfaceReconstruction<PointNT>::reconstruct;
+  /** \brief As PCL's, with PCL_ERROR and an empty output instead of a crash when no
+   * input is set (PCL's reconstruct() reads the input's header first). */
+  void reconstruct(pcl::PolygonMesh& output) override;
+  void reconstruct(PointCloud& points, std::vector<pcl::Vertices>& polygons) override;
 
   TiledConsensusReconstruction();
 
@@ -132,6 +135,8 @@ protected:
   using pcl::SurfaceReconstruction<PointNT>::check_tree_;
 
 private:
+  void clearResults();
+
   /** A block of current triangles and the box their vertices lie in. */
   struct Chunk
   {

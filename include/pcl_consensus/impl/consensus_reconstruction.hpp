@@ -6,6 +6,7 @@
 
 #include <pcl_consensus/ball_pivoting_sampler.h>
 #include <pcl_consensus/consensus_reconstruction.h>
+#include <pcl_consensus/impl/missing_input.hpp>
 #include <pcl_consensus/mesh_report.h>
 #include <pcl_consensus/triangle_clash_filter.h>
 
@@ -13,6 +14,7 @@
 #include <pcl/console/print.h>
 
 #include <algorithm>
+#include <exception>
 
 namespace pcl_consensus {
 
@@ -27,10 +29,34 @@ template <typename PointNT>
 bool
 ConsensusReconstruction<PointNT>::run()
 {
+  try {
+    return runStages();
+  } catch (const std::exception& e) {
+    // Out of memory on a huge cloud, or a sampler's own failure: report, leave no
+    // half-made result behind.
+    PCL_ERROR("[pcl_consensus::%s::reconstruct] %s; no mesh.\n", getClassName().c_str(),
+              e.what());
+  }
+  extractor_.setFilter(TriangleFilter::Ptr());
+  clearResults();
+  return false;
+}
+
+template <typename PointNT>
+void
+ConsensusReconstruction<PointNT>::clearResults()
+{
   votes_.clear();
   triangles_.clear();
   scores_.clear();
   stage_seconds_.clear();
+}
+
+template <typename PointNT>
+bool
+ConsensusReconstruction<PointNT>::runStages()
+{
+  clearResults();
   if (!input_ || input_->empty()) {
     PCL_ERROR("[pcl_consensus::%s::reconstruct] the input cloud is empty.\n",
               getClassName().c_str());
@@ -78,6 +104,29 @@ ConsensusReconstruction<PointNT>::run()
   extractor_.setFilter(TriangleFilter::Ptr());
   stage_seconds_.emplace_back("extraction", watch.getTimeSeconds());
   return ok;
+}
+
+template <typename PointNT>
+void
+ConsensusReconstruction<PointNT>::reconstruct(pcl::PolygonMesh& output)
+{
+  if (detail::missingInput(input_, getClassName(), output)) {
+    clearResults();
+    return;
+  }
+  pcl::SurfaceReconstruction<PointNT>::reconstruct(output);
+}
+
+template <typename PointNT>
+void
+ConsensusReconstruction<PointNT>::reconstruct(PointCloud& points,
+                                              std::vector<pcl::Vertices>& polygons)
+{
+  if (detail::missingInput(input_, getClassName(), points, polygons)) {
+    clearResults();
+    return;
+  }
+  pcl::SurfaceReconstruction<PointNT>::reconstruct(points, polygons);
 }
 
 template <typename PointNT>

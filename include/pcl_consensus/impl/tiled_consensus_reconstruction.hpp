@@ -5,8 +5,10 @@
 #pragma once
 
 #include <pcl_consensus/impl/consensus_reconstruction.hpp>
+#include <pcl_consensus/impl/missing_input.hpp>
 #include <pcl_consensus/manifold_builder.h>
 #include <pcl_consensus/mesh_list_sampler.h>
+#include <pcl_consensus/parallel.h>
 #include <pcl_consensus/tiled_consensus_reconstruction.h>
 
 #include <pcl/common/time.h>
@@ -159,7 +161,7 @@ TiledConsensusReconstruction<PointNT>::markBands(
   // A face's band holds points of its two cells and, at corners, of cells near it: each
   // cell tests its points against every face whose band its box reaches. Cells share no
   // point, so they run in parallel. O(n · faces near a cell).
-  const int nthreads = threads_ == 0 ? omp_get_max_threads() : static_cast<int>(threads_);
+  const int nthreads = threadCount(threads_, cells_.size());
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
   for (std::ptrdiff_t c = 0; c < static_cast<std::ptrdiff_t>(cells_.size()); ++c) {
     const TileCell& cell = cells_[c];
@@ -319,7 +321,7 @@ TiledConsensusReconstruction<PointNT>::dataHoleVertices(
   // Open vertices: on a boundary edge of their cell's mesh, or unused by it.
   // Cells share no vertex: they run in parallel.
   std::vector<std::uint8_t> open(positions.size(), 1);
-  const int nthreads = threads_ == 0 ? omp_get_max_threads() : static_cast<int>(threads_);
+  const int nthreads = threadCount(threads_, cell_tris.size());
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
   for (std::ptrdiff_t c = 0; c < static_cast<std::ptrdiff_t>(cell_tris.size()); ++c) {
     const Triangles& tris = cell_tris[c];
@@ -365,12 +367,7 @@ bool
 TiledConsensusReconstruction<PointNT>::run()
 {
   const char* name = "[pcl_consensus::TiledConsensusReconstruction::reconstruct]";
-  cells_.clear();
-  faces_.clear();
-  triangles_.clear();
-  scores_.clear();
-  origins_.clear();
-  stage_seconds_.clear();
+  clearResults();
   if (!input_ || input_->empty()) {
     PCL_ERROR("%s the input cloud is empty.\n", name);
     return false;
@@ -387,7 +384,9 @@ TiledConsensusReconstruction<PointNT>::run()
     return std::make_shared<CellReconstruction>();
   };
   const Factory stitch_factory = stitch_factory_ ? stitch_factory_ : cell_factory;
-  const int nthreads = threads_ == 0 ? omp_get_max_threads() : static_cast<int>(threads_);
+  // Clamped to 4 per core: an absurd request would make OpenMP start that many threads
+  // (or, cast to int, ask for a negative team). Results do not depend on it.
+  const int nthreads = threadCount(threads_, std::numeric_limits<std::size_t>::max());
   const auto withThreads = [](const Factory& factory, unsigned threads) -> Factory {
     return [factory, threads] {
       typename CellReconstruction::Ptr r = factory();
@@ -556,6 +555,41 @@ TiledConsensusReconstruction<PointNT>::run()
     c.points.shrink_to_fit();
   }
   return true;
+}
+
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::reconstruct(pcl::PolygonMesh& output)
+{
+  if (detail::missingInput(input_, getClassName(), output)) {
+    clearResults();
+    return;
+  }
+  pcl::SurfaceReconstruction<PointNT>::reconstruct(output);
+}
+
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::reconstruct(PointCloud& points,
+                                                   std::vector<pcl::Vertices>& polygons)
+{
+  if (detail::missingInput(input_, getClassName(), points, polygons)) {
+    clearResults();
+    return;
+  }
+  pcl::SurfaceReconstruction<PointNT>::reconstruct(points, polygons);
+}
+
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::clearResults()
+{
+  cells_.clear();
+  faces_.clear();
+  triangles_.clear();
+  scores_.clear();
+  origins_.clear();
+  stage_seconds_.clear();
 }
 
 template <typename PointNT>
