@@ -4,6 +4,7 @@
  */
 #pragma once
 
+#include <pcl_consensus/guarded_reconstruction.h>
 #include <pcl_consensus/triangle.h>
 
 #include <pcl/Vertices.h>
@@ -136,14 +137,13 @@ bool ballPivot(const BallPivotingIndex& index, const std::vector<double>& radii,
  * PointXYZRGBNormal, PointXYZINormal are precompiled; define PCL_NO_PRECOMPILE for
  * others).
  */
-template <typename PointNT>
-class BallPivoting : public pcl::SurfaceReconstruction<PointNT>
+template <typename PointNT> class BallPivoting : public GuardedReconstruction<PointNT>
 {
 public:
   using Ptr = std::shared_ptr<BallPivoting<PointNT>>;
   using ConstPtr = std::shared_ptr<const BallPivoting<PointNT>>;
   using PointCloud = pcl::PointCloud<PointNT>;
-  using pcl::SurfaceReconstruction<PointNT>::reconstruct;
+  using GuardedReconstruction<PointNT>::reconstruct;
 
   BallPivoting() { this->check_tree_ = false; } // our own index replaces PCL's tree_
 
@@ -178,11 +178,6 @@ public:
    * cloud, without building a PolygonMesh. Returns false after a PCL_ERROR on bad input.
    */
   bool reconstructTriangles(Triangles& triangles);
-
-  /** \brief Same as the base class, plus an error instead of a crash when no input is set
-   * (both forms). */
-  void reconstruct(pcl::PolygonMesh& output) override;
-  void reconstruct(PointCloud& points, std::vector<pcl::Vertices>& polygons) override;
 
   /** \brief Build the flat index over \a cloud (restricted to \a indices when not null).
    * Skips points with non-finite positions or non-finite/zero normals and reports how

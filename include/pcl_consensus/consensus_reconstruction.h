@@ -5,6 +5,7 @@
 #pragma once
 
 #include <pcl_consensus/consensus_extractor.h>
+#include <pcl_consensus/guarded_reconstruction.h>
 #include <pcl_consensus/mesh_sampler.h>
 #include <pcl_consensus/triangle_votes.h>
 
@@ -36,7 +37,7 @@ namespace pcl_consensus {
  * same object is supported; results are identical for any thread count.
  */
 template <typename PointNT>
-class ConsensusReconstruction : public pcl::SurfaceReconstruction<PointNT>
+class ConsensusReconstruction : public GuardedReconstruction<PointNT>
 {
 public:
   using Ptr = std::shared_ptr<ConsensusReconstruction<PointNT>>;
@@ -45,7 +46,7 @@ public:
   using SamplerPtr = typename Sampler::Ptr;
   using PointCloud = pcl::PointCloud<PointNT>;
 
-  using pcl::SurfaceReconstruction<PointNT>::reconstruct;
+  using GuardedReconstruction<PointNT>::reconstruct;
 
   ConsensusReconstruction();
 
@@ -90,11 +91,6 @@ public:
   /** \brief Statistics of the last extraction. */
   const ExtractionStats& getExtractionStats() const { return extractor_.getStats(); }
 
-  /** \brief Same as the base class, plus a PCL_ERROR and an empty output instead of a
-   * crash when no input is set (PCL's reconstruct() reads the input's header first). */
-  void reconstruct(pcl::PolygonMesh& output) override;
-  void reconstruct(PointCloud& points, std::vector<pcl::Vertices>& polygons) override;
-
   /** \brief Wall-clock seconds of each stage of the last run ("sampling", "extraction").
    */
   const std::vector<std::pair<std::string, double>>& getStageSeconds() const
@@ -125,7 +121,7 @@ private:
   bool runStages();
 
   /** \brief Empty votes, triangles, scores and stage times (no stale last run). */
-  void clearResults();
+  void clearResults() override;
 
   std::vector<SamplerPtr> samplers_;
   ConsensusExtractor extractor_;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <pcl_consensus/consensus_reconstruction.h>
+#include <pcl_consensus/guarded_reconstruction.h>
 #include <pcl_consensus/tiling.h>
 
 #include <pcl/PolygonMesh.h>
@@ -44,7 +45,7 @@ namespace pcl_consensus {
  * flight plus the output.
  */
 template <typename PointNT>
-class TiledConsensusReconstruction : public pcl::SurfaceReconstruction<PointNT>
+class TiledConsensusReconstruction : public GuardedReconstruction<PointNT>
 {
 public:
   using Ptr = std::shared_ptr<TiledConsensusReconstruction<PointNT>>;
@@ -53,11 +54,6 @@ public:
   using CellReconstruction = ConsensusReconstruction<PointNT>;
   /** \brief Makes the reconstruction of one cell or band (called once per cell/band). */
   using Factory = std::function<typename CellReconstruction::Ptr()>;
-
-  /** \brief As PCL's, with PCL_ERROR and an empty output instead of a crash when no
-   * input is set (PCL's reconstruct() reads the input's header first). */
-  void reconstruct(pcl::PolygonMesh& output) override;
-  void reconstruct(PointCloud& points, std::vector<pcl::Vertices>& polygons) override;
 
   TiledConsensusReconstruction();
 
@@ -135,7 +131,7 @@ protected:
   using pcl::SurfaceReconstruction<PointNT>::check_tree_;
 
 private:
-  void clearResults();
+  void clearResults() override;
 
   /** A block of current triangles and the box their vertices lie in. */
   struct Chunk

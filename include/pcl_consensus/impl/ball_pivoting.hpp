@@ -5,7 +5,6 @@
 #pragma once
 
 #include <pcl_consensus/ball_pivoting.h>
-#include <pcl_consensus/impl/missing_input.hpp>
 
 #include <pcl/common/io.h>
 #include <pcl/console/print.h>
@@ -127,25 +126,6 @@ BallPivoting<PointNT>::reconstructTriangles(Triangles& triangles)
               getClassName().c_str());
   this->deinitCompute();
   return ok;
-}
-
-template <typename PointNT>
-void
-BallPivoting<PointNT>::reconstruct(pcl::PolygonMesh& output)
-{
-  if (detail::missingInput(input_, getClassName(), output))
-    return;
-  pcl::SurfaceReconstruction<PointNT>::reconstruct(output);
-}
-
-template <typename PointNT>
-void
-BallPivoting<PointNT>::reconstruct(PointCloud& points,
-                                   std::vector<pcl::Vertices>& polygons)
-{
-  if (detail::missingInput(input_, getClassName(), points, polygons))
-    return;
-  pcl::SurfaceReconstruction<PointNT>::reconstruct(points, polygons);
 }
 
 template <typename PointNT>

@@ -6,7 +6,6 @@
 
 #include <pcl_consensus/ball_pivoting_sampler.h>
 #include <pcl_consensus/consensus_reconstruction.h>
-#include <pcl_consensus/impl/missing_input.hpp>
 #include <pcl_consensus/mesh_report.h>
 #include <pcl_consensus/triangle_clash_filter.h>
 
@@ -104,29 +103,6 @@ ConsensusReconstruction<PointNT>::runStages()
   extractor_.setFilter(TriangleFilter::Ptr());
   stage_seconds_.emplace_back("extraction", watch.getTimeSeconds());
   return ok;
-}
-
-template <typename PointNT>
-void
-ConsensusReconstruction<PointNT>::reconstruct(pcl::PolygonMesh& output)
-{
-  if (detail::missingInput(input_, getClassName(), output)) {
-    clearResults();
-    return;
-  }
-  pcl::SurfaceReconstruction<PointNT>::reconstruct(output);
-}
-
-template <typename PointNT>
-void
-ConsensusReconstruction<PointNT>::reconstruct(PointCloud& points,
-                                              std::vector<pcl::Vertices>& polygons)
-{
-  if (detail::missingInput(input_, getClassName(), points, polygons)) {
-    clearResults();
-    return;
-  }
-  pcl::SurfaceReconstruction<PointNT>::reconstruct(points, polygons);
 }
 
 template <typename PointNT>

@@ -5,7 +5,6 @@
 #pragma once
 
 #include <pcl_consensus/impl/consensus_reconstruction.hpp>
-#include <pcl_consensus/impl/missing_input.hpp>
 #include <pcl_consensus/manifold_builder.h>
 #include <pcl_consensus/mesh_list_sampler.h>
 #include <pcl_consensus/parallel.h>
@@ -555,29 +554,6 @@ TiledConsensusReconstruction<PointNT>::run()
     c.points.shrink_to_fit();
   }
   return true;
-}
-
-template <typename PointNT>
-void
-TiledConsensusReconstruction<PointNT>::reconstruct(pcl::PolygonMesh& output)
-{
-  if (detail::missingInput(input_, getClassName(), output)) {
-    clearResults();
-    return;
-  }
-  pcl::SurfaceReconstruction<PointNT>::reconstruct(output);
-}
-
-template <typename PointNT>
-void
-TiledConsensusReconstruction<PointNT>::reconstruct(PointCloud& points,
-                                                   std::vector<pcl::Vertices>& polygons)
-{
-  if (detail::missingInput(input_, getClassName(), points, polygons)) {
-    clearResults();
-    return;
-  }
-  pcl::SurfaceReconstruction<PointNT>::reconstruct(points, polygons);
 }
 
 template <typename PointNT>

@@ -7,6 +7,7 @@
 #include <pcl/PolygonMesh.h>
 #include <pcl/Vertices.h>
 #include <pcl/console/print.h>
+#include <pcl/surface/reconstruction.h>
 
 #include <string>
 #include <vector>
@@ -45,4 +46,42 @@ missingInput(const CloudConstPtr& input, const std::string& class_name,
 }
 
 } // namespace detail
+} // namespace pcl_consensus
+
+namespace pcl_consensus {
+
+/** \brief The base of the module's reconstruction classes: pcl::SurfaceReconstruction
+ * whose reconstruct() (both forms) answers a missing input with a PCL_ERROR, an empty
+ * output and clearResults(), instead of the crash of PCL's, which reads the input's
+ * header before it checks that there is an input. O(1) over the base.
+ */
+template <typename PointT>
+class GuardedReconstruction : public pcl::SurfaceReconstruction<PointT>
+{
+public:
+  using PointCloud = pcl::PointCloud<PointT>;
+
+  void reconstruct(pcl::PolygonMesh& output) override
+  {
+    if (detail::missingInput(this->input_, this->getClassName(), output)) {
+      clearResults();
+      return;
+    }
+    pcl::SurfaceReconstruction<PointT>::reconstruct(output);
+  }
+
+  void reconstruct(PointCloud& points, std::vector<pcl::Vertices>& polygons) override
+  {
+    if (detail::missingInput(this->input_, this->getClassName(), points, polygons)) {
+      clearResults();
+      return;
+    }
+    pcl::SurfaceReconstruction<PointT>::reconstruct(points, polygons);
+  }
+
+protected:
+  /** \brief Forget the results of an earlier run (called when there is no input). */
+  virtual void clearResults() {}
+};
+
 } // namespace pcl_consensus
