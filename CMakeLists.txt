@@ -30,6 +30,10 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 # ---------------------------------------------------------------- library
 set(PCL_CONSENSUS_SOURCES
     src/cloud_io.cpp
+    src/io/read_pcd.cpp
+    src/io/read_ply.cpp
+    src/io/read_text_formats.cpp
+    src/io/read_vtk.cpp
     src/normal_orientation.cpp
     src/triangle_votes.cpp
     src/mesh_report.cpp

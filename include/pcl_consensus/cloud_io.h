@@ -29,7 +29,7 @@ enum class FileFormat
   Xyz, ///< .xyz or .pwn: one point per line, `x y z [nx ny nz]` (read only)
   Obj, ///< .obj (read and write)
   Off, ///< .off (read and write; also COFF/NOFF/CNOFF headers)
-  Vtk  ///< .vtk, legacy POLYDATA (write; read through PCL for meshes)
+  Vtk  ///< .vtk, legacy POLYDATA (read and write)
 };
 
 /** \brief The format named by \a path's extension, FileFormat::Unknown otherwise. */
@@ -55,25 +55,34 @@ struct CloudReadInfo
 };
 
 /** \brief Reads a point cloud from \a path: PCD, PLY, XYZ/PWN, or the vertices of an
- * OBJ/OFF mesh (faces are ignored).
+ * OBJ/OFF/VTK mesh (faces are ignored).
  *
  * Output vertex order: the file's point order with the dropped points removed (a point is
  * dropped when x, y or z is NaN/Inf); the cloud is unorganized (height 1) and dense.
  * Normals are copied when the file has them (PLY `nx ny nz` or `normal_x..`, PCD
- * `normal_x..`, XYZ/PWN six columns, NOFF), else set to NaN; they are not normalised or
+ * `normal_x..`, XYZ/PWN six columns, NOFF, VTK POINT_DATA NORMALS), else set to NaN; they are not normalised or
  * checked here (see info.invalid_normals). XYZ/PWN: blank lines and lines starting with
  * `#` are skipped; every other line must have the column count of the first (3 or 6).
  *
  * \return false, with info.error set (one line naming the file and the problem) and \a
  * cloud empty, when the file cannot be read, has an unknown extension or holds no point.
- * Never throws. Cost: one pass over the file; PCD and PLY go through PCL's readers.
+ * Never throws. Cost: the file is read into memory once and parsed in one pass.
+ *
+ * The readers are this module's own (src/io/), not PCL's or VTK's: every count a header
+ * claims is checked against the bytes really there before anything is allocated, and
+ * any malformed input gives an error, never a crash (fuzzed: fuzz/fuzz_cloud_io).
+ * Supported: PLY ascii / binary little- and big-endian with any scalar types; PCD
+ * ascii / binary / binary_compressed; legacy VTK POLYDATA ASCII / BINARY (classic and
+ * 5.1 cell layouts).
  */
 bool readCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
                CloudReadInfo& info);
 
 /** \brief Reads a triangle mesh (PLY, OBJ, OFF, VTK): vertex positions and polygons (any
- * size; the caller fans them). Vertex normals are not read.
- * \return false with \a error set when the file cannot be read. Never throws.
+ * size; the caller fans them; VTK triangle strips come as triangles). Vertex normals are
+ * not read.
+ * \return false with \a error set (one line) and both outputs empty when the file cannot
+ * be read or a face index is out of range. Never throws. Same readers as readCloud().
  */
 bool readMeshFile(const std::string& path, std::vector<Eigen::Vector3f>& positions,
                   std::vector<pcl::Vertices>& polygons, std::string& error);
