@@ -7,16 +7,15 @@
  * Prints the mesh report of DESIGN §9 (topology, coverage, triangle quality, faces
  * intersecting another face, agreement with the vertex normals when the mesh has them)
  * as one JSON object on stdout, or a one-line summary with --summary. MESH is .ply,
- * .obj or .vtk; coverage is against the mesh's own points.
+ * .obj, .off or .vtk (read by cloud_io.h's readMeshFile, which rejects malformed files
+ * with a message); coverage is against the mesh's own points.
  *
  * Exit codes: 0 ok; 2 bad usage; 3 unreadable or invalid mesh.
  */
+#include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/mesh_report.h>
 
 #include <pcl/console/print.h>
-#include <pcl/io/obj_io.h>
-#include <pcl/io/ply_io.h>
-#include <pcl/io/vtk_lib_io.h>
 
 #include <cstdio>
 #include <cstring>
@@ -25,13 +24,6 @@
 
 namespace {
 
-bool
-endsWith(const std::string& s, const char* suffix)
-{
-  const std::size_t n = std::strlen(suffix);
-  return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
-}
-
 /** Prints the usage line (to stderr after a problem, else to stdout); the exit code. */
 int
 usage(const char* argv0, const char* problem)
@@ -39,7 +31,7 @@ usage(const char* argv0, const char* problem)
   std::FILE* out = problem ? stderr : stdout;
   if (problem)
     std::fprintf(out, "%s: %s\n", argv0, problem);
-  std::fprintf(out, "usage: %s MESH.{ply,obj,vtk} [--no-intersections] [--summary]\n",
+  std::fprintf(out, "usage: %s MESH.{ply,obj,off,vtk} [--no-intersections] [--summary]\n",
                argv0);
   return problem ? 2 : 0;
 }
@@ -71,23 +63,28 @@ main(int argc, char** argv)
     return usage(argv[0], "no mesh given");
 
   pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
-  pcl::PolygonMesh mesh;
-  int rc = -1;
-  if (endsWith(path, ".ply"))
-    rc = pcl::io::loadPLYFile(path, mesh);
-  else if (endsWith(path, ".obj"))
-    rc = pcl::io::loadOBJFile(path, mesh);
-  else if (endsWith(path, ".vtk"))
-    rc = pcl::io::loadPolygonFileVTK(path, mesh) > 0 ? 0 : -1;
-  else
+  using pcl_consensus::FileFormat;
+  const FileFormat format = pcl_consensus::fileFormatFromPath(path);
+  if (format != FileFormat::Ply && format != FileFormat::Obj && format != FileFormat::Off
+      && format != FileFormat::Vtk)
     return usage(argv[0], ("unsupported mesh format: " + path).c_str());
-  if (rc < 0 || mesh.cloud.width * mesh.cloud.height == 0) {
-    std::fprintf(stderr, "%s: cannot read a mesh from %s\n", argv[0], path.c_str());
+  std::vector<Eigen::Vector3f> positions, normals;
+  std::vector<pcl::Vertices> polygons;
+  std::string error;
+  if (!pcl_consensus::readMeshFile(path, positions, normals, polygons, error)) {
+    std::fprintf(stderr, "%s: cannot read a mesh: %s\n", argv[0], error.c_str());
     return 3;
   }
-
+  if (positions.empty()) {
+    std::fprintf(stderr, "%s: cannot read a mesh from %s: no vertices\n", argv[0],
+                 path.c_str());
+    return 3;
+  }
+  pcl_consensus::Triangles triangles;
+  pcl_consensus::polygonsToTriangles(polygons, triangles);
   pcl_consensus::MeshReport report;
-  if (!pcl_consensus::computeMeshReport(mesh, report, options)) {
+  if (!pcl_consensus::computeMeshReport(positions, normals.empty() ? nullptr : &normals,
+                                        triangles, report, options)) {
     std::fprintf(stderr, "%s: invalid mesh %s: %s\n", argv[0], path.c_str(),
                  report.error.c_str());
     return 3;

@@ -26,5 +26,11 @@ pcl_consensus_add_fuzzer(fuzz_extractor ${PROJECT_SOURCE_DIR}/src/consensus_extr
                          ${PROJECT_SOURCE_DIR}/src/triangle_votes.cpp)
 target_link_libraries(fuzz_extractor PRIVATE pcl_common)
 
-pcl_consensus_add_fuzzer(fuzz_cloud_io ${PROJECT_SOURCE_DIR}/src/cloud_io.cpp)
-target_link_libraries(fuzz_cloud_io PRIVATE ${PCL_LIBRARIES})
+# The loader and all its readers (src/io/), instrumented: no PCL or VTK reader is involved.
+pcl_consensus_add_fuzzer(fuzz_cloud_io ${PROJECT_SOURCE_DIR}/src/cloud_io.cpp
+                         ${PROJECT_SOURCE_DIR}/src/io/read_pcd.cpp
+                         ${PROJECT_SOURCE_DIR}/src/io/read_ply.cpp
+                         ${PROJECT_SOURCE_DIR}/src/io/read_text_formats.cpp
+                         ${PROJECT_SOURCE_DIR}/src/io/read_vtk.cpp)
+target_include_directories(fuzz_cloud_io PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(fuzz_cloud_io PRIVATE pcl_common)

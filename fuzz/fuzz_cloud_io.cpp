@@ -3,7 +3,7 @@
  * SPDX-License-Identifier: BSD-3-Clause
  *
  * libFuzzer target: the app's input loading. The first byte picks an extension (.ply
- * .pcd .xyz .pwn .obj .off), the rest is written to a file of that name and read by
+ * .pcd .xyz .pwn .obj .off .vtk), the rest is written to a file of that name and read by
  * readCloud() and readMeshFile() (cloud_io.h). Each must return an error (one line, empty
  * output) or a cloud of finite points / a mesh whose faces index its vertices; a crash,
  * a sanitizer report or a violated invariant aborts.
@@ -31,12 +31,12 @@ LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
   if (size < 1)
     return 0;
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  // Not .vtk: readMeshFile() hands it to VTK's legacy reader, which segfaults on some
-  // malformed files (vtkDataReader::ReadString, fuzz/known_crashes/); until .vtk meshes
-  // are parsed here, fuzzing it would only find that one crash again.
+  // Every input format, all parsed by src/io/ (no PCL or VTK reader: VTK's legacy one
+  // crashed on corpus/cloud_io/regression_vtk_legacy_reader_segv, PCL's allocated what
+  // corrupt headers claimed).
   static const char* const kExtensions[]
-    = {".ply", ".pcd", ".xyz", ".pwn", ".obj", ".off"};
-  const char* ext = kExtensions[data[0] % 6];
+    = {".ply", ".pcd", ".xyz", ".pwn", ".obj", ".off", ".vtk"};
+  const char* ext = kExtensions[data[0] % 7];
   // One file per process (parallel fuzzing jobs must not share it), rewritten each run.
   const std::string path = (std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp")
                            + std::string("/fuzz_cloud_io_") + std::to_string(getpid())
@@ -64,17 +64,22 @@ LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
     require(cloud.empty(), "a failure leaves the cloud empty");
   }
 
-  std::vector<Eigen::Vector3f> positions;
+  std::vector<Eigen::Vector3f> positions, normals;
   std::vector<pcl::Vertices> polygons;
   std::string error;
-  if (readMeshFile(path, positions, polygons, error)) {
+  if (readMeshFile(path, positions, normals, polygons, error)) {
+    require(normals.empty() || normals.size() == positions.size(),
+            "one normal per vertex or none");
     for (const pcl::Vertices& poly : polygons)
       for (const auto v : poly.vertices)
         require(v >= 0 && static_cast<std::size_t>(v) < positions.size(),
                 "faces index the vertices");
   } else {
     require(!error.empty(), "a failed mesh read has a message");
-    require(positions.empty() && polygons.empty(), "a failed mesh read is empty");
+    require(error.find('\n') == std::string::npos, "a failed mesh read has one line",
+            error);
+    require(positions.empty() && normals.empty() && polygons.empty(),
+            "a failed mesh read is empty");
   }
   std::remove(path.c_str());
   return 0;

@@ -454,7 +454,17 @@ bool
 readMeshFile(const std::string& path, std::vector<Eigen::Vector3f>& positions,
              std::vector<pcl::Vertices>& polygons, std::string& error)
 {
+  std::vector<Eigen::Vector3f> normals;
+  return readMeshFile(path, positions, normals, polygons, error);
+}
+
+bool
+readMeshFile(const std::string& path, std::vector<Eigen::Vector3f>& positions,
+             std::vector<Eigen::Vector3f>& normals, std::vector<pcl::Vertices>& polygons,
+             std::string& error)
+{
   positions.clear();
+  normals.clear();
   polygons.clear();
   error.clear();
   bool ok = false;
@@ -477,6 +487,7 @@ readMeshFile(const std::string& path, std::vector<Eigen::Vector3f>& positions,
         }
     if (ok) {
       positions.swap(raw.positions);
+      normals.swap(raw.normals);
       polygons.swap(raw.polygons);
     }
   } catch (const std::exception& e) { // std::bad_alloc of a file too big for memory
@@ -485,6 +496,7 @@ readMeshFile(const std::string& path, std::vector<Eigen::Vector3f>& positions,
   }
   if (!ok) {
     positions.clear();
+    normals.clear();
     polygons.clear();
     if (error.empty())
       error = "cannot read " + path;

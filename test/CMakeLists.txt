@@ -68,10 +68,11 @@ if(TARGET pcl_consensus_report)
     COMMAND pcl_consensus_report ${PCL_CONSENSUS_TEST_DATA_DIR}/bun_zipper.ply --summary)
   set_tests_properties(app_report_bunny PROPERTIES
     PASS_REGULAR_EXPRESSION "points 35947, faces 69451, coverage 96.90%, non-manifold 0")
-  add_test(NAME app_report_usage COMMAND pcl_consensus_report)
-  set_tests_properties(app_report_usage PROPERTIES WILL_FAIL TRUE)
-  add_test(NAME app_report_missing_file COMMAND pcl_consensus_report /nonexistent/x.ply)
-  set_tests_properties(app_report_missing_file PROPERTIES WILL_FAIL TRUE)
+  # Usage and unreadable meshes: exact exit codes and one stderr line (a crash fails).
+  add_test(NAME app_report_errors
+    COMMAND ${CMAKE_COMMAND} -DREPORT_APP=$<TARGET_FILE:pcl_consensus_report>
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/app_report_errors
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/app/report_app_errors.cmake)
 endif()
 
 # pcl_consensus_mesh end to end: exit codes, messages, topology of the written meshes

@@ -120,7 +120,8 @@ protected:
     pcl::PointCloud<pcl::PointNormal> c;
     for (std::size_t i = 0; i < n; ++i) {
       pcl::PointNormal p;
-      const float scale = std::pow(10.f, static_cast<float>(static_cast<int>(i % 13) - 6));
+      const float scale
+        = std::pow(10.f, static_cast<float>(static_cast<int>(i % 13) - 6));
       p.x = u(rng) * scale, p.y = u(rng) * scale, p.z = u(rng) * scale;
       Eigen::Vector3f nrm(u(rng), u(rng), u(rng));
       p.getNormalVector3fMap() = nrm.normalized();
@@ -183,8 +184,8 @@ TEST_F(IoReaders, PlyMatchesPclOnEveryModePclWrites)
   }
   for (const bool binary : {false, true}) {
     const std::string p = path(binary ? "mb.ply" : "ma.ply");
-    ASSERT_EQ(binary ? pcl::io::savePLYFileBinary(p, mesh) : pcl::io::savePLYFile(p, mesh),
-              0);
+    ASSERT_EQ(
+      binary ? pcl::io::savePLYFileBinary(p, mesh) : pcl::io::savePLYFile(p, mesh), 0);
     RawCloud raw;
     std::string error;
     ASSERT_TRUE(pcl_consensus::io::readPly(p, slurp(p), true, raw, error)) << error;
@@ -213,12 +214,13 @@ TEST_F(IoReaders, PlyBigEndianMixedTypesAndSkippedElements)
 {
   // x as double, y as short, z as uchar, a skipped int list inside the vertex, normals
   // as float; faces with a uint count; an element after the faces that is never read.
-  std::string f = "ply\r\nformat binary_big_endian 1.0\r\ncomment made by hand\r\n"
-                  "element vertex 3\r\nproperty double x\r\nproperty int16 y\r\n"
-                  "property list uchar int tags\r\nproperty uchar z\r\nproperty float nx\r\n"
-                  "property float ny\r\nproperty float nz\r\n"
-                  "element face 1\r\nproperty list uint int vertex_indices\r\n"
-                  "element edge 1\r\nproperty int vertex1\r\nend_header\r\n";
+  std::string f
+    = "ply\r\nformat binary_big_endian 1.0\r\ncomment made by hand\r\n"
+      "element vertex 3\r\nproperty double x\r\nproperty int16 y\r\n"
+      "property list uchar int tags\r\nproperty uchar z\r\nproperty float nx\r\n"
+      "property float ny\r\nproperty float nz\r\n"
+      "element face 1\r\nproperty list uint int vertex_indices\r\n"
+      "element edge 1\r\nproperty int vertex1\r\nend_header\r\n";
   for (int i = 0; i < 3; ++i) {
     putBigEndian<double>(f, 0.5 + i);
     putBigEndian<std::int16_t>(f, static_cast<std::int16_t>(-1000 * i));
@@ -295,15 +297,16 @@ TEST_F(IoReaders, PlyErrors)
   expectError(ply, head + "wobble\n", "unknown keyword");
   expectError(ply, head, "no end_header");
   expectError(ply, head + "element vertex 1\nend_header\n", "two vertex elements");
-  expectError(ply,
-              "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n",
-              "no vertex x, y, z");
+  expectError(
+    ply, "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n",
+    "no vertex x, y, z");
   expectError(ply, head + "end_header\n0 0 0\n1 1\n", "truncated");
   expectError(ply, head + "end_header\n0 0 0\n1 1 x\n", "expected a number");
   expectError(ply, head + "end_header\n0 0 0\n1 1 1e\n", "expected a number");
   expectError(ply,
-              head + "element face 1\nproperty list uchar int vertex_indices\n"
-                     "end_header\n0 0 0\n1 1 1\n3 0 -1 1\n",
+              head
+                + "element face 1\nproperty list uchar int vertex_indices\n"
+                  "end_header\n0 0 0\n1 1 1\n3 0 -1 1\n",
               "bad vertex index");
   // A claim of 4e9 vertices in a tiny file is refused before anything is allocated.
   expectError(ply,
@@ -370,13 +373,12 @@ TEST_F(IoReaders, PcdMatchesPclOnEveryModePclWrites)
       const std::string p
         = path("m" + std::to_string(mode) + (with_rgb ? "rgb" : "") + ".pcd");
       pcl::PCDWriter writer;
-      const int rc
-        = with_rgb ? (mode == 0   ? writer.writeASCII(p, rgb, 9)
-                      : mode == 1 ? writer.writeBinary(p, rgb)
-                                  : writer.writeBinaryCompressed(p, rgb))
-                   : (mode == 0   ? writer.writeASCII(p, cloud, 9)
-                      : mode == 1 ? writer.writeBinary(p, cloud)
-                                  : writer.writeBinaryCompressed(p, cloud));
+      const int rc = with_rgb ? (mode == 0   ? writer.writeASCII(p, rgb, 9)
+                                 : mode == 1 ? writer.writeBinary(p, rgb)
+                                             : writer.writeBinaryCompressed(p, rgb))
+                              : (mode == 0   ? writer.writeASCII(p, cloud, 9)
+                                 : mode == 1 ? writer.writeBinary(p, cloud)
+                                             : writer.writeBinaryCompressed(p, cloud));
       ASSERT_EQ(rc, 0) << p;
       pcl::PointCloud<pcl::PointNormal> ref;
       ASSERT_EQ(pcl::io::loadPCDFile(p, ref), 0) << p;
@@ -446,7 +448,7 @@ TEST_F(IoReaders, PcdErrors)
   std::string corrupt = fields + "WIDTH 1\nDATA binary_compressed\n";
   putBigEndian<std::uint32_t>(corrupt, 0x02000000u); // 2 bytes of LZF
   putBigEndian<std::uint32_t>(corrupt, 0x0c000000u); // to 12 bytes
-  corrupt += std::string("\x20\x05", 2);              // a back-reference before the start
+  corrupt += std::string("\x20\x05", 2);             // a back-reference before the start
   expectError(pcd, corrupt, "corrupt");
 }
 
@@ -465,8 +467,9 @@ TEST(Lzf, DecodesWhatPclCompresses)
                             : (i > 300 ? data[i - 1 - rng() % 300] : 42);
     }
     std::vector<unsigned char> packed(data.size() * 2 + 64);
-    const unsigned n = pcl::lzfCompress(data.data(), static_cast<unsigned>(data.size()),
-                                        packed.data(), static_cast<unsigned>(packed.size()));
+    const unsigned n
+      = pcl::lzfCompress(data.data(), static_cast<unsigned>(data.size()), packed.data(),
+                         static_cast<unsigned>(packed.size()));
     ASSERT_GT(n, 0u);
     std::vector<unsigned char> out(data.size());
     ASSERT_TRUE(pcl_consensus::io::lzfDecode(packed.data(), n, out.data(), out.size()));
@@ -479,7 +482,8 @@ TEST(Lzf, DecodesWhatPclCompresses)
       EXPECT_FALSE(
         pcl_consensus::io::lzfDecode(packed.data(), n, out.data(), out.size() - 1));
     }
-    EXPECT_FALSE(pcl_consensus::io::lzfDecode(packed.data(), n - 1, out.data(), out.size()));
+    EXPECT_FALSE(
+      pcl_consensus::io::lzfDecode(packed.data(), n - 1, out.data(), out.size()));
   }
 }
 
@@ -646,8 +650,7 @@ TEST_F(IoReaders, VtkErrors)
               "only DATASET POLYDATA");
   expectError(vtk, head, "no POINTS section");
   expectError(vtk, head + "POINTS 2 float\n0 0 0 1 1\n", "file ends inside");
-  expectError(vtk, head + "POINTS 1 float\n0 0 0\nPOINTS 1 float\n0 0 0\n",
-              "two POINTS");
+  expectError(vtk, head + "POINTS 1 float\n0 0 0\nPOINTS 1 float\n0 0 0\n", "two POINTS");
   expectError(vtk, head + "POINTS 1 quaternion\n", "bad POINTS line");
   expectError(vtk, head + "POINTS 4000000000 float\n0 0 0\n", "more points than 32-bit");
   expectError(vtk, head + "POINTS 99999 float\n0 0 0\n", "more points than the file");
@@ -669,10 +672,12 @@ TEST_F(IoReaders, VtkErrors)
                 + "POINTS 1 float\n0 0 0\nPOLYGONS 2 3\nOFFSETS vtktypeint64\n0 4\n"
                   "CONNECTIVITY vtktypeint64\n0 0 0\n",
               "out of order or out of range");
-  expectError(vtk, head + "POINTS 1 float\n0 0 0\nPOLYGONS 2 3\nOFFSETS vtktypeint64\n0 3\n",
+  expectError(vtk,
+              head + "POINTS 1 float\n0 0 0\nPOLYGONS 2 3\nOFFSETS vtktypeint64\n0 3\n",
               "OFFSETS without CONNECTIVITY");
   expectError(vtk, head + "POINTS 1 float\n0 0 0\nSPLINES 3\n", "unknown section");
-  expectError(vtk, head + "POINTS 1 float\n0 0 0\nPOINT_DATA 99999999\n", "bad POINT_DATA");
+  expectError(vtk, head + "POINTS 1 float\n0 0 0\nPOINT_DATA 99999999\n",
+              "bad POINT_DATA");
   expectError(vtk, head + "POINTS 1 float\n0 0 0\nPOINT_DATA 1\nSCALARS s float 9\n",
               "bad SCALARS component count");
   std::string binary = "# vtk DataFile Version 3.0\nt\nBINARY\nDATASET POLYDATA\n"

@@ -60,8 +60,9 @@ struct CloudReadInfo
  * Output vertex order: the file's point order with the dropped points removed (a point is
  * dropped when x, y or z is NaN/Inf); the cloud is unorganized (height 1) and dense.
  * Normals are copied when the file has them (PLY `nx ny nz` or `normal_x..`, PCD
- * `normal_x..`, XYZ/PWN six columns, NOFF, VTK POINT_DATA NORMALS), else set to NaN; they are not normalised or
- * checked here (see info.invalid_normals). XYZ/PWN: blank lines and lines starting with
+ * `normal_x..`, XYZ/PWN six columns, NOFF, VTK POINT_DATA NORMALS), else set to NaN; they
+ * are not normalised or checked here (see info.invalid_normals). XYZ/PWN: blank lines and
+ * lines starting with
  * `#` are skipped; every other line must have the column count of the first (3 or 6).
  *
  * \return false, with info.error set (one line naming the file and the problem) and \a
@@ -85,6 +86,12 @@ bool readCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud
  * be read or a face index is out of range. Never throws. Same readers as readCloud().
  */
 bool readMeshFile(const std::string& path, std::vector<Eigen::Vector3f>& positions,
+                  std::vector<pcl::Vertices>& polygons, std::string& error);
+
+/** \brief readMeshFile() that also returns the vertex normals: one per position when the
+ * file has them (PLY nx ny nz / normal_x.., NOFF, VTK POINT_DATA NORMALS), else empty. */
+bool readMeshFile(const std::string& path, std::vector<Eigen::Vector3f>& positions,
+                  std::vector<Eigen::Vector3f>& normals,
                   std::vector<pcl::Vertices>& polygons, std::string& error);
 
 /** \brief Options of writeMesh(). */

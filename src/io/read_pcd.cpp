@@ -108,7 +108,7 @@ struct Header
   float viewpoint[3] = {0, 0, 0};
   std::string data;
   std::size_t point_step = 0;
-  std::size_t line = 1;    // of the first data line (ascii)
+  std::size_t line = 1;       // of the first data line (ascii)
   const char* body = nullptr; // first byte after the DATA line
 };
 
@@ -151,7 +151,9 @@ parseHeader(const std::string& path, const std::string& bytes, Header& h,
       long long v = -1;
       if (!c.readLong(v) || v < 0)
         return bad("bad " + key);
-      (key == "WIDTH" ? h.width : key == "HEIGHT" ? h.height : h.points)
+      (key == "WIDTH"    ? h.width
+       : key == "HEIGHT" ? h.height
+                         : h.points)
         = static_cast<unsigned long long>(v);
       h.have_width = h.have_width || key == "WIDTH";
       h.have_points = h.have_points || key == "POINTS";
@@ -185,8 +187,9 @@ parseHeader(const std::string& path, const std::string& bytes, Header& h,
   for (std::size_t i = 0; i < nf; ++i) {
     Field& f = h.fields[i];
     long long size = 0, count = 1;
-    if (!wholeNumber(sizes[i], size) || (!counts.empty() && !wholeNumber(counts[i], count))
-        || count < 1 || count > (1 << 20) || types[i].size() != 1
+    if (!wholeNumber(sizes[i], size)
+        || (!counts.empty() && !wholeNumber(counts[i], count)) || count < 1
+        || count > (1 << 20) || types[i].size() != 1
         || !toScalar(types[i][0], static_cast<std::size_t>(size), f.scalar)) {
       error = path + ": PCD header: bad SIZE/TYPE/COUNT for field '" + f.name + "'";
       return false;
@@ -282,8 +285,8 @@ readAscii(const std::string& path, const std::string& bytes, const Header& h,
       }
     }
     if (!c.atLineEnd()) {
-      error = where(path, c.line) + ": PCD point " + std::to_string(i)
-              + ": more than " + std::to_string(values) + " numbers";
+      error = where(path, c.line) + ": PCD point " + std::to_string(i) + ": more than "
+              + std::to_string(values) + " numbers";
       return false;
     }
     store(v, roles.normals(), out);
@@ -307,8 +310,8 @@ readBinary(const unsigned char* data, const Header& h, bool field_major,
   for (unsigned long long i = 0; i < h.points; ++i) {
     float v[6];
     for (int r = 0; r < used; ++r)
-      v[r] = loadFloat(data + base[r] + i * step[r], h.fields[roles.field[r]].scalar,
-                       false);
+      v[r]
+        = loadFloat(data + base[r] + i * step[r], h.fields[roles.field[r]].scalar, false);
     store(v, roles.normals(), out);
   }
 }
@@ -332,10 +335,10 @@ readPcd(const std::string& path, const std::string& bytes, RawCloud& out,
   // What the data could hold at most: an ascii point takes at least two bytes, a binary
   // one point_step; LZF expands at most ~88:1 (a 3-byte back-reference gives <= 264
   // bytes). A larger claim is corrupt and is refused before anything is reserved.
-  const unsigned long long capacity
-    = h.data == "ascii"    ? left / 2 + 1
-      : h.data == "binary" ? left / h.point_step
-                           : (89ULL * left) / h.point_step;
+  const unsigned long long capacity = h.data == "ascii" ? left / 2 + 1
+                                      : h.data == "binary"
+                                        ? left / h.point_step
+                                        : (89ULL * left) / h.point_step;
   if (n > capacity) {
     error = path + ": PCD header claims " + std::to_string(n)
             + " points, more than the file's data can hold";

@@ -23,10 +23,11 @@ plyScalar(const std::string& name, Scalar& t)
     const char* a;
     const char* b;
     Scalar t;
-  } kTypes[] = {{"char", "int8", Scalar::Int8},        {"uchar", "uint8", Scalar::UInt8},
-                {"short", "int16", Scalar::Int16},     {"ushort", "uint16", Scalar::UInt16},
-                {"int", "int32", Scalar::Int32},       {"uint", "uint32", Scalar::UInt32},
-                {"float", "float32", Scalar::Float32}, {"double", "float64", Scalar::Float64}};
+  } kTypes[]
+    = {{"char", "int8", Scalar::Int8},        {"uchar", "uint8", Scalar::UInt8},
+       {"short", "int16", Scalar::Int16},     {"ushort", "uint16", Scalar::UInt16},
+       {"int", "int32", Scalar::Int32},       {"uint", "uint32", Scalar::UInt32},
+       {"float", "float32", Scalar::Float32}, {"double", "float64", Scalar::Float64}};
   for (const auto& k : kTypes)
     if (name == k.a || name == k.b) {
       t = k.t;
@@ -146,12 +147,9 @@ struct VertexRoles
 bool
 findRoles(const Element& e, VertexRoles& r)
 {
-  static const char* const kNames[6][2] = {{"x", "x"},
-                                           {"y", "y"},
-                                           {"z", "z"},
-                                           {"nx", "normal_x"},
-                                           {"ny", "normal_y"},
-                                           {"nz", "normal_z"}};
+  static const char* const kNames[6][2]
+    = {{"x", "x"},         {"y", "y"},         {"z", "z"},
+       {"nx", "normal_x"}, {"ny", "normal_y"}, {"nz", "normal_z"}};
   for (int i = 0; i < static_cast<int>(e.props.size()); ++i)
     for (int k = 0; k < 6; ++k)
       if (!e.props[i].list
@@ -176,8 +174,7 @@ class BinaryBody
 {
 public:
   BinaryBody(const std::string& path, const Header& h, const std::string& bytes) :
-    path_(path),
-    swap_((h.encoding == Encoding::BigEndian) == hostIsLittleEndian()),
+    path_(path), swap_((h.encoding == Encoding::BigEndian) == hostIsLittleEndian()),
     p_(reinterpret_cast<const unsigned char*>(h.data)),
     end_(reinterpret_cast<const unsigned char*>(bytes.data() + bytes.size()))
   {}
@@ -314,7 +311,8 @@ class AsciiBody
 public:
   AsciiBody(const std::string& path, const Header& h, const std::string& bytes,
             std::size_t header_lines) :
-    path_(path), c_(h.data, bytes.data() + bytes.size())
+    path_(path),
+    c_(h.data, bytes.data() + bytes.size())
   {
     c_.line = header_lines;
   }

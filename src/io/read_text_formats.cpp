@@ -160,7 +160,8 @@ readOff(const std::string& path, const std::string& bytes, bool faces, RawCloud&
   }
   // The counts are only claims: reserve no more than the rest of the file can hold (a
   // vertex takes at least 6 bytes), so a corrupt header cannot ask for gigabytes.
-  out.positions.reserve(static_cast<std::size_t>(std::min<long long>(nv, (c.end - c.p) / 6)));
+  out.positions.reserve(
+    static_cast<std::size_t>(std::min<long long>(nv, (c.end - c.p) / 6)));
   c.nextLine();
   // Real OFF files may put several values per line; read value by value across lines.
   auto nextValue = [&c]() {

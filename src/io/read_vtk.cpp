@@ -58,13 +58,10 @@ upper(std::string s)
 class VtkParser
 {
 public:
-  VtkParser(const std::string& path, const std::string& bytes, bool faces,
-            RawCloud& out, std::string& error) :
+  VtkParser(const std::string& path, const std::string& bytes, bool faces, RawCloud& out,
+            std::string& error) :
     path_(path),
-    c_(bytes.data(), bytes.data() + bytes.size()),
-    faces_(faces),
-    out_(out),
-    error_(error)
+    c_(bytes.data(), bytes.data() + bytes.size()), faces_(faces), out_(out), error_(error)
   {}
 
   bool parse()
@@ -231,11 +228,13 @@ private:
     const std::size_t mark_line = c_.line;
     c_.skipSpace();
     if (upper(c_.readWord()) == "OFFSETS") { // VTK 5.1
-      if (!array(static_cast<unsigned long long>(n), offsets)) return false;
+      if (!array(static_cast<unsigned long long>(n), offsets))
+        return false;
       c_.skipSpace();
       if (upper(c_.readWord()) != "CONNECTIVITY")
         return fail("OFFSETS without CONNECTIVITY");
-      if (!array(static_cast<unsigned long long>(size), connectivity)) return false;
+      if (!array(static_cast<unsigned long long>(size), connectivity))
+        return false;
     } else {
       c_.p = mark;
       c_.line = mark_line;
@@ -349,7 +348,8 @@ private:
       if (!vtkScalar(c_.readWord(), t))
         return fail("bad SCALARS type");
       long long components = 1;
-      if (!c_.atLineEnd() && (!c_.readLong(components) || components < 1 || components > 4))
+      if (!c_.atLineEnd()
+          && (!c_.readLong(components) || components < 1 || components > 4))
         return fail("bad SCALARS component count");
       c_.nextLine();
       const char* mark = c_.p;

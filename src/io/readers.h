@@ -42,52 +42,45 @@ struct RawCloud
  * Vertex x y z and, when all three exist, nx ny nz (or normal_x normal_y normal_z); face
  * lists named vertex_indices or vertex_index; other elements and properties are skipped.
  * Cost: one pass; binary vertex data without lists is read with a fixed stride. */
-bool
-readPly(const std::string& path, const std::string& bytes, bool faces, RawCloud& out,
-        std::string& error);
+bool readPly(const std::string& path, const std::string& bytes, bool faces, RawCloud& out,
+             std::string& error);
 
 /** PCD v0.5–0.7: ascii, binary and binary_compressed (LZF, field-major) data; fields of
  * type F (4, 8 bytes), I and U (1, 2, 4, 8 bytes), any COUNT; x y z and normal_x normal_y
  * normal_z are read (the first value of a COUNT > 1 field), WIDTH × HEIGHT must equal
  * POINTS. Binary data is in the little-endian order PCL writes on every platform we
  * build for. Cost: one pass (+ one decompression). */
-bool
-readPcd(const std::string& path, const std::string& bytes, RawCloud& out,
-        std::string& error);
+bool readPcd(const std::string& path, const std::string& bytes, RawCloud& out,
+             std::string& error);
 
 /** Legacy VTK (versions 1.0–5.1), DATASET POLYDATA, ASCII or BINARY (big-endian): POINTS,
  * POLYGONS and TRIANGLE_STRIPS (split into triangles) in the classic `n size` layout or
  * 5.1's OFFSETS/CONNECTIVITY, POINT_DATA NORMALS; VERTICES, LINES and the other
  * attributes (SCALARS, COLOR_SCALARS, VECTORS, TEXTURE_COORDINATES, TENSORS, FIELD) are
  * skipped. Cost: one pass. */
-bool
-readVtk(const std::string& path, const std::string& bytes, bool faces, RawCloud& out,
-        std::string& error);
+bool readVtk(const std::string& path, const std::string& bytes, bool faces, RawCloud& out,
+             std::string& error);
 
 /** Decodes an LZF stream (liblzf's format, used by PCD binary_compressed) of \a in_size
  * bytes into exactly \a out_size bytes; false for a malformed stream (a back-reference
  * before the start, a run past either end) or another decoded length. O(out_size). */
-bool
-lzfDecode(const unsigned char* in, std::size_t in_size, unsigned char* out,
-          std::size_t out_size);
+bool lzfDecode(const unsigned char* in, std::size_t in_size, unsigned char* out,
+               std::size_t out_size);
 
 /** XYZ / PWN: `x y z [nx ny nz]` per line; blank lines and `#` lines skipped; every other
  * line has the column count (3 or 6) of the first. */
-bool
-readXyz(const std::string& path, const std::string& bytes, RawCloud& out,
-        std::string& error);
+bool readXyz(const std::string& path, const std::string& bytes, RawCloud& out,
+             std::string& error);
 
 /** Wavefront OBJ: `v` lines and, with \a faces, `f` lines (`a/b/c` corners; negative
  * indices count back from the last vertex). */
-bool
-readObj(const std::string& path, const std::string& bytes, bool faces, RawCloud& out,
-        std::string& error);
+bool readObj(const std::string& path, const std::string& bytes, bool faces, RawCloud& out,
+             std::string& error);
 
 /** OFF with optional C / N / ST prefixes (colours and texture coordinates skipped,
  * NOFF normals read); values may wrap across lines, `#` comments allowed. */
-bool
-readOff(const std::string& path, const std::string& bytes, bool faces, RawCloud& out,
-        std::string& error);
+bool readOff(const std::string& path, const std::string& bytes, bool faces, RawCloud& out,
+             std::string& error);
 
 } // namespace io
 } // namespace pcl_consensus

@@ -58,8 +58,7 @@ isFloating(Scalar t)
 
 /** A PLY type name (char/int8, uchar/uint8, short/int16, ushort/uint16, int/int32,
  * uint/uint32, float/float32, double/float64); false for anything else. */
-bool
-plyScalar(const std::string& name, Scalar& t);
+bool plyScalar(const std::string& name, Scalar& t);
 
 /** Copies the scalarSize(t) bytes at \a p into \a out in host order (\a swap: the data is
  * of the other byte order). The caller has checked that the bytes exist. */

@@ -147,8 +147,7 @@ where(const std::string& path, std::size_t line)
 
 /** Reads the whole of \a path into \a bytes; false with \a error ("cannot open/read
  * path") otherwise. Cost: one read of the file. */
-bool
-readWholeFile(const std::string& path, std::string& bytes, std::string& error);
+bool readWholeFile(const std::string& path, std::string& bytes, std::string& error);
 
 } // namespace io
 } // namespace pcl_consensus
