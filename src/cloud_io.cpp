@@ -5,6 +5,7 @@
 #include <pcl_consensus/cloud_io.h>
 
 #include "io/readers.h"
+#include "io/scalar.h"
 #include "io/text_cursor.h"
 
 #include <algorithm>
@@ -174,15 +175,6 @@ appendBinary(std::string& buf, const T& v)
   buf.append(bytes, sizeof(T));
 }
 
-bool
-hostIsLittleEndian()
-{
-  const std::uint16_t one = 1;
-  unsigned char first;
-  std::memcpy(&first, &one, 1);
-  return first == 1;
-}
-
 /** Writes \a buf to the file in chunks, flushing every ~8 MB so memory stays bounded. */
 class ChunkedFile
 {
@@ -245,9 +237,9 @@ writePly(ChunkedFile& file, const pcl::PointCloud<pcl::PointNormal>& cloud,
   const bool colors = values && o.face_colors;
   std::ostringstream h;
   h << "ply\nformat "
-    << (o.ascii                ? "ascii"
-        : hostIsLittleEndian() ? "binary_little_endian"
-                               : "binary_big_endian")
+    << (o.ascii                    ? "ascii"
+        : io::hostIsLittleEndian() ? "binary_little_endian"
+                                   : "binary_big_endian")
     << " 1.0\ncomment pcl_consensus\nelement vertex " << cloud.size()
     << "\nproperty float x\nproperty float y\nproperty float z\n";
   if (o.normals)

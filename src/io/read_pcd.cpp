@@ -301,6 +301,7 @@ readBinary(const unsigned char* data, const Header& h, bool field_major,
            const Roles& roles, RawCloud& out)
 {
   const int used = roles.normals() ? 6 : 3;
+  const bool swap = !hostIsLittleEndian(); // PCD data is little-endian
   std::size_t base[6] = {0, 0, 0, 0, 0, 0}, step[6] = {0, 0, 0, 0, 0, 0};
   for (int r = 0; r < used; ++r) {
     const Field& f = h.fields[roles.field[r]];
@@ -311,7 +312,7 @@ readBinary(const unsigned char* data, const Header& h, bool field_major,
     float v[6];
     for (int r = 0; r < used; ++r)
       v[r]
-        = loadFloat(data + base[r] + i * step[r], h.fields[roles.field[r]].scalar, false);
+        = loadFloat(data + base[r] + i * step[r], h.fields[roles.field[r]].scalar, swap);
     store(v, roles.normals(), out);
   }
 }
@@ -363,7 +364,8 @@ readPcd(const std::string& path, const std::string& bytes, RawCloud& out,
     return false;
   }
   for (int k = 0; k < 2; ++k)
-    sizes[k] = static_cast<std::uint32_t>(loadReal(body + 4 * k, Scalar::UInt32, false));
+    sizes[k] = static_cast<std::uint32_t>(
+      loadReal(body + 4 * k, Scalar::UInt32, !hostIsLittleEndian()));
   const std::size_t packed = sizes[0], unpacked = sizes[1];
   if (packed > left - 8 || unpacked != n * h.point_step) {
     error = path + ": PCD compressed data sizes disagree with the header";

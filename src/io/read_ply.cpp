@@ -244,13 +244,6 @@ public:
   }
 
 private:
-  static bool hostIsLittleEndian()
-  {
-    const std::uint16_t one = 1;
-    unsigned char b;
-    std::memcpy(&b, &one, 1);
-    return b == 1;
-  }
   std::size_t left() const { return static_cast<std::size_t>(end_ - p_); }
 
   /** Elements without lists: a fixed stride, checked once. O(count) */

@@ -177,13 +177,6 @@ private:
     }
     return true;
   }
-  static bool hostIsLittleEndian()
-  {
-    const std::uint16_t one = 1;
-    unsigned char b;
-    std::memcpy(&b, &one, 1);
-    return b == 1;
-  }
   bool skip(unsigned long long n, Scalar t)
   {
     return values(
@@ -202,12 +195,18 @@ private:
     const auto count = static_cast<unsigned long long>(n);
     if (count > left() / (binary_ ? 3 * scalarSize(t) : 6) + 1)
       return fail("POINTS claims more points than the file holds");
-    out_.positions.resize(count);
-    float* dst = out_.positions.empty() ? nullptr : out_.positions[0].data();
+    return vectors(count, t, out_.positions);
+  }
+
+  /** \a n 3-vectors of type \a t into \a v (resized to n). */
+  bool vectors(unsigned long long n, Scalar t, std::vector<Eigen::Vector3f>& v)
+  {
+    v.resize(n);
+    float* dst = v.empty() ? nullptr : v[0].data();
     return values(
-      3 * count, t,
-      [dst](unsigned long long i, double v) {
-        dst[i] = static_cast<float>(v);
+      3 * n, t,
+      [dst](unsigned long long i, double x) {
+        dst[i] = static_cast<float>(x);
         return true;
       },
       false);
@@ -330,17 +329,8 @@ private:
         return fail("bad " + key + " type");
       c_.nextLine();
       const unsigned long long per = key == "TENSORS" ? 9 : 3;
-      if (key == "NORMALS" && point_data_ && n == out_.positions.size()) {
-        out_.normals.resize(n);
-        float* dst = out_.normals.empty() ? nullptr : out_.normals[0].data();
-        return values(
-          3 * n, t,
-          [dst](unsigned long long i, double v) {
-            dst[i] = static_cast<float>(v);
-            return true;
-          },
-          false);
-      }
+      if (key == "NORMALS" && point_data_ && n == out_.positions.size())
+        return vectors(n, t, out_.normals);
       return skip(per * n, t);
     }
     if (key == "SCALARS") {

@@ -30,6 +30,16 @@ enum class Scalar : std::uint8_t
   Float64
 };
 
+/** Whether this machine stores numbers least significant byte first. */
+inline bool
+hostIsLittleEndian()
+{
+  const std::uint16_t one = 1;
+  unsigned char first;
+  std::memcpy(&first, &one, 1);
+  return first == 1;
+}
+
 /** Bytes of one value. */
 inline std::size_t
 scalarSize(Scalar t)
