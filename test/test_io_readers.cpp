@@ -27,6 +27,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <string>
@@ -680,6 +681,23 @@ TEST_F(IoReaders, VtkErrors)
               "bad POINT_DATA");
   expectError(vtk, head + "POINTS 1 float\n0 0 0\nPOINT_DATA 1\nSCALARS s float 9\n",
               "bad SCALARS component count");
+  // 64-bit ids are read exactly: INT64_MAX is an offset out of range, not a double
+  // converted back to an integer (undefined behaviour, found by the fuzzer).
+  std::string wide = "# vtk DataFile Version 5.1\nt\nBINARY\nDATASET POLYDATA\n"
+                     "POINTS 1 float\n";
+  wide.append(12, '\0');
+  wide += "\nPOLYGONS 2 3\nOFFSETS vtktypeint64\n";
+  putBigEndian<std::int64_t>(wide, 0);
+  putBigEndian<std::int64_t>(wide, std::numeric_limits<std::int64_t>::max());
+  wide += "\nCONNECTIVITY vtktypeint64\n";
+  for (int k = 0; k < 3; ++k)
+    putBigEndian<std::int64_t>(wide, 0);
+  expectError(vtk, wide, "out of order or out of range");
+  std::string huge_id = wide.substr(0, wide.size() - 8);
+  putBigEndian<std::uint64_t>(huge_id, ~0ULL);
+  huge_id.replace(huge_id.find("CONNECTIVITY vtktypeint64"), 25,
+                  "CONNECTIVITY vtktypeuint64");
+  expectError(vtk, huge_id, "bad integer");
   std::string binary = "# vtk DataFile Version 3.0\nt\nBINARY\nDATASET POLYDATA\n"
                        "POINTS 2 float\n";
   binary.append(20, '\0'); // 5 of the 6 floats

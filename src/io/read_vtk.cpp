@@ -137,10 +137,9 @@ private:
   }
   std::size_t left() const { return static_cast<std::size_t>(c_.end - c_.p); }
 
-  /** Reads \a n values of type \a t; \a sink(i, value) gets each (nullptr: skip).
+  /** Reads \a n reals of type \a t; \a sink(i, value) gets each (skip(): none kept).
    * Checks the claim against the bytes left first. O(n) */
-  template <typename Sink>
-  bool values(unsigned long long n, Scalar t, Sink sink, bool integer)
+  template <typename Sink> bool values(unsigned long long n, Scalar t, Sink sink)
   {
     if (binary_) {
       const std::size_t s = scalarSize(t);
@@ -161,11 +160,7 @@ private:
       double d = 0.0;
       float f = 0.f;
       bool ok;
-      if (integer) {
-        long long v = 0;
-        ok = c_.readLong(v);
-        d = static_cast<double>(v);
-      } else if (t == Scalar::Float32) {
+      if (t == Scalar::Float32) {
         ok = c_.readFloat(f);
         d = f;
       } else
@@ -179,8 +174,7 @@ private:
   }
   bool skip(unsigned long long n, Scalar t)
   {
-    return values(
-      n, t, [](unsigned long long, double) { return true; }, false);
+    return values(n, t, [](unsigned long long, double) { return true; });
   }
 
   bool points()
@@ -203,13 +197,10 @@ private:
   {
     v.resize(n);
     float* dst = v.empty() ? nullptr : v[0].data();
-    return values(
-      3 * n, t,
-      [dst](unsigned long long i, double x) {
-        dst[i] = static_cast<float>(x);
-        return true;
-      },
-      false);
+    return values(3 * n, t, [dst](unsigned long long i, double x) {
+      dst[i] = static_cast<float>(x);
+      return true;
+    });
   }
 
   /** One cell section, classic (`n size`, then n × [k, i0 .. ik-1]) or 5.1 (`n_offsets
@@ -272,18 +263,29 @@ private:
     c_.nextLine();
     return integers(n, t, v);
   }
+  /** \a n integers of type \a t, exactly (not through a double: 64-bit ids). */
   bool integers(unsigned long long n, Scalar t, std::vector<long long>& v)
   {
     if (n > left() / (binary_ ? scalarSize(t) : 2) + 1)
       return fail("claims " + std::to_string(n) + " values, more than the file holds");
     v.resize(n);
-    return values(
-      n, t,
-      [&v](unsigned long long i, double x) {
-        v[i] = static_cast<long long>(x);
-        return true;
-      },
-      true);
+    const bool swap = hostIsLittleEndian();
+    for (unsigned long long i = 0; i < n; ++i) {
+      if (binary_) {
+        const std::size_t s = scalarSize(t);
+        const auto* p = reinterpret_cast<const unsigned char*>(c_.p);
+        if (left() < s)
+          return fail("data ends inside a block of " + std::to_string(n) + " values");
+        if (!loadInteger(p, t, swap, v[i]))
+          return fail("bad integer");
+        c_.p += s;
+        continue;
+      }
+      c_.skipSpace();
+      if (!c_.readLong(v[i]) || !c_.atTokenEnd())
+        return fail(c_.atEnd() ? "file ends inside a data block" : "expected an integer");
+    }
+    return true;
   }
 
   bool addCells(bool strips, const std::vector<long long>& offsets,
