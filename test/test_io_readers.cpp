@@ -42,6 +42,18 @@ using pcl_consensus::io::RawCloud;
 
 const std::string kData = PCL_CONSENSUS_TEST_DATA_DIR;
 
+/** Under AddressSanitizer Eigen uses its own aligned malloc (Memory.h, with
+ * __SANITIZE_ADDRESS__) while prebuilt PCL uses plain malloc: pcl::io::loadPolygonFileVTK
+ * builds a PointCloud<PointXYZ> inside libpcl_io whose buffer this sanitized file's
+ * inline code allocates, and ASan reports the mismatched free. So the comparisons with
+ * VTK's reader run in every non-sanitized build only; our reader's own checks run
+ * everywhere. (The same mismatch as the GP3 skip in test_reconstruction_sampler.) */
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kVtkReferenceUsable = false;
+#else
+constexpr bool kVtkReferenceUsable = true;
+#endif
+
 std::string
 slurp(const std::string& p)
 {
@@ -506,6 +518,8 @@ TEST(Lzf, RejectsMalformedStreams)
 
 TEST_F(IoReaders, VtkMatchesVtkOnWhatPclWrites)
 {
+  if (!kVtkReferenceUsable)
+    GTEST_SKIP() << "VTK's reader through prebuilt PCL mixes Eigen allocators under ASan";
   const auto cloud = randomCloud(400, 2);
   pcl::PolygonMesh mesh;
   pcl::PointCloud<pcl::PointXYZ> xyz;
@@ -627,6 +641,8 @@ TEST_F(IoReaders, VtkBinaryAnd51LayoutsMatchVtk)
       for (std::size_t k = 0; k < expected.size(); ++k)
         EXPECT_EQ(raw.polygons[k].vertices, expected[k]) << name << " cell " << k;
       // VTK's own reader (through PCL) sees the same points and cells.
+      if (!kVtkReferenceUsable)
+        continue;
       std::ofstream(path(name + ".vtk"), std::ios::binary) << text;
       pcl::PolygonMesh mesh;
       ASSERT_GT(pcl::io::loadPolygonFileVTK(path(name + ".vtk"), mesh), 0) << name;
