@@ -23,4 +23,4 @@ file(WRITE "${WORK_DIR}/bad.off" "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n")
 expect(3 "bad index in face 0" "${WORK_DIR}/bad.off")
 file(WRITE "${WORK_DIR}/bad.vtk" "# vtk DataFile Version 3.0\nx\nASCII\nDATASET POLYDATA\n"
                                "POINTS 3 float\n0 0 0 1 0 0 0 1 0\nPOLYGONS 1 4\n3 0 1 v\n")
-expect(3 "bad.vtk:8: VTK: expected a number" "${WORK_DIR}/bad.vtk")
+expect(3 "bad.vtk:8: VTK: expected an integer" "${WORK_DIR}/bad.vtk")
