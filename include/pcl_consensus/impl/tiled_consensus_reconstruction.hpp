@@ -516,25 +516,19 @@ TiledConsensusReconstruction<PointNT>::run()
   }
 
   // Output: kept cell triangles in cell order, then repairs, then band triangles in
-  // face order.
-  for (std::size_t c = 0; c < nc; ++c) {
-    triangles_.insert(triangles_.end(), cell_tris[c].begin(), cell_tris[c].end());
-    scores_.insert(scores_.end(), cell_scores[c].begin(), cell_scores[c].end());
-    origins_.insert(origins_.end(), cell_tris[c].size(), static_cast<std::uint32_t>(c));
-  }
-  for (int pass = 0; pass < kRepairPasses; ++pass) {
-    triangles_.insert(triangles_.end(), repair_tris[pass].begin(),
-                      repair_tris[pass].end());
-    scores_.insert(scores_.end(), repair_scores[pass].begin(), repair_scores[pass].end());
-    origins_.insert(origins_.end(), repair_tris[pass].size(),
-                    static_cast<std::uint32_t>(nc + faces_.size() + pass));
-  }
-  for (std::size_t fi = 0; fi < faces_.size(); ++fi) {
-    triangles_.insert(triangles_.end(), band_tris[fi].begin(), band_tris[fi].end());
-    scores_.insert(scores_.end(), band_scores[fi].begin(), band_scores[fi].end());
-    origins_.insert(origins_.end(), band_tris[fi].size(),
-                    static_cast<std::uint32_t>(nc + fi));
-  }
+  // face order; origins_ numbers cells, then faces, then repair passes.
+  const auto append = [this](const Triangles& tris, const std::vector<float>& scores,
+                             std::size_t origin) {
+    triangles_.insert(triangles_.end(), tris.begin(), tris.end());
+    scores_.insert(scores_.end(), scores.begin(), scores.end());
+    origins_.insert(origins_.end(), tris.size(), static_cast<std::uint32_t>(origin));
+  };
+  for (std::size_t c = 0; c < nc; ++c)
+    append(cell_tris[c], cell_scores[c], c);
+  for (int pass = 0; pass < kRepairPasses; ++pass)
+    append(repair_tris[pass], repair_scores[pass], nc + faces_.size() + pass);
+  for (std::size_t fi = 0; fi < faces_.size(); ++fi)
+    append(band_tris[fi], band_scores[fi], nc + fi);
   // Dropping band faces can leave a vertex just outside a band with two fans; when the
   // stitch did not join them again, keep the largest so the mesh stays manifold.
   const std::vector<std::uint32_t> keep = largestFanFaces(triangles_);
