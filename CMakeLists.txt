@@ -52,6 +52,7 @@ set(PCL_CONSENSUS_SOURCES
     src/reconstruction_sampler.cpp
     src/consensus_reconstruction.cpp
     src/tiling.cpp
+    src/seam_zipper.cpp
     src/tiled_consensus_reconstruction.cpp)
 
 add_library(pcl_consensus ${PCL_CONSENSUS_SOURCES})

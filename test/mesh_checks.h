@@ -176,5 +176,34 @@ checkBalls(const typename pcl::PointCloud<PointNT>::ConstPtr& cloud,
   return counts;
 }
 
+/** \brief Faces of the largest edge-connected component of \a tris (union-find over
+ * shared undirected edges). */
+inline std::size_t
+largestComponentFaces(const Triangles& tris)
+{
+  std::vector<std::size_t> parent(tris.size());
+  for (std::size_t i = 0; i < parent.size(); ++i)
+    parent[i] = i;
+  const auto find = [&parent](std::size_t x) {
+    while (parent[x] != x)
+      x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::map<std::pair<VertexIndex, VertexIndex>, std::size_t> first_face;
+  for (std::size_t f = 0; f < tris.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const VertexIndex a = tris[f].v[k], b = tris[f].v[(k + 1) % 3];
+      const auto it
+        = first_face.emplace(std::make_pair(std::min(a, b), std::max(a, b)), f);
+      if (!it.second)
+        parent[find(f)] = find(it.first->second);
+    }
+  std::map<std::size_t, std::size_t> size;
+  std::size_t best = 0;
+  for (std::size_t f = 0; f < tris.size(); ++f)
+    best = std::max(best, ++size[find(f)]);
+  return best;
+}
+
 } // namespace test
 } // namespace pcl_consensus

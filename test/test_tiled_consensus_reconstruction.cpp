@@ -11,7 +11,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <iostream>
 #include <map>
+#include <random>
 
 using namespace pcl_consensus;
 using pcl_consensus::test::countTopology;
@@ -120,6 +123,54 @@ TEST(TiledConsensusReconstruction, CrossingBandsCloseASphere)
   EXPECT_EQ(topo.boundary_edges, 0u);
   EXPECT_EQ(topo.euler, 2);
   EXPECT_EQ(bandBoundaryEdges(t, *cloud), 0u);
+}
+
+/** A unit sphere of \a n points with radial noise (σ = \a noise spacings) and normals
+ * tilted by the same noise: scanner-like data whose ball-pivoting meshes have holes. */
+pcl::PointCloud<pcl::PointNormal>::Ptr
+noisySphere(std::size_t n, float noise, std::uint32_t seed)
+{
+  auto cloud = pcl_consensus::test::evenSphere(n, 1.f, 0.5f, seed);
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> g(0.f, 1.f);
+  const float spacing = std::sqrt(4.f * static_cast<float>(M_PI) / static_cast<float>(n));
+  for (auto& p : *cloud) {
+    const Eigen::Vector3f dir = p.getVector3fMap().normalized();
+    p.getVector3fMap() = dir * (1.f + noise * spacing * g(rng));
+    const Eigen::Vector3f tilt(g(rng), g(rng), g(rng));
+    p.getNormalVector3fMap() = (dir + noise * tilt).normalized();
+  }
+  return cloud;
+}
+
+TEST(TiledConsensusReconstruction, NoisyCellsZipIntoOneSheet)
+{
+  // Noisy data: the stitches alone leave every cell its own component (no candidate
+  // pair crosses the band's crack); zipping joins them, manifold and oriented.
+  const auto cloud = noisySphere(30000, 0.3f, 4);
+  std::size_t largest[2];
+  for (const bool zip : {false, true}) {
+    TiledConsensusReconstruction<pcl::PointNormal> t;
+    t.setInputCloud(cloud);
+    t.setTargetPointsPerCell(4000);
+    t.setSeamZipping(zip);
+    pcl::PolygonMesh mesh;
+    t.reconstruct(mesh);
+    ASSERT_GE(t.getCells().size(), 8u);
+    const auto topo = countTopology(t.getTriangles());
+    EXPECT_EQ(topo.same_direction_pairs, 0u) << zip;
+    EXPECT_EQ(topo.nonmanifold_edges, 0u) << zip;
+    EXPECT_EQ(topo.nonmanifold_vertices, 0u) << zip;
+    EXPECT_GE(pcl_consensus::test::normalAgreement(*cloud, t.getTriangles()), 0.99);
+    largest[zip] = pcl_consensus::test::largestComponentFaces(t.getTriangles());
+    std::cout << "[ NOTE     ] zip " << zip << ": largest component " << largest[zip]
+              << " of " << t.getTriangles().size() << " faces, boundary edges "
+              << topo.boundary_edges << "\n";
+    if (zip) {
+      EXPECT_GE(static_cast<double>(largest[1]), 0.97 * t.getTriangles().size());
+    }
+  }
+  EXPECT_LT(largest[0], largest[1]);
 }
 
 TEST(TiledConsensusReconstruction, BadSettingsGiveAnEmptyMesh)

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
 #include <cstdint>
 #include <type_traits>
 #include <vector>
@@ -228,6 +229,18 @@ trianglesIntersect(const T& p0, const T& p1, const T& p2, const T& q0, const T& 
 {
   return trianglesIntersect(toDouble(p0), toDouble(p1), toDouble(p2), toDouble(q0),
                             toDouble(q1), toDouble(q2), relative_tolerance);
+}
+
+/** \brief Hash key of the grid cell (of size \a h) holding \a p, shifted by (dx, dy, dz)
+ * cells: for hash grids over points (a 3×3×3 neighbourhood is the 27 shifts). Keys of
+ * distinct cells may collide; callers compare positions. */
+inline std::int64_t
+gridCellKey(const Eigen::Vector3f& p, double h, int dx = 0, int dy = 0, int dz = 0)
+{
+  const std::int64_t x = static_cast<std::int64_t>(std::floor(p.x() / h)) + dx;
+  const std::int64_t y = static_cast<std::int64_t>(std::floor(p.y() / h)) + dy;
+  const std::int64_t z = static_cast<std::int64_t>(std::floor(p.z() / h)) + dz;
+  return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
 }
 
 } // namespace geometry

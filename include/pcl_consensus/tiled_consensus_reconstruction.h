@@ -74,6 +74,14 @@ public:
   void setBandWidth(double fraction) { band_ = fraction; }
   double getBandWidth() const { return band_; }
 
+  /** \brief Zip the cracks the stitches leave between two cells' meshes with short
+   * triangles of the crack's own boundary points (zipSeams(), score 0, their own
+   * origin); default true. Off, a band on noisy data can stay a crack along its whole
+   * length (the extraction joins two sheets only through a pair of candidates).
+   */
+  void setSeamZipping(bool enabled) { zip_seams_ = enabled; }
+  bool getSeamZipping() const { return zip_seams_; }
+
   /** \brief Reconstruction used per cell; default a ConsensusReconstruction with its
    * defaults. Its thread count is set to 1 (cells run in parallel).
    */
@@ -99,7 +107,9 @@ public:
   const std::vector<float>& getFaceScores() const { return scores_; }
 
   /** \brief Cell index of every output triangle; cells().size() + face index for the
-   * triangles a stitch added. For colouring and diagnostics.
+   * triangles a stitch added, cells + faces + pass for those of a repair pass, and cells
+   * + faces + kRepairPasses for the triangles that zipped a seam (zipSeams()). For
+   * colouring and diagnostics.
    */
   const std::vector<std::uint32_t>& getTriangleOrigins() const { return origins_; }
 
@@ -199,6 +209,9 @@ private:
   static constexpr double kMinBandEdges = 6.0;
   /** Crack repair passes after stitching. */
   static constexpr int kRepairPasses = 4;
+  /** Longest edge of a zipping triangle (zipSeams()), in mean edge lengths of the cells'
+   * meshes: a crack one or two point spacings wide closes, a real hole does not. */
+  static constexpr double kZipEdges = 2.0;
   /** Blocks with more open cell-mesh vertices than this fraction are the data's holes. */
   static constexpr double kOpenFraction = 0.02;
 
@@ -206,6 +219,7 @@ private:
   std::size_t target_points_ = 50000;
   Eigen::Vector3i grid_ = Eigen::Vector3i(2, 2, 2);
   double band_ = 0.075;
+  bool zip_seams_ = true;
   Factory cell_factory_;
   Factory stitch_factory_;
   unsigned threads_ = 0;

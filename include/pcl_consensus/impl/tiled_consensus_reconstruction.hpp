@@ -8,6 +8,7 @@
 #include <pcl_consensus/manifold_builder.h>
 #include <pcl_consensus/mesh_list_sampler.h>
 #include <pcl_consensus/parallel.h>
+#include <pcl_consensus/seam_zipper.h>
 #include <pcl_consensus/tiled_consensus_reconstruction.h>
 
 #include <pcl/common/time.h>
@@ -305,10 +306,7 @@ std::int64_t
 TiledConsensusReconstruction<PointNT>::gridKey(const Eigen::Vector3f& p, double cell,
                                                int dx, int dy, int dz)
 {
-  const std::int64_t x = static_cast<std::int64_t>(std::floor(p.x() / cell)) + dx;
-  const std::int64_t y = static_cast<std::int64_t>(std::floor(p.y() / cell)) + dy;
-  const std::int64_t z = static_cast<std::int64_t>(std::floor(p.z() / cell)) + dz;
-  return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
+  return geometry::gridCellKey(p, cell, dx, dy, dz);
 }
 
 template <typename PointNT>
@@ -441,7 +439,8 @@ TiledConsensusReconstruction<PointNT>::run()
     for (const Triangle& t : tris)
       for (int k = 0; k < 3; ++k, ++edge_count)
         edge_sum += (positions[t.v[k]] - positions[t.v[(k + 1) % 3]]).norm();
-  const double min_width = edge_count ? kMinBandEdges * edge_sum / edge_count : 0.0;
+  const double mean_edge = edge_count ? edge_sum / edge_count : 0.0;
+  const double min_width = kMinBandEdges * mean_edge;
   for (TileFace& f : faces_)
     f.width = std::max(band_ * f.size, min_width);
 
@@ -542,7 +541,32 @@ TiledConsensusReconstruction<PointNT>::run()
     scores_.resize(keep.size());
     origins_.resize(keep.size());
   }
-  stage_seconds_.emplace_back("repair", watch.getTimeSeconds());
+  if (zip_seams_) {
+    stage_seconds_.emplace_back("repair", watch.getTimeSeconds());
+    watch.reset();
+  }
+  // 5. Zip what is still a crack between two cells' meshes (noisy data: no pair of
+  // candidates crosses it) with short triangles of the seam's own boundary vertices.
+  if (zip_seams_ && !faces_.empty() && mean_edge > 0.0) {
+    std::vector<std::uint32_t> region_of(input_->size(),
+                                         std::numeric_limits<std::uint32_t>::max());
+    for (std::uint32_t c = 0; c < nc; ++c)
+      for (const std::uint32_t p : cells_[c].points)
+        region_of[p] = c;
+    std::vector<std::uint8_t> seam(input_->size(), 0);
+    markBands(positions, 1.0, seam);
+    std::vector<Eigen::Vector3f> normals(input_->size());
+    for (std::size_t i = 0; i < input_->size(); ++i)
+      normals[i] = (*input_)[i].getNormalVector3fMap();
+    SeamZipOptions zip;
+    zip.max_edge = kZipEdges * mean_edge;
+    const Triangles zipped
+      = zipSeams(positions, normals, region_of, seam, triangles_, zip);
+    // No sample voted for them: score 0, like the closers of fillTriangularHoles().
+    append(zipped, std::vector<float>(zipped.size(), 0.f),
+           nc + faces_.size() + kRepairPasses);
+  }
+  stage_seconds_.emplace_back(zip_seams_ ? "zipping" : "repair", watch.getTimeSeconds());
   for (TileCell& c : cells_) {
     c.points.clear();
     c.points.shrink_to_fit();
