@@ -65,13 +65,13 @@ const std::string&
 file(int which)
 {
   const Files& f = files();
-  const std::string* all[] = {&f.ply_binary, &f.ply_ascii, &f.pcd_binary,
-                              &f.pcd_compressed, &f.pcd_ascii};
+  const std::string* all[]
+    = {&f.ply_binary, &f.ply_ascii, &f.pcd_binary, &f.pcd_compressed, &f.pcd_ascii};
   return *all[which];
 }
 
-const char* const kNames[] = {"ply_binary", "ply_ascii", "pcd_binary", "pcd_compressed",
-                              "pcd_ascii"};
+const char* const kNames[]
+  = {"ply_binary", "ply_ascii", "pcd_binary", "pcd_compressed", "pcd_ascii"};
 
 void
 BM_ReadCloud(benchmark::State& state)
@@ -104,8 +104,8 @@ BM_PclLoad(benchmark::State& state)
   state.SetLabel(kNames[which]);
   Cloud cloud;
   for (auto _ : state) {
-    const int rc = which < 2 ? pcl::io::loadPLYFile(path, cloud)
-                             : pcl::io::loadPCDFile(path, cloud);
+    const int rc
+      = which < 2 ? pcl::io::loadPLYFile(path, cloud) : pcl::io::loadPCDFile(path, cloud);
     if (rc < 0)
       state.SkipWithError("PCL cannot read the file");
     benchmark::DoNotOptimize(cloud.data());

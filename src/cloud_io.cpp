@@ -9,7 +9,6 @@
 #include "io/text_cursor.h"
 
 #include <algorithm>
-#include <array>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
@@ -18,9 +17,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
-#include <fstream>
 #include <limits>
-#include <memory>
 #include <sstream>
 
 namespace pcl_consensus {

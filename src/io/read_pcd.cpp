@@ -237,14 +237,6 @@ findRoles(const Header& h)
   return r;
 }
 
-void
-store(const float v[6], bool normals, RawCloud& out)
-{
-  out.positions.emplace_back(v[0], v[1], v[2]);
-  if (normals)
-    out.normals.emplace_back(v[3], v[4], v[5]);
-}
-
 bool
 readAscii(const std::string& path, const std::string& bytes, const Header& h,
           const Roles& roles, RawCloud& out, std::string& error)
@@ -289,7 +281,7 @@ readAscii(const std::string& path, const std::string& bytes, const Header& h,
               + std::to_string(values) + " numbers";
       return false;
     }
-    store(v, roles.normals(), out);
+    out.add(v, roles.normals());
     ++i;
   }
   return true;
@@ -313,7 +305,7 @@ readBinary(const unsigned char* data, const Header& h, bool field_major,
     for (int r = 0; r < used; ++r)
       v[r]
         = loadFloat(data + base[r] + i * step[r], h.fields[roles.field[r]].scalar, swap);
-    store(v, roles.normals(), out);
+    out.add(v, roles.normals());
   }
 }
 

@@ -238,7 +238,7 @@ public:
           p_ += static_cast<std::size_t>(n) * is;
       }
       if (roles)
-        store(v, *roles, out);
+        out.add(v, roles->normals());
     }
     return true;
   }
@@ -268,17 +268,11 @@ private:
       float v[6];
       for (int r = 0; r < used; ++r)
         v[r] = loadFloat(p_ + offset[r], type[r], swap_);
-      store(v, *roles, out);
+      out.add(v, roles->normals());
     }
     return true;
   }
 
-  static void store(const float v[6], const VertexRoles& roles, RawCloud& out)
-  {
-    out.positions.emplace_back(v[0], v[1], v[2]);
-    if (roles.normals())
-      out.normals.emplace_back(v[3], v[4], v[5]);
-  }
   bool bad(const Element& e, unsigned long long i, const char* why, std::string& error)
   {
     error = path_ + ": PLY " + e.name + " " + std::to_string(i) + ": " + why;
@@ -367,11 +361,8 @@ public:
         if (k == face_list)
           out.polygons.push_back(std::move(poly));
       }
-      if (roles) {
-        out.positions.emplace_back(v[0], v[1], v[2]);
-        if (roles->normals())
-          out.normals.emplace_back(v[3], v[4], v[5]);
-      }
+      if (roles)
+        out.add(v, roles->normals());
     }
     return true;
   }

@@ -68,9 +68,7 @@ readXyz(const std::string& path, const std::string& bytes, RawCloud& out,
               + std::to_string(columns) + " as on the first line";
       return false;
     }
-    out.positions.emplace_back(v[0], v[1], v[2]);
-    if (columns == 6)
-      out.normals.emplace_back(v[3], v[4], v[5]);
+    out.add(v, columns == 6);
   }
   return true;
 }
@@ -183,9 +181,7 @@ readOff(const std::string& path, const std::string& bytes, bool faces, RawCloud&
         error = where(path, c.line) + ": bad or missing vertex " + std::to_string(i);
         return false;
       }
-    out.positions.emplace_back(v[0], v[1], v[2]);
-    if (has_normals)
-      out.normals.emplace_back(v[3], v[4], v[5]);
+    out.add(v, has_normals);
     // Colours and texture coordinates follow on the same line: skip the rest of it.
     if (colours || texture)
       c.nextLine();

@@ -36,6 +36,14 @@ struct RawCloud
   std::uint32_t height = 1;
   /** A PCD's VIEWPOINT translation (zero otherwise). */
   Eigen::Vector3f origin = Eigen::Vector3f::Zero();
+
+  /** Appends the point v[0..2] and, when \a with_normal, its normal v[3..5]. */
+  void add(const float v[6], bool with_normal)
+  {
+    positions.emplace_back(v[0], v[1], v[2]);
+    if (with_normal)
+      normals.emplace_back(v[3], v[4], v[5]);
+  }
 };
 
 /** PLY: ascii, binary_little_endian and binary_big_endian 1.0; every PLY scalar type.
