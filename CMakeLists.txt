@@ -28,32 +28,34 @@ find_package(Boost 1.74 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # ---------------------------------------------------------------- library
+# src/ is grouped by layer (docs/design.md §2): core (indices only) <- samplers <-
+# reconstruction <- tiling <- pipeline; io and report stand beside them.
 set(PCL_CONSENSUS_SOURCES
-    src/cloud_io.cpp
+    src/core/triangle_votes.cpp
+    src/core/geometry.cpp
+    src/core/triangle_clash_filter.cpp
+    src/core/manifold_builder.cpp
+    src/core/consensus_extractor.cpp
+    src/samplers/ball_pivoting_index.cpp
+    src/samplers/ball_pivoting.cpp
+    src/samplers/ball_pivoting_sampler.cpp
+    src/samplers/neighbour_graph.cpp
+    src/samplers/exponential_map.cpp
+    src/samplers/delaunay_2d.cpp
+    src/samplers/tangent_delaunay_core.cpp
+    src/samplers/tangent_delaunay_sampler.cpp
+    src/samplers/reconstruction_sampler.cpp
+    src/reconstruction/consensus_reconstruction.cpp
+    src/tiling/tiling.cpp
+    src/tiling/seam_zipper.cpp
+    src/tiling/tiled_consensus_reconstruction.cpp
+    src/io/cloud_io.cpp
     src/io/read_pcd.cpp
     src/io/read_ply.cpp
     src/io/read_text_formats.cpp
     src/io/read_vtk.cpp
-    src/normal_orientation.cpp
-    src/triangle_votes.cpp
-    src/mesh_report.cpp
-    src/geometry.cpp
-    src/triangle_clash_filter.cpp
-    src/ball_pivoting_index.cpp
-    src/ball_pivoting.cpp
-    src/ball_pivoting_sampler.cpp
-    src/manifold_builder.cpp
-    src/consensus_extractor.cpp
-    src/neighbour_graph.cpp
-    src/exponential_map.cpp
-    src/delaunay_2d.cpp
-    src/tangent_delaunay_core.cpp
-    src/tangent_delaunay_sampler.cpp
-    src/reconstruction_sampler.cpp
-    src/consensus_reconstruction.cpp
-    src/tiling.cpp
-    src/seam_zipper.cpp
-    src/tiled_consensus_reconstruction.cpp)
+    src/pipeline/normal_orientation.cpp
+    src/report/mesh_report.cpp)
 
 add_library(pcl_consensus ${PCL_CONSENSUS_SOURCES})
 add_library(pcl_consensus::pcl_consensus ALIAS pcl_consensus)

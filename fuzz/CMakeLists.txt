@@ -21,13 +21,13 @@ function(pcl_consensus_add_fuzzer name)
   pcl_consensus_set_warnings(${name})
 endfunction()
 
-pcl_consensus_add_fuzzer(fuzz_extractor ${PROJECT_SOURCE_DIR}/src/consensus_extractor.cpp
-                         ${PROJECT_SOURCE_DIR}/src/manifold_builder.cpp
-                         ${PROJECT_SOURCE_DIR}/src/triangle_votes.cpp)
+pcl_consensus_add_fuzzer(fuzz_extractor ${PROJECT_SOURCE_DIR}/src/core/consensus_extractor.cpp
+                         ${PROJECT_SOURCE_DIR}/src/core/manifold_builder.cpp
+                         ${PROJECT_SOURCE_DIR}/src/core/triangle_votes.cpp)
 target_link_libraries(fuzz_extractor PRIVATE pcl_common)
 
 # The loader and all its readers (src/io/), instrumented: no PCL or VTK reader is involved.
-pcl_consensus_add_fuzzer(fuzz_cloud_io ${PROJECT_SOURCE_DIR}/src/cloud_io.cpp
+pcl_consensus_add_fuzzer(fuzz_cloud_io ${PROJECT_SOURCE_DIR}/src/io/cloud_io.cpp
                          ${PROJECT_SOURCE_DIR}/src/io/read_pcd.cpp
                          ${PROJECT_SOURCE_DIR}/src/io/read_ply.cpp
                          ${PROJECT_SOURCE_DIR}/src/io/read_text_formats.cpp

@@ -2,7 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/rank_bitmap.h>
+#include "core/rank_bitmap.h"
 
 #include <gtest/gtest.h>
 

@@ -4,7 +4,7 @@
  */
 #include <pcl_consensus/consensus_extractor.h>
 #include <pcl_consensus/manifold_builder.h>
-#include <pcl_consensus/rank_bitmap.h>
+#include "rank_bitmap.h"
 
 #include <pcl/console/print.h>
 

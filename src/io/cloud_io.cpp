@@ -4,9 +4,9 @@
  */
 #include <pcl_consensus/cloud_io.h>
 
-#include "io/readers.h"
-#include "io/scalar.h"
-#include "io/text_cursor.h"
+#include "readers.h"
+#include "scalar.h"
+#include "text_cursor.h"
 
 #include <algorithm>
 #include <cctype>
