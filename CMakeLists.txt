@@ -31,6 +31,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 # src/ is grouped by layer (docs/design.md §2): core (indices only) <- samplers <-
 # reconstruction <- tiling <- pipeline; io and report stand beside them.
 set(PCL_CONSENSUS_SOURCES
+    src/core/triangle.cpp
     src/core/triangle_votes.cpp
     src/core/geometry.cpp
     src/core/triangle_clash_filter.cpp
@@ -45,6 +46,7 @@ set(PCL_CONSENSUS_SOURCES
     src/samplers/tangent_delaunay_core.cpp
     src/samplers/tangent_delaunay_sampler.cpp
     src/samplers/reconstruction_sampler.cpp
+    src/samplers/mesh_matching.cpp
     src/reconstruction/consensus_reconstruction.cpp
     src/tiling/tiling.cpp
     src/tiling/seam_zipper.cpp
@@ -55,7 +57,12 @@ set(PCL_CONSENSUS_SOURCES
     src/io/read_text_formats.cpp
     src/io/read_vtk.cpp
     src/pipeline/normal_orientation.cpp
-    src/report/mesh_report.cpp)
+    src/pipeline/denoise.cpp
+    src/pipeline/face_values.cpp
+    src/pipeline/pipeline_options.cpp
+    src/pipeline/pipeline.cpp
+    src/report/mesh_report.cpp
+    src/report/pipeline_report.cpp)
 
 add_library(pcl_consensus ${PCL_CONSENSUS_SOURCES})
 add_library(pcl_consensus::pcl_consensus ALIAS pcl_consensus)

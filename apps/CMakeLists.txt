@@ -9,7 +9,7 @@ endfunction()
 pcl_consensus_add_app(pcl_consensus_report)
 
 pcl_consensus_add_app(pcl_consensus_mesh)
-target_sources(pcl_consensus_mesh PRIVATE mesh_app_options.cpp mesh_app_from_meshes.cpp)
+target_sources(pcl_consensus_mesh PRIVATE mesh_app_options.cpp)
 
 # pcl_consensus_render: PNG pictures of meshes (README images) with VTK offscreen. Built
 # only when VTK's rendering modules are there (PCL's VTK usually brings them); the mesh

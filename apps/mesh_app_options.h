@@ -2,12 +2,15 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  *
- * Command line of pcl_consensus_mesh (DESIGN §8): parsing and validation only.
+ * Command line of pcl_consensus_mesh (docs/design.md §8): parsing and validation only.
+ * The meshing options are the library's table (pipeline_options.h); this file adds the
+ * app's own: files, report, colours, terminal output.
  */
 #pragma once
 
-#include <cstddef>
-#include <cstdint>
+#include <pcl_consensus/face_values.h>
+#include <pcl_consensus/pipeline_options.h>
+
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,61 +18,18 @@
 namespace pcl_consensus {
 namespace app {
 
-enum class Method
-{
-  Consensus,
-  Bpa,
-  Tiled
-};
-enum class NormalsMode
-{
-  Auto,
-  Keep,
-  Estimate
-};
-enum class Denoise
-{
-  None,
-  Mls
-};
-enum class ColorBy
-{
-  None,
-  Score,
-  Quality,
-  Cell ///< --method tiled: the cell (or stitch) that made each face
-};
-
-/** Everything the command line sets; unset optionals keep the library defaults. */
+/** Everything the command line sets. */
 struct MeshAppOptions
 {
   std::string input;
   std::string output;
-  Method method = Method::Consensus;
-  std::string sampler = "bpa"; ///< bpa | tsd | both | gp3
-  bool sampler_given = false;
-  std::optional<std::size_t>
-    samples;                 ///< BPA radii in the sweep (passes for --method bpa)
-  std::vector<double> radii; ///< explicit radii, cloud units
-  std::optional<unsigned> k; ///< tangent-Delaunay neighbourhood size
-  std::vector<std::string> from_meshes;
-  std::optional<bool> pairs;
-  std::optional<bool> clash;
-  std::optional<bool> islands; ///< --seeds islands (true) | grow (false)
-  std::optional<std::uint32_t> min_votes;
-  unsigned threads = 0; ///< 0 = all cores
-  std::optional<std::size_t> tile_points;
-  NormalsMode normals = NormalsMode::Auto;
-  unsigned normal_k = 16;
-  bool normal_k_given = false;
-  Denoise denoise = Denoise::None;
-  std::optional<double> mls_radius;
-  std::string report;
-  ColorBy color_by = ColorBy::None;
+  PipelineOptions pipeline; ///< --method, --sampler, … (the library's table)
+  std::vector<std::string> from_meshes; ///< --from-meshes m1 m2 …
+  std::string report;                   ///< --report FILE.json
+  std::optional<FaceValue> color_by;    ///< --color-by score|quality|cell
   bool progress = false;
   bool quiet = false;
   bool ascii = false;
-  std::uint64_t seed = 0;
   bool help = false;
 };
 

@@ -47,6 +47,9 @@ pcl_consensus_add_test(test_exponential_map)
 pcl_consensus_add_test(test_delaunay_2d)
 pcl_consensus_add_test(test_tangent_delaunay_sampler)
 pcl_consensus_add_test(test_reconstruction_sampler)
+pcl_consensus_add_test(test_mesh_list_sampler)
+pcl_consensus_add_test(test_pipeline)
+pcl_consensus_add_test(test_pipeline_options)
 # Bad-input battery (issue 8): a hang fails through the timeout, not by waiting forever.
 # The tiled cases are their own ctest entry, so their outcome is seen apart.
 pcl_consensus_add_test(test_robustness TIMEOUT 300 LABELS robustness)

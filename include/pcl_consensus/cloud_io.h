@@ -59,6 +59,9 @@ struct CloudReadInfo
  *
  * Output vertex order: the file's point order with the dropped points removed (a point is
  * dropped when x, y or z is NaN/Inf); the cloud is unorganized (height 1) and dense.
+ * With \a keep_non_finite every point is kept, in file order, and an organized file
+ * stays organized (width × height, not dense): MeshingPipeline drops the invalid points
+ * itself and keeps the lattice (info.dropped_non_finite still counts them).
  * Normals are copied when the file has them (PLY `nx ny nz` or `normal_x..`, PCD
  * `normal_x..`, XYZ/PWN six columns, NOFF, VTK POINT_DATA NORMALS), else set to NaN; they
  * are not normalised or checked here (see info.invalid_normals). XYZ/PWN: blank lines and
@@ -77,7 +80,7 @@ struct CloudReadInfo
  * 5.1 cell layouts).
  */
 bool readCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
-               CloudReadInfo& info);
+               CloudReadInfo& info, bool keep_non_finite = false);
 
 /** \brief Reads a triangle mesh (PLY, OBJ, OFF, VTK): vertex positions and polygons (any
  * size; the caller fans them; VTK triangle strips come as triangles). Vertex normals are

@@ -153,18 +153,6 @@ bool computeMeshReport(const pcl::PointCloud<PointT>& cloud,
 bool computeMeshReport(const pcl::PolygonMesh& mesh, MeshReport& report,
                        const MeshReportOptions& options = {});
 
-/** \brief Fans \a polygons into \a triangles (v0, vi, vi+1), skipping polygons with fewer
- * than 3 vertices. Negative indices map to 0xFFFFFFFF so that they fail the range check.
- */
-void polygonsToTriangles(const std::vector<pcl::Vertices>& polygons,
-                         Triangles& triangles);
-
-/** \brief One pcl::Vertices of three indices per triangle, in order (the inverse of
- * polygonsToTriangles for triangle meshes). O(F).
- */
-void trianglesToPolygons(const Triangles& triangles,
-                         std::vector<pcl::Vertices>& polygons);
-
 /** \brief Peak resident set size of this process in bytes (VmHWM of /proc/self/status),
  * 0 when unknown (not Linux, no /proc). Cost: one small file read. */
 std::size_t peakMemoryBytes();

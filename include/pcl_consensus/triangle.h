@@ -4,6 +4,8 @@
  */
 #pragma once
 
+#include <pcl/Vertices.h>
+
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -112,6 +114,19 @@ struct TriangleHash
     return static_cast<std::size_t>(h);
   }
 };
+
+/** \brief One pcl::Vertices of three indices per triangle, in order (the inverse of
+ * polygonsToTriangles for triangle meshes). O(F).
+ */
+void trianglesToPolygons(const Triangles& triangles,
+                         std::vector<pcl::Vertices>& polygons);
+
+/** \brief Fans \a polygons into \a triangles (v0, vi, vi+1), skipping polygons with fewer
+ * than 3 vertices. Negative indices map to 0xFFFFFFFF so that they fail any range check.
+ * O(total polygon size).
+ */
+void polygonsToTriangles(const std::vector<pcl::Vertices>& polygons,
+                         Triangles& triangles);
 
 } // namespace pcl_consensus
 

@@ -67,7 +67,7 @@ readRaw(const std::string& path, FileFormat format, bool faces, io::RawCloud& ra
 
 bool
 readCloudImpl(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
-              CloudReadInfo& info)
+              CloudReadInfo& info, bool keep_non_finite)
 {
   info.format = fileFormatFromPath(path);
   if (info.format == FileFormat::Unknown) {
@@ -93,7 +93,8 @@ readCloudImpl(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
   for (std::size_t i = 0; i < pos.size(); ++i) {
     if (!pos[i].allFinite()) {
       ++info.dropped_non_finite;
-      continue;
+      if (!keep_non_finite)
+        continue;
     }
     pcl::PointNormal p;
     p.getVector3fMap() = pos[i];
@@ -107,12 +108,14 @@ readCloudImpl(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
     p.curvature = 0.f;
     cloud.push_back(p);
   }
-  cloud.width = static_cast<std::uint32_t>(cloud.size());
-  cloud.height = 1;
-  cloud.is_dense = true;
+  const bool lattice
+    = keep_non_finite && raw.height > 1 && cloud.size() % raw.height == 0;
+  cloud.height = lattice ? raw.height : 1;
+  cloud.width = static_cast<std::uint32_t>(cloud.size() / cloud.height);
+  cloud.is_dense = info.dropped_non_finite == 0;
   cloud.sensor_origin_.head<3>() = info.sensor_origin;
   cloud.sensor_origin_[3] = 0.f;
-  if (cloud.empty()) {
+  if (info.dropped_non_finite == info.points_in_file) {
     info.error = path + ": no point with finite coordinates";
     return false;
   }
@@ -422,12 +425,12 @@ fileFormatFromPath(const std::string& path)
 
 bool
 readCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
-          CloudReadInfo& info)
+          CloudReadInfo& info, bool keep_non_finite)
 {
   info = CloudReadInfo();
   bool ok = false;
   try {
-    ok = readCloudImpl(path, cloud, info);
+    ok = readCloudImpl(path, cloud, info, keep_non_finite);
   } catch (const std::exception& e) {
     info.error = path + ": " + e.what();
   }

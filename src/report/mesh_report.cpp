@@ -5,6 +5,8 @@
 #include <pcl_consensus/mesh_report.h>
 #include <pcl_consensus/triangle_clash_filter.h>
 
+#include "json_writer.h"
+
 #include <pcl/PCLPointField.h>
 #include <pcl/console/print.h>
 
@@ -404,29 +406,6 @@ computeMeshReport(const std::vector<Eigen::Vector3f>& positions,
   return true;
 }
 
-void
-trianglesToPolygons(const Triangles& triangles, std::vector<pcl::Vertices>& polygons)
-{
-  polygons.resize(triangles.size());
-  for (std::size_t i = 0; i < triangles.size(); ++i)
-    polygons[i].vertices = {static_cast<pcl::index_t>(triangles[i].v[0]),
-                            static_cast<pcl::index_t>(triangles[i].v[1]),
-                            static_cast<pcl::index_t>(triangles[i].v[2])};
-}
-
-void
-polygonsToTriangles(const std::vector<pcl::Vertices>& polygons, Triangles& triangles)
-{
-  triangles.clear();
-  auto index = [](pcl::index_t i) {
-    return i < 0 ? VertexIndex(0xFFFFFFFFu) : static_cast<VertexIndex>(i);
-  };
-  for (const pcl::Vertices& p : polygons)
-    for (std::size_t i = 1; i + 1 < p.vertices.size(); ++i)
-      triangles.emplace_back(index(p.vertices[0]), index(p.vertices[i]),
-                             index(p.vertices[i + 1]));
-}
-
 namespace {
 
 /** Reads float field \a name of every point of \a cloud (FLOAT32 or FLOAT64) into
@@ -515,121 +494,7 @@ peakMemoryBytes()
 
 namespace {
 
-/** Minimal streaming JSON writer: fixed key order, commas and indentation handled. */
-class JsonWriter
-{
-public:
-  JsonWriter(std::ostream& out, int indent) : out_(out), indent_(indent) {}
-
-  void begin(const char* key = nullptr)
-  {
-    if (key)
-      this->key(key);
-    else
-      separate();
-    out_ << '{';
-    first_.push_back(true);
-  }
-
-  void end()
-  {
-    const bool empty = first_.back();
-    first_.pop_back();
-    if (!empty && indent_ > 0)
-      out_ << '\n' << std::string(first_.size() * indent_, ' ');
-    out_ << '}';
-  }
-
-  void field(const char* key, std::size_t v)
-  {
-    this->key(key);
-    out_ << v;
-  }
-  void field(const char* key, long long v)
-  {
-    this->key(key);
-    out_ << v;
-  }
-  void field(const char* key, bool v)
-  {
-    this->key(key);
-    out_ << (v ? "true" : "false");
-  }
-  void field(const char* key, double v)
-  {
-    this->key(key);
-    number(v);
-  }
-  void field(const std::string& key, double v)
-  {
-    this->key(key);
-    number(v);
-  }
-  void field(const char* key, const std::string& v)
-  {
-    this->key(key);
-    string(v);
-  }
-  void null(const char* key)
-  {
-    this->key(key);
-    out_ << "null";
-  }
-
-private:
-  /** Comma before every member but the first, then a new line (or a space). */
-  void separate()
-  {
-    if (first_.empty())
-      return;
-    const bool first = first_.back();
-    first_.back() = false;
-    if (!first)
-      out_ << ',';
-    if (indent_ > 0)
-      out_ << '\n' << std::string(first_.size() * indent_, ' ');
-    else if (!first)
-      out_ << ' ';
-  }
-
-  void key(const std::string& k)
-  {
-    separate();
-    string(k);
-    out_ << ": ";
-  }
-
-  void number(double v)
-  {
-    if (!std::isfinite(v)) {
-      out_ << "null";
-      return;
-    }
-    char buf[32];
-    std::snprintf(buf, sizeof(buf), "%.10g", v);
-    out_ << buf;
-  }
-
-  void string(const std::string& s)
-  {
-    out_ << '"';
-    for (unsigned char c : s) {
-      if (c == '"' || c == '\\')
-        out_ << '\\' << c;
-      else if (c < 0x20) {
-        char buf[8];
-        std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-        out_ << buf;
-      } else
-        out_ << c;
-    }
-    out_ << '"';
-  }
-
-  std::ostream& out_;
-  int indent_;
-  std::vector<bool> first_;
-};
+using detail::JsonWriter;
 
 void
 writeStats(JsonWriter& w, const char* key, const QualityStats& s)
@@ -644,11 +509,11 @@ writeStats(JsonWriter& w, const char* key, const QualityStats& s)
 
 } // namespace
 
+namespace detail {
+
 void
-writeJson(std::ostream& out, const MeshReport& r, int indent)
+writeMeshReportMembers(JsonWriter& w, const MeshReport& r)
 {
-  JsonWriter w(out, indent);
-  w.begin();
   w.field("points", r.points);
   w.field("vertices_used", r.vertices_used);
   w.field("vertex_coverage", r.vertex_coverage);
@@ -688,6 +553,16 @@ writeJson(std::ostream& out, const MeshReport& r, int indent)
   w.field("points_moved", r.points_moved);
   if (!r.error.empty())
     w.field("error", r.error);
+}
+
+} // namespace detail
+
+void
+writeJson(std::ostream& out, const MeshReport& r, int indent)
+{
+  JsonWriter w(out, indent);
+  w.begin();
+  detail::writeMeshReportMembers(w, r);
   w.end();
   if (indent > 0)
     out << '\n';

@@ -6,7 +6,6 @@
 
 #include <pcl_consensus/ball_pivoting_sampler.h>
 #include <pcl_consensus/consensus_reconstruction.h>
-#include <pcl_consensus/mesh_report.h>
 #include <pcl_consensus/triangle_clash_filter.h>
 
 #include <pcl/common/time.h>

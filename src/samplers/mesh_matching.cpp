@@ -2,9 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include "mesh_app_from_meshes.h"
-
-#include <pcl_consensus/cloud_io.h>
+#include <pcl_consensus/mesh_matching.h>
 
 #include <pcl/common/common.h>
 #include <pcl/kdtree/kdtree_flann.h>
@@ -14,10 +12,9 @@
 #include <limits>
 
 namespace pcl_consensus {
-namespace app {
 
 bool
-matchMeshesToCloud(const std::vector<std::string>& paths,
+matchMeshesToCloud(const std::vector<MeshGeometry>& meshes,
                    const pcl::PointCloud<pcl::PointNormal>& cloud, MatchedMeshes& matched,
                    std::string& error)
 {
@@ -37,11 +34,16 @@ matchMeshesToCloud(const std::vector<std::string>& paths,
   const VertexIndex unmatched = std::numeric_limits<VertexIndex>::max();
   pcl::Indices idx(1);
   std::vector<float> d2(1);
-  for (const std::string& path : paths) {
-    std::vector<Eigen::Vector3f> positions;
-    std::vector<pcl::Vertices> polygons;
-    if (!readMeshFile(path, positions, polygons, error))
-      return false;
+  for (const MeshGeometry& given : meshes) {
+    const std::vector<Eigen::Vector3f>& positions = given.positions;
+    for (const pcl::Vertices& poly : given.polygons)
+      for (const pcl::index_t v : poly.vertices)
+        if (v < 0 || static_cast<std::size_t>(v) >= positions.size()) {
+          error = given.name + ": a face indexes vertex " + std::to_string(v) + " of "
+                  + std::to_string(positions.size());
+          matched = MatchedMeshes();
+          return false;
+        }
     std::vector<VertexIndex> map(positions.size(), unmatched);
     for (std::size_t v = 0; v < positions.size(); ++v) {
       pcl::PointXYZ q;
@@ -53,8 +55,8 @@ matchMeshesToCloud(const std::vector<std::string>& paths,
         ++matched.vertices_unmatched;
     }
     Triangles mesh;
-    mesh.reserve(polygons.size());
-    for (const pcl::Vertices& poly : polygons)
+    mesh.reserve(given.polygons.size());
+    for (const pcl::Vertices& poly : given.polygons)
       for (std::size_t j = 1; j + 1 < poly.vertices.size(); ++j) {
         ++matched.triangles_in;
         const VertexIndex a = map[static_cast<std::size_t>(poly.vertices[0])];
@@ -98,5 +100,4 @@ orientMeshesLikeNormals(const pcl::PointCloud<pcl::PointNormal>& cloud,
   }
 }
 
-} // namespace app
 } // namespace pcl_consensus

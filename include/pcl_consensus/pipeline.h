@@ -1,0 +1,177 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl_consensus/mesh_matching.h>
+#include <pcl_consensus/mesh_report.h>
+#include <pcl_consensus/pipeline_options.h>
+#include <pcl_consensus/progress.h>
+#include <pcl_consensus/triangle.h>
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace pcl_consensus {
+
+/** \brief A cloud as a sensor or a file gave it, with what is known about it. */
+struct PipelineInput
+{
+  /** The points: may hold non-finite points (an organized depth frame's invalid
+   * pixels), may be organized (width × height). Required. */
+  pcl::PointCloud<pcl::PointNormal>::ConstPtr cloud;
+  bool has_normals = false; ///< the normal fields carry data (else they are ignored)
+  /** The sensor position, when known (an organized frame, a PCD viewpoint, a ROS frame
+   * origin): estimated normals are then oriented toward it. */
+  bool has_sensor_origin = false;
+  Eigen::Vector3f sensor_origin = Eigen::Vector3f::Zero();
+  /** How messages name the input (a file name, a topic). */
+  std::string name = "the input";
+  /** Meshes made elsewhere: when given, the consensus of these meshes over the cloud's
+   * points replaces the samplers (`--from-meshes`). */
+  std::vector<MeshGeometry> meshes;
+};
+
+/** \brief The report's "run" section: what the pipeline did to get the mesh. */
+struct PipelineRunInfo
+{
+  std::string input;              ///< front end: the input's name (file, topic)
+  std::string output;             ///< front end: where the mesh goes (may be empty)
+  std::string method;             ///< "consensus", "bpa", "tiled" or "from-meshes"
+  std::string sampler;            ///< toString(SamplerKind) for sampler runs, else empty
+  std::size_t points_in_file = 0; ///< points of the input cloud
+  std::size_t dropped_non_finite = 0; ///< of those, dropped for a NaN/Inf coordinate
+  std::string normals;                ///< how the normals were obtained
+  DenoiseMode denoise = DenoiseMode::None;
+  double mls_radius = 0.0;
+  std::size_t mls_points_moved = 0;
+  std::size_t meshes = 0; ///< given meshes (from-meshes)
+  MatchedMeshes matched;  ///< their matching counts (meshes cleared after the run)
+  std::size_t cells = 0;  ///< tiled: cells
+  std::uint64_t seed = 0;
+};
+
+/** \brief The whole report of a run: the mesh measures (docs/design.md §9) and the run.
+ */
+struct PipelineReport
+{
+  MeshReport mesh;
+  PipelineRunInfo run;
+};
+
+/** \brief Writes \a report as one JSON object: the MeshReport keys (writeJson of
+ * mesh_report.h), then "run": {input, output, method, points_in_file,
+ * dropped_non_finite, normals, denoise, [mls_radius, mls_points_moved], [meshes,
+ * mesh_triangles, dropped_unmatched, dropped_degenerate, flipped_meshes], seed}. */
+void writeJson(std::ostream& out, const PipelineReport& report, int indent = 2);
+
+/** \brief writeJson() into a string. */
+std::string toJson(const PipelineReport& report, int indent = 2);
+
+/** \brief How a run ended; the values are pcl_consensus_mesh's exit codes. */
+enum class PipelineStatus
+{
+  Ok = 0,
+  InvalidOptions = 2, ///< validatePipelineOptions() failed
+  InvalidInput = 3,   ///< too few finite points, no usable normals, a bad given mesh
+  NoMesh = 4          ///< the method produced no triangle (or ran out of memory)
+};
+
+/** \brief How much of the report a run computes. */
+enum class ReportLevel
+{
+  None,    ///< no report (fastest)
+  Summary, ///< everything but the face-intersection count (the costly part)
+  Full     ///< everything (default)
+};
+
+/** \brief What a run produced. */
+struct PipelineResult
+{
+  PipelineStatus status = PipelineStatus::Ok;
+  std::string error; ///< one line when status != Ok
+  /** The finite input points in input order, as meshed: their normals as used, their
+   * positions moved when denoised. Vertex i of the mesh is point kept_indices[i] of the
+   * input cloud. */
+  pcl::PointCloud<pcl::PointNormal>::Ptr cloud;
+  std::vector<std::uint32_t> kept_indices;
+  Triangles triangles;                ///< the mesh, indexing cloud
+  std::vector<float> scores;          ///< consensus score per face (empty for bpa)
+  std::vector<std::uint32_t> origins; ///< tiled: the cell (or stitch) of each face
+  PipelineReport report;
+};
+
+/** \brief The whole job from a cloud in memory to a mesh with its report
+ * (docs/design.md §12), shared by every front end:
+ *
+ * 1. drop points with a non-finite coordinate, keeping the others in order
+ *    (PipelineResult::kept_indices);
+ * 2. given meshes: match their vertices onto the points (matchMeshesToCloud);
+ * 3. normals by the policy: keep, or estimate (PCA, k = normal_k) and orient toward the
+ *    sensor when known, else by MST propagation;
+ * 4. optional MLS projection (projectMovingLeastSquares);
+ * 5. mesh by the method: ConsensusReconstruction over the samplers (or the given
+ *    meshes), TiledConsensusReconstruction, or one plain BallPivoting run;
+ * 6. the report (computeMeshReport, stage timings, peak memory, the run section).
+ *
+ * Never throws: every failure is a status with a one-line error. Stage times are
+ * measured inside; a front end adds its own (reading, writing) to
+ * result.report.mesh.stage_seconds. The OpenMP thread count is the caller's to set
+ * (process-wide); options.threads is passed to every stage that takes one.
+ */
+class MeshingPipeline
+{
+public:
+  using Ptr = std::shared_ptr<MeshingPipeline>;
+  using ConstPtr = std::shared_ptr<const MeshingPipeline>;
+  using NoteCallback = std::function<void(const std::string&)>;
+
+  MeshingPipeline() = default;
+  explicit MeshingPipeline(const PipelineOptions& options) : options_(options) {}
+
+  /** \brief The options (default: PipelineOptions{}). */
+  void setOptions(const PipelineOptions& options) { options_ = options; }
+  const PipelineOptions& getOptions() const { return options_; }
+
+  /** \brief How much report to compute (default ReportLevel::Full). */
+  void setReportLevel(ReportLevel level) { report_level_ = level; }
+  ReportLevel getReportLevel() const { return report_level_; }
+
+  /** \brief Progress of the stages and, inside tiled runs, of the cells (default none).
+   */
+  void setProgressCallback(ProgressCallback callback) { progress_ = std::move(callback); }
+
+  /** \brief Notes for the user, one line each, e.g. "estimating normals (k = 16)"
+   * (default none). */
+  void setNoteCallback(NoteCallback callback) { note_ = std::move(callback); }
+
+  /** \brief The number of stages run() will report for \a input (for progress bars). */
+  std::size_t stageCount(const PipelineInput& input) const;
+
+  /** \brief Runs the pipeline; false (and result.status, result.error) on failure, with
+   * no mesh. */
+  bool run(const PipelineInput& input, PipelineResult& result) const;
+
+  std::string getClassName() const { return "MeshingPipeline"; }
+
+private:
+  class Run;
+
+  PipelineOptions options_;
+  ReportLevel report_level_ = ReportLevel::Full;
+  ProgressCallback progress_;
+  NoteCallback note_;
+};
+
+} // namespace pcl_consensus

@@ -1,0 +1,464 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ *
+ * MeshingPipeline::run, stage by stage (docs/design.md §12). Each stage is one method of
+ * Run, which owns the timings, the progress events and the notes of one run.
+ */
+#include <pcl_consensus/ball_pivoting.h>
+#include <pcl_consensus/ball_pivoting_sampler.h>
+#include <pcl_consensus/consensus_reconstruction.h>
+#include <pcl_consensus/denoise.h>
+#include <pcl_consensus/mesh_list_sampler.h>
+#include <pcl_consensus/normal_orientation.h>
+#include <pcl_consensus/pipeline.h>
+#include <pcl_consensus/reconstruction_sampler.h>
+#include <pcl_consensus/tangent_delaunay_sampler.h>
+#include <pcl_consensus/tiled_consensus_reconstruction.h>
+
+#include <pcl/common/time.h>
+
+#include <cstdarg>
+#include <cstdio>
+#include <exception>
+#include <new>
+
+namespace pcl_consensus {
+
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointNormal>;
+
+/** A failed stage: the status and its one-line message. */
+struct Failure
+{
+  PipelineStatus status;
+  std::string message;
+};
+
+/** Samplers and extractor options of a consensus run; unset options keep the library
+ * defaults. Given meshes, when there are any, replace the samplers. */
+void
+configureConsensus(const PipelineOptions& o,
+                   ConsensusReconstruction<pcl::PointNormal>& cr)
+{
+  const bool bpa = o.sampler == SamplerKind::Bpa || o.sampler == SamplerKind::Both;
+  const bool tsd
+    = o.sampler == SamplerKind::TangentDelaunay || o.sampler == SamplerKind::Both;
+  if (bpa) {
+    auto sweep = std::make_shared<BallPivotingSampler<pcl::PointNormal>>();
+    if (o.samples)
+      sweep->setNumberOfRadii(*o.samples);
+    if (!o.radii.empty())
+      sweep->setRadii(o.radii);
+    cr.addSampler(sweep);
+  }
+  if (o.sampler == SamplerKind::GreedyProjection)
+    cr.addSampler(makeGreedyProjectionSweep<pcl::PointNormal>());
+  if (tsd) {
+    auto sampler = std::make_shared<TangentDelaunaySampler<pcl::PointNormal>>();
+    if (o.k)
+      sampler->setK(*o.k);
+    cr.addSampler(sampler);
+  }
+}
+
+void
+configureExtraction(const PipelineOptions& o,
+                    ConsensusReconstruction<pcl::PointNormal>& cr)
+{
+  ConsensusExtractor& ex = cr.getExtractor();
+  if (o.pairs)
+    ex.setPairExtraction(*o.pairs);
+  if (o.islands)
+    ex.setSeedMode(*o.islands ? SeedMode::Islands : SeedMode::Grow);
+  if (o.min_votes)
+    ex.setMinVotes(*o.min_votes);
+  if (o.clash)
+    cr.setClashRejection(*o.clash);
+  cr.setNumberOfThreads(o.threads);
+}
+
+} // namespace
+
+/** One run: the stages in order, their timings, progress events and notes. */
+class MeshingPipeline::Run
+{
+public:
+  Run(const MeshingPipeline& p, const PipelineInput& in, PipelineResult& r) :
+    p_(p), o_(p.options_), in_(in), r_(r), stage_count_(p.stageCount(in))
+  {}
+
+  void execute()
+  {
+    filterFinite();
+    if (!in_.meshes.empty())
+      matchMeshes();
+    prepareNormals();
+    if (o_.denoise == DenoiseMode::Mls)
+      denoise();
+    if (!in_.meshes.empty())
+      orientMeshes();
+    mesh();
+    if (p_.report_level_ != ReportLevel::None)
+      report();
+  }
+
+private:
+  // ------------------------------------------------------------ bookkeeping
+  void begin(const char* name, const std::string& detail = {})
+  {
+    name_ = name;
+    detail_ = detail;
+    watch_.reset();
+    emit(0, 1);
+  }
+  void end(bool timed = true)
+  {
+    if (timed)
+      r_.report.mesh.stage_seconds.emplace_back(name_, watch_.getTimeSeconds());
+    emit(1, 1);
+    ++stage_index_;
+  }
+  void emit(std::size_t done, std::size_t total) const
+  {
+    if (!p_.progress_)
+      return;
+    ProgressEvent e;
+    e.stage = name_;
+    e.detail = detail_;
+    e.done = done;
+    e.total = total;
+    e.stage_index = stage_index_;
+    e.stage_count = stage_count_;
+    p_.progress_(e);
+  }
+  void note(const char* fmt, ...) const
+  {
+    if (!p_.note_)
+      return;
+    char buf[512];
+    va_list args;
+    va_start(args, fmt);
+    std::vsnprintf(buf, sizeof(buf), fmt, args);
+    va_end(args);
+    p_.note_(buf);
+  }
+  [[noreturn]] void fail(PipelineStatus status, const std::string& message) const
+  {
+    throw Failure{status, message};
+  }
+
+  // ------------------------------------------------------------ stages
+  /** Stage 1: finite points in input order, and where each came from. O(n). */
+  void filterFinite()
+  {
+    const Cloud& in = *in_.cloud;
+    r_.cloud.reset(new Cloud);
+    Cloud& cloud = *r_.cloud;
+    cloud.reserve(in.size());
+    r_.kept_indices.reserve(in.size());
+    for (std::size_t i = 0; i < in.size(); ++i) {
+      if (!in[i].getVector3fMap().allFinite())
+        continue;
+      pcl::PointNormal p = in[i];
+      if (!in_.has_normals)
+        p.normal_x = p.normal_y = p.normal_z = std::numeric_limits<float>::quiet_NaN();
+      p.curvature = 0.f;
+      cloud.push_back(p);
+      r_.kept_indices.push_back(static_cast<std::uint32_t>(i));
+    }
+    cloud.width = static_cast<std::uint32_t>(cloud.size());
+    cloud.height = 1;
+    cloud.is_dense = true;
+    cloud.sensor_origin_.head<3>() = in_.sensor_origin;
+    cloud.sensor_origin_[3] = 0.f;
+    PipelineRunInfo& run = r_.report.run;
+    run.points_in_file = in.size();
+    run.dropped_non_finite = in.size() - cloud.size();
+    if (run.dropped_non_finite > 0)
+      note("dropped %zu of %zu points with NaN/Inf coordinates; the mesh keeps the other "
+           "%zu in input order",
+           run.dropped_non_finite, in.size(), cloud.size());
+    if (cloud.size() < 3)
+      fail(PipelineStatus::InvalidInput, in_.name + ": only "
+                                           + std::to_string(cloud.size())
+                                           + " finite points, at least 3 are needed");
+  }
+
+  /** Stage 2 (given meshes): vertices onto the points. O(V log n). */
+  void matchMeshes()
+  {
+    begin("matching", std::to_string(in_.meshes.size()) + " meshes");
+    MatchedMeshes& m = r_.report.run.matched;
+    std::string error;
+    if (!matchMeshesToCloud(in_.meshes, *r_.cloud, m, error))
+      fail(PipelineStatus::InvalidInput, error);
+    end();
+    if (m.dropped_unmatched + m.dropped_degenerate > 0)
+      note("given meshes: dropped %zu of %zu triangles with a vertex matching no input "
+           "point within %.3g, %zu collapsed",
+           m.dropped_unmatched, m.triangles_in, m.tolerance, m.dropped_degenerate);
+  }
+
+  /** Stage 3: normals by the policy. */
+  void prepareNormals()
+  {
+    Cloud& cloud = *r_.cloud;
+    std::string& how = r_.report.run.normals;
+    const std::size_t invalid = in_.has_normals ? countInvalidNormals(cloud) : 0;
+    if (o_.normals == NormalsPolicy::Keep) {
+      if (!in_.has_normals)
+        fail(PipelineStatus::InvalidInput, in_.name + " has no normals (--normals keep)");
+      if (invalid > 0)
+        fail(PipelineStatus::InvalidInput,
+             in_.name + ": " + std::to_string(invalid) + " of "
+               + std::to_string(cloud.size())
+               + " normals are NaN or zero (--normals keep)");
+    }
+    if (o_.normals != NormalsPolicy::Estimate && in_.has_normals && invalid == 0) {
+      begin("normals", "keeping the input's");
+      normalizeNormals(cloud);
+      end();
+      how = "kept";
+      return;
+    }
+    if (o_.normals == NormalsPolicy::Auto && in_.has_normals)
+      note("%zu of %zu input normals are NaN or zero: estimating all (k = %u)", invalid,
+           cloud.size(), o_.normal_k);
+    else if (o_.normals == NormalsPolicy::Auto)
+      note("%s has no normals: estimating them (k = %u)", in_.name.c_str(), o_.normal_k);
+    begin("normals", "estimating, k = " + std::to_string(o_.normal_k));
+    if (!estimateNormals(cloud, o_.normal_k, o_.threads))
+      fail(PipelineStatus::InvalidInput, in_.name + ": normal estimation failed ("
+                                           + std::to_string(cloud.size()) + " points)");
+    if (in_.has_sensor_origin) {
+      orientNormalsTowardViewpoint(cloud, in_.sensor_origin);
+      how = "estimated, oriented toward the sensor origin";
+    } else {
+      OrientationStats stats;
+      if (!orientNormalsByPropagation(cloud, o_.normal_k, &stats))
+        fail(PipelineStatus::InvalidInput, in_.name + ": normal orientation failed");
+      how = "estimated, oriented by MST propagation (" + std::to_string(stats.components)
+            + " components)";
+    }
+    const std::size_t bad = countInvalidNormals(cloud);
+    if (bad > 0)
+      note("%zu points have no estimable normal (too few distinct neighbours); they are "
+           "not meshed",
+           bad);
+    end();
+  }
+
+  /** Stage 4 (--denoise mls): the points move onto the MLS surface. */
+  void denoise()
+  {
+    begin("denoise", "MLS projection");
+    MlsResult mls;
+    if (!projectMovingLeastSquares(r_.cloud, o_.mls_radius ? *o_.mls_radius : 0.0,
+                                   o_.threads, mls))
+      fail(PipelineStatus::InvalidInput,
+           in_.name + ": cannot derive an MLS radius (duplicate points?)");
+    end();
+    PipelineRunInfo& run = r_.report.run;
+    run.denoise = DenoiseMode::Mls;
+    run.mls_radius = mls.radius;
+    run.mls_points_moved = mls.moved;
+    r_.report.mesh.points_moved = true;
+    note("MLS (radius %.4g) moved %zu of %zu points", mls.radius, mls.moved,
+         r_.cloud->size());
+  }
+
+  /** After the normals (and MLS): given meshes agree with them. */
+  void orientMeshes()
+  {
+    orientMeshesLikeNormals(*r_.cloud, r_.report.run.matched);
+    if (r_.report.run.matched.flipped_meshes > 0)
+      note("given meshes: reversed %zu meshes whose faces disagreed with the normals",
+           r_.report.run.matched.flipped_meshes);
+  }
+
+  /** Stage 5: the method. */
+  void mesh()
+  {
+    PipelineRunInfo& run = r_.report.run;
+    run.method = toString(o_.method);
+    if (o_.method == MeshingMethod::Bpa)
+      meshBallPivoting();
+    else if (o_.method == MeshingMethod::Tiled)
+      meshTiled();
+    else
+      meshConsensus();
+    if (r_.triangles.empty())
+      fail(PipelineStatus::NoMesh, "no mesh produced from " + in_.name + " ("
+                                     + std::to_string(r_.cloud->size()) + " points, "
+                                     + std::to_string(r_.report.mesh.candidates)
+                                     + " candidate triangles)");
+  }
+
+  void meshBallPivoting()
+  {
+    std::vector<double> radii = o_.radii;
+    if (radii.empty()) {
+      begin("radii");
+      BallPivotingSampler<pcl::PointNormal> sweep;
+      sweep.setNumberOfRadii(o_.samples ? *o_.samples : 3);
+      sweep.setInputCloud(r_.cloud);
+      if (!sweep.prepare())
+        fail(PipelineStatus::InvalidInput, in_.name + ": cannot derive ball radii");
+      radii = sweep.getSampleRadii();
+      end();
+    }
+    begin("ball_pivoting", std::to_string(radii.size()) + " radii");
+    BallPivoting<pcl::PointNormal> bpa;
+    bpa.setInputCloud(r_.cloud);
+    bpa.setRadii(radii);
+    if (!bpa.reconstructTriangles(r_.triangles))
+      r_.triangles.clear();
+    end();
+    r_.report.mesh.samples = 1;
+    r_.report.mesh.candidates = r_.triangles.size();
+  }
+
+  void meshTiled()
+  {
+    r_.report.run.sampler = toString(o_.sampler);
+    TiledConsensusReconstruction<pcl::PointNormal> tiled;
+    if (o_.tile_points)
+      tiled.setTargetPointsPerCell(*o_.tile_points);
+    const PipelineOptions& o = o_;
+    tiled.setCellFactory([&o]() {
+      auto cell = std::make_shared<ConsensusReconstruction<pcl::PointNormal>>();
+      configureConsensus(o, *cell);
+      configureExtraction(o, *cell);
+      return cell;
+    });
+    tiled.setNumberOfThreads(o_.threads);
+    tiled.setProgressCallback(
+      [this](std::size_t done, std::size_t total) { emit(done, total); });
+    tiled.setInputCloud(r_.cloud);
+    begin("tiled", std::string("sampler ") + toString(o_.sampler));
+    Cloud points;
+    std::vector<pcl::Vertices> polygons;
+    tiled.reconstruct(points, polygons);
+    r_.triangles = tiled.getTriangles();
+    r_.scores = tiled.getFaceScores();
+    r_.origins = tiled.getTriangleOrigins();
+    r_.report.run.cells = tiled.getCells().size();
+    // The class's own stages ("cells", "stitching", ...) replace "tiled" in the report.
+    end(false);
+    for (const auto& s : tiled.getStageSeconds())
+      r_.report.mesh.stage_seconds.push_back(s);
+    note("tiled: %zu cells, %zu faces stitched", tiled.getCells().size(),
+         tiled.getFaces().size());
+  }
+
+  void meshConsensus()
+  {
+    const bool given = !in_.meshes.empty();
+    ConsensusReconstruction<pcl::PointNormal> cr;
+    if (given) {
+      r_.report.run.method = "from-meshes";
+      r_.report.run.meshes = in_.meshes.size();
+      cr.addSampler(std::make_shared<MeshListSampler<pcl::PointNormal>>(
+        std::move(r_.report.run.matched.meshes)));
+    } else {
+      r_.report.run.sampler = toString(o_.sampler);
+      configureConsensus(o_, cr);
+    }
+    configureExtraction(o_, cr);
+    cr.setInputCloud(r_.cloud);
+    begin("consensus", given ? std::to_string(in_.meshes.size()) + " meshes"
+                             : std::string("sampler ") + toString(o_.sampler));
+    Cloud points;
+    std::vector<pcl::Vertices> polygons;
+    cr.reconstruct(points, polygons);
+    r_.triangles = cr.getTriangles();
+    r_.scores = cr.getFaceScores();
+    r_.report.mesh.candidates = cr.getVotes().size();
+    r_.report.mesh.samples = cr.getVotes().getNumberOfSamples();
+    // The class's own stages ("sampling", "extraction") replace "consensus".
+    end(false);
+    for (const auto& s : cr.getStageSeconds())
+      r_.report.mesh.stage_seconds.push_back(s);
+  }
+
+  /** Stage 6: the report of the mesh over the points it was made of. */
+  void report()
+  {
+    begin("report");
+    const Cloud& cloud = *r_.cloud;
+    std::vector<Eigen::Vector3f> positions(cloud.size()), normals(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      positions[i] = cloud[i].getVector3fMap();
+      normals[i] = cloud[i].getNormalVector3fMap();
+    }
+    MeshReport& m = r_.report.mesh;
+    MeshReport measured;
+    MeshReportOptions ro;
+    ro.compute_intersections = p_.report_level_ == ReportLevel::Full;
+    computeMeshReport(positions, &normals, r_.triangles, measured, ro);
+    // Keep what the stages filled (pipeline fields), take the mesh measures.
+    measured.candidates = m.candidates;
+    measured.samples = m.samples;
+    measured.points_moved = m.points_moved;
+    measured.stage_seconds = std::move(m.stage_seconds);
+    m = std::move(measured);
+    end();
+    m.peak_memory_bytes = peakMemoryBytes();
+  }
+
+  const MeshingPipeline& p_;
+  const PipelineOptions& o_;
+  const PipelineInput& in_;
+  PipelineResult& r_;
+  std::size_t stage_count_;
+  std::size_t stage_index_ = 0;
+  std::string name_, detail_;
+  pcl::StopWatch watch_;
+};
+
+std::size_t
+MeshingPipeline::stageCount(const PipelineInput& input) const
+{
+  const bool given = !input.meshes.empty();
+  std::size_t n = 2; // normals, mesh
+  n += given ? 1 : 0;
+  n += options_.denoise == DenoiseMode::Mls ? 1 : 0;
+  n += options_.method == MeshingMethod::Bpa && options_.radii.empty() ? 1 : 0; // radii
+  n += report_level_ != ReportLevel::None ? 1 : 0;
+  return n;
+}
+
+bool
+MeshingPipeline::run(const PipelineInput& input, PipelineResult& result) const
+{
+  result = PipelineResult();
+  result.report.run.seed = options_.seed;
+  result.report.run.input = input.name;
+  const auto failed = [&result](PipelineStatus status, const std::string& message) {
+    const PipelineRunInfo run = result.report.run;
+    result = PipelineResult();
+    result.report.run = run;
+    result.status = status;
+    result.error = message;
+    return false;
+  };
+  std::string error;
+  if (!validatePipelineOptions(options_, !input.meshes.empty(), error))
+    return failed(PipelineStatus::InvalidOptions, error);
+  if (!input.cloud)
+    return failed(PipelineStatus::InvalidInput, input.name + ": no cloud");
+  try {
+    Run(*this, input, result).execute();
+    return true;
+  } catch (const Failure& f) {
+    return failed(f.status, f.message);
+  } catch (const std::bad_alloc&) {
+    return failed(PipelineStatus::NoMesh, "out of memory meshing " + input.name);
+  } catch (const std::exception& e) {
+    return failed(PipelineStatus::InvalidInput, input.name + ": " + e.what());
+  }
+}
+
+} // namespace pcl_consensus

@@ -1,0 +1,60 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ *
+ * The pipeline's report as JSON: the mesh report's members, then the "run" section.
+ */
+#include <pcl_consensus/pipeline.h>
+
+#include "json_writer.h"
+
+#include <sstream>
+
+namespace pcl_consensus {
+
+void
+writeJson(std::ostream& out, const PipelineReport& report, int indent)
+{
+  detail::JsonWriter w(out, indent);
+  const PipelineRunInfo& run = report.run;
+  w.begin();
+  detail::writeMeshReportMembers(w, report.mesh);
+  w.begin("run");
+  w.field("input", run.input);
+  w.field("output", run.output);
+  w.field("method", run.method);
+  if (!run.sampler.empty())
+    w.field("sampler", run.sampler);
+  w.field("points_in_file", run.points_in_file);
+  w.field("dropped_non_finite", run.dropped_non_finite);
+  w.field("normals", run.normals);
+  w.field("denoise", std::string(toString(run.denoise)));
+  if (run.denoise == DenoiseMode::Mls) {
+    w.field("mls_radius", run.mls_radius);
+    w.field("mls_points_moved", run.mls_points_moved);
+  }
+  if (run.meshes > 0) {
+    w.field("meshes", run.meshes);
+    w.field("mesh_triangles", run.matched.triangles_in);
+    w.field("dropped_unmatched", run.matched.dropped_unmatched);
+    w.field("dropped_degenerate", run.matched.dropped_degenerate);
+    w.field("flipped_meshes", run.matched.flipped_meshes);
+  }
+  if (run.cells > 0)
+    w.field("cells", run.cells);
+  w.field("seed", static_cast<std::size_t>(run.seed));
+  w.end();
+  w.end();
+  if (indent > 0)
+    out << '\n';
+}
+
+std::string
+toJson(const PipelineReport& report, int indent)
+{
+  std::ostringstream s;
+  writeJson(s, report, indent);
+  return s.str();
+}
+
+} // namespace pcl_consensus

@@ -1,0 +1,344 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ *
+ * MeshingPipeline: every normals policy, every method, the finite filter and its index
+ * map, given meshes, MLS, progress events and the report against computeMeshReport.
+ */
+#include <pcl_consensus/pipeline.h>
+
+#include "cloud_generators.h"
+#include "mesh_checks.h"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <sstream>
+
+using namespace pcl_consensus;
+using pcl_consensus::test::Cloud;
+using pcl_consensus::test::countTopology;
+
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+PipelineInput
+inputOf(const Cloud::Ptr& cloud, bool normals = true)
+{
+  PipelineInput in;
+  in.cloud = cloud;
+  in.has_normals = normals;
+  in.name = "sphere";
+  return in;
+}
+
+/** Manifold, oriented and referring to the result's points only. */
+void
+expectValidMesh(const PipelineResult& r)
+{
+  ASSERT_EQ(r.status, PipelineStatus::Ok) << r.error;
+  ASSERT_FALSE(r.triangles.empty());
+  const auto t = countTopology(r.triangles);
+  EXPECT_EQ(t.nonmanifold_edges, 0u);
+  EXPECT_EQ(t.nonmanifold_vertices, 0u);
+  EXPECT_EQ(t.same_direction_pairs, 0u);
+  for (const Triangle& tri : r.triangles)
+    for (VertexIndex v : tri.v)
+      ASSERT_LT(v, r.cloud->size());
+  EXPECT_EQ(r.kept_indices.size(), r.cloud->size());
+}
+
+/** The report's mesh section equals a fresh computeMeshReport of the result. */
+void
+expectReportMatches(const PipelineResult& r)
+{
+  std::vector<Eigen::Vector3f> pos, nrm;
+  for (const auto& p : *r.cloud) {
+    pos.push_back(p.getVector3fMap());
+    nrm.push_back(p.getNormalVector3fMap());
+  }
+  MeshReport m;
+  ASSERT_TRUE(computeMeshReport(pos, &nrm, r.triangles, m));
+  const MeshReport& got = r.report.mesh;
+  EXPECT_EQ(got.points, m.points);
+  EXPECT_EQ(got.faces, m.faces);
+  EXPECT_EQ(got.vertices_used, m.vertices_used);
+  EXPECT_EQ(got.boundary_loops, m.boundary_loops);
+  EXPECT_EQ(got.components, m.components);
+  EXPECT_EQ(got.nonmanifold_edges, m.nonmanifold_edges);
+  EXPECT_EQ(got.same_direction_halfedge_pairs, m.same_direction_halfedge_pairs);
+  EXPECT_EQ(got.faces_intersecting, m.faces_intersecting);
+  EXPECT_TRUE(got.faces_intersecting_computed);
+  EXPECT_DOUBLE_EQ(got.radius_ratio.mean, m.radius_ratio.mean);
+  EXPECT_DOUBLE_EQ(got.faces_agree_with_normals, m.faces_agree_with_normals);
+}
+
+bool
+hasStage(const PipelineResult& r, const std::string& name)
+{
+  for (const auto& s : r.report.mesh.stage_seconds)
+    if (s.first == name)
+      return true;
+  return false;
+}
+
+} // namespace
+
+TEST(MeshingPipeline, ConsensusKeepsNormalsAndReports)
+{
+  PipelineResult r;
+  ASSERT_TRUE(MeshingPipeline().run(inputOf(test::evenSphere(1500)), r)) << r.error;
+  expectValidMesh(r);
+  expectReportMatches(r);
+  EXPECT_EQ(r.report.run.normals, "kept");
+  EXPECT_EQ(r.report.run.method, "consensus");
+  EXPECT_EQ(r.report.run.sampler, "bpa");
+  EXPECT_GT(r.report.mesh.vertex_coverage, 0.99);
+  EXPECT_GT(r.report.mesh.samples, 1u);
+  EXPECT_EQ(r.scores.size(), r.triangles.size());
+  EXPECT_TRUE(hasStage(r, "sampling") && hasStage(r, "extraction")
+              && hasStage(r, "report"));
+}
+
+TEST(MeshingPipeline, EveryMethodAndSamplerMeshesTheSphere)
+{
+  const Cloud::Ptr cloud = test::evenSphere(1200);
+  struct Case
+  {
+    const char* method;
+    const char* sampler;
+  } cases[]
+    = {{"consensus", "tsd"}, {"consensus", "both"}, {"bpa", nullptr}, {"tiled", nullptr}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(std::string(c.method) + " " + (c.sampler ? c.sampler : ""));
+    PipelineOptions o;
+    std::string error;
+    ASSERT_TRUE(setPipelineOption(o, "method", c.method, error)) << error;
+    if (c.sampler)
+      ASSERT_TRUE(setPipelineOption(o, "sampler", c.sampler, error)) << error;
+    if (std::string(c.method) == "tiled")
+      ASSERT_TRUE(setPipelineOption(o, "tile-points", "400", error)) << error;
+    PipelineResult r;
+    ASSERT_TRUE(MeshingPipeline(o).run(inputOf(cloud), r)) << r.error;
+    expectValidMesh(r);
+    expectReportMatches(r);
+    EXPECT_EQ(r.report.run.method, c.method);
+    EXPECT_GT(r.report.mesh.vertex_coverage, 0.95);
+    if (std::string(c.method) == "tiled") {
+      EXPECT_GT(r.report.run.cells, 1u);
+      EXPECT_EQ(r.origins.size(), r.triangles.size());
+    }
+  }
+}
+
+TEST(MeshingPipeline, NonFinitePointsAreDroppedAndMapped)
+{
+  const Cloud::Ptr sphere = test::evenSphere(1000);
+  Cloud::Ptr holey(new Cloud);
+  std::vector<std::uint32_t> expected;
+  for (std::size_t i = 0; i < sphere->size(); ++i) {
+    if (i % 7 == 3) {
+      pcl::PointNormal bad = (*sphere)[i];
+      bad.x = i % 2 ? kNaN : std::numeric_limits<float>::infinity();
+      holey->push_back(bad);
+    }
+    expected.push_back(static_cast<std::uint32_t>(holey->size()));
+    holey->push_back((*sphere)[i]);
+  }
+  PipelineResult r;
+  ASSERT_TRUE(MeshingPipeline().run(inputOf(holey), r)) << r.error;
+  expectValidMesh(r);
+  EXPECT_EQ(r.kept_indices, expected);
+  EXPECT_EQ(r.report.run.points_in_file, holey->size());
+  EXPECT_EQ(r.report.run.dropped_non_finite, holey->size() - sphere->size());
+  for (std::size_t i = 0; i < r.cloud->size(); ++i)
+    ASSERT_EQ((*r.cloud)[i].x, (*holey)[r.kept_indices[i]].x);
+}
+
+TEST(MeshingPipeline, NormalsPolicies)
+{
+  const Cloud::Ptr sphere = test::evenSphere(1500);
+  PipelineOptions keep, estimate;
+  std::string error;
+  ASSERT_TRUE(setPipelineOption(keep, "normals", "keep", error));
+  ASSERT_TRUE(setPipelineOption(estimate, "normals", "estimate", error));
+
+  PipelineResult r;
+  EXPECT_FALSE(MeshingPipeline(keep).run(inputOf(sphere, false), r));
+  EXPECT_EQ(r.status, PipelineStatus::InvalidInput);
+  EXPECT_EQ(r.error, "sphere has no normals (--normals keep)");
+  EXPECT_TRUE(r.triangles.empty());
+
+  Cloud::Ptr half(new Cloud(*sphere));
+  for (std::size_t i = 0; i < half->size(); i += 2)
+    (*half)[i].normal_x = (*half)[i].normal_y = (*half)[i].normal_z = 0.f;
+  EXPECT_FALSE(MeshingPipeline(keep).run(inputOf(half), r));
+  EXPECT_EQ(r.error, "sphere: 750 of 1500 normals are NaN or zero (--normals keep)");
+
+  // Auto: invalid normals are estimated and oriented (MST without a sensor).
+  std::vector<std::string> notes;
+  MeshingPipeline automatic;
+  automatic.setNoteCallback([&notes](const std::string& n) { notes.push_back(n); });
+  ASSERT_TRUE(automatic.run(inputOf(half), r)) << r.error;
+  expectValidMesh(r);
+  EXPECT_EQ(r.report.run.normals.rfind("estimated, oriented by MST propagation", 0), 0u);
+  ASSERT_FALSE(notes.empty());
+  EXPECT_EQ(notes[0],
+            "750 of 1500 input normals are NaN or zero: estimating all (k = 16)");
+  // Estimated normals of a closed sphere, propagated, point all out or all in; the mesh
+  // then agrees with them.
+  EXPECT_GT(r.report.mesh.faces_agree_with_normals, 0.99);
+
+  // Estimate with a sensor: oriented toward it (the centre: all normals point inward).
+  PipelineInput in = inputOf(sphere);
+  in.has_sensor_origin = true;
+  ASSERT_TRUE(MeshingPipeline(estimate).run(in, r)) << r.error;
+  expectValidMesh(r);
+  EXPECT_EQ(r.report.run.normals, "estimated, oriented toward the sensor origin");
+  std::size_t inward = 0;
+  for (const auto& p : *r.cloud)
+    inward += p.getNormalVector3fMap().dot(p.getVector3fMap()) < 0.f;
+  EXPECT_EQ(inward, r.cloud->size());
+}
+
+TEST(MeshingPipeline, GivenMeshesVoteAndAreOriented)
+{
+  const Cloud::Ptr sphere = test::evenSphere(800);
+  PipelineResult bpa;
+  PipelineOptions o;
+  o.method = MeshingMethod::Bpa;
+  ASSERT_TRUE(MeshingPipeline(o).run(inputOf(sphere), bpa)) << bpa.error;
+  MeshGeometry same, reversed;
+  same.name = "same.ply";
+  for (const auto& p : *sphere)
+    same.positions.push_back(p.getVector3fMap());
+  trianglesToPolygons(bpa.triangles, same.polygons);
+  reversed = same;
+  reversed.name = "reversed.ply";
+  for (pcl::Vertices& v : reversed.polygons)
+    std::swap(v.vertices[1], v.vertices[2]);
+
+  PipelineInput in = inputOf(sphere);
+  in.meshes = {same, reversed, same};
+  PipelineResult r;
+  ASSERT_TRUE(MeshingPipeline().run(in, r)) << r.error;
+  expectValidMesh(r);
+  EXPECT_EQ(r.report.run.method, "from-meshes");
+  EXPECT_EQ(r.report.run.meshes, 3u);
+  EXPECT_EQ(r.report.run.matched.flipped_meshes, 1u);
+  EXPECT_EQ(r.report.mesh.samples, 3u);
+  EXPECT_EQ(r.triangles.size(), bpa.triangles.size());
+  for (float s : r.scores)
+    EXPECT_EQ(s, 3.f); // all three agree on every face once the reversed one is flipped
+
+  in.meshes[1].polygons[0].vertices[0] = 100000;
+  EXPECT_FALSE(MeshingPipeline().run(in, r));
+  EXPECT_EQ(r.status, PipelineStatus::InvalidInput);
+  EXPECT_EQ(r.error, "reversed.ply: a face indexes vertex 100000 of 800");
+
+  PipelineOptions with_sampler;
+  with_sampler.sampler_given = true;
+  EXPECT_FALSE(MeshingPipeline(with_sampler).run(in, r));
+  EXPECT_EQ(r.status, PipelineStatus::InvalidOptions);
+}
+
+TEST(MeshingPipeline, MlsMovesPointsAndSaysSo)
+{
+  PipelineOptions o;
+  o.denoise = DenoiseMode::Mls;
+  PipelineResult r;
+  ASSERT_TRUE(MeshingPipeline(o).run(inputOf(test::evenSphere(2000, 1.f, 0.3f)), r))
+    << r.error;
+  expectValidMesh(r);
+  EXPECT_TRUE(r.report.mesh.points_moved);
+  EXPECT_EQ(r.report.run.denoise, DenoiseMode::Mls);
+  EXPECT_GT(r.report.run.mls_radius, 0.0);
+  EXPECT_GT(r.report.run.mls_points_moved, 1900u);
+  EXPECT_TRUE(hasStage(r, "denoise"));
+}
+
+TEST(MeshingPipeline, FailuresAreStatusesWithoutMesh)
+{
+  PipelineResult r;
+  PipelineInput none;
+  EXPECT_FALSE(MeshingPipeline().run(none, r));
+  EXPECT_EQ(r.status, PipelineStatus::InvalidInput);
+
+  Cloud::Ptr two(new Cloud);
+  two->push_back(test::makePoint(0, 0, 0, 0, 0, 1));
+  two->push_back(test::makePoint(1, 0, 0, 0, 0, 1));
+  two->push_back(test::makePoint(kNaN, 0, 0, 0, 0, 1));
+  EXPECT_FALSE(MeshingPipeline().run(inputOf(two), r));
+  EXPECT_EQ(r.error, "sphere: only 2 finite points, at least 3 are needed");
+  EXPECT_EQ(r.report.run.dropped_non_finite, 1u);
+
+  Cloud::Ptr line(new Cloud);
+  for (int i = 0; i < 50; ++i)
+    line->push_back(test::makePoint(0.01f * i, 0, 0, 0, 0, 1));
+  EXPECT_FALSE(MeshingPipeline().run(inputOf(line), r));
+  EXPECT_EQ(r.status, PipelineStatus::NoMesh);
+  EXPECT_EQ(r.error.rfind("no mesh produced from sphere (50 points", 0), 0u);
+  EXPECT_FALSE(r.cloud);
+}
+
+TEST(MeshingPipeline, ThreadCountDoesNotChangeTheMesh)
+{
+  const Cloud::Ptr cloud = test::torus(60, 24);
+  for (MeshingMethod m : {MeshingMethod::Consensus, MeshingMethod::Tiled}) {
+    PipelineOptions o;
+    o.method = m;
+    o.sampler = SamplerKind::Both;
+    if (m == MeshingMethod::Tiled)
+      o.tile_points = 300;
+    PipelineResult a, b;
+    o.threads = 1;
+    ASSERT_TRUE(MeshingPipeline(o).run(inputOf(cloud), a)) << a.error;
+    o.threads = 2;
+    ASSERT_TRUE(MeshingPipeline(o).run(inputOf(cloud), b)) << b.error;
+    EXPECT_EQ(a.triangles, b.triangles);
+    EXPECT_EQ(a.scores, b.scores);
+  }
+}
+
+TEST(MeshingPipeline, ProgressCoversEveryStageInOrder)
+{
+  PipelineOptions o;
+  o.denoise = DenoiseMode::Mls;
+  MeshingPipeline p(o);
+  std::vector<ProgressEvent> events;
+  p.setProgressCallback([&events](const ProgressEvent& e) { events.push_back(e); });
+  const PipelineInput in = inputOf(test::evenSphere(1000));
+  PipelineResult r;
+  ASSERT_TRUE(p.run(in, r)) << r.error;
+  ASSERT_FALSE(events.empty());
+  std::size_t begins = 0;
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    EXPECT_EQ(events[i].stage_count, p.stageCount(in));
+    EXPECT_LE(events[i].done, events[i].total);
+    if (i > 0)
+      EXPECT_GE(events[i].stage_index, events[i - 1].stage_index);
+    begins += events[i].done == 0;
+  }
+  EXPECT_EQ(begins, p.stageCount(in)); // normals, denoise, consensus, report
+  EXPECT_EQ(events.back().stage, "report");
+  EXPECT_EQ(events.back().done, events.back().total);
+}
+
+TEST(MeshingPipeline, ReportJsonHasTheMeshKeysThenTheRun)
+{
+  PipelineResult r;
+  ASSERT_TRUE(MeshingPipeline().run(inputOf(test::evenSphere(600)), r)) << r.error;
+  r.report.run.output = "out \"x\".ply";
+  const std::string json = toJson(r.report);
+  std::string mesh = toJson(r.report.mesh);
+  mesh.resize(mesh.find_last_of('}'));
+  while (!mesh.empty() && std::isspace(static_cast<unsigned char>(mesh.back())))
+    mesh.pop_back();
+  EXPECT_EQ(json.compare(0, mesh.size(), mesh), 0);
+  EXPECT_NE(json.find("\"run\": {"), std::string::npos);
+  EXPECT_NE(json.find("\"output\": \"out \\\"x\\\".ply\""), std::string::npos);
+  EXPECT_NE(json.find("\"normals\": \"kept\""), std::string::npos);
+  EXPECT_NE(json.find("\"denoise\": \"none\""), std::string::npos);
+  EXPECT_EQ(json.find("mls_radius"), std::string::npos);
+}
