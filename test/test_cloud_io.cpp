@@ -195,6 +195,19 @@ TEST_F(CloudIo, OrganizedPcdWithNaNAndViewpoint)
   for (std::size_t i = 0; i < cloud.size(); ++i)
     EXPECT_FLOAT_EQ(cloud[i].x, expected[i]);
 
+  // keep_non_finite: every pixel in file order, the lattice kept (MeshingPipeline
+  // filters).
+  Cloud kept;
+  ASSERT_TRUE(pcl_consensus::readCloud(p, kept, info, true)) << info.error;
+  EXPECT_EQ(info.dropped_non_finite, 2u);
+  ASSERT_EQ(kept.size(), 12u);
+  EXPECT_EQ(kept.width, organized.width);
+  EXPECT_EQ(kept.height, organized.height);
+  EXPECT_FALSE(kept.is_dense);
+  EXPECT_FALSE(std::isfinite(kept[1].x));
+  EXPECT_FALSE(std::isfinite(kept[6].z));
+  EXPECT_FLOAT_EQ(kept[11].x, 11.f);
+
   Cloud with_normals;
   with_normals.push_back(point(1, 2, 3));
   with_normals.push_back(point(4, 5, 6, 1, 0, 0));

@@ -150,7 +150,42 @@ private:
     Triangles* tris;
   };
 
+  /** One run's working data, handed from stage to stage. */
+  struct Work
+  {
+    Factory cell_factory, stitch_factory;
+    int threads = 1;                        ///< OpenMP team size
+    std::vector<Eigen::Vector3f> positions; ///< every input point
+    std::vector<std::uint32_t> valid;       ///< indices_ with finite positions
+    std::vector<Triangles> cell_tris;       ///< per cell: kept triangles
+    std::vector<std::vector<float>> cell_scores;
+    std::vector<Triangles> dropped;    ///< per cell: triangles dropped in bands
+    std::vector<std::uint8_t> settled; ///< dataHoleVertices()
+    double mean_edge = 0.0;            ///< of the cells' meshes
+    std::vector<Chunk> chunks;         ///< current triangles, by box
+    std::vector<Triangles> band_tris;  ///< per face: the stitch's triangles
+    std::vector<std::vector<float>> band_scores;
+    std::vector<Triangles> repair_tris; ///< per repair pass
+    std::vector<std::vector<float>> repair_scores;
+    std::vector<std::vector<std::uint32_t>> stamps; ///< per thread scratch
+  };
+
+  /** \brief Checks the parameters and the input (PCL_ERROR and false when unusable). */
+  bool checkParameters() const;
+  /** \brief The stages of a run, in order; each reads and extends \a w. */
   bool run();
+  void prepare(Work& w);
+  void meshCells(Work& w);
+  void dropBands(Work& w);
+  void stitchBands(Work& w);
+  void repairStitches(Work& w);
+  void assemble(Work& w);
+  void zipCracks(Work& w);
+  /** \brief Appends triangles and their scores to the output, from \a origin. */
+  void append(const Triangles& tris, const std::vector<float>& scores,
+              std::size_t origin);
+  /** \brief \a factory with every reconstruction it makes set to \a threads. */
+  static Factory withThreads(const Factory& factory, unsigned threads);
 
   /** \brief Flag the points within \a fraction × width of some face (B: 0.5). */
   void markBands(const std::vector<Eigen::Vector3f>& positions, double fraction,

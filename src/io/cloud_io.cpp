@@ -112,7 +112,7 @@ readCloudImpl(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
     = keep_non_finite && raw.height > 1 && cloud.size() % raw.height == 0;
   cloud.height = lattice ? raw.height : 1;
   cloud.width = static_cast<std::uint32_t>(cloud.size() / cloud.height);
-  cloud.is_dense = info.dropped_non_finite == 0;
+  cloud.is_dense = !keep_non_finite || info.dropped_non_finite == 0;
   cloud.sensor_origin_.head<3>() = info.sensor_origin;
   cloud.sensor_origin_[3] = 0.f;
   if (info.dropped_non_finite == info.points_in_file) {

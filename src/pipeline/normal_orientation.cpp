@@ -2,6 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include <pcl_consensus/neighbour_graph.h>
 #include <pcl_consensus/normal_orientation.h>
 #include <pcl_consensus/parallel.h>
 
@@ -9,13 +10,11 @@
 #include <pcl/common/point_tests.h>
 #include <pcl/console/print.h>
 #include <pcl/features/normal_3d_omp.h>
-#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/search/kdtree.h>
 
 #include <boost/graph/compressed_sparse_row_graph.hpp>
 #include <boost/graph/prim_minimum_spanning_tree.hpp>
 
-#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -78,50 +77,26 @@ orientByPropagation(pcl::PointCloud<pcl::PointNormal>& cloud, unsigned k,
   if (n == 0)
     return true;
 
-  pcl::PointCloud<pcl::PointXYZ>::Ptr xyz(new pcl::PointCloud<pcl::PointXYZ>);
-  xyz->resize(n);
+  std::vector<Eigen::Vector3f> points(n);
   float z_min = std::numeric_limits<float>::max(), z_max = -z_min;
   for (std::uint32_t i = 0; i < n; ++i) {
-    const pcl::PointNormal& p = cloud[ids[i]];
-    (*xyz)[i].x = p.x;
-    (*xyz)[i].y = p.y;
-    (*xyz)[i].z = p.z;
-    z_min = std::min(z_min, p.z);
-    z_max = std::max(z_max, p.z);
+    points[i] = cloud[ids[i]].getVector3fMap();
+    z_min = std::min(z_min, points[i].z());
+    z_max = std::max(z_max, points[i].z());
   }
 
-  // k-NN lists, in parallel (read-only tree); both directions of each edge are added so
-  // the directed CSR graph is symmetric, which is all Prim needs.
+  // The symmetrised k-NN graph (both directions of every edge, which is all Prim needs).
+  NeighbourGraph knn;
   const unsigned kk = std::min<unsigned>(k, n - 1);
-  std::vector<std::uint32_t> nbr(static_cast<std::size_t>(n) * kk, 0);
-  std::vector<std::uint32_t> nbr_count(n, 0);
-  if (kk > 0) {
-    pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-    tree.setInputCloud(xyz);
-#pragma omp parallel
-    {
-      pcl::Indices idx;
-      std::vector<float> d2;
-#pragma omp for schedule(static)
-      for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
-        const int found
-          = tree.nearestKSearch((*xyz)[i], static_cast<int>(kk + 1), idx, d2);
-        std::uint32_t c = 0;
-        for (int j = 0; j < found && c < kk; ++j)
-          if (idx[j] != static_cast<pcl::index_t>(i))
-            nbr[static_cast<std::size_t>(i) * kk + c++]
-              = static_cast<std::uint32_t>(idx[j]);
-        nbr_count[i] = c;
-      }
-    }
-  }
+  if (kk > 0 && !knn.build(points, kk))
+    return false;
+  std::vector<Eigen::Vector3f>().swap(points);
 
   // Vertex n is the virtual root, joined to every point by a weight in [2, 3] (above any
   // real weight, which is ≤ 1): Prim from it takes each component's lowest-weight link,
   // i.e. its highest point, finishes that component through real edges, then the next.
-  std::size_t edge_count = 2 * static_cast<std::size_t>(n);
-  for (std::uint32_t c : nbr_count)
-    edge_count += 2 * static_cast<std::size_t>(c);
+  const std::size_t edge_count
+    = 2 * (knn.getNumberOfEdges() + static_cast<std::size_t>(n));
   std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
   std::vector<EdgeWeight> weights;
   edges.reserve(edge_count);
@@ -129,21 +104,19 @@ orientByPropagation(pcl::PointCloud<pcl::PointNormal>& cloud, unsigned k,
   const float z_range = std::max(z_max - z_min, 1e-30f);
   for (std::uint32_t i = 0; i < n; ++i) {
     const pcl::PointNormal& pi = cloud[ids[i]];
-    for (std::uint32_t c = 0; c < nbr_count[i]; ++c) {
-      const std::uint32_t j = nbr[static_cast<std::size_t>(i) * kk + c];
-      const float w = std::max(0.f, 1.f - std::abs(dotNormals(pi, cloud[ids[j]])));
-      edges.emplace_back(i, j);
-      weights.push_back({w});
-      edges.emplace_back(j, i);
-      weights.push_back({w});
-    }
+    if (kk > 0)
+      for (const std::uint32_t* j = knn.begin(i); j != knn.end(i); ++j) {
+        edges.emplace_back(i, *j);
+        weights.push_back(
+          {std::max(0.f, 1.f - std::abs(dotNormals(pi, cloud[ids[*j]])))});
+      }
     const float w_root = 2.f + (z_max - pi.z) / z_range;
     edges.emplace_back(n, i);
     weights.push_back({w_root});
     edges.emplace_back(i, n);
     weights.push_back({w_root});
   }
-  std::vector<std::uint32_t>().swap(nbr);
+  knn.clear();
 
   const Graph graph(boost::edges_are_unsorted_multi_pass, edges.begin(), edges.end(),
                     weights.begin(), n + 1);

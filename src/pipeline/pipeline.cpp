@@ -177,7 +177,7 @@ private:
     run.points_in_file = in.size();
     run.dropped_non_finite = in.size() - cloud.size();
     if (run.dropped_non_finite > 0)
-      note("dropped %zu of %zu points with NaN/Inf coordinates; the mesh keeps the other "
+      note("dropped %zu of %zu points with NaN/Inf coordinates; OUTPUT keeps the other "
            "%zu in input order",
            run.dropped_non_finite, in.size(), cloud.size());
     if (cloud.size() < 3)
@@ -196,7 +196,7 @@ private:
       fail(PipelineStatus::InvalidInput, error);
     end();
     if (m.dropped_unmatched + m.dropped_degenerate > 0)
-      note("given meshes: dropped %zu of %zu triangles with a vertex matching no input "
+      note("--from-meshes: dropped %zu of %zu triangles with a vertex matching no INPUT "
            "point within %.3g, %zu collapsed",
            m.dropped_unmatched, m.triangles_in, m.tolerance, m.dropped_degenerate);
   }
@@ -274,7 +274,7 @@ private:
   {
     orientMeshesLikeNormals(*r_.cloud, r_.report.run.matched);
     if (r_.report.run.matched.flipped_meshes > 0)
-      note("given meshes: reversed %zu meshes whose faces disagreed with the normals",
+      note("--from-meshes: reversed %zu meshes whose faces disagreed with the normals",
            r_.report.run.matched.flipped_meshes);
   }
 

@@ -361,54 +361,100 @@ TiledConsensusReconstruction<PointNT>::dataHoleVertices(
 
 template <typename PointNT>
 bool
-TiledConsensusReconstruction<PointNT>::run()
+TiledConsensusReconstruction<PointNT>::checkParameters() const
 {
-  const char* name = "[pcl_consensus::TiledConsensusReconstruction::reconstruct]";
-  clearResults();
+  const std::string name = "[pcl_consensus::" + getClassName() + "::reconstruct]";
   if (!input_ || input_->empty()) {
-    PCL_ERROR("%s the input cloud is empty.\n", name);
+    PCL_ERROR("%s the input cloud is empty.\n", name.c_str());
     return false;
   }
   if (!(band_ > 0.0 && band_ <= 0.5)) {
-    PCL_ERROR("%s band width %g is not in (0, 0.5].\n", name, band_);
+    PCL_ERROR("%s band width %g is not in (0, 0.5].\n", name.c_str(), band_);
     return false;
   }
   if (target_points_ < 16) {
-    PCL_ERROR("%s target points per cell %zu is below 16.\n", name, target_points_);
+    PCL_ERROR("%s target points per cell %zu is below 16.\n", name.c_str(),
+              target_points_);
     return false;
   }
-  const Factory cell_factory = cell_factory_ ? cell_factory_ : [] {
-    return std::make_shared<CellReconstruction>();
+  return true;
+}
+
+template <typename PointNT>
+typename TiledConsensusReconstruction<PointNT>::Factory
+TiledConsensusReconstruction<PointNT>::withThreads(const Factory& factory,
+                                                   unsigned threads)
+{
+  return [factory, threads] {
+    typename CellReconstruction::Ptr r = factory();
+    if (r)
+      r->setNumberOfThreads(threads);
+    return r;
   };
-  const Factory stitch_factory = stitch_factory_ ? stitch_factory_ : cell_factory;
+}
+
+template <typename PointNT>
+bool
+TiledConsensusReconstruction<PointNT>::run()
+{
+  clearResults();
+  if (!checkParameters())
+    return false;
+  Work w;
+  pcl::StopWatch watch;
+  const auto timed = [this, &watch](const char* stage) {
+    stage_seconds_.emplace_back(stage, watch.getTimeSeconds());
+    watch.reset();
+  };
+  prepare(w);
+  meshCells(w);
+  timed("cells");
+  dropBands(w);
+  stitchBands(w);
+  timed("stitching");
+  repairStitches(w);
+  assemble(w);
+  if (zip_seams_) {
+    timed("repair");
+    zipCracks(w);
+  }
+  timed(zip_seams_ ? "zipping" : "repair");
+  for (TileCell& c : cells_) {
+    c.points.clear();
+    c.points.shrink_to_fit();
+  }
+  return true;
+}
+
+/** Factories, thread count, positions, the valid points, the cells and their faces. */
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::prepare(Work& w)
+{
+  w.cell_factory = cell_factory_ ? cell_factory_
+                                 : [] { return std::make_shared<CellReconstruction>(); };
+  w.stitch_factory = stitch_factory_ ? stitch_factory_ : w.cell_factory;
   // Clamped to 4 per core: an absurd request would make OpenMP start that many threads
   // (or, cast to int, ask for a negative team). Results do not depend on it.
-  const int nthreads = threadCount(threads_, std::numeric_limits<std::size_t>::max());
-  const auto withThreads = [](const Factory& factory, unsigned threads) -> Factory {
-    return [factory, threads] {
-      typename CellReconstruction::Ptr r = factory();
-      if (r)
-        r->setNumberOfThreads(threads);
-      return r;
-    };
-  };
-
-  std::vector<Eigen::Vector3f> positions(input_->size());
+  w.threads = threadCount(threads_, std::numeric_limits<std::size_t>::max());
+  w.positions.resize(input_->size());
   for (std::size_t i = 0; i < input_->size(); ++i)
-    positions[i] = (*input_)[i].getVector3fMap();
-  std::vector<std::uint32_t> valid;
-  valid.reserve(indices_->size());
+    w.positions[i] = (*input_)[i].getVector3fMap();
+  w.valid.reserve(indices_->size());
   for (const pcl::index_t i : *indices_)
-    if (positions[static_cast<std::size_t>(i)].allFinite())
-      valid.push_back(static_cast<std::uint32_t>(i));
-
-  pcl::StopWatch watch;
-  cells_ = computeTileCells(positions, valid, mode_, target_points_, grid_);
+    if (w.positions[static_cast<std::size_t>(i)].allFinite())
+      w.valid.push_back(static_cast<std::uint32_t>(i));
+  cells_ = computeTileCells(w.positions, w.valid, mode_, target_points_, grid_);
   faces_ = computeTileFaces(cells_);
-  const std::size_t nc = cells_.size();
+}
 
-  // 1. Cells in parallel, largest first (the dynamic schedule then balances the tail);
-  // each result lands in its own slot, so the output order is fixed.
+/** Stage 1: cells in parallel, largest first (the dynamic schedule then balances the
+ * tail); each result lands in its own slot, so the output order is fixed. */
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::meshCells(Work& w)
+{
+  const std::size_t nc = cells_.size();
   std::vector<std::uint32_t> by_size(nc);
   for (std::uint32_t c = 0; c < nc; ++c)
     by_size[c] = c;
@@ -416,118 +462,144 @@ TiledConsensusReconstruction<PointNT>::run()
                    [this](std::uint32_t a, std::uint32_t b) {
                      return cells_[a].points.size() > cells_[b].points.size();
                    });
-  std::vector<Triangles> cell_tris(nc);
-  std::vector<std::vector<float>> cell_scores(nc);
+  w.cell_tris.assign(nc, {});
+  w.cell_scores.assign(nc, {});
   std::atomic<std::size_t> done{0};
-  const Factory single = withThreads(cell_factory, 1);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
+  const Factory single = withThreads(w.cell_factory, 1);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(w.threads)
   for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(nc); ++k) {
     const std::uint32_t c = by_size[k];
-    meshRegion(single, cells_[c].points, {}, {}, cell_tris[c], cell_scores[c]);
+    meshRegion(single, cells_[c].points, {}, {}, w.cell_tris[c], w.cell_scores[c]);
     const std::size_t d = ++done;
     if (progress_)
       progress_(d, nc);
   }
-  stage_seconds_.emplace_back("cells", watch.getTimeSeconds());
-  watch.reset();
+}
 
+/** Stage 2: band widths, then every triangle with a vertex in a band B (half width
+ * w/2) is dropped from its cell (and kept aside: it votes in the stitch). */
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::dropBands(Work& w)
+{
   // Band width per face: the fraction of the cell size, but never under a few mesh edge
   // lengths, or a thin cell's band could not hold the rows that close the crack.
   double edge_sum = 0.0;
   std::size_t edge_count = 0;
-  for (const Triangles& tris : cell_tris)
+  for (const Triangles& tris : w.cell_tris)
     for (const Triangle& t : tris)
       for (int k = 0; k < 3; ++k, ++edge_count)
-        edge_sum += (positions[t.v[k]] - positions[t.v[(k + 1) % 3]]).norm();
-  const double mean_edge = edge_count ? edge_sum / edge_count : 0.0;
-  const double min_width = kMinBandEdges * mean_edge;
+        edge_sum += (w.positions[t.v[k]] - w.positions[t.v[(k + 1) % 3]]).norm();
+  w.mean_edge = edge_count ? edge_sum / edge_count : 0.0;
+  const double min_width = kMinBandEdges * w.mean_edge;
   for (TileFace& f : faces_)
     f.width = std::max(band_ * f.size, min_width);
 
-  // 2. Drop every triangle with a vertex in a band B (half width w/2).
   std::vector<std::uint8_t> in_band(input_->size(), 0);
-  markBands(positions, 0.5, in_band);
-  const std::vector<std::uint8_t> settled = dataHoleVertices(positions, valid, cell_tris);
-  std::vector<Triangles> dropped(nc);
+  markBands(w.positions, 0.5, in_band);
+  w.settled = dataHoleVertices(w.positions, w.valid, w.cell_tris);
+  const std::size_t nc = cells_.size();
+  w.dropped.assign(nc, {});
   for (std::size_t c = 0; c < nc; ++c) {
-    std::size_t w = 0;
-    for (std::size_t t = 0; t < cell_tris[c].size(); ++t) {
-      const Triangle& tri = cell_tris[c][t];
+    Triangles& tris = w.cell_tris[c];
+    std::vector<float>& scores = w.cell_scores[c];
+    std::size_t kept = 0;
+    for (std::size_t t = 0; t < tris.size(); ++t) {
+      const Triangle tri = tris[t];
       if (in_band[tri.v[0]] || in_band[tri.v[1]] || in_band[tri.v[2]]) {
-        dropped[c].push_back(tri);
+        w.dropped[c].push_back(tri);
         continue;
       }
-      cell_tris[c][w] = tri;
-      cell_scores[c][w++] = cell_scores[c][t];
+      tris[kept] = tri;
+      scores[kept++] = scores[t];
     }
-    cell_tris[c].resize(w);
-    cell_scores[c].resize(w);
+    tris.resize(kept);
+    scores.resize(kept);
   }
+}
 
-  // 3. Stitch the faces class by class (colourTileFaces): the faces of a class touch
-  // disjoint points, so they run in parallel and give what a sequential run would; a
-  // face sees the cells and the bands of earlier classes.
-  std::vector<Chunk> chunks;
-  for (std::size_t c = 0; c < nc; ++c)
-    chunks.push_back({cells_[c].lo, cells_[c].hi, &cell_tris[c]});
-  std::vector<Triangles> band_tris(faces_.size());
-  std::vector<std::vector<float>> band_scores(faces_.size());
-  std::vector<std::vector<std::uint32_t>> stamps(static_cast<std::size_t>(nthreads));
+/** Stage 3: the faces class by class (colourTileFaces): the faces of a class touch
+ * disjoint points, so they run in parallel and give what a sequential run would; a face
+ * sees the cells and the bands of earlier classes. */
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::stitchBands(Work& w)
+{
+  for (std::size_t c = 0; c < cells_.size(); ++c)
+    w.chunks.push_back({cells_[c].lo, cells_[c].hi, &w.cell_tris[c]});
+  w.band_tris.assign(faces_.size(), {});
+  w.band_scores.assign(faces_.size(), {});
+  w.stamps.assign(static_cast<std::size_t>(w.threads), {});
   for (const std::vector<std::uint32_t>& cls : colourTileFaces(faces_)) {
     // Few faces in a class: the threads go to the samplers inside each stitch instead.
-    const bool wide = cls.size() >= 2 && nthreads > 1;
-    const Factory factory = withThreads(stitch_factory, wide ? 1u : threads_);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(wide ? nthreads : 1)
+    const bool wide = cls.size() >= 2 && w.threads > 1;
+    const Factory factory = withThreads(w.stitch_factory, wide ? 1u : threads_);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(wide ? w.threads : 1)
     for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(cls.size()); ++k) {
       std::vector<std::uint32_t>& stamp
-        = stamps[static_cast<std::size_t>(omp_get_thread_num())];
+        = w.stamps[static_cast<std::size_t>(omp_get_thread_num())];
       if (stamp.empty())
         stamp.assign(input_->size(), 0);
       const std::uint32_t fi = cls[k];
-      stitchFace(factory, fi, chunks, dropped, positions, stamp, band_tris[fi],
-                 band_scores[fi]);
+      stitchFace(factory, fi, w.chunks, w.dropped, w.positions, stamp, w.band_tris[fi],
+                 w.band_scores[fi]);
     }
     for (const std::uint32_t fi : cls) {
       const TileFace& f = faces_[fi];
-      chunks.push_back({f.lo.array() - f.width, f.hi.array() + f.width, &band_tris[fi]});
+      w.chunks.push_back(
+        {f.lo.array() - f.width, f.hi.array() + f.width, &w.band_tris[fi]});
     }
   }
-  stage_seconds_.emplace_back("stitching", watch.getTimeSeconds());
-  watch.reset();
+}
 
-  // 4. Repair: where bands cross, a stitch can leave a crack it cannot close from its
-  // side. Each pass un-meshes a neighbourhood of the remaining band cracks and meshes it
-  // again, the crack now in the middle of the region, with everything around it as
-  // constraints. O(T log T) per pass.
-  std::vector<Triangles> repair_tris(kRepairPasses);
-  std::vector<std::vector<float>> repair_scores(kRepairPasses);
-  if (stamps[0].empty())
-    stamps[0].assign(input_->size(), 0);
-  const Factory threaded = withThreads(stitch_factory, threads_);
+/** Stage 4: where bands cross, a stitch can leave a crack it cannot close from its
+ * side. Each pass un-meshes a neighbourhood of the remaining band cracks and meshes it
+ * again, the crack now in the middle of the region, with everything around it as
+ * constraints. O(T log T) per pass. */
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::repairStitches(Work& w)
+{
+  w.repair_tris.assign(kRepairPasses, {});
+  w.repair_scores.assign(kRepairPasses, {});
+  if (w.stamps[0].empty())
+    w.stamps[0].assign(input_->size(), 0);
+  const Factory threaded = withThreads(w.stitch_factory, threads_);
   for (int pass = 0; pass < kRepairPasses && !faces_.empty(); ++pass) {
     const std::uint32_t mark = static_cast<std::uint32_t>(faces_.size() + 1 + pass);
-    if (!repairCracks(threaded, positions, valid, settled, mark, chunks, stamps[0],
-                      repair_tris[pass], repair_scores[pass]))
+    if (!repairCracks(threaded, w.positions, w.valid, w.settled, mark, w.chunks,
+                      w.stamps[0], w.repair_tris[pass], w.repair_scores[pass]))
       break;
-    chunks.push_back({Eigen::Vector3d::Constant(-std::numeric_limits<double>::max()),
-                      Eigen::Vector3d::Constant(std::numeric_limits<double>::max()),
-                      &repair_tris[pass]});
+    w.chunks.push_back({Eigen::Vector3d::Constant(-std::numeric_limits<double>::max()),
+                        Eigen::Vector3d::Constant(std::numeric_limits<double>::max()),
+                        &w.repair_tris[pass]});
   }
+}
 
-  // Output: kept cell triangles in cell order, then repairs, then band triangles in
-  // face order; origins_ numbers cells, then faces, then repair passes.
-  const auto append = [this](const Triangles& tris, const std::vector<float>& scores,
-                             std::size_t origin) {
-    triangles_.insert(triangles_.end(), tris.begin(), tris.end());
-    scores_.insert(scores_.end(), scores.begin(), scores.end());
-    origins_.insert(origins_.end(), tris.size(), static_cast<std::uint32_t>(origin));
-  };
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::append(const Triangles& tris,
+                                              const std::vector<float>& scores,
+                                              std::size_t origin)
+{
+  triangles_.insert(triangles_.end(), tris.begin(), tris.end());
+  scores_.insert(scores_.end(), scores.begin(), scores.end());
+  origins_.insert(origins_.end(), tris.size(), static_cast<std::uint32_t>(origin));
+}
+
+/** The output: kept cell triangles in cell order, then repairs, then band triangles in
+ * face order; origins_ numbers cells, then faces, then repair passes. */
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::assemble(Work& w)
+{
+  const std::size_t nc = cells_.size();
   for (std::size_t c = 0; c < nc; ++c)
-    append(cell_tris[c], cell_scores[c], c);
+    append(w.cell_tris[c], w.cell_scores[c], c);
   for (int pass = 0; pass < kRepairPasses; ++pass)
-    append(repair_tris[pass], repair_scores[pass], nc + faces_.size() + pass);
+    append(w.repair_tris[pass], w.repair_scores[pass], nc + faces_.size() + pass);
   for (std::size_t fi = 0; fi < faces_.size(); ++fi)
-    append(band_tris[fi], band_scores[fi], nc + fi);
+    append(w.band_tris[fi], w.band_scores[fi], nc + fi);
   // Dropping band faces can leave a vertex just outside a band with two fans; when the
   // stitch did not join them again, keep the largest so the mesh stays manifold.
   const std::vector<std::uint32_t> keep = largestFanFaces(triangles_);
@@ -541,37 +613,34 @@ TiledConsensusReconstruction<PointNT>::run()
     scores_.resize(keep.size());
     origins_.resize(keep.size());
   }
-  if (zip_seams_) {
-    stage_seconds_.emplace_back("repair", watch.getTimeSeconds());
-    watch.reset();
-  }
-  // 5. Zip what is still a crack between two cells' meshes (noisy data: no pair of
-  // candidates crosses it) with short triangles of the seam's own boundary vertices.
-  if (zip_seams_ && !faces_.empty() && mean_edge > 0.0) {
-    std::vector<std::uint32_t> region_of(input_->size(),
-                                         std::numeric_limits<std::uint32_t>::max());
-    for (std::uint32_t c = 0; c < nc; ++c)
-      for (const std::uint32_t p : cells_[c].points)
-        region_of[p] = c;
-    std::vector<std::uint8_t> seam(input_->size(), 0);
-    markBands(positions, 1.0, seam);
-    std::vector<Eigen::Vector3f> normals(input_->size());
-    for (std::size_t i = 0; i < input_->size(); ++i)
-      normals[i] = (*input_)[i].getNormalVector3fMap();
-    SeamZipOptions zip;
-    zip.max_edge = kZipEdges * mean_edge;
-    const Triangles zipped
-      = zipSeams(positions, normals, region_of, seam, triangles_, zip);
-    // No sample voted for them: score 0, like the closers of fillTriangularHoles().
-    append(zipped, std::vector<float>(zipped.size(), 0.f),
-           nc + faces_.size() + kRepairPasses);
-  }
-  stage_seconds_.emplace_back(zip_seams_ ? "zipping" : "repair", watch.getTimeSeconds());
-  for (TileCell& c : cells_) {
-    c.points.clear();
-    c.points.shrink_to_fit();
-  }
-  return true;
+}
+
+/** Stage 5: zip what is still a crack between two cells' meshes (noisy data: no pair of
+ * candidates crosses it) with short triangles of the seam's own boundary vertices. */
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::zipCracks(Work& w)
+{
+  if (faces_.empty() || !(w.mean_edge > 0.0))
+    return;
+  const std::size_t nc = cells_.size();
+  std::vector<std::uint32_t> region_of(input_->size(),
+                                       std::numeric_limits<std::uint32_t>::max());
+  for (std::uint32_t c = 0; c < nc; ++c)
+    for (const std::uint32_t p : cells_[c].points)
+      region_of[p] = c;
+  std::vector<std::uint8_t> seam(input_->size(), 0);
+  markBands(w.positions, 1.0, seam);
+  std::vector<Eigen::Vector3f> normals(input_->size());
+  for (std::size_t i = 0; i < input_->size(); ++i)
+    normals[i] = (*input_)[i].getNormalVector3fMap();
+  SeamZipOptions zip;
+  zip.max_edge = kZipEdges * w.mean_edge;
+  const Triangles zipped
+    = zipSeams(w.positions, normals, region_of, seam, triangles_, zip);
+  // No sample voted for them: score 0, like the closers of fillTriangularHoles().
+  append(zipped, std::vector<float>(zipped.size(), 0.f),
+         nc + faces_.size() + kRepairPasses);
 }
 
 template <typename PointNT>
