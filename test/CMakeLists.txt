@@ -5,29 +5,61 @@ find_package(GTest 1.12 REQUIRED)
 # message when the folder is absent (a user's checkout), CI always has it.
 set(PCL_CONSENSUS_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test data")
 
+# Skipped must read Skipped (issue 12): every entry runs through run_reporting_skips.sh,
+# which prints "SKIPPED:" (the skip regex of every entry here) when GoogleTest skipped a
+# case of a run that otherwise passed, or when a --needs file is absent; a failure stays a
+# failure. A skip marks the whole entry, so the cases that can skip (shared data, a
+# sanitizer) are their own entries: SPLIT <suffix> <gtest filter> registers
+# <name>_<suffix> running only those cases, and the entry <name> runs the rest. Still one
+# process per entry (no per-case registration: cases share fixtures and totals, and
+# hundreds of PCL process starts would double the ctest time). Entries with suffix "data"
+# get the label "data": test/check_no_skips.sh fails CI when one of those skipped although
+# the data folder exists.
+set(PCL_CONSENSUS_RUN_TEST "${CMAKE_CURRENT_SOURCE_DIR}/run_reporting_skips.sh")
+set(PCL_CONSENSUS_SKIP_REGEX "SKIPPED:")
+
 function(pcl_consensus_add_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT" "LABELS;SPLIT" ${ARGN})
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE pcl_consensus GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     PCL_CONSENSUS_TEST_DATA_DIR="${PCL_CONSENSUS_TEST_DATA_DIR}")
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   pcl_consensus_set_warnings(${name})
-  add_test(NAME ${name} COMMAND ${name})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 600)
   endif()
-  set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT})
   # "unit": the GoogleTest suites (what the sanitizer stage runs), plus any label given.
   set(labels unit ${ARG_LABELS})
-  set_tests_properties(${name} PROPERTIES LABELS "${labels}")
+  set(split ${ARG_SPLIT})
+  set(excluded "")
+  while(split)
+    list(POP_FRONT split suffix filter)
+    add_test(NAME ${name}_${suffix}
+             COMMAND ${PCL_CONSENSUS_RUN_TEST} $<TARGET_FILE:${name}> --gtest_filter=${filter})
+    set(split_labels ${labels})
+    if(suffix STREQUAL "data")
+      list(APPEND split_labels data)
+    endif()
+    set_tests_properties(${name}_${suffix} PROPERTIES TIMEOUT ${ARG_TIMEOUT}
+      LABELS "${split_labels}" SKIP_REGULAR_EXPRESSION "${PCL_CONSENSUS_SKIP_REGEX}")
+    list(APPEND excluded ${filter})
+  endwhile()
+  set(rest "")
+  if(excluded)
+    list(JOIN excluded ":" rest)
+    set(rest --gtest_filter=-${rest})
+  endif()
+  add_test(NAME ${name} COMMAND ${PCL_CONSENSUS_RUN_TEST} $<TARGET_FILE:${name}> ${rest})
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${labels}"
+    SKIP_REGULAR_EXPRESSION "${PCL_CONSENSUS_SKIP_REGEX}")
 endfunction()
 
 pcl_consensus_add_test(test_triangle)
 pcl_consensus_add_test(test_triangle_votes)
 pcl_consensus_add_test(test_geometry)
 pcl_consensus_add_test(test_triangle_clash_filter)
-pcl_consensus_add_test(test_ball_pivoting)
+pcl_consensus_add_test(test_ball_pivoting SPLIT data BallPivoting.Bunny)
 pcl_consensus_add_test(test_ball_pivoting_sampler)
 pcl_consensus_add_test(test_rank_bitmap) # internal header src/core/rank_bitmap.h
 target_include_directories(test_rank_bitmap PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -36,25 +68,25 @@ pcl_consensus_add_test(test_consensus_extractor)
 pcl_consensus_add_test(test_tiling)
 pcl_consensus_add_test(test_seam_zipper)
 pcl_consensus_add_test(test_consensus_reconstruction)
-pcl_consensus_add_test(test_mesh_report)
+# MeshReportVsMeshcheck: shared/tools/meshcheck.py (beside the data) and numpy.
+pcl_consensus_add_test(test_mesh_report SPLIT data MeshReportVsMeshcheck.*)
 pcl_consensus_add_test(test_tiled_consensus_reconstruction)
 pcl_consensus_add_test(test_cloud_io)
 # The internal readers behind cloud_io.h (src/io/readers.h), against PCL's and VTK's.
-pcl_consensus_add_test(test_io_readers)
+# VTK's reader cannot run under ASan (see the test): its own entry, so the sanitizer
+# stage's test_io_readers is the rest, all of which runs there.
+pcl_consensus_add_test(test_io_readers SPLIT data IoReaders.*OnSharedData
+                       vtk IoReaders.VtkMatchesVtkOnWhatPclWrites)
 target_include_directories(test_io_readers PRIVATE ${PROJECT_SOURCE_DIR}/src)
 pcl_consensus_add_test(test_normal_orientation)
 pcl_consensus_add_test(test_exponential_map)
 pcl_consensus_add_test(test_delaunay_2d)
-pcl_consensus_add_test(test_tangent_delaunay_sampler)
+pcl_consensus_add_test(test_tangent_delaunay_sampler SPLIT data TangentDelaunaySamplerData.*)
 pcl_consensus_add_test(test_reconstruction_sampler)
 # Bad-input battery (issue 8): a hang fails through the timeout, not by waiting forever.
 # The tiled cases are their own ctest entry, so their outcome is seen apart.
-pcl_consensus_add_test(test_robustness TIMEOUT 300 LABELS robustness)
-set_tests_properties(test_robustness PROPERTIES
-  ENVIRONMENT "GTEST_FILTER=-RobustnessTiled.*")
-add_test(NAME test_robustness_tiled COMMAND test_robustness
-         --gtest_filter=RobustnessTiled.*)
-set_tests_properties(test_robustness_tiled PROPERTIES TIMEOUT 300 LABELS "unit;robustness")
+pcl_consensus_add_test(test_robustness TIMEOUT 300 LABELS robustness
+                       SPLIT tiled RobustnessTiled.* data RobustnessClouds.OrganizedKinectFrame)
 
 # The installed package works from an outside project (find_package + imported target).
 add_test(NAME install_consumer
@@ -67,8 +99,11 @@ set_tests_properties(install_consumer PROPERTIES TIMEOUT 900 LABELS install)
 # The thin apps, end to end.
 if(TARGET pcl_consensus_report)
   add_test(NAME app_report_bunny
-    COMMAND pcl_consensus_report ${PCL_CONSENSUS_TEST_DATA_DIR}/bun_zipper.ply --summary)
-  set_tests_properties(app_report_bunny PROPERTIES
+    COMMAND ${PCL_CONSENSUS_RUN_TEST} --needs ${PCL_CONSENSUS_TEST_DATA_DIR}/bun_zipper.ply
+            $<TARGET_FILE:pcl_consensus_report> ${PCL_CONSENSUS_TEST_DATA_DIR}/bun_zipper.ply
+            --summary)
+  set_tests_properties(app_report_bunny PROPERTIES LABELS data
+    SKIP_REGULAR_EXPRESSION "${PCL_CONSENSUS_SKIP_REGEX}"
     PASS_REGULAR_EXPRESSION "points 35947, faces 69451, coverage 96.90%, non-manifold 0")
   # Usage and unreadable meshes: exact exit codes and one stderr line (a crash fails).
   add_test(NAME app_report_errors
@@ -90,8 +125,11 @@ if(TARGET pcl_consensus_mesh AND TARGET pcl_consensus_report)
               -DWORK=${CMAKE_CURRENT_BINARY_DIR}/app_mesh_work -DCASE=${case}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/app/mesh_app_case.cmake)
     set_tests_properties(app_mesh_${case} PROPERTIES TIMEOUT 600
-      SKIP_REGULAR_EXPRESSION "SKIPPED:")
+      SKIP_REGULAR_EXPRESSION "${PCL_CONSENSUS_SKIP_REGEX}")
   endforeach()
+  # The cases on the shared data (need_data() in mesh_app_case.cmake).
+  set_tests_properties(app_mesh_bunny_from_meshes app_mesh_kinect_nan
+                       app_mesh_estimated_normals PROPERTIES LABELS data)
 endif()
 
 # pcl_consensus_render: usage errors need no display; the picture itself is rendered only
@@ -105,7 +143,7 @@ if(TARGET pcl_consensus_render AND TARGET pcl_consensus_mesh)
             -DWORK=${CMAKE_CURRENT_BINARY_DIR}/app_render_work
             -P ${CMAKE_CURRENT_SOURCE_DIR}/app/render_case.cmake)
   set_tests_properties(app_render PROPERTIES TIMEOUT 120
-    SKIP_REGULAR_EXPRESSION "SKIPPED:")
+    SKIP_REGULAR_EXPRESSION "${PCL_CONSENSUS_SKIP_REGEX}")
 endif()
 
 # pcl_consensus_mesh on bad inputs and parameters (exit codes, one-line messages, every
@@ -124,15 +162,18 @@ if(TARGET pcl_consensus_mesh AND PCL_CONSENSUS_PYTHON3)
   if(PCL_CONSENSUS_SANITIZE)
     set(sanitized_flag --sanitized)
   endif()
-  foreach(mode battery determinism)
+  # battery: bad inputs and parameters; data: the battery's case on the shared data (its
+  # own entry, so a missing folder reads Skipped); determinism: byte-identical outputs.
+  foreach(mode battery data determinism)
     add_test(NAME app_${mode}
       COMMAND ${PCL_CONSENSUS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/app/app_battery.py ${mode}
               --app $<TARGET_FILE:pcl_consensus_mesh> --data ${PCL_CONSENSUS_TEST_DATA_DIR}
               --checker ${PCL_CONSENSUS_MESHCHECK} --work ${CMAKE_CURRENT_BINARY_DIR}
               ${sanitized_flag})
     set_tests_properties(app_${mode} PROPERTIES TIMEOUT 900 LABELS robustness
-      SKIP_REGULAR_EXPRESSION "SKIPPED:")
+      SKIP_REGULAR_EXPRESSION "${PCL_CONSENSUS_SKIP_REGEX}")
   endforeach()
+  set_tests_properties(app_data PROPERTIES LABELS "robustness;data")
 endif()
 
 # Sanitized builds stop at the first report, with a stack trace for UBSan too.

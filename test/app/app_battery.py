@@ -1,18 +1,20 @@
 #!/usr/bin/env python3
 """pcl_consensus_mesh robustness (issue 8), run by ctest.
 
-usage: app_battery.py battery|determinism --app APP --data DIR --checker MESHCHECK [--work DIR]
+usage: app_battery.py battery|data|determinism --app APP --data DIR --checker MESHCHECK [--work DIR]
 
 battery      writes bad inputs into a temp dir and runs the app on each (and on bad
              parameters): the exit code must be one the case allows (0, 2, 3 or 4; never a
              signal or a timeout), a failure prints exactly one line on stderr, and a
              success writes a mesh that meshcheck.py finds manifold (0 non-manifold edges
              and vertices) with 0 orientation conflicts.
+data         the battery's case on the shared data (the organized Kinect frame).
 determinism  the same small cloud and options give byte-identical OUTPUT over repeated
              runs and --threads 1, 2, 4, for every method and sampler of the app.
 
-Prints "SKIPPED: ..." (ctest's SKIP_REGULAR_EXPRESSION) when the checker is absent; a
-case whose shared data is absent is listed as not run.
+Prints "SKIPPED: ..." (ctest's SKIP_REGULAR_EXPRESSION) when the checker is absent, and in
+mode data when the shared data is absent; a case left out under --sanitized is listed as not
+run.
 """
 import argparse
 import json
@@ -246,14 +248,7 @@ def battery(r, data):
     r.run('one far outlier', f('outlier.xyz'), ok)
     write_xyz(f('outlier_nonormals.xyz'), np.r_[sp, [[1e5, -1e5, 1e5]]])
     r.run('one far outlier, no normals', f('outlier_nonormals.xyz'), ok)
-    kinect = os.path.join(data, 'office1_kinect_organized.pcd')
-    if r.sanitized:
-        # 254k points take minutes under ASan; the library battery meshes a subsample.
-        r.skip('organized Kinect frame: too slow under the sanitizers')
-    elif os.path.exists(kinect):
-        r.run('organized Kinect frame', kinect, ok, '--method', 'bpa', '--radii', '0.02')
-    else:
-        r.skip('organized Kinect frame: %s not found' % kinect)
+    # (The organized Kinect frame of the shared data: mode "data", its own ctest entry.)
     # -- parameters (a good input, bad values)
     good = f('flat.xyz')
     for opt, vals in (('--radii', ['-1', '0', 'nan', 'inf', '-inf', '1e400', '0.1,-2']),
@@ -293,6 +288,14 @@ def battery(r, data):
     r.run('missing INPUT', f('does_not_exist.ply'), (3,))
 
 
+def data_cases(r, data):
+    """The battery's case on the shared data: its own ctest entry (app_battery_data), so a
+    missing data folder shows as Skipped there instead of a quiet "not run" here."""
+    ok = (0,)
+    kinect = os.path.join(data, 'office1_kinect_organized.pcd')
+    r.run('organized Kinect frame', kinect, ok, '--method', 'bpa', '--radii', '0.02')
+
+
 def determinism(r):
     """Byte-identical OUTPUT for runs 1, 1 again, 2 and 4 threads, per method."""
     p, n = sphere(1200, seed=9)
@@ -328,7 +331,7 @@ def determinism(r):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument('mode', choices=['battery', 'determinism'])
+    ap.add_argument('mode', choices=['battery', 'data', 'determinism'])
     ap.add_argument('--app', required=True)
     ap.add_argument('--data', default='')
     ap.add_argument('--checker', required=True)
@@ -339,10 +342,23 @@ def main():
     if not os.path.exists(args.checker):
         print('SKIPPED: mesh checker not found at %s' % args.checker)
         return 0
+    if args.mode == 'data' and args.sanitized:
+        # 254k points take minutes under ASan; the library battery meshes a subsample.
+        print('SKIPPED: organized Kinect frame: too slow under the sanitizers')
+        return 0
+    if args.mode == 'data' and not os.path.exists(
+            os.path.join(args.data, 'office1_kinect_organized.pcd')):
+        print('SKIPPED: shared data not found at %s' % args.data)
+        return 0
     work = tempfile.mkdtemp(prefix='pcl_consensus_%s_' % args.mode, dir=args.work)
     r = Runner(args, work)
     try:
-        battery(r, args.data) if args.mode == 'battery' else determinism(r)
+        if args.mode == 'battery':
+            battery(r, args.data)
+        elif args.mode == 'data':
+            data_cases(r, args.data)
+        else:
+            determinism(r)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     print('%d runs, %d failures, %d skipped' % (r.ran, len(r.failures), len(r.skipped)))
