@@ -10,11 +10,13 @@ set(PCL_CONSENSUS_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PAT
 # case of a run that otherwise passed, or when a --needs file is absent; a failure stays a
 # failure. A skip marks the whole entry, so the cases that can skip (shared data, a
 # sanitizer) are their own entries: SPLIT <suffix> <gtest filter> registers
-# <name>_<suffix> running only those cases, and the entry <name> runs the rest. Still one
-# process per entry (no per-case registration: cases share fixtures and totals, and
-# hundreds of PCL process starts would double the ctest time). Entries with suffix "data"
-# get the label "data": test/check_no_skips.sh fails CI when one of those skipped although
-# the data folder exists.
+# <name>_<suffix> running only those cases, and the entry <name> runs the rest. That is six
+# more process starts than one entry per executable, where per-case registration
+# (gtest_discover_tests) would make 229 entries and ~25 s of process starts, rename every
+# entry the sanitizer stage selects, and give no protection from the skip regex's
+# precedence over the exit code (hence the wrapper). Entries with suffix "data" get the
+# label "data": test/check_no_skips.sh fails CI when one of those skipped although the
+# data folder exists.
 set(PCL_CONSENSUS_RUN_TEST "${CMAKE_CURRENT_SOURCE_DIR}/run_reporting_skips.sh")
 set(PCL_CONSENSUS_SKIP_REGEX "SKIPPED:")
 
@@ -35,14 +37,6 @@ function(pcl_consensus_add_test name)
   set(excluded "")
   while(split)
     list(POP_FRONT split suffix filter)
-    add_test(NAME ${name}_${suffix}
-             COMMAND ${PCL_CONSENSUS_RUN_TEST} $<TARGET_FILE:${name}> --gtest_filter=${filter})
-    set(split_labels ${labels})
-    if(suffix STREQUAL "data")
-      list(APPEND split_labels data)
-    endif()
-    set_tests_properties(${name}_${suffix} PROPERTIES TIMEOUT ${ARG_TIMEOUT}
-      LABELS "${split_labels}" SKIP_REGULAR_EXPRESSION "${PCL_CONSENSUS_SKIP_REGEX}")
     list(APPEND excluded ${filter})
   endwhile()
   set(rest "")
@@ -53,6 +47,18 @@ function(pcl_consensus_add_test name)
   add_test(NAME ${name} COMMAND ${PCL_CONSENSUS_RUN_TEST} $<TARGET_FILE:${name}> ${rest})
   set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${labels}"
     SKIP_REGULAR_EXPRESSION "${PCL_CONSENSUS_SKIP_REGEX}")
+  set(split ${ARG_SPLIT})
+  while(split)
+    list(POP_FRONT split suffix filter)
+    add_test(NAME ${name}_${suffix}
+             COMMAND ${PCL_CONSENSUS_RUN_TEST} $<TARGET_FILE:${name}> --gtest_filter=${filter})
+    set(split_labels ${labels})
+    if(suffix STREQUAL "data")
+      list(APPEND split_labels data)
+    endif()
+    set_tests_properties(${name}_${suffix} PROPERTIES TIMEOUT ${ARG_TIMEOUT}
+      LABELS "${split_labels}" SKIP_REGULAR_EXPRESSION "${PCL_CONSENSUS_SKIP_REGEX}")
+  endwhile()
 endfunction()
 
 pcl_consensus_add_test(test_triangle)

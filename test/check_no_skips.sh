@@ -35,10 +35,10 @@ if [ ! -d "$data" ]; then
 fi
 status=0
 for t in $data_tests; do
-  if ! printf '%s\n' $ran | grep -qx "$t"; then
+  if ! printf '%s\n' $ran | grep -Fqx "$t"; then
     echo "check_no_skips: data test $t did not run (shared data at $data)"
     status=1
-  elif printf '%s\n' $skipped | grep -qx "$t"; then
+  elif printf '%s\n' $skipped | grep -Fqx "$t"; then
     echo "check_no_skips: data test $t SKIPPED although the shared data is at $data"
     status=1
   fi
