@@ -22,16 +22,25 @@ if [ ! -f "$log" ]; then
   echo "check_no_skips: $log not found (run ctest first)"
   exit 1
 fi
-data_tests=$(ctest --test-dir "$build" -N -L '^data$' | sed -n 's/^ *Test *#[0-9]*: //p')
 ran=$(sed -n 's/^[0-9]*\/[0-9]* Test: //p' "$log")
 skipped=$(awk '/^[0-9]+\/[0-9]+ Test: / { name = $3 }
                /^Skip regular expression found in output/ { print name }' "$log")
+# `ctest -N` rewrites LastTest.log (with no test in it): keep the real one.
+saved=$(mktemp) || exit 1
+cp "$log" "$saved"
+data_tests=$(ctest --test-dir "$build" -N -L '^data$' | sed -n 's/^ *Test *#[0-9]*: //p')
+cp "$saved" "$log"
+rm -f "$saved"
 for t in $skipped; do
   echo "check_no_skips: skipped: $t"
 done
 if [ ! -d "$data" ]; then
   echo "check_no_skips: no shared data at '$data': data tests may skip"
   exit 0
+fi
+if [ -z "$data_tests" ]; then
+  echo "check_no_skips: ctest lists no test labelled data in $build"
+  exit 1
 fi
 status=0
 for t in $data_tests; do
