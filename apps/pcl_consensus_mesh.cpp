@@ -89,7 +89,7 @@ readInput(const MeshAppOptions& o)
   PipelineInput in;
   pcl::PointCloud<pcl::PointNormal>::Ptr cloud(new pcl::PointCloud<pcl::PointNormal>);
   CloudReadInfo info;
-  if (!readCloud(o.input, *cloud, info, true))
+  if (!readCloud(o.input, *cloud, info, true, &in.polygons))
     throw Failure{3, info.error};
   in.cloud = cloud;
   in.has_normals = info.has_normals;

@@ -62,6 +62,9 @@ struct CloudReadInfo
  * With \a keep_non_finite every point is kept, in file order, and an organized file
  * stays organized (width × height, not dense): MeshingPipeline drops the invalid points
  * itself and keeps the lattice (info.dropped_non_finite still counts them).
+ * With \a polygons, a mesh file's faces are returned too (indices into the file's
+ * vertices, i.e. into \a cloud only with \a keep_non_finite; checked in range), empty
+ * for point formats.
  * Normals are copied when the file has them (PLY `nx ny nz` or `normal_x..`, PCD
  * `normal_x..`, XYZ/PWN six columns, NOFF, VTK POINT_DATA NORMALS), else set to NaN; they
  * are not normalised or checked here (see info.invalid_normals). XYZ/PWN: blank lines and
@@ -80,7 +83,8 @@ struct CloudReadInfo
  * 5.1 cell layouts).
  */
 bool readCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
-               CloudReadInfo& info, bool keep_non_finite = false);
+               CloudReadInfo& info, bool keep_non_finite = false,
+               std::vector<pcl::Vertices>* polygons = nullptr);
 
 /** \brief Reads a triangle mesh (PLY, OBJ, OFF, VTK): vertex positions and polygons (any
  * size; the caller fans them; VTK triangle strips come as triangles). Vertex normals are

@@ -4,6 +4,8 @@
  */
 #pragma once
 
+#include <pcl_consensus/triangle.h>
+
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
@@ -71,5 +73,12 @@ bool orientNormalsByPropagation(pcl::PointCloud<pcl::PointNormal>& cloud, unsign
  * sizes differ. O(n). */
 std::size_t orientNormalsLike(pcl::PointCloud<pcl::PointNormal>& cloud,
                               const pcl::PointCloud<pcl::PointNormal>& reference);
+
+/** \brief Vertex normals of a mesh: n_v = Σ (b − a) × (c − a) over the faces at v (the
+ * area-weighted face normals, oriented as the faces are), made unit length. Vertices no
+ * face uses, or whose sum vanishes, get NaN. Faces indexing outside the cloud are
+ * ignored. Returns the number of vertices given a normal. O(F + n). */
+std::size_t normalsFromFaces(pcl::PointCloud<pcl::PointNormal>& cloud,
+                             const Triangles& faces);
 
 } // namespace pcl_consensus

@@ -38,6 +38,9 @@ struct PipelineInput
   Eigen::Vector3f sensor_origin = Eigen::Vector3f::Zero();
   /** How messages name the input (a file name, a topic). */
   std::string name = "the input";
+  /** The input's own faces when it is a mesh (indices into \a cloud): without normals
+   * in the file, its vertex normals are the area-weighted face normals (retiling). */
+  std::vector<pcl::Vertices> polygons;
   /** Meshes made elsewhere: when given, the consensus of these meshes over the cloud's
    * points replaces the samplers (`--from-meshes`). */
   std::vector<MeshGeometry> meshes;
@@ -50,6 +53,7 @@ struct PipelineRunInfo
   std::string output;             ///< front end: where the mesh goes (may be empty)
   std::string method;             ///< "consensus", "bpa", "tiled" or "from-meshes"
   std::string sampler;            ///< toString(SamplerKind) for sampler runs, else empty
+  std::string score;              ///< toString(ScoreMode) for consensus runs, else empty
   std::size_t points_in_file = 0; ///< points of the input cloud
   std::size_t dropped_non_finite = 0; ///< of those, dropped for a NaN/Inf coordinate
   std::string normals;                ///< how the normals were obtained

@@ -4,6 +4,8 @@
  */
 #pragma once
 
+#include <pcl_consensus/consensus_extractor.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -60,6 +62,8 @@ struct PipelineOptions
   std::optional<bool> clash;          ///< clash filter
   std::optional<bool> islands;        ///< islands seeding (true) or grow (false)
   std::optional<std::uint32_t> min_votes;
+  /** Candidate order (docs/design.md §4.8); the quality modes use the radius ratio. */
+  std::optional<ScoreMode> score;
   unsigned threads = 0; ///< 0 = all cores
   std::optional<std::size_t> tile_points;
   NormalsPolicy normals = NormalsPolicy::Auto;
@@ -75,6 +79,7 @@ const char* toString(MeshingMethod method);
 const char* toString(SamplerKind sampler);
 const char* toString(NormalsPolicy normals);
 const char* toString(DenoiseMode denoise);
+const char* toString(ScoreMode score);
 
 /** \brief One named option of PipelineOptions: the table every front end parses from.
  */

@@ -39,6 +39,21 @@ lowerExtension(const std::string& path)
   return ext;
 }
 
+/** Face indices beyond the vertices (OBJ's negative ones, any corrupt file) are an
+ * error naming the face. O(total face size). */
+bool
+checkFaceIndices(const std::string& path, const io::RawCloud& raw, std::string& error)
+{
+  for (std::size_t f = 0; f < raw.polygons.size(); ++f)
+    for (const pcl::index_t v : raw.polygons[f].vertices)
+      if (v < 0 || static_cast<std::size_t>(v) >= raw.positions.size()) {
+        error = path + ": face " + std::to_string(f) + " index " + std::to_string(v)
+                + " out of range";
+        return false;
+      }
+  return true;
+}
+
 /** Reads \a path with the reader of \a format into \a raw (\a faces: also the faces). */
 bool
 readRaw(const std::string& path, FileFormat format, bool faces, io::RawCloud& raw,
@@ -67,7 +82,8 @@ readRaw(const std::string& path, FileFormat format, bool faces, io::RawCloud& ra
 
 bool
 readCloudImpl(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
-              CloudReadInfo& info, bool keep_non_finite)
+              CloudReadInfo& info, bool keep_non_finite,
+              std::vector<pcl::Vertices>* polygons)
 {
   info.format = fileFormatFromPath(path);
   if (info.format == FileFormat::Unknown) {
@@ -77,7 +93,10 @@ readCloudImpl(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
     return false;
   }
   io::RawCloud raw;
-  if (!readRaw(path, info.format, false, raw, info.error))
+  const bool faces
+    = polygons && info.format != FileFormat::Pcd && info.format != FileFormat::Xyz;
+  if (!readRaw(path, info.format, faces, raw, info.error)
+      || !checkFaceIndices(path, raw, info.error))
     return false;
   const std::vector<Eigen::Vector3f>& pos = raw.positions;
   const bool has_normals = !raw.normals.empty();
@@ -119,6 +138,8 @@ readCloudImpl(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
     info.error = path + ": no point with finite coordinates";
     return false;
   }
+  if (polygons)
+    polygons->swap(raw.polygons);
   return true;
 }
 
@@ -425,17 +446,21 @@ fileFormatFromPath(const std::string& path)
 
 bool
 readCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
-          CloudReadInfo& info, bool keep_non_finite)
+          CloudReadInfo& info, bool keep_non_finite, std::vector<pcl::Vertices>* polygons)
 {
   info = CloudReadInfo();
   bool ok = false;
   try {
-    ok = readCloudImpl(path, cloud, info, keep_non_finite);
+    if (polygons)
+      polygons->clear();
+    ok = readCloudImpl(path, cloud, info, keep_non_finite, polygons);
   } catch (const std::exception& e) {
     info.error = path + ": " + e.what();
   }
   if (!ok) {
     cloud.clear();
+    if (polygons)
+      polygons->clear();
     if (info.error.empty())
       info.error = "cannot read " + path;
   }
@@ -468,15 +493,7 @@ readMeshFile(const std::string& path, std::vector<Eigen::Vector3f>& positions,
       error = path + ": unsupported mesh format (expected .ply, .obj, .off or .vtk)";
     else
       ok = readRaw(path, format, true, raw, error);
-    // Indices beyond the vertices (OBJ's negative ones, any corrupt file) are an error.
-    for (std::size_t f = 0; ok && f < raw.polygons.size(); ++f)
-      for (const pcl::index_t v : raw.polygons[f].vertices)
-        if (v < 0 || static_cast<std::size_t>(v) >= raw.positions.size()) {
-          error = path + ": face " + std::to_string(f) + " index " + std::to_string(v)
-                  + " out of range";
-          ok = false;
-          break;
-        }
+    ok = ok && checkFaceIndices(path, raw, error);
     if (ok) {
       positions.swap(raw.positions);
       normals.swap(raw.normals);

@@ -15,7 +15,6 @@
 #include <boost/graph/compressed_sparse_row_graph.hpp>
 #include <boost/graph/prim_minimum_spanning_tree.hpp>
 
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -285,6 +284,32 @@ orientNormalsByPropagation(pcl::PointCloud<pcl::PointNormal>& cloud, unsigned k,
   if (stats)
     *stats = local;
   return true;
+}
+
+std::size_t
+normalsFromFaces(pcl::PointCloud<pcl::PointNormal>& cloud, const Triangles& faces)
+{
+  std::vector<Eigen::Vector3d> sum(cloud.size(), Eigen::Vector3d::Zero());
+  for (const Triangle& t : faces) {
+    if (t.v[0] >= cloud.size() || t.v[1] >= cloud.size() || t.v[2] >= cloud.size())
+      continue;
+    const Eigen::Vector3d a = cloud[t.v[0]].getVector3fMap().cast<double>();
+    const Eigen::Vector3d n = (cloud[t.v[1]].getVector3fMap().cast<double>() - a)
+                                .cross(cloud[t.v[2]].getVector3fMap().cast<double>() - a);
+    if (!n.allFinite())
+      continue;
+    for (const VertexIndex v : t.v)
+      sum[v] += n;
+  }
+  std::size_t given = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const double len = sum[i].norm();
+    const bool ok = len > 0.0 && std::isfinite(len);
+    cloud[i].getNormalVector3fMap()
+      = ok ? (sum[i] / len).cast<float>().eval() : Eigen::Vector3f::Constant(kNaN);
+    given += ok ? 1 : 0;
+  }
+  return given;
 }
 
 std::size_t

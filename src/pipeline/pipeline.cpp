@@ -9,6 +9,7 @@
 #include <pcl_consensus/ball_pivoting_sampler.h>
 #include <pcl_consensus/consensus_reconstruction.h>
 #include <pcl_consensus/denoise.h>
+#include <pcl_consensus/geometry.h>
 #include <pcl_consensus/mesh_list_sampler.h>
 #include <pcl_consensus/normal_orientation.h>
 #include <pcl_consensus/pipeline.h>
@@ -63,11 +64,21 @@ configureConsensus(const PipelineOptions& o,
   }
 }
 
+/** Extractor options; the quality score modes rank by the radius ratio over \a cloud. */
 void
-configureExtraction(const PipelineOptions& o,
+configureExtraction(const PipelineOptions& o, ScoreMode score,
+                    const Cloud::ConstPtr& cloud,
                     ConsensusReconstruction<pcl::PointNormal>& cr)
 {
   ConsensusExtractor& ex = cr.getExtractor();
+  ex.setScoreMode(score);
+  if (score != ScoreMode::Frequency)
+    ex.setQualityFunction([cloud](const Triangle& t) {
+      const Eigen::Vector3f a = (*cloud)[t.v[0]].getVector3fMap();
+      const Eigen::Vector3f b = (*cloud)[t.v[1]].getVector3fMap();
+      const Eigen::Vector3f c = (*cloud)[t.v[2]].getVector3fMap();
+      return static_cast<float>(geometry::radiusRatio(a, b, c));
+    });
   if (o.pairs)
     ex.setPairExtraction(*o.pairs);
   if (o.islands)
@@ -168,6 +179,20 @@ private:
       cloud.push_back(p);
       r_.kept_indices.push_back(static_cast<std::uint32_t>(i));
     }
+    if (!in_.polygons.empty()) { // the input's faces over the kept points
+      std::vector<std::uint32_t> kept_of(in.size(), kNone);
+      for (std::size_t k = 0; k < r_.kept_indices.size(); ++k)
+        kept_of[r_.kept_indices[k]] = static_cast<std::uint32_t>(k);
+      Triangles all;
+      polygonsToTriangles(in_.polygons, all);
+      for (const Triangle& t : all) {
+        if (t.v[0] >= in.size() || t.v[1] >= in.size() || t.v[2] >= in.size())
+          continue;
+        const Triangle m(kept_of[t.v[0]], kept_of[t.v[1]], kept_of[t.v[2]]);
+        if (m.v[0] != kNone && m.v[1] != kNone && m.v[2] != kNone && !m.isDegenerate())
+          faces_.push_back(m);
+      }
+    }
     cloud.width = static_cast<std::uint32_t>(cloud.size());
     cloud.height = 1;
     cloud.is_dense = true;
@@ -221,6 +246,18 @@ private:
       normalizeNormals(cloud);
       end();
       how = "kept";
+      return;
+    }
+    if (o_.normals == NormalsPolicy::Auto && !faces_.empty()) {
+      // A mesh brings its own normals; vertices no face uses are not on its surface
+      // (a retiling re-meshes the surface), so they stay unmeshed.
+      begin("normals", "from the mesh's faces");
+      const std::size_t given = normalsFromFaces(cloud, faces_);
+      how = "from the input mesh's faces (area-weighted)";
+      if (given < cloud.size())
+        note("%zu of %zu vertices are on no face of the input mesh: they are not meshed",
+             cloud.size() - given, cloud.size());
+      end();
       return;
     }
     if (o_.normals == NormalsPolicy::Auto && in_.has_normals)
@@ -278,11 +315,18 @@ private:
            r_.report.run.matched.flipped_meshes);
   }
 
+  /** The extractor's candidate order: as asked, else votes. A mesh input (retiling)
+   * needs no other order: its face normals and its own vertices are what raise the
+   * quality (docs/design.md §12); votes × radius ratio also closes the data's holes. */
+  ScoreMode scoreMode() const { return o_.score ? *o_.score : ScoreMode::Frequency; }
+
   /** Stage 5: the method. */
   void mesh()
   {
     PipelineRunInfo& run = r_.report.run;
     run.method = toString(o_.method);
+    if (o_.method != MeshingMethod::Bpa)
+      run.score = toString(scoreMode());
     if (o_.method == MeshingMethod::Bpa)
       meshBallPivoting();
     else if (o_.method == MeshingMethod::Tiled)
@@ -327,10 +371,12 @@ private:
     if (o_.tile_points)
       tiled.setTargetPointsPerCell(*o_.tile_points);
     const PipelineOptions& o = o_;
-    tiled.setCellFactory([&o]() {
+    const Cloud::ConstPtr cloud = r_.cloud;
+    const ScoreMode score = scoreMode();
+    tiled.setCellFactory([&o, score, cloud]() {
       auto cell = std::make_shared<ConsensusReconstruction<pcl::PointNormal>>();
       configureConsensus(o, *cell);
-      configureExtraction(o, *cell);
+      configureExtraction(o, score, cloud, *cell);
       return cell;
     });
     tiled.setNumberOfThreads(o_.threads);
@@ -366,7 +412,7 @@ private:
       r_.report.run.sampler = toString(o_.sampler);
       configureConsensus(o_, cr);
     }
-    configureExtraction(o_, cr);
+    configureExtraction(o_, scoreMode(), r_.cloud, cr);
     cr.setInputCloud(r_.cloud);
     begin("consensus", given ? std::to_string(in_.meshes.size()) + " meshes"
                              : std::string("sampler ") + toString(o_.sampler));
@@ -416,6 +462,8 @@ private:
   std::size_t stage_index_ = 0;
   std::string name_, detail_;
   pcl::StopWatch watch_;
+  Triangles faces_; ///< the input's own faces over the kept points (a mesh input)
+  static constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 };
 
 std::size_t

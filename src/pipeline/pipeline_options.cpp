@@ -98,6 +98,7 @@ const char* const kMethods[] = {"consensus", "bpa", "tiled"};
 const char* const kSamplers[] = {"bpa", "tsd", "both", "gp3"};
 const char* const kNormals[] = {"auto", "keep", "estimate"};
 const char* const kDenoise[] = {"none", "mls"};
+const char* const kScores[] = {"votes", "quality", "votes-quality"};
 
 const std::vector<PipelineOptionSpec> kSpecs = {
   {"method", "consensus|bpa|tiled",
@@ -184,6 +185,16 @@ const std::vector<PipelineOptionSpec> kSpecs = {
      if (!count(shown, v, 1, kMaxMinVotes, n, e))
        return false;
      o.min_votes = static_cast<std::uint32_t>(n);
+     return true;
+   }},
+  {"score", "votes|quality|votes-quality",
+   "extractor: candidate order by votes (default), radius\nratio, or votes / max votes x "
+   "radius ratio",
+   [](PipelineOptions& o, S shown, S v, std::string& e) {
+     std::size_t i = 0;
+     if (!choice(shown, v, kScores, i, e))
+       return false;
+     o.score = static_cast<ScoreMode>(i);
      return true;
    }},
   {"threads", "N", "0 = all cores (default), at most 4096",
@@ -282,6 +293,12 @@ toString(DenoiseMode denoise)
   return kDenoise[static_cast<std::size_t>(denoise)];
 }
 
+const char*
+toString(ScoreMode score)
+{
+  return kScores[static_cast<std::size_t>(score)];
+}
+
 const std::vector<PipelineOptionSpec>&
 pipelineOptionSpecs()
 {
@@ -332,9 +349,10 @@ validatePipelineOptions(const PipelineOptions& o, bool given_meshes, std::string
   if (o.samples && !o.radii.empty())
     return fail("give --samples or --radii, not both");
   if (o.method == MeshingMethod::Bpa
-      && (o.sampler_given || o.k || o.pairs || o.clash || o.islands || o.min_votes))
+      && (o.sampler_given || o.k || o.pairs || o.clash || o.islands || o.min_votes
+          || o.score))
     return fail("--method bpa takes no consensus options (--sampler, --k, --pairs, "
-                "--clash, --seeds, --min-votes)");
+                "--clash, --seeds, --min-votes, --score)");
   if ((o.samples || !o.radii.empty()) && !bpa_sweep)
     return fail("--samples and --radii apply to --sampler bpa or both");
   if (o.k && !tsd)

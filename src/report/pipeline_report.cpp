@@ -25,6 +25,8 @@ writeJson(std::ostream& out, const PipelineReport& report, int indent)
   w.field("method", run.method);
   if (!run.sampler.empty())
     w.field("sampler", run.sampler);
+  if (!run.score.empty())
+    w.field("score", run.score);
   w.field("points_in_file", run.points_in_file);
   w.field("dropped_non_finite", run.dropped_non_finite);
   w.field("normals", run.normals);
