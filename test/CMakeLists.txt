@@ -90,7 +90,7 @@ pcl_consensus_add_test(test_delaunay_2d)
 pcl_consensus_add_test(test_tangent_delaunay_sampler SPLIT data TangentDelaunaySamplerData.*)
 pcl_consensus_add_test(test_reconstruction_sampler)
 pcl_consensus_add_test(test_mesh_list_sampler)
-pcl_consensus_add_test(test_pipeline)
+pcl_consensus_add_test(test_pipeline SPLIT data MeshingPipelineData.*)
 pcl_consensus_add_test(test_pipeline_options)
 # Bad-input battery (issue 8): a hang fails through the timeout, not by waiting forever.
 # The tiled cases are their own ctest entry, so their outcome is seen apart.

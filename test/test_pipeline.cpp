@@ -5,6 +5,7 @@
  * MeshingPipeline: every normals policy, every method, the finite filter and its index
  * map, given meshes, MLS, progress events and the report against computeMeshReport.
  */
+#include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/pipeline.h>
 
 #include "cloud_generators.h"
@@ -12,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <limits>
 #include <sstream>
 
@@ -341,4 +343,37 @@ TEST(MeshingPipeline, ReportJsonHasTheMeshKeysThenTheRun)
   EXPECT_NE(json.find("\"normals\": \"kept\""), std::string::npos);
   EXPECT_NE(json.find("\"denoise\": \"none\""), std::string::npos);
   EXPECT_EQ(json.find("mls_radius"), std::string::npos);
+}
+
+// A mesh given as input is retiled: its own vertices, its face normals; the consensus of
+// tangent-Delaunay samples must raise its triangle quality (the paper's Fig. 6), not
+// lower it, and keep it one manifold piece with the data's holes.
+TEST(MeshingPipelineData, RetilingRaisesTheQualityOfTheZipperedBunny)
+{
+  const std::string path = std::string(PCL_CONSENSUS_TEST_DATA_DIR) + "/bun_zipper.ply";
+  std::ifstream probe(path);
+  if (!probe)
+    GTEST_SKIP() << "shared data not found: " << path;
+  Cloud::Ptr cloud(new Cloud);
+  CloudReadInfo info;
+  PipelineInput in;
+  ASSERT_TRUE(readCloud(path, *cloud, info, true, &in.polygons)) << info.error;
+  ASSERT_FALSE(info.has_normals);
+  in.cloud = cloud;
+  in.name = path;
+  MeshReport before;
+  ASSERT_TRUE(computeMeshReport(*cloud, in.polygons, before));
+
+  PipelineOptions o;
+  o.sampler = SamplerKind::TangentDelaunay;
+  PipelineResult r;
+  ASSERT_TRUE(MeshingPipeline(o).run(in, r)) << r.error;
+  expectValidMesh(r);
+  EXPECT_EQ(r.report.run.normals, "from the input mesh's faces (area-weighted)");
+  const MeshReport& after = r.report.mesh;
+  EXPECT_GT(after.radius_ratio.mean, before.radius_ratio.mean + 0.001);
+  EXPECT_EQ(after.vertices_used, before.vertices_used); // exactly the mesh's vertices
+  EXPECT_EQ(after.components, 1u);
+  EXPECT_EQ(after.boundary_loops, before.boundary_loops);
+  EXPECT_EQ(after.faces_intersecting, 0u);
 }
