@@ -55,7 +55,8 @@ set(PCL_CONSENSUS_SOURCES
     src/io/read_text_formats.cpp
     src/io/read_vtk.cpp
     src/pipeline/normal_orientation.cpp
-    src/report/mesh_report.cpp)
+    src/report/mesh_report.cpp
+    src/report/mesh_roughness.cpp)
 
 add_library(pcl_consensus ${PCL_CONSENSUS_SOURCES})
 add_library(pcl_consensus::pcl_consensus ALIAS pcl_consensus)

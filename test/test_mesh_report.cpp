@@ -4,8 +4,10 @@
  *
  * MeshReport: every count on hand-made meshes, the JSON and summary outputs, bad input,
  * and agreement number for number with the independent checker shared/tools/meshcheck.py
- * on hand-made, random and generated meshes and on the real bun_zipper.ply.
+ * on hand-made, random and generated meshes and on the real bun_zipper.ply; the roughness
+ * on planes, zig-zags and flipped meshes and against shared/tools/roughness.py.
  */
+#include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/mesh_report.h>
 
 #include <pcl/common/io.h>
@@ -716,6 +718,12 @@ TEST(MeshReport, JsonHasEveryKeyInOrder)
                         "area",
                         "mean_edge",
                         "faces_agree_with_normals",
+                        "roughness",
+                        "median_deg",
+                        "frac_over_45",
+                        "frac_over_90",
+                        "faces_measured",
+                        "oriented",
                         "candidates",
                         "samples",
                         "stage_seconds",
@@ -865,4 +873,276 @@ TEST(MeshReportVsMeshcheck, BunZipper)
               r.faces_intersecting);
   // The checker reads the original file (float64 from its ASCII text, we read float32).
   expectAgreement(path, r, false, "bun_zipper.ply");
+}
+
+// ==================================================================== roughness
+
+namespace {
+
+/** nx × ny grid of spacing 1 in the plane z = height(i, j), normals +z; each quad split
+ * into two counter-clockwise triangles (normal +z for a flat grid). */
+template <typename Height>
+Mesh
+gridMesh(int nx, int ny, Height height)
+{
+  Mesh m;
+  m.name = "grid";
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      m.points.emplace_back(static_cast<float>(i), static_cast<float>(j), height(i, j));
+      m.normals.emplace_back(0.f, 0.f, 1.f);
+    }
+  auto id = [nx](int i, int j) { return static_cast<VertexIndex>(j * nx + i); };
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int i = 0; i + 1 < nx; ++i) {
+      m.faces.emplace_back(id(i, j), id(i + 1, j), id(i + 1, j + 1));
+      m.faces.emplace_back(id(i, j), id(i + 1, j + 1), id(i, j + 1));
+    }
+  return m;
+}
+
+Mesh
+flatGrid()
+{
+  return gridMesh(30, 30, [](int, int) { return 0.f; });
+}
+
+RoughnessStats
+roughnessOf(const Mesh& m, const RoughnessOptions& options = {})
+{
+  RoughnessStats s;
+  EXPECT_TRUE(computeRoughness(m.points, m.faces, m.points,
+                               m.normals.empty() ? nullptr : &m.normals, s, options));
+  return s;
+}
+
+} // namespace
+
+TEST(MeshRoughness, FlatPlaneIsSmooth)
+{
+  const Mesh m = flatGrid();
+  const RoughnessStats s = roughnessOf(m);
+  EXPECT_EQ(s.faces_measured, m.faces.size());
+  EXPECT_TRUE(s.oriented);
+  EXPECT_NEAR(s.median_deg, 0.0, 1e-6);
+  EXPECT_EQ(s.frac_over_45, 0.0);
+  EXPECT_EQ(s.frac_over_90, 0.0);
+  // computeMeshReport measures it by default, against the mesh's own points and normals.
+  const MeshReport r = reportOf(m);
+  ASSERT_TRUE(r.roughness_computed);
+  EXPECT_NEAR(r.roughness.median_deg, 0.0, 1e-6);
+  EXPECT_TRUE(r.roughness.oriented);
+}
+
+TEST(MeshRoughness, ZigZagBetweenTwoSheetsIsRough)
+{
+  // Rows alternate between the sheets z = 0 and z = 1.5: every face spans both and leans
+  // atan(1.5) = 56.3° off the sheets. The 30 nearest points still spread far wider in the
+  // plane than across it, so their PCA is near the sheets' normal (tilted a little by the
+  // uneven share of each sheet among them: ~51° measured).
+  const Mesh m = gridMesh(30, 30, [](int, int j) { return j % 2 ? 1.5f : 0.f; });
+  const RoughnessStats s = roughnessOf(m);
+  EXPECT_GT(s.median_deg, 45.0);
+  EXPECT_LT(s.median_deg, std::atan(1.5) * 180.0 / M_PI + 1.0);
+  EXPECT_GT(s.frac_over_45, 0.95);
+  EXPECT_EQ(s.frac_over_90, 0.0);
+}
+
+TEST(MeshRoughness, FlippedMeshIsBackFacing)
+{
+  Mesh m = flatGrid();
+  for (Triangle& t : m.faces)
+    t = t.flipped();
+  const RoughnessStats s = roughnessOf(m);
+  EXPECT_NEAR(s.median_deg, 180.0, 1e-6);
+  EXPECT_EQ(s.frac_over_45, 1.0);
+  EXPECT_EQ(s.frac_over_90, 1.0);
+  // Without normals the angle is unoriented: a flipped plane is as smooth as the plane.
+  m.normals.clear();
+  const RoughnessStats u = roughnessOf(m);
+  EXPECT_FALSE(u.oriented);
+  EXPECT_NEAR(u.median_deg, 0.0, 1e-6);
+  EXPECT_EQ(u.frac_over_90, 0.0);
+}
+
+TEST(MeshRoughness, SeparateReferenceCloud)
+{
+  // A flat mesh over a reference plane tilted by 30° about the x axis (e.g. a mesh of
+  // moved points measured against the raw input): every face leans 30°.
+  const Mesh m = flatGrid();
+  Positions ref, ref_normals;
+  const float c = std::cos(float(M_PI) / 6.f), sn = std::sin(float(M_PI) / 6.f);
+  for (const Eigen::Vector3f& p : m.points) {
+    ref.emplace_back(p.x(), c * p.y(), sn * p.y());
+    ref_normals.emplace_back(0.f, -sn, c);
+  }
+  MeshReportOptions options;
+  options.roughness_positions = &ref;
+  options.roughness_normals = &ref_normals;
+  MeshReport r = reportOf(m, options);
+  ASSERT_TRUE(r.roughness_computed);
+  EXPECT_NEAR(r.roughness.median_deg, 30.0, 1e-3);
+  EXPECT_EQ(r.roughness.frac_over_45, 0.0);
+  // Reference normals turned round: the faces are back-facing against the reference.
+  for (Eigen::Vector3f& n : ref_normals)
+    n = -n;
+  r = reportOf(m, options);
+  EXPECT_NEAR(r.roughness.median_deg, 150.0, 1e-3);
+  EXPECT_EQ(r.roughness.frac_over_90, 1.0);
+  // Turned off: not computed, null in the JSON.
+  options.compute_roughness = false;
+  r = reportOf(m, options);
+  EXPECT_FALSE(r.roughness_computed);
+  EXPECT_NE(toJson(r, 0).find("\"roughness\": null"), std::string::npos);
+}
+
+TEST(MeshRoughness, DeterministicOverThreadsAndSampled)
+{
+  // A bumpy, noisy grid: angles of every size.
+  std::mt19937 rng(5);
+  std::normal_distribution<float> noise(0.f, 0.4f);
+  std::vector<float> heights(60 * 60);
+  for (float& h : heights)
+    h = noise(rng);
+  const Mesh m = gridMesh(60, 60, [&](int i, int j) { return heights[j * 60 + i]; });
+  RoughnessOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const RoughnessStats a = roughnessOf(m, one), b = roughnessOf(m, two);
+  EXPECT_GT(a.median_deg, 5.0);
+  EXPECT_EQ(a.median_deg, b.median_deg);
+  EXPECT_EQ(a.frac_over_45, b.frac_over_45);
+  EXPECT_EQ(a.frac_over_90, b.frac_over_90);
+  // A stride sample measures exactly max_faces faces and estimates the same figures.
+  RoughnessOptions sampled;
+  sampled.max_faces = 2000;
+  const RoughnessStats c = roughnessOf(m, sampled);
+  EXPECT_EQ(c.faces_measured, 2000u);
+  EXPECT_NEAR(c.median_deg, a.median_deg, 0.1 * a.median_deg);
+  EXPECT_NEAR(c.frac_over_45, a.frac_over_45, 0.03);
+}
+
+TEST(MeshRoughness, BadInput)
+{
+  const Mesh m = flatGrid();
+  RoughnessStats s;
+  Triangles bad = m.faces;
+  bad.emplace_back(0, 1, static_cast<VertexIndex>(m.points.size()));
+  EXPECT_FALSE(computeRoughness(m.points, bad, m.points, &m.normals, s));
+  EXPECT_FALSE(computeRoughness(m.points, {}, m.points, &m.normals, s)); // no faces
+  const Positions two(m.normals.begin(), m.normals.begin() + 2);
+  EXPECT_FALSE(computeRoughness(m.points, m.faces, m.points, &two, s)); // sizes differ
+  EXPECT_FALSE(computeRoughness(m.points, m.faces, two, nullptr, s));   // < 3 points
+  EXPECT_EQ(s.faces_measured, 0u);
+  // Degenerate faces count as 90°, as in the checker; NaN reference points are skipped.
+  Mesh d = flatGrid();
+  d.faces.assign(1, Triangle(0, 0, 1));
+  EXPECT_NEAR(roughnessOf(d).median_deg, 90.0, 1e-9);
+  Positions ref = m.points;
+  ref.push_back(Eigen::Vector3f(std::nanf(""), 0.f, 0.f));
+  Positions ref_normals = m.normals;
+  ref_normals.push_back(Eigen::Vector3f(0.f, 0.f, 1.f));
+  ASSERT_TRUE(computeRoughness(m.points, m.faces, ref, &ref_normals, s));
+  EXPECT_NEAR(s.median_deg, 0.0, 1e-6);
+}
+
+// ------------------------------------------------------------------ vs roughness.py
+
+namespace {
+
+/** Empty when roughness.py can run (numpy and scipy), else why not. */
+std::string
+roughnessCheckerUnavailable()
+{
+  if (!std::filesystem::exists(sharedTools() + "/roughness.py"))
+    return "shared folder missing: no " + sharedTools() + "/roughness.py";
+  if (std::system("/usr/bin/python3 -c 'import numpy, scipy' >/dev/null 2>&1") != 0)
+    return "/usr/bin/python3 with numpy and scipy is not available";
+  return {};
+}
+
+/** roughness.py MESH CLOUD; fails the test when its output has no median. */
+void
+runRoughnessChecker(const std::string& mesh, const std::string& cloud, double& median,
+                    double& over_45, double& over_90, double& sampled)
+{
+  const std::string json
+    = runCommand("/usr/bin/python3 " + sharedTools() + "/roughness.py " + mesh + " "
+                 + cloud + " 2>/dev/null");
+  ASSERT_TRUE(jsonNumber(json, "median_deg", median)) << json;
+  ASSERT_TRUE(jsonNumber(json, "frac_over_45", over_45)) << json;
+  ASSERT_TRUE(jsonNumber(json, "frac_over_90_backfacing", over_90)) << json;
+  ASSERT_TRUE(jsonNumber(json, "sampled", sampled)) << json;
+}
+
+} // namespace
+
+TEST(MeshRoughnessVsChecker, NoisyTorusWithFlips)
+{
+  const std::string why = roughnessCheckerUnavailable();
+  if (!why.empty())
+    GTEST_SKIP() << why;
+  // 14,400 faces (< the checker's 60,000 sample, so it measures every face as we do):
+  // vertices pushed along the normal by noise, 3% of the faces flipped, so the median and
+  // both fractions are far from 0 and from 1. The mesh file is its own reference cloud.
+  Mesh m = damagedTorus(7, 120, 60, 0.0, 0.03);
+  std::mt19937 rng(7);
+  std::normal_distribution<float> noise(0.f, 0.02f);
+  for (std::size_t i = 0; i < m.points.size(); ++i)
+    m.points[i] += noise(rng) * m.normals[i];
+  const RoughnessStats s = roughnessOf(m);
+  EXPECT_GT(s.median_deg, 5.0);
+  EXPECT_GT(s.frac_over_90, 0.02);
+  const std::string ply = tempPath("rough_torus", ".ply");
+  writePly(ply, m);
+  double median = 0, over_45 = 0, over_90 = 0, sampled = 0;
+  runRoughnessChecker(ply, ply, median, over_45, over_90, sampled);
+  std::remove(ply.c_str());
+  EXPECT_EQ(sampled, static_cast<double>(m.faces.size()));
+  // The checker rounds the median to 0.01° and the fractions to 1e-4.
+  EXPECT_NEAR(s.median_deg, median, 0.006);
+  EXPECT_NEAR(s.frac_over_45, over_45, 6e-5);
+  EXPECT_NEAR(s.frac_over_90, over_90, 6e-5);
+}
+
+TEST(MeshRoughnessVsChecker, BunZipperOverTheBunnyCloud)
+{
+  const std::string why = roughnessCheckerUnavailable();
+  if (!why.empty())
+    GTEST_SKIP() << why;
+  const std::string dir = PCL_CONSENSUS_TEST_DATA_DIR;
+  const std::string mesh_path = dir + "/bun_zipper.ply",
+                    cloud_path = dir + "/bunny_34834_normals.ply";
+  if (!std::filesystem::exists(mesh_path) || !std::filesystem::exists(cloud_path))
+    GTEST_SKIP() << "shared data missing: " << dir;
+  Positions positions;
+  std::vector<pcl::Vertices> polygons;
+  std::string error;
+  ASSERT_TRUE(readMeshFile(mesh_path, positions, polygons, error)) << error;
+  Triangles faces;
+  polygonsToTriangles(polygons, faces);
+  pcl::PointCloud<pcl::PointNormal> cloud;
+  CloudReadInfo info;
+  ASSERT_TRUE(readCloud(cloud_path, cloud, info)) << info.error;
+  Positions ref, ref_normals;
+  for (const pcl::PointNormal& p : cloud) {
+    ref.push_back(p.getVector3fMap());
+    ref_normals.push_back(p.getNormalVector3fMap());
+  }
+  RoughnessStats s;
+  ASSERT_TRUE(computeRoughness(positions, faces, ref, &ref_normals, s));
+  EXPECT_EQ(s.faces_measured, faces.size());
+  std::printf("bun_zipper over bunny_34834: median %.3f°, > 45° %.5f, > 90° %.5f\n",
+              s.median_deg, s.frac_over_45, s.frac_over_90);
+  double median = 0, over_45 = 0, over_90 = 0, sampled = 0;
+  runRoughnessChecker(mesh_path, cloud_path, median, over_45, over_90, sampled);
+  // The checker samples 60,000 of the 69,451 faces: its figures carry a sampling error
+  // (the median's is ~0.02° here, a fraction p's ~sqrt(p(1−p)/60000·0.14)).
+  EXPECT_EQ(sampled, 60000.0);
+  EXPECT_NEAR(s.median_deg, median, 0.05);
+  EXPECT_NEAR(s.frac_over_45, over_45, 5e-4);
+  EXPECT_NEAR(s.frac_over_90, over_90, 5e-4);
+  // A clean reconstruction over its own vertices: smooth and front-facing.
+  EXPECT_LT(s.median_deg, 10.0);
+  EXPECT_LT(s.frac_over_45, 0.01);
 }

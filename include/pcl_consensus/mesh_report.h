@@ -32,6 +32,21 @@ struct QualityStats
   std::size_t below_0_1 = 0; ///< faces whose value is < 0.1 (slivers and needles)
 };
 
+/** \brief Roughness of a mesh over a reference cloud (computeRoughness()): per face, the
+ * angle between its normal and the local surface normal. Angles in degrees.
+ */
+struct RoughnessStats
+{
+  double median_deg = 0.0;   ///< median angle (mean of the two middle ones, even counts)
+  double frac_over_45 = 0.0; ///< share of measured faces leaning more than 45°
+  /** Share of measured faces above 90° (back-facing); 0 when not oriented. */
+  double frac_over_90 = 0.0;
+  std::size_t faces_measured = 0; ///< faces measured (all, or the stride sample)
+  /** The surface normals were oriented by reference normals; without them angles are
+   * folded into [0°, 90°] (a face is as rough as its flipped copy). */
+  bool oriented = false;
+};
+
 /** \brief Quality, coverage and topology of a triangle mesh over a point cloud
  * (DESIGN §9).
  *
@@ -82,6 +97,11 @@ struct MeshReport
    * sum of its three vertex normals; meaningful only when has_normal_agreement. */
   double faces_agree_with_normals = 0.0;
   bool has_normal_agreement = false;
+  /** Angle of each face to the local surface of the reference cloud (computeRoughness();
+   * by default the mesh's own points and normals); meaningful only when
+   * roughness_computed. */
+  RoughnessStats roughness;
+  bool roughness_computed = false;
 
   // ------------------------------------------------------------ pipeline (caller fills)
   std::size_t candidates = 0; ///< distinct candidate triangles voted for
@@ -111,7 +131,64 @@ struct MeshReportOptions
   bool compute_intersections = true;
   /** Fold angle of the clash test in radians, see geometry::classifyClash(). */
   double fold_angle = geometry::kDefaultFoldAngle;
+  /** Measure the roughness (MeshReport::roughness). Default true; cost: one k-NN query
+   * (k = 30) and a 3×3 eigen-solve per face, ~0.5 s of CPU per 100k faces (as much as
+   * the intersections),
+   * OpenMP-parallel (threads). */
+  bool compute_roughness = true;
+  /** Reference cloud of the roughness: the points whose local PCA is the surface normal,
+   * e.g. the raw input when the mesh's points were moved (MLS denoise). nullptr (default)
+   * = the mesh's own positions. Not owned; must outlive the call. */
+  const std::vector<Eigen::Vector3f>* roughness_positions = nullptr;
+  /** Normals orienting the reference cloud's PCA, one per roughness_positions point (or
+   * per mesh point when roughness_positions is nullptr: then the normals passed to
+   * computeMeshReport are used when this is nullptr). Without any, the angles are
+   * unoriented (folded into [0°, 90°]). Not owned. */
+  const std::vector<Eigen::Vector3f>* roughness_normals = nullptr;
+  /** Faces measured at most (a deterministic stride sample beyond); 0 = all (default). */
+  std::size_t roughness_max_faces = 0;
+  /** OpenMP threads of the roughness, 0 = all (default). The result does not depend on
+   * it. */
+  unsigned threads = 0;
 };
+
+/** \brief Options of computeRoughness(). */
+struct RoughnessOptions
+{
+  /** Reference points per face whose PCA gives the surface normal, ≥ 3 (default 30, as
+   * shared/tools/roughness.py). */
+  unsigned neighbours = 30;
+  /** Faces measured at most: beyond, face ⌊i·F/max_faces⌋ for i < max_faces (a
+   * deterministic stride sample); 0 = every face (default). */
+  std::size_t max_faces = 0;
+  unsigned threads = 0; ///< OpenMP threads, 0 = all; the result does not depend on it
+};
+
+/** \brief Roughness of the mesh (\a positions, \a faces) over the cloud \a reference.
+ *
+ * For each face: the angle between its unit normal (v1−v0)×(v2−v0) and the surface normal
+ * at its centroid — the smallest principal axis of the \a options.neighbours reference
+ * points nearest to the centroid, turned to the side of the sum of their normals. This
+ * is exactly shared/tools/roughness.py (which samples 60,000 faces with numpy's seeded
+ * generator; this measures every face, or a stride sample). A zig-zag between scan layers
+ * gives large angles, a flipped mesh angles above 90°.
+ *
+ * Conventions (the checker's where it has one): a zero-area face, or one whose surface
+ * orientation is undecided (normal sum orthogonal to the axis), counts as 90°; a face
+ * touching a non-finite position also counts as 90°; non-finite reference points are
+ * ignored, as are non-finite normals in the sums. Without \a reference_normals the
+ * angles are folded into [0°, 90°] (stats.oriented false).
+ *
+ * \return false (PCL_ERROR, \a stats zeroed) for a face index out of range, no faces,
+ * fewer than 3 finite reference points, normals not one per reference point, or
+ * bad_alloc. Cost: a kd-tree over the reference, O(F k log n) queries; parallel over
+ * faces with OpenMP, deterministic (each face's angle is written to its own slot).
+ */
+bool computeRoughness(const std::vector<Eigen::Vector3f>& positions,
+                      const Triangles& faces,
+                      const std::vector<Eigen::Vector3f>& reference,
+                      const std::vector<Eigen::Vector3f>* reference_normals,
+                      RoughnessStats& stats, const RoughnessOptions& options = {});
 
 /** \brief Report of the mesh (\a positions, \a faces) (DESIGN §9).
  *
@@ -176,8 +253,9 @@ std::size_t peakMemoryBytes();
  * same_direction_halfedge_pairs, boundary_loops, components, euler, faces_intersecting
  * (null when not computed), quality {radius_ratio {mean, median, std, below_0_1},
  * mean_ratio {…}, area, mean_edge}, faces_agree_with_normals (null without normals),
- * candidates, samples, stage_seconds {name: seconds, …} (run order), total_seconds,
- * peak_memory_bytes, points_moved, and "error" only for an invalid report.
+ * roughness {median_deg, frac_over_45, frac_over_90, faces_measured, oriented} (null
+ * when not computed), candidates, samples, stage_seconds {name: seconds, …} (run order),
+ * total_seconds, peak_memory_bytes, points_moved, and "error" only for an invalid report.
  *
  * Names shared with meshcheck.py mean the same thing. Reals are written with 10
  * significant digits, non-finite ones as null. \param[in] indent spaces per level; 0

@@ -382,6 +382,22 @@ computeMeshReport(const std::vector<Eigen::Vector3f>& positions,
                    - static_cast<long long>(report.edges)
                    + static_cast<long long>(report.faces);
     measureFaces(positions, normals, faces, report);
+    if (options.compute_roughness && !faces.empty()) {
+      // Reference: the given cloud, else the mesh's own points; normals that belong to
+      // it.
+      const std::vector<Eigen::Vector3f>& ref
+        = options.roughness_positions ? *options.roughness_positions : positions;
+      const std::vector<Eigen::Vector3f>* ref_normals = options.roughness_normals;
+      if (!options.roughness_positions && !ref_normals && normals
+          && normals->size() == positions.size())
+        ref_normals = normals;
+      RoughnessOptions ro;
+      ro.max_faces = options.roughness_max_faces;
+      ro.threads = options.threads;
+      if (ref.size() >= 3)
+        report.roughness_computed
+          = computeRoughness(positions, faces, ref, ref_normals, report.roughness, ro);
+    }
     if (options.compute_intersections) {
       // Degenerate faces are skipped by the clash counter anyway (and already counted
       // here); leaving them out spares its warning about them.
@@ -677,6 +693,16 @@ writeJson(std::ostream& out, const MeshReport& r, int indent)
     w.field("faces_agree_with_normals", r.faces_agree_with_normals);
   else
     w.null("faces_agree_with_normals");
+  if (r.roughness_computed) {
+    w.begin("roughness");
+    w.field("median_deg", r.roughness.median_deg);
+    w.field("frac_over_45", r.roughness.frac_over_45);
+    w.field("frac_over_90", r.roughness.frac_over_90);
+    w.field("faces_measured", r.roughness.faces_measured);
+    w.field("oriented", r.roughness.oriented);
+    w.end();
+  } else
+    w.null("roughness");
   w.field("candidates", r.candidates);
   w.field("samples", r.samples);
   w.begin("stage_seconds");
