@@ -55,6 +55,7 @@ set(PCL_CONSENSUS_SOURCES
     src/io/read_text_formats.cpp
     src/io/read_vtk.cpp
     src/pipeline/normal_orientation.cpp
+    src/pipeline/layer_detection.cpp
     src/report/mesh_report.cpp
     src/report/mesh_roughness.cpp)
 
