@@ -11,7 +11,9 @@
 #    every mesh scored by mesh_report; writes $OUT/compare.md (the tables, with this
 #    machine's description) and $OUT/compare.json (every row's full report);
 # 3. checks that our rows equal what `pcl_consensus_mesh ... --report` prints for the
-#    same settings on the bunny (every mesh measure; times and memory excepted).
+#    same settings on the bunny (every mesh measure; times and memory excepted);
+# 4. runs the independent checkers meshcheck.py and roughness.py on every written mesh
+#    (TOOLS, default ../shared/tools): $OUT/checks.md, one row per mesh.
 #
 # Environment: BUILD (default build-compare), OUT (default $BUILD/compare), DATA
 # (default ../shared/data), SCANS (default /tmp/bunny_scans_362272_normals.ply), CLOUDS
@@ -46,6 +48,34 @@ mkdir -p "$OUT"
 } | tee "$OUT/compare.md.tmp"
 mv "$OUT/compare.md.tmp" "$OUT/compare.md"
 
+# ------------------------------------------------------------------ independent checkers
+# Every written mesh through shared/tools/meshcheck.py (topology, coverage) and
+# roughness.py (the lean of the faces against the input cloud's surface: median angle,
+# shares above 45° and 90°; against the raw input even when a method moved the points):
+# $OUT/checks.md. mesh_report's own "roughness" is the same measure on every face.
+TOOLS=${TOOLS:-$ROOT/../shared/tools}
+{
+  echo "| mesh | faces | coverage | non-manifold edges / vertices | components |" \
+    "roughness median | > 45° | > 90° |"
+  echo "|---|---:|---:|---:|---:|---:|---:|---:|"
+  for cloud in $CLOUDS; do
+    stem=$(basename "${cloud%.*}")
+    for mesh in "$OUT/meshes/${stem}"_*.ply; do
+      [ -f "$mesh" ] || continue
+      /usr/bin/python3 - "$mesh" \
+        "$(/usr/bin/python3 "$TOOLS/meshcheck.py" "$mesh")" \
+        "$(/usr/bin/python3 "$TOOLS/roughness.py" "$mesh" "$cloud")" <<'PY'
+import json, os, sys
+m, r = json.loads(sys.argv[2]), json.loads(sys.argv[3])
+print(f"| {os.path.basename(sys.argv[1])} | {m['faces']:,} | {100 * m['vertex_coverage']:.2f}% |"
+      f" {m['nonmanifold_edges']} / {m['nonmanifold_vertices']} | {m['components']:,} |"
+      f" {r['median_deg']:.2f}° | {100 * r['frac_over_45']:.2f}% |"
+      f" {100 * r['frac_over_90_backfacing']:.2f}% |")
+PY
+    done
+  done
+} | tee "$OUT/checks.md"
+
 # ------------------------------------------------------------------ check against the app
 APP=$BUILD/apps/pcl_consensus_mesh
 CHECK=$OUT/app_check
@@ -71,4 +101,4 @@ for method in ("consensus", "consensus_tsd", "tiled", "bpa"):
     bad += bool(diff)
 sys.exit(1 if bad else 0)
 PY
-echo "tables: $OUT/compare.md"
+echo "tables: $OUT/compare.md, checkers: $OUT/checks.md"

@@ -1013,7 +1013,7 @@ TEST(MeshRoughness, DeterministicOverThreadsAndSampled)
   EXPECT_EQ(a.median_deg, b.median_deg);
   EXPECT_EQ(a.frac_over_45, b.frac_over_45);
   EXPECT_EQ(a.frac_over_90, b.frac_over_90);
-  // A stride sample measures exactly max_faces faces and estimates the same figures.
+  // A sample measures exactly max_faces faces and estimates the same figures.
   RoughnessOptions sampled;
   sampled.max_faces = 2000;
   const RoughnessStats c = roughnessOf(m, sampled);

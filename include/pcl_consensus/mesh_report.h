@@ -41,7 +41,7 @@ struct RoughnessStats
   double frac_over_45 = 0.0; ///< share of measured faces leaning more than 45°
   /** Share of measured faces above 90° (back-facing); 0 when not oriented. */
   double frac_over_90 = 0.0;
-  std::size_t faces_measured = 0; ///< faces measured (all, or the stride sample)
+  std::size_t faces_measured = 0; ///< faces measured (all, or the sample's size)
   /** The surface normals were oriented by reference normals; without them angles are
    * folded into [0°, 90°] (a face is as rough as its flipped copy). */
   bool oriented = false;
@@ -132,9 +132,8 @@ struct MeshReportOptions
   /** Fold angle of the clash test in radians, see geometry::classifyClash(). */
   double fold_angle = geometry::kDefaultFoldAngle;
   /** Measure the roughness (MeshReport::roughness). Default true; cost: one k-NN query
-   * (k = 30) and a 3×3 eigen-solve per face, ~0.5 s of CPU per 100k faces (as much as
-   * the intersections),
-   * OpenMP-parallel (threads). */
+   * (k = 30) and a 3×3 eigen-solve per measured face, ~6 µs of CPU each (about as much
+   * as the intersections), OpenMP-parallel (threads); see roughness_max_faces. */
   bool compute_roughness = true;
   /** Reference cloud of the roughness: the points whose local PCA is the surface normal,
    * e.g. the raw input when the mesh's points were moved (MLS denoise). nullptr (default)
@@ -145,8 +144,11 @@ struct MeshReportOptions
    * computeMeshReport are used when this is nullptr). Without any, the angles are
    * unoriented (folded into [0°, 90°]). Not owned. */
   const std::vector<Eigen::Vector3f>* roughness_normals = nullptr;
-  /** Faces measured at most (a deterministic stride sample beyond); 0 = all (default). */
-  std::size_t roughness_max_faces = 0;
+  /** Faces whose roughness is measured at most (a seeded sample beyond, see
+   * RoughnessOptions::max_faces); 0 = all. Default 200,000: every face of a mesh of
+   * ~100k points, and on larger ones ~1 s of CPU instead of ~6 µs per face (a 668k-face
+   * mesh of the bunny scans: median 26.51° on every face, 26.5 ± 0.1° sampled). */
+  std::size_t roughness_max_faces = 200000;
   /** OpenMP threads of the roughness, 0 = all (default). The result does not depend on
    * it. */
   unsigned threads = 0;
@@ -158,8 +160,9 @@ struct RoughnessOptions
   /** Reference points per face whose PCA gives the surface normal, ≥ 3 (default 30, as
    * shared/tools/roughness.py). */
   unsigned neighbours = 30;
-  /** Faces measured at most: beyond, face ⌊i·F/max_faces⌋ for i < max_faces (a
-   * deterministic stride sample); 0 = every face (default). */
+  /** Faces measured at most: beyond, a sample of max_faces faces drawn without
+   * replacement by a fixed-seed generator (the same faces on every platform and thread
+   * count); 0 = every face (default). */
   std::size_t max_faces = 0;
   unsigned threads = 0; ///< OpenMP threads, 0 = all; the result does not depend on it
 };
@@ -170,8 +173,8 @@ struct RoughnessOptions
  * at its centroid — the smallest principal axis of the \a options.neighbours reference
  * points nearest to the centroid, turned to the side of the sum of their normals. This
  * is exactly shared/tools/roughness.py (which samples 60,000 faces with numpy's seeded
- * generator; this measures every face, or a stride sample). A zig-zag between scan layers
- * gives large angles, a flipped mesh angles above 90°.
+ * generator; this measures every face, or its own seeded sample). A zig-zag between scan
+ * layers gives large angles, a flipped mesh angles above 90°.
  *
  * Conventions (the checker's where it has one): a zero-area face, or one whose surface
  * orientation is undecided (normal sum orthogonal to the axis), counts as 90°; a face

@@ -18,7 +18,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
+#include <cstdint>
+#include <numeric>
 
 namespace pcl_consensus {
 
@@ -113,11 +114,29 @@ computeRoughness(const std::vector<Eigen::Vector3f>& positions, const Triangles&
     tree.setInputCloud(cloud);
     const int k = static_cast<int>(std::min<std::size_t>(options.neighbours, ref.size()));
 
-    // Deterministic stride sample when asked for (face f = ⌊i·F/max⌋).
+    // A seeded sample when asked for: a partial Fisher–Yates shuffle driven by splitmix64
+    // (the same faces on every platform), sorted back into face order for locality. Not
+    // a stride: faces come out of the extraction in spatial runs, which a stride aliases
+    // (200k of the 668k faces of a mesh of the bunny scans: median 26.38° by stride,
+    // 26.52° seeded, 26.51° on every face).
     const std::size_t n_faces = faces.size();
-    const std::size_t n_measured = options.max_faces > 0 && options.max_faces < n_faces
-                                     ? options.max_faces
-                                     : n_faces;
+    const bool sampled = options.max_faces > 0 && options.max_faces < n_faces;
+    const std::size_t n_measured = sampled ? options.max_faces : n_faces;
+    std::vector<std::uint32_t> chosen;
+    if (sampled) {
+      chosen.resize(n_faces);
+      std::iota(chosen.begin(), chosen.end(), std::uint32_t(0));
+      std::uint64_t state = 1;
+      for (std::size_t i = 0; i < n_measured; ++i) {
+        std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        z ^= z >> 31;
+        std::swap(chosen[i], chosen[i + z % (n_faces - i)]);
+      }
+      chosen.resize(n_measured);
+      std::sort(chosen.begin(), chosen.end());
+    }
     std::vector<double> angles(n_measured);
     const std::vector<Eigen::Vector3f>* normals
       = reference_normals ? &ref_normals : nullptr;
@@ -129,9 +148,7 @@ computeRoughness(const std::vector<Eigen::Vector3f>& positions, const Triangles&
       pcl::PointXYZ query;
 #pragma omp for schedule(dynamic, 256)
       for (std::ptrdiff_t s = 0; s < static_cast<std::ptrdiff_t>(n_measured); ++s) {
-        const std::size_t f = n_measured == n_faces
-                                ? static_cast<std::size_t>(s)
-                                : static_cast<std::size_t>(s) * n_faces / n_measured;
+        const std::size_t f = sampled ? chosen[s] : static_cast<std::size_t>(s);
         const Eigen::Vector3d a = positions[faces[f][0]].cast<double>(),
                               b = positions[faces[f][1]].cast<double>(),
                               c = positions[faces[f][2]].cast<double>();
