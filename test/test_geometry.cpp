@@ -477,3 +477,19 @@ TEST(ClassifyClash, RandomPairsAreSymmetricAndMatchIntersectWhenDisjoint)
   for (int k = 0; k < 5; ++k)
     EXPECT_GT(by_type[k], 0) << "no pair of type " << k;
 }
+
+TEST(Geometry, NeighbourhoodScatter)
+{
+  // The four corners of a 2 × 4 rectangle in z = 1, plus an unused point: centroid
+  // (1, 2, 1); scatter diag(4, 16, 0) (Σ (x − 1)² = 4·1, Σ (y − 2)² = 4·4).
+  const std::vector<Eigen::Vector3f> points = {
+    {0.f, 0.f, 1.f}, {2.f, 0.f, 1.f}, {9.f, 9.f, 9.f}, {2.f, 4.f, 1.f}, {0.f, 4.f, 1.f}};
+  V centroid;
+  Eigen::Matrix3d scatter;
+  neighbourhoodScatter(points, {0, 1, 3, 4}, centroid, scatter);
+  EXPECT_EQ(centroid, V(1.0, 2.0, 1.0));
+  Eigen::Matrix3d expected = Eigen::Matrix3d::Zero();
+  expected(0, 0) = 4.0;
+  expected(1, 1) = 16.0;
+  EXPECT_EQ(scatter, expected);
+}

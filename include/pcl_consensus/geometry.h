@@ -6,6 +6,8 @@
 
 #include <pcl_consensus/triangle.h>
 
+#include <pcl/types.h>
+
 #include <Eigen/Core>
 
 #include <cmath>
@@ -157,6 +159,14 @@ trianglesClash(const Triangle& s, const Triangle& t,
 {
   return classifyClash(s, t, positions, fold_angle) != ClashType::None;
 }
+
+/** \brief Centroid and centred scatter matrix Σ (p − c)(p − c)ᵀ of the points
+ * points[i], i in \a indices (a k-NN neighbourhood), in double precision: the local PCA
+ * (eigenvectors in ascending order: normal, then tangent axes). \a indices must be
+ * non-empty and in range. O(k). */
+void neighbourhoodScatter(const std::vector<Eigen::Vector3f>& points,
+                          const pcl::Indices& indices, Eigen::Vector3d& centroid,
+                          Eigen::Matrix3d& scatter);
 
 // ---------------------------------------------------------------- float overloads
 // Templates that only match Eigen::Vector3f exactly, so that calls with Eigen expressions

@@ -427,5 +427,21 @@ classifyClash(const Triangle& s, const Triangle& t,
                        fold_angle);
 }
 
+void
+neighbourhoodScatter(const std::vector<Eigen::Vector3f>& points,
+                     const pcl::Indices& indices, Eigen::Vector3d& centroid,
+                     Eigen::Matrix3d& scatter)
+{
+  centroid.setZero();
+  for (const pcl::index_t j : indices)
+    centroid += points[j].cast<double>();
+  centroid /= static_cast<double>(indices.size());
+  scatter.setZero();
+  for (const pcl::index_t j : indices) {
+    const Eigen::Vector3d q = points[j].cast<double>() - centroid;
+    scatter.noalias() += q * q.transpose();
+  }
+}
+
 } // namespace geometry
 } // namespace pcl_consensus

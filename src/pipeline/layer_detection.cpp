@@ -2,6 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include <pcl_consensus/geometry.h>
 #include <pcl_consensus/layer_detection.h>
 #include <pcl_consensus/parallel.h>
 
@@ -53,15 +54,9 @@ struct Measure
 double
 flatnessOf(const std::vector<Eigen::Vector3f>& points, const pcl::Indices& found)
 {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const pcl::index_t j : found)
-    mean += points[j].cast<double>();
-  mean /= static_cast<double>(found.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const pcl::index_t j : found) {
-    const Eigen::Vector3d q = points[j].cast<double>() - mean;
-    cov.noalias() += q * q.transpose();
-  }
+  Eigen::Vector3d mean;
+  Eigen::Matrix3d cov;
+  geometry::neighbourhoodScatter(points, found, mean, cov);
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov, Eigen::EigenvaluesOnly);
   if (!(eig.eigenvalues()(1) > 0.0))
     return -1.0;
@@ -79,15 +74,9 @@ measureNeighbourhood(const std::vector<Eigen::Vector3f>& points,
                      const pcl::Indices& found, std::size_t centre, Measure& out)
 {
   const std::size_t k = found.size();
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const pcl::index_t j : found)
-    mean += points[j].cast<double>();
-  mean /= static_cast<double>(k);
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const pcl::index_t j : found) {
-    const Eigen::Vector3d q = points[j].cast<double>() - mean;
-    cov.noalias() += q * q.transpose();
-  }
+  Eigen::Vector3d mean;
+  Eigen::Matrix3d cov;
+  geometry::neighbourhoodScatter(points, found, mean, cov);
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
   const Eigen::Vector3d n = eig.eigenvectors().col(0), t1 = eig.eigenvectors().col(1),
                         t2 = eig.eigenvectors().col(2);

@@ -5,6 +5,7 @@
  * Roughness of a mesh over a reference cloud (computeRoughness, declared in
  * mesh_report.h): the same measure as shared/tools/roughness.py, on every face.
  */
+#include <pcl_consensus/geometry.h>
 #include <pcl_consensus/mesh_report.h>
 #include <pcl_consensus/parallel.h>
 
@@ -36,15 +37,9 @@ faceAngle(const Eigen::Vector3d& fn, const pcl::Indices& found,
           const std::vector<Eigen::Vector3f>* normals)
 {
   // Centred covariance in double precision, as numpy computes it.
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const pcl::index_t j : found)
-    mean += ref[j].cast<double>();
-  mean /= static_cast<double>(found.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const pcl::index_t j : found) {
-    const Eigen::Vector3d q = ref[j].cast<double>() - mean;
-    cov.noalias() += q * q.transpose();
-  }
+  Eigen::Vector3d mean;
+  Eigen::Matrix3d cov;
+  geometry::neighbourhoodScatter(ref, found, mean, cov);
   // The iterative solver: computeDirect() loses accuracy when two eigenvalues are close,
   // which the two in-plane ones of a regular grid are. ~1 µs, small next to the k-NN.
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
