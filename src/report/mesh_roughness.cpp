@@ -26,11 +26,11 @@ namespace pcl_consensus {
 
 namespace {
 
-/** Angle in degrees between face \a f's normal and the smallest principal axis of the
- * \a found reference points (oriented by their normals when \a normals is given, else
- * folded into [0°, 90°]). The checker's conventions: a zero-area face has a zero normal
- * and so 90°, as has a surface normal whose orientation is undecided (the neighbours'
- * normals sum to a vector orthogonal to it). */
+/** Angle in degrees between the unit face normal \a fn and the smallest principal axis
+ * of the \a found reference points (oriented by their normals when \a normals is given,
+ * else folded into [0°, 90°]). The checker's conventions: a zero-area face has a zero
+ * normal and so 90°, as has a surface normal whose orientation is undecided (the
+ * neighbours' normals sum to a vector orthogonal to it). */
 double
 faceAngle(const Eigen::Vector3d& fn, const pcl::Indices& found,
           const std::vector<Eigen::Vector3f>& ref,
