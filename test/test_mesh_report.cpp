@@ -989,6 +989,13 @@ TEST(MeshRoughness, SeparateReferenceCloud)
   r = reportOf(m, options);
   EXPECT_NEAR(r.roughness.median_deg, 150.0, 1e-3);
   EXPECT_EQ(r.roughness.frac_over_90, 1.0);
+  // Reference normals of another size: left out (no error), the rest of the report stays.
+  const Positions two(ref_normals.begin(), ref_normals.begin() + 2);
+  options.roughness_normals = &two;
+  r = reportOf(m, options);
+  EXPECT_TRUE(r.error.empty());
+  EXPECT_FALSE(r.roughness_computed);
+  options.roughness_normals = &ref_normals;
   // Turned off: not computed, null in the JSON.
   options.compute_roughness = false;
   r = reportOf(m, options);

@@ -142,7 +142,9 @@ struct MeshReportOptions
   /** Normals orienting the reference cloud's PCA, one per roughness_positions point (or
    * per mesh point when roughness_positions is nullptr: then the normals passed to
    * computeMeshReport are used when this is nullptr). Without any, the angles are
-   * unoriented (folded into [0°, 90°]). Not owned. */
+   * unoriented (folded into [0°, 90°]). Not owned. Normals not one per reference point,
+   * or fewer than 3 finite reference points, leave the roughness out (roughness_computed
+   * false) without an error. */
   const std::vector<Eigen::Vector3f>* roughness_normals = nullptr;
   /** Faces whose roughness is measured at most (a seeded sample beyond, see
    * RoughnessOptions::max_faces); 0 = all. Default 200,000: every face of a mesh of

@@ -394,7 +394,11 @@ computeMeshReport(const std::vector<Eigen::Vector3f>& positions,
       RoughnessOptions ro;
       ro.max_faces = options.roughness_max_faces;
       ro.threads = options.threads;
-      if (ref.size() >= 3)
+      // Not measurable (fewer than 3 finite reference points, normals of another size):
+      // left out quietly, a report is not the place for computeRoughness's errors.
+      const std::size_t finite = static_cast<std::size_t>(std::count_if(
+        ref.begin(), ref.end(), [](const Eigen::Vector3f& p) { return p.allFinite(); }));
+      if (finite >= 3 && (!ref_normals || ref_normals->size() == ref.size()))
         report.roughness_computed
           = computeRoughness(positions, faces, ref, ref_normals, report.roughness, ro);
     }
