@@ -148,8 +148,8 @@ struct MeshReportOptions
   const std::vector<Eigen::Vector3f>* roughness_normals = nullptr;
   /** Faces whose roughness is measured at most (a seeded sample beyond, see
    * RoughnessOptions::max_faces); 0 = all. Default 200,000: every face of a mesh of
-   * ~100k points, and on larger ones ~1 s of CPU instead of ~6 µs per face (a 668k-face
-   * mesh of the bunny scans: median 26.51° on every face, 26.5 ± 0.1° sampled). */
+   * ~100k points, and at most ~1.2 s of CPU (~6 µs per face) on larger ones (a 668k-face
+   * mesh of the bunny scans: median 26.51° on every face, 26.52° on the sample). */
   std::size_t roughness_max_faces = 200000;
   /** OpenMP threads of the roughness, 0 = all (default). The result does not depend on
    * it. */
