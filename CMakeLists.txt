@@ -59,9 +59,11 @@ set(PCL_CONSENSUS_SOURCES
     src/pipeline/normal_orientation.cpp
     src/pipeline/denoise.cpp
     src/pipeline/face_values.cpp
+    src/pipeline/layer_detection.cpp
     src/pipeline/pipeline_options.cpp
     src/pipeline/pipeline.cpp
     src/report/mesh_report.cpp
+    src/report/mesh_roughness.cpp
     src/report/pipeline_report.cpp)
 
 add_library(pcl_consensus ${PCL_CONSENSUS_SOURCES})
