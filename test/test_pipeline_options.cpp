@@ -121,8 +121,10 @@ TEST(PipelineOptions, CombinationsThatExcludeEachOther)
   o.k = 30;
   EXPECT_EQ(validationOf(o), "--k applies to --sampler tsd or both");
   o = PipelineOptions();
-  o.mls_radius = 1.0;
-  EXPECT_EQ(validationOf(o), "--mls-radius needs --denoise mls");
+  o.mls_radius = 1.0; // the default (auto) may run MLS: a radius is fine
+  EXPECT_TRUE(validatePipelineOptions(o, false, e)) << e;
+  o.denoise = DenoiseMode::None;
+  EXPECT_EQ(validationOf(o), "--mls-radius needs --denoise mls or auto");
   o = PipelineOptions();
   o.normals = NormalsPolicy::Keep;
   o.normal_k_given = true;

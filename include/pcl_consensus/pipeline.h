@@ -57,7 +57,11 @@ struct PipelineRunInfo
   std::size_t points_in_file = 0; ///< points of the input cloud
   std::size_t dropped_non_finite = 0; ///< of those, dropped for a NaN/Inf coordinate
   std::string normals;                ///< how the normals were obtained
-  DenoiseMode denoise = DenoiseMode::None;
+  DenoiseMode denoise_requested = DenoiseMode::None; ///< as asked (auto, none, mls)
+  DenoiseMode denoise = DenoiseMode::None;           ///< what ran (none or mls)
+  bool layers_measured = false; ///< auto: the layer test ran (layers below)
+  double layer_ratio = 0.0;     ///< LayerStats::ratio (thickness / spacing)
+  double layer_thickness = 0.0; ///< LayerStats::thickness, cloud units
   double mls_radius = 0.0;
   std::size_t mls_points_moved = 0;
   std::size_t meshes = 0; ///< given meshes (from-meshes)
@@ -76,7 +80,8 @@ struct PipelineReport
 
 /** \brief Writes \a report as one JSON object: the MeshReport keys (writeJson of
  * mesh_report.h), then "run": {input, output, method, points_in_file,
- * dropped_non_finite, normals, denoise, [mls_radius, mls_points_moved], [meshes,
+ * dropped_non_finite, normals, denoise_requested, denoise, [layer_ratio,
+ * layer_thickness], [mls_radius, mls_points_moved], [meshes,
  * mesh_triangles, dropped_unmatched, dropped_degenerate, flipped_meshes], seed}. */
 void writeJson(std::ostream& out, const PipelineReport& report, int indent = 2);
 

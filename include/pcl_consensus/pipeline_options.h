@@ -42,8 +42,10 @@ enum class NormalsPolicy
 /** \brief Optional smoothing of the points before meshing. */
 enum class DenoiseMode
 {
-  None, ///< mesh the given points (default)
-  Mls   ///< pcl::MovingLeastSquares projection (the points move)
+  None, ///< mesh the given points
+  Mls,  ///< pcl::MovingLeastSquares projection (the points move)
+  Auto  ///< Mls when the cloud is layered (detectLayers(), overlapping scans), else None
+        ///< (default)
 };
 
 /** \brief Everything that decides a pipeline run; unset optionals keep the library
@@ -69,7 +71,7 @@ struct PipelineOptions
   NormalsPolicy normals = NormalsPolicy::Auto;
   unsigned normal_k = 16; ///< neighbours for estimation and orientation
   bool normal_k_given = false;
-  DenoiseMode denoise = DenoiseMode::None;
+  DenoiseMode denoise = DenoiseMode::Auto;
   std::optional<double> mls_radius; ///< cloud units; default 2.5 × median spacing
   std::uint64_t seed = 0;           ///< recorded in the report
 };

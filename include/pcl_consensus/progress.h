@@ -24,7 +24,9 @@ struct ProgressEvent
   std::size_t done = 0;        ///< units of this stage's work done
   std::size_t total = 1;       ///< units of this stage's work, ≥ 1
   std::size_t stage_index = 0; ///< 0-based position of the stage in the run
-  std::size_t stage_count = 1; ///< stages the run will have (known from its options)
+  /** Stages the run will have, known from its options; grows by one when
+   * `--denoise auto` decides to denoise. */
+  std::size_t stage_count = 1;
 };
 
 /** \brief Receives progress events. Called from the thread that runs the work (for

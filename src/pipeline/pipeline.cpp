@@ -10,6 +10,7 @@
 #include <pcl_consensus/consensus_reconstruction.h>
 #include <pcl_consensus/denoise.h>
 #include <pcl_consensus/geometry.h>
+#include <pcl_consensus/layer_detection.h>
 #include <pcl_consensus/mesh_list_sampler.h>
 #include <pcl_consensus/normal_orientation.h>
 #include <pcl_consensus/pipeline.h>
@@ -106,7 +107,7 @@ public:
     if (!in_.meshes.empty())
       matchMeshes();
     prepareNormals();
-    if (o_.denoise == DenoiseMode::Mls)
+    if (o_.denoise != DenoiseMode::None)
       denoise();
     if (!in_.meshes.empty())
       orientMeshes();
@@ -287,9 +288,40 @@ private:
     end();
   }
 
-  /** Stage 4 (--denoise mls): the points move onto the MLS surface. */
+  /** Stage 4: the MLS projection moves the points onto one surface — asked for, or
+   * (auto) when the cloud is layered: overlapping registered scans, whose sheets a
+   * single interpolating mesh can only zig-zag between (docs/design.md §12). A mesh
+   * input or given meshes are never moved by auto: their vertices are the surface. */
   void denoise()
   {
+    PipelineRunInfo& run = r_.report.run;
+    run.denoise_requested = o_.denoise;
+    if (o_.denoise == DenoiseMode::Auto) {
+      if (!faces_.empty() || !in_.meshes.empty())
+        return;
+      begin("layers", "measuring");
+      LayerStats layers;
+      LayerDetectionOptions lo;
+      lo.threads = o_.threads;
+      const bool measured = detectLayers(*r_.cloud, layers, lo);
+      end();
+      run.layers_measured = measured;
+      run.layer_ratio = layers.ratio;
+      run.layer_thickness = layers.thickness;
+      if (!measured || !layers.layered)
+        return;
+      ++stage_count_; // the MLS stage the options could not foresee
+      note("denoise: auto -> mls, the cloud is layered (thickness %.3g, %.2f x the "
+           "spacing)",
+           layers.thickness, layers.ratio);
+    }
+    // The raw points stay the reference of the roughness (what the mesh approximates).
+    raw_positions_.resize(r_.cloud->size());
+    raw_normals_.resize(r_.cloud->size());
+    for (std::size_t i = 0; i < r_.cloud->size(); ++i) {
+      raw_positions_[i] = (*r_.cloud)[i].getVector3fMap();
+      raw_normals_[i] = (*r_.cloud)[i].getNormalVector3fMap();
+    }
     begin("denoise", "MLS projection");
     MlsResult mls;
     if (!projectMovingLeastSquares(r_.cloud, o_.mls_radius ? *o_.mls_radius : 0.0,
@@ -297,7 +329,6 @@ private:
       fail(PipelineStatus::InvalidInput,
            in_.name + ": cannot derive an MLS radius (duplicate points?)");
     end();
-    PipelineRunInfo& run = r_.report.run;
     run.denoise = DenoiseMode::Mls;
     run.mls_radius = mls.radius;
     run.mls_points_moved = mls.moved;
@@ -443,6 +474,12 @@ private:
     MeshReport measured;
     MeshReportOptions ro;
     ro.compute_intersections = p_.report_level_ == ReportLevel::Full;
+    ro.compute_roughness = p_.report_level_ == ReportLevel::Full;
+    ro.threads = o_.threads;
+    if (!raw_positions_.empty()) { // denoised: roughness against the points as given
+      ro.roughness_positions = &raw_positions_;
+      ro.roughness_normals = &raw_normals_;
+    }
     computeMeshReport(positions, &normals, r_.triangles, measured, ro);
     // Keep what the stages filled (pipeline fields), take the mesh measures.
     measured.candidates = m.candidates;
@@ -463,6 +500,8 @@ private:
   std::string name_, detail_;
   pcl::StopWatch watch_;
   Triangles faces_; ///< the input's own faces over the kept points (a mesh input)
+  /** The finite points and normals before denoising (empty when not denoised). */
+  std::vector<Eigen::Vector3f> raw_positions_, raw_normals_;
   static constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 };
 
@@ -472,7 +511,9 @@ MeshingPipeline::stageCount(const PipelineInput& input) const
   const bool given = !input.meshes.empty();
   std::size_t n = 2; // normals, mesh
   n += given ? 1 : 0;
+  // Auto: the layer test, and MLS when it says so (counted: the bar is an estimate).
   n += options_.denoise == DenoiseMode::Mls ? 1 : 0;
+  n += options_.denoise == DenoiseMode::Auto && input.polygons.empty() && !given ? 1 : 0;
   n += options_.method == MeshingMethod::Bpa && options_.radii.empty() ? 1 : 0; // radii
   n += report_level_ != ReportLevel::None ? 1 : 0;
   return n;

@@ -97,7 +97,7 @@ using S = const std::string&;
 const char* const kMethods[] = {"consensus", "bpa", "tiled"};
 const char* const kSamplers[] = {"bpa", "tsd", "both", "gp3"};
 const char* const kNormals[] = {"auto", "keep", "estimate"};
-const char* const kDenoise[] = {"none", "mls"};
+const char* const kDenoise[] = {"none", "mls", "auto"};
 const char* const kScores[] = {"votes", "quality", "votes-quality"};
 
 const std::vector<PipelineOptionSpec> kSpecs = {
@@ -235,7 +235,9 @@ const std::vector<PipelineOptionSpec> kSpecs = {
      o.normal_k_given = true;
      return true;
    }},
-  {"denoise", "none|mls", "MLS projection before meshing (points move; default none)",
+  {"denoise", "auto|none|mls",
+   "MLS projection before meshing (points move); auto\n(default): only when the cloud "
+   "is layered (overlapping\nscans), none: mesh the given points",
    [](PipelineOptions& o, S shown, S v, std::string& e) {
      std::size_t i = 0;
      if (!choice(shown, v, kDenoise, i, e))
@@ -357,8 +359,8 @@ validatePipelineOptions(const PipelineOptions& o, bool given_meshes, std::string
     return fail("--samples and --radii apply to --sampler bpa or both");
   if (o.k && !tsd)
     return fail("--k applies to --sampler tsd or both");
-  if (o.mls_radius && o.denoise != DenoiseMode::Mls)
-    return fail("--mls-radius needs --denoise mls");
+  if (o.mls_radius && o.denoise == DenoiseMode::None)
+    return fail("--mls-radius needs --denoise mls or auto");
   if (o.normal_k_given && o.normals == NormalsPolicy::Keep)
     return fail("--normal-k has no effect with --normals keep");
   return true;

@@ -30,7 +30,12 @@ writeJson(std::ostream& out, const PipelineReport& report, int indent)
   w.field("points_in_file", run.points_in_file);
   w.field("dropped_non_finite", run.dropped_non_finite);
   w.field("normals", run.normals);
+  w.field("denoise_requested", std::string(toString(run.denoise_requested)));
   w.field("denoise", std::string(toString(run.denoise)));
+  if (run.layers_measured) {
+    w.field("layer_ratio", run.layer_ratio);
+    w.field("layer_thickness", run.layer_thickness);
+  }
   if (run.denoise == DenoiseMode::Mls) {
     w.field("mls_radius", run.mls_radius);
     w.field("mls_points_moved", run.mls_points_moved);
