@@ -142,6 +142,7 @@ TEST(TangentDelaunaySampler, SamplesOfAPlaneAreLocalDelaunayMeshesFacingTheNorma
 {
   auto cloud = test::openPatch(1.f, 0.02f, 0.f, 0.3f); // flat jittered grid
   Sampler s;
+  s.setSeedCover(0); // every point a seed: sample i is the mesh around point i
   s.setInputCloud(cloud);
   ASSERT_TRUE(s.prepare());
   ASSERT_EQ(s.getNumberOfSamples(), cloud->size());
@@ -176,6 +177,7 @@ TEST(TangentDelaunaySampler, StarModeKeepsTheSeedFan)
 {
   auto cloud = test::openPatch(1.f, 0.02f, 0.02f, 0.3f);
   Sampler s;
+  s.setSeedCover(0);
   s.setStarMode(true);
   s.setInputCloud(cloud);
   ASSERT_TRUE(s.prepare());
@@ -203,12 +205,23 @@ TEST(TangentDelaunaySampler, SphereConsensusIsClosedAndOriented)
 
 TEST(TangentDelaunaySampler, TorusAndOpenPatch)
 {
+  // Every point a seed (the paper's setting) closes the torus. The default seed cover
+  // (~6x fewer samples here) leaves the two growth fronts of the extraction one strip
+  // apart on this torus (as any subset of seeds does: every 2nd point leaves 412
+  // boundary edges), so for it only the mesh's validity and coverage are asserted.
   const auto torus = test::torus(90, 30);
-  const MeshReport rt = tangentConsensus(torus, [](Sampler& s) { s.setK(100); });
+  const MeshReport rt = tangentConsensus(torus, [](Sampler& s) {
+    s.setK(100);
+    s.setSeedCover(0);
+  });
   expectManifoldOriented(rt);
   EXPECT_EQ(rt.vertices_used, torus->size());
   EXPECT_EQ(rt.boundary_edges, 0u);
   EXPECT_EQ(rt.euler, 0);
+  const MeshReport rc = tangentConsensus(torus, [](Sampler& s) { s.setK(100); });
+  expectManifoldOriented(rc);
+  EXPECT_EQ(rc.vertices_used, torus->size());
+  EXPECT_EQ(rc.components, 1u);
 
   const auto patch = test::openPatch(1.f, 0.02f, 0.05f, 0.3f);
   const MeshReport rp = tangentConsensus(patch);
@@ -253,6 +266,7 @@ TEST(TangentDelaunaySampler, IndicesStrideAndSkippedPoints)
   Sampler s;
   s.setInputCloud(cloud);
   s.setIndices(left);
+  s.setSeedCover(0);
   s.setSeedStride(7);
   s.setK(60);
   ASSERT_TRUE(s.prepare());
@@ -280,6 +294,42 @@ TEST(TangentDelaunaySampler, IndicesStrideAndSkippedPoints)
   // Out-of-range samples are empty.
   s.generateSample(s.getNumberOfSamples(), t);
   EXPECT_TRUE(t.empty());
+}
+
+TEST(TangentDelaunaySampler, SeedCoverMeshesEveryPointWithFewSeeds)
+{
+  // Spacing varying tenfold: the cover counts points, not distances, so it adapts.
+  const auto strip = test::variableDensityStrip();
+  Sampler s;
+  s.setInputCloud(strip);
+  ASSERT_TRUE(s.prepare());
+  const std::size_t n = strip->size(), seeds = s.getNumberOfSamples();
+  EXPECT_LT(seeds, n / 8) << "the cover should need far fewer seeds than points";
+  // Seeds distinct; every point a vertex of some sample (so the consensus can use it).
+  std::vector<int> seen(n, 0), seeded(n, 0);
+  Triangles t;
+  for (std::size_t i = 0; i < seeds; ++i) {
+    ASSERT_EQ(seeded[s.getSeed(i)]++, 0) << "seed " << s.getSeed(i) << " twice";
+    s.generateSample(i, t);
+    for (const Triangle& f : t)
+      for (VertexIndex v : f.v)
+        seen[v] = 1;
+  }
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), static_cast<std::ptrdiff_t>(n));
+  // A deeper cover needs more seeds; every point a seed needs n.
+  Sampler deeper;
+  deeper.setInputCloud(strip);
+  deeper.setSeedCover(4);
+  ASSERT_TRUE(deeper.prepare());
+  EXPECT_GT(deeper.getNumberOfSamples(), seeds);
+  deeper.setSeedCover(0);
+  ASSERT_TRUE(deeper.prepare());
+  EXPECT_EQ(deeper.getNumberOfSamples(), n);
+  // The consensus of the cover is complete and valid.
+  const MeshReport r = tangentConsensus(strip);
+  expectManifoldOriented(r);
+  EXPECT_GE(static_cast<double>(r.vertices_used), 0.999 * n);
+  EXPECT_EQ(r.components, 1u);
 }
 
 TEST(TangentDelaunaySampler, ErrorPaths)
@@ -312,6 +362,11 @@ TEST(TangentDelaunaySampler, ErrorPaths)
   s.setDistortionBounds(1.2, 1.3);
   EXPECT_FALSE(s.prepare());
   s.setDistortionBounds(0.5, 1.3);
+  for (const double beta : {0.0, 0.65, std::numeric_limits<double>::quiet_NaN()}) {
+    s.setCoverFraction(beta); // (0, α²] = (0, 0.64]
+    EXPECT_FALSE(s.prepare());
+  }
+  s.setCoverFraction(0.25);
   ASSERT_TRUE(s.prepare());
   pcl::IndicesPtr bad(new pcl::Indices{0, 1, static_cast<pcl::index_t>(cloud->size())});
   s.setIndices(bad);

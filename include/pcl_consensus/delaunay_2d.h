@@ -9,6 +9,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace pcl_consensus {
@@ -106,6 +107,9 @@ public:
 
 private:
   static constexpr std::int32_t kInfinite = -1;
+  /** v[0] of a slot on the free list (a dead triangle not yet reused); no vertex index
+   * or kInfinite can take this value. */
+  static constexpr std::int32_t kFreeSlot = std::numeric_limits<std::int32_t>::min();
   struct Tri
   {
     std::int32_t v[3];  ///< counter-clockwise; one may be kInfinite (a ghost)

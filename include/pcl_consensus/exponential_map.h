@@ -75,6 +75,11 @@ public:
    * 0). */
   bool compute(std::uint32_t seed);
 
+  /** \brief Only the Dijkstra part of compute(): getIndices(), getDistances() and
+   * getParents() are filled (same order as compute() gives), getCoordinates() is empty.
+   * About a third of compute()'s cost; the tangent sampler's seed cover uses it. */
+  bool computeDistances(std::uint32_t seed);
+
   /** \brief Points parameterised by the last compute(), in freezing order (the seed
    * first). */
   std::size_t size() const { return indices_.size(); }
@@ -110,7 +115,9 @@ public:
   static Eigen::Vector3d perpendicular(const Eigen::Vector3d& n);
 
 private:
+  bool run(std::uint32_t seed, bool coordinates);
   void freeze(std::uint32_t v, double d, std::uint32_t parent);
+  void freezeDistance(std::uint32_t v, double d, std::uint32_t parent);
 
   const NeighbourGraph* graph_ = nullptr;
   const std::vector<Eigen::Vector3f>* points_ = nullptr;

@@ -39,6 +39,15 @@ struct TangentDelaunayOptions
   bool star = false;
   /** Distortion guard of the map, see ExponentialMap::setDistortionBounds(). */
   double distortion_lo = 0.5, distortion_hi = 1.3;
+  /** Seed cover m: seeds are chosen so that every point is among the first
+   * cover_fraction · k points (along the surface) of at least m seeds, or is a seed.
+   * 0: every point is a seed (the paper's setting; then the sampler's seed stride
+   * applies). Default 2. */
+  std::size_t seed_cover = 2;
+  /** β of the seed cover, a fraction of k; in (0, disk_fraction²]. Default 0.25: for an
+   * even sampling the disk of radius 0.5·d_max, well inside the α·d_max disk where
+   * triangles are kept. */
+  double cover_fraction = 0.25;
 };
 
 namespace detail {
@@ -66,6 +75,13 @@ public:
   /** \brief The local mesh of \a seed: triangles over point numbers (the order given to
    * build()), counter-clockwise in the seed's tangent plane, i.e. facing n_s. */
   void meshSeed(std::uint32_t seed, Triangles& out) const;
+
+  /** \brief The seed cover (TangentDelaunayOptions::seed_cover = m ≥ 1): point numbers
+   * of seeds such that every point is a seed or among the first cover_fraction · k
+   * points of the Dijkstra order of at least m seeds. Greedy in Morton order,
+   * sequential, so the same for any thread count. Cost: one Dijkstra of β·k points per
+   * seed (~n·m/(β·k)·0.6 seeds), a few percent of the sampling. */
+  void selectSeeds(std::vector<std::uint32_t>& seeds) const;
 
   std::size_t size() const { return points_.size(); }
   void clear();
@@ -138,8 +154,19 @@ public:
   void setK(std::size_t k) { options_.k = k; }
   std::size_t getK() const { return options_.k; }
 
-  /** \brief Seed every stride-th usable point (index order). Default 1 (every point);
-   * ≥ 1. */
+  /** \brief Seed cover m: every point is among the first cover fraction · k points
+   * (along the surface) of at least m seeds, or is a seed. Default 2; 0 = every
+   * stride-th point is a seed (the paper's setting, ~15× the seeds and the time). */
+  void setSeedCover(std::size_t m) { options_.seed_cover = m; }
+  std::size_t getSeedCover() const { return options_.seed_cover; }
+
+  /** \brief β of the seed cover, as a fraction of k (dimensionless). Default 0.25; in
+   * (0, disk fraction²]. */
+  void setCoverFraction(double beta) { options_.cover_fraction = beta; }
+  double getCoverFraction() const { return options_.cover_fraction; }
+
+  /** \brief With seed cover 0: seed every stride-th usable point (index order). Default
+   * 1 (every point); ≥ 1. */
   void setSeedStride(std::size_t stride) { stride_ = stride; }
   std::size_t getSeedStride() const { return stride_; }
 

@@ -116,8 +116,8 @@ Delaunay2D::locate(std::int32_t p, std::int32_t start, std::int32_t& duplicate) 
   }
   // Not reached on valid input; scan everything rather than fail.
   for (std::size_t t = 0; t < tris_.size(); ++t) {
-    if (tris_[t].v[0] == std::numeric_limits<std::int32_t>::min())
-      continue; // free slot
+    if (tris_[t].v[0] == kFreeSlot)
+      continue;
     for (int e = 0; e < 3; ++e) {
       const std::int32_t a = tris_[t].v[e];
       if (a != kInfinite && sx_[static_cast<std::size_t>(a)] == px
@@ -128,8 +128,7 @@ Delaunay2D::locate(std::int32_t p, std::int32_t start, std::int32_t& duplicate) 
     }
   }
   for (std::size_t t = 0; t < tris_.size(); ++t)
-    if (tris_[t].v[0] != std::numeric_limits<std::int32_t>::min()
-        && conflicts(static_cast<std::int32_t>(t), p))
+    if (tris_[t].v[0] != kFreeSlot && conflicts(static_cast<std::int32_t>(t), p))
       return static_cast<std::int32_t>(t);
   return -1;
 }
@@ -205,8 +204,7 @@ Delaunay2D::insert(std::int32_t p, std::int32_t start)
   }
   // Leftover dead triangles (none in a valid cavity) are marked free.
   for (std::size_t i = 0; i < free_.size(); ++i)
-    tris_[static_cast<std::size_t>(free_[i])].v[0]
-      = std::numeric_limits<std::int32_t>::min();
+    tris_[static_cast<std::size_t>(free_[i])].v[0] = kFreeSlot;
 }
 
 bool
@@ -299,8 +297,7 @@ Delaunay2D::triangulate(const Eigen::Vector2d* points, std::size_t n,
         const Tri& ht = tris_[static_cast<std::size_t>(h)];
         const auto q = static_cast<std::int32_t>(near[i]);
         if ((ht.v[0] == q || ht.v[1] == q || ht.v[2] == q) && ht.v[0] != kInfinite
-            && ht.v[1] != kInfinite && ht.v[2] != kInfinite
-            && ht.v[0] != std::numeric_limits<std::int32_t>::min())
+            && ht.v[1] != kInfinite && ht.v[2] != kInfinite && ht.v[0] != kFreeSlot)
           start = h;
       }
     }
@@ -315,8 +312,8 @@ Delaunay2D::triangulate(const Eigen::Vector2d* points, std::size_t n,
   }
   faces_.reserve(tris_.size());
   for (const Tri& t : tris_) {
-    if (t.v[0] == std::numeric_limits<std::int32_t>::min() || t.v[0] == kInfinite
-        || t.v[1] == kInfinite || t.v[2] == kInfinite)
+    if (t.v[0] == kFreeSlot || t.v[0] == kInfinite || t.v[1] == kInfinite
+        || t.v[2] == kInfinite)
       continue;
     faces_.push_back({static_cast<std::uint32_t>(t.v[0]),
                       static_cast<std::uint32_t>(t.v[1]),

@@ -46,6 +46,18 @@ ExponentialMap::setSurface(const NeighbourGraph* graph,
 bool
 ExponentialMap::compute(std::uint32_t seed)
 {
+  return run(seed, true);
+}
+
+bool
+ExponentialMap::computeDistances(std::uint32_t seed)
+{
+  return run(seed, false);
+}
+
+bool
+ExponentialMap::run(std::uint32_t seed, bool coordinates)
+{
   indices_.clear();
   coordinates_.clear();
   distances_.clear();
@@ -92,7 +104,10 @@ ExponentialMap::compute(std::uint32_t seed)
     const std::uint32_t v = top.second.first;
     if (state_[v].slot != kOpen || top.first > state_[v].tentative)
       continue; // stale entry (lazy deletion)
-    freeze(v, top.first, top.second.second);
+    if (coordinates)
+      freeze(v, top.first, top.second.second);
+    else
+      freezeDistance(v, top.first, top.second.second);
 
     const float* length = graph_->lengths(v);
     for (const std::uint32_t* w = graph_->begin(v); w != graph_->end(v); ++w, ++length) {
@@ -109,6 +124,16 @@ ExponentialMap::compute(std::uint32_t seed)
     }
   }
   return true;
+}
+
+void
+ExponentialMap::freezeDistance(std::uint32_t v, double d, std::uint32_t parent)
+{
+  const auto pos = static_cast<std::uint32_t>(indices_.size());
+  state_[v].slot = pos;
+  indices_.push_back(v);
+  distances_.push_back(d);
+  parents_.push_back(pos == 0 ? 0u : state_[parent].slot);
 }
 
 void

@@ -110,6 +110,40 @@ TangentDelaunayCore::release(std::unique_ptr<Scratch> scratch) const
 }
 
 void
+TangentDelaunayCore::selectSeeds(std::vector<std::uint32_t>& seeds) const
+{
+  seeds.clear();
+  const std::size_t n = points_.size();
+  const std::size_t m = options_.seed_cover;
+  if (n == 0 || m == 0)
+    return;
+  // Cover counts in Morton order: a point becomes a seed when fewer than m earlier seeds
+  // hold it among their first β·k points along the surface (for an even sampling the
+  // disk of radius √β·d_max; counting points, not distance, adapts to density and to a
+  // half-disk at the cloud's border). The Morton sweep keeps consecutive seeds close in
+  // memory. Only this Dijkstra prefix is walked: β·k points, not k.
+  const std::size_t reach = std::max<std::size_t>(
+    2, static_cast<std::size_t>(std::ceil(options_.cover_fraction * options_.k)));
+  std::vector<std::uint32_t> count(n, 0);
+  std::unique_ptr<Scratch> scratch = acquire();
+  ExponentialMap& map = scratch->map;
+  map.setMaxPoints(reach);
+  for (std::uint32_t p = 0; p < n; ++p) {
+    if (count[p] >= m)
+      continue;
+    seeds.push_back(external_[p]);
+    if (!map.computeDistances(p)) {
+      ++count[p];
+      continue;
+    }
+    for (const std::uint32_t q : map.getIndices()) // the seed first
+      ++count[q];
+  }
+  map.setMaxPoints(options_.k);
+  release(std::move(scratch));
+}
+
+void
 TangentDelaunayCore::meshSeed(std::uint32_t seed, Triangles& out) const
 {
   out.clear();

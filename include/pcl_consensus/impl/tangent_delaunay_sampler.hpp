@@ -32,13 +32,16 @@ TangentDelaunaySampler<PointNT>::prepare()
       || !(o.disk_fraction > 0.0 && o.disk_fraction <= 1.0)
       || !(o.max_normal_angle > 0.0 && o.max_normal_angle <= M_PI)
       || !(o.distortion_lo > 0.0 && o.distortion_lo <= 1.0 && o.distortion_hi >= 1.0
-           && std::isfinite(o.distortion_hi))) {
+           && std::isfinite(o.distortion_hi))
+      || !(o.cover_fraction > 0.0
+           && o.cover_fraction <= o.disk_fraction * o.disk_fraction)) {
     PCL_ERROR("[pcl_consensus::%s::prepare] Need k >= 3, stride >= 1, graph neighbours "
-              ">= 2, disk fraction in (0, 1], max normal angle in (0, pi] and distortion "
-              "bounds 0 < lo <= 1 <= hi (got k %zu, stride %zu, graph %u, alpha %g, "
-              "angle %g, bounds [%g, %g]).\n",
+              ">= 2, disk fraction in (0, 1], max normal angle in (0, pi], distortion "
+              "bounds 0 < lo <= 1 <= hi and cover fraction in (0, disk fraction^2] (got "
+              "k %zu, stride %zu, graph %u, alpha %g, angle %g, bounds [%g, %g], cover "
+              "%g).\n",
               name, o.k, stride_, o.graph_neighbours, o.disk_fraction, o.max_normal_angle,
-              o.distortion_lo, o.distortion_hi);
+              o.distortion_lo, o.distortion_hi, o.cover_fraction);
     return false;
   }
   const std::size_t n_in = indices_ ? indices_->size() : input_->size();
@@ -94,9 +97,13 @@ TangentDelaunaySampler<PointNT>::prepare()
       cloud_index_.clear();
       return false;
     }
-    seeds_.reserve((n + stride_ - 1) / stride_);
-    for (std::size_t s = 0; s < n; s += stride_)
-      seeds_.push_back(static_cast<std::uint32_t>(s));
+    if (o.seed_cover > 0)
+      core_.selectSeeds(seeds_);
+    else {
+      seeds_.reserve((n + stride_ - 1) / stride_);
+      for (std::size_t s = 0; s < n; s += stride_)
+        seeds_.push_back(static_cast<std::uint32_t>(s));
+    }
   } catch (const std::bad_alloc&) {
     PCL_ERROR("[pcl_consensus::%s::prepare] Out of memory.\n", name);
     core_.clear();
