@@ -22,9 +22,11 @@ namespace pcl_consensus {
  * adjacency (float, 4 bytes per directed edge): Dijkstra's relaxation then never loads
  * the neighbour's position, which is a cache miss per edge.
  *
- * Cost of build(): n k-NN queries on a FLANN k-d tree (parallel, OpenMP), then a sort of
- * the 2·n·k directed pairs: ~0.3 s for 362k points and k = 10 on two cores; memory
- * ~8·n·k bytes while building, 4·(n + 1) + ~6·n·k bytes after.
+ * Cost of build(): n k-NN queries on a FLANN k-d tree (parallel, OpenMP), then a
+ * counting-sort symmetrisation (each directed edge bucketed into both lists, each short
+ * list sorted and deduplicated in parallel; no global sort): ~2.4 CPU s for 362k points
+ * and k = 10, mostly the k-d tree. Memory ~12·n·k bytes while building, 4·(n + 1) +
+ * ~11·n·k bytes after.
  */
 class NeighbourGraph
 {

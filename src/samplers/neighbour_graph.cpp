@@ -42,9 +42,9 @@ NeighbourGraph::build(const std::vector<Eigen::Vector3f>& points, unsigned k,
     tree.setInputCloud(cloud);
 
     const unsigned kk = static_cast<unsigned>(std::min<std::size_t>(k, n - 1));
-    // One slot per (point, neighbour): each pair stored as (min, max) so that the
-    // symmetrisation is one sort + unique.
-    std::vector<std::uint64_t> pairs(n * kk, std::numeric_limits<std::uint64_t>::max());
+    constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+    // One slot per (point, neighbour), kNone when the search found fewer.
+    std::vector<std::uint32_t> knn(n * kk, kNone);
     const int nthreads = threadCount(threads, n);
 #pragma omp parallel num_threads(nthreads)
     {
@@ -61,46 +61,64 @@ NeighbourGraph::build(const std::vector<Eigen::Vector3f>& points, unsigned k,
         for (const pcl::index_t j : found) {
           if (static_cast<std::uint32_t>(j) == i || slot == kk)
             continue;
-          const std::uint64_t a
-            = std::min<std::uint32_t>(i, static_cast<std::uint32_t>(j));
-          const std::uint64_t b
-            = std::max<std::uint32_t>(i, static_cast<std::uint32_t>(j));
-          pairs[static_cast<std::size_t>(i) * kk + slot++] = (a << 32) | b;
+          knn[static_cast<std::size_t>(i) * kk + slot++] = static_cast<std::uint32_t>(j);
         }
       }
     }
-    std::sort(pairs.begin(), pairs.end());
-    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-    while (!pairs.empty() && pairs.back() == std::numeric_limits<std::uint64_t>::max())
-      pairs.pop_back();
-
+    // Symmetrise without a global sort: every directed edge i -> j goes into both lists
+    // (bucketed by a counting pass), then each short list is sorted and deduplicated
+    // (an edge found from both ends appears twice). O(n·k) plus n sorts of ~1.4·k, in
+    // parallel; the lists do not depend on the thread count.
+    std::vector<std::uint32_t> start(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t s = 0; s < kk; ++s) {
+        const std::uint32_t j = knn[i * kk + s];
+        if (j == kNone)
+          continue;
+        ++start[i + 1];
+        ++start[static_cast<std::size_t>(j) + 1];
+      }
+    for (std::size_t i = 0; i < n; ++i)
+      start[i + 1] += start[i];
+    std::vector<std::uint32_t> both(start[n]);
+    {
+      std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t s = 0; s < kk; ++s) {
+          const std::uint32_t j = knn[i * kk + s];
+          if (j == kNone)
+            continue;
+          both[fill[i]++] = j;
+          both[fill[j]++] = static_cast<std::uint32_t>(i);
+        }
+    }
+    knn = std::vector<std::uint32_t>(); // free before the final arrays
     offsets_.assign(n + 1, 0);
-    for (const std::uint64_t p : pairs) {
-      ++offsets_[(p >> 32) + 1];
-      ++offsets_[(p & 0xFFFFFFFFu) + 1];
+#pragma omp parallel for num_threads(nthreads) schedule(static)
+    for (std::ptrdiff_t s = 0; s < static_cast<std::ptrdiff_t>(n); ++s) {
+      const auto b = both.begin() + start[static_cast<std::size_t>(s)];
+      const auto e = both.begin() + start[static_cast<std::size_t>(s) + 1];
+      std::sort(b, e);
+      offsets_[static_cast<std::size_t>(s) + 1]
+        = static_cast<std::uint32_t>(std::unique(b, e) - b);
     }
     for (std::size_t i = 0; i < n; ++i)
       offsets_[i + 1] += offsets_[i];
     adjacency_.resize(offsets_[n]);
-    std::vector<std::uint32_t> fill(offsets_.begin(), offsets_.end() - 1);
-    // Each list is then sorted by index below (determinism does not depend on it, the
-    // fill order is already fixed, but sorted lists make neighbour loops cache-friendly).
-    for (const std::uint64_t p : pairs) {
-      const auto a = static_cast<std::uint32_t>(p >> 32);
-      const auto b = static_cast<std::uint32_t>(p & 0xFFFFFFFFu);
-      adjacency_[fill[a]++] = b;
-      adjacency_[fill[b]++] = a;
+    lengths_.resize(offsets_[n]);
+    std::vector<float> lengths; // one per undirected edge, for the median
+    lengths.reserve(offsets_[n] / 2);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t degree = offsets_[i + 1] - offsets_[i];
+      for (std::size_t d = 0; d < degree; ++d) {
+        const std::uint32_t j = both[start[i] + d];
+        const std::size_t e = offsets_[i] + d;
+        adjacency_[e] = j;
+        lengths_[e] = (points[j] - points[i]).norm();
+        if (j > i)
+          lengths.push_back(lengths_[e]);
+      }
     }
-    for (std::size_t i = 0; i < n; ++i)
-      std::sort(adjacency_.begin() + offsets_[i], adjacency_.begin() + offsets_[i + 1]);
-    lengths_.resize(adjacency_.size());
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t e = offsets_[i]; e < offsets_[i + 1]; ++e)
-        lengths_[e] = (points[adjacency_[e]] - points[i]).norm();
-
-    std::vector<float> lengths(pairs.size());
-    for (std::size_t e = 0; e < pairs.size(); ++e)
-      lengths[e] = (points[pairs[e] >> 32] - points[pairs[e] & 0xFFFFFFFFu]).norm();
     if (!lengths.empty()) {
       auto mid = lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2);
       std::nth_element(lengths.begin(), mid, lengths.end());
