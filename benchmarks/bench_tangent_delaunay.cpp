@@ -9,8 +9,11 @@
  * merged real scans (362,272 points) when given. Not a test: it asserts nothing.
  *
  *   xz -dc ../shared/data/bunny_scans_362272_normals.ply.xz > /tmp/scans.ply
- *   bench_tangent_delaunay [--scans /tmp/scans.ply] [--k K] [--alpha A]
- *                          [google-benchmark flags]
+ *   bench_tangent_delaunay [--scans /tmp/scans.ply] [--k K] [--alpha A] [--cover M]
+ *                          [--beta B] [google-benchmark flags]
+ *
+ * --cover 0 seeds every point (the paper's setting); the default is the sampler's seed
+ * cover (m = 2, β = 0.25). The per-seed benchmarks cycle through the cover's seeds.
  *
  * Counters of the consensus runs are the DESIGN §9 figures of computeMeshReport() for
  * the mesh of the last iteration (computed outside the timing): coverage, faces,
@@ -44,6 +47,8 @@ using namespace pcl_consensus;
 std::string g_scans;
 std::size_t g_k = 200;
 double g_alpha = 0.8;
+std::size_t g_cover = TangentDelaunayOptions().seed_cover;
+double g_beta = TangentDelaunayOptions().cover_fraction;
 
 const std::string kData = PCL_CONSENSUS_TEST_DATA_DIR;
 
@@ -119,15 +124,20 @@ runConsensus(benchmark::State& state, const Cloud::Ptr& cloud)
   }
   pcl::PolygonMesh mesh;
   ConsensusReconstruction<pcl::PointNormal> cr;
+  std::size_t samples = 0;
   for (auto _ : state) {
     auto tsd = std::make_shared<TangentDelaunaySampler<pcl::PointNormal>>();
     tsd->setK(g_k);
     tsd->setDiskFraction(g_alpha);
+    tsd->setSeedCover(g_cover);
+    tsd->setCoverFraction(g_beta);
     cr.setSamplers({tsd});
     cr.setInputCloud(cloud);
     cr.reconstruct(mesh);
+    samples = tsd->getNumberOfSamples();
   }
   reportCounters(state, *cloud, cr, mesh);
+  state.counters["samples"] = static_cast<double>(samples);
 }
 
 void
@@ -298,6 +308,10 @@ main(int argc, char** argv)
       g_alpha = std::atof(argv[++i]);
     else if (std::strcmp(argv[i], "--k") == 0 && i + 1 < argc)
       g_k = static_cast<std::size_t>(std::atol(argv[++i]));
+    else if (std::strcmp(argv[i], "--cover") == 0 && i + 1 < argc)
+      g_cover = static_cast<std::size_t>(std::atol(argv[++i]));
+    else if (std::strcmp(argv[i], "--beta") == 0 && i + 1 < argc)
+      g_beta = std::atof(argv[++i]);
     else
       rest.push_back(argv[i]);
   }

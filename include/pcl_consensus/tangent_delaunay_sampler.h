@@ -80,7 +80,7 @@ public:
    * of seeds such that every point is a seed or among the first cover_fraction · k
    * points of the Dijkstra order of at least m seeds. Greedy in Morton order,
    * sequential, so the same for any thread count. Cost: one Dijkstra of β·k points per
-   * seed (~n·m/(β·k)·0.6 seeds), a few percent of the sampling. */
+   * seed (~2.2·n·m/(β·k) seeds), a few percent of the sampling. */
   void selectSeeds(std::vector<std::uint32_t>& seeds) const;
 
   std::size_t size() const { return points_.size(); }
@@ -114,10 +114,9 @@ private:
 /** \brief Local Delaunay meshes in discrete-exponential-map tangent spaces (DESIGN
  * §5.2): the paper's second sampler, which makes consensus meshing local-to-global.
  *
- * Sample i is the local mesh of seed i (every point, or every stride-th one, in index
- * order): the k points nearest to the seed along the surface are parameterised by the
- * robust ExponentialMap, triangulated by Delaunay2D in the seed's tangent plane, and the
- * triangles kept are those
+ * Sample i is the local mesh of seed i: the k points nearest to the seed along the
+ * surface are parameterised by the robust ExponentialMap, triangulated by Delaunay2D in
+ * the seed's tangent plane, and the triangles kept are those
  * - whose circumdisk lies well inside the parameterised disk, |c| + r ≤ α·d_max (near
  *   the rim the neighbourhood is incomplete and Delaunay triangles are wrong);
  * - not folded: their 3D normal points to the seed normal's side (they are CCW in u);
@@ -139,10 +138,21 @@ private:
  * prepare() fails (PCL_ERROR) when fewer than three remain or a setting is out of range.
  * Normals are normalised; they must be consistently oriented.
  *
- * Cost: prepare() builds the k-NN graph once (O(n log n), parallel); each sample is one
- * map + one Delaunay of k points, ~0.13 ms CPU for k = 200 (bench_tangent_delaunay,
- * this 2-core VM), independent of n. Samples are
- * independent, so votes are the same for any thread count.
+ * Seeds (setSeedCover()): by default a cover, not every point. A local mesh is only
+ * trustworthy well inside its disk, and the paper's setting (every point a seed) meshes
+ * each part of the surface ~100 times over. The cover picks seeds greedily in Morton
+ * order so that every point is among the first β·k points (β = 0.25: for an even
+ * sampling the disk of radius 0.5·d_max, well inside the kept α·d_max = 0.8·d_max) of at
+ * least m = 2 seeds, or is a seed: ~n/11 seeds, each point in ~4 kept local meshes. On
+ * the 35k bunny: 3,098 samples instead of 34,834, coverage 100%, boundary loops 1
+ * (every point: 5), mean radius ratio 0.817 (the same). setSeedCover(0) seeds every
+ * stride-th point in index order (the paper's setting).
+ *
+ * Cost: prepare() builds the k-NN graph once (O(n log n), parallel) and the cover
+ * (sequential, one Dijkstra of β·k points per seed: ~0.3 s for 362k points); each
+ * sample is one map + one Delaunay of the ~0.64·k points inside α·d_max, ~0.6 M
+ * instructions (~0.15 ms) for k = 200, independent of n. The cover is sequential and
+ * samples are independent, so votes are the same for any thread count.
  */
 template <typename PointNT> class TangentDelaunaySampler : public MeshSampler<PointNT>
 {
