@@ -39,6 +39,15 @@ struct TangentDelaunayOptions
   bool star = false;
   /** Distortion guard of the map, see ExponentialMap::setDistortionBounds(). */
   double distortion_lo = 0.5, distortion_hi = 1.3;
+  /** Seed cover m: seeds are chosen so that every point is among the first
+   * cover_fraction · k points (along the surface) of at least m seeds, or is a seed.
+   * 0: every point is a seed (the paper's setting; then the sampler's seed stride
+   * applies). Default 2. */
+  std::size_t seed_cover = 2;
+  /** β of the seed cover, a fraction of k; in (0, disk_fraction²]. Default 0.25: for an
+   * even sampling the disk of radius 0.5·d_max, well inside the α·d_max disk where
+   * triangles are kept. */
+  double cover_fraction = 0.25;
 };
 
 namespace detail {
@@ -66,6 +75,13 @@ public:
   /** \brief The local mesh of \a seed: triangles over point numbers (the order given to
    * build()), counter-clockwise in the seed's tangent plane, i.e. facing n_s. */
   void meshSeed(std::uint32_t seed, Triangles& out) const;
+
+  /** \brief The seed cover (TangentDelaunayOptions::seed_cover = m ≥ 1): point numbers
+   * of seeds such that every point is a seed or among the first cover_fraction · k
+   * points of the Dijkstra order of at least m seeds. Greedy in Morton order,
+   * sequential, so the same for any thread count. Cost: one Dijkstra of β·k points per
+   * seed (~2.2·n·m/(β·k) seeds), a few percent of the sampling. */
+  void selectSeeds(std::vector<std::uint32_t>& seeds) const;
 
   std::size_t size() const { return points_.size(); }
   void clear();
@@ -98,10 +114,9 @@ private:
 /** \brief Local Delaunay meshes in discrete-exponential-map tangent spaces (DESIGN
  * §5.2): the paper's second sampler, which makes consensus meshing local-to-global.
  *
- * Sample i is the local mesh of seed i (every point, or every stride-th one, in index
- * order): the k points nearest to the seed along the surface are parameterised by the
- * robust ExponentialMap, triangulated by Delaunay2D in the seed's tangent plane, and the
- * triangles kept are those
+ * Sample i is the local mesh of seed i: the k points nearest to the seed along the
+ * surface are parameterised by the robust ExponentialMap, triangulated by Delaunay2D in
+ * the seed's tangent plane, and the triangles kept are those
  * - whose circumdisk lies well inside the parameterised disk, |c| + r ≤ α·d_max (near
  *   the rim the neighbourhood is incomplete and Delaunay triangles are wrong);
  * - not folded: their 3D normal points to the seed normal's side (they are CCW in u);
@@ -123,10 +138,21 @@ private:
  * prepare() fails (PCL_ERROR) when fewer than three remain or a setting is out of range.
  * Normals are normalised; they must be consistently oriented.
  *
- * Cost: prepare() builds the k-NN graph once (O(n log n), parallel); each sample is one
- * map + one Delaunay of k points, ~0.13 ms CPU for k = 200 (bench_tangent_delaunay,
- * this 2-core VM), independent of n. Samples are
- * independent, so votes are the same for any thread count.
+ * Seeds (setSeedCover()): by default a cover, not every point. A local mesh is only
+ * trustworthy well inside its disk, and the paper's setting (every point a seed) meshes
+ * each part of the surface ~100 times over. The cover picks seeds greedily in Morton
+ * order so that every point is among the first β·k points (β = 0.25: for an even
+ * sampling the disk of radius 0.5·d_max, well inside the kept α·d_max = 0.8·d_max) of at
+ * least m = 2 seeds, or is a seed: ~n/11 seeds, each point in ~4 kept local meshes. On
+ * the 35k bunny: 3,098 samples instead of 34,834, coverage 100%, boundary loops 1
+ * (every point: 5), mean radius ratio 0.817 (the same). setSeedCover(0) seeds every
+ * stride-th point in index order (the paper's setting).
+ *
+ * Cost: prepare() builds the k-NN graph once (O(n log n), parallel) and the cover
+ * (sequential, one Dijkstra of β·k points per seed: ~0.3 s for 362k points); each
+ * sample is one map + one Delaunay of the ~0.64·k points inside α·d_max, ~0.6 M
+ * instructions (~0.15 ms) for k = 200, independent of n. The cover is sequential and
+ * samples are independent, so votes are the same for any thread count.
  */
 template <typename PointNT> class TangentDelaunaySampler : public MeshSampler<PointNT>
 {
@@ -138,8 +164,19 @@ public:
   void setK(std::size_t k) { options_.k = k; }
   std::size_t getK() const { return options_.k; }
 
-  /** \brief Seed every stride-th usable point (index order). Default 1 (every point);
-   * ≥ 1. */
+  /** \brief Seed cover m: every point is among the first cover fraction · k points
+   * (along the surface) of at least m seeds, or is a seed. Default 2; 0 = every
+   * stride-th point is a seed (the paper's setting, ~15× the seeds and the time). */
+  void setSeedCover(std::size_t m) { options_.seed_cover = m; }
+  std::size_t getSeedCover() const { return options_.seed_cover; }
+
+  /** \brief β of the seed cover, as a fraction of k (dimensionless). Default 0.25; in
+   * (0, disk fraction²]. */
+  void setCoverFraction(double beta) { options_.cover_fraction = beta; }
+  double getCoverFraction() const { return options_.cover_fraction; }
+
+  /** \brief With seed cover 0: seed every stride-th usable point (index order). Default
+   * 1 (every point); ≥ 1. */
   void setSeedStride(std::size_t stride) { stride_ = stride; }
   std::size_t getSeedStride() const { return stride_; }
 
