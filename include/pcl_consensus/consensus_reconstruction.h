@@ -33,7 +33,7 @@ namespace pcl_consensus {
  * cr.reconstruct(mesh);
  * \endcode
  * Normals must be oriented consistently (the samplers use them to orient triangles).
- * With no sampler set, a BallPivotingSampler with its defaults is used. Re-running the
+ * With no sampler set, a TangentDelaunaySampler with its defaults is used. Re-running the
  * same object is supported; results are identical for any thread count.
  */
 template <typename PointNT>
@@ -51,7 +51,8 @@ public:
   ConsensusReconstruction();
 
   /** \brief Add a source of sample meshes; all samplers vote into one table. Default:
-   * none set, meaning one BallPivotingSampler with its defaults.
+   * none set, meaning one TangentDelaunaySampler with its defaults (docs/design.md §12:
+   * it covers, joins and smooths best of the samplers on real scans).
    */
   void addSampler(const SamplerPtr& sampler) { samplers_.push_back(sampler); }
   void setSamplers(const std::vector<SamplerPtr>& samplers) { samplers_ = samplers; }

@@ -25,8 +25,8 @@ enum class MeshingMethod
 /** \brief The consensus samplers. */
 enum class SamplerKind
 {
-  Bpa,             ///< BallPivotingSampler: the BPA radius sweep (default)
-  TangentDelaunay, ///< TangentDelaunaySampler
+  Bpa,             ///< BallPivotingSampler: the BPA radius sweep
+  TangentDelaunay, ///< TangentDelaunaySampler (default)
   Both,            ///< the BPA sweep and tangent Delaunay voting together
   GreedyProjection ///< PCL's GP3 over a mu × search-radius grid
 };
@@ -55,7 +55,7 @@ enum class DenoiseMode
 struct PipelineOptions
 {
   MeshingMethod method = MeshingMethod::Consensus;
-  SamplerKind sampler = SamplerKind::Bpa;
+  SamplerKind sampler = SamplerKind::TangentDelaunay;
   bool sampler_given = false;         ///< sampler was set explicitly
   std::optional<std::size_t> samples; ///< BPA radii in the sweep (passes for Bpa)
   std::vector<double> radii;          ///< explicit radii, cloud units

@@ -112,7 +112,7 @@ const std::vector<PipelineOptionSpec> kSpecs = {
      return true;
    }},
   {"sampler", "bpa|tsd|both|gp3",
-   "consensus samplers: BPA radius sweep (default),\ntangent-space Delaunay, both of "
+   "consensus samplers: BPA radius sweep, tangent-space\nDelaunay (default), both of "
    "these, or PCL's greedy\nprojection (GP3) over a mu x radius grid",
    [](PipelineOptions& o, S shown, S v, std::string& e) {
      std::size_t i = 0;

@@ -243,7 +243,7 @@ def battery(r, data):
     write_xyz(f('clusters.xyz'), np.r_[sp, sp + 1e4], np.r_[sn, sn])
     r.run('two far-apart clusters', f('clusters.xyz'), ok)
     r.run('two clusters, tiled', f('clusters.xyz'), ok, '--method', 'tiled',
-          '--tile-points', '500', '--samples', '3')
+          '--tile-points', '500', '--sampler', 'bpa', '--samples', '3')
     write_xyz(f('outlier.xyz'), np.r_[sp, [[1e5, -1e5, 1e5]]], np.r_[sn, [[0, 0, 1]]])
     r.run('one far outlier', f('outlier.xyz'), ok)
     write_xyz(f('outlier_nonormals.xyz'), np.r_[sp, [[1e5, -1e5, 1e5]]])
@@ -270,8 +270,9 @@ def battery(r, data):
     r.run('--tile-points 0', good, (2,), '--method', 'tiled', '--tile-points', '0')
     r.run('--threads 0 (all cores)', good, ok, '--threads', '0')
     r.run('--radii 1e30 (absurd)', good, (0, 4), '--method', 'bpa', '--radii', '1e30')
-    r.run('--radii 1e-30 (absurd)', good, (4,), '--radii', '1e-30')
-    r.run('--samples 1000 (the maximum)', f('3.xyz'), (0, 4), '--samples', '1000')
+    r.run('--radii 1e-30 (absurd)', good, (4,), '--sampler', 'bpa', '--radii', '1e-30')
+    r.run('--samples 1000 (the maximum)', f('3.xyz'), (0, 4), '--sampler', 'bpa',
+          '--samples', '1000')
     r.run('--k 100000 (the maximum)', good, ok, '--sampler', 'tsd', '--k', '100000')
     r.run('--min-votes 1000000', good, (4,), '--min-votes', '1000000')
     if r.sanitized:
@@ -304,13 +305,15 @@ def determinism(r):
     nonormals = os.path.join(r.work, 'sphere_nonormals.xyz')
     write_xyz(nonormals, p)
     methods = [
-        ('consensus-bpa', inp, ['--samples', '4']),
+        ('consensus-bpa', inp, ['--sampler', 'bpa', '--samples', '4']),
         ('consensus-tsd', inp, ['--sampler', 'tsd', '--k', '40']),
         ('consensus-both', inp, ['--sampler', 'both', '--samples', '3', '--k', '30']),
         ('consensus-gp3', inp, ['--sampler', 'gp3']),
         ('bpa', inp, ['--method', 'bpa']),
-        ('tiled', inp, ['--method', 'tiled', '--tile-points', '300', '--samples', '3']),
-        ('estimated-normals', nonormals, ['--samples', '3']),
+        ('tiled', inp, ['--method', 'tiled', '--tile-points', '300']),
+        ('tiled-bpa', inp, ['--method', 'tiled', '--tile-points', '300', '--sampler', 'bpa',
+                            '--samples', '3']),
+        ('estimated-normals', nonormals, []),
     ]
     if r.sanitized:  # the allocator mismatch of the GP3 tests (prebuilt PCL, sanitized Eigen)
         r.skip('consensus-gp3: prebuilt PCL GP3 and sanitized Eigen allocators differ')

@@ -22,7 +22,7 @@ if(NOT XVFB_RUN)
   message(STATUS "SKIPPED: xvfb-run not installed (apt-get install xvfb); usage checked only")
   return()
 endif()
-expect(0 "" "${APP}" "${EXAMPLE}" "${WORK}/m.ply" --samples 3 --color-by score --quiet)
+expect(0 "" "${APP}" "${EXAMPLE}" "${WORK}/m.ply" --sampler bpa --samples 3 --color-by score --quiet)
 expect(3 "does not exist" "${XVFB_RUN}" -a "${RENDER}" "${WORK}/none.ply" "${WORK}/x.png")
 expect(0 "" "${XVFB_RUN}" -a "${RENDER}" "${WORK}/m.ply" "${WORK}/m.ply" "${WORK}/m.png"
        --size 64x48 --view 30,10 --zoom 1.2)

@@ -4,7 +4,7 @@
  */
 #pragma once
 
-#include <pcl_consensus/ball_pivoting_sampler.h>
+#include <pcl_consensus/tangent_delaunay_sampler.h>
 #include <pcl_consensus/consensus_reconstruction.h>
 #include <pcl_consensus/triangle_clash_filter.h>
 
@@ -62,7 +62,7 @@ ConsensusReconstruction<PointNT>::runStages()
   }
   std::vector<SamplerPtr> samplers = samplers_;
   if (samplers.empty())
-    samplers.push_back(std::make_shared<BallPivotingSampler<PointNT>>());
+    samplers.push_back(std::make_shared<TangentDelaunaySampler<PointNT>>());
 
   pcl::StopWatch watch;
   for (const SamplerPtr& sampler : samplers) {
