@@ -56,6 +56,10 @@ public:
    */
   void addSampler(const SamplerPtr& sampler) { samplers_.push_back(sampler); }
   void setSamplers(const std::vector<SamplerPtr>& samplers) { samplers_ = samplers; }
+
+  /** \brief A new sampler of the default kind (TangentDelaunaySampler, its defaults): what
+   * a run with no sampler set uses. */
+  static SamplerPtr makeDefaultSampler();
   const std::vector<SamplerPtr>& getSamplers() const { return samplers_; }
 
   /** \brief The extraction settings (seed mode, pairs, min votes, score, constraints). */

@@ -24,6 +24,13 @@ template <typename PointNT> ConsensusReconstruction<PointNT>::ConsensusReconstru
 }
 
 template <typename PointNT>
+typename ConsensusReconstruction<PointNT>::SamplerPtr
+ConsensusReconstruction<PointNT>::makeDefaultSampler()
+{
+  return std::make_shared<TangentDelaunaySampler<PointNT>>();
+}
+
+template <typename PointNT>
 bool
 ConsensusReconstruction<PointNT>::run()
 {
@@ -62,7 +69,7 @@ ConsensusReconstruction<PointNT>::runStages()
   }
   std::vector<SamplerPtr> samplers = samplers_;
   if (samplers.empty())
-    samplers.push_back(std::make_shared<TangentDelaunaySampler<PointNT>>());
+    samplers.push_back(makeDefaultSampler());
 
   pcl::StopWatch watch;
   for (const SamplerPtr& sampler : samplers) {

@@ -80,7 +80,7 @@ TiledConsensusReconstruction<PointNT>::meshRegion(
   if (!local_given.empty()) {
     // The given meshes vote beside the reconstruction's own samplers.
     if (rec->getSamplers().empty())
-      rec->addSampler(std::make_shared<BallPivotingSampler<PointNT>>());
+      rec->addSampler(CellReconstruction::makeDefaultSampler());
     rec->addSampler(std::make_shared<MeshListSampler<PointNT>>(std::move(local_given)));
   }
   PointCloud unused;
