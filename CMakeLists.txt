@@ -51,6 +51,7 @@ set(PCL_CONSENSUS_SOURCES
     src/tiling/tiling.cpp
     src/tiling/seam_zipper.cpp
     src/tiling/tiled_consensus_reconstruction.cpp
+    src/io/atomic_file.cpp
     src/io/cloud_io.cpp
     src/io/read_pcd.cpp
     src/io/read_ply.cpp

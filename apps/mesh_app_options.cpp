@@ -8,6 +8,11 @@
 
 #include <unistd.h>
 
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+
 #include <sys/stat.h>
 
 namespace pcl_consensus {
@@ -46,6 +51,27 @@ writablePath(const std::string& path, const char* what, std::string& error)
   return true;
 }
 
+/** "500M", "8G", "1.5g", "4096" (bytes; K, M, G, T are powers of 1024) into bytes. */
+bool
+parseByteSize(const std::string& text, std::uint64_t& bytes)
+{
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || !(v > 0.0))
+    return false;
+  double scale = 1.0;
+  const std::string unit(end);
+  if (unit.size() > 1 || (unit.size() == 1 && !std::strchr("kKmMgGtT", unit[0])))
+    return false;
+  if (!unit.empty())
+    scale = std::pow(
+      1024.0, 1 + static_cast<int>(std::strchr("kmgt", std::tolower(unit[0])) - "kmgt"));
+  if (!(v * scale < 1.8e19))
+    return false;
+  bytes = static_cast<std::uint64_t>(v * scale);
+  return bytes > 0;
+}
+
 /** The app's own options; everything else is the library's table. */
 struct AppOption
 {
@@ -78,8 +104,14 @@ const AppOption kAppOptions[] = {
      }
      return true;
    }},
-  {"--progress", false,
-   [](MeshAppOptions& o, const std::string&, std::string&) { return o.progress = true; }},
+  {"--max-memory", true,
+   [](MeshAppOptions& o, const std::string& v, std::string& e) {
+     if (!parseByteSize(v, o.max_memory)) {
+       e = "invalid value '" + v + "' for --max-memory (expected e.g. 500M, 8G)";
+       return false;
+     }
+     return true;
+   }},
   {"--quiet", false,
    [](MeshAppOptions& o, const std::string&, std::string&) { return o.quiet = true; }},
   {"--ascii", false,
@@ -135,6 +167,25 @@ parseMeshAppOptions(int argc, const char* const* argv, MeshAppOptions& o,
       }
       continue;
     }
+    if (arg == "--progress") { // optional value: auto, plain or off (default plain)
+      if (!has_inline && i + 1 < argc
+          && (std::string(argv[i + 1]) == "auto" || std::string(argv[i + 1]) == "plain"
+              || std::string(argv[i + 1]) == "off"))
+        value = argv[++i];
+      if (value.empty() || value == "plain")
+        o.progress = ProgressMode::Plain;
+      else if (value == "auto")
+        o.progress = ProgressMode::Auto;
+      else if (value == "off")
+        o.progress = ProgressMode::Off;
+      else {
+        error
+          = "invalid value '" + value + "' for --progress (expected auto, plain or off)";
+        return false;
+      }
+      o.progress_given = true;
+      continue;
+    }
     const AppOption* own = findAppOption(arg);
     const bool library = !own && findPipelineOption(arg.substr(2)) != nullptr
                          && arg.find('_') == std::string::npos;
@@ -185,7 +236,7 @@ validateMeshAppOptions(const MeshAppOptions& o, std::string& error)
     return false;
   };
   const PipelineOptions& p = o.pipeline;
-  if (o.quiet && o.progress)
+  if (o.quiet && o.progress_given && o.progress != ProgressMode::Off)
     return fail("--quiet and --progress exclude each other");
   if (!validatePipelineOptions(p, !o.from_meshes.empty(), error))
     return false;
@@ -228,14 +279,24 @@ input and output:
                                  PLY face property 'quality' (score: votes / max votes;
                                  quality: radius ratio; cell, --method tiled only: one
                                  hue per cell, grey for the faces stitching added)
-  --progress                     stage, percent and elapsed time on stderr
-  --quiet                        no summary line, no notes
+  --progress [auto|plain|off]    progress on stderr. auto (the default): when stderr is
+                                 a terminal, one line per stage redrawn in place with
+                                 percent, elapsed time and time left; otherwise none.
+                                 plain (also --progress alone): one line per stage and
+                                 per step. off: none
+  --max-memory SIZE              refuse (exit 4) before any work when the estimated peak
+                                 memory exceeds SIZE (500M, 8G; default: the memory
+                                 available, /proc/meminfo MemAvailable)
+  --quiet                        no summary line, no notes, no progress
   --ascii                        ASCII PLY
   --help                         this text
 
 exit codes: 0 ok; 2 bad usage or parameter (including an OUTPUT or --report path that
 cannot be written); 3 unreadable or invalid input (INPUT or a --from-meshes file);
-4 no mesh produced
+4 no mesh produced (or the estimated memory exceeds --max-memory); 130/143
+interrupted by SIGINT/SIGTERM (no OUTPUT written). OUTPUT and --report are written to
+a temporary .NAME.tmp.PID.XXXXXX beside them and renamed over them only when complete:
+a failed or killed run leaves an earlier OUTPUT as it was.
 )";
 }
 

@@ -11,12 +11,21 @@
 #include <pcl_consensus/face_values.h>
 #include <pcl_consensus/pipeline_options.h>
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace pcl_consensus {
 namespace app {
+
+/** How progress is shown on stderr (--progress). */
+enum class ProgressMode
+{
+  Auto,  ///< default: one redrawn line per stage when stderr is a terminal, else nothing
+  Plain, ///< --progress, --progress plain: a line per stage and per step
+  Off    ///< --progress off
+};
 
 /** Everything the command line sets. */
 struct MeshAppOptions
@@ -27,7 +36,9 @@ struct MeshAppOptions
   std::vector<std::string> from_meshes; ///< --from-meshes m1 m2 …
   std::string report;                   ///< --report FILE.json
   std::optional<FaceValue> color_by;    ///< --color-by score|quality|cell
-  bool progress = false;
+  ProgressMode progress = ProgressMode::Auto;
+  bool progress_given = false;  ///< --progress appeared (--quiet then conflicts)
+  std::uint64_t max_memory = 0; ///< --max-memory SIZE in bytes; 0: MemAvailable
   bool quiet = false;
   bool ascii = false;
   bool help = false;

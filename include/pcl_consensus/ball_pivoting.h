@@ -5,6 +5,7 @@
 #pragma once
 
 #include <pcl_consensus/guarded_reconstruction.h>
+#include <pcl_consensus/progress.h>
 #include <pcl_consensus/triangle.h>
 
 #include <pcl/Vertices.h>
@@ -89,6 +90,9 @@ struct BallPivotingOptions
    * after the fronts around it have moved. Default true; costs at most two extra pivots
    * per such edge (rare: ~20 on the bunny). */
   bool retry_topological_failures = true;
+  /** Polled before every 4096 seed candidates and every 4096 pivots; a stop makes
+   * ballPivot() return false with no triangle. Default none. */
+  const RunControl* control = nullptr;
 };
 
 /** \brief Ball pivoting (Bernardini et al. 1999) over a prebuilt index, as a plain
@@ -157,6 +161,10 @@ public:
    */
   void setRadii(const std::vector<double>& radii) { radii_ = radii; }
 
+  /** \brief Stop request polled during the run (BallPivotingOptions::control); default
+   * none. A stopped run returns no triangle after a PCL_ERROR "... cancelled". */
+  void setRunControl(const RunControl::Ptr& control) { control_ = control; }
+
   /** \brief The radii as given. */
   const std::vector<double>& getRadii() const { return radii_; }
 
@@ -208,6 +216,7 @@ private:
 
   std::vector<double> radii_;
   BallPivotingOptions options_;
+  RunControl::Ptr control_;
 };
 
 } // namespace pcl_consensus

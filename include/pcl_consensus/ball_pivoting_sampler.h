@@ -113,6 +113,10 @@ public:
 
   void generateSample(std::size_t i, Triangles& out) const override;
 
+  /** \brief Same, the ball pivoting polling \a control (may be null). */
+  void generateSample(std::size_t i, Triangles& out,
+                      const RunControl* control) const override;
+
   std::string getClassName() const override { return "BallPivotingSampler"; }
 
   /** \brief The radius rule alone: [r_min, r_max] from \a index by the settings above.

@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include <atomic>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -112,6 +113,10 @@ struct MeshWriteOptions
    * (valueToColor()). PLY `red green blue` face properties, OFF per-face RGB, VTK
    * COLOR_SCALARS; OBJ has no face colours. Default false. */
   bool face_colors = false;
+  /** Checked at every 8 MB chunk and before the file replaces \a path: when true, the
+   * write stops, \a path is left as it was and the error is "cancelled ...". Default
+   * none (e.g. a flag a SIGINT handler sets). */
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 /** \brief Writes the mesh (\a cloud's points, \a triangles indexing them) to \a path in

@@ -4,6 +4,7 @@
  */
 #pragma once
 
+#include <pcl_consensus/progress.h>
 #include <pcl_consensus/triangle.h>
 #include <pcl_consensus/triangle_filter.h>
 #include <pcl_consensus/triangle_votes.h>
@@ -109,6 +110,12 @@ public:
   void setFilter(const TriangleFilter::Ptr& filter) { filter_ = filter; }
   TriangleFilter::Ptr getFilter() const { return filter_; }
 
+  /** \brief Polled every 4096 steps of the greedy loop, which also reports
+   * "extraction" progress (candidates ranked past of all candidates); default none. A
+   * stop makes extract() return false, with empty outputs, after a PCL_ERROR. */
+  void setRunControl(const RunControl::Ptr& control) { control_ = control; }
+  const RunControl::Ptr& getRunControl() const { return control_; }
+
   /** \brief Extract the consensus mesh of \a candidates (any order, any rotation; they
    * are canonicalised, de-duplicated by summing votes, and sorted by score).
    * \param[out] triangles the mesh: accepted constraints first, then additions in order
@@ -146,6 +153,7 @@ private:
   QualityFunction quality_;
   Triangles constraints_;
   TriangleFilter::Ptr filter_;
+  RunControl::Ptr control_;
   ExtractionStats stats_;
   Triangles rejected_constraints_;
 };

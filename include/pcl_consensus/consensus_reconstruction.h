@@ -79,6 +79,14 @@ public:
   void setNumberOfThreads(unsigned threads) { threads_ = threads; }
   unsigned getNumberOfThreads() const { return threads_; }
 
+  /** \brief Progress ("sampling": samples per sampler, "extraction": candidates) and
+   * the stop request, polled before every sample, inside BPA samples and every 4096
+   * extraction steps; default none. A stopped run gives no polygon after a PCL_ERROR
+   * "... cancelled". The samplers get it per vote() call, so one sampler object may
+   * serve several reconstructions at once. */
+  void setRunControl(const RunControl::Ptr& control) { control_ = control; }
+  const RunControl::Ptr& getRunControl() const { return control_; }
+
   /** \brief The vote table of the last run. */
   const TriangleVotes& getVotes() const { return votes_; }
 
@@ -127,6 +135,7 @@ private:
   ConsensusExtractor extractor_;
   bool clash_rejection_ = true;
   unsigned threads_ = 0;
+  RunControl::Ptr control_;
   TriangleVotes votes_;
   Triangles triangles_;
   std::vector<float> scores_;

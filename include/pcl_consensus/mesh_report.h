@@ -176,7 +176,8 @@ void writeJson(std::ostream& out, const MeshReport& report, int indent = 2);
 /** \brief writeJson() into a string. */
 std::string toJson(const MeshReport& report, int indent = 2);
 
-/** \brief Writes the JSON report to the file \a path (PCL_ERROR and false on failure). */
+/** \brief Writes the JSON report to the file \a path, atomically (AtomicFile: a
+ * failure leaves an earlier file as it was); PCL_ERROR and false on failure. */
 bool saveJson(const std::string& path, const MeshReport& report);
 
 /** \brief One line for a terminal, e.g.

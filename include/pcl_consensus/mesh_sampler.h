@@ -4,6 +4,7 @@
  */
 #pragma once
 
+#include <pcl_consensus/progress.h>
 #include <pcl_consensus/triangle.h>
 #include <pcl_consensus/triangle_votes.h>
 
@@ -54,13 +55,28 @@ public:
    */
   virtual void generateSample(std::size_t i, Triangles& out) const = 0;
 
+  /** \brief Same, polling \a control (may be null) inside a long sample; a sample cut
+   * short by a stop may be partial (vote() then discards everything). Default: the
+   * plain generateSample(), the stop then waits for the sample to end. */
+  virtual void generateSample(std::size_t i, Triangles& out,
+                              const RunControl* control) const
+  {
+    (void)control;
+    generateSample(i, out);
+  }
+
   /** \brief Class name for messages. */
   virtual std::string getClassName() const = 0;
 
   /** \brief prepare(), then run every sample on \a threads threads (0 = all) and add them
-   * to \a votes. Returns false when prepare() fails.
+   * to \a votes. Returns false when prepare() fails, or when \a control (may be null)
+   * asks to stop: \a votes are then left as they were. Reports "sampling" progress
+   * (samples done of getNumberOfSamples(), detail getClassName()) to \a control after
+   * each sample, polls the stop request before each. Rethrows, after the parallel
+   * region, the first exception a sample threw (std::bad_alloc).
    */
-  bool vote(TriangleVotes& votes, unsigned threads = 0);
+  bool vote(TriangleVotes& votes, unsigned threads = 0,
+            const RunControl* control = nullptr);
 
 protected:
   PointCloudConstPtr input_;

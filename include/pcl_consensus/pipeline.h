@@ -79,13 +79,25 @@ void writeJson(std::ostream& out, const PipelineReport& report, int indent = 2);
 /** \brief writeJson() into a string. */
 std::string toJson(const PipelineReport& report, int indent = 2);
 
+/** \brief writeJson() into the file \a path, atomically (AtomicFile: complete or not at
+ * all, an earlier file kept on failure); false with \a error set (one line). */
+bool saveJson(const std::string& path, const PipelineReport& report, std::string& error);
+
+/** \brief Estimated peak resident memory in bytes of MeshingPipeline::run on \a points
+ * points with \a options: a linear fit, base + bytes per point by method and sampler,
+ * to peaks measured with the app's --report peak_memory_bytes (docs/notes/h-faults.md);
+ * tiled runs add, per thread, the per-point cost of a cell of tile_points. Meant for a
+ * refusal before the work (pcl_consensus_mesh --max-memory), so it errs high. O(1). */
+std::uint64_t estimatePeakMemoryBytes(const PipelineOptions& options, std::size_t points);
+
 /** \brief How a run ended; the values are pcl_consensus_mesh's exit codes. */
 enum class PipelineStatus
 {
   Ok = 0,
   InvalidOptions = 2, ///< validatePipelineOptions() failed
   InvalidInput = 3,   ///< too few finite points, no usable normals, a bad given mesh
-  NoMesh = 4          ///< the method produced no triangle (or ran out of memory)
+  NoMesh = 4,         ///< the method produced no triangle (or ran out of memory)
+  Cancelled = 130     ///< a stop was requested (requestStop()); 128 + SIGINT
 };
 
 /** \brief How much of the report a run computes. */
@@ -148,9 +160,26 @@ public:
   void setReportLevel(ReportLevel level) { report_level_ = level; }
   ReportLevel getReportLevel() const { return report_level_; }
 
-  /** \brief Progress of the stages and, inside tiled runs, of the cells (default none).
-   */
+  /** \brief Progress of the stages (default none). Every stage sends a first event
+   * (done 0) and a last one (done == total), and in between: "sampling" samples done
+   * (with two samplers the second's samples are added to the first's, so the total
+   * grows once), "extraction" candidates ranked past, "cells" cells meshed, "stitching"
+   * face classes stitched, "ball_pivoting" radii. Called from the worker threads too,
+   * serialised, never concurrently. */
   void setProgressCallback(ProgressCallback callback) { progress_ = std::move(callback); }
+
+  /** \brief The stop request of the runs: requestStop() (any thread, async-signal-safe)
+   * makes the running (or next) run() end within about a second with
+   * PipelineStatus::Cancelled, no mesh and error "cancelled"; it stays set until
+   * getRunControl()->reset(). setRunControl() shares one with other objects (its
+   * progress callback is not used: setProgressCallback() is). Default: a control of
+   * the pipeline's own. */
+  void setRunControl(const RunControl::Ptr& control)
+  {
+    control_ = control ? control : std::make_shared<RunControl>();
+  }
+  const RunControl::Ptr& getRunControl() const { return control_; }
+  void requestStop() const noexcept { control_->requestStop(); }
 
   /** \brief Notes for the user, one line each, e.g. "estimating normals (k = 16)"
    * (default none). */
@@ -171,6 +200,7 @@ private:
   PipelineOptions options_;
   ReportLevel report_level_ = ReportLevel::Full;
   ProgressCallback progress_;
+  RunControl::Ptr control_ = std::make_shared<RunControl>();
   NoteCallback note_;
 };
 

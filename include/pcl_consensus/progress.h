@@ -4,8 +4,11 @@
  */
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <functional>
+#include <memory>
+#include <mutex>
 #include <string>
 
 namespace pcl_consensus {
@@ -30,5 +33,86 @@ struct ProgressEvent
 /** \brief Receives progress events. Called from the thread that runs the work (for
  * parallel stages: serialised by the caller of the callback, never concurrently). */
 using ProgressCallback = std::function<void(const ProgressEvent&)>;
+
+/** \brief Progress and cancellation of one run, shared by every stage of it (the
+ * pipeline, the reconstruction classes, the samplers, the extractor, BallPivoting).
+ *
+ * The work polls stopRequested() between units (a sample, a BPA seed batch of 4096
+ * points, 4096 extraction candidates, a cell, a stitch class): a stop takes effect
+ * within one unit, and the interrupted class returns an empty result after a PCL_ERROR
+ * "... cancelled". Both calls are thread-safe: requestStop() and stopRequested() are a
+ * lock-free atomic store and load (requestStop() may be called from a signal handler,
+ * or the handler may set the flag given to setStopFlag()); progress() serialises the
+ * callback with a mutex. Cost: one relaxed atomic load per poll, one locked call per
+ * progress report (a few hundred per run).
+ */
+class RunControl
+{
+public:
+  using Ptr = std::shared_ptr<RunControl>;
+  using ConstPtr = std::shared_ptr<const RunControl>;
+
+  RunControl() : stop_(std::make_shared<std::atomic<bool>>(false)) {}
+
+  /** \brief Ask the run to stop (any thread, async-signal-safe). */
+  void requestStop() const noexcept { stop_->store(true, std::memory_order_relaxed); }
+
+  /** \brief Forget a stop request, for the next run. */
+  void reset() const noexcept { stop_->store(false, std::memory_order_relaxed); }
+
+  /** \brief Also stop when \a *flag is true (e.g. set by a SIGINT handler); the flag must
+   * outlive the runs. Default none. */
+  void setStopFlag(const std::atomic<bool>* flag) { external_ = flag; }
+
+  /** \brief True once a stop was requested (here, through a child, or by the flag). */
+  bool stopRequested() const noexcept
+  {
+    return stop_->load(std::memory_order_relaxed)
+           || (external_ && external_->load(std::memory_order_relaxed));
+  }
+
+  /** \brief Receives the progress() reports; default none. */
+  void setProgressCallback(ProgressCallback callback) { progress_ = std::move(callback); }
+  bool hasProgressCallback() const { return static_cast<bool>(progress_); }
+
+  /** \brief Report \a done of \a total units of \a stage (stage_index 0, stage_count 1:
+   * the pipeline renumbers). Serialised; a no-op without a callback. */
+  void progress(const char* stage, std::size_t done, std::size_t total,
+                const std::string& detail = {}) const
+  {
+    if (!progress_)
+      return;
+    ProgressEvent e;
+    e.stage = stage;
+    e.detail = detail;
+    e.done = total > 0 ? done : 1; // an empty stage is done at once
+    e.total = total > 0 ? total : 1;
+    std::lock_guard<std::mutex> lock(mutex_);
+    progress_(e);
+  }
+
+  /** \brief A control that shares this one's stop request (both ways) but reports no
+   * progress: for nested runs (the cells of a tiled run, the pipeline's stages). */
+  Ptr child() const
+  {
+    Ptr c = std::make_shared<RunControl>();
+    c->stop_ = stop_;
+    c->external_ = external_;
+    return c;
+  }
+
+private:
+  std::shared_ptr<std::atomic<bool>> stop_;
+  const std::atomic<bool>* external_ = nullptr;
+  ProgressCallback progress_;
+  mutable std::mutex mutex_;
+};
+
+/** \brief True when \a control (may be null) asks to stop. */
+inline bool
+stopRequested(const RunControl* control) noexcept
+{
+  return control && control->stopRequested();
+}
 
 } // namespace pcl_consensus

@@ -128,6 +128,13 @@ public:
     progress_ = std::move(f);
   }
 
+  /** \brief Progress ("cells": cells done, "stitching": face classes done) and the stop
+   * request, shared (without progress) by every cell and stitch reconstruction; polled
+   * before every cell, class and repair pass and inside them. Default none. A stopped
+   * run gives no polygon after a PCL_ERROR "... cancelled". */
+  void setRunControl(const RunControl::Ptr& control) { control_ = control; }
+  const RunControl::Ptr& getRunControl() const { return control_; }
+
 protected:
   std::string getClassName() const override { return "TiledConsensusReconstruction"; }
 
@@ -174,6 +181,12 @@ private:
   bool checkParameters() const;
   /** \brief The stages of a run, in order; each reads and extends \a w. */
   bool run();
+  /** \brief True, after a PCL_ERROR and with the results cleared, once a stop was
+   * requested. */
+  bool cancelled();
+  /** \brief run() with any exception (std::bad_alloc) turned into a PCL_ERROR and
+   * false, the results cleared: nothing escapes reconstruct(). */
+  bool runGuarded();
   void prepare(Work& w);
   void meshCells(Work& w);
   void dropBands(Work& w);
@@ -259,6 +272,7 @@ private:
   Factory stitch_factory_;
   unsigned threads_ = 0;
   std::function<void(std::size_t, std::size_t)> progress_;
+  RunControl::Ptr control_;
 
   std::vector<TileCell> cells_;
   std::vector<TileFace> faces_;

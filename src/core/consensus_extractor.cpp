@@ -2,9 +2,9 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "rank_bitmap.h"
 #include <pcl_consensus/consensus_extractor.h>
 #include <pcl_consensus/manifold_builder.h>
-#include "rank_bitmap.h"
 
 #include <pcl/console/print.h>
 
@@ -132,10 +132,12 @@ public:
     stats_.constraints_rejected = rejected.size();
   }
 
-  /** The greedy loop of §4.4–§4.6. */
-  void extract()
+  /** The greedy loop of §4.4–§4.6. False when stopped by the run control. */
+  bool extract()
   {
     const std::size_t n = tris_.size();
+    const RunControl* control = cfg_.getRunControl().get();
+    std::size_t steps = 0;
     // Initial states. Empty M: every candidate is addable in islands mode and none in
     // grow mode (no edge to share), no classification needed. After constraints: all
     // dirty.
@@ -157,6 +159,12 @@ public:
       }
       if (top == n)
         break;
+      // Progress and the stop request: a relaxed load every 4096 steps (~1 ms).
+      if (control && (++steps & 4095u) == 0) {
+        if (control->stopRequested())
+          return false;
+        control->progress("extraction", top, n);
+      }
       std::size_t choice = RankBitmap::npos;
       bool is_seed = false;
       if (state_[top] == kAddable)
@@ -189,9 +197,12 @@ public:
         update(i);
       stats_.skipped += live(i);
     }
+    return true;
   }
 
   const std::vector<std::uint32_t>& order() const { return order_; }
+
+  std::size_t size() const { return tris_.size(); }
 
   const ManifoldBuilder& builder() const { return builder_; }
 
@@ -521,7 +532,15 @@ ConsensusExtractor::extract(const std::vector<VotedTriangle>& input, Triangles& 
     PCL_WARN("[pcl_consensus::ConsensusExtractor::extract] %zu of %zu constraint "
              "triangles were degenerate or incompatible and were skipped.\n",
              rejected.size(), constraints_.size());
-  run.extract();
+  if (control_)
+    control_->progress("extraction", 0, run.size());
+  if (!run.extract()) {
+    PCL_ERROR("[pcl_consensus::ConsensusExtractor::extract] cancelled.\n");
+    stats_ = ExtractionStats{};
+    return false;
+  }
+  if (control_)
+    control_->progress("extraction", run.size(), run.size());
 
   // Output: constraints first (their candidate's score, 0 if none), then additions.
   triangles = run.builder().getTriangles();

@@ -2,6 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include <pcl_consensus/atomic_file.h>
 #include <pcl_consensus/cloud_io.h>
 
 #include "readers.h"
@@ -175,23 +176,19 @@ appendBinary(std::string& buf, const T& v)
   buf.append(bytes, sizeof(T));
 }
 
-/** Writes \a buf to the file in chunks, flushing every ~8 MB so memory stays bounded. */
+/** Writes \a buf to an AtomicFile in chunks, flushing every ~8 MB so memory stays
+ * bounded; the target appears only at close(), complete. */
 class ChunkedFile
 {
 public:
-  explicit ChunkedFile(const std::string& path) : out_(std::fopen(path.c_str(), "wb"))
+  ChunkedFile(const std::string& path, const std::atomic<bool>* cancel) :
+    file_(path), cancel_(cancel)
   {
     buf_.reserve(kChunk + 4096);
   }
-  ~ChunkedFile()
-  {
-    if (out_)
-      std::fclose(out_);
-  }
-  ChunkedFile(const ChunkedFile&) = delete;
-  ChunkedFile& operator=(const ChunkedFile&) = delete;
 
-  bool isOpen() const { return out_ != nullptr; }
+  bool isOpen() const { return file_.isOpen(); }
+  const std::string& error() const { return file_.error(); }
   std::string& buffer() { return buf_; }
   void maybeFlush()
   {
@@ -200,26 +197,23 @@ public:
   }
   void flush()
   {
-    if (!buf_.empty() && out_
-        && std::fwrite(buf_.data(), 1, buf_.size(), out_) != buf_.size())
-      failed_ = true;
+    if (cancel_ && cancel_->load())
+      file_.discard(); // commit() then fails, the target untouched
+    if (!buf_.empty())
+      file_.write(buf_.data(), buf_.size());
     buf_.clear();
   }
   bool close()
   {
     flush();
-    if (!out_)
-      return false;
-    const bool ok = std::fclose(out_) == 0 && !failed_;
-    out_ = nullptr;
-    return ok;
+    return file_.commit(cancel_);
   }
 
 private:
   static constexpr std::size_t kChunk = 8u << 20;
-  std::FILE* out_;
+  AtomicFile file_;
+  const std::atomic<bool>* cancel_;
   std::string buf_;
-  bool failed_ = false;
 };
 
 void
@@ -518,9 +512,9 @@ writeMesh(const std::string& path, const pcl::PointCloud<pcl::PointNormal>& clou
       return false;
     }
   try {
-    ChunkedFile file(path);
+    ChunkedFile file(path, options.cancel);
     if (!file.isOpen()) {
-      error = "cannot create " + path + ": " + std::strerror(errno);
+      error = file.error();
       return false;
     }
     switch (format) {
@@ -538,7 +532,8 @@ writeMesh(const std::string& path, const pcl::PointCloud<pcl::PointNormal>& clou
         break;
     }
     if (!file.close()) {
-      error = "cannot write " + path + " (disk full?)";
+      error = options.cancel && options.cancel->load() ? "cancelled writing " + path
+                                                       : file.error();
       return false;
     }
   } catch (const std::exception& e) {

@@ -18,10 +18,12 @@
 
 #include <pcl/common/time.h>
 
+#include <algorithm>
 #include <cstdarg>
 #include <cstdio>
 #include <exception>
 #include <new>
+#include <thread>
 
 namespace pcl_consensus {
 
@@ -86,8 +88,13 @@ class MeshingPipeline::Run
 {
 public:
   Run(const MeshingPipeline& p, const PipelineInput& in, PipelineResult& r) :
-    p_(p), o_(p.options_), in_(in), r_(r), stage_count_(p.stageCount(in))
-  {}
+    p_(p), o_(p.options_), in_(in), r_(r), stage_count_(p.stageCount(in)),
+    nested_(p.control_->child())
+  {
+    // The classes' own stages ("sampling", "extraction", "cells", ...) become stages
+    // of the run; their events arrive serialised (RunControl::progress).
+    nested_->setProgressCallback([this](const ProgressEvent& e) { substage(e); });
+  }
 
   void execute()
   {
@@ -102,12 +109,14 @@ public:
     mesh();
     if (p_.report_level_ != ReportLevel::None)
       report();
+    checkStop(); // a stop during the report still gives no mesh
   }
 
 private:
   // ------------------------------------------------------------ bookkeeping
   void begin(const char* name, const std::string& detail = {})
   {
+    checkStop();
     name_ = name;
     detail_ = detail;
     watch_.reset();
@@ -117,11 +126,45 @@ private:
   {
     if (timed)
       r_.report.mesh.stage_seconds.emplace_back(name_, watch_.getTimeSeconds());
-    emit(1, 1);
+    if (last_done_ != last_total_) // a class's stage has sent its last event itself
+      emit(last_total_, last_total_);
     ++stage_index_;
   }
-  void emit(std::size_t done, std::size_t total) const
+  /** A stop request ends the run here (a relaxed atomic load). */
+  void checkStop() const
   {
+    if (p_.control_->stopRequested())
+      fail(PipelineStatus::Cancelled, "cancelled");
+  }
+  /** An event of a class's stage: a new name closes the open stage (the class times its
+   * stages itself) and opens the next; with two samplers, the second's samples count on
+   * from the first's, so that done never goes back within a stage. */
+  void substage(const ProgressEvent& e)
+  {
+    if (e.stage != name_) {
+      if (open_)
+        end(false);
+      name_ = e.stage;
+      detail_ = e.detail;
+      offset_ = 0;
+      open_ = true;
+    } else if (e.detail != detail_) {
+      detail_ = e.detail;
+      offset_ = last_total_;
+    }
+    emit(offset_ + e.done, offset_ + e.total);
+  }
+  /** Closes the last stage a class opened. */
+  void endSubstages()
+  {
+    if (open_)
+      end(false);
+    open_ = false;
+  }
+  void emit(std::size_t done, std::size_t total)
+  {
+    last_done_ = done;
+    last_total_ = total;
     if (!p_.progress_)
       return;
     ProgressEvent e;
@@ -289,6 +332,7 @@ private:
       meshTiled();
     else
       meshConsensus();
+    checkStop();
     if (r_.triangles.empty())
       fail(PipelineStatus::NoMesh, "no mesh produced from " + in_.name + " ("
                                      + std::to_string(r_.cloud->size()) + " points, "
@@ -311,6 +355,7 @@ private:
     }
     begin("ball_pivoting", std::to_string(radii.size()) + " radii");
     BallPivoting<pcl::PointNormal> bpa;
+    bpa.setRunControl(p_.control_->child());
     bpa.setInputCloud(r_.cloud);
     bpa.setRadii(radii);
     if (!bpa.reconstructTriangles(r_.triangles))
@@ -334,19 +379,17 @@ private:
       return cell;
     });
     tiled.setNumberOfThreads(o_.threads);
-    tiled.setProgressCallback(
-      [this](std::size_t done, std::size_t total) { emit(done, total); });
+    tiled.setRunControl(nested_);
     tiled.setInputCloud(r_.cloud);
-    begin("tiled", std::string("sampler ") + toString(o_.sampler));
+    checkStop();
     Cloud points;
     std::vector<pcl::Vertices> polygons;
     tiled.reconstruct(points, polygons);
+    endSubstages();
     r_.triangles = tiled.getTriangles();
     r_.scores = tiled.getFaceScores();
     r_.origins = tiled.getTriangleOrigins();
     r_.report.run.cells = tiled.getCells().size();
-    // The class's own stages ("cells", "stitching", ...) replace "tiled" in the report.
-    end(false);
     for (const auto& s : tiled.getStageSeconds())
       r_.report.mesh.stage_seconds.push_back(s);
     note("tiled: %zu cells, %zu faces stitched", tiled.getCells().size(),
@@ -367,18 +410,17 @@ private:
       configureConsensus(o_, cr);
     }
     configureExtraction(o_, cr);
+    cr.setRunControl(nested_);
     cr.setInputCloud(r_.cloud);
-    begin("consensus", given ? std::to_string(in_.meshes.size()) + " meshes"
-                             : std::string("sampler ") + toString(o_.sampler));
+    checkStop();
     Cloud points;
     std::vector<pcl::Vertices> polygons;
     cr.reconstruct(points, polygons);
+    endSubstages();
     r_.triangles = cr.getTriangles();
     r_.scores = cr.getFaceScores();
     r_.report.mesh.candidates = cr.getVotes().size();
     r_.report.mesh.samples = cr.getVotes().getNumberOfSamples();
-    // The class's own stages ("sampling", "extraction") replace "consensus".
-    end(false);
     for (const auto& s : cr.getStageSeconds())
       r_.report.mesh.stage_seconds.push_back(s);
   }
@@ -416,7 +458,47 @@ private:
   std::size_t stage_index_ = 0;
   std::string name_, detail_;
   pcl::StopWatch watch_;
+  RunControl::Ptr nested_;     ///< shares the pipeline's stop request, reports here
+  bool open_ = false;          ///< a class's stage is open (substage())
+  std::size_t offset_ = 0;     ///< substage(): done of the earlier samplers
+  std::size_t last_done_ = 0;  ///< the last event's done
+  std::size_t last_total_ = 0; ///< the last event's total
 };
+
+std::uint64_t
+estimatePeakMemoryBytes(const PipelineOptions& o, std::size_t points)
+{
+  // Fits of peak RSS (bytes) = base + per_point · n, measured on subsets of the 362k
+  // scans (35k, 90k, 180k points, 2 threads) and rounded up by ~25% for other data.
+  // The per-point cost is the vote table and the extraction's ranked candidates
+  // (≈ 20 candidates per point per sampler at ~50 bytes), the search index and the
+  // cloud; the base is the process and PCL.
+  constexpr double kBase = 60e6;
+  double per_point = 0.0;
+  switch (o.sampler) {
+    case SamplerKind::TangentDelaunay:
+      per_point = 1600.0;
+      break;
+    case SamplerKind::Both:
+      per_point = 3200.0;
+      break;
+    default: // BPA sweep, greedy projection
+      per_point = 1600.0;
+      break;
+  }
+  const double n = static_cast<double>(points);
+  if (o.method == MeshingMethod::Bpa)
+    return static_cast<std::uint64_t>(kBase + 400.0 * n);
+  if (o.method == MeshingMethod::Tiled) {
+    const double cell = static_cast<double>(o.tile_points ? *o.tile_points : 50000);
+    const double threads = static_cast<double>(
+      o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency()));
+    // Whole-cloud arrays of the tiled class, plus one cell's consensus per thread.
+    return static_cast<std::uint64_t>(kBase + 600.0 * n
+                                      + threads * per_point * std::min(cell, n));
+  }
+  return static_cast<std::uint64_t>(kBase + per_point * n);
+}
 
 std::size_t
 MeshingPipeline::stageCount(const PipelineInput& input) const
@@ -426,6 +508,8 @@ MeshingPipeline::stageCount(const PipelineInput& input) const
   n += given ? 1 : 0;
   n += options_.denoise == DenoiseMode::Mls ? 1 : 0;
   n += options_.method == MeshingMethod::Bpa && options_.radii.empty() ? 1 : 0; // radii
+  // consensus: sampling, extraction; tiled: cells, stitching; bpa: ball_pivoting.
+  n += options_.method == MeshingMethod::Bpa ? 0 : 1;
   n += report_level_ != ReportLevel::None ? 1 : 0;
   return n;
 }

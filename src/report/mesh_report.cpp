@@ -2,6 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include <pcl_consensus/atomic_file.h>
 #include <pcl_consensus/mesh_report.h>
 #include <pcl_consensus/triangle_clash_filter.h>
 
@@ -579,11 +580,9 @@ toJson(const MeshReport& report, int indent)
 bool
 saveJson(const std::string& path, const MeshReport& report)
 {
-  std::ofstream f(path);
-  if (f)
-    writeJson(f, report);
-  if (!f) {
-    PCL_ERROR("[pcl_consensus::saveJson] cannot write %s.\n", path.c_str());
+  std::string error;
+  if (!writeFileAtomically(path, toJson(report), error)) {
+    PCL_ERROR("[pcl_consensus::saveJson] %s.\n", error.c_str());
     return false;
   }
   return true;

@@ -4,6 +4,7 @@
  *
  * The pipeline's report as JSON: the mesh report's members, then the "run" section.
  */
+#include <pcl_consensus/atomic_file.h>
 #include <pcl_consensus/pipeline.h>
 
 #include "json_writer.h"
@@ -55,6 +56,12 @@ toJson(const PipelineReport& report, int indent)
   std::ostringstream s;
   writeJson(s, report, indent);
   return s.str();
+}
+
+bool
+saveJson(const std::string& path, const PipelineReport& report, std::string& error)
+{
+  return writeFileAtomically(path, toJson(report), error);
 }
 
 } // namespace pcl_consensus

@@ -40,6 +40,11 @@ struct FrontEdge
 // for the end-of-radius retry sweep.
 constexpr std::uint32_t kMaxDeferrals = 3;
 
+/** Thrown out of the pivot loops by a stop request; ballPivot() catches it. */
+struct Stopped
+{
+};
+
 /** A point the pivoting ball touches, at rotation angle theta from its start. */
 struct Hit
 {
@@ -85,8 +90,9 @@ class Pivoter
 public:
   Pivoter(const BallPivotingIndex& index, const BallPivotingOptions& options) :
     idx_(index), cos_max_(std::cos(options.max_normal_angle)),
-    retry_(options.retry_topological_failures), corner_head_(index.size(), kNone),
-    border_count_(index.size(), 0), used_(index.size(), 0)
+    retry_(options.retry_topological_failures), control_(options.control),
+    corner_head_(index.size(), kNone), border_count_(index.size(), 0),
+    used_(index.size(), 0)
   {}
 
   void run(const std::vector<double>& radii)
@@ -100,7 +106,9 @@ public:
       head_ = 0;
       expandFront();
       for (std::uint32_t v = 0; v < idx_.size(); ++v)
-        if (!used_[v] && trySeed(v))
+        if ((v & 4095u) == 0 && stopRequested(control_))
+          throw Stopped();
+        else if (!used_[v] && trySeed(v))
           expandFront();
       // Edges that failed only because a join would have broken the manifold get another
       // chance now that the fronts around them have moved (bounded: two sweeps).
@@ -391,6 +399,8 @@ private:
   void expandFront()
   {
     while (head_ < queue_.size()) {
+      if ((head_ & 4095u) == 0 && stopRequested(control_))
+        throw Stopped();
       const FrontEdge e = queue_[head_++];
       bool same_dir = false;
       if (edgeFaces(e.a, e.b, same_dir) != 1)
@@ -511,7 +521,8 @@ private:
   const double cos_max_;
   const bool retry_;
   double r_ = 0.0;
-  bool sweeping_ = false; ///< last retry sweep: failures become border edges
+  bool sweeping_ = false;     ///< last retry sweep: failures become border edges
+  const RunControl* control_; ///< polled every 4096 seeds and pivots (may be null)
 
   // Per vertex: first incident corner (3·triangle + slot), border-edge count, in-mesh
   // flag.

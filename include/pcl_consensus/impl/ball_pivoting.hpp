@@ -120,8 +120,13 @@ BallPivoting<PointNT>::reconstructTriangles(Triangles& triangles)
     PCL_WARN("[pcl_consensus::%s::reconstructTriangles] %zu points without a finite "
              "position and normal were left out.\n",
              getClassName().c_str(), skipped);
-  const bool ok = ballPivot(index, radii, options_, triangles);
-  if (!ok)
+  BallPivotingOptions options = options_;
+  options.control = control_.get();
+  const bool ok = ballPivot(index, radii, options, triangles);
+  if (!ok && stopRequested(control_.get()))
+    PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] cancelled.\n",
+              getClassName().c_str());
+  else if (!ok)
     PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] Out of memory.\n",
               getClassName().c_str());
   this->deinitCompute();

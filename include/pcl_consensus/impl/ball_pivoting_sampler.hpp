@@ -164,4 +164,17 @@ BallPivotingSampler<PointNT>::generateSample(std::size_t i, Triangles& out) cons
   ballPivot(index_, std::vector<double>{radii_[i]}, options_, out);
 }
 
+template <typename PointNT>
+void
+BallPivotingSampler<PointNT>::generateSample(std::size_t i, Triangles& out,
+                                             const RunControl* control) const
+{
+  out.clear();
+  if (i >= radii_.size())
+    return;
+  BallPivotingOptions options = options_;
+  options.control = control;
+  ballPivot(index_, std::vector<double>{radii_[i]}, options, out);
+}
+
 } // namespace pcl_consensus

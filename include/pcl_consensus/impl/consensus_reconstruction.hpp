@@ -73,7 +73,13 @@ ConsensusReconstruction<PointNT>::runStages()
     }
     sampler->setInputCloud(input_);
     sampler->setIndices(indices_);
-    if (!sampler->vote(votes_, threads_)) {
+    if (!sampler->vote(votes_, threads_, control_.get())) {
+      votes_.clear();
+      if (stopRequested(control_.get())) {
+        PCL_ERROR("[pcl_consensus::%s::reconstruct] cancelled.\n",
+                  getClassName().c_str());
+        return false;
+      }
       PCL_ERROR("[pcl_consensus::%s::reconstruct] sampler %s failed; no mesh.\n",
                 getClassName().c_str(), sampler->getClassName().c_str());
       votes_.clear();
@@ -98,7 +104,9 @@ ConsensusReconstruction<PointNT>::runStages()
   }
   extractor_.setFilter(clash_rejection_ ? std::make_shared<TriangleClashFilter>(*input_)
                                         : TriangleFilter::Ptr());
+  extractor_.setRunControl(control_);
   const bool ok = extractor_.extract(candidates, triangles_, scores_);
+  extractor_.setRunControl(RunControl::Ptr());
   extractor_.setFilter(TriangleFilter::Ptr());
   stage_seconds_.emplace_back("extraction", watch.getTimeSeconds());
   return ok;

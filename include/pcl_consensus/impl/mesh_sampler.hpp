@@ -9,29 +9,59 @@
 
 #include <omp.h>
 
+#include <exception>
+
 namespace pcl_consensus {
 
 template <typename PointT>
 bool
-MeshSampler<PointT>::vote(TriangleVotes& votes, unsigned threads)
+MeshSampler<PointT>::vote(TriangleVotes& votes, unsigned threads,
+                          const RunControl* control)
 {
-  if (!prepare())
+  if (stopRequested(control) || !prepare())
     return false;
   const std::size_t n = getNumberOfSamples();
   const int nthreads = threadCount(threads, n);
+  const std::string name = control ? getClassName() : std::string();
+  if (control)
+    control->progress("sampling", 0, n, name);
   // One table per thread; merged below in thread order. The candidate order depends only
   // on counts and keys, so the result is the same for any thread count.
   std::vector<TriangleVotes> local(static_cast<std::size_t>(nthreads));
+  std::size_t done = 0;
+  std::exception_ptr error;
 #pragma omp parallel num_threads(nthreads)
   {
     Triangles sample;
     TriangleVotes& mine = local[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(dynamic, 1)
     for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i) {
-      generateSample(static_cast<std::size_t>(i), sample);
-      mine.addSample(sample);
+      // An exception must not leave an OpenMP region (std::terminate): keep the first,
+      // skip the rest, rethrow below.
+      bool skip = stopRequested(control);
+#pragma omp critical(pcl_consensus_vote_error)
+      skip = skip || error;
+      if (skip)
+        continue;
+      try {
+        generateSample(static_cast<std::size_t>(i), sample, control);
+        mine.addSample(sample);
+      } catch (...) {
+#pragma omp critical(pcl_consensus_vote_error)
+        if (!error)
+          error = std::current_exception();
+      }
+      if (control) {
+        // Serialised so that the reported counts rise monotonically.
+#pragma omp critical(pcl_consensus_vote_progress)
+        control->progress("sampling", ++done, n, name);
+      }
     }
   }
+  if (error)
+    std::rethrow_exception(error);
+  if (stopRequested(control))
+    return false;
   for (const TriangleVotes& t : local)
     votes.merge(t);
   return true;

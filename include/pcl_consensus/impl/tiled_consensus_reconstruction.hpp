@@ -18,6 +18,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <unordered_map>
 
@@ -409,9 +410,13 @@ TiledConsensusReconstruction<PointNT>::run()
   prepare(w);
   meshCells(w);
   timed("cells");
+  if (cancelled())
+    return false;
   dropBands(w);
   stitchBands(w);
   timed("stitching");
+  if (cancelled())
+    return false;
   repairStitches(w);
   assemble(w);
   if (zip_seams_) {
@@ -419,10 +424,37 @@ TiledConsensusReconstruction<PointNT>::run()
     zipCracks(w);
   }
   timed(zip_seams_ ? "zipping" : "repair");
+  if (cancelled())
+    return false;
   for (TileCell& c : cells_) {
     c.points.clear();
     c.points.shrink_to_fit();
   }
+  return true;
+}
+
+template <typename PointNT>
+bool
+TiledConsensusReconstruction<PointNT>::runGuarded()
+{
+  try {
+    return run();
+  } catch (const std::exception& e) {
+    PCL_ERROR("[pcl_consensus::%s::reconstruct] %s; no mesh.\n", getClassName().c_str(),
+              e.what());
+  }
+  clearResults();
+  return false;
+}
+
+template <typename PointNT>
+bool
+TiledConsensusReconstruction<PointNT>::cancelled()
+{
+  if (!stopRequested(control_.get()))
+    return false;
+  PCL_ERROR("[pcl_consensus::%s::reconstruct] cancelled.\n", getClassName().c_str());
+  clearResults();
   return true;
 }
 
@@ -434,6 +466,17 @@ TiledConsensusReconstruction<PointNT>::prepare(Work& w)
   w.cell_factory = cell_factory_ ? cell_factory_
                                  : [] { return std::make_shared<CellReconstruction>(); };
   w.stitch_factory = stitch_factory_ ? stitch_factory_ : w.cell_factory;
+  if (control_) {
+    // Every nested reconstruction stops with this run; only this class reports progress.
+    const RunControl::Ptr nested = control_->child();
+    for (Factory* f : {&w.cell_factory, &w.stitch_factory})
+      *f = [inner = *f, nested] {
+        typename CellReconstruction::Ptr r = inner();
+        if (r)
+          r->setRunControl(nested);
+        return r;
+      };
+  }
   // Clamped to 4 per core: an absurd request would make OpenMP start that many threads
   // (or, cast to int, ask for a negative team). Results do not depend on it.
   w.threads = threadCount(threads_, std::numeric_limits<std::size_t>::max());
@@ -464,16 +507,35 @@ TiledConsensusReconstruction<PointNT>::meshCells(Work& w)
                    });
   w.cell_tris.assign(nc, {});
   w.cell_scores.assign(nc, {});
-  std::atomic<std::size_t> done{0};
+  std::size_t done = 0;
   const Factory single = withThreads(w.cell_factory, 1);
+  if (control_)
+    control_->progress("cells", 0, nc);
+  std::exception_ptr error;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(w.threads)
   for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(nc); ++k) {
+    if (stopRequested(control_.get()))
+      continue;
     const std::uint32_t c = by_size[k];
-    meshRegion(single, cells_[c].points, {}, {}, w.cell_tris[c], w.cell_scores[c]);
-    const std::size_t d = ++done;
-    if (progress_)
-      progress_(d, nc);
+    // No exception may leave the OpenMP region (std::terminate): keep the first.
+    try {
+      meshRegion(single, cells_[c].points, {}, {}, w.cell_tris[c], w.cell_scores[c]);
+    } catch (...) {
+#pragma omp critical(pcl_consensus_tiled_error)
+      if (!error)
+        error = std::current_exception();
+    }
+#pragma omp critical(pcl_consensus_tiled_progress)
+    {
+      ++done; // serialised: the reported counts rise monotonically
+      if (progress_)
+        progress_(done, nc);
+      if (control_)
+        control_->progress("cells", done, nc);
+    }
   }
+  if (error)
+    std::rethrow_exception(error);
 }
 
 /** Stage 2: band widths, then every triangle with a vertex in a band B (half width
@@ -530,7 +592,14 @@ TiledConsensusReconstruction<PointNT>::stitchBands(Work& w)
   w.band_tris.assign(faces_.size(), {});
   w.band_scores.assign(faces_.size(), {});
   w.stamps.assign(static_cast<std::size_t>(w.threads), {});
-  for (const std::vector<std::uint32_t>& cls : colourTileFaces(faces_)) {
+  const std::vector<std::vector<std::uint32_t>> classes = colourTileFaces(faces_);
+  if (control_)
+    control_->progress("stitching", 0, classes.size());
+  std::size_t classes_done = 0;
+  std::exception_ptr error;
+  for (const std::vector<std::uint32_t>& cls : classes) {
+    if (stopRequested(control_.get()))
+      return;
     // Few faces in a class: the threads go to the samplers inside each stitch instead.
     const bool wide = cls.size() >= 2 && w.threads > 1;
     const Factory factory = withThreads(w.stitch_factory, wide ? 1u : threads_);
@@ -541,9 +610,19 @@ TiledConsensusReconstruction<PointNT>::stitchBands(Work& w)
       if (stamp.empty())
         stamp.assign(input_->size(), 0);
       const std::uint32_t fi = cls[k];
-      stitchFace(factory, fi, w.chunks, w.dropped, w.positions, stamp, w.band_tris[fi],
-                 w.band_scores[fi]);
+      try { // no exception may leave the OpenMP region: keep the first
+        stitchFace(factory, fi, w.chunks, w.dropped, w.positions, stamp, w.band_tris[fi],
+                   w.band_scores[fi]);
+      } catch (...) {
+#pragma omp critical(pcl_consensus_tiled_error)
+        if (!error)
+          error = std::current_exception();
+      }
     }
+    if (error)
+      std::rethrow_exception(error);
+    if (control_)
+      control_->progress("stitching", ++classes_done, classes.size());
     for (const std::uint32_t fi : cls) {
       const TileFace& f = faces_[fi];
       w.chunks.push_back(
@@ -566,6 +645,8 @@ TiledConsensusReconstruction<PointNT>::repairStitches(Work& w)
     w.stamps[0].assign(input_->size(), 0);
   const Factory threaded = withThreads(w.stitch_factory, threads_);
   for (int pass = 0; pass < kRepairPasses && !faces_.empty(); ++pass) {
+    if (stopRequested(control_.get()))
+      return;
     const std::uint32_t mark = static_cast<std::uint32_t>(faces_.size() + 1 + pass);
     if (!repairCracks(threaded, w.positions, w.valid, w.settled, mark, w.chunks,
                       w.stamps[0], w.repair_tris[pass], w.repair_scores[pass]))
@@ -660,7 +741,7 @@ void
 TiledConsensusReconstruction<PointNT>::performReconstruction(pcl::PolygonMesh& output)
 {
   output.polygons.clear();
-  if (run())
+  if (runGuarded())
     trianglesToPolygons(triangles_, output.polygons);
 }
 
@@ -671,7 +752,7 @@ TiledConsensusReconstruction<PointNT>::performReconstruction(
 {
   points = *input_;
   polygons.clear();
-  if (run())
+  if (runGuarded())
     trianglesToPolygons(triangles_, polygons);
 }
 

@@ -1,0 +1,240 @@
+#!/usr/bin/env python3
+"""pcl_consensus_mesh under faults of the run (issue 17) and its progress display (18).
+
+usage: faults_app.py --app APP --cloud CLOUD [--work DIR] [--big BIG.ply]
+
+Cases (each prints one line; any failure exits 1):
+  tty          under a pseudo-terminal the default shows progress redrawn in place
+               (\\r, an ETA-capable line per stage), every line is the app's;
+  notty        with stderr a pipe the default prints nothing but notes; --progress
+               plain prints whole lines, never \\r;
+  fsize        under RLIMIT_FSIZE (SIGXFSZ ignored) the run exits 2 with one line and
+               an earlier OUTPUT stays byte-identical, no temporary left;
+  sigkill      SIGKILL while the temporary is being written: OUTPUT is the earlier file,
+               the temporary (.NAME.tmp.PID.XXXXXX) is all that is left behind;
+  sigint       SIGINT (and SIGTERM) during the sampling stage: exit 130 (143), one
+               line, no OUTPUT, no temporary;
+  memory       --max-memory 1M: exit 4 before the work, one line with the estimate and
+               a --method tiled suggestion.
+With --big (e.g. the 362k scans), prints the stop-to-exit latency of SIGINT per method
+as a figure (not asserted).
+"""
+import argparse
+import glob
+import os
+import pty
+import select
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+APP_NAME = 'pcl_consensus_mesh: '
+failures = []
+
+
+def fail(case, msg):
+    failures.append(case)
+    print('FAIL %-8s %s' % (case, msg))
+
+
+def ok(case, msg=''):
+    print('ok   %-8s %s' % (case, msg))
+
+
+def run(args, **kw):
+    p = subprocess.run(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=600,
+                       **kw)
+    return p.returncode, p.stderr.decode(errors='replace')
+
+
+def temporaries(path):
+    d, name = os.path.split(path)
+    return glob.glob(os.path.join(d or '.', '.%s.tmp.*' % name))
+
+
+def under_pty(args):
+    """Runs args with stderr (and stdin/stdout) on a pseudo-terminal; returns (rc, bytes)."""
+    pid, fd = pty.fork()
+    if pid == 0:
+        os.execv(args[0], args)
+    out = b''
+    while True:
+        try:
+            r, _, _ = select.select([fd], [], [], 600)
+            chunk = os.read(fd, 65536) if r else b''
+        except OSError:
+            chunk = b''
+        if not chunk:
+            break
+        out += chunk
+    _, status = os.waitpid(pid, 0)
+    return os.waitstatus_to_exitcode(status), out.decode(errors='replace')
+
+
+def case_tty(a):
+    out = os.path.join(a.work, 'tty.ply')
+    rc, text = under_pty([a.app, a.cloud, out, '--threads', '2'])
+    if rc != 0:
+        return fail('tty', 'exit %d: %s' % (rc, text[-300:]))
+    if '\r' not in text or '%' not in text:
+        return fail('tty', 'no redrawn progress: %r' % text[:300])
+    # Every piece between \r / \n is the app's (the summary goes to stdout, also the pty).
+    pieces = [p for p in text.replace('\r\n', '\n').replace('\r', '\n').split('\n') if p]
+    stray = [p for p in pieces if not p.startswith(APP_NAME) and not p.startswith('points ')]
+    if stray:
+        return fail('tty', 'lines not from the app: %r' % stray[:3])
+    stages = {p.split(']')[1].split()[0] for p in pieces if p.startswith(APP_NAME + '[')
+              and '/' in p.split(']')[0]}
+    if not {'read', 'sampling', 'extraction', 'write'} <= stages:
+        return fail('tty', 'stages shown: %s' % sorted(stages))
+    ok('tty', '%d redraws, stages %s' % (text.count('\r'), ' '.join(sorted(stages))))
+
+
+def case_notty(a):
+    out = os.path.join(a.work, 'notty.ply')
+    rc, err = run([a.app, a.cloud, out, '--threads', '2'])
+    if rc != 0 or err.strip():
+        return fail('notty', 'default without a terminal printed %r (exit %d)' % (err, rc))
+    rc, err = run([a.app, a.cloud, out, '--threads', '2', '--progress', 'plain'])
+    lines = err.splitlines()
+    if rc != 0 or '\r' in err or not lines or any(not l.startswith(APP_NAME) for l in lines):
+        return fail('notty', 'plain progress: exit %d %r' % (rc, err[:300]))
+    if not any('sampling' in l for l in lines) or '[100%] done' not in lines[-1]:
+        return fail('notty', 'plain progress lacks stages: %r' % lines)
+    ok('notty', '%d plain lines' % len(lines))
+
+
+def case_fsize(a):
+    out = os.path.join(a.work, 'fsize.ply')
+    rc, err = run([a.app, a.cloud, out, '--threads', '2', '--quiet'])
+    if rc != 0:
+        return fail('fsize', 'reference run exit %d %s' % (rc, err))
+    before = open(out, 'rb').read()
+
+    def limit():
+        import resource
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (16384, 16384))
+
+    rc, err = run([a.app, a.cloud, out, '--threads', '2', '--ascii', '--samples', '4'],
+                  preexec_fn=limit)
+    if rc == 0 or len(err.splitlines()) != 1 or not err.startswith(APP_NAME):
+        return fail('fsize', 'exit %d, stderr %r' % (rc, err))
+    if open(out, 'rb').read() != before:
+        return fail('fsize', 'OUTPUT changed')
+    if temporaries(out):
+        return fail('fsize', 'temporaries left: %s' % temporaries(out))
+    ok('fsize', 'exit %d: %s' % (rc, err.strip()))
+
+
+def case_sigkill(a):
+    out = os.path.join(a.work, 'kill.ply')
+    rc, err = run([a.app, a.cloud, out, '--threads', '2', '--quiet', '--samples', '4'])
+    if rc != 0:
+        return fail('sigkill', 'reference run exit %d %s' % (rc, err))
+    before = open(out, 'rb').read()
+    for t in temporaries(out):
+        os.remove(t)
+    # ASCII PLY of the cloud: the write lasts long enough to be caught mid-way.
+    p = subprocess.Popen([a.app, a.cloud, out, '--threads', '2', '--quiet', '--ascii'],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    caught = False
+    while p.poll() is None:
+        if temporaries(out):
+            p.send_signal(signal.SIGKILL)
+            caught = True
+            break
+        time.sleep(0.0005)
+    p.wait()
+    if open(out, 'rb').read() != before and caught:
+        return fail('sigkill', 'OUTPUT changed by a killed run')
+    left = temporaries(out)
+    for t in left:
+        os.remove(t)
+    if not caught:
+        return ok('sigkill', 'the write ended before it could be caught (not a failure)')
+    ok('sigkill', 'OUTPUT intact; left behind: %s' % [os.path.basename(t) for t in left])
+
+
+def interrupt(a, cloud, method, sig, delay_marker='sampling', extra=()):
+    """Runs the app, sends sig once delay_marker is on stderr; (rc, stderr, latency s)."""
+    out = os.path.join(a.work, 'int_%s.ply' % method)
+    if os.path.exists(out):
+        os.remove(out)
+    p = subprocess.Popen([a.app, cloud, out, '--method', method, '--threads', '2',
+                          '--progress', 'plain'] + list(extra),
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    err = b''
+    sent = None
+    while True:
+        line = p.stderr.readline()
+        if not line:
+            break
+        err += line
+        if sent is None and delay_marker.encode() in line:
+            p.send_signal(sig)
+            sent = time.monotonic()
+    p.wait()
+    latency = time.monotonic() - sent if sent else None
+    return p.returncode, err.decode(errors='replace'), latency, out
+
+
+def case_sigint(a):
+    for sig, code in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
+        rc, err, latency, out = interrupt(a, a.cloud, 'consensus', sig)
+        last = err.splitlines()[-1] if err.strip() else ''
+        if latency is None:
+            return fail('sigint', 'never reached the sampling stage: %r' % err[-300:])
+        if rc != code or 'interrupted' not in last or os.path.exists(out) \
+                or temporaries(out):
+            return fail('sigint', '%s: exit %d, last line %r, output %s' %
+                        (sig.name, rc, last, os.path.exists(out)))
+        # --quiet: the interruption is the only line.
+        ok('sigint', '%s -> %d in %.2f s: %s' % (sig.name, rc, latency, last))
+
+
+def case_memory(a):
+    out = os.path.join(a.work, 'mem.ply')
+    rc, err = run([a.app, a.cloud, out, '--max-memory', '1M'])
+    if rc != 4 or len(err.splitlines()) != 1 or 'estimated peak memory' not in err \
+            or '--method tiled' not in err or os.path.exists(out):
+        return fail('memory', 'exit %d, stderr %r' % (rc, err))
+    rc, err = run([a.app, a.cloud, out, '--max-memory', 'lots'])
+    if rc != 2:
+        return fail('memory', 'bad --max-memory value: exit %d %r' % (rc, err))
+    ok('memory', err.strip() if err else '')
+
+
+def figures(a):
+    for method in ('consensus', 'bpa', 'tiled'):
+        marker = {'consensus': 'sampling', 'bpa': 'ball_pivoting', 'tiled': 'cells'}[method]
+        rc, err, latency, _ = interrupt(a, a.big, method, signal.SIGINT, marker)
+        print('figure   SIGINT during %-13s of %s: exit %d after %.2f s' %
+              (marker, os.path.basename(a.big), rc, latency if latency else -1))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument('--app', required=True)
+    ap.add_argument('--cloud', required=True)
+    ap.add_argument('--work', default=None)
+    ap.add_argument('--big', default=None)
+    ap.add_argument('--only', default=None)
+    a = ap.parse_args()
+    a.work = tempfile.mkdtemp(prefix='faults_', dir=a.work)
+    cases = [case_tty, case_notty, case_fsize, case_sigkill, case_sigint, case_memory]
+    for c in cases:
+        if a.only is None or c.__name__ == 'case_' + a.only:
+            c(a)
+    if a.big:
+        figures(a)
+    if failures:
+        print('%d failed: %s' % (len(failures), ' '.join(failures)))
+        return 1
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
