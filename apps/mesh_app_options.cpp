@@ -59,17 +59,16 @@ parseByteSize(const std::string& text, std::uint64_t& bytes)
   const double v = std::strtod(text.c_str(), &end);
   if (end == text.c_str() || !(v > 0.0))
     return false;
-  double scale = 1.0;
   const std::string unit(end);
-  if (unit.size() > 1 || (unit.size() == 1 && !std::strchr("kKmMgGtT", unit[0])))
+  static const char* const kUnits = "kmgt";
+  const char* u = unit.size() == 1 ? std::strchr(kUnits, std::tolower(unit[0])) : nullptr;
+  if (!unit.empty() && (unit.size() != 1 || !u || unit[0] == '\0'))
     return false;
-  if (!unit.empty())
-    scale = std::pow(
-      1024.0, 1 + static_cast<int>(std::strchr("kmgt", std::tolower(unit[0])) - "kmgt"));
-  if (!(v * scale < 1.8e19))
+  const double scale = u ? std::pow(1024.0, 1 + static_cast<int>(u - kUnits)) : 1.0;
+  if (!(v * scale >= 1.0 && v * scale < 1.8e19))
     return false;
   bytes = static_cast<std::uint64_t>(v * scale);
-  return bytes > 0;
+  return true;
 }
 
 /** The app's own options; everything else is the library's table. */

@@ -146,7 +146,7 @@ TEST(RunControl, SamplingAndExtractionReportInsideTheStage)
   // One event per sample between the first and the last; extraction every 4096 steps.
   EXPECT_GT(totals["sampling"], 1u);
   EXPECT_EQ(steps["sampling"], totals["sampling"] - 1);
-  EXPECT_GT(totals["extraction"], 4096u);
+  EXPECT_EQ(totals["extraction"], 2u * 20000u); // faces of a closed mesh over 20000
   EXPECT_GT(steps["extraction"], 0u);
   // Two samplers: the second's samples continue the first's count.
   PipelineOptions both = optionsFor(MeshingMethod::Consensus, 2);

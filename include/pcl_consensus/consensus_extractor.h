@@ -111,7 +111,8 @@ public:
   TriangleFilter::Ptr getFilter() const { return filter_; }
 
   /** \brief Polled every 4096 steps of the greedy loop, which also reports
-   * "extraction" progress (candidates ranked past of all candidates); default none. A
+   * "extraction" progress (faces added of 2 × vertices, the faces of a closed mesh; the
+   * last event says done); default none. A
    * stop makes extract() return false, with empty outputs, after a PCL_ERROR. */
   void setRunControl(const RunControl::Ptr& control) { control_ = control; }
   const RunControl::Ptr& getRunControl() const { return control_; }

@@ -163,7 +163,8 @@ public:
   /** \brief Progress of the stages (default none). Every stage sends a first event
    * (done 0) and a last one (done == total), and in between: "sampling" samples done
    * (with two samplers the second's samples are added to the first's, so the total
-   * grows once), "extraction" candidates ranked past, "cells" cells meshed, "stitching"
+   * grows once), "extraction" faces added of 2 × points (a closed mesh's faces; the
+   * last event jumps to the total), "cells" cells meshed, "stitching"
    * face classes stitched, "ball_pivoting" radii. Called from the worker threads too,
    * serialised, never concurrently. */
   void setProgressCallback(ProgressCallback callback) { progress_ = std::move(callback); }

@@ -137,7 +137,7 @@ public:
   {
     const std::size_t n = tris_.size();
     const RunControl* control = cfg_.getRunControl().get();
-    std::size_t steps = 0;
+    std::size_t steps = 0, reported = 0;
     // Initial states. Empty M: every candidate is addable in islands mode and none in
     // grow mode (no edge to share), no classification needed. After constraints: all
     // dirty.
@@ -163,7 +163,12 @@ public:
       if (control && (++steps & 4095u) == 0) {
         if (control->stopRequested())
           return false;
-        control->progress("extraction", top, n);
+        // Faces added of the ~2V a closed surface over the V vertices has (the ranks
+        // themselves advance too unevenly to tell the time left); kept below the total,
+        // which only the end reports.
+        const std::size_t faces = std::min(builder_.size(), expectedFaces() - 1);
+        if (faces > reported)
+          control->progress("extraction", reported = faces, expectedFaces());
       }
       std::size_t choice = RankBitmap::npos;
       bool is_seed = false;
@@ -202,7 +207,11 @@ public:
 
   const std::vector<std::uint32_t>& order() const { return order_; }
 
-  std::size_t size() const { return tris_.size(); }
+  /** The unit of extraction progress: faces of a closed mesh over the vertices (≥ 2). */
+  std::size_t expectedFaces() const
+  {
+    return std::max<std::size_t>(2, 2 * builder_.getNumberOfVertices());
+  }
 
   const ManifoldBuilder& builder() const { return builder_; }
 
@@ -533,14 +542,14 @@ ConsensusExtractor::extract(const std::vector<VotedTriangle>& input, Triangles& 
              "triangles were degenerate or incompatible and were skipped.\n",
              rejected.size(), constraints_.size());
   if (control_)
-    control_->progress("extraction", 0, run.size());
+    control_->progress("extraction", 0, run.expectedFaces());
   if (!run.extract()) {
     PCL_ERROR("[pcl_consensus::ConsensusExtractor::extract] cancelled.\n");
     stats_ = ExtractionStats{};
     return false;
   }
   if (control_)
-    control_->progress("extraction", run.size(), run.size());
+    control_->progress("extraction", run.expectedFaces(), run.expectedFaces());
 
   // Output: constraints first (their candidate's score, 0 if none), then additions.
   triangles = run.builder().getTriangles();

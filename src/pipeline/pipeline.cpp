@@ -468,27 +468,16 @@ private:
 std::uint64_t
 estimatePeakMemoryBytes(const PipelineOptions& o, std::size_t points)
 {
-  // Fits of peak RSS (bytes) = base + per_point · n, measured on subsets of the 362k
-  // scans (35k, 90k, 180k points, 2 threads) and rounded up by ~25% for other data.
-  // The per-point cost is the vote table and the extraction's ranked candidates
-  // (≈ 20 candidates per point per sampler at ~50 bytes), the search index and the
-  // cloud; the base is the process and PCL.
-  constexpr double kBase = 60e6;
-  double per_point = 0.0;
-  switch (o.sampler) {
-    case SamplerKind::TangentDelaunay:
-      per_point = 1600.0;
-      break;
-    case SamplerKind::Both:
-      per_point = 3200.0;
-      break;
-    default: // BPA sweep, greedy projection
-      per_point = 1600.0;
-      break;
-  }
+  // Least-squares fits of the peak RSS (--report peak_memory_bytes, 2 threads) on the
+  // bunny (34,834 points) and 90k/180k subsets of the 362k scans, times 1.25 as a margin
+  // for other data: consensus (BPA sweep) 53.9 MB + 1045 B/point (within 5% of the three
+  // peaks), plain BPA 55.3 MB + 322 B/point; the tangent-Delaunay sampler peaked within
+  // 3% of the sweep at 35k points, so it shares its cost; both samplers vote twice.
+  constexpr double kBase = 70e6;
+  const double per_point = o.sampler == SamplerKind::Both ? 2600.0 : 1300.0;
   const double n = static_cast<double>(points);
   if (o.method == MeshingMethod::Bpa)
-    return static_cast<std::uint64_t>(kBase + 400.0 * n);
+    return static_cast<std::uint64_t>(kBase + 400.0 * n); // 1.25 × 322
   if (o.method == MeshingMethod::Tiled) {
     const double cell = static_cast<double>(o.tile_points ? *o.tile_points : 50000);
     const double threads = static_cast<double>(

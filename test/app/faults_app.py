@@ -85,7 +85,7 @@ def case_tty(a):
     stray = [p for p in pieces if not p.startswith(APP_NAME) and not p.startswith('points ')]
     if stray:
         return fail('tty', 'lines not from the app: %r' % stray[:3])
-    stages = {p.split(']')[1].split()[0] for p in pieces if p.startswith(APP_NAME + '[')
+    stages = {p.split(']')[1].split()[0].rstrip(':') for p in pieces if p.startswith(APP_NAME + '[')
               and '/' in p.split(']')[0]}
     if not {'read', 'sampling', 'extraction', 'write'} <= stages:
         return fail('tty', 'stages shown: %s' % sorted(stages))
@@ -137,16 +137,32 @@ def case_sigkill(a):
     before = open(out, 'rb').read()
     for t in temporaries(out):
         os.remove(t)
-    # ASCII PLY of the cloud: the write lasts long enough to be caught mid-way.
-    p = subprocess.Popen([a.app, a.cloud, out, '--threads', '2', '--quiet', '--ascii'],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # Stopped (SIGSTOP) as soon as the app announces the write, then killed if the
+    # temporary exists: the kill lands mid-write deterministically; a few tries, since
+    # the stop can land before the temporary is created or after the rename.
     caught = False
-    while p.poll() is None:
-        if temporaries(out):
-            p.send_signal(signal.SIGKILL)
-            caught = True
+    for attempt in range(8):
+        p = subprocess.Popen([a.app, a.cloud, out, '--threads', '2', '--ascii',
+                              '--progress', 'plain', '--samples', '2'],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        for line in p.stderr:
+            if b'] write:' in line:
+                p.send_signal(signal.SIGSTOP)
+                break
+        for _ in range(50):
+            if temporaries(out):
+                p.send_signal(signal.SIGKILL)
+                caught = True
+                break
+            p.send_signal(signal.SIGCONT)
+            time.sleep(0.0002)
+            p.send_signal(signal.SIGSTOP)
+        p.send_signal(signal.SIGCONT)
+        p.wait()
+        p.stderr.close()
+        if caught:
             break
-        time.sleep(0.0005)
+        before = open(out, 'rb').read()  # a completed run replaced it: the new earlier file
     p.wait()
     if open(out, 'rb').read() != before and caught:
         return fail('sigkill', 'OUTPUT changed by a killed run')
