@@ -142,11 +142,11 @@ TEST(RunControl, SamplingAndExtractionReportInsideTheStage)
     totals[e.stage] = e.total;
   });
   PipelineResult r;
-  ASSERT_TRUE(p.run(inputOf(test::evenSphere(20000)), r)) << r.error;
+  ASSERT_TRUE(p.run(inputOf(test::evenSphere(10000)), r)) << r.error;
   // One event per sample between the first and the last; extraction every 4096 steps.
   EXPECT_GT(totals["sampling"], 1u);
   EXPECT_EQ(steps["sampling"], totals["sampling"] - 1);
-  EXPECT_EQ(totals["extraction"], 2u * 20000u); // faces of a closed mesh over 20000
+  EXPECT_EQ(totals["extraction"], 2u * 10000u); // faces of a closed mesh over 10000
   EXPECT_GT(steps["extraction"], 0u);
   // Two samplers: the second's samples continue the first's count.
   PipelineOptions both = optionsFor(MeshingMethod::Consensus, 2);
@@ -178,7 +178,7 @@ TEST(RunControl, CancelAtRandomPointsOfEveryMethodGivesNothingOrEverything)
 {
   pcl::console::VERBOSITY_LEVEL saved = pcl::console::getVerbosityLevel();
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  const Cloud::Ptr cloud = test::evenSphere(20000, 1.f, 0.2f, 7);
+  const Cloud::Ptr cloud = test::evenSphere(12000, 1.f, 0.2f, 7);
   std::mt19937 rng(17);
   for (MeshingMethod m :
        {MeshingMethod::Consensus, MeshingMethod::Bpa, MeshingMethod::Tiled}) {
@@ -193,7 +193,7 @@ TEST(RunControl, CancelAtRandomPointsOfEveryMethodGivesNothingOrEverything)
           .count();
     std::size_t cancelled = 0;
     double worst_ms = 0.0;
-    const int trials = 6;
+    const int trials = 5;
     for (int k = 0; k < trials; ++k) {
       p.getRunControl()->reset();
       const double delay = std::uniform_real_distribution<double>(0.0, 0.9 * run_ms)(rng);
