@@ -22,6 +22,7 @@
 
 #include <omp.h>
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -98,7 +99,11 @@ class ProgressPrinter
 public:
   ProgressPrinter(bool enabled, bool terminal) : enabled_(enabled), terminal_(terminal) {}
 
-  void setStages(std::size_t pipeline_stages) { count_ = pipeline_stages + 2; }
+  void setStages(std::size_t pipeline_stages)
+  {
+    count_ = pipeline_stages + 2;
+    known_ = true;
+  }
 
   void stage(std::size_t index, const std::string& name, const std::string& detail)
   {
@@ -157,8 +162,10 @@ private:
       std::snprintf(eta, sizeof(eta), ", ~%.0f s left",
                     t * static_cast<double>(total - done) / static_cast<double>(done));
     // \r and erase-to-end-of-line (\033[K): the line is rewritten in place.
-    std::fprintf(stderr, "\r%s: [%zu/%zu] %s%s%s %3zu%% %.1f s%s\033[K", g_argv0,
-                 index_ + 1, count_, name_.c_str(), detail_.empty() ? "" : ": ",
+    // The stage count is known once INPUT is read (it depends on its normals).
+    const std::string of = known_ ? std::to_string(count_) : std::string("?");
+    std::fprintf(stderr, "\r%s: [%zu/%s] %s%s%s %3zu%% %.1f s%s\033[K", g_argv0,
+                 index_ + 1, of.c_str(), name_.c_str(), detail_.empty() ? "" : ": ",
                  detail_.c_str(), total ? 100 * done / total : 100, t, eta);
     std::fflush(stderr);
     open_ = true;
@@ -168,6 +175,7 @@ private:
   bool enabled_;
   bool terminal_;
   bool open_ = false;
+  bool known_ = false; ///< setStages() was called
   std::size_t count_ = 2;
   std::size_t index_ = 0;
   std::string name_, detail_;
@@ -230,7 +238,14 @@ megabytes(std::uint64_t bytes)
 void
 checkMemory(const MeshAppOptions& o, const PipelineInput& input)
 {
-  const std::uint64_t limit = o.max_memory ? o.max_memory : availableMemoryBytes();
+  std::uint64_t limit = o.max_memory ? o.max_memory : availableMemoryBytes();
+  // A job's address-space limit (ulimit -v) binds too, unless --max-memory overrides.
+  rlimit as{};
+  const bool as_limited = !o.max_memory && ::getrlimit(RLIMIT_AS, &as) == 0
+                          && as.rlim_cur != RLIM_INFINITY
+                          && (limit == 0 || as.rlim_cur < limit);
+  if (as_limited)
+    limit = static_cast<std::uint64_t>(as.rlim_cur);
   if (limit == 0)
     return;
   const std::size_t n = input.cloud->size();
@@ -251,7 +266,9 @@ checkMemory(const MeshAppOptions& o, const PipelineInput& input)
     hint = "; even --method tiled needs more";
   throw Failure{4, "estimated peak memory " + megabytes(need) + " for "
                      + std::to_string(n) + " points exceeds "
-                     + (o.max_memory ? "--max-memory " : "the available memory ")
+                     + (o.max_memory ? "--max-memory "
+                        : as_limited ? "the address-space limit (ulimit -v) "
+                                     : "the available memory ")
                      + megabytes(limit) + hint};
 }
 

@@ -174,7 +174,7 @@ def case_sigkill(a):
     ok('sigkill', 'OUTPUT intact; left behind: %s' % [os.path.basename(t) for t in left])
 
 
-def interrupt(a, cloud, method, sig, delay_marker='sampling', extra=()):
+def interrupt(a, cloud, method, sig, delay_marker='sampling', extra=(), after=0.0):
     """Runs the app, sends sig once delay_marker is on stderr; (rc, stderr, latency s)."""
     out = os.path.join(a.work, 'int_%s.ply' % method)
     if os.path.exists(out):
@@ -190,6 +190,7 @@ def interrupt(a, cloud, method, sig, delay_marker='sampling', extra=()):
             break
         err += line
         if sent is None and delay_marker.encode() in line:
+            time.sleep(after)
             p.send_signal(sig)
             sent = time.monotonic()
     p.wait()
@@ -226,9 +227,11 @@ def case_memory(a):
 def figures(a):
     for method in ('consensus', 'bpa', 'tiled'):
         marker = {'consensus': 'sampling', 'bpa': 'ball_pivoting', 'tiled': 'cells'}[method]
-        rc, err, latency, _ = interrupt(a, a.big, method, signal.SIGINT, marker)
-        print('figure   SIGINT during %-13s of %s: exit %d after %.2f s' %
-              (marker, os.path.basename(a.big), rc, latency if latency else -1))
+        for after in (0.0, 3.0, 10.0):
+            rc, err, latency, _ = interrupt(a, a.big, method, signal.SIGINT, marker,
+                                            after=after)
+            print('figure   SIGINT %4.1f s into %-13s of %s: exit %d after %.2f s' %
+                  (after, marker, os.path.basename(a.big), rc, latency if latency else -1))
 
 
 def main():
