@@ -4,6 +4,7 @@
  */
 #include "mesh_app_options.h"
 
+#include <pcl_consensus/atomic_file.h>
 #include <pcl_consensus/cloud_io.h>
 
 #include <unistd.h>
@@ -19,15 +20,6 @@ namespace pcl_consensus {
 namespace app {
 
 namespace {
-
-std::string
-directoryOf(const std::string& path)
-{
-  const std::size_t slash = path.find_last_of('/');
-  if (slash == std::string::npos)
-    return ".";
-  return slash == 0 ? "/" : path.substr(0, slash);
-}
 
 /** Whether \a path can be created or overwritten: its directory exists and is writable,
  * and it is not itself a directory. */

@@ -62,6 +62,10 @@ private:
   std::string error_;
 };
 
+/** \brief The directory of \a path ("." for a bare name, "/" at the root): where an
+ * AtomicFile for it puts its temporary. */
+std::string directoryOf(const std::string& path);
+
 /** \brief Writes \a contents to \a path through an AtomicFile; false with \a error set
  * (and \a path as it was) on failure. */
 bool writeFileAtomically(const std::string& path, const std::string& contents,

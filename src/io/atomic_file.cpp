@@ -17,8 +17,6 @@
 
 namespace pcl_consensus {
 
-namespace {
-
 std::string
 directoryOf(const std::string& path)
 {
@@ -27,6 +25,8 @@ directoryOf(const std::string& path)
     return ".";
   return slash == 0 ? "/" : path.substr(0, slash);
 }
+
+namespace {
 
 std::string
 baseNameOf(const std::string& path)
