@@ -1,0 +1,27 @@
+# Tests of the ROS part (registered only when ROS 1 is found, see ../CMakeLists.txt).
+pcl_consensus_add_test(test_ros_conversions LABELS ros)
+target_link_libraries(test_ros_conversions PRIVATE pcl_consensus_ros)
+target_include_directories(test_ros_conversions PRIVATE ${PROJECT_SOURCE_DIR}/test)
+
+# The live client: run by ros_live.py against a rosmaster it starts (not a ctest entry of
+# its own, it needs the master and the node).
+add_executable(test_ros_live test_ros_live.cpp)
+target_link_libraries(test_ros_live PRIVATE pcl_consensus_ros GTest::gtest)
+target_compile_definitions(test_ros_live PRIVATE
+  PCL_CONSENSUS_TEST_DATA_DIR="${PCL_CONSENSUS_TEST_DATA_DIR}")
+pcl_consensus_set_warnings(test_ros_live)
+
+if(PCL_CONSENSUS_PYTHON3)
+  add_test(NAME ros_bag_roundtrip
+    COMMAND ${PCL_CONSENSUS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/bag_roundtrip.py
+            --bag-app $<TARGET_FILE:pcl_consensus_bag>
+            --work ${CMAKE_CURRENT_BINARY_DIR}/bag_work)
+  set_tests_properties(ros_bag_roundtrip PROPERTIES TIMEOUT 600 LABELS ros)
+  add_test(NAME ros_live
+    COMMAND ${PCL_CONSENSUS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/ros_live.py
+            --node $<TARGET_FILE:pcl_consensus_mesh_node>
+            --client $<TARGET_FILE:test_ros_live>
+            --work ${CMAKE_CURRENT_BINARY_DIR}/live_work)
+  set_tests_properties(ros_live PROPERTIES TIMEOUT 1800 LABELS "ros;data"
+    SKIP_REGULAR_EXPRESSION "${PCL_CONSENSUS_SKIP_REGEX}")
+endif()
