@@ -21,6 +21,12 @@
 
 #include <omp.h>
 
+#ifdef PCL_CONSENSUS_HAVE_ROS // --bag: ros/src/mesh_bag.cpp, linked in when ROS is found
+#include <pcl_consensus_ros/mesh_bag.h>
+
+#include <cstring>
+#endif
+
 #include <cstdio>
 #include <exception>
 #include <fstream>
@@ -181,6 +187,11 @@ main(int argc, char** argv)
   // messages (exit 2/3/4), and a library PCL_ERROR beside it would make it two (e.g. a
   // sampler that finds no usable point before "no mesh produced").
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+#ifdef PCL_CONSENSUS_HAVE_ROS
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "--bag") == 0)
+      return pcl_consensus_ros::runMeshBag(argc, argv);
+#endif
   MeshAppOptions options;
   std::string error;
   if (!parseMeshAppOptions(argc, argv, options, error)) {

@@ -102,6 +102,15 @@ install(TARGETS pcl_consensus_nodelet LIBRARY DESTINATION lib) # where pluginlib
 install(FILES package.xml nodelet_plugins.xml DESTINATION share/pcl_consensus)
 install(DIRECTORY ${index}/ DESTINATION share/ament_index/resource_index)
 
+
+# `pcl_consensus_mesh --bag IN.bag --topic /cloud OUT.bag` dispatches to the bag converter
+# (runMeshBag, the same code as pcl_consensus_bag): a hook of a few lines in the app,
+# active only in builds with ROS, so the app links ROS only then.
+if(TARGET pcl_consensus_mesh)
+  target_link_libraries(pcl_consensus_mesh PRIVATE pcl_consensus_ros)
+  target_compile_definitions(pcl_consensus_mesh PRIVATE PCL_CONSENSUS_HAVE_ROS)
+endif()
+
 if(PCL_CONSENSUS_BUILD_TESTS)
   add_subdirectory(test)
 endif()

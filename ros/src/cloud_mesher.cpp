@@ -8,6 +8,7 @@
 #include <omp.h>
 
 #include <cstdio>
+#include <limits>
 #include <new>
 
 namespace pcl_consensus_ros {
@@ -17,19 +18,21 @@ meshPointCloud2(const sensor_msgs::PointCloud2& msg, const NodeParameters& param
                 const std::string& name)
 {
   CloudMeshing out;
+  // Refused before anything is allocated for it (the conversion copies every point).
+  const std::uint64_t points = std::uint64_t(msg.width) * msg.height;
+  if (params.max_points != 0 && points > params.max_points
+      && points <= std::numeric_limits<std::uint32_t>::max()) { // else: "overflows" below
+    out.status = "too_many_points";
+    out.error = name + ": " + std::to_string(points) + " points, more than ~max_points = "
+                + std::to_string(params.max_points) + " (not meshed)";
+    return out;
+  }
   pcl_consensus::PipelineInput input;
   std::string error;
   if (!fromPointCloud2(msg, 0, params.sensor_origin ? &*params.sensor_origin : nullptr,
                        input, error)) {
     out.status = "invalid_message";
     out.error = name + ": " + error;
-    return out;
-  }
-  const std::size_t points = input.cloud->size();
-  if (params.max_points != 0 && points > params.max_points) {
-    out.status = "too_many_points";
-    out.error = name + ": " + std::to_string(points) + " points, more than ~max_points = "
-                + std::to_string(params.max_points) + " (not meshed)";
     return out;
   }
   input.name = name;

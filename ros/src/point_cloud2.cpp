@@ -91,12 +91,6 @@ struct FieldReader
   }
 };
 
-bool
-mulOverflows(std::uint64_t a, std::uint64_t b, std::uint64_t& out)
-{
-  return __builtin_mul_overflow(a, b, &out);
-}
-
 } // namespace
 
 bool
@@ -140,12 +134,14 @@ fromPointCloud2(const sensor_msgs::PointCloud2& msg, std::size_t max_points,
   const bool has_normals
     = fields[3].present() && fields[4].present() && fields[5].present();
 
-  std::uint64_t points = 0, row_bytes = 0, data_bytes = 0;
-  if (mulOverflows(msg.width, msg.height, points)
-      || mulOverflows(msg.width, msg.point_step, row_bytes)
-      || mulOverflows(msg.row_step, msg.height, data_bytes)) {
+  // 32-bit factors: the 64-bit products cannot overflow, but the point count must fit
+  // the pipeline's 32-bit vertex indices (and a 32-bit size_t).
+  const std::uint64_t points = std::uint64_t(msg.width) * msg.height;
+  const std::uint64_t row_bytes = std::uint64_t(msg.width) * msg.point_step;
+  const std::uint64_t data_bytes = std::uint64_t(msg.row_step) * msg.height;
+  if (points > std::numeric_limits<std::uint32_t>::max()) {
     error = "width × height (" + std::to_string(msg.width) + " × "
-            + std::to_string(msg.height) + ") or its byte count overflows";
+            + std::to_string(msg.height) + ") overflows 32-bit point indices";
     return false;
   }
   if (msg.row_step < row_bytes) {

@@ -1,4 +1,5 @@
 # Tests of the ROS part (registered only when ROS 1 is found, see ../CMakeLists.txt).
+find_package(GTest 1.12 REQUIRED) # imported targets are per directory
 pcl_consensus_add_test(test_ros_conversions LABELS ros)
 target_link_libraries(test_ros_conversions PRIVATE pcl_consensus_ros)
 target_include_directories(test_ros_conversions PRIVATE ${PROJECT_SOURCE_DIR}/test)
@@ -12,9 +13,14 @@ target_compile_definitions(test_ros_live PRIVATE
 pcl_consensus_set_warnings(test_ros_live)
 
 if(PCL_CONSENSUS_PYTHON3)
+  set(mesh_app_arg "")
+  if(TARGET pcl_consensus_mesh) # its --bag hook (../CMakeLists.txt)
+    set(mesh_app_arg --mesh-app $<TARGET_FILE:pcl_consensus_mesh>)
+  endif()
   add_test(NAME ros_bag_roundtrip
     COMMAND ${PCL_CONSENSUS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/bag_roundtrip.py
             --bag-app $<TARGET_FILE:pcl_consensus_bag>
+            ${mesh_app_arg}
             --work ${CMAKE_CURRENT_BINARY_DIR}/bag_work)
   set_tests_properties(ros_bag_roundtrip PROPERTIES TIMEOUT 600 LABELS ros)
   add_test(NAME ros_live

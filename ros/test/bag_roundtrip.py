@@ -7,7 +7,7 @@ organized with NaN pixels and no normals. Runs the converter both ways it is spe
 (pcl_consensus_bag IN OUT, and --bag IN OUT), reads the output bag back and checks: one
 pcl_msgs/PolygonMesh per cloud, same header stamps, frame ids and bag times, every mesh
 closed, edge-manifold and consistently oriented (each directed edge once, its twin
-present), outward. Then the error paths: a bad cloud in the bag (exit 4, the others
+present), outward where normals were given, toward --sensor-origin where estimated. Then the error paths: a bad cloud in the bag (exit 4, the others
 written), a missing topic (exit 3), an unreadable bag (3), bad usage (2).
 """
 import argparse
@@ -122,7 +122,7 @@ def main():
         with rosbag.Bag(out) as bag:
             msgs = list(bag.read_messages())
         assert len(msgs) == 3, (out, len(msgs))
-        for (topic, mesh, t), (cloud, bag_time) in zip(msgs, clouds):
+        for k, ((topic, mesh, t), (cloud, bag_time)) in enumerate(zip(msgs, clouds)):
             assert topic in ("/cloud/mesh", "/mesh"), topic
             assert mesh._type == "pcl_msgs/PolygonMesh", mesh._type
             assert mesh.header.stamp == cloud.header.stamp, (mesh.header.stamp,
@@ -132,8 +132,14 @@ def main():
             assert t == bag_time, (t, bag_time)
             boundary, vol = check_mesh(mesh, out)
             assert boundary == 0, "%s: %d boundary edges on a closed sphere" % (out, boundary)
-            assert vol > 0, "%s: mesh oriented inward (volume %g)" % (out, vol)
-        print("ok %s: 3 meshes, stamps kept, closed, manifold, outward" % out)
+            # given normals point out; the third cloud's normals are estimated and oriented
+            # toward --sensor-origin, its centre: that mesh faces inward
+            if k < 2:
+                assert vol > 0, "%s #%d: mesh oriented inward (volume %g)" % (out, k, vol)
+            else:
+                assert vol < 0, "%s #%d: not oriented toward the sensor (volume %g)" % (
+                    out, k, vol)
+        print("ok %s: 3 meshes, stamps kept, closed, manifold, oriented" % out)
 
     # a bad cloud among good ones: exit 4, the good ones written
     bad_in = os.path.join(a.work, "bad_in.bag")

@@ -69,7 +69,7 @@ def main():
                              capture_output=True, text=True, timeout=60)
         if bad.returncode != 2 or "~method" not in bad.stderr:
             sys.exit("FAIL: bad ~method: exit %d, stderr %r" % (bad.returncode, bad.stderr))
-        bad = subprocess.run([a.node, "__name:=bad", "_sensor_origin:=[1, 2]"], env=env,
+        bad = subprocess.run([a.node, "__name:=bad2", "_sensor_origin:=[1, 2]"], env=env,
                              capture_output=True, text=True, timeout=60)
         if bad.returncode != 2 or "~sensor_origin" not in bad.stderr:
             sys.exit("FAIL: bad ~sensor_origin: exit %d, %r" % (bad.returncode, bad.stderr))

@@ -322,7 +322,8 @@ TEST(RosPointCloud2, BadMessages)
     expectRefused(packedXyz(nan), "only 1 of 400");
   }
   for (std::uint32_t n = 0; n < 3; ++n) {
-    pcl::PointCloud<pcl::PointNormal> few(c->begin(), c->begin() + n);
+    pcl::PointCloud<pcl::PointNormal> few;
+    few.insert(few.end(), c->begin(), c->begin() + n);
     expectRefused(packedXyz(few), "has " + std::to_string(n) + " points (3 needed)");
   }
   {

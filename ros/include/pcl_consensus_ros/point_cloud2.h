@@ -26,9 +26,9 @@ namespace pcl_consensus_ros {
  *
  * The message is checked before any byte is read or any memory allocated: missing x/y/z,
  * an unknown datatype, a field past point_step, row_step < width × point_step,
- * data.size() != row_step × height, width × height (or the byte counts) overflowing 64
- * bits, the big-endian flag, more than \a max_points points (0 = no limit), fewer than 3
- * finite points (all NaN, 0–2 points).
+ * data.size() != row_step × height, width × height overflowing the 32-bit point
+ * indices, the big-endian flag, more than \a max_points points (0 = no limit), fewer than
+ * 3 finite points (all NaN, 0–2 points).
  *
  * \return false with one line in \a error naming the problem, and \a input untouched.
  * Never throws (bad_alloc is an error). Cost: O(width × height) time and one
