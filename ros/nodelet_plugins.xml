@@ -1,4 +1,4 @@
-<library path="libpcl_consensus_nodelet">
+<library path="pcl_consensus_nodelet">
   <class name="pcl_consensus/MeshNodelet" type="pcl_consensus::MeshNodelet"
          base_class_type="nodelet::Nodelet">
     <description>Meshes sensor_msgs/PointCloud2 on ~input by consensus meshing; publishes

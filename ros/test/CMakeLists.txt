@@ -31,3 +31,21 @@ if(PCL_CONSENSUS_PYTHON3)
   set_tests_properties(ros_live PROPERTIES TIMEOUT 1800 LABELS "ros;data"
     SKIP_REGULAR_EXPRESSION "${PCL_CONSENSUS_SKIP_REGEX}")
 endif()
+
+# The same client against pcl_consensus/MeshNodelet in a nodelet manager (Debian's
+# libnodeletlib-tools), loaded through the build tree's ament index prefix.
+find_program(PCL_CONSENSUS_NODELET_BIN nodelet PATHS /usr/lib/nodelet NO_DEFAULT_PATH)
+if(PCL_CONSENSUS_PYTHON3 AND PCL_CONSENSUS_NODELET_BIN)
+  add_test(NAME ros_live_nodelet
+    COMMAND ${PCL_CONSENSUS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/ros_live.py
+            --node $<TARGET_FILE:pcl_consensus_mesh_node>
+            --client $<TARGET_FILE:test_ros_live>
+            --nodelet ${PCL_CONSENSUS_NODELET_BIN} --prefix ${PCL_CONSENSUS_ROS_PREFIX}
+            --work ${CMAKE_CURRENT_BINARY_DIR}/live_nodelet_work)
+  set_tests_properties(ros_live_nodelet PROPERTIES TIMEOUT 1800 LABELS "ros;data"
+    SKIP_REGULAR_EXPRESSION "${PCL_CONSENSUS_SKIP_REGEX}")
+  # the test loads the plugin library from the prefix: build it with the tests
+  add_dependencies(test_ros_live pcl_consensus_nodelet)
+else()
+  message(STATUS "nodelet manager (libnodeletlib-tools) not found: no ros_live_nodelet test")
+endif()

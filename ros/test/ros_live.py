@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Live test of pcl_consensus_mesh_node (ctest ros_live): starts `rosmaster --core` on a
 free loopback port, checks that a bad parameter makes the node exit 2 with one line naming
-it, starts the node as /mesher (~method bpa: the live checks are about transport, not the
+it, starts the node as /mesher (or, with --nodelet, a nodelet manager with
+pcl_consensus/MeshNodelet loaded as /mesher, found through AMENT_PREFIX_PATH) (~method bpa: the live checks are about transport, not the
 sampler, and BPA meshes the Kinect frame in seconds; the default sampler is covered by
 test_ros_conversions), runs the client test_ros_live against it, and ends the node and
 the master by their pids. Every wait has a timeout; nothing is left running.
@@ -39,6 +40,10 @@ def main():
     ap.add_argument("--client", required=True)
     ap.add_argument("--work", required=True)
     ap.add_argument("--rosmaster", default="/usr/bin/rosmaster")
+    ap.add_argument("--nodelet", default="",
+                    help="run pcl_consensus/MeshNodelet in this nodelet manager binary "
+                    "instead of the node (the client's Bunny and bad-message cases)")
+    ap.add_argument("--prefix", default="", help="AMENT_PREFIX_PATH entry of the plugin")
     a = ap.parse_args()
     if not os.path.exists(a.rosmaster):
         print("SKIPPED: %s absent (python3-rosmaster)" % a.rosmaster)
@@ -75,11 +80,27 @@ def main():
             sys.exit("FAIL: bad ~sensor_origin: exit %d, %r" % (bad.returncode, bad.stderr))
 
         node_log = open(os.path.join(a.work, "node.log"), "w")
-        node = subprocess.Popen([a.node, "__name:=mesher", "_method:=bpa", "_threads:=2",
-                                 "_max_points:=400000"], env=env, stdout=node_log,
-                                stderr=subprocess.STDOUT, start_new_session=True)
-        client = subprocess.run([a.client], env=dict(env, NODE_PID=str(node.pid)),
+        params = ["_method:=bpa", "_threads:=2", "_max_points:=400000"]
+        client_args = [a.client]
+        loader = None
+        if a.nodelet:
+            env["AMENT_PREFIX_PATH"] = a.prefix + ":" + env.get("AMENT_PREFIX_PATH", "/usr")
+            node = subprocess.Popen([a.nodelet, "manager", "__name:=manager"], env=env,
+                                    stdout=node_log, stderr=subprocess.STDOUT,
+                                    start_new_session=True)
+            loader = subprocess.Popen([a.nodelet, "load", "pcl_consensus/MeshNodelet",
+                                       "manager", "__name:=mesher"] + params, env=env,
+                                      stdout=node_log, stderr=subprocess.STDOUT,
+                                      start_new_session=True)
+            client_args.append("--gtest_filter=RosLive.Bunny:RosLive.BadMessages*")
+        else:
+            node = subprocess.Popen([a.node, "__name:=mesher"] + params, env=env,
+                                    stdout=node_log, stderr=subprocess.STDOUT,
+                                    start_new_session=True)
+        client = subprocess.run(client_args, env=dict(env, NODE_PID=str(node.pid)),
                                 timeout=1500)
+        if loader is not None:
+            stop(loader, "nodelet loader")
         alive = node.poll() is None
         rc_node = stop(node, "node")
         if not alive:
