@@ -4,6 +4,8 @@
  */
 #include <pcl_consensus_ros/point_cloud2.h>
 
+#include "io/scalar.h" // internal: src/io/scalar.h
+
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -15,79 +17,54 @@ namespace {
 
 using sensor_msgs::PointField;
 
-/** Bytes of a PointField datatype, 0 when unknown. */
-std::size_t
-datatypeSize(std::uint8_t datatype)
+/** The scalar of a PointField datatype (the module's one binary-scalar reader,
+ * src/io/scalar.h); false when unknown. */
+bool
+datatypeScalar(std::uint8_t datatype, pcl_consensus::io::Scalar& scalar)
 {
+  using pcl_consensus::io::Scalar;
   switch (datatype) {
     case PointField::INT8:
+      scalar = Scalar::Int8;
+      return true;
     case PointField::UINT8:
-      return 1;
+      scalar = Scalar::UInt8;
+      return true;
     case PointField::INT16:
+      scalar = Scalar::Int16;
+      return true;
     case PointField::UINT16:
-      return 2;
+      scalar = Scalar::UInt16;
+      return true;
     case PointField::INT32:
+      scalar = Scalar::Int32;
+      return true;
     case PointField::UINT32:
+      scalar = Scalar::UInt32;
+      return true;
     case PointField::FLOAT32:
-      return 4;
+      scalar = Scalar::Float32;
+      return true;
     case PointField::FLOAT64:
-      return 8;
+      scalar = Scalar::Float64;
+      return true;
     default:
-      return 0;
+      return false;
   }
 }
 
-/** A field we read: its offset and datatype (datatype 0 = absent). */
+/** A field we read: its offset and scalar type. */
 struct FieldReader
 {
   std::size_t offset = 0;
-  std::uint8_t datatype = 0;
+  pcl_consensus::io::Scalar scalar = pcl_consensus::io::Scalar::Float32;
+  bool present = false;
 
-  bool present() const { return datatype != 0; }
-
-  /** The value at \a point (little-endian, checked in bounds by the caller). */
+  /** The value at \a point (little-endian, checked in bounds by the caller); exact for
+   * float32 and every integer type of a PointField. */
   float read(const std::uint8_t* point) const
   {
-    const std::uint8_t* p = point + offset;
-    switch (datatype) {
-      case PointField::INT8: {
-        std::int8_t v;
-        std::memcpy(&v, p, 1);
-        return v;
-      }
-      case PointField::UINT8:
-        return *p;
-      case PointField::INT16: {
-        std::int16_t v;
-        std::memcpy(&v, p, 2);
-        return v;
-      }
-      case PointField::UINT16: {
-        std::uint16_t v;
-        std::memcpy(&v, p, 2);
-        return v;
-      }
-      case PointField::INT32: {
-        std::int32_t v;
-        std::memcpy(&v, p, 4);
-        return static_cast<float>(v);
-      }
-      case PointField::UINT32: {
-        std::uint32_t v;
-        std::memcpy(&v, p, 4);
-        return static_cast<float>(v);
-      }
-      case PointField::FLOAT32: {
-        float v;
-        std::memcpy(&v, p, 4);
-        return v;
-      }
-      default: {
-        double v;
-        std::memcpy(&v, p, 8);
-        return static_cast<float>(v);
-      }
-    }
+    return static_cast<float>(pcl_consensus::io::loadReal(point + offset, scalar, false));
   }
 };
 
@@ -107,12 +84,13 @@ fromPointCloud2(const sensor_msgs::PointCloud2& msg, std::size_t max_points,
   FieldReader fields[6];
   static const char* const names[6] = {"x", "y", "z", "normal_x", "normal_y", "normal_z"};
   for (const PointField& f : msg.fields) {
-    const std::size_t size = datatypeSize(f.datatype);
-    if (size == 0) {
+    pcl_consensus::io::Scalar scalar;
+    if (!datatypeScalar(f.datatype, scalar)) {
       error = "field '" + f.name + "' has unknown datatype " + std::to_string(f.datatype);
       return false;
     }
     const std::uint64_t count = f.count == 0 ? 1 : f.count; // PCL reads count 0 as 1
+    const std::uint64_t size = pcl_consensus::io::scalarSize(scalar);
     const std::uint64_t end = std::uint64_t(f.offset) + count * size;
     if (end > msg.point_step) {
       error = "field '" + f.name + "' (offset " + std::to_string(f.offset) + ", "
@@ -123,16 +101,16 @@ fromPointCloud2(const sensor_msgs::PointCloud2& msg, std::size_t max_points,
     for (int i = 0; i < 6; ++i)
       if (f.name == names[i]) {
         fields[i].offset = f.offset;
-        fields[i].datatype = f.datatype;
+        fields[i].scalar = scalar;
+        fields[i].present = true;
       }
   }
   for (int i = 0; i < 3; ++i)
-    if (!fields[i].present()) {
+    if (!fields[i].present) {
       error = std::string("no '") + names[i] + "' field (x, y and z are required)";
       return false;
     }
-  const bool has_normals
-    = fields[3].present() && fields[4].present() && fields[5].present();
+  const bool has_normals = fields[3].present && fields[4].present && fields[5].present;
 
   // 32-bit factors: the 64-bit products cannot overflow, but the point count must fit
   // the pipeline's 32-bit vertex indices (and a 32-bit size_t).
