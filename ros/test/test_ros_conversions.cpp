@@ -417,35 +417,36 @@ TEST(RosMeshMessages, LosslessAndConsistent)
 
 TEST(RosLatestCloudWorker, LatestWinsAndDropsAreCounted)
 {
-  std::atomic<int> processed{0};
-  std::atomic<bool> release{false};
+  // The worker takes cloud 0 and blocks in it; clouds 1..19 arrive meanwhile: each
+  // replaces the waiting one (18 drops), and cloud 19, the latest, is meshed next.
+  std::atomic<bool> taken{false}, release{false};
   std::vector<std::uint32_t> seen;
+  std::vector<std::uint64_t> dropped_seen;
   std::mutex seen_mutex;
-  {
-    pcl_consensus_ros::LatestCloudWorker worker(
-      [&](const sensor_msgs::PointCloud2ConstPtr& m, std::uint64_t) {
-        while (!release)
-          std::this_thread::sleep_for(std::chrono::milliseconds(1));
-        std::lock_guard<std::mutex> lock(seen_mutex);
-        seen.push_back(m->header.seq);
-        ++processed;
-      });
-    for (std::uint32_t i = 0; i < 20; ++i) {
-      sensor_msgs::PointCloud2Ptr m(new sensor_msgs::PointCloud2);
-      m->header.seq = i;
-      worker.submit(m);
-      if (i == 0) // let the worker take the first before the burst
-        while (worker.getDropped() == 0 && processed == 0 && seen.empty()) {
-          std::this_thread::sleep_for(std::chrono::milliseconds(5));
-          break;
-        }
-    }
-    release = true;
-    worker.waitIdle();
-    // every submission was either processed or counted as dropped
-    EXPECT_EQ(std::uint64_t(processed) + worker.getDropped(), 20u);
-    EXPECT_GE(worker.getDropped(), 18u);
-    ASSERT_FALSE(seen.empty());
-    EXPECT_EQ(seen.back(), 19u); // the latest always wins
-  }
+  pcl_consensus_ros::LatestCloudWorker worker(
+    [&](const sensor_msgs::PointCloud2ConstPtr& m, std::uint64_t dropped) {
+      taken = true;
+      while (!release)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      std::lock_guard<std::mutex> lock(seen_mutex);
+      seen.push_back(m->header.seq);
+      dropped_seen.push_back(dropped);
+    });
+  auto cloud = [](std::uint32_t seq) {
+    sensor_msgs::PointCloud2Ptr m(new sensor_msgs::PointCloud2);
+    m->header.seq = seq;
+    return m;
+  };
+  worker.submit(cloud(0));
+  for (int i = 0; i < 5000 && !taken; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ASSERT_TRUE(taken);
+  for (std::uint32_t i = 1; i < 20; ++i)
+    worker.submit(cloud(i)); // never waits for the busy worker
+  EXPECT_EQ(worker.getDropped(), 18u);
+  release = true;
+  worker.waitIdle();
+  std::lock_guard<std::mutex> lock(seen_mutex);
+  EXPECT_EQ(seen, (std::vector<std::uint32_t>{0, 19}));
+  EXPECT_EQ(dropped_seen, (std::vector<std::uint64_t>{0, 18}));
 }
