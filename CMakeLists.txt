@@ -45,6 +45,7 @@ set(PCL_CONSENSUS_SOURCES
     src/samplers/tangent_delaunay_core.cpp
     src/samplers/tangent_delaunay_sampler.cpp
     src/samplers/reconstruction_sampler.cpp
+    src/samplers/organized_grid_sampler.cpp
     src/reconstruction/consensus_reconstruction.cpp
     src/tiling/tiling.cpp
     src/tiling/seam_zipper.cpp

@@ -40,3 +40,8 @@ if(PCL_CONSENSUS_BENCH_PEERS)
                     "bench_compare runs without CGAL's advancing front")
   endif()
 endif()
+
+# Organized depth frames: OrganizedGridSampler consensus beside pcl::OrganizedFastMesh.
+add_executable(bench_organized bench_organized.cpp)
+target_link_libraries(bench_organized PRIVATE pcl_consensus)
+pcl_consensus_set_warnings(bench_organized)

@@ -38,6 +38,7 @@ pcl_consensus_add_test(test_seam_zipper)
 pcl_consensus_add_test(test_consensus_reconstruction)
 pcl_consensus_add_test(test_mesh_report)
 pcl_consensus_add_test(test_tiled_consensus_reconstruction)
+pcl_consensus_add_test(test_organized_grid_sampler)
 pcl_consensus_add_test(test_cloud_io)
 # The internal readers behind cloud_io.h (src/io/readers.h), against PCL's and VTK's.
 pcl_consensus_add_test(test_io_readers)

@@ -1,0 +1,239 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ *
+ * bench_organized: meshing an organized depth frame, consensus of grid triangulations
+ * (OrganizedGridSampler) beside pcl::OrganizedFastMesh. Not a test: it asserts nothing.
+ *
+ *   bench_organized [--repeat N] [--threads T] [--steps 1,2,3] [--ratios 2,4,8,16]
+ *                   [--no-pairs] [--no-clash-row] [--write-meshes DIR] FRAME.pcd
+ *
+ * The frame is read with pcl::io::loadPCDFile (NaN pixels kept); our methods mesh its
+ * finite points (finitePointsOfOrganizedCloud), OrganizedFastMesh the organized cloud
+ * (its faces are mapped to the finite points to be scored the same way). Each method's
+ * meshing call is timed N times (default 5) and the fastest and median wall-clock times
+ * are printed; every mesh is scored by computeMeshReport() over the finite points with
+ * normals estimated (k = 16) and oriented toward the sensor, which only the
+ * "agree with normals" column uses. Rows:
+ *   consensus_grid        ConsensusReconstruction + OrganizedGridSampler defaults,
+ *                         clash rejection off (see the sampler: disjoint image
+ *                         footprints cannot intersect)
+ *   consensus_grid_clash  the same with the default clash rejection on
+ *   ofm_adaptive          OrganizedFastMesh, TRIANGLE_ADAPTIVE_CUT, its defaults
+ *                         (12.5° shadow angle, viewpoint at the origin)
+ *   ofm_right             OrganizedFastMesh, TRIANGLE_RIGHT_CUT
+ */
+#include <pcl_consensus/cloud_io.h>
+#include <pcl_consensus/consensus_reconstruction.h>
+#include <pcl_consensus/mesh_report.h>
+#include <pcl_consensus/normal_orientation.h>
+#include <pcl_consensus/organized_grid_sampler.h>
+
+#include <pcl/common/io.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+#include <pcl/surface/organized_fast_mesh.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace pcl_consensus;
+using Organized = pcl::PointCloud<pcl::PointXYZRGB>;
+using Cloud = pcl::PointCloud<pcl::PointNormal>;
+
+struct Timing
+{
+  double fastest = 0.0, median = 0.0; ///< wall clock
+  double cpu = 0.0;                   ///< process CPU time (all threads) of the fastest
+};
+
+double
+cpuSeconds()
+{
+  return static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
+}
+
+template <typename T>
+std::vector<T>
+parseList(const std::string& text)
+{
+  std::vector<T> out;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t end = std::min(text.find(',', pos), text.size());
+    out.push_back(static_cast<T>(std::atof(text.substr(pos, end - pos).c_str())));
+    pos = end + 1;
+  }
+  return out;
+}
+
+Timing
+timeIt(int repeat, const std::function<void()>& f)
+{
+  std::vector<std::pair<double, double>> s; // wall, cpu
+  for (int i = 0; i < repeat; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = cpuSeconds();
+    f();
+    s.emplace_back(
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+      cpuSeconds() - c0);
+  }
+  std::sort(s.begin(), s.end());
+  return {s.front().first, s[s.size() / 2].first, s.front().second};
+}
+
+void
+printRow(const std::string& name, const Timing& t, const MeshReport& r)
+{
+  std::printf(
+    "| %s | %.3f | %.3f | %.3f | %zu | %.2f%% | %zu / %zu | %zu | %zu | %zu | %zu | "
+    "%.4f | %.3f |\n",
+    name.c_str(), t.fastest, t.median, t.cpu, r.faces, 100.0 * r.vertex_coverage,
+    r.nonmanifold_edges, r.nonmanifold_vertices, r.same_direction_halfedge_pairs,
+    r.faces_intersecting, r.components, r.boundary_loops, r.faces_agree_with_normals,
+    r.radius_ratio.mean);
+}
+
+} // namespace
+
+int
+main(int argc, char** argv)
+{
+  int repeat = 5;
+  unsigned threads = 2;
+  std::string path, write_dir;
+  std::vector<unsigned> steps;
+  std::vector<float> ratios;
+  bool pairs = true, clash_row = true;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--repeat" && i + 1 < argc)
+      repeat = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--threads" && i + 1 < argc)
+      threads = static_cast<unsigned>(std::atoi(argv[++i]));
+    else if (a == "--steps" && i + 1 < argc)
+      steps = parseList<unsigned>(argv[++i]);
+    else if (a == "--ratios" && i + 1 < argc)
+      ratios = parseList<float>(argv[++i]);
+    else if (a == "--no-clash-row")
+      clash_row = false;
+    else if (a == "--no-pairs")
+      pairs = false;
+    else if (a == "--write-meshes" && i + 1 < argc)
+      write_dir = argv[++i];
+    else
+      path = a;
+  }
+  if (path.empty()) {
+    std::fprintf(stderr,
+                 "usage: bench_organized [--repeat N] [--threads T] [--write-meshes DIR] "
+                 "FRAME.pcd\n");
+    return 2;
+  }
+  Organized::Ptr organized(new Organized);
+  if (pcl::io::loadPCDFile(path, *organized) != 0 || organized->height <= 1) {
+    std::fprintf(stderr, "cannot read an organized cloud from %s\n", path.c_str());
+    return 1;
+  }
+  Organized finite_rgb;
+  std::vector<std::uint32_t> pixel_of_point;
+  if (!finitePointsOfOrganizedCloud(*organized, finite_rgb, pixel_of_point))
+    return 1;
+  Cloud::Ptr cloud(new Cloud);
+  pcl::copyPointCloud(finite_rgb, *cloud);
+  cloud->sensor_origin_ = organized->sensor_origin_;
+  estimateNormals(*cloud, 16, 0);
+  orientNormalsTowardViewpoint(*cloud, organized->sensor_origin_.head<3>());
+  std::vector<Eigen::Vector3f> positions(cloud->size()), normals(cloud->size());
+  for (std::size_t i = 0; i < cloud->size(); ++i) {
+    positions[i] = (*cloud)[i].getVector3fMap();
+    normals[i] = (*cloud)[i].getNormalVector3fMap();
+  }
+  std::printf("%s: %u x %u, %zu finite points, %d runs, %u threads\n\n", path.c_str(),
+              organized->width, organized->height, cloud->size(), repeat, threads);
+  std::printf(
+    "| method | fastest s | median s | CPU s | faces | coverage | non-manifold e / v | "
+    "conflicts | intersecting | components | boundary loops | agree normals | "
+    "radius ratio |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+
+  const auto score = [&](const std::string& name, const Timing& t, const Triangles& f) {
+    MeshReport r;
+    computeMeshReport(positions, &normals, f, r);
+    printRow(name, t, r);
+    if (!write_dir.empty()) {
+      std::string error;
+      if (!writeMesh(write_dir + "/" + name + ".ply", *cloud, f, MeshWriteOptions{},
+                     error))
+        std::fprintf(stderr, "%s\n", error.c_str());
+    }
+  };
+
+  for (const bool clash : {false, true}) {
+    if (clash && !clash_row)
+      continue;
+    Triangles tris;
+    std::vector<pcl::Vertices> polygons;
+    Cloud points;
+    const Timing t = timeIt(repeat, [&] {
+      auto grid = std::make_shared<OrganizedGridSampler<pcl::PointNormal>>();
+      grid->setLattice(organized->width, organized->height, pixel_of_point);
+      if (!steps.empty())
+        grid->setSteps(steps);
+      if (!ratios.empty())
+        grid->setDepthJumpRatios(ratios);
+      ConsensusReconstruction<pcl::PointNormal> cr;
+      cr.addSampler(grid);
+      cr.setClashRejection(clash);
+      cr.getExtractor().setPairExtraction(pairs);
+      cr.setNumberOfThreads(threads);
+      cr.setInputCloud(cloud);
+      cr.reconstruct(points, polygons);
+      tris = cr.getTriangles();
+      if (clash) {
+        const auto& st = cr.getStageSeconds();
+        for (const auto& s : st)
+          std::fprintf(stderr, "  clash on: %s %.3f s\n", s.first.c_str(), s.second);
+      } else
+        for (const auto& s : cr.getStageSeconds())
+          std::fprintf(stderr, "  clash off: %s %.3f s (%zu candidates)\n",
+                       s.first.c_str(), s.second, cr.getVotes().size());
+    });
+    score(clash ? "consensus_grid_clash" : "consensus_grid", t, tris);
+  }
+
+  // OrganizedFastMesh indexes the organized cloud: map its vertices to the finite points.
+  std::vector<std::uint32_t> point_of_pixel(organized->size(), 0xFFFFFFFFu);
+  for (std::size_t i = 0; i < pixel_of_point.size(); ++i)
+    point_of_pixel[pixel_of_point[i]] = static_cast<std::uint32_t>(i);
+  using Ofm = pcl::OrganizedFastMesh<pcl::PointXYZRGB>;
+  for (const auto type : {Ofm::TRIANGLE_ADAPTIVE_CUT, Ofm::TRIANGLE_RIGHT_CUT}) {
+    std::vector<pcl::Vertices> polygons;
+    const Timing t = timeIt(repeat, [&] {
+      Ofm ofm;
+      ofm.setTriangulationType(type);
+      ofm.setInputCloud(organized);
+      ofm.reconstruct(polygons);
+    });
+    Triangles tris;
+    for (const pcl::Vertices& v : polygons) {
+      if (v.vertices.size() != 3)
+        continue;
+      const std::uint32_t a = point_of_pixel[v.vertices[0]],
+                          b = point_of_pixel[v.vertices[1]],
+                          c = point_of_pixel[v.vertices[2]];
+      if (a != 0xFFFFFFFFu && b != 0xFFFFFFFFu && c != 0xFFFFFFFFu)
+        tris.emplace_back(a, b, c);
+    }
+    score(type == Ofm::TRIANGLE_ADAPTIVE_CUT ? "ofm_adaptive" : "ofm_right", t, tris);
+  }
+  return 0;
+}
