@@ -96,11 +96,11 @@ printRow(const std::string& name, const Timing& t, const MeshReport& r)
 {
   std::printf(
     "| %s | %.3f | %.3f | %.3f | %zu | %.2f%% | %zu / %zu | %zu | %zu | %zu | %zu | "
-    "%.4f | %.3f |\n",
+    "%.4f | %.3f | %.2f |\n",
     name.c_str(), t.fastest, t.median, t.cpu, r.faces, 100.0 * r.vertex_coverage,
     r.nonmanifold_edges, r.nonmanifold_vertices, r.same_direction_halfedge_pairs,
     r.faces_intersecting, r.components, r.boundary_loops, r.faces_agree_with_normals,
-    r.radius_ratio.mean);
+    r.radius_ratio.mean, r.area);
 }
 
 } // namespace
@@ -163,7 +163,7 @@ main(int argc, char** argv)
   std::printf(
     "| method | fastest s | median s | CPU s | faces | coverage | non-manifold e / v | "
     "conflicts | intersecting | components | boundary loops | agree normals | "
-    "radius ratio |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    "radius ratio | area |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
 
   const auto score = [&](const std::string& name, const Timing& t, const Triangles& f) {
     MeshReport r;

@@ -103,7 +103,10 @@ private:
  * its image footprint holds no valid pixel but its corners. Step-1 triangles of one
  * sample tile the image plane without overlap, and the extraction (one diagonal per
  * quad: the two diagonals' triangles share a directed edge) keeps that property; seen
- * from one viewpoint, triangles with disjoint image footprints cannot intersect.
+ * from one viewpoint, triangles with disjoint image footprints cannot intersect. So for
+ * a depth frame (points on their pixels' rays from the viewpoint) the consensus needs no
+ * clash rejection: ConsensusReconstruction::setClashRejection(false) gives the same mesh
+ * (tested) at a fraction of the time (Kinect frame: 2.1 s → 0.65 s CPU).
  *
  * Orientation: every triangle is wound to face the viewpoint (the winding of the lattice
  * is the majority of the step-1 triangles' facing test, so the mesh is consistently
@@ -123,8 +126,10 @@ private:
  * \endcode
  *
  * Cost: prepare() O(W·H) (one pass for the edge ratios, one partial sort for ω); a
- * sample O(W·H / s²) with no allocation beyond its output (~2 triangles per valid pixel
- * at step 1). Normals are not used (a depth frame's orientation is the sensor's).
+ * sample O(W·H) with no allocation beyond its output (~2 triangles per valid pixel at
+ * step 1, a few at coarser steps). The sampler itself is ~1% of a consensus run; the
+ * vote table and the extraction of the ~500k candidates of a 640×480 frame are the rest
+ * (bench_organized). Normals are not used (a depth frame's orientation is the sensor's).
  */
 template <typename PointT> class OrganizedGridSampler : public MeshSampler<PointT>
 {
