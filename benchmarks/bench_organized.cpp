@@ -6,7 +6,8 @@
  * (OrganizedGridSampler) beside pcl::OrganizedFastMesh. Not a test: it asserts nothing.
  *
  *   bench_organized [--repeat N] [--threads T] [--steps 1,2,3] [--ratios 2,4,8,16]
- *                   [--no-pairs] [--no-clash-row] [--write-meshes DIR] FRAME.pcd
+ *                   [--alternate-diagonals] [--no-pairs] [--no-clash-row]
+ *                   [--write-meshes DIR] FRAME.pcd
  *
  * The frame is read with pcl::io::loadPCDFile (NaN pixels kept); our methods mesh its
  * finite points (finitePointsOfOrganizedCloud), OrganizedFastMesh the organized cloud
@@ -113,7 +114,7 @@ main(int argc, char** argv)
   std::string path, write_dir;
   std::vector<unsigned> steps;
   std::vector<float> ratios;
-  bool pairs = true, clash_row = true;
+  bool pairs = true, clash_row = true, alternate = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc)
@@ -124,6 +125,8 @@ main(int argc, char** argv)
       steps = parseList<unsigned>(argv[++i]);
     else if (a == "--ratios" && i + 1 < argc)
       ratios = parseList<float>(argv[++i]);
+    else if (a == "--alternate-diagonals")
+      alternate = true;
     else if (a == "--no-clash-row")
       clash_row = false;
     else if (a == "--no-pairs")
@@ -190,6 +193,7 @@ main(int argc, char** argv)
         grid->setSteps(steps);
       if (!ratios.empty())
         grid->setDepthJumpRatios(ratios);
+      grid->setAlternateDiagonals(alternate);
       ConsensusReconstruction<pcl::PointNormal> cr;
       cr.addSampler(grid);
       cr.setClashRejection(clash);

@@ -225,6 +225,49 @@ TEST(OrganizedGridSampler, SameMeshForAnyThreadCountAndWithClashRejection)
   EXPECT_EQ(one.triangles, clash.triangles);
 }
 
+TEST(OrganizedGridSampler, AlternateDiagonalsOnlyFill)
+{
+  const Frame fr = makeFrame(13);
+  Cloud::Ptr cloud(new Cloud);
+  std::vector<std::uint32_t> pix;
+  ASSERT_TRUE(finitePointsOfOrganizedCloud(fr.organized, *cloud, pix));
+  OrganizedGridSampler<pcl::PointNormal> grid;
+  grid.setInputCloud(cloud);
+  grid.setLattice(Frame::kW, Frame::kH, pix);
+  grid.setSteps({1});
+  grid.setAlternateDiagonals(true);
+  TriangleVotes votes;
+  ASSERT_TRUE(grid.vote(votes, 2));
+  ASSERT_EQ(grid.getNumberOfSamples(), grid.getDepthJumpRatios().size() + 1);
+  // The alternate sample splits each quad the other way: its triangles are in no chosen
+  // sample (one vote) except where a quad's choice changes with the ratio (rare).
+  Triangles chosen, other;
+  grid.generateSample(grid.getDepthJumpRatios().size() - 1, chosen); // largest ratio
+  grid.generateSample(grid.getDepthJumpRatios().size(), other);
+  ASSERT_FALSE(other.empty());
+  std::size_t shared = 0;
+  for (const Triangle& t : other) {
+    EXPECT_GE(votes.getVotes(t), 1u);
+    shared += votes.getVotes(t) != 1u;
+  }
+  EXPECT_LE(shared, other.size() / 100);
+  for (const Triangle& t : chosen)
+    EXPECT_GE(votes.getVotes(t), 1u);
+  // The consensus is still manifold and faces the sensor.
+  auto sampler = std::make_shared<OrganizedGridSampler<pcl::PointNormal>>(grid);
+  ConsensusReconstruction<pcl::PointNormal> cr;
+  cr.addSampler(sampler);
+  cr.setClashRejection(false);
+  cr.setInputCloud(cloud);
+  pcl::PolygonMesh mesh;
+  cr.reconstruct(mesh);
+  const MeshReport r = report(*cloud, cr.getTriangles());
+  EXPECT_EQ(r.nonmanifold_edges + r.nonmanifold_vertices, 0u);
+  EXPECT_EQ(r.same_direction_halfedge_pairs, 0u);
+  EXPECT_EQ(r.faces_intersecting, 0u);
+  EXPECT_EQ(facingSensor(*cloud, cr.getTriangles()), cr.getTriangles().size());
+}
+
 TEST(OrganizedGridSampler, MirroredFrameStillFacesTheSensor)
 {
   Frame fr = makeFrame(3);

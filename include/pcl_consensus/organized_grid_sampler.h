@@ -39,8 +39,9 @@ public:
              const Eigen::Vector3f& viewpoint);
 
   /** \brief The grid triangulation at pixel \a step (≥ 1) keeping triangles whose edge
-   * ratios (see OrganizedGridSampler) are ≤ \a max_ratio, appended to \a out. */
-  void generate(unsigned step, float max_ratio, Triangles& out) const;
+   * ratios (see OrganizedGridSampler) are ≤ \a max_ratio, appended to \a out; with
+   * \a alternate, every quad split along the diagonal it would not choose. */
+  void generate(unsigned step, float max_ratio, bool alternate, Triangles& out) const;
 
   /** \brief Angular pixel spacing (radians per pixel, median over neighbours). */
   double getPixelAngle() const { return pixel_angle_; }
@@ -57,7 +58,8 @@ private:
 
   /** \brief Step > 1: uniform step-s lattice, only triangles whose image footprint holds
    * no valid pixel but their corners (so they never overlap a finer triangle). */
-  void generateCoarse(unsigned step, float max_ratio, Triangles& out) const;
+  void generateCoarse(unsigned step, float max_ratio, bool alternate,
+                      Triangles& out) const;
 
   /** \brief Emits (a, b, c) in the winding facing the viewpoint. */
   void emit(std::uint32_t a, std::uint32_t b, std::uint32_t c, Triangles& out) const;
@@ -177,11 +179,20 @@ public:
   /** \brief The viewpoint used (after prepare() when none was set). */
   Eigen::Vector3f getViewpoint() const { return viewpoint_; }
 
+  /** \brief Also one sample per step, at the largest ratio, of every quad split along
+   * the other diagonal. Default false. Those triangles have one vote (two where a quad's
+   * choice changes with the ratio) against the chosen diagonal's one per ratio, so they
+   * only fill where the chosen ones cannot be added (a bow-tie at a vertex). On the
+   * shared Kinect frame they double the candidates (496k → 989k) for +1,800 faces and
+   * +0.01% coverage, at ~30% more CPU time. */
+  void setAlternateDiagonals(bool enabled) { alternate_ = enabled; }
+  bool getAlternateDiagonals() const { return alternate_; }
+
   bool prepare() override;
 
   std::size_t getNumberOfSamples() const override
   {
-    return prepared_ ? steps_.size() * ratios_.size() : 0;
+    return prepared_ ? steps_.size() * samplesPerStep() : 0;
   }
 
   void generateSample(std::size_t i, Triangles& out) const override;
@@ -199,8 +210,11 @@ protected:
   using MeshSampler<PointT>::indices_;
 
 private:
+  std::size_t samplesPerStep() const { return ratios_.size() + (alternate_ ? 1 : 0); }
+
   std::uint32_t width_ = 0, height_ = 0;
   std::vector<std::uint32_t> pixel_of_point_;
+  bool alternate_ = false;
   std::vector<unsigned> steps_{1, 2, 3};
   std::vector<float> ratios_{4.0f, 12.0f};
   Eigen::Vector3f viewpoint_ = Eigen::Vector3f::Zero();

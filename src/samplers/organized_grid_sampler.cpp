@@ -173,12 +173,13 @@ OrganizedGridCore::emit(std::uint32_t a, std::uint32_t b, std::uint32_t c,
 }
 
 void
-OrganizedGridCore::generate(unsigned step, float tau, Triangles& out) const
+OrganizedGridCore::generate(unsigned step, float tau, bool alternate,
+                            Triangles& out) const
 {
   if (vertex_.empty() || step == 0)
     return;
   if (step > 1) {
-    generateCoarse(step, tau, out);
+    generateCoarse(step, tau, alternate, out);
     return;
   }
   out.reserve(out.size() + 2 * static_cast<std::size_t>(width_) * height_);
@@ -196,7 +197,7 @@ OrganizedGridCore::generate(unsigned step, float tau, Triangles& out) const
       const float t4 = std::max({main_[a], right_[cc], down_[a]});
       if (!(t1 <= tau || t2 <= tau || t3 <= tau || t4 <= tau))
         continue;
-      if (chooseAnti(t1, t2, t3, t4, anti_[a], main_[a], tau)) {
+      if (chooseAnti(t1, t2, t3, t4, anti_[a], main_[a], tau) != alternate) {
         if (t1 <= tau)
           emit(a, b, cc, out);
         if (t2 <= tau)
@@ -212,7 +213,8 @@ OrganizedGridCore::generate(unsigned step, float tau, Triangles& out) const
 }
 
 void
-OrganizedGridCore::generateCoarse(unsigned s, float tau, Triangles& out) const
+OrganizedGridCore::generateCoarse(unsigned s, float tau, bool alternate,
+                                  Triangles& out) const
 {
   const float ls = static_cast<float>(s), ld = ls * kSqrt2;
   for (std::uint32_t r = 0; r + s < height_; r += s) {
@@ -247,7 +249,7 @@ OrganizedGridCore::generateCoarse(unsigned s, float tau, Triangles& out) const
       const float t4 = e4 ? std::max({ad, cd, ac}) : kInf;
       if (!(t1 <= tau || t2 <= tau || t3 <= tau || t4 <= tau))
         continue;
-      if (chooseAnti(t1, t2, t3, t4, bc, ad, tau)) {
+      if (chooseAnti(t1, t2, t3, t4, bc, ad, tau) != alternate) {
         if (t1 <= tau)
           emit(a, b, cc, out);
         if (t2 <= tau)

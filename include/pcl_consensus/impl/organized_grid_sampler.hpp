@@ -8,6 +8,7 @@
 
 #include <pcl/console/print.h>
 
+#include <algorithm>
 #include <cmath>
 #include <new>
 
@@ -125,8 +126,14 @@ OrganizedGridSampler<PointT>::generateSample(std::size_t i, Triangles& out) cons
   out.clear();
   if (!prepared_ || i >= getNumberOfSamples())
     return;
-  // Sample order: step-major, then ratio; any order gives the same votes.
-  core_.generate(steps_[i / ratios_.size()], ratios_[i % ratios_.size()], out);
+  // Sample order: step-major, then ratio, then the alternate diagonals at the largest
+  // ratio; any order gives the same votes.
+  const std::size_t per = samplesPerStep(), j = i % per;
+  const unsigned step = steps_[i / per];
+  if (j < ratios_.size())
+    core_.generate(step, ratios_[j], false, out);
+  else
+    core_.generate(step, *std::max_element(ratios_.begin(), ratios_.end()), true, out);
 }
 
 } // namespace pcl_consensus
