@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -60,6 +61,13 @@ private:
    * no valid pixel but their corners (so they never overlap a finer triangle). */
   void generateCoarse(unsigned step, float max_ratio, bool alternate,
                       Triangles& out) const;
+
+  /** \brief The kept triangles of quad \a q = (a, b, c, d) (corners (r, c), (r, c+s),
+   * (r+s, c), (r+s, c+s)) whose triangles T1 = (a, b, c), T2 = (b, d, c) (anti-diagonal
+   * b-c) and T3 = (a, b, d), T4 = (a, d, c) (main diagonal) have worst edge ratios
+   * \a t; \a anti, \a main: the diagonals' own ratios. */
+  void emitQuad(const std::array<std::uint32_t, 4>& q, const std::array<float, 4>& t,
+                float anti, float main, float tau, bool alternate, Triangles& out) const;
 
   /** \brief Emits (a, b, c) in the winding facing the viewpoint. */
   void emit(std::uint32_t a, std::uint32_t b, std::uint32_t c, Triangles& out) const;

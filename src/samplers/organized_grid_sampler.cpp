@@ -7,6 +7,7 @@
 #include <pcl/console/print.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -173,6 +174,26 @@ OrganizedGridCore::emit(std::uint32_t a, std::uint32_t b, std::uint32_t c,
 }
 
 void
+OrganizedGridCore::emitQuad(const std::array<std::uint32_t, 4>& q,
+                            const std::array<float, 4>& t, float anti, float main,
+                            float tau, bool alternate, Triangles& out) const
+{
+  if (!(t[0] <= tau || t[1] <= tau || t[2] <= tau || t[3] <= tau))
+    return;
+  if (chooseAnti(t[0], t[1], t[2], t[3], anti, main, tau) != alternate) {
+    if (t[0] <= tau)
+      emit(q[0], q[1], q[2], out);
+    if (t[1] <= tau)
+      emit(q[1], q[3], q[2], out);
+  } else {
+    if (t[2] <= tau)
+      emit(q[0], q[1], q[3], out);
+    if (t[3] <= tau)
+      emit(q[0], q[3], q[2], out);
+  }
+}
+
+void
 OrganizedGridCore::generate(unsigned step, float tau, bool alternate,
                             Triangles& out) const
 {
@@ -195,19 +216,7 @@ OrganizedGridCore::generate(unsigned step, float tau, bool alternate,
       const float t2 = std::max({down_[b], right_[cc], anti_[a]});
       const float t3 = std::max({right_[a], down_[b], main_[a]});
       const float t4 = std::max({main_[a], right_[cc], down_[a]});
-      if (!(t1 <= tau || t2 <= tau || t3 <= tau || t4 <= tau))
-        continue;
-      if (chooseAnti(t1, t2, t3, t4, anti_[a], main_[a], tau) != alternate) {
-        if (t1 <= tau)
-          emit(a, b, cc, out);
-        if (t2 <= tau)
-          emit(b, d, cc, out);
-      } else {
-        if (t3 <= tau)
-          emit(a, b, d, out);
-        if (t4 <= tau)
-          emit(a, d, cc, out);
-      }
+      emitQuad({a, b, cc, d}, {t1, t2, t3, t4}, anti_[a], main_[a], tau, alternate, out);
     }
   }
 }
@@ -247,19 +256,7 @@ OrganizedGridCore::generateCoarse(unsigned s, float tau, bool alternate,
       const float t2 = e2 ? std::max({bd, cd, bc}) : kInf;
       const float t3 = e3 ? std::max({ab, bd, ad}) : kInf;
       const float t4 = e4 ? std::max({ad, cd, ac}) : kInf;
-      if (!(t1 <= tau || t2 <= tau || t3 <= tau || t4 <= tau))
-        continue;
-      if (chooseAnti(t1, t2, t3, t4, bc, ad, tau) != alternate) {
-        if (t1 <= tau)
-          emit(a, b, cc, out);
-        if (t2 <= tau)
-          emit(b, d, cc, out);
-      } else {
-        if (t3 <= tau)
-          emit(a, b, d, out);
-        if (t4 <= tau)
-          emit(a, d, cc, out);
-      }
+      emitQuad({a, b, cc, d}, {t1, t2, t3, t4}, bc, ad, tau, alternate, out);
     }
   }
 }
