@@ -161,6 +161,15 @@ main(int argc, char** argv)
     positions[i] = (*cloud)[i].getVector3fMap();
     normals[i] = (*cloud)[i].getNormalVector3fMap();
   }
+  {
+    OrganizedGridSampler<pcl::PointNormal> probe;
+    probe.setInputCloud(cloud);
+    probe.setLattice(organized->width, organized->height, pixel_of_point);
+    if (probe.prepare())
+      std::printf("pixel angle %.6f rad (1/%.1f), %zu samples by default\n",
+                  probe.getPixelAngle(), 1.0 / probe.getPixelAngle(),
+                  probe.getNumberOfSamples());
+  }
   std::printf("%s: %u x %u, %zu finite points, %d runs, %u threads\n\n", path.c_str(),
               organized->width, organized->height, cloud->size(), repeat, threads);
   std::printf(

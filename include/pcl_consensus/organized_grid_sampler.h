@@ -116,10 +116,10 @@ private:
  * from one viewpoint, triangles with disjoint image footprints cannot intersect. So for
  * a depth frame (points on their pixels' rays from the viewpoint) the consensus needs no
  * clash rejection: ConsensusReconstruction::setClashRejection(false) gives the same mesh
- * (tested) at a fraction of the time (Kinect frame: 2.1 s → 0.65 s CPU).
+ * (tested) at a third of the time (Kinect frame: 1.6–1.8 s → 0.56–0.59 s CPU).
  *
  * Orientation: every triangle is wound to face the viewpoint (the winding of the lattice
- * is the majority of the step-1 triangles' facing test, so the mesh is consistently
+ * is the majority of its triangles' facing test, so the mesh is consistently
  * oriented even where single triangles are grazing). With normals oriented toward the
  * sensor (orientNormalsTowardViewpoint()) the triangles agree with them.
  *
