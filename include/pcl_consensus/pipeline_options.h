@@ -25,10 +25,12 @@ enum class MeshingMethod
 /** \brief The consensus samplers. */
 enum class SamplerKind
 {
-  Bpa,             ///< BallPivotingSampler: the BPA radius sweep
-  TangentDelaunay, ///< TangentDelaunaySampler (default)
-  Both,            ///< the BPA sweep and tangent Delaunay voting together
-  GreedyProjection ///< PCL's GP3 over a mu × search-radius grid
+  Bpa,              ///< BallPivotingSampler: the BPA radius sweep
+  TangentDelaunay,  ///< TangentDelaunaySampler (default)
+  Both,             ///< the BPA sweep and tangent Delaunay voting together
+  GreedyProjection, ///< PCL's GP3 over a mu × search-radius grid
+  Grid ///< OrganizedGridSampler: grid triangulations of a depth image's pixel lattice
+       ///< (organized input only; the default for it with --method consensus)
 };
 
 /** \brief Where the normals come from. */

@@ -13,6 +13,7 @@
 #include <pcl_consensus/layer_detection.h>
 #include <pcl_consensus/mesh_list_sampler.h>
 #include <pcl_consensus/normal_orientation.h>
+#include <pcl_consensus/organized_grid_sampler.h>
 #include <pcl_consensus/pipeline.h>
 #include <pcl_consensus/reconstruction_sampler.h>
 #include <pcl_consensus/tangent_delaunay_sampler.h>
@@ -43,12 +44,11 @@ struct Failure
 /** Samplers and extractor options of a consensus run; unset options keep the library
  * defaults. Given meshes, when there are any, replace the samplers. */
 void
-configureConsensus(const PipelineOptions& o,
+configureConsensus(const PipelineOptions& o, SamplerKind kind,
                    ConsensusReconstruction<pcl::PointNormal>& cr)
 {
-  const bool bpa = o.sampler == SamplerKind::Bpa || o.sampler == SamplerKind::Both;
-  const bool tsd
-    = o.sampler == SamplerKind::TangentDelaunay || o.sampler == SamplerKind::Both;
+  const bool bpa = kind == SamplerKind::Bpa || kind == SamplerKind::Both;
+  const bool tsd = kind == SamplerKind::TangentDelaunay || kind == SamplerKind::Both;
   if (bpa) {
     auto sweep = std::make_shared<BallPivotingSampler<pcl::PointNormal>>();
     if (o.samples)
@@ -57,7 +57,7 @@ configureConsensus(const PipelineOptions& o,
       sweep->setRadii(o.radii);
     cr.addSampler(sweep);
   }
-  if (o.sampler == SamplerKind::GreedyProjection)
+  if (kind == SamplerKind::GreedyProjection)
     cr.addSampler(makeGreedyProjectionSweep<pcl::PointNormal>());
   if (tsd) {
     auto sampler = std::make_shared<TangentDelaunaySampler<pcl::PointNormal>>();
@@ -394,6 +394,37 @@ private:
    * quality (docs/design.md §12); votes × radius ratio also closes the data's holes. */
   ScoreMode scoreMode() const { return o_.score ? *o_.score : ScoreMode::Frequency; }
 
+  /** The samplers of a consensus run: as asked, else grid triangulations for a depth
+   * image (an organized cloud: its pixel lattice is the best mesh there is, in a small
+   * fraction of tangent Delaunay's time), else tangent Delaunay. */
+  SamplerKind samplerKind() const
+  {
+    const Cloud& in = *in_.cloud;
+    const bool organized
+      = in.height > 1 && std::size_t{in.width} * in.height == in.size();
+    if (o_.sampler_given || !organized || o_.method != MeshingMethod::Consensus)
+      return o_.sampler;
+    return SamplerKind::Grid;
+  }
+
+  /** OrganizedGridSampler over the input's lattice: the kept points' input indices are
+   * their pixels. Seen from one viewpoint, triangles of disjoint pixel footprints
+   * cannot intersect, so the clash filter (3x the time, vetoes nothing) is off unless
+   * asked for. */
+  void addGridSampler(ConsensusReconstruction<pcl::PointNormal>& cr) const
+  {
+    const Cloud& in = *in_.cloud;
+    if (!(in.height > 1 && std::size_t{in.width} * in.height == in.size()))
+      fail(PipelineStatus::InvalidInput,
+           in_.name + ": --sampler grid needs an organized cloud (a depth image)");
+    auto grid = std::make_shared<OrganizedGridSampler<pcl::PointNormal>>();
+    grid->setLattice(in.width, in.height, r_.kept_indices);
+    grid->setViewpoint(in_.has_sensor_origin ? in_.sensor_origin
+                                             : Eigen::Vector3f::Zero());
+    cr.addSampler(grid);
+    cr.setClashRejection(false);
+  }
+
   /** Stage 5: the method. */
   void mesh()
   {
@@ -451,7 +482,7 @@ private:
     const ScoreMode score = scoreMode();
     tiled.setCellFactory([&o, score, cloud]() {
       auto cell = std::make_shared<ConsensusReconstruction<pcl::PointNormal>>();
-      configureConsensus(o, *cell);
+      configureConsensus(o, o.sampler, *cell);
       configureExtraction(o, score, cloud, *cell);
       return cell;
     });
@@ -483,8 +514,12 @@ private:
       cr.addSampler(std::make_shared<MeshListSampler<pcl::PointNormal>>(
         std::move(r_.report.run.matched.meshes)));
     } else {
-      r_.report.run.sampler = toString(o_.sampler);
-      configureConsensus(o_, cr);
+      const SamplerKind kind = samplerKind();
+      r_.report.run.sampler = toString(kind);
+      if (kind == SamplerKind::Grid)
+        addGridSampler(cr);
+      else
+        configureConsensus(o_, kind, cr);
     }
     configureExtraction(o_, scoreMode(), r_.cloud, cr);
     cr.setRunControl(nested_);

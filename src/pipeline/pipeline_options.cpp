@@ -95,7 +95,7 @@ onOff(const std::string& shown, const std::string& value, std::optional<bool>& o
 using S = const std::string&;
 
 const char* const kMethods[] = {"consensus", "bpa", "tiled"};
-const char* const kSamplers[] = {"bpa", "tsd", "both", "gp3"};
+const char* const kSamplers[] = {"bpa", "tsd", "both", "gp3", "grid"};
 const char* const kNormals[] = {"auto", "keep", "estimate"};
 const char* const kDenoise[] = {"none", "mls", "auto"};
 const char* const kScores[] = {"votes", "quality", "votes-quality"};
@@ -111,9 +111,10 @@ const std::vector<PipelineOptionSpec> kSpecs = {
      o.method = static_cast<MeshingMethod>(i);
      return true;
    }},
-  {"sampler", "bpa|tsd|both|gp3",
-   "consensus samplers: BPA radius sweep, tangent-space\nDelaunay (default), both of "
-   "these, or PCL's greedy\nprojection (GP3) over a mu x radius grid",
+  {"sampler", "tsd|grid|bpa|both|gp3",
+   "consensus samplers: tangent-space Delaunay (default),\ngrid triangulations of a "
+   "depth image (the default for\norganized input), BPA radius sweep, BPA and tsd "
+   "both,\nor PCL's greedy projection (GP3) over a mu x radius grid",
    [](PipelineOptions& o, S shown, S v, std::string& e) {
      std::size_t i = 0;
      if (!choice(shown, v, kSamplers, i, e))
@@ -355,6 +356,8 @@ validatePipelineOptions(const PipelineOptions& o, bool given_meshes, std::string
           || o.score))
     return fail("--method bpa takes no consensus options (--sampler, --k, --pairs, "
                 "--clash, --seeds, --min-votes, --score)");
+  if (o.sampler == SamplerKind::Grid && o.method != MeshingMethod::Consensus)
+    return fail("--sampler grid needs --method consensus (cells lose the pixel lattice)");
   if ((o.samples || !o.radii.empty()) && !bpa_sweep)
     return fail("--samples and --radii apply to --sampler bpa or both");
   if (o.k && !tsd)
