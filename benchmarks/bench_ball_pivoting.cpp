@@ -3,13 +3,19 @@
  * SPDX-License-Identifier: BSD-3-Clause
  *
  * BM_BallPivotingPass (items = points): one ball-pivoting pass, timed on the clean bunny
- * (34,834 points) and on the merged real scans (362,272 points), against Open3D's
- * CreateFromPointCloudBallPivoting at the same radius when built with
- * -DPCL_CONSENSUS_BENCH_PEERS=ON. Not a test: it asserts nothing.
+ * (34,834 points), on the merged real scans (362,272 points), on the shared Kinect frame
+ * (254,456 valid pixels, normals estimated with k = 16 and turned toward the sensor,
+ * cached as a PLY) and on generated clouds of 200k points sampled evenly, as two regions
+ * 100:1 in density and as scan lines (examples/variable_density_cloud.h), against
+ * Open3D's CreateFromPointCloudBallPivoting at the same radius when built with
+ * -DPCL_CONSENSUS_BENCH_PEERS=ON. BM_ConsensusBpaSweep times the whole consensus meshing
+ * call with the default BPA sweep on 2 threads (issue 19: Kinect <= 5 s; a
+ * variable-density cloud <= 3x the even one). Not a test: it asserts nothing.
  *
  *   xz -dc ../shared/data/bunny_scans_362272_normals.ply.xz > /tmp/scans.ply
  *   bench_ball_pivoting [--scans /tmp/scans.ply] [--bunny-radius R] [--scans-radius R]
- *                       [--write DIR] [google-benchmark flags]
+ *                       [--kinect PCD] [--kinect-cache /tmp/kinect_normals.ply]
+ *                       [--generated-points N] [--write DIR] [google-benchmark flags]
  *
  * --write DIR saves every mesh as DIR/<library>_<cloud>.ply (binary, input points as
  * vertices) for /work/shared/tools/meshcheck.py MESH --input CLOUD. Counters report
@@ -18,7 +24,11 @@
  */
 #include <pcl_consensus/ball_pivoting.h>
 #include <pcl_consensus/ball_pivoting_sampler.h>
+#include <pcl_consensus/cloud_io.h>
+#include <pcl_consensus/consensus_reconstruction.h>
+#include <pcl_consensus/normal_orientation.h>
 
+#include "../examples/variable_density_cloud.h"
 #include "mesh_checks.h"
 
 #include <pcl/io/ply_io.h>
@@ -36,6 +46,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -132,6 +143,32 @@ benchSweep(benchmark::State& state, Cloud::ConstPtr cloud)
   state.counters["r_min"] = radii.empty() ? 0.0 : radii.front();
   state.counters["r_max"] = radii.empty() ? 0.0 : radii.back();
   state.counters["distinct_triangles"] = static_cast<double>(votes.size());
+  state.counters["overfull_pivots"] = static_cast<double>(sampler.getOverfullPivots());
+}
+
+/** The whole consensus meshing call with the default BPA sweep, on range(0) threads
+ * (what `pcl_consensus_mesh IN OUT --sampler bpa` times as sampling + extraction). */
+void
+benchConsensusSweep(benchmark::State& state, Cloud::ConstPtr cloud)
+{
+  pcl::PolygonMesh mesh;
+  std::size_t overfull = 0;
+  double sampling = 0.0;
+  for (auto _ : state) {
+    pcl_consensus::ConsensusReconstruction<pcl::PointNormal> cr;
+    auto sweep = std::make_shared<pcl_consensus::BallPivotingSampler<pcl::PointNormal>>();
+    cr.addSampler(sweep);
+    cr.setNumberOfThreads(static_cast<unsigned>(state.range(0)));
+    cr.setInputCloud(cloud);
+    cr.reconstruct(mesh);
+    overfull = sweep->getOverfullPivots();
+    for (const auto& stage : cr.getStageSeconds())
+      if (stage.first == "sampling")
+        sampling = stage.second;
+  }
+  state.counters["faces"] = static_cast<double>(mesh.polygons.size());
+  state.counters["sampling_s"] = sampling;
+  state.counters["overfull_pivots"] = static_cast<double>(overfull);
 }
 
 #ifdef PCL_CONSENSUS_HAVE_OPEN3D
@@ -173,6 +210,29 @@ load(const std::string& path)
   return cloud;
 }
 
+/** The Kinect frame with normals estimated (k = 16, as the app does) and turned toward
+ * the sensor; cached at \a cache so the estimation runs once. */
+Cloud::Ptr
+loadKinect(const std::string& pcd, const std::string& cache)
+{
+  if (std::filesystem::exists(cache))
+    return load(cache);
+  Cloud::Ptr cloud(new Cloud);
+  pcl_consensus::CloudReadInfo info;
+  if (!pcl_consensus::readCloud(pcd, *cloud, info)) {
+    std::fprintf(stderr, "%s\n", info.error.c_str());
+    return nullptr;
+  }
+  if (!pcl_consensus::estimateNormals(*cloud, 16))
+    return nullptr;
+  pcl_consensus::orientNormalsTowardViewpoint(*cloud, info.sensor_origin);
+  std::string error;
+  if (!pcl_consensus::writeMesh(cache, *cloud, {}, pcl_consensus::MeshWriteOptions(),
+                                error))
+    std::fprintf(stderr, "cannot cache the Kinect normals: %s\n", error.c_str());
+  return cloud;
+}
+
 std::string
 radiiLabel(const std::vector<double>& radii)
 {
@@ -182,10 +242,24 @@ radiiLabel(const std::vector<double>& radii)
   return label;
 }
 
+/** The default sweep's radii on \a cloud (what the sampler derives). */
+std::vector<double>
+sweepRadii(Cloud::ConstPtr cloud)
+{
+  pcl_consensus::BallPivotingSampler<pcl::PointNormal> sampler;
+  sampler.setInputCloud(cloud);
+  sampler.prepare();
+  return sampler.getSampleRadii();
+}
+
 void
 registerCloud(const std::string& name, Cloud::ConstPtr cloud, double radius,
               const std::vector<double>& multi, int iters)
 {
+  if (radius <= 0.0) { // the sweep's middle radius
+    const auto radii = sweepRadii(cloud);
+    radius = radii.empty() ? 1.0 : radii[radii.size() / 2];
+  }
   const std::string suffix = "/" + name + "/" + radiiLabel({radius});
   benchmark::RegisterBenchmark(("BM_BallPivotingPass" + suffix).c_str(), benchOurs, cloud,
                                std::vector<double>{radius}, name)
@@ -228,6 +302,12 @@ registerCloud(const std::string& name, Cloud::ConstPtr cloud, double radius,
     ->Arg(1)
     ->Arg(2)
     ->UseRealTime();
+  benchmark::RegisterBenchmark(("BM_ConsensusBpaSweep/" + name).c_str(),
+                               benchConsensusSweep, cloud)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Arg(2)
+    ->UseRealTime();
 }
 
 } // namespace
@@ -236,7 +316,11 @@ int
 main(int argc, char** argv)
 {
   std::string scans = "/tmp/scans.ply";
+  std::string kinect
+    = std::string(PCL_CONSENSUS_TEST_DATA_DIR) + "/office1_kinect_organized.pcd";
+  std::string kinect_cache = "/tmp/kinect_normals.ply";
   double bunny_radius = 0.0015, scans_radius = 0.001;
+  std::size_t generated_points = 200000;
   std::vector<char*> rest{argv[0]};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -246,6 +330,12 @@ main(int argc, char** argv)
       bunny_radius = std::atof(argv[++i]);
     else if (a == "--scans-radius" && i + 1 < argc)
       scans_radius = std::atof(argv[++i]);
+    else if (a == "--kinect" && i + 1 < argc)
+      kinect = argv[++i];
+    else if (a == "--kinect-cache" && i + 1 < argc)
+      kinect_cache = argv[++i];
+    else if (a == "--generated-points" && i + 1 < argc)
+      generated_points = static_cast<std::size_t>(std::atol(argv[++i]));
     else if (a == "--write" && i + 1 < argc)
       g_write_dir = argv[++i];
     else
@@ -264,6 +354,20 @@ main(int argc, char** argv)
   } else
     std::fprintf(stderr, "%s missing: xz -dc bunny_scans_362272_normals.ply.xz > %s\n",
                  scans.c_str(), scans.c_str());
+  if (std::filesystem::exists(kinect) || std::filesystem::exists(kinect_cache)) {
+    if (auto cloud = loadKinect(kinect, kinect_cache))
+      registerCloud("kinect254456", cloud, 0.0, {}, 1);
+  }
+  using pcl_consensus::examples::DensityLayout;
+  const std::pair<const char*, DensityLayout> layouts[]
+    = {{"even", DensityLayout::even},
+       {"regions100to1", DensityLayout::regions},
+       {"scanlines", DensityLayout::scan_lines}};
+  for (const auto& layout : layouts) {
+    Cloud::Ptr cloud(new Cloud(
+      pcl_consensus::examples::variableDensityCloud(generated_points, layout.second)));
+    registerCloud(std::string("generated_") + layout.first, cloud, 0.0, {}, 1);
+  }
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

@@ -7,3 +7,4 @@ endfunction()
 
 pcl_consensus_add_example(example_consensus_reconstruction)
 pcl_consensus_add_example(example_generate_big_cloud)
+pcl_consensus_add_example(example_generate_variable_density_cloud)

@@ -91,6 +91,29 @@ struct BallPivotingOptions
   bool retry_topological_failures = true;
 };
 
+/** \brief What one ballPivot() call did, over all its radii.
+ *
+ * A pass is planned for balls near the local spacing: a query of radius 2r about a point
+ * of a surface sampled at spacing r holds about kExpectedNeighbours points. A pivot or a
+ * seed attempt that reads more than kOverfullMultiple times that many (the ball is ~8×
+ * the local spacing or more: dense parts of a cloud whose density varies, or a radius
+ * chosen far too large) is counted as overfull. The pivot itself reads only the points
+ * near the ball's path (O(r/s) for spacing s), but border edges, failed pivots and seeds
+ * still read the whole 2r neighbourhood (O((r/s)²)).
+ */
+struct BallPivotingStats
+{
+  static constexpr std::size_t kExpectedNeighbours = 16;
+  static constexpr std::size_t kOverfullMultiple = 64;
+  /// Points read above which a pivot or seed attempt is overfull (1024).
+  static constexpr std::size_t kOverfullReads = kExpectedNeighbours * kOverfullMultiple;
+
+  std::size_t pivots = 0;        ///< front edges pivoted
+  std::size_t seed_attempts = 0; ///< unused points tried as seeds
+  std::size_t points_read = 0;   ///< neighbours read by all pivots and seed attempts
+  std::size_t overfull = 0;      ///< pivots and seed attempts above kOverfullReads
+};
+
 /** \brief Ball pivoting (Bernardini et al. 1999) over a prebuilt index, as a plain
  * function.
  *
@@ -112,12 +135,16 @@ struct BallPivotingOptions
  * several fans at the end keep only their largest one, so no output vertex is a bow-tie.
  *
  * Thread-safe: all working state is local, so concurrent calls may share one index.
- * Cost: O(n + F · k) per radius for F triangles and k points within 2r of an edge; memory
- * O(n + F). \a out is cleared first. Returns false (with \a out empty) when \a radii is
- * empty or holds a value that is not finite and positive; never throws.
+ * Cost: O(n + F · k) per radius for F triangles and k points read per pivot: the points
+ * near the ball's path (a few times r/s for spacing s, grown until the first hit is
+ * exact), the whole 2r neighbourhood only for edges the ball rolls off; memory O(n + F).
+ * \a out is cleared first; \a stats (when given) is overwritten. Returns false (with \a
+ * out empty) when \a radii is empty or holds a value that is not finite and positive;
+ * never throws.
  */
 bool ballPivot(const BallPivotingIndex& index, const std::vector<double>& radii,
-               const BallPivotingOptions& options, Triangles& out);
+               const BallPivotingOptions& options, Triangles& out,
+               BallPivotingStats* stats = nullptr);
 
 /** \brief Ball-pivoting surface reconstruction as a PCL class (DESIGN §5.1, §6).
  *
@@ -179,6 +206,14 @@ public:
    */
   bool reconstructTriangles(Triangles& triangles);
 
+  /** \brief Pivots and seed attempts of the last run that read more than
+   * BallPivotingStats::kOverfullReads points (balls far larger than the local spacing);
+   * a run with any says so once in a PCL_WARN. 0 before the first run. */
+  std::size_t getOverfullPivots() const { return stats_.overfull; }
+
+  /** \brief All counts of the last run. */
+  const BallPivotingStats& getStats() const { return stats_; }
+
   /** \brief Build the flat index over \a cloud (restricted to \a indices when not null).
    * Skips points with non-finite positions or non-finite/zero normals and reports how
    * many through \a skipped (when given). O(n log n). Usable once for many ballPivot()
@@ -208,6 +243,7 @@ private:
 
   std::vector<double> radii_;
   BallPivotingOptions options_;
+  BallPivotingStats stats_;
 };
 
 } // namespace pcl_consensus

@@ -7,6 +7,7 @@
 #include <pcl_consensus/ball_pivoting.h>
 #include <pcl_consensus/mesh_sampler.h>
 
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -104,6 +105,14 @@ public:
   /** \brief The radii of the samples, valid after prepare(). */
   const std::vector<double>& getSampleRadii() const { return radii_; }
 
+  /** \brief Pivots and seed attempts, summed over the samples generated since the last
+   * prepare(), that read more than BallPivotingStats::kOverfullReads points (a ball far
+   * larger than the local spacing: see BallPivotingStats). The first sample with any
+   * says so once in a PCL_WARN. Safe to read while samples run; the total does not
+   * depend on the thread count.
+   */
+  std::size_t getOverfullPivots() const { return overfull_.load(); }
+
   /** \brief The shared index, valid after prepare(). */
   const BallPivotingIndex& getIndex() const { return index_; }
 
@@ -144,6 +153,10 @@ private:
 
   BallPivotingIndex index_;
   std::vector<double> radii_;
+  // Written by concurrent generateSample() calls, hence atomic (and mutable: sampling
+  // is const).
+  mutable std::atomic<std::size_t> overfull_{0};
+  mutable std::atomic<bool> warned_{false};
 };
 
 } // namespace pcl_consensus

@@ -3,6 +3,7 @@
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl_consensus/ball_pivoting.h>
+#include <pcl_consensus/geometry.h>
 
 #include <algorithm>
 #include <array>
@@ -63,20 +64,6 @@ pseudoAngle(double x, double y)
   return y < 0.0 ? 3.0 + p : 1.0 - p;
 }
 
-/** Circumcentre of a non-degenerate triangle; false when (near) collinear. */
-bool
-circumcenter(const Vec3& a, const Vec3& b, const Vec3& c, Vec3& out)
-{
-  const Vec3 ab = b - a, ac = c - a;
-  const Vec3 n = ab.cross(ac);
-  const double n2 = n.squaredNorm();
-  if (n2 <= 1e-30 * ab.squaredNorm() * ac.squaredNorm() || n2 == 0.0)
-    return false;
-  out
-    = a + (ac.squaredNorm() * n.cross(ab) + ab.squaredNorm() * ac.cross(n)) / (2.0 * n2);
-  return true;
-}
-
 /** All working state of one run. Everything is flat and reused across pivots, so the
  * pivot loop itself never allocates once the buffers have reached their working size.
  */
@@ -117,6 +104,8 @@ public:
     }
     removeBowTies();
   }
+
+  const BallPivotingStats& stats() const { return stats_; }
 
   void output(Triangles& out) const
   {
@@ -331,6 +320,9 @@ private:
   {
     const Vec3 pv = pos(v);
     idx_.radiusSearch(idx_.point(v), static_cast<float>(2.0 * r_), nbrs_);
+    ++stats_.seed_attempts;
+    stats_.points_read += nbrs_.size();
+    stats_.overfull += nbrs_.size() > BallPivotingStats::kOverfullReads;
     // Unused neighbours by increasing distance (Bernardini): the closest pairs are the
     // most likely to have an empty ball, so most seeds are found in the first tries.
     seed_cands_.clear();
@@ -372,7 +364,7 @@ private:
         if (!normalsAgree(n, v, a, b))
           continue;
         Vec3 cc;
-        if (!circumcenter(pv, pa, pb, cc))
+        if (!geometry::circumcenter(pv, pa, pb, cc))
           continue;
         const double h2 = r2 - (cc - pv).squaredNorm();
         if (h2 < 0.0)
@@ -413,36 +405,14 @@ private:
     head_ = 0;
   }
 
-  /** Rotate the r-ball resting on the triangle (a, b, opp) about the edge a->b, away from
-   * opp; the first point it touches forms the new triangle (b, a, k).
+  /** Hits of the ball pivoting about \a axis through \a m (centre circle of squared
+   * radius \a rho2 in the (u, w) plane) on the points of nbrs_, into hits_; returns the
+   * smallest pseudo-angle (kFullTurn when nothing is hit). O(|nbrs_|).
    */
-  PivotResult pivot(const FrontEdge& e)
+  double collectHits(const FrontEdge& e, const Vec3& m, const Vec3& axis, const Vec3& u,
+                     const Vec3& w, double rho2)
   {
-    const Vec3 pa = pos(e.a), pb = pos(e.b), po = pos(e.opp);
     const double r2 = r_ * r_;
-    const Vec3 m = 0.5 * (pa + pb);
-    Vec3 axis = pb - pa;
-    const double edge_len = axis.norm();
-    axis /= edge_len;
-    Vec3 cc;
-    if (!circumcenter(pa, pb, po, cc))
-      return PivotResult::geometric_failure;
-    const Vec3 n_old = (pb - pa).cross(po - pa).normalized();
-    const double h2 = r2 - (cc - pa).squaredNorm();
-    if (h2 < 0.0)
-      return PivotResult::geometric_failure; // triangle too big for this ball
-    // Start centre s; the centre moves on the circle of radius rho about m in the plane
-    // normal to the edge. (u, w) spans that plane with w = axis × u, so a positive
-    // rotation about the axis moves the ball from above the old face outward.
-    const Vec3 s = cc + std::sqrt(h2) * n_old - m;
-    const double rho = s.norm();
-    if (rho < 1e-9 * r_)
-      return PivotResult::geometric_failure; // diametral ball: it cannot roll
-    const Vec3 u = s / rho;
-    const Vec3 w = axis.cross(u);
-    const double rho2 = rho * rho;
-
-    idx_.radiusSearch(m.cast<float>(), static_cast<float>(2.0 * r_), nbrs_);
     hits_.clear();
     double best = kFullTurn;
     for (std::uint32_t k : nbrs_) {
@@ -473,6 +443,76 @@ private:
       hits_.push_back({theta, k, pu, pw});
       best = std::min(best, theta);
     }
+    return best;
+  }
+
+  /** Rotate the r-ball resting on the triangle (a, b, opp) about the edge a->b, away from
+   * opp; the first point it touches forms the new triangle (b, a, k).
+   */
+  PivotResult pivot(const FrontEdge& e)
+  {
+    const Vec3 pa = pos(e.a), pb = pos(e.b), po = pos(e.opp);
+    const double r2 = r_ * r_;
+    const Vec3 m = 0.5 * (pa + pb);
+    Vec3 axis = pb - pa;
+    const double edge_len = axis.norm();
+    axis /= edge_len;
+    Vec3 cc;
+    // geometry.h's rule: false only for zero area; a nearly collinear triangle has a
+    // circumradius far above r, which the h2 test below rejects.
+    if (!geometry::circumcenter(pa, pb, po, cc))
+      return PivotResult::geometric_failure;
+    const Vec3 n_old = (pb - pa).cross(po - pa).normalized();
+    const double h2 = r2 - (cc - pa).squaredNorm();
+    if (h2 < 0.0)
+      return PivotResult::geometric_failure; // triangle too big for this ball
+    // Start centre s; the centre moves on the circle of radius rho about m in the plane
+    // normal to the edge. (u, w) spans that plane with w = axis × u, so a positive
+    // rotation about the axis moves the ball from above the old face outward.
+    const Vec3 s = cc + std::sqrt(h2) * n_old - m;
+    const double rho = s.norm();
+    if (rho < 1e-9 * r_)
+      return PivotResult::geometric_failure; // diametral ball: it cannot roll
+    const Vec3 u = s / rho;
+    const Vec3 w = axis.cross(u);
+    const double rho2 = rho * rho;
+
+    // The first hit is found from a partial neighbourhood, grown until it is exact.
+    // Every point the ball touches while it turns by phi <= π lies in the union of the
+    // balls along that arc of centres, and (Thales: the arc lies in the disc on its
+    // chord) that union lies in the ball of radius r + chord/2 about the chord's
+    // midpoint. So the first hit among the points of that query is the true first hit
+    // as soon as it comes at an angle <= phi, and the ball there holds only queried
+    // points (ballEmpty reads the same list). phi starts where the centre has moved about
+    // one edge length — where a ball much larger than the spacing meets the next point —
+    // and doubles; past π the query is the whole ball of radius rho + r about m that the
+    // centre circle sweeps. A ball far larger than the local spacing then reads the
+    // O(r/s) points near its contact cap instead of the O((r/s)²) within 2r of the edge.
+    double phi = rho > edge_len ? 2.0 * std::asin(edge_len / rho) : M_PI;
+    double best = kFullTurn;
+    std::size_t read = 0;
+    for (;;) {
+      const bool full = phi >= M_PI;
+      double limit = kFullTurn;
+      Vec3 qc = m;
+      double qr = rho + r_;
+      if (!full) {
+        const double c = std::cos(phi), sn = std::sin(phi);
+        qc = m + 0.5 * rho * ((1.0 + c) * u + sn * w);
+        qr = r_ + rho * std::sin(0.5 * phi);
+        limit = pseudoAngle(c, sn);
+      }
+      // The margin absorbs the float query; extra points only cost a test.
+      idx_.radiusSearch(qc.cast<float>(), static_cast<float>(qr * (1.0 + 1e-5)), nbrs_);
+      read += nbrs_.size();
+      best = collectHits(e, m, axis, u, w, rho2);
+      if (full || best + kAngleTie <= limit)
+        break;
+      phi = std::min(2.0 * phi, M_PI);
+    }
+    ++stats_.pivots;
+    stats_.points_read += read;
+    stats_.overfull += read > BallPivotingStats::kOverfullReads;
     if (hits_.empty())
       return PivotResult::geometric_failure;
     // The first hit wins. Ties (co-spherical points) are tried in angle order: they share
@@ -528,6 +568,8 @@ private:
   std::vector<FrontEdge> border_;     ///< edges that failed at the current radius
   std::vector<FrontEdge> retry_list_; ///< topological failures awaiting a retry sweep
 
+  BallPivotingStats stats_;
+
   // Scratch reused by every query.
   std::vector<std::uint32_t> nbrs_;
   std::vector<Hit> hits_;
@@ -538,9 +580,11 @@ private:
 
 bool
 ballPivot(const BallPivotingIndex& index, const std::vector<double>& radii,
-          const BallPivotingOptions& options, Triangles& out)
+          const BallPivotingOptions& options, Triangles& out, BallPivotingStats* stats)
 {
   out.clear();
+  if (stats)
+    *stats = BallPivotingStats();
   if (radii.empty())
     return false;
   for (std::size_t i = 0; i < radii.size(); ++i)
@@ -553,6 +597,8 @@ ballPivot(const BallPivotingIndex& index, const std::vector<double>& radii,
     Pivoter pivoter(index, options);
     pivoter.run(radii);
     pivoter.output(out);
+    if (stats)
+      *stats = pivoter.stats();
   } catch (...) { // bad_alloc: report failure, never throw across the API
     out.clear();
     return false;

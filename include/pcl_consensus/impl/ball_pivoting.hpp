@@ -76,6 +76,7 @@ bool
 BallPivoting<PointNT>::reconstructTriangles(Triangles& triangles)
 {
   triangles.clear();
+  stats_ = BallPivotingStats();
   if (!input_) {
     PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] No input cloud set.\n",
               getClassName().c_str());
@@ -120,10 +121,15 @@ BallPivoting<PointNT>::reconstructTriangles(Triangles& triangles)
     PCL_WARN("[pcl_consensus::%s::reconstructTriangles] %zu points without a finite "
              "position and normal were left out.\n",
              getClassName().c_str(), skipped);
-  const bool ok = ballPivot(index, radii, options_, triangles);
+  const bool ok = ballPivot(index, radii, options_, triangles, &stats_);
   if (!ok)
     PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] Out of memory.\n",
               getClassName().c_str());
+  else if (stats_.overfull > 0)
+    PCL_WARN("[pcl_consensus::%s::reconstructTriangles] %zu pivots read more than %zu "
+             "points each: the largest radius is far above the local spacing of the "
+             "densest parts, which makes them slow.\n",
+             getClassName().c_str(), stats_.overfull, BallPivotingStats::kOverfullReads);
   this->deinitCompute();
   return ok;
 }

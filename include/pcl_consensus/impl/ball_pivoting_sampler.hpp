@@ -75,6 +75,8 @@ bool
 BallPivotingSampler<PointNT>::prepare()
 {
   radii_.clear();
+  overfull_ = 0;
+  warned_ = false;
   if (!input_) {
     PCL_ERROR("[pcl_consensus::%s::prepare] No input cloud set.\n",
               getClassName().c_str());
@@ -161,7 +163,17 @@ BallPivotingSampler<PointNT>::generateSample(std::size_t i, Triangles& out) cons
   if (i >= radii_.size())
     return;
   // Allocates its own working state: concurrent calls only share the read-only index.
-  ballPivot(index_, std::vector<double>{radii_[i]}, options_, out);
+  BallPivotingStats stats;
+  ballPivot(index_, std::vector<double>{radii_[i]}, options_, out, &stats);
+  if (stats.overfull == 0)
+    return;
+  overfull_ += stats.overfull;
+  if (!warned_.exchange(true))
+    PCL_WARN("[pcl_consensus::%s::generateSample] Radius %g: %zu pivots read more than "
+             "%zu points each (the ball is far larger than the spacing of the densest "
+             "parts, which makes them slow); getOverfullPivots() counts them.\n",
+             getClassName().c_str(), radii_[i], stats.overfull,
+             BallPivotingStats::kOverfullReads);
 }
 
 } // namespace pcl_consensus
