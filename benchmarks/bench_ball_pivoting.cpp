@@ -119,13 +119,19 @@ benchOursPrebuilt(benchmark::State& state, Cloud::ConstPtr cloud, double radius)
   pcl_consensus::BallPivotingIndex index;
   pcl_consensus::BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
   Triangles tris;
+  pcl_consensus::BallPivotingStats stats;
   for (auto _ : state) {
-    pcl_consensus::ballPivot(index, {radius}, pcl_consensus::BallPivotingOptions(), tris);
+    pcl_consensus::ballPivot(index, {radius}, pcl_consensus::BallPivotingOptions(), tris,
+                             &stats);
     benchmark::DoNotOptimize(tris.data());
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations())
                           * static_cast<std::int64_t>(cloud->size()));
   state.counters["faces"] = static_cast<double>(tris.size());
+  state.counters["pivots"] = static_cast<double>(stats.pivots);
+  state.counters["seed_attempts"] = static_cast<double>(stats.seed_attempts);
+  state.counters["points_read"] = static_cast<double>(stats.points_read);
+  state.counters["overfull"] = static_cast<double>(stats.overfull);
 }
 
 /** The default sweep (10 derived radii): prepare() once + every sample, on one thread. */

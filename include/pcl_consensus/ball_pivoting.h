@@ -58,6 +58,20 @@ public:
    */
   void nearestDistances(std::uint32_t i, unsigned k, std::vector<float>& out) const;
 
+  /** \brief Store each point's local spacing: its distance to its \a k-th nearest other
+   * point (k ≥ 1). O(n k log n) once; used by BallPivotingOptions::max_spacing_ratio.
+   */
+  void computeSpacing(unsigned k);
+
+  /** \brief Whether computeSpacing() has run since the last build(). */
+  bool hasSpacing() const { return !spacing_.empty() && spacing_.size() == size(); }
+
+  /** \brief Local spacing of point \a i (0 without computeSpacing()). */
+  float spacing(std::uint32_t i) const { return hasSpacing() ? spacing_[i] : 0.f; }
+
+  /** \brief The k of the stored spacings (0 without computeSpacing()). */
+  unsigned spacingK() const { return hasSpacing() ? spacing_k_ : 0; }
+
 private:
   struct Node
   {
@@ -73,6 +87,8 @@ private:
   std::vector<Eigen::Vector3f> points_;
   std::vector<Eigen::Vector3f> normals_;
   std::vector<VertexIndex> cloud_indices_;
+  std::vector<float> spacing_; ///< k-th neighbour distance per point, or empty
+  unsigned spacing_k_ = 0;
   std::vector<Node> nodes_;
 };
 
@@ -89,6 +105,14 @@ struct BallPivotingOptions
    * after the fronts around it have moved. Default true; costs at most two extra pivots
    * per such edge (rare: ~20 on the bunny). */
   bool retry_topological_failures = true;
+  /** When > 0, the ball at a pivot or seed has radius min(r, ratio × s), s the largest
+   * local spacing (BallPivotingIndex::computeSpacing) of the points it rests on; the
+   * index must hold spacings, else this is ignored. A ball many times larger than the
+   * local spacing reads O((r/s)²) points per query and rarely finds an empty seed on a
+   * noisy surface, which is what makes a fixed radius explode on dense parts of
+   * variable-density input. Default 0 (off): every ball has the pass radius, the plain
+   * algorithm. */
+  double max_spacing_ratio = 0.0;
 };
 
 /** \brief What one ballPivot() call did, over all its radii.
@@ -200,6 +224,14 @@ public:
     options_.retry_topological_failures = retry;
   }
   bool getRetryTopologicalFailures() const { return options_.retry_topological_failures; }
+
+  /** \brief Cap each ball at \a ratio × the local spacing (distance to the 6th nearest
+   * neighbour) of the points it rests on (BallPivotingOptions::max_spacing_ratio). 0
+   * (default) = off: the plain algorithm, every ball of a pass has its radius. When on,
+   * reconstruct costs one more k-NN pass, O(n log n).
+   */
+  void setMaxSpacingRatio(double ratio) { options_.max_spacing_ratio = ratio; }
+  double getMaxSpacingRatio() const { return options_.max_spacing_ratio; }
 
   /** \brief Run on the input (and indices) and return the triangles indexing the input
    * cloud, without building a PolygonMesh. Returns false after a PCL_ERROR on bad input.

@@ -98,7 +98,22 @@ public:
    */
   void setRadii(const std::vector<double>& radii) { explicit_radii_ = radii; }
 
-  /** \brief Options of every BallPivoting run (normal angle, retries). */
+  /** \brief Cap of each ball at \a ratio × the local spacing (the k-th neighbour
+   * distance of setNeighbourCount()) of the points it rests on; 0 turns it off. Default
+   * 3 (kDefaultMaxSpacingRatio). The derived radii of an evenly sampled cloud lie
+   * within 0.6–1.5 × that distance (they are its percentiles), so the cap never binds
+   * there (bunny: 1.7 at the 99.9th percentile; merged scans 2.75); where the density
+   * varies it keeps the large radii, chosen for the sparse parts, from rolling balls many
+   * spacings wide over the dense parts: those cost O((r/s)²) per query, rarely find an
+   * empty seed on noisy data, and the smaller radii of the sweep mesh those parts
+   * anyway. Same as setOptions() with BallPivotingOptions::max_spacing_ratio.
+   */
+  void setMaxSpacingRatio(double ratio) { options_.max_spacing_ratio = ratio; }
+  double getMaxSpacingRatio() const { return options_.max_spacing_ratio; }
+
+  static constexpr double kDefaultMaxSpacingRatio = 3.0;
+
+  /** \brief Options of every BallPivoting run (normal angle, retries, spacing cap). */
   void setOptions(const BallPivotingOptions& options) { options_ = options; }
   const BallPivotingOptions& getOptions() const { return options_; }
 
@@ -149,7 +164,14 @@ private:
   double range_min_ = 0.0;
   double range_max_ = 0.0;
   std::vector<double> explicit_radii_;
-  BallPivotingOptions options_;
+  BallPivotingOptions options_ = defaultOptions();
+
+  static BallPivotingOptions defaultOptions()
+  {
+    BallPivotingOptions o;
+    o.max_spacing_ratio = kDefaultMaxSpacingRatio;
+    return o;
+  }
 
   BallPivotingIndex index_;
   std::vector<double> radii_;

@@ -41,6 +41,14 @@ struct FrontEdge
 // for the end-of-radius retry sweep.
 constexpr std::uint32_t kMaxDeferrals = 3;
 
+// A seed triangle is searched among pairs of the this many unused points nearest to v.
+// An empty ball through v meets the surface in an empty disc with v on its rim, so its
+// other two points are among v's natural neighbours: ~6 on an even sampling, and still
+// among the nearest 32 where the sampling is anisotropic up to ~10:1 (scan lines). A
+// seed attempt then costs at most 496 pair tests instead of O(k²) for the k points
+// within 2r — on dense, noisy parts, where most attempts fail, that was the whole cost.
+constexpr std::size_t kSeedCandidates = 32;
+
 /** A point the pivoting ball touches, at rotation angle theta from its start. */
 struct Hit
 {
@@ -72,14 +80,16 @@ class Pivoter
 public:
   Pivoter(const BallPivotingIndex& index, const BallPivotingOptions& options) :
     idx_(index), cos_max_(std::cos(options.max_normal_angle)),
-    retry_(options.retry_topological_failures), corner_head_(index.size(), kNone),
-    border_count_(index.size(), 0), used_(index.size(), 0)
+    retry_(options.retry_topological_failures),
+    spacing_ratio_(index.hasSpacing() ? options.max_spacing_ratio : 0.0),
+    corner_head_(index.size(), kNone), border_count_(index.size(), 0),
+    used_(index.size(), 0)
   {}
 
   void run(const std::vector<double>& radii)
   {
     for (double r : radii) {
-      r_ = r;
+      r_pass_ = r_ = r;
       // Bernardini's multi-radius pass: the border left by the smaller balls is pivoted
       // again with this one, then seeds are searched over the points still unused.
       queue_.swap(border_);
@@ -120,6 +130,16 @@ public:
 private:
   Vec3 pos(std::uint32_t i) const { return idx_.point(i).cast<double>(); }
 
+  /** The ball radius at points with local spacing up to \a spacing: the pass radius,
+   * capped at max_spacing_ratio × spacing when that option is on (a spacing of 0, a
+   * stack of duplicates, sets no cap). */
+  double localRadius(float spacing) const
+  {
+    if (spacing_ratio_ <= 0.0 || !(spacing > 0.f))
+      return r_pass_;
+    return std::min(r_pass_, spacing_ratio_ * static_cast<double>(spacing));
+  }
+
   bool normalsAgree(const Vec3& unit_normal, std::uint32_t a, std::uint32_t b,
                     std::uint32_t c) const
   {
@@ -137,6 +157,21 @@ private:
       if (p == a || p == b || p == c)
         continue;
       if ((pos(p) - center).squaredNorm() < limit)
+        return false;
+    }
+    return true;
+  }
+
+  /** ballEmpty() for a seed ball through v: reads seed_near_ (v's 2r neighbourhood,
+   * nearest first, without v), so a ball that is not empty is usually rejected after a
+   * few points. */
+  bool ballEmptyNear(const Vec3& center, std::uint32_t a, std::uint32_t b) const
+  {
+    const double limit = r_ * r_ * kInsideScale;
+    for (const Hit& h : seed_near_) {
+      if (h.k == a || h.k == b)
+        continue;
+      if ((pos(h.k) - center).squaredNorm() < limit)
         return false;
     }
     return true;
@@ -319,30 +354,41 @@ private:
   bool trySeed(std::uint32_t v)
   {
     const Vec3 pv = pos(v);
+    r_ = localRadius(idx_.spacing(v));
     idx_.radiusSearch(idx_.point(v), static_cast<float>(2.0 * r_), nbrs_);
     ++stats_.seed_attempts;
     stats_.points_read += nbrs_.size();
     stats_.overfull += nbrs_.size() > BallPivotingStats::kOverfullReads;
-    // Unused neighbours by increasing distance (Bernardini): the closest pairs are the
-    // most likely to have an empty ball, so most seeds are found in the first tries.
-    seed_cands_.clear();
+    // Neighbours by increasing distance (Bernardini): the closest pairs are the most
+    // likely to have an empty ball, so most seeds are found in the first tries, and a
+    // ball that is not empty usually holds a point close to v, which the emptiness test
+    // below then meets first.
+    seed_near_.clear();
     const double r2 = r_ * r_;
     for (std::uint32_t p : nbrs_) {
       const double d2 = (pos(p) - pv).squaredNorm();
       // A point within r of an interior vertex lies on (or just off) that vertex's closed
       // fan: the surface there is already meshed, so it starts no new sheet. This is what
       // keeps the second and later layers of overlapping scans from being seeded, and it
-      // skips the O(k²) pair search for them.
+      // skips the pair search for them.
       if (used_[p] && border_count_[p] == 0 && d2 < r2)
         return false;
-      // Exact duplicates of v can never form a triangle with it; skipping them keeps a
-      // stack of duplicates from costing O(k²) pair tests per seed attempt.
-      if (p != v && !used_[p] && d2 > 0.0)
-        seed_cands_.push_back({d2, p, 0.0, 0.0});
+      if (p != v)
+        seed_near_.push_back({d2, p, 0.0, 0.0});
     }
-    std::sort(seed_cands_.begin(), seed_cands_.end(), [](const Hit& x, const Hit& y) {
+    std::sort(seed_near_.begin(), seed_near_.end(), [](const Hit& x, const Hit& y) {
       return x.theta < y.theta || (x.theta == y.theta && x.k < y.k);
     });
+    // Pairs only among the kSeedCandidates nearest unused points. Exact duplicates of v
+    // can never form a triangle with it (skipping them keeps a stack of duplicates from
+    // filling the list).
+    seed_cands_.clear();
+    for (const Hit& h : seed_near_)
+      if (!used_[h.k] && h.theta > 0.0) {
+        seed_cands_.push_back(h);
+        if (seed_cands_.size() == kSeedCandidates)
+          break;
+      }
     const Vec3 nv = idx_.normal(v).cast<double>();
     for (std::size_t i = 0; i < seed_cands_.size(); ++i) {
       for (std::size_t j = i + 1; j < seed_cands_.size(); ++j) {
@@ -370,7 +416,7 @@ private:
         if (h2 < 0.0)
           continue; // circumradius > r: the ball cannot touch all three
         const Vec3 center = cc + std::sqrt(h2) * n;
-        if (!ballEmpty(center, v, a, b))
+        if (!ballEmptyNear(center, a, b))
           continue;
         // All three are unused, so the seed is always a valid manifold start.
         addTriangle(v, a, b, {{false, false, false}});
@@ -452,6 +498,10 @@ private:
   PivotResult pivot(const FrontEdge& e)
   {
     const Vec3 pa = pos(e.a), pb = pos(e.b), po = pos(e.opp);
+    // The largest spacing of the three: where a dense region meets a sparse one the ball
+    // may grow to bridge into the sparse side.
+    r_ = localRadius(
+      std::max({idx_.spacing(e.a), idx_.spacing(e.b), idx_.spacing(e.opp)}));
     const double r2 = r_ * r_;
     const Vec3 m = 0.5 * (pa + pb);
     Vec3 axis = pb - pa;
@@ -550,8 +600,10 @@ private:
   const BallPivotingIndex& idx_;
   const double cos_max_;
   const bool retry_;
-  double r_ = 0.0;
-  bool sweeping_ = false; ///< last retry sweep: failures become border edges
+  const double spacing_ratio_; ///< 0: every ball has the pass radius
+  double r_pass_ = 0.0;        ///< radius of the current pass
+  double r_ = 0.0;             ///< radius of the current pivot or seed (≤ r_pass_)
+  bool sweeping_ = false;      ///< last retry sweep: failures become border edges
 
   // Per vertex: first incident corner (3·triangle + slot), border-edge count, in-mesh
   // flag.
@@ -574,6 +626,7 @@ private:
   std::vector<std::uint32_t> nbrs_;
   std::vector<Hit> hits_;
   std::vector<Hit> seed_cands_;
+  std::vector<Hit> seed_near_;
 };
 
 } // namespace

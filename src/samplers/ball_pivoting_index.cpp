@@ -35,6 +35,7 @@ BallPivotingIndex::build(const std::vector<Eigen::Vector3f>& points,
 {
   const std::size_t n = points.size();
   nodes_.clear();
+  spacing_.clear();
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
   if (n > 0) {
@@ -113,6 +114,18 @@ BallPivotingIndex::radiusSearch(const Eigen::Vector3f& center, float radius,
     // Right pushed first so the left subtree is visited first: a fixed order.
     stack[top++] = node.end;
     stack[top++] = node.begin;
+  }
+}
+
+void
+BallPivotingIndex::computeSpacing(unsigned k)
+{
+  spacing_.assign(points_.size(), 0.f);
+  spacing_k_ = k;
+  std::vector<float> d;
+  for (std::uint32_t i = 0; i < points_.size(); ++i) {
+    nearestDistances(i, k, d);
+    spacing_[i] = d.empty() ? 0.f : d.back();
   }
 }
 

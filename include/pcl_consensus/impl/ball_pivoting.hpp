@@ -99,10 +99,19 @@ BallPivoting<PointNT>::reconstructTriangles(Triangles& triangles)
     this->deinitCompute();
     return false;
   }
+  if (!(options_.max_spacing_ratio >= 0.0 && std::isfinite(options_.max_spacing_ratio))) {
+    PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] Max spacing ratio must be "
+              "finite and >= 0 (0 = off), got %g.\n",
+              getClassName().c_str(), options_.max_spacing_ratio);
+    this->deinitCompute();
+    return false;
+  }
   BallPivotingIndex index;
   std::size_t skipped = 0;
   try {
     buildIndex(*input_, indices_.get(), index, &skipped);
+    if (options_.max_spacing_ratio > 0.0)
+      index.computeSpacing(6);
   } catch (const std::bad_alloc&) {
     PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] Out of memory building the "
               "index.\n",

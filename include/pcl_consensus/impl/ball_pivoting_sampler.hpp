@@ -48,12 +48,18 @@ BallPivotingSampler<PointNT>::deriveRadiusRange(const BallPivotingIndex& index,
   // One neighbourhood radius per point: the distance to its k-th nearest neighbour.
   // (All k-NN edge lengths would be dominated, on merged scans, by the tiny gaps between
   // overlapping layers.) n floats; O(n k log n).
+  // prepare() stores them in the index (for max_spacing_ratio): read them from there.
   std::vector<float> lengths, local;
   lengths.reserve(index.size());
+  const bool stored = index.spacingK() == k_;
   for (std::uint32_t i = 0; i < index.size(); ++i) {
-    index.nearestDistances(i, k_, local);
-    if (!local.empty() && local.back() > 0.f) // duplicates say nothing about spacing
-      lengths.push_back(local.back());
+    float d = stored ? index.spacing(i) : 0.f;
+    if (!stored) {
+      index.nearestDistances(i, k_, local);
+      d = local.empty() ? 0.f : local.back();
+    }
+    if (d > 0.f) // duplicates say nothing about spacing
+      lengths.push_back(d);
   }
   if (lengths.empty())
     return false;
@@ -113,6 +119,12 @@ BallPivotingSampler<PointNT>::prepare()
               getClassName().c_str());
     return false;
   }
+  if (!(options_.max_spacing_ratio >= 0.0 && std::isfinite(options_.max_spacing_ratio))) {
+    PCL_ERROR("[pcl_consensus::%s::prepare] Max spacing ratio must be finite and >= 0 "
+              "(0 = off), got %g.\n",
+              getClassName().c_str(), options_.max_spacing_ratio);
+    return false;
+  }
   std::size_t skipped = 0;
   try {
     BallPivoting<PointNT>::buildIndex(*input_, indices_.get(), index_, &skipped);
@@ -133,6 +145,14 @@ BallPivotingSampler<PointNT>::prepare()
     PCL_WARN("[pcl_consensus::%s::prepare] %zu points without a finite position and "
              "normal were left out.\n",
              getClassName().c_str(), skipped);
+  try {
+    if (options_.max_spacing_ratio > 0.0 || !(explicit_list || explicit_range))
+      index_.computeSpacing(k_);
+  } catch (const std::bad_alloc&) {
+    PCL_ERROR("[pcl_consensus::%s::prepare] Out of memory.\n", getClassName().c_str());
+    index_ = BallPivotingIndex();
+    return false;
+  }
   if (explicit_list) {
     radii_ = explicit_radii_;
     return true;
