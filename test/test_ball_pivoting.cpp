@@ -3,7 +3,9 @@
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl_consensus/ball_pivoting.h>
+#include <pcl_consensus/geometry.h>
 
+#include "../examples/variable_density_cloud.h"
 #include "cloud_generators.h"
 #include "mesh_checks.h"
 
@@ -12,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -436,3 +439,113 @@ TEST(BallPivotingIndex, RadiusSearchMatchesBruteForce)
 }
 
 } // namespace
+
+namespace {
+
+/** Jittered grid of spacing \a s over [0, size]², normals +z. */
+Cloud::Ptr
+denseGrid(float size, float s)
+{
+  return test::openPatch(size, s, 0.f, 0.3f, 7);
+}
+
+} // namespace
+
+TEST(BallPivoting, LargeBallOnADenseGridStaysValid)
+{
+  // A ball 6 spacings wide: the pivot reads only the points near the ball's path, which
+  // must still give the exact first hit (every ball empty, manifold, oriented).
+  auto cloud = denseGrid(0.3f, 0.005f);
+  const std::vector<double> radii{0.03};
+  const Triangles tris = runBpa(cloud, radii);
+  expectValidBpaMesh(cloud, tris, radii);
+  EXPECT_GT(coverage(*cloud, tris), 0.95);
+}
+
+TEST(BallPivoting, OverfullPivotsAreCountedAndWarned)
+{
+  auto cloud = denseGrid(0.3f, 0.005f); // 3,721 points
+  BallPivoting<pcl::PointNormal> bpa;
+  bpa.setInputCloud(cloud);
+  EXPECT_EQ(bpa.getOverfullPivots(), 0u);
+  Triangles tris;
+  // r = 0.006: a 2r query holds ~20 points, far below the bound.
+  bpa.setRadius(0.006);
+  ASSERT_TRUE(bpa.reconstructTriangles(tris));
+  EXPECT_EQ(bpa.getOverfullPivots(), 0u);
+  EXPECT_GT(bpa.getStats().pivots, 0u);
+  EXPECT_GT(bpa.getStats().seed_attempts, 0u);
+  // r = 0.06 (12 spacings): a seed's 2r query holds ~1,800 points > 1,024.
+  bpa.setRadius(0.06);
+  ASSERT_TRUE(bpa.reconstructTriangles(tris));
+  EXPECT_GT(bpa.getOverfullPivots(), 0u);
+  EXPECT_LE(bpa.getOverfullPivots(),
+            bpa.getStats().pivots + bpa.getStats().seed_attempts);
+  // The cap at 3 spacings removes them: no ball is larger than 3 × the 6-NN distance.
+  bpa.setMaxSpacingRatio(3.0);
+  ASSERT_TRUE(bpa.reconstructTriangles(tris));
+  EXPECT_EQ(bpa.getOverfullPivots(), 0u);
+  EXPECT_GT(coverage(*cloud, tris), 0.95);
+}
+
+TEST(BallPivoting, SpacingCapBoundsEveryTriangle)
+{
+  // Two regions 100:1 in density; one large radius chosen for the sparse side.
+  auto cloud = test::variableDensityStrip(0.005f, 1.f, 0.2f);
+  BallPivoting<pcl::PointNormal> bpa;
+  bpa.setInputCloud(cloud);
+  bpa.setRadius(0.06);
+  bpa.setMaxSpacingRatio(2.0);
+  Triangles capped;
+  ASSERT_TRUE(bpa.reconstructTriangles(capped));
+  const auto topo = test::countTopology(capped);
+  EXPECT_EQ(topo.nonmanifold_edges, 0u);
+  EXPECT_EQ(topo.same_direction_pairs, 0u);
+  EXPECT_EQ(topo.nonmanifold_vertices, 0u);
+  EXPECT_GE(test::normalAgreement(*cloud, capped), 0.999);
+  // A triangle's circumradius is at most its ball's radius: r, and 2 × the largest 6-NN
+  // distance of the points that ball rested on (the seed, or the pivoted edge and its
+  // old apex). Along this strip the spacing changes by < 2× between neighbours, so at the
+  // dense end every circumradius stays within 2 · 2 × the triangle's own largest spacing
+  // — far below r = 0.06, which the plain algorithm would use there.
+  BallPivotingIndex index;
+  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+  index.computeSpacing(6);
+  std::vector<float> sp(cloud->size(), 0.f);
+  for (std::uint32_t i = 0; i < index.size(); ++i)
+    sp[index.cloudIndex(i)] = index.spacing(i);
+  std::size_t small_in_dense = 0, dense = 0;
+  for (const Triangle& t : capped) {
+    const Eigen::Vector3f a = (*cloud)[t[0]].getVector3fMap(),
+                          b = (*cloud)[t[1]].getVector3fMap(),
+                          c = (*cloud)[t[2]].getVector3fMap();
+    const double R = geometry::circumradius(a, b, c);
+    EXPECT_LE(R, 0.06 * (1.0 + 1e-6));
+    if (a.x() < 0.2f && b.x() < 0.2f && c.x() < 0.2f) { // the dense end
+      ++dense;
+      const float s = std::max({sp[t[0]], sp[t[1]], sp[t[2]]});
+      small_in_dense += R <= 2.0 * 2.0 * s; // allowing the neighbour's spacing
+    }
+  }
+  ASSERT_GT(dense, 100u);
+  EXPECT_EQ(small_in_dense, dense);
+  // Off, the same radius bridges the dense end with triangles up to r.
+  bpa.setMaxSpacingRatio(0.0);
+  Triangles plain;
+  ASSERT_TRUE(bpa.reconstructTriangles(plain));
+  EXPECT_GE(coverage(*cloud, capped), coverage(*cloud, plain) - 0.02);
+}
+
+TEST(BallPivoting, ScanLinesAreSeededAcrossLines)
+{
+  // Lines 8 spacings apart, dense along them: a seed's natural neighbours on the next
+  // line are ~16th-20th nearest, inside the seed candidate bound.
+  using pcl_consensus::examples::DensityLayout;
+  Cloud::Ptr cloud(
+    new Cloud(examples::variableDensityCloud(4000, DensityLayout::scan_lines)));
+  const double s = std::sqrt(1.0 / (8.0 * 4000.0));
+  const std::vector<double> radii{5.0 * s};
+  const Triangles tris = runBpa(cloud, radii);
+  expectValidBpaMesh(cloud, tris, radii);
+  EXPECT_GT(coverage(*cloud, tris), 0.9);
+}
