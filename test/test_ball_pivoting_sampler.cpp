@@ -4,11 +4,13 @@
  */
 #include <pcl_consensus/ball_pivoting_sampler.h>
 
+#include "../examples/variable_density_cloud.h"
 #include "cloud_generators.h"
 #include "mesh_checks.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -174,3 +176,103 @@ TEST(BallPivotingSampler, BadInputFailsPrepare)
 }
 
 } // namespace
+
+namespace {
+
+/** Vertices used by any triangle of \a votes, as a fraction of \a n. */
+double
+voteCoverage(const TriangleVotes& votes, std::size_t n)
+{
+  std::vector<char> used(n, 0);
+  for (const auto& c : votes.getCandidates())
+    for (int k = 0; k < 3; ++k)
+      used[c.triangle[k]] = 1;
+  return static_cast<double>(std::count(used.begin(), used.end(), 1))
+         / static_cast<double>(n);
+}
+
+} // namespace
+
+TEST(BallPivotingSampler, VariableDensityCloudIsMeshedValidlyAndDeterministically)
+{
+  // Two halves 100:1 in density (with noise along the normal): the derived radii reach
+  // into the sparse half, beyond the dense half's spacing; the spacing cap keeps those
+  // balls at 3 spacings there.
+  using pcl_consensus::examples::DensityLayout;
+  Cloud::Ptr cloud(
+    new Cloud(examples::variableDensityCloud(20000, DensityLayout::regions, 0.05)));
+  Sampler sampler;
+  sampler.setInputCloud(cloud);
+  EXPECT_EQ(sampler.getMaxSpacingRatio(), Sampler::kDefaultMaxSpacingRatio);
+  sampler.setNumberOfRadii(6);
+  TriangleVotes one, two;
+  ASSERT_TRUE(sampler.vote(one, 1));
+  ASSERT_TRUE(sampler.vote(two, 2));
+  const auto a = one.getCandidates(), b = two.getCandidates();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].triangle, b[i].triangle);
+    ASSERT_EQ(a[i].votes, b[i].votes);
+  }
+  EXPECT_EQ(sampler.getOverfullPivots(), 0u);
+  const auto& radii = sampler.getSampleRadii();
+  // Wider than an even sampling's range (~1.7): it reaches into the sparse half.
+  ASSERT_GT(radii.back() / radii.front(), 2.0);
+  for (std::size_t i = 0; i < sampler.getNumberOfSamples(); ++i) {
+    Triangles sample;
+    sampler.generateSample(i, sample);
+    ASSERT_FALSE(sample.empty());
+    const auto topo = test::countTopology(sample);
+    EXPECT_EQ(topo.nonmanifold_edges, 0u);
+    EXPECT_EQ(topo.same_direction_pairs, 0u);
+    EXPECT_EQ(topo.nonmanifold_vertices, 0u);
+    EXPECT_GE(test::normalAgreement(*cloud, sample), 0.999);
+  }
+  EXPECT_GT(voteCoverage(one, cloud->size()), 0.98);
+}
+
+TEST(BallPivotingSampler, SpacingCapChangesNothingOnEvenInput)
+{
+  // On an even sampling the derived radii stay within ~1.5 spacings: the cap at 3 never
+  // binds, so the samples are those of the plain algorithm.
+  auto cloud = test::openPatch(1.f, 0.02f);
+  Sampler capped, plain;
+  capped.setInputCloud(cloud);
+  plain.setInputCloud(cloud);
+  plain.setMaxSpacingRatio(0.0);
+  capped.setNumberOfRadii(4);
+  plain.setNumberOfRadii(4);
+  ASSERT_TRUE(capped.prepare());
+  ASSERT_TRUE(plain.prepare());
+  ASSERT_EQ(capped.getSampleRadii(), plain.getSampleRadii());
+  for (std::size_t i = 0; i < 4; ++i) {
+    Triangles x, y;
+    capped.generateSample(i, x);
+    plain.generateSample(i, y);
+    ASSERT_FALSE(x.empty());
+    EXPECT_EQ(x, y);
+  }
+}
+
+TEST(BallPivotingSampler, OverfullPivotsAreCounted)
+{
+  // A radius 12× the spacing with the cap off: the seeds' 2r queries hold > 1,024 points.
+  auto cloud = test::openPatch(0.3f, 0.005f);
+  Sampler sampler;
+  sampler.setInputCloud(cloud);
+  sampler.setRadii({0.06});
+  sampler.setMaxSpacingRatio(0.0);
+  TriangleVotes votes;
+  ASSERT_TRUE(sampler.vote(votes, 2));
+  const std::size_t overfull = sampler.getOverfullPivots();
+  EXPECT_GT(overfull, 0u);
+  ASSERT_TRUE(
+    sampler.vote(votes, 1)); // prepare() resets; the count does not depend on threads
+  EXPECT_EQ(sampler.getOverfullPivots(), overfull);
+  // With the default cap the same radius stays at 3 spacings: none.
+  sampler.setMaxSpacingRatio(Sampler::kDefaultMaxSpacingRatio);
+  ASSERT_TRUE(sampler.vote(votes, 2));
+  EXPECT_EQ(sampler.getOverfullPivots(), 0u);
+  sampler.setMaxSpacingRatio(-1.0);
+  EXPECT_FALSE(sampler.prepare());
+}
