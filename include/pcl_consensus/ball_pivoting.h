@@ -143,17 +143,21 @@ struct BallPivotingStats
  *
  * \a radii must be ascending (BallPivoting::normaliseRadii sorts and checks them). At
  * each radius every border edge left by the smaller radii is pivoted again with the
- * larger ball, then new seeds are searched over all still unused points. The pivot uses
- * every point within 2r of the edge midpoint; the first point the rolling ball touches
- * wins (co-spherical ties are tried in angle order), and its triangle is kept only if its
- * normal agrees with the three vertex normals and its ball is empty.
+ * larger ball, then new seeds are searched over all still unused points. The first point
+ * the rolling ball touches wins (co-spherical ties are tried in angle order; the points
+ * read are those near the ball's path, grown until the hit is provably the first), and
+ * its triangle is kept only if its normal agrees with the three vertex normals and its
+ * ball is empty. A seed at v tries the triangles of v with pairs of its 32 nearest unused
+ * neighbours within 2r, nearest pairs first. With options.max_spacing_ratio set, each
+ * ball's radius is min(r, ratio × local spacing) instead of r.
  *
  * Guarantees of the output, by construction: triangles index the input cloud
  * (BallPivotingIndex::cloudIndex) and face the way the input normals point; no edge has a
  * third face; no two faces share a half-edge direction; no face is ever added at a vertex
  * whose fan has closed (an interior vertex), and no unused point within r of an interior
  * vertex — one lying on that vertex's fan — seeds a new sheet later; every circumradius
- * is ≤ the ball radius and every ball holds no other indexed point deeper than 1e-5·r.
+ * is ≤ the ball radius and every ball holds no other indexed point deeper than 1e-5·r
+ * (the radius of that ball: r, or less under max_spacing_ratio).
  * Fronts that meet at a vertex give it a second fan for a while (Bernardini's join);
  * the fans merge once the fronts close around it, and the few vertices that still have
  * several fans at the end keep only their largest one, so no output vertex is a bow-tie.

@@ -29,6 +29,11 @@ namespace pcl_consensus {
  * [r_min, r_max] linearly, geometrically (default: constant ratio, denser at small radii)
  * or quadratically (denser still at small radii).
  *
+ * Where the density varies, the large radii chosen for the sparse parts would roll balls
+ * many spacings wide over the dense parts; each ball is therefore capped at 3 × the
+ * neighbourhood radius of the points it rests on (setMaxSpacingRatio), which never binds
+ * on an even sampling.
+ *
  * prepare() builds the flat index once (O(n log n)) and computes the radii (O(n k log
  * n)); generateSample() only reads them, so samples run concurrently and each sample's
  * triangles depend on its radius alone: the votes are the same for any thread count.
