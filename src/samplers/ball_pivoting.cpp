@@ -49,6 +49,9 @@ constexpr std::uint32_t kMaxDeferrals = 3;
 // within 2r — on dense, noisy parts, where most attempts fail, that was the whole cost.
 constexpr std::size_t kSeedCandidates = 32;
 
+// Smallest first turn (radians) of the pivot's grown query: at most 7 doublings to π.
+constexpr double kMinStartTurn = 1.0 / 32.0;
+
 /** A point the pivoting ball touches, at rotation angle theta from its start. */
 struct Hit
 {
@@ -538,7 +541,11 @@ private:
     // and doubles; past π the query is the whole ball of radius rho + r about m that the
     // centre circle sweeps. A ball far larger than the local spacing then reads the
     // O(r/s) points near its contact cap instead of the O((r/s)²) within 2r of the edge.
-    double phi = rho > edge_len ? 2.0 * std::asin(edge_len / rho) : M_PI;
+    // The start is at least kMinStartTurn: past ~60 edge lengths a smaller start no
+    // longer shrinks the query much, and a ball absurdly larger than the cloud (r = 1e30)
+    // would otherwise double a hundred times, each query reading every point.
+    double phi
+      = rho > edge_len ? std::max(kMinStartTurn, 2.0 * std::asin(edge_len / rho)) : M_PI;
     double best = kFullTurn;
     std::size_t read = 0;
     for (;;) {
