@@ -59,6 +59,20 @@ public:
    */
   void nearestDistances(std::uint32_t i, unsigned k, std::vector<float>& out) const;
 
+  /** \brief Store each point's local spacing: its distance to its \a k-th nearest other
+   * point (k ≥ 1). O(n k log n) once; used by BallPivotingOptions::max_spacing_ratio.
+   */
+  void computeSpacing(unsigned k);
+
+  /** \brief Whether computeSpacing() has run since the last build(). */
+  bool hasSpacing() const { return !spacing_.empty() && spacing_.size() == size(); }
+
+  /** \brief Local spacing of point \a i (0 without computeSpacing()). */
+  float spacing(std::uint32_t i) const { return hasSpacing() ? spacing_[i] : 0.f; }
+
+  /** \brief The k of the stored spacings (0 without computeSpacing()). */
+  unsigned spacingK() const { return hasSpacing() ? spacing_k_ : 0; }
+
 private:
   struct Node
   {
@@ -74,6 +88,8 @@ private:
   std::vector<Eigen::Vector3f> points_;
   std::vector<Eigen::Vector3f> normals_;
   std::vector<VertexIndex> cloud_indices_;
+  std::vector<float> spacing_; ///< k-th neighbour distance per point, or empty
+  unsigned spacing_k_ = 0;
   std::vector<Node> nodes_;
 };
 
@@ -93,6 +109,37 @@ struct BallPivotingOptions
   /** Polled before every 4096 seed candidates and every 4096 pivots; a stop makes
    * ballPivot() return false with no triangle. Default none. */
   const RunControl* control = nullptr;
+  /** When > 0, the ball at a pivot or seed has radius min(r, ratio × s), s the largest
+   * local spacing (BallPivotingIndex::computeSpacing) of the points it rests on; the
+   * index must hold spacings, else this is ignored. A ball many times larger than the
+   * local spacing reads O((r/s)²) points per query and rarely finds an empty seed on a
+   * noisy surface, which is what makes a fixed radius explode on dense parts of
+   * variable-density input. Default 0 (off): every ball has the pass radius, the plain
+   * algorithm. */
+  double max_spacing_ratio = 0.0;
+};
+
+/** \brief What one ballPivot() call did, over all its radii.
+ *
+ * A pass is planned for balls near the local spacing: a query of radius 2r about a point
+ * of a surface sampled at spacing r holds about kExpectedNeighbours points. A pivot or a
+ * seed attempt that reads more than kOverfullMultiple times that many (the ball is ~8×
+ * the local spacing or more: dense parts of a cloud whose density varies, or a radius
+ * chosen far too large) is counted as overfull. The pivot itself reads only the points
+ * near the ball's path (O(r/s) for spacing s), but border edges, failed pivots and seeds
+ * still read the whole 2r neighbourhood (O((r/s)²)).
+ */
+struct BallPivotingStats
+{
+  static constexpr std::size_t kExpectedNeighbours = 16;
+  static constexpr std::size_t kOverfullMultiple = 64;
+  /// Points read above which a pivot or seed attempt is overfull (1024).
+  static constexpr std::size_t kOverfullReads = kExpectedNeighbours * kOverfullMultiple;
+
+  std::size_t pivots = 0;        ///< front edges pivoted
+  std::size_t seed_attempts = 0; ///< unused points tried as seeds
+  std::size_t points_read = 0;   ///< neighbours read by all pivots and seed attempts
+  std::size_t overfull = 0;      ///< pivots and seed attempts above kOverfullReads
 };
 
 /** \brief Ball pivoting (Bernardini et al. 1999) over a prebuilt index, as a plain
@@ -100,28 +147,36 @@ struct BallPivotingOptions
  *
  * \a radii must be ascending (BallPivoting::normaliseRadii sorts and checks them). At
  * each radius every border edge left by the smaller radii is pivoted again with the
- * larger ball, then new seeds are searched over all still unused points. The pivot uses
- * every point within 2r of the edge midpoint; the first point the rolling ball touches
- * wins (co-spherical ties are tried in angle order), and its triangle is kept only if its
- * normal agrees with the three vertex normals and its ball is empty.
+ * larger ball, then new seeds are searched over all still unused points. The first point
+ * the rolling ball touches wins (co-spherical ties are tried in angle order; the points
+ * read are those near the ball's path, grown until the hit is provably the first), and
+ * its triangle is kept only if its normal agrees with the three vertex normals and its
+ * ball is empty. A seed at v tries the triangles of v with pairs of its 32 nearest unused
+ * neighbours within 2r, nearest pairs first. With options.max_spacing_ratio set, each
+ * ball's radius is min(r, ratio × local spacing) instead of r.
  *
  * Guarantees of the output, by construction: triangles index the input cloud
  * (BallPivotingIndex::cloudIndex) and face the way the input normals point; no edge has a
  * third face; no two faces share a half-edge direction; no face is ever added at a vertex
  * whose fan has closed (an interior vertex), and no unused point within r of an interior
  * vertex — one lying on that vertex's fan — seeds a new sheet later; every circumradius
- * is ≤ the ball radius and every ball holds no other indexed point deeper than 1e-5·r.
+ * is ≤ the ball radius and every ball holds no other indexed point deeper than 1e-5·r
+ * (the radius of that ball: r, or less under max_spacing_ratio).
  * Fronts that meet at a vertex give it a second fan for a while (Bernardini's join);
  * the fans merge once the fronts close around it, and the few vertices that still have
  * several fans at the end keep only their largest one, so no output vertex is a bow-tie.
  *
  * Thread-safe: all working state is local, so concurrent calls may share one index.
- * Cost: O(n + F · k) per radius for F triangles and k points within 2r of an edge; memory
- * O(n + F). \a out is cleared first. Returns false (with \a out empty) when \a radii is
- * empty or holds a value that is not finite and positive; never throws.
+ * Cost: O(n + F · k) per radius for F triangles and k points read per pivot: the points
+ * near the ball's path (a few times r/s for spacing s, grown until the first hit is
+ * exact), the whole 2r neighbourhood only for edges the ball rolls off; memory O(n + F).
+ * \a out is cleared first; \a stats (when given) is overwritten. Returns false (with \a
+ * out empty) when \a radii is empty or holds a value that is not finite and positive;
+ * never throws.
  */
 bool ballPivot(const BallPivotingIndex& index, const std::vector<double>& radii,
-               const BallPivotingOptions& options, Triangles& out);
+               const BallPivotingOptions& options, Triangles& out,
+               BallPivotingStats* stats = nullptr);
 
 /** \brief Ball-pivoting surface reconstruction as a PCL class (DESIGN §5.1, §6).
  *
@@ -182,10 +237,26 @@ public:
   }
   bool getRetryTopologicalFailures() const { return options_.retry_topological_failures; }
 
+  /** \brief Cap each ball at \a ratio × the local spacing (distance to the 6th nearest
+   * neighbour) of the points it rests on (BallPivotingOptions::max_spacing_ratio). 0
+   * (default) = off: the plain algorithm, every ball of a pass has its radius. When on,
+   * reconstruct costs one more k-NN pass, O(n log n).
+   */
+  void setMaxSpacingRatio(double ratio) { options_.max_spacing_ratio = ratio; }
+  double getMaxSpacingRatio() const { return options_.max_spacing_ratio; }
+
   /** \brief Run on the input (and indices) and return the triangles indexing the input
    * cloud, without building a PolygonMesh. Returns false after a PCL_ERROR on bad input.
    */
   bool reconstructTriangles(Triangles& triangles);
+
+  /** \brief Pivots and seed attempts of the last run that read more than
+   * BallPivotingStats::kOverfullReads points (balls far larger than the local spacing);
+   * a run with any says so once in a PCL_WARN. 0 before the first run. */
+  std::size_t getOverfullPivots() const { return stats_.overfull; }
+
+  /** \brief All counts of the last run. */
+  const BallPivotingStats& getStats() const { return stats_; }
 
   /** \brief Build the flat index over \a cloud (restricted to \a indices when not null).
    * Skips points with non-finite positions or non-finite/zero normals and reports how
@@ -217,6 +288,7 @@ private:
   std::vector<double> radii_;
   BallPivotingOptions options_;
   RunControl::Ptr control_;
+  BallPivotingStats stats_;
 };
 
 } // namespace pcl_consensus

@@ -7,6 +7,7 @@
 #include <pcl_consensus/ball_pivoting.h>
 #include <pcl_consensus/mesh_sampler.h>
 
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,11 @@ namespace pcl_consensus {
  * [1.2, 2.4] mm; its 362k merged scans: [0.32, 1.03] mm). N radii are spread over
  * [r_min, r_max] linearly, geometrically (default: constant ratio, denser at small radii)
  * or quadratically (denser still at small radii).
+ *
+ * Where the density varies, the large radii chosen for the sparse parts would roll balls
+ * many spacings wide over the dense parts; each ball is therefore capped at 3 × the
+ * neighbourhood radius of the points it rests on (setMaxSpacingRatio), which never binds
+ * on an even sampling.
  *
  * prepare() builds the flat index once (O(n log n)) and computes the radii (O(n k log
  * n)); generateSample() only reads them, so samples run concurrently and each sample's
@@ -97,12 +103,35 @@ public:
    */
   void setRadii(const std::vector<double>& radii) { explicit_radii_ = radii; }
 
-  /** \brief Options of every BallPivoting run (normal angle, retries). */
+  /** \brief Cap of each ball at \a ratio × the local spacing (the k-th neighbour
+   * distance of setNeighbourCount()) of the points it rests on; 0 turns it off. Default
+   * 3 (kDefaultMaxSpacingRatio). The derived radii of an evenly sampled cloud lie
+   * within 0.6–1.5 × that distance (they are its percentiles), so the cap never binds
+   * there (bunny: 1.7 at the 99.9th percentile; merged scans 2.75); where the density
+   * varies it keeps the large radii, chosen for the sparse parts, from rolling balls many
+   * spacings wide over the dense parts: those cost O((r/s)²) per query, rarely find an
+   * empty seed on noisy data, and the smaller radii of the sweep mesh those parts
+   * anyway. Same as setOptions() with BallPivotingOptions::max_spacing_ratio.
+   */
+  void setMaxSpacingRatio(double ratio) { options_.max_spacing_ratio = ratio; }
+  double getMaxSpacingRatio() const { return options_.max_spacing_ratio; }
+
+  static constexpr double kDefaultMaxSpacingRatio = 3.0;
+
+  /** \brief Options of every BallPivoting run (normal angle, retries, spacing cap). */
   void setOptions(const BallPivotingOptions& options) { options_ = options; }
   const BallPivotingOptions& getOptions() const { return options_; }
 
   /** \brief The radii of the samples, valid after prepare(). */
   const std::vector<double>& getSampleRadii() const { return radii_; }
+
+  /** \brief Pivots and seed attempts, summed over the samples generated since the last
+   * prepare(), that read more than BallPivotingStats::kOverfullReads points (a ball far
+   * larger than the local spacing: see BallPivotingStats). The first sample with any
+   * says so once in a PCL_WARN. Safe to read while samples run; the total does not
+   * depend on the thread count.
+   */
+  std::size_t getOverfullPivots() const { return overfull_.load(); }
 
   /** \brief The shared index, valid after prepare(). */
   const BallPivotingIndex& getIndex() const { return index_; }
@@ -144,10 +173,21 @@ private:
   double range_min_ = 0.0;
   double range_max_ = 0.0;
   std::vector<double> explicit_radii_;
-  BallPivotingOptions options_;
+  BallPivotingOptions options_ = defaultOptions();
+
+  static BallPivotingOptions defaultOptions()
+  {
+    BallPivotingOptions o;
+    o.max_spacing_ratio = kDefaultMaxSpacingRatio;
+    return o;
+  }
 
   BallPivotingIndex index_;
   std::vector<double> radii_;
+  // Written by concurrent generateSample() calls, hence atomic (and mutable: sampling
+  // is const).
+  mutable std::atomic<std::size_t> overfull_{0};
+  mutable std::atomic<bool> warned_{false};
 };
 
 } // namespace pcl_consensus

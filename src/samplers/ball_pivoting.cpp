@@ -3,6 +3,7 @@
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl_consensus/ball_pivoting.h>
+#include <pcl_consensus/geometry.h>
 
 #include <algorithm>
 #include <array>
@@ -45,6 +46,17 @@ struct Stopped
 {
 };
 
+// A seed triangle is searched among pairs of the this many unused points nearest to v.
+// An empty ball through v meets the surface in an empty disc with v on its rim, so its
+// other two points are among v's natural neighbours: ~6 on an even sampling, and still
+// among the nearest 32 where the sampling is anisotropic up to ~10:1 (scan lines). A
+// seed attempt then costs at most 496 pair tests instead of O(k²) for the k points
+// within 2r — on dense, noisy parts, where most attempts fail, that was the whole cost.
+constexpr std::size_t kSeedCandidates = 32;
+
+// Smallest first turn (radians) of the pivot's grown query: at most 7 doublings to π.
+constexpr double kMinStartTurn = 1.0 / 32.0;
+
 /** A point the pivoting ball touches, at rotation angle theta from its start. */
 struct Hit
 {
@@ -68,20 +80,6 @@ pseudoAngle(double x, double y)
   return y < 0.0 ? 3.0 + p : 1.0 - p;
 }
 
-/** Circumcentre of a non-degenerate triangle; false when (near) collinear. */
-bool
-circumcenter(const Vec3& a, const Vec3& b, const Vec3& c, Vec3& out)
-{
-  const Vec3 ab = b - a, ac = c - a;
-  const Vec3 n = ab.cross(ac);
-  const double n2 = n.squaredNorm();
-  if (n2 <= 1e-30 * ab.squaredNorm() * ac.squaredNorm() || n2 == 0.0)
-    return false;
-  out
-    = a + (ac.squaredNorm() * n.cross(ab) + ab.squaredNorm() * ac.cross(n)) / (2.0 * n2);
-  return true;
-}
-
 /** All working state of one run. Everything is flat and reused across pivots, so the
  * pivot loop itself never allocates once the buffers have reached their working size.
  */
@@ -90,15 +88,16 @@ class Pivoter
 public:
   Pivoter(const BallPivotingIndex& index, const BallPivotingOptions& options) :
     idx_(index), cos_max_(std::cos(options.max_normal_angle)),
-    retry_(options.retry_topological_failures), control_(options.control),
-    corner_head_(index.size(), kNone), border_count_(index.size(), 0),
-    used_(index.size(), 0)
+    retry_(options.retry_topological_failures),
+    spacing_ratio_(index.hasSpacing() ? options.max_spacing_ratio : 0.0),
+    control_(options.control), corner_head_(index.size(), kNone),
+    border_count_(index.size(), 0), used_(index.size(), 0)
   {}
 
   void run(const std::vector<double>& radii)
   {
     for (double r : radii) {
-      r_ = r;
+      r_pass_ = r_ = r;
       // Bernardini's multi-radius pass: the border left by the smaller balls is pivoted
       // again with this one, then seeds are searched over the points still unused.
       queue_.swap(border_);
@@ -126,6 +125,8 @@ public:
     removeBowTies();
   }
 
+  const BallPivotingStats& stats() const { return stats_; }
+
   void output(Triangles& out) const
   {
     out.clear();
@@ -138,6 +139,16 @@ public:
 
 private:
   Vec3 pos(std::uint32_t i) const { return idx_.point(i).cast<double>(); }
+
+  /** The ball radius at points with local spacing up to \a spacing: the pass radius,
+   * capped at max_spacing_ratio × spacing when that option is on (a spacing of 0, a
+   * stack of duplicates, sets no cap). */
+  double localRadius(float spacing) const
+  {
+    if (spacing_ratio_ <= 0.0 || !(spacing > 0.f))
+      return r_pass_;
+    return std::min(r_pass_, spacing_ratio_ * static_cast<double>(spacing));
+  }
 
   bool normalsAgree(const Vec3& unit_normal, std::uint32_t a, std::uint32_t b,
                     std::uint32_t c) const
@@ -156,6 +167,21 @@ private:
       if (p == a || p == b || p == c)
         continue;
       if ((pos(p) - center).squaredNorm() < limit)
+        return false;
+    }
+    return true;
+  }
+
+  /** ballEmpty() for a seed ball through v: reads seed_near_ (v's 2r neighbourhood,
+   * nearest first, without v), so a ball that is not empty is usually rejected after a
+   * few points. */
+  bool ballEmptyNear(const Vec3& center, std::uint32_t a, std::uint32_t b) const
+  {
+    const double limit = r_ * r_ * kInsideScale;
+    for (const Hit& h : seed_near_) {
+      if (h.k == a || h.k == b)
+        continue;
+      if ((pos(h.k) - center).squaredNorm() < limit)
         return false;
     }
     return true;
@@ -338,27 +364,41 @@ private:
   bool trySeed(std::uint32_t v)
   {
     const Vec3 pv = pos(v);
+    r_ = localRadius(idx_.spacing(v));
     idx_.radiusSearch(idx_.point(v), static_cast<float>(2.0 * r_), nbrs_);
-    // Unused neighbours by increasing distance (Bernardini): the closest pairs are the
-    // most likely to have an empty ball, so most seeds are found in the first tries.
-    seed_cands_.clear();
+    ++stats_.seed_attempts;
+    stats_.points_read += nbrs_.size();
+    stats_.overfull += nbrs_.size() > BallPivotingStats::kOverfullReads;
+    // Neighbours by increasing distance (Bernardini): the closest pairs are the most
+    // likely to have an empty ball, so most seeds are found in the first tries, and a
+    // ball that is not empty usually holds a point close to v, which the emptiness test
+    // below then meets first.
+    seed_near_.clear();
     const double r2 = r_ * r_;
     for (std::uint32_t p : nbrs_) {
       const double d2 = (pos(p) - pv).squaredNorm();
       // A point within r of an interior vertex lies on (or just off) that vertex's closed
       // fan: the surface there is already meshed, so it starts no new sheet. This is what
       // keeps the second and later layers of overlapping scans from being seeded, and it
-      // skips the O(k²) pair search for them.
+      // skips the pair search for them.
       if (used_[p] && border_count_[p] == 0 && d2 < r2)
         return false;
-      // Exact duplicates of v can never form a triangle with it; skipping them keeps a
-      // stack of duplicates from costing O(k²) pair tests per seed attempt.
-      if (p != v && !used_[p] && d2 > 0.0)
-        seed_cands_.push_back({d2, p, 0.0, 0.0});
+      if (p != v)
+        seed_near_.push_back({d2, p, 0.0, 0.0});
     }
-    std::sort(seed_cands_.begin(), seed_cands_.end(), [](const Hit& x, const Hit& y) {
+    std::sort(seed_near_.begin(), seed_near_.end(), [](const Hit& x, const Hit& y) {
       return x.theta < y.theta || (x.theta == y.theta && x.k < y.k);
     });
+    // Pairs only among the kSeedCandidates nearest unused points. Exact duplicates of v
+    // can never form a triangle with it (skipping them keeps a stack of duplicates from
+    // filling the list).
+    seed_cands_.clear();
+    for (const Hit& h : seed_near_)
+      if (!used_[h.k] && h.theta > 0.0) {
+        seed_cands_.push_back(h);
+        if (seed_cands_.size() == kSeedCandidates)
+          break;
+      }
     const Vec3 nv = idx_.normal(v).cast<double>();
     for (std::size_t i = 0; i < seed_cands_.size(); ++i) {
       for (std::size_t j = i + 1; j < seed_cands_.size(); ++j) {
@@ -380,13 +420,13 @@ private:
         if (!normalsAgree(n, v, a, b))
           continue;
         Vec3 cc;
-        if (!circumcenter(pv, pa, pb, cc))
+        if (!geometry::circumcenter(pv, pa, pb, cc))
           continue;
         const double h2 = r2 - (cc - pv).squaredNorm();
         if (h2 < 0.0)
           continue; // circumradius > r: the ball cannot touch all three
         const Vec3 center = cc + std::sqrt(h2) * n;
-        if (!ballEmpty(center, v, a, b))
+        if (!ballEmptyNear(center, a, b))
           continue;
         // All three are unused, so the seed is always a valid manifold start.
         addTriangle(v, a, b, {{false, false, false}});
@@ -423,36 +463,14 @@ private:
     head_ = 0;
   }
 
-  /** Rotate the r-ball resting on the triangle (a, b, opp) about the edge a->b, away from
-   * opp; the first point it touches forms the new triangle (b, a, k).
+  /** Hits of the ball pivoting about \a axis through \a m (centre circle of squared
+   * radius \a rho2 in the (u, w) plane) on the points of nbrs_, into hits_; returns the
+   * smallest pseudo-angle (kFullTurn when nothing is hit). O(|nbrs_|).
    */
-  PivotResult pivot(const FrontEdge& e)
+  double collectHits(const FrontEdge& e, const Vec3& m, const Vec3& axis, const Vec3& u,
+                     const Vec3& w, double rho2)
   {
-    const Vec3 pa = pos(e.a), pb = pos(e.b), po = pos(e.opp);
     const double r2 = r_ * r_;
-    const Vec3 m = 0.5 * (pa + pb);
-    Vec3 axis = pb - pa;
-    const double edge_len = axis.norm();
-    axis /= edge_len;
-    Vec3 cc;
-    if (!circumcenter(pa, pb, po, cc))
-      return PivotResult::geometric_failure;
-    const Vec3 n_old = (pb - pa).cross(po - pa).normalized();
-    const double h2 = r2 - (cc - pa).squaredNorm();
-    if (h2 < 0.0)
-      return PivotResult::geometric_failure; // triangle too big for this ball
-    // Start centre s; the centre moves on the circle of radius rho about m in the plane
-    // normal to the edge. (u, w) spans that plane with w = axis × u, so a positive
-    // rotation about the axis moves the ball from above the old face outward.
-    const Vec3 s = cc + std::sqrt(h2) * n_old - m;
-    const double rho = s.norm();
-    if (rho < 1e-9 * r_)
-      return PivotResult::geometric_failure; // diametral ball: it cannot roll
-    const Vec3 u = s / rho;
-    const Vec3 w = axis.cross(u);
-    const double rho2 = rho * rho;
-
-    idx_.radiusSearch(m.cast<float>(), static_cast<float>(2.0 * r_), nbrs_);
     hits_.clear();
     double best = kFullTurn;
     for (std::uint32_t k : nbrs_) {
@@ -483,6 +501,84 @@ private:
       hits_.push_back({theta, k, pu, pw});
       best = std::min(best, theta);
     }
+    return best;
+  }
+
+  /** Rotate the r-ball resting on the triangle (a, b, opp) about the edge a->b, away from
+   * opp; the first point it touches forms the new triangle (b, a, k).
+   */
+  PivotResult pivot(const FrontEdge& e)
+  {
+    const Vec3 pa = pos(e.a), pb = pos(e.b), po = pos(e.opp);
+    // The largest spacing of the three: where a dense region meets a sparse one the ball
+    // may grow to bridge into the sparse side.
+    r_ = localRadius(
+      std::max({idx_.spacing(e.a), idx_.spacing(e.b), idx_.spacing(e.opp)}));
+    const double r2 = r_ * r_;
+    const Vec3 m = 0.5 * (pa + pb);
+    Vec3 axis = pb - pa;
+    const double edge_len = axis.norm();
+    axis /= edge_len;
+    Vec3 cc;
+    // geometry.h's rule: false only for zero area; a nearly collinear triangle has a
+    // circumradius far above r, which the h2 test below rejects.
+    if (!geometry::circumcenter(pa, pb, po, cc))
+      return PivotResult::geometric_failure;
+    const Vec3 n_old = (pb - pa).cross(po - pa).normalized();
+    const double h2 = r2 - (cc - pa).squaredNorm();
+    if (h2 < 0.0)
+      return PivotResult::geometric_failure; // triangle too big for this ball
+    // Start centre s; the centre moves on the circle of radius rho about m in the plane
+    // normal to the edge. (u, w) spans that plane with w = axis × u, so a positive
+    // rotation about the axis moves the ball from above the old face outward.
+    const Vec3 s = cc + std::sqrt(h2) * n_old - m;
+    const double rho = s.norm();
+    if (rho < 1e-9 * r_)
+      return PivotResult::geometric_failure; // diametral ball: it cannot roll
+    const Vec3 u = s / rho;
+    const Vec3 w = axis.cross(u);
+    const double rho2 = rho * rho;
+
+    // The first hit is found from a partial neighbourhood, grown until it is exact.
+    // Every point the ball touches while it turns by phi <= π lies in the union of the
+    // balls along that arc of centres, and (Thales: the arc lies in the disc on its
+    // chord) that union lies in the ball of radius r + chord/2 about the chord's
+    // midpoint. So the first hit among the points of that query is the true first hit
+    // as soon as it comes at an angle <= phi, and the ball there holds only queried
+    // points (ballEmpty reads the same list). phi starts where the centre has moved about
+    // one edge length — where a ball much larger than the spacing meets the next point —
+    // and doubles; past π the query is the whole ball of radius rho + r about m that the
+    // centre circle sweeps. A ball far larger than the local spacing then reads the
+    // O(r/s) points near its contact cap instead of the O((r/s)²) within 2r of the edge.
+    // The start is at least kMinStartTurn: past ~60 edge lengths a smaller start no
+    // longer shrinks the query much, and a ball absurdly larger than the cloud (r = 1e30)
+    // would otherwise double a hundred times, each query reading every point.
+    double phi
+      = rho > edge_len ? std::max(kMinStartTurn, 2.0 * std::asin(edge_len / rho)) : M_PI;
+    double best = kFullTurn;
+    std::size_t read = 0;
+    for (;;) {
+      const bool full = phi >= M_PI;
+      double limit = kFullTurn;
+      Vec3 qc = m;
+      double qr = rho + r_;
+      if (!full) {
+        const double c = std::cos(phi), sn = std::sin(phi);
+        qc = m + 0.5 * rho * ((1.0 + c) * u + sn * w);
+        qr = r_ + rho * std::sin(0.5 * phi);
+        limit = pseudoAngle(c, sn);
+      }
+      // The margin absorbs the float query; extra points only cost a test.
+      idx_.radiusSearch(qc.cast<float>(), static_cast<float>(qr * (1.0 + 1e-5)), nbrs_);
+      read += nbrs_.size();
+      best = collectHits(e, m, axis, u, w, rho2);
+      if (full || best + kAngleTie <= limit)
+        break;
+      phi = std::min(2.0 * phi, M_PI);
+    }
+    ++stats_.pivots;
+    stats_.points_read += read;
+    stats_.overfull += read > BallPivotingStats::kOverfullReads;
     if (hits_.empty())
       return PivotResult::geometric_failure;
     // The first hit wins. Ties (co-spherical points) are tried in angle order: they share
@@ -520,9 +616,11 @@ private:
   const BallPivotingIndex& idx_;
   const double cos_max_;
   const bool retry_;
-  double r_ = 0.0;
-  bool sweeping_ = false;     ///< last retry sweep: failures become border edges
-  const RunControl* control_; ///< polled every 4096 seeds and pivots (may be null)
+  const double spacing_ratio_; ///< 0: every ball has the pass radius
+  double r_pass_ = 0.0;        ///< radius of the current pass
+  double r_ = 0.0;             ///< radius of the current pivot or seed (≤ r_pass_)
+  bool sweeping_ = false;      ///< last retry sweep: failures become border edges
+  const RunControl* control_;  ///< polled every 4096 seeds and pivots (may be null)
 
   // Per vertex: first incident corner (3·triangle + slot), border-edge count, in-mesh
   // flag.
@@ -539,19 +637,24 @@ private:
   std::vector<FrontEdge> border_;     ///< edges that failed at the current radius
   std::vector<FrontEdge> retry_list_; ///< topological failures awaiting a retry sweep
 
+  BallPivotingStats stats_;
+
   // Scratch reused by every query.
   std::vector<std::uint32_t> nbrs_;
   std::vector<Hit> hits_;
   std::vector<Hit> seed_cands_;
+  std::vector<Hit> seed_near_;
 };
 
 } // namespace
 
 bool
 ballPivot(const BallPivotingIndex& index, const std::vector<double>& radii,
-          const BallPivotingOptions& options, Triangles& out)
+          const BallPivotingOptions& options, Triangles& out, BallPivotingStats* stats)
 {
   out.clear();
+  if (stats)
+    *stats = BallPivotingStats();
   if (radii.empty())
     return false;
   for (std::size_t i = 0; i < radii.size(); ++i)
@@ -564,6 +667,8 @@ ballPivot(const BallPivotingIndex& index, const std::vector<double>& radii,
     Pivoter pivoter(index, options);
     pivoter.run(radii);
     pivoter.output(out);
+    if (stats)
+      *stats = pivoter.stats();
   } catch (...) { // bad_alloc: report failure, never throw across the API
     out.clear();
     return false;

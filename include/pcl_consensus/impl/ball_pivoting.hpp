@@ -76,6 +76,7 @@ bool
 BallPivoting<PointNT>::reconstructTriangles(Triangles& triangles)
 {
   triangles.clear();
+  stats_ = BallPivotingStats();
   if (!input_) {
     PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] No input cloud set.\n",
               getClassName().c_str());
@@ -98,10 +99,19 @@ BallPivoting<PointNT>::reconstructTriangles(Triangles& triangles)
     this->deinitCompute();
     return false;
   }
+  if (!(options_.max_spacing_ratio >= 0.0 && std::isfinite(options_.max_spacing_ratio))) {
+    PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] Max spacing ratio must be "
+              "finite and >= 0 (0 = off), got %g.\n",
+              getClassName().c_str(), options_.max_spacing_ratio);
+    this->deinitCompute();
+    return false;
+  }
   BallPivotingIndex index;
   std::size_t skipped = 0;
   try {
     buildIndex(*input_, indices_.get(), index, &skipped);
+    if (options_.max_spacing_ratio > 0.0)
+      index.computeSpacing(6);
   } catch (const std::bad_alloc&) {
     PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] Out of memory building the "
               "index.\n",
@@ -122,13 +132,18 @@ BallPivoting<PointNT>::reconstructTriangles(Triangles& triangles)
              getClassName().c_str(), skipped);
   BallPivotingOptions options = options_;
   options.control = control_.get();
-  const bool ok = ballPivot(index, radii, options, triangles);
+  const bool ok = ballPivot(index, radii, options, triangles, &stats_);
   if (!ok && stopRequested(control_.get()))
     PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] cancelled.\n",
               getClassName().c_str());
   else if (!ok)
     PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] Out of memory.\n",
               getClassName().c_str());
+  else if (stats_.overfull > 0)
+    PCL_WARN("[pcl_consensus::%s::reconstructTriangles] %zu pivots read more than %zu "
+             "points each: the largest radius is far above the local spacing of the "
+             "densest parts, which makes them slow.\n",
+             getClassName().c_str(), stats_.overfull, BallPivotingStats::kOverfullReads);
   this->deinitCompute();
   return ok;
 }

@@ -48,12 +48,18 @@ BallPivotingSampler<PointNT>::deriveRadiusRange(const BallPivotingIndex& index,
   // One neighbourhood radius per point: the distance to its k-th nearest neighbour.
   // (All k-NN edge lengths would be dominated, on merged scans, by the tiny gaps between
   // overlapping layers.) n floats; O(n k log n).
+  // prepare() stores them in the index (for max_spacing_ratio): read them from there.
   std::vector<float> lengths, local;
   lengths.reserve(index.size());
+  const bool stored = index.spacingK() == k_;
   for (std::uint32_t i = 0; i < index.size(); ++i) {
-    index.nearestDistances(i, k_, local);
-    if (!local.empty() && local.back() > 0.f) // duplicates say nothing about spacing
-      lengths.push_back(local.back());
+    float d = stored ? index.spacing(i) : 0.f;
+    if (!stored) {
+      index.nearestDistances(i, k_, local);
+      d = local.empty() ? 0.f : local.back();
+    }
+    if (d > 0.f) // duplicates say nothing about spacing
+      lengths.push_back(d);
   }
   if (lengths.empty())
     return false;
@@ -75,6 +81,8 @@ bool
 BallPivotingSampler<PointNT>::prepare()
 {
   radii_.clear();
+  overfull_ = 0;
+  warned_ = false;
   if (!input_) {
     PCL_ERROR("[pcl_consensus::%s::prepare] No input cloud set.\n",
               getClassName().c_str());
@@ -111,6 +119,12 @@ BallPivotingSampler<PointNT>::prepare()
               getClassName().c_str());
     return false;
   }
+  if (!(options_.max_spacing_ratio >= 0.0 && std::isfinite(options_.max_spacing_ratio))) {
+    PCL_ERROR("[pcl_consensus::%s::prepare] Max spacing ratio must be finite and >= 0 "
+              "(0 = off), got %g.\n",
+              getClassName().c_str(), options_.max_spacing_ratio);
+    return false;
+  }
   std::size_t skipped = 0;
   try {
     BallPivoting<PointNT>::buildIndex(*input_, indices_.get(), index_, &skipped);
@@ -131,6 +145,14 @@ BallPivotingSampler<PointNT>::prepare()
     PCL_WARN("[pcl_consensus::%s::prepare] %zu points without a finite position and "
              "normal were left out.\n",
              getClassName().c_str(), skipped);
+  try {
+    if (options_.max_spacing_ratio > 0.0 || !(explicit_list || explicit_range))
+      index_.computeSpacing(k_);
+  } catch (const std::bad_alloc&) {
+    PCL_ERROR("[pcl_consensus::%s::prepare] Out of memory.\n", getClassName().c_str());
+    index_ = BallPivotingIndex();
+    return false;
+  }
   if (explicit_list) {
     radii_ = explicit_radii_;
     return true;
@@ -161,7 +183,17 @@ BallPivotingSampler<PointNT>::generateSample(std::size_t i, Triangles& out) cons
   if (i >= radii_.size())
     return;
   // Allocates its own working state: concurrent calls only share the read-only index.
-  ballPivot(index_, std::vector<double>{radii_[i]}, options_, out);
+  BallPivotingStats stats;
+  ballPivot(index_, std::vector<double>{radii_[i]}, options_, out, &stats);
+  if (stats.overfull == 0)
+    return;
+  overfull_ += stats.overfull;
+  if (!warned_.exchange(true))
+    PCL_WARN("[pcl_consensus::%s::generateSample] Radius %g: %zu pivots read more than "
+             "%zu points each (the ball is far larger than the spacing of the densest "
+             "parts, which makes them slow); getOverfullPivots() counts them.\n",
+             getClassName().c_str(), radii_[i], stats.overfull,
+             BallPivotingStats::kOverfullReads);
 }
 
 template <typename PointNT>
