@@ -76,7 +76,7 @@ TEST(PipelineOptions, BadValuesGiveOneLineNamingTheOption)
   EXPECT_EQ(errorOf("method", "fast"),
             "invalid value 'fast' for --method (expected consensus, bpa or tiled)");
   EXPECT_EQ(errorOf("sampler", "x", "~sampler"),
-            "invalid value 'x' for ~sampler (expected bpa, tsd, both or gp3)");
+            "invalid value 'x' for ~sampler (expected bpa, tsd, both, gp3 or grid)");
   EXPECT_EQ(errorOf("samples", "0"),
             "invalid value '0' for --samples (expected an integer in [1, 1000])");
   EXPECT_EQ(errorOf("samples", "5000"),
@@ -119,7 +119,13 @@ TEST(PipelineOptions, CombinationsThatExcludeEachOther)
   EXPECT_EQ(validationOf(o), "--samples and --radii apply to --sampler bpa or both");
   o = PipelineOptions();
   o.k = 30;
+  EXPECT_TRUE(validatePipelineOptions(o, false, e)) << e; // tsd is the default
+  o.method = MeshingMethod::Tiled;                        // tiled: the BPA sweep
   EXPECT_EQ(validationOf(o), "--k applies to --sampler tsd or both");
+  o = PipelineOptions();
+  o.sampler = SamplerKind::Grid;
+  o.method = MeshingMethod::Tiled;
+  EXPECT_EQ(validationOf(o).rfind("--sampler grid needs --method consensus", 0), 0u);
   o = PipelineOptions();
   o.mls_radius = 1.0; // the default (auto) may run MLS: a radius is fine
   EXPECT_TRUE(validatePipelineOptions(o, false, e)) << e;

@@ -155,6 +155,7 @@ private:
   {
     Eigen::Vector3d lo, hi;
     Triangles* tris;
+    std::vector<float>* scores; ///< one per triangle of tris, kept in step with it
   };
 
   /** One run's working data, handed from stage to stage. */

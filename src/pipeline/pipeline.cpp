@@ -473,16 +473,19 @@ private:
 
   void meshTiled()
   {
-    r_.report.run.sampler = toString(o_.sampler);
     TiledConsensusReconstruction<pcl::PointNormal> tiled;
     if (o_.tile_points)
       tiled.setTargetPointsPerCell(*o_.tile_points);
     const PipelineOptions& o = o_;
     const Cloud::ConstPtr cloud = r_.cloud;
     const ScoreMode score = scoreMode();
-    tiled.setCellFactory([&o, score, cloud]() {
+    // Tiled keeps the BPA sweep unless asked: tangent-Delaunay stitches leave cracks
+    // (TiledConsensusReconstruction's default, docs/design.md §7).
+    const SamplerKind sampler = o.sampler_given ? o.sampler : SamplerKind::Bpa;
+    r_.report.run.sampler = toString(sampler);
+    tiled.setCellFactory([&o, score, cloud, sampler]() {
       auto cell = std::make_shared<ConsensusReconstruction<pcl::PointNormal>>();
-      configureConsensus(o, o.sampler, *cell);
+      configureConsensus(o, sampler, *cell);
       configureExtraction(o, score, cloud, *cell);
       return cell;
     });

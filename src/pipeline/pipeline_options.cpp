@@ -339,9 +339,11 @@ validatePipelineOptions(const PipelineOptions& o, bool given_meshes, std::string
     error = message;
     return false;
   };
-  const bool bpa_sweep = o.sampler == SamplerKind::Bpa || o.sampler == SamplerKind::Both;
-  const bool tsd
-    = o.sampler == SamplerKind::TangentDelaunay || o.sampler == SamplerKind::Both;
+  // Unset, tiled runs use the BPA sweep (docs/design.md §7), the others tangent Delaunay.
+  const SamplerKind kind
+    = o.sampler_given || o.method != MeshingMethod::Tiled ? o.sampler : SamplerKind::Bpa;
+  const bool bpa_sweep = kind == SamplerKind::Bpa || kind == SamplerKind::Both;
+  const bool tsd = kind == SamplerKind::TangentDelaunay || kind == SamplerKind::Both;
   if (o.tile_points && o.method != MeshingMethod::Tiled)
     return fail("--tile-points needs --method tiled");
   if (given_meshes && o.method != MeshingMethod::Consensus)

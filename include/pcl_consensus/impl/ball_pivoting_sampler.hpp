@@ -179,21 +179,7 @@ template <typename PointNT>
 void
 BallPivotingSampler<PointNT>::generateSample(std::size_t i, Triangles& out) const
 {
-  out.clear();
-  if (i >= radii_.size())
-    return;
-  // Allocates its own working state: concurrent calls only share the read-only index.
-  BallPivotingStats stats;
-  ballPivot(index_, std::vector<double>{radii_[i]}, options_, out, &stats);
-  if (stats.overfull == 0)
-    return;
-  overfull_ += stats.overfull;
-  if (!warned_.exchange(true))
-    PCL_WARN("[pcl_consensus::%s::generateSample] Radius %g: %zu pivots read more than "
-             "%zu points each (the ball is far larger than the spacing of the densest "
-             "parts, which makes them slow); getOverfullPivots() counts them.\n",
-             getClassName().c_str(), radii_[i], stats.overfull,
-             BallPivotingStats::kOverfullReads);
+  generateSample(i, out, nullptr);
 }
 
 template <typename PointNT>
@@ -204,9 +190,20 @@ BallPivotingSampler<PointNT>::generateSample(std::size_t i, Triangles& out,
   out.clear();
   if (i >= radii_.size())
     return;
+  // Allocates its own working state: concurrent calls only share the read-only index.
   BallPivotingOptions options = options_;
   options.control = control;
-  ballPivot(index_, std::vector<double>{radii_[i]}, options, out);
+  BallPivotingStats stats;
+  ballPivot(index_, std::vector<double>{radii_[i]}, options, out, &stats);
+  if (stats.overfull == 0)
+    return;
+  overfull_ += stats.overfull;
+  if (!warned_.exchange(true))
+    PCL_WARN("[pcl_consensus::%s::generateSample] Radius %g: %zu pivots read more than "
+             "%zu points each (the ball is far larger than the spacing of the densest "
+             "parts, which makes them slow); getOverfullPivots() counts them.\n",
+             getClassName().c_str(), radii_[i], stats.overfull,
+             BallPivotingStats::kOverfullReads);
 }
 
 } // namespace pcl_consensus

@@ -4,6 +4,7 @@
  */
 #pragma once
 
+#include <pcl_consensus/ball_pivoting_sampler.h>
 #include <pcl_consensus/impl/consensus_reconstruction.hpp>
 #include <pcl_consensus/manifold_builder.h>
 #include <pcl_consensus/mesh_list_sampler.h>
@@ -278,15 +279,19 @@ TiledConsensusReconstruction<PointNT>::repairCracks(
   Triangles constraints;
   for (const Chunk& ch : chunks) {
     Triangles& tris = *ch.tris;
+    std::vector<float>& tri_scores = *ch.scores;
     std::size_t w = 0;
-    for (const Triangle& t : tris) {
+    for (std::size_t i = 0; i < tris.size(); ++i) {
+      const Triangle t = tris[i];
       if (inner[t.v[0]] || inner[t.v[1]] || inner[t.v[2]])
         continue;
       if (stamp[t.v[0]] == mark || stamp[t.v[1]] == mark || stamp[t.v[2]] == mark)
         constraints.push_back(t);
+      tri_scores[w] = tri_scores[i];
       tris[w++] = t;
     }
     tris.resize(w);
+    tri_scores.resize(w);
   }
   meshRegion(factory, points, constraints, {}, out, scores);
   return true;
@@ -463,8 +468,15 @@ template <typename PointNT>
 void
 TiledConsensusReconstruction<PointNT>::prepare(Work& w)
 {
-  w.cell_factory = cell_factory_ ? cell_factory_
-                                 : [] { return std::make_shared<CellReconstruction>(); };
+  // Default cells and stitches: the BPA sweep. The stitch of a band must close the
+  // crack against the constraints around it; with tangent-Delaunay samples it leaves
+  // cracks the BPA sweep closes (docs/design.md §7), so tiling keeps the sweep until it
+  // does not.
+  w.cell_factory = cell_factory_ ? cell_factory_ : [] {
+    auto r = std::make_shared<CellReconstruction>();
+    r->addSampler(std::make_shared<BallPivotingSampler<PointNT>>());
+    return r;
+  };
   w.stitch_factory = stitch_factory_ ? stitch_factory_ : w.cell_factory;
   if (control_) {
     // Every nested reconstruction stops with this run; only this class reports progress.
@@ -588,7 +600,7 @@ void
 TiledConsensusReconstruction<PointNT>::stitchBands(Work& w)
 {
   for (std::size_t c = 0; c < cells_.size(); ++c)
-    w.chunks.push_back({cells_[c].lo, cells_[c].hi, &w.cell_tris[c]});
+    w.chunks.push_back({cells_[c].lo, cells_[c].hi, &w.cell_tris[c], &w.cell_scores[c]});
   w.band_tris.assign(faces_.size(), {});
   w.band_scores.assign(faces_.size(), {});
   w.stamps.assign(static_cast<std::size_t>(w.threads), {});
@@ -625,8 +637,8 @@ TiledConsensusReconstruction<PointNT>::stitchBands(Work& w)
       control_->progress("stitching", ++classes_done, classes.size());
     for (const std::uint32_t fi : cls) {
       const TileFace& f = faces_[fi];
-      w.chunks.push_back(
-        {f.lo.array() - f.width, f.hi.array() + f.width, &w.band_tris[fi]});
+      w.chunks.push_back({f.lo.array() - f.width, f.hi.array() + f.width,
+                          &w.band_tris[fi], &w.band_scores[fi]});
     }
   }
 }
@@ -653,7 +665,7 @@ TiledConsensusReconstruction<PointNT>::repairStitches(Work& w)
       break;
     w.chunks.push_back({Eigen::Vector3d::Constant(-std::numeric_limits<double>::max()),
                         Eigen::Vector3d::Constant(std::numeric_limits<double>::max()),
-                        &w.repair_tris[pass]});
+                        &w.repair_tris[pass], &w.repair_scores[pass]});
   }
 }
 
