@@ -143,10 +143,10 @@ elseif(CASE STREQUAL "formats")
     message(FATAL_ERROR "OFF/OBJ read back as ${again} faces (${dropped} dropped), "
                         "expected ${faces}")
   endif()
-  # Inputs in every format: XYZ with normals, OFF/OBJ vertices (normals estimated).
+  # Inputs in every format: XYZ with normals, OFF/OBJ meshes (normals from their faces).
   run(0 "" "${W}/m.off" "${W}/from_off.ply" --report "${W}/off.json" --sampler bpa --samples 4 --quiet)
   json_get(normals "${W}/off.json" run normals)
-  if(NOT normals MATCHES "MST")
+  if(NOT normals MATCHES "from the input mesh's faces")
     message(FATAL_ERROR "OFF input: normals ${normals}")
   endif()
   check_report("${W}/off.json" 0.95 "")
@@ -271,7 +271,8 @@ elseif(CASE STREQUAL "usage_errors")
       --sampler gp3 --samples 3)
   run(2 "--k applies to" "${EXAMPLE}" "${O}" --sampler bpa --k 50)
   run(2 "--samples or --radii" "${EXAMPLE}" "${O}" --samples 3 --radii 0.1)
-  run(2 "--mls-radius needs --denoise mls" "${EXAMPLE}" "${O}" --mls-radius 0.1)
+  run(2 "--mls-radius needs --denoise mls or auto" "${EXAMPLE}" "${O}" --denoise none
+      --mls-radius 0.1)
   run(2 "--method bpa takes no consensus" "${EXAMPLE}" "${O}" --method bpa --pairs off)
   run(2 "--color-by score needs --method consensus" "${EXAMPLE}" "${O}" --method bpa
       --color-by score)
@@ -321,7 +322,7 @@ elseif(CASE STREQUAL "no_mesh")
   file(WRITE "${W}/sparse.xyz" "0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n1 1 0 0 0 1\n")
   run(4 "no mesh produced from .*sparse.xyz \\(4 points" "${W}/sparse.xyz" "${W}/o.ply"
       --method bpa --radii 0.01)
-  run(4 "no mesh produced" "${W}/sparse.xyz" "${W}/o.ply" --radii 0.01,0.02)
+  run(4 "no mesh produced" "${W}/sparse.xyz" "${W}/o.ply" --sampler bpa --radii 0.01,0.02)
   if(EXISTS "${W}/o.ply")
     message(FATAL_ERROR "no mesh, yet OUTPUT was written")
   endif()
