@@ -118,6 +118,10 @@ class Runner:
         if os.path.exists(out_path):
             os.remove(out_path)
         cmd = [self.app, inp, out_path] + list(opts)
+        if self.sanitized and '--denoise' not in opts:
+            # --denoise auto may run PCL's MLS, whose prebuilt allocator and a sanitized
+            # Eigen's differ (the skipped MLS cases); the Release battery runs auto.
+            cmd += ['--denoise', 'none']
         self.ran += 1
         try:
             p = subprocess.run(cmd, capture_output=True, timeout=TIMEOUT)
