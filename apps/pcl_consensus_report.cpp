@@ -4,9 +4,9 @@
  *
  * pcl_consensus_report MESH [--no-intersections] [--summary]
  *
- * Prints the mesh report of DESIGN §9 (topology, coverage, triangle quality, faces
- * intersecting another face, agreement with the vertex normals when the mesh has them)
- * as one JSON object on stdout, or a one-line summary with --summary. MESH is .ply,
+ * Prints the mesh report of docs/design.md §9 (topology, coverage, triangle quality,
+ * faces intersecting another face, agreement with the vertex normals when the mesh has
+ * them) as one JSON object on stdout, or a one-line summary with --summary. MESH is .ply,
  * .obj, .off or .vtk (read by cloud_io.h's readMeshFile, which rejects malformed files
  * with a message); coverage is against the mesh's own points.
  *

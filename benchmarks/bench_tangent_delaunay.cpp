@@ -2,9 +2,9 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  *
- * Tangent-space Delaunay sampler (DESIGN §5.2): its parts per seed (exponential map,
- * Delaunay of k points, one whole sample) and the whole consensus of the sampler alone
- * on the clean bunny (34,834 points, k = 200 as in the paper), on the retiled
+ * Tangent-space Delaunay sampler (docs/design.md §5.2): its parts per seed (exponential
+ * map, Delaunay of k points, one whole sample) and the whole consensus of the sampler
+ * alone on the clean bunny (34,834 points, k = 200 as in the paper), on the retiled
  * bun_zipper vertices (paper Fig. 6; normals: area-weighted from its faces), and on the
  * merged real scans (362,272 points) when given. Not a test: it asserts nothing.
  *
@@ -15,8 +15,8 @@
  * --cover 0 seeds every point (the paper's setting); the default is the sampler's seed
  * cover (m = 2, β = 0.25). The per-seed benchmarks cycle through the cover's seeds.
  *
- * Counters of the consensus runs are the DESIGN §9 figures of computeMeshReport() for
- * the mesh of the last iteration (computed outside the timing): coverage, faces,
+ * Counters of the consensus runs are the docs/design.md §9 figures of computeMeshReport()
+ * for the mesh of the last iteration (computed outside the timing): coverage, faces,
  * non-manifold edges/vertices, orientation conflicts (same-direction half-edge pairs),
  * boundary loops, components, clashing faces, radius ratio mean/median, and the
  * sampling/extraction seconds of the reconstruction. BM_GreedyProjectionSweepBunny runs

@@ -2,10 +2,10 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  *
- * TiledConsensusReconstruction scaling (DESIGN §7): the same cloud meshed with 1 and 2
- * threads (cells and stitching both parallel), and the untiled ConsensusReconstruction
- * on all cores for reference. Not a test: it asserts nothing. The speed-up is the ratio
- * of the two tiled real times, measured in the same run.
+ * TiledConsensusReconstruction scaling (docs/design.md §7): the same cloud meshed with 1
+ * and 2 threads (cells and stitching both parallel), and the untiled
+ * ConsensusReconstruction on all cores for reference. Not a test: it asserts nothing. The
+ * speed-up is the ratio of the two tiled real times, measured in the same run.
  *
  *   xz -dc ../shared/data/bunny_scans_362272_normals.ply.xz > /tmp/scans.ply
  *   bench_tiled --cloud /tmp/scans.ply [--tile-points N] [google-benchmark flags]

@@ -4,9 +4,9 @@
  *
  * libFuzzer target: bytes -> a triangle soup over a few vertices, constraints and
  * extractor options -> ConsensusExtractor. Aborts when the output breaks an invariant of
- * DESIGN §4: manifold (≤ 2 faces an edge, one fan a vertex), consistently oriented,
- * accepted constraints first and as given, counts consistent, and the same mesh as the
- * slow reference implementation of the tests.
+ * docs/design.md §4: manifold (≤ 2 faces an edge, one fan a vertex), consistently
+ * oriented, accepted constraints first and as given, counts consistent, and the same mesh
+ * as the slow reference implementation of the tests.
  *
  * Input layout: [options][vertex count][constraint count][pair window] then 4 bytes a
  * triangle (a, b, c modulo the vertex count, votes 1..8); the first triangles are the

@@ -3,7 +3,7 @@
  * SPDX-License-Identifier: BSD-3-Clause
  *
  * Test support: an independent mesh checker, a slow and obviously-correct reference of
- * the greedy restart semantics (DESIGN §4.4–§4.7) that shares no code with
+ * the greedy restart semantics (docs/design.md §4.4–§4.7) that shares no code with
  * ManifoldBuilder or ConsensusExtractor, and seeded generators of voted triangle soups.
  */
 #pragma once

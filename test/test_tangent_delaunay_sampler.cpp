@@ -456,7 +456,7 @@ TEST(TangentDelaunaySampler, VariableDensityCoversMoreThanAnySingleBallRadius)
   EXPECT_EQ(r.boundary_loops, 1u);
 }
 
-// Acceptance on real data (DESIGN §10: labelled by name, ~10 s each).
+// Acceptance on real data (docs/design.md §10: labelled by name, ~10 s each).
 TEST(TangentDelaunaySamplerData, BunnyIsCoveredManifoldAndOriented)
 {
   if (!std::filesystem::is_directory(kData))

@@ -576,7 +576,8 @@ TEST(ClashRejection, SmallCrossingSheetsMatchTheReferenceWithAndWithoutFilter)
 TEST(ClashRejection, InterleavedNoisyScanLayers)
 {
   // Two scans of one plane: independent samplings, z noise larger than their offset, so
-  // the two triangulations intersect each other everywhere (DESIGN §4.3: stacked sheets).
+  // the two triangulations intersect each other everywhere (docs/design.md §4.3: stacked
+  // sheets).
   std::mt19937 rng(21);
   Soup s;
   s.addSheet({0, 0, 0}, {0.1f, 0, 0}, {0, 0.1f, 0}, 20, 20, &rng, 0.01f);

@@ -21,7 +21,7 @@
 namespace pcl_consensus {
 
 /** \brief Points, unit normals and a static kd-tree, built once and then shared read-only
- * by any number of concurrent ball-pivoting runs (DESIGN §5.1).
+ * by any number of concurrent ball-pivoting runs (docs/design.md §5.1).
  *
  * Points are stored in kd-tree leaf order (spatially coherent, so the pivot loop walks
  * memory that is close together); cloudIndex() maps a stored point back to the index of
@@ -178,7 +178,7 @@ bool ballPivot(const BallPivotingIndex& index, const std::vector<double>& radii,
                const BallPivotingOptions& options, Triangles& out,
                BallPivotingStats* stats = nullptr);
 
-/** \brief Ball-pivoting surface reconstruction as a PCL class (DESIGN §5.1, §6).
+/** \brief Ball-pivoting surface reconstruction as a PCL class (docs/design.md §5.1, §6).
  *
  * Interpolates the input points: every output polygon is a triangle of input points whose
  * circumscribed ball of the current radius is empty. Needs oriented normals: they pick

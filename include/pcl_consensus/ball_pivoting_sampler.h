@@ -14,7 +14,7 @@
 namespace pcl_consensus {
 
 /** \brief Radius sweep over ball pivoting: sample i is one single-radius BallPivoting run
- * with radius r_i (DESIGN §5.1).
+ * with radius r_i (docs/design.md §5.1).
  *
  * Radius rule (used unless an explicit list or range is given): each point's
  * neighbourhood radius is its distance to its k-th nearest neighbour (k =

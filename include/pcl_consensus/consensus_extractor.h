@@ -17,7 +17,7 @@
 
 namespace pcl_consensus {
 
-/** \brief How components are started (DESIGN §4.5). */
+/** \brief How components are started (docs/design.md §4.5). */
 enum class SeedMode
 {
   /** A candidate must share an edge with M; when none can, the best candidate whose three
@@ -27,8 +27,8 @@ enum class SeedMode
   Islands
 };
 
-/** \brief What a candidate's score is (DESIGN §4.8). Candidates are taken in descending
- * score, ties by canonical key ascending.
+/** \brief What a candidate's score is (docs/design.md §4.8). Candidates are taken in
+ * descending score, ties by canonical key ascending.
  */
 enum class ScoreMode
 {
@@ -52,8 +52,9 @@ struct ExtractionStats
   std::size_t constraints_rejected = 0;
 };
 
-/** \brief Greedy consensus extraction (DESIGN §4.3–§4.8): from voted candidate triangles
- * to a manifold, consistently oriented triangle mesh. Indices only, not templated.
+/** \brief Greedy consensus extraction (docs/design.md §4.3–§4.8): from voted candidate
+ * triangles to a manifold, consistently oriented triangle mesh. Indices only, not
+ * templated.
  *
  * Semantics are those of the paper's restart loop: walk the candidates in order, add the
  * first addable one, restart from the top. The implementation is event-driven and gives

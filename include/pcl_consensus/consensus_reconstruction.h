@@ -20,7 +20,7 @@
 
 namespace pcl_consensus {
 
-/** \brief Consensus meshing as a PCL reconstruction class (DESIGN §3, §6).
+/** \brief Consensus meshing as a PCL reconstruction class (docs/design.md §3, §6).
  *
  * Runs every sampler over the input cloud (each sample mesh votes for its triangles),
  * then extracts the manifold, consistently oriented mesh the samples agree on most
@@ -57,8 +57,8 @@ public:
   void addSampler(const SamplerPtr& sampler) { samplers_.push_back(sampler); }
   void setSamplers(const std::vector<SamplerPtr>& samplers) { samplers_ = samplers; }
 
-  /** \brief A new sampler of the default kind (TangentDelaunaySampler, its defaults): what
-   * a run with no sampler set uses. */
+  /** \brief A new sampler of the default kind (TangentDelaunaySampler, its defaults):
+   * what a run with no sampler set uses. */
   static SamplerPtr makeDefaultSampler();
   const std::vector<SamplerPtr>& getSamplers() const { return samplers_; }
 
@@ -67,15 +67,15 @@ public:
   const ConsensusExtractor& getExtractor() const { return extractor_; }
 
   /** \brief Constraint triangles (input-cloud indices), added first and kept exactly
-   * (DESIGN §4.7). Default none.
+   * (docs/design.md §4.7). Default none.
    */
   void setConstraints(const Triangles& constraints)
   {
     extractor_.setConstraints(constraints);
   }
 
-  /** \brief Reject candidates that intersect the mesh built so far (DESIGN §4.3, last
-   * point). Default true: real multi-scan data otherwise stacks intersecting sheets.
+  /** \brief Reject candidates that intersect the mesh built so far (docs/design.md §4.3,
+   * last point). Default true: real multi-scan data otherwise stacks intersecting sheets.
    */
   void setClashRejection(bool enabled) { clash_rejection_ = enabled; }
   bool getClashRejection() const { return clash_rejection_; }

@@ -38,8 +38,8 @@ int inCircle(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by,
 
 } // namespace delaunay_predicates
 
-/** \brief Small robust 2D Delaunay triangulation (DESIGN §5.2), for the few hundred
- * points of one tangent-space neighbourhood.
+/** \brief Small robust 2D Delaunay triangulation (docs/design.md §5.2), for the few
+ * hundred points of one tangent-space neighbourhood.
  *
  * Robustness by exact arithmetic on snapped coordinates: the input is multiplied by a
  * power of two s (chosen so the largest |coordinate| becomes < 2^28) and rounded to

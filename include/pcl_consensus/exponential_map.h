@@ -15,7 +15,7 @@
 
 namespace pcl_consensus {
 
-/** \brief Robust discrete exponential map (DEM) around a seed point (DESIGN §5.2;
+/** \brief Robust discrete exponential map (DEM) around a seed point (docs/design.md §5.2;
  * Schmidt, Grimm, Wyvill 2006 with the upwind averaging of Schmidt's later work).
  *
  * Parameterises the k points nearest to the seed *along the surface* in the seed's

@@ -18,7 +18,7 @@
 namespace pcl_consensus {
 
 /** \brief Geometry helpers of the module: the one place for triangle measures and the
- * triangle–triangle intersection / clash tests (DESIGN §4.3 last point, §9).
+ * triangle–triangle intersection / clash tests (docs/design.md §4.3 last point, §9).
  *
  * Everything is computed in double precision; inputs may be float (scan data) or double.
  * The tests translate the six points to a local origin and scale them by the pair's size
@@ -69,13 +69,14 @@ double circumradius(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
 double inradius(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                 const Eigen::Vector3d& c);
 
-/** \brief Radius ratio 2r/R in [0, 1]: 1 for equilateral, 0 for degenerate (DESIGN §9).
- * Computed as 16A² / (perimeter · l0·l1·l2), which never divides by a zero area. */
+/** \brief Radius ratio 2r/R in [0, 1]: 1 for equilateral, 0 for degenerate
+ * (docs/design.md §9). Computed as 16A² / (perimeter · l0·l1·l2), which never divides by
+ * a zero area. */
 double radiusRatio(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                    const Eigen::Vector3d& c);
 
 /** \brief Mean ratio 4√3·A / (l0² + l1² + l2²) in [0, 1]: 1 for equilateral, 0 for
- * degenerate (DESIGN §9). */
+ * degenerate (docs/design.md §9). */
 double meanRatio(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                  const Eigen::Vector3d& c);
 
@@ -112,8 +113,8 @@ enum class ClashType : std::uint8_t
 
 /** \brief Do index triangles \a s and \a t (vertex positions given alongside) clash?
  *
- * A clash is a geometric overlap that a mesh must not have (DESIGN §4.3, §9 "faces
- * intersecting another face"); shared vertices are known from the indices:
+ * A clash is a geometric overlap that a mesh must not have (docs/design.md §4.3, §9
+ * "faces intersecting another face"); shared vertices are known from the indices:
  * - no shared vertex: trianglesIntersect() (touching counts);
  * - one shared vertex v: they meet anywhere other than at v. Exactly: the edge opposite v
  *   of one meets the other triangle (closed), for either of the two (this covers

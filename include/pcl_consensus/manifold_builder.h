@@ -13,7 +13,8 @@
 
 namespace pcl_consensus {
 
-/** \brief Result of testing a triangle against the current mesh M (DESIGN §4.3). */
+/** \brief Result of testing a triangle against the current mesh M (docs/design.md §4.3).
+ */
 enum class AddStatus : std::uint8_t
 {
   Addable,     ///< can be added now
@@ -85,12 +86,12 @@ public:
   /** \brief Add two triangles at once; precondition canAddPair(t1, t2). */
   void addPair(const Triangle& t1, const Triangle& t2);
 
-  /** \brief Add a constraint triangle (DESIGN §4.7) if it is compatible with M: unlike
-   * add(), it may start a further fan at a vertex (a subset of a manifold mesh, such as
-   * the kept triangles of a tiling band, has such bow-ties until the gaps are filled).
-   * Later faces may extend or join those fans; a fan may close only when it is the
-   * vertex's only one. Returns false, changing nothing, when incompatible, when it would
-   * close one of several fans, or beyond 16 fans at a vertex.
+  /** \brief Add a constraint triangle (docs/design.md §4.7) if it is compatible with M:
+   * unlike add(), it may start a further fan at a vertex (a subset of a manifold mesh,
+   * such as the kept triangles of a tiling band, has such bow-ties until the gaps are
+   * filled). Later faces may extend or join those fans; a fan may close only when it is
+   * the vertex's only one. Returns false, changing nothing, when incompatible, when it
+   * would close one of several fans, or beyond 16 fans at a vertex.
    */
   bool addConstraint(const Triangle& t);
 

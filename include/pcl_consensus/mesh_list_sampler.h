@@ -14,7 +14,8 @@
 
 namespace pcl_consensus {
 
-/** \brief Meshes made elsewhere as samples: sample i is meshes[i], as given (DESIGN §3).
+/** \brief Meshes made elsewhere as samples: sample i is meshes[i], as given
+ * (docs/design.md §3).
  *
  * For a consensus of existing meshes over one point set (other tools' outputs, or the
  * cell meshes around a tiling band). Triangles must index the input cloud; prepare()

@@ -48,7 +48,7 @@ struct RoughnessStats
 };
 
 /** \brief Quality, coverage and topology of a triangle mesh over a point cloud
- * (DESIGN §9).
+ * (docs/design.md §9).
  *
  * Every count follows the independent checker `shared/tools/meshcheck.py` exactly, so the
  * two agree number for number; in particular degenerate and duplicate faces are NOT
@@ -195,7 +195,7 @@ bool computeRoughness(const std::vector<Eigen::Vector3f>& positions,
                       const std::vector<Eigen::Vector3f>* reference_normals,
                       RoughnessStats& stats, const RoughnessOptions& options = {});
 
-/** \brief Report of the mesh (\a positions, \a faces) (DESIGN §9).
+/** \brief Report of the mesh (\a positions, \a faces) (docs/design.md §9).
  *
  * \param[in] positions the cloud's points; faces index them
  * \param[in] normals one normal per point (summed as given, as meshcheck does) or

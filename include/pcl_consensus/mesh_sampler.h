@@ -16,7 +16,7 @@
 
 namespace pcl_consensus {
 
-/** \brief A source of sample meshes over one fixed point set (DESIGN §3, §5).
+/** \brief A source of sample meshes over one fixed point set (docs/design.md §3, §5).
  *
  * A sampler is given the input cloud (and optionally indices, as PCL does); after
  * prepare() succeeds it can produce sample i for every i < getNumberOfSamples().

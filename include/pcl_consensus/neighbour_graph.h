@@ -18,7 +18,7 @@ namespace pcl_consensus {
  * the graph is undirected: sparse regions next to dense ones stay connected (a plain
  * k-NN graph is directed and can strand a sparse point). Each adjacency list is sorted
  * by index, so everything built on the graph is deterministic. Used by the exponential
- * map (DESIGN §5.2) as its Dijkstra graph. Edge lengths are stored beside the
+ * map (docs/design.md §5.2) as its Dijkstra graph. Edge lengths are stored beside the
  * adjacency (float, 4 bytes per directed edge): Dijkstra's relaxation then never loads
  * the neighbour's position, which is a cache miss per edge.
  *

@@ -18,8 +18,8 @@
 
 namespace pcl_consensus {
 
-/** \brief Black-box sampler (DESIGN §5.3): any interpolating PCL mesher, run once per
- * sample with that sample's parameters.
+/** \brief Black-box sampler (docs/design.md §5.3): any interpolating PCL mesher, run once
+ * per sample with that sample's parameters.
  *
  * Sample i: the factory makes a fresh mesher (a `pcl::PCLSurfaceBase<PointNT>`, e.g.
  * pcl::GreedyProjectionTriangulation), the parameter setter configures it for i (it gets

@@ -27,8 +27,8 @@ struct SeamZipOptions
 /** \brief Closes the cracks between the meshes of neighbouring regions (tiling cells)
  * with triangles of existing points, the way zippering joins range images (Turk & Levoy
  * 1994): the greedy extraction can join two separate sheets only through a pair
- * (DESIGN §4.6), and where the data are noisy no sampler offers one, so a band between
- * two cells can stay a crack along its whole length.
+ * (docs/design.md §4.6), and where the data are noisy no sampler offers one, so a band
+ * between two cells can stay a crack along its whole length.
  *
  * Candidates: for every boundary edge a→b of \a mesh with both ends flagged in \a seam,
  * the triangles (b, a, c) over boundary vertices c (flagged too) within max_edge of a and

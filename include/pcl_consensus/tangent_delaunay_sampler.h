@@ -111,8 +111,9 @@ private:
 
 } // namespace detail
 
-/** \brief Local Delaunay meshes in discrete-exponential-map tangent spaces (DESIGN
- * §5.2): the paper's second sampler, which makes consensus meshing local-to-global.
+/** \brief Local Delaunay meshes in discrete-exponential-map tangent spaces
+ * (docs/design.md §5.2): the paper's second sampler, which makes consensus meshing
+ * local-to-global.
  *
  * Sample i is the local mesh of seed i: the k points nearest to the seed along the
  * surface are parameterised by the robust ExponentialMap, triangulated by Delaunay2D in

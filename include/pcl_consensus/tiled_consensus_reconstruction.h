@@ -19,9 +19,9 @@
 
 namespace pcl_consensus {
 
-/** \brief Tiled consensus meshing (DESIGN §7, paper §5.4): cells meshed independently
- * and in parallel, then stitched by constrained consensus in thin bands along the faces
- * between cells.
+/** \brief Tiled consensus meshing (docs/design.md §7, paper §5.4): cells meshed
+ * independently and in parallel, then stitched by constrained consensus in thin bands
+ * along the faces between cells.
  *
  * 1. The valid input points are split into cells (TilingMode; octree by default).
  * 2. Each cell is meshed by its own ConsensusReconstruction over its points only

@@ -13,7 +13,7 @@
 
 namespace pcl_consensus {
 
-/** \brief How a cloud is split into cells for tiled meshing (DESIGN §7). */
+/** \brief How a cloud is split into cells for tiled meshing (docs/design.md §7). */
 enum class TilingMode
 {
   Octree, ///< recursive 8-way split at box midpoints until a cell holds ≤ the target

@@ -17,7 +17,7 @@ namespace pcl_consensus {
 /** \brief Index of a vertex: always an index into the input cloud (after its indices). */
 using VertexIndex = std::uint32_t;
 
-/** \brief An oriented triangle given by three vertex indices (DESIGN §4.1).
+/** \brief An oriented triangle given by three vertex indices (docs/design.md §4.1).
  *
  * Rotations (a,b,c), (b,c,a), (c,a,b) are the same oriented triangle; (a,c,b) is the
  * opposite orientation and a different triangle. canonical() rotates the smallest index

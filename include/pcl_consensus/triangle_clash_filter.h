@@ -108,11 +108,11 @@ private:
   std::uint32_t current_stamp_ = 0;
 };
 
-/** \brief Geometric clash rejection for the consensus extraction (DESIGN §4.3 last point,
- * issue 2): a candidate is vetoed when it clashes with a triangle already in M —
- * intersects one sharing no vertex, overlaps one sharing a vertex beyond that vertex, or
- * folds onto one sharing an edge (see geometry::classifyClash() for the exact rules and
- * tolerances). On raw multi-scan data this keeps overlapping layers from producing a
+/** \brief Geometric clash rejection for the consensus extraction (docs/design.md §4.3
+ * last point, issue 2): a candidate is vetoed when it clashes with a triangle already in
+ * M — intersects one sharing no vertex, overlaps one sharing a vertex beyond that vertex,
+ * or folds onto one sharing an edge (see geometry::classifyClash() for the exact rules
+ * and tolerances). On raw multi-scan data this keeps overlapping layers from producing a
  * self-intersecting mesh.
  *
  * Only triangles about to be added are tested (accept()), against the triangles of M near
@@ -230,11 +230,12 @@ private:
 /** \brief Number of faces of the mesh (\a positions, \a faces) that clash with another
  * face of it (geometry::classifyClash(): intersections, overlaps at shared vertices,
  * folds at shared edges, duplicates) — the "faces intersecting another face" of the
- * report (DESIGN §9). Grid accelerated: ~O(n) for meshes of local triangles. Faces with a
- * repeated or out-of-range index or a non-finite position are skipped (never counted,
- * reported once with PCL_WARN). \param[out] clashing when given, resized to faces.size():
- * 1 for a clashing face, else 0 \param[in] fold_angle radians, see classifyClash();
- * default 1° \param[in] cell_size grid cell; 0 (default) = 2 × the mean edge length
+ * report (docs/design.md §9). Grid accelerated: ~O(n) for meshes of local triangles.
+ * Faces with a repeated or out-of-range index or a non-finite position are skipped (never
+ * counted, reported once with PCL_WARN). \param[out] clashing when given, resized to
+ * faces.size(): 1 for a clashing face, else 0 \param[in] fold_angle radians, see
+ * classifyClash(); default 1° \param[in] cell_size grid cell; 0 (default) = 2 × the mean
+ * edge length
  */
 std::size_t countClashingFaces(const std::vector<Eigen::Vector3f>& positions,
                                const Triangles& faces,

@@ -15,12 +15,12 @@ namespace pcl_consensus {
 
 /** \brief A pluggable veto on triangles about to be added to the consensus mesh M.
  *
- * The consensus core is topological (indices only, DESIGN §4.3); anything that needs
- * positions — the geometric clash test first of all — is a filter. The extractor calls
- * accept() only for triangles it is about to add (the popped best candidate, a seed, or a
- * gap-crossing pair), and insert() for every triangle that enters M, constraints
- * included. A rejection must be permanent (M only grows): a rejected candidate is
- * discarded.
+ * The consensus core is topological (indices only, docs/design.md §4.3); anything that
+ * needs positions — the geometric clash test first of all — is a filter. The extractor
+ * calls accept() only for triangles it is about to add (the popped best candidate, a
+ * seed, or a gap-crossing pair), and insert() for every triangle that enters M,
+ * constraints included. A rejection must be permanent (M only grows): a rejected
+ * candidate is discarded.
  */
 class TriangleFilter
 {

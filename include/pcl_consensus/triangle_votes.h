@@ -12,14 +12,14 @@
 
 namespace pcl_consensus {
 
-/** \brief One distinct oriented triangle and its vote count f (DESIGN §4.2). */
+/** \brief One distinct oriented triangle and its vote count f (docs/design.md §4.2). */
 struct VotedTriangle
 {
   Triangle triangle; ///< canonical form
   std::uint32_t votes = 0;
 };
 
-/** \brief The vote table of consensus meshing (DESIGN §4.2).
+/** \brief The vote table of consensus meshing (docs/design.md §4.2).
  *
  * f(t) is the number of samples that contain the oriented triangle t; a sample counts a
  * triangle once however often it lists it, and degenerate triples are never counted.

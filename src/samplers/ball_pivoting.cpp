@@ -299,9 +299,9 @@ private:
     return kNone;
   }
 
-  /** The edge tests of DESIGN §4.3 for the oriented triangle (a, b, c), plus the fan
-   * rules at its vertices. \a shared receives, per edge (a,b), (b,c), (c,a), whether it
-   * glues onto an existing face.
+  /** The edge tests of docs/design.md §4.3 for the oriented triangle (a, b, c), plus the
+   * fan rules at its vertices. \a shared receives, per edge (a,b), (b,c), (c,a), whether
+   * it glues onto an existing face.
    *
    * Like Bernardini's join, a triangle may touch a front vertex through no edge (two
    * fronts meeting must first meet at a vertex); that vertex then has two open fans

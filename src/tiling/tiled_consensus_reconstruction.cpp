@@ -8,7 +8,7 @@
 #include <pcl/impl/instantiate.hpp>
 #include <pcl/point_types.h>
 
-// Explicit instantiation for the normal-bearing point types (DESIGN §6); other types use
-// the header-only path with PCL_NO_PRECOMPILE.
+// Explicit instantiation for the normal-bearing point types (docs/design.md §6); other
+// types use the header-only path with PCL_NO_PRECOMPILE.
 PCL_INSTANTIATE(TiledConsensusReconstruction,
                 (pcl::PointNormal)(pcl::PointXYZRGBNormal)(pcl::PointXYZINormal))
