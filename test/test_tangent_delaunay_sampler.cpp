@@ -302,6 +302,7 @@ TEST(TangentDelaunaySampler, SeedCoverMeshesEveryPointWithFewSeeds)
   const auto strip = test::variableDensityStrip();
   Sampler s;
   s.setInputCloud(strip);
+  s.setSeedCover(2);
   ASSERT_TRUE(s.prepare());
   const std::size_t n = strip->size(), seeds = s.getNumberOfSamples();
   EXPECT_LT(seeds, n / 8) << "the cover should need far fewer seeds than points";

@@ -63,6 +63,8 @@ configureConsensus(const PipelineOptions& o, SamplerKind kind,
     auto sampler = std::make_shared<TangentDelaunaySampler<pcl::PointNormal>>();
     if (o.k)
       sampler->setK(*o.k);
+    if (o.seed_cover)
+      sampler->setSeedCover(*o.seed_cover);
     cr.addSampler(sampler);
   }
 }

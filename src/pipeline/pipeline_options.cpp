@@ -163,6 +163,16 @@ const std::vector<PipelineOptionSpec> kSpecs = {
      o.k = static_cast<unsigned>(n);
      return true;
    }},
+  {"seed-cover", "M",
+   "tangent-Delaunay seeds: 0 = every point (default), M >= 1\nevery point inside M "
+   "seeds' maps (~10x faster; may leave\nstrips open on closed surfaces)",
+   [](PipelineOptions& o, S shown, S v, std::string& e) {
+     std::uint64_t n = 0;
+     if (!count(shown, v, 0, 16, n, e))
+       return false;
+     o.seed_cover = static_cast<unsigned>(n);
+     return true;
+   }},
   {"pairs", "on|off", "extractor: gap-crossing pairs (library default on)",
    [](PipelineOptions& o, S shown, S v, std::string& e) {
      return onOff(shown, v, o.pairs, e);
@@ -366,6 +376,8 @@ validatePipelineOptions(const PipelineOptions& o, bool given_meshes, std::string
     return fail("--samples and --radii apply to --sampler bpa or both");
   if (o.k && !tsd)
     return fail("--k applies to --sampler tsd or both");
+  if (o.seed_cover && !tsd)
+    return fail("--seed-cover applies to --sampler tsd or both");
   if (o.mls_radius && o.denoise == DenoiseMode::None)
     return fail("--mls-radius needs --denoise mls or auto");
   if (o.normal_k_given && o.normals == NormalsPolicy::Keep)

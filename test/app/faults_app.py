@@ -118,7 +118,7 @@ def case_fsize(a):
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
         resource.setrlimit(resource.RLIMIT_FSIZE, (16384, 16384))
 
-    rc, err = run([a.app, a.cloud, out, '--threads', '2', '--ascii', '--samples', '4'],
+    rc, err = run([a.app, a.cloud, out, '--threads', '2', '--ascii', '--sampler', 'bpa', '--samples', '4'],
                   preexec_fn=limit)
     if rc == 0 or len(err.splitlines()) != 1 or not err.startswith(APP_NAME):
         return fail('fsize', 'exit %d, stderr %r' % (rc, err))
@@ -131,7 +131,7 @@ def case_fsize(a):
 
 def case_sigkill(a):
     out = os.path.join(a.work, 'kill.ply')
-    rc, err = run([a.app, a.cloud, out, '--threads', '2', '--quiet', '--samples', '4'])
+    rc, err = run([a.app, a.cloud, out, '--threads', '2', '--quiet', '--sampler', 'bpa', '--samples', '4'])
     if rc != 0:
         return fail('sigkill', 'reference run exit %d %s' % (rc, err))
     before = open(out, 'rb').read()
@@ -143,7 +143,7 @@ def case_sigkill(a):
     caught = False
     for attempt in range(8):
         p = subprocess.Popen([a.app, a.cloud, out, '--threads', '2', '--ascii',
-                              '--progress', 'plain', '--samples', '2'],
+                              '--progress', 'plain', '--sampler', 'bpa', '--samples', '2'],
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         for line in p.stderr:
             if b'] write:' in line:
