@@ -62,6 +62,7 @@ struct PipelineOptions
   std::optional<std::size_t> samples; ///< BPA radii in the sweep (passes for Bpa)
   std::vector<double> radii;          ///< explicit radii, cloud units
   std::optional<unsigned> k;          ///< tangent-Delaunay neighbourhood size
+  std::optional<unsigned> seed_cover; ///< tangent-Delaunay seed cover (0 = every point)
   std::optional<bool> pairs;          ///< extractor gap-crossing pairs
   std::optional<bool> clash;          ///< clash filter
   std::optional<bool> islands;        ///< islands seeding (true) or grow (false)
