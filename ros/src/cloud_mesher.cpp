@@ -15,7 +15,7 @@ namespace pcl_consensus_ros {
 
 CloudMeshing
 meshPointCloud2(const sensor_msgs::PointCloud2& msg, const NodeParameters& params,
-                const std::string& name)
+                const std::string& name, const pcl_consensus::ProgressCallback& progress)
 {
   CloudMeshing out;
   // Refused before anything is allocated for it (the conversion copies every point).
@@ -40,6 +40,7 @@ meshPointCloud2(const sensor_msgs::PointCloud2& msg, const NodeParameters& param
     omp_set_num_threads(static_cast<int>(params.options.threads));
   try {
     pcl_consensus::MeshingPipeline pipeline(params.options);
+    pipeline.setProgressCallback(progress);
     if (!pipeline.run(input, out.result)) {
       switch (out.result.status) {
         case pcl_consensus::PipelineStatus::InvalidOptions:

@@ -58,7 +58,14 @@ void
 MeshNode::process(const sensor_msgs::PointCloud2ConstPtr& msg, std::uint64_t dropped)
 {
   const auto start = std::chrono::steady_clock::now();
-  CloudMeshing meshing = meshPointCloud2(*msg, params_, topic_);
+  // Progress of long clouds in the log, at most every 2 s (issue 18: the same events the
+  // app draws), and every stage's start at debug level.
+  const auto progress = [](const pcl_consensus::ProgressEvent& e) {
+    ROS_DEBUG("pcl_consensus: %s (%zu/%zu)", e.stage.c_str(), e.done, e.total);
+    ROS_INFO_THROTTLE(2.0, "pcl_consensus: stage %zu of %zu, %s: %zu of %zu",
+                      e.stage_index + 1, e.stage_count, e.stage.c_str(), e.done, e.total);
+  };
+  CloudMeshing meshing = meshPointCloud2(*msg, params_, topic_, progress);
   const double seconds
     = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (meshing.status == "ok") {

@@ -401,12 +401,35 @@ private:
    * fraction of tangent Delaunay's time), else tangent Delaunay. */
   SamplerKind samplerKind() const
   {
-    const Cloud& in = *in_.cloud;
-    const bool organized
-      = in.height > 1 && std::size_t{in.width} * in.height == in.size();
-    if (o_.sampler_given || !organized || o_.method != MeshingMethod::Consensus)
+    if (o_.sampler_given || o_.method != MeshingMethod::Consensus || !imageLattice())
       return o_.sampler;
     return SamplerKind::Grid;
+  }
+
+  /** Whether the input is organized and its lattice is an image's: neighbouring pixels
+   * are near neighbours in space (median length of the horizontal pixel edges at most
+   * 3x the median nearest-neighbour distance). An organized cloud that is not a depth
+   * image (points merely stored in rows) gets tangent Delaunay. O(n + m log n). */
+  bool imageLattice() const
+  {
+    const Cloud& in = *in_.cloud;
+    if (!(in.height > 1 && std::size_t{in.width} * in.height == in.size()))
+      return false;
+    std::vector<float> edges;
+    const std::size_t stride = std::max<std::size_t>(1, in.size() / 20000);
+    for (std::size_t i = 0; i + 1 < in.size(); i += stride) {
+      if ((i + 1) % in.width == 0)
+        continue;
+      const Eigen::Vector3f a = in[i].getVector3fMap(), b = in[i + 1].getVector3fMap();
+      if (a.allFinite() && b.allFinite())
+        edges.push_back((a - b).norm());
+    }
+    const double nearest = medianNeighbourSpacing(*r_.cloud, 1);
+    if (edges.empty() || !(nearest > 0.0))
+      return false;
+    const auto mid = edges.begin() + static_cast<std::ptrdiff_t>(edges.size() / 2);
+    std::nth_element(edges.begin(), mid, edges.end());
+    return *mid <= 3.0 * nearest;
   }
 
   /** OrganizedGridSampler over the input's lattice: the kept points' input indices are
@@ -416,9 +439,11 @@ private:
   void addGridSampler(ConsensusReconstruction<pcl::PointNormal>& cr) const
   {
     const Cloud& in = *in_.cloud;
-    if (!(in.height > 1 && std::size_t{in.width} * in.height == in.size()))
+    if (!imageLattice())
       fail(PipelineStatus::InvalidInput,
-           in_.name + ": --sampler grid needs an organized cloud (a depth image)");
+           in_.name
+             + ": --sampler grid needs an organized cloud whose rows and columns "
+               "are neighbours (a depth image)");
     auto grid = std::make_shared<OrganizedGridSampler<pcl::PointNormal>>();
     grid->setLattice(in.width, in.height, r_.kept_indices);
     grid->setViewpoint(in_.has_sensor_origin ? in_.sensor_origin

@@ -7,6 +7,7 @@
 #include <pcl_consensus_ros/parameters.h>
 
 #include <pcl_consensus/pipeline.h>
+#include <pcl_consensus/progress.h>
 
 #include <sensor_msgs/PointCloud2.h>
 
@@ -27,9 +28,11 @@ struct CloudMeshing
 /** \brief fromPointCloud2() then MeshingPipeline::run() with \a params — no meshing logic
  * of its own. \a name names the input in errors and the report (a topic). The OpenMP
  * thread count is set on the calling thread from params.options.threads (0 = keep).
+ * \a progress receives the pipeline's events (MeshingPipeline::setProgressCallback).
  * Never throws. */
 CloudMeshing meshPointCloud2(const sensor_msgs::PointCloud2& msg,
-                             const NodeParameters& params, const std::string& name);
+                             const NodeParameters& params, const std::string& name,
+                             const pcl_consensus::ProgressCallback& progress = {});
 
 /** \brief The ~report JSON: the pipeline report's keys (toJson of pipeline.h) when a mesh
  * was made, else {"status", "error"}; then "status" and a "ros" object holding
