@@ -517,21 +517,28 @@ private:
       return cell;
     });
     tiled.setNumberOfThreads(o_.threads);
-    tiled.setRunControl(nested_);
-    tiled.setInputCloud(r_.cloud);
+    reconstruct(tiled);
+    r_.origins = tiled.getTriangleOrigins();
+    r_.report.run.cells = tiled.getCells().size();
+    note("tiled: %zu cells, %zu faces stitched", tiled.getCells().size(),
+         tiled.getFaces().size());
+  }
+
+  /** Runs a consensus class (plain or tiled) over the points: its stages become the
+   * pipeline's, its triangles and scores the result. */
+  template <typename Reconstruction> void reconstruct(Reconstruction& rec)
+  {
+    rec.setRunControl(nested_);
+    rec.setInputCloud(r_.cloud);
     checkStop();
     Cloud points;
     std::vector<pcl::Vertices> polygons;
-    tiled.reconstruct(points, polygons);
+    rec.reconstruct(points, polygons);
     endSubstages();
-    r_.triangles = tiled.getTriangles();
-    r_.scores = tiled.getFaceScores();
-    r_.origins = tiled.getTriangleOrigins();
-    r_.report.run.cells = tiled.getCells().size();
-    for (const auto& s : tiled.getStageSeconds())
+    r_.triangles = rec.getTriangles();
+    r_.scores = rec.getFaceScores();
+    for (const auto& s : rec.getStageSeconds())
       r_.report.mesh.stage_seconds.push_back(s);
-    note("tiled: %zu cells, %zu faces stitched", tiled.getCells().size(),
-         tiled.getFaces().size());
   }
 
   void meshConsensus()
@@ -552,19 +559,9 @@ private:
         configureConsensus(o_, kind, cr);
     }
     configureExtraction(o_, scoreMode(), r_.cloud, cr);
-    cr.setRunControl(nested_);
-    cr.setInputCloud(r_.cloud);
-    checkStop();
-    Cloud points;
-    std::vector<pcl::Vertices> polygons;
-    cr.reconstruct(points, polygons);
-    endSubstages();
-    r_.triangles = cr.getTriangles();
-    r_.scores = cr.getFaceScores();
+    reconstruct(cr);
     r_.report.mesh.candidates = cr.getVotes().size();
     r_.report.mesh.samples = cr.getVotes().getNumberOfSamples();
-    for (const auto& s : cr.getStageSeconds())
-      r_.report.mesh.stage_seconds.push_back(s);
   }
 
   /** Stage 6: the report of the mesh over the points it was made of. */
