@@ -259,12 +259,14 @@ public:
   const BallPivotingStats& getStats() const { return stats_; }
 
   /** \brief Build the flat index over \a cloud (restricted to \a indices when not null).
-   * Skips points with non-finite positions or non-finite/zero normals and reports how
-   * many through \a skipped (when given). O(n log n). Usable once for many ballPivot()
-   * calls.
+   * The points are collectUsablePoints()'s (usable_points.h: the one rule of every
+   * sampler); how many were skipped, and how many indices lay outside the cloud (the
+   * caller's error), through \a skipped and \a out_of_range when given. O(n log n).
+   * Usable once for many ballPivot() calls.
    */
   static void buildIndex(const PointCloud& cloud, const pcl::Indices* indices,
-                         BallPivotingIndex& index, std::size_t* skipped = nullptr);
+                         BallPivotingIndex& index, std::size_t* skipped = nullptr,
+                         std::size_t* out_of_range = nullptr);
 
   /** \brief Check radii: at least one, all finite and > 0. Returns them sorted, unique.
    */

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <pcl_consensus/ball_pivoting.h>
+#include <pcl_consensus/usable_points.h>
 
 #include <pcl/common/io.h>
 #include <pcl/console/print.h>
@@ -20,38 +21,18 @@ namespace pcl_consensus {
 template <typename PointNT>
 void
 BallPivoting<PointNT>::buildIndex(const PointCloud& cloud, const pcl::Indices* indices,
-                                  BallPivotingIndex& index, std::size_t* skipped)
+                                  BallPivotingIndex& index, std::size_t* skipped,
+                                  std::size_t* out_of_range)
 {
   static_assert(pcl::traits::has_normal_v<PointNT>,
                 "BallPivoting needs a point type with normals");
-  const std::size_t n = indices ? indices->size() : cloud.size();
-  std::vector<Eigen::Vector3f> points, normals;
-  std::vector<VertexIndex> ids;
-  points.reserve(n);
-  normals.reserve(n);
-  ids.reserve(n);
-  std::size_t bad = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto id = indices ? static_cast<std::size_t>((*indices)[i]) : i;
-    if (id >= cloud.size()) {
-      ++bad;
-      continue;
-    }
-    const PointNT& p = cloud[id];
-    const Eigen::Vector3f xyz(p.x, p.y, p.z);
-    Eigen::Vector3f nrm(p.normal_x, p.normal_y, p.normal_z);
-    const float len = nrm.norm();
-    if (!xyz.allFinite() || !std::isfinite(len) || len <= 1e-12f) {
-      ++bad;
-      continue;
-    }
-    points.push_back(xyz);
-    normals.push_back(nrm / len);
-    ids.push_back(static_cast<VertexIndex>(id));
-  }
-  index.build(points, normals, ids);
+  UsablePoints usable;
+  collectUsablePoints(cloud, indices, usable);
+  index.build(usable.points, usable.normals, usable.ids);
   if (skipped)
-    *skipped = bad;
+    *skipped = usable.skipped;
+  if (out_of_range)
+    *out_of_range = usable.out_of_range;
 }
 
 template <typename PointNT>
@@ -107,15 +88,22 @@ BallPivoting<PointNT>::reconstructTriangles(Triangles& triangles)
     return false;
   }
   BallPivotingIndex index;
-  std::size_t skipped = 0;
+  std::size_t skipped = 0, out_of_range = 0;
   try {
-    buildIndex(*input_, indices_.get(), index, &skipped);
+    buildIndex(*input_, indices_.get(), index, &skipped, &out_of_range);
     if (options_.max_spacing_ratio > 0.0)
       index.computeSpacing(6);
   } catch (const std::bad_alloc&) {
     PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] Out of memory building the "
               "index.\n",
               getClassName().c_str());
+    this->deinitCompute();
+    return false;
+  }
+  if (out_of_range > 0) {
+    PCL_ERROR("[pcl_consensus::%s::reconstructTriangles] %zu indices are outside the "
+              "input cloud.\n",
+              getClassName().c_str(), out_of_range);
     this->deinitCompute();
     return false;
   }

@@ -125,12 +125,19 @@ BallPivotingSampler<PointNT>::prepare()
               getClassName().c_str(), options_.max_spacing_ratio);
     return false;
   }
-  std::size_t skipped = 0;
+  std::size_t skipped = 0, out_of_range = 0;
   try {
-    BallPivoting<PointNT>::buildIndex(*input_, indices_.get(), index_, &skipped);
+    BallPivoting<PointNT>::buildIndex(*input_, indices_.get(), index_, &skipped,
+                                      &out_of_range);
   } catch (const std::bad_alloc&) {
     PCL_ERROR("[pcl_consensus::%s::prepare] Out of memory building the index.\n",
               getClassName().c_str());
+    index_ = BallPivotingIndex();
+    return false;
+  }
+  if (out_of_range > 0) {
+    PCL_ERROR("[pcl_consensus::%s::prepare] %zu indices are outside the input cloud.\n",
+              getClassName().c_str(), out_of_range);
     index_ = BallPivotingIndex();
     return false;
   }

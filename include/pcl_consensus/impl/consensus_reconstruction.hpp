@@ -4,8 +4,8 @@
  */
 #pragma once
 
-#include <pcl_consensus/tangent_delaunay_sampler.h>
 #include <pcl_consensus/consensus_reconstruction.h>
+#include <pcl_consensus/tangent_delaunay_sampler.h>
 #include <pcl_consensus/triangle_clash_filter.h>
 
 #include <pcl/common/time.h>

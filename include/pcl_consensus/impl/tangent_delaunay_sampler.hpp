@@ -5,6 +5,7 @@
 #pragma once
 
 #include <pcl_consensus/tangent_delaunay_sampler.h>
+#include <pcl_consensus/usable_points.h>
 
 #include <pcl/console/print.h>
 
@@ -44,35 +45,17 @@ TangentDelaunaySampler<PointNT>::prepare()
               o.distortion_lo, o.distortion_hi, o.cover_fraction);
     return false;
   }
-  const std::size_t n_in = indices_ ? indices_->size() : input_->size();
   if (input_->size() >= std::numeric_limits<VertexIndex>::max()) {
     PCL_ERROR("[pcl_consensus::%s::prepare] Too many points for 32-bit indices.\n", name);
     return false;
   }
   try {
-    std::vector<Eigen::Vector3f> points, normals;
-    points.reserve(n_in);
-    normals.reserve(n_in);
-    cloud_index_.reserve(n_in);
-    std::size_t skipped = 0, out_of_range = 0;
-    for (std::size_t j = 0; j < n_in; ++j) {
-      const auto i = indices_ ? static_cast<std::size_t>((*indices_)[j]) : j;
-      if (i >= input_->size()) {
-        ++out_of_range;
-        continue;
-      }
-      const PointNT& p = (*input_)[i];
-      const Eigen::Vector3f x = p.getVector3fMap();
-      const Eigen::Vector3f nv = p.getNormalVector3fMap();
-      const float len = nv.norm();
-      if (!x.allFinite() || !std::isfinite(len) || len <= 1e-12f) {
-        ++skipped;
-        continue;
-      }
-      points.push_back(x);
-      normals.push_back(nv / len);
-      cloud_index_.push_back(static_cast<VertexIndex>(i));
-    }
+    UsablePoints usable;
+    collectUsablePoints(*input_, indices_.get(), usable);
+    const std::size_t skipped = usable.skipped, out_of_range = usable.out_of_range;
+    std::vector<Eigen::Vector3f>& points = usable.points;
+    std::vector<Eigen::Vector3f>& normals = usable.normals;
+    cloud_index_ = std::move(usable.ids);
     if (out_of_range > 0) {
       PCL_ERROR("[pcl_consensus::%s::prepare] %zu indices are outside the input cloud.\n",
                 name, out_of_range);
