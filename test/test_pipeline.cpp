@@ -318,8 +318,9 @@ TEST(MeshingPipeline, ProgressCoversEveryStageInOrder)
   for (std::size_t i = 0; i < events.size(); ++i) {
     EXPECT_EQ(events[i].stage_count, p.stageCount(in));
     EXPECT_LE(events[i].done, events[i].total);
-    if (i > 0)
+    if (i > 0) {
       EXPECT_GE(events[i].stage_index, events[i - 1].stage_index);
+    }
     begins += events[i].done == 0;
   }
   EXPECT_EQ(begins, p.stageCount(in)); // normals, denoise, consensus, report

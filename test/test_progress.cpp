@@ -61,8 +61,9 @@ expectWellFormed(const std::vector<ProgressEvent>& events, std::size_t stage_cou
   for (std::size_t i = 0; i < events.size(); ++i) {
     EXPECT_EQ(events[i].stage_count, stage_count);
     EXPECT_LE(events[i].done, events[i].total) << events[i].stage;
-    if (i > 0)
+    if (i > 0) {
       EXPECT_GE(events[i].stage_index, events[i - 1].stage_index);
+    }
     by_stage[events[i].stage_index].push_back(events[i]);
   }
   EXPECT_EQ(by_stage.size(), stage_count);
