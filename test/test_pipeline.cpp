@@ -117,10 +117,12 @@ TEST(MeshingPipeline, EveryMethodAndSamplerMeshesTheSphere)
     PipelineOptions o;
     std::string error;
     ASSERT_TRUE(setPipelineOption(o, "method", c.method, error)) << error;
-    if (c.sampler)
+    if (c.sampler) {
       ASSERT_TRUE(setPipelineOption(o, "sampler", c.sampler, error)) << error;
-    if (std::string(c.method) == "tiled")
+    }
+    if (std::string(c.method) == "tiled") {
       ASSERT_TRUE(setPipelineOption(o, "tile-points", "400", error)) << error;
+    }
     PipelineResult r;
     ASSERT_TRUE(MeshingPipeline(o).run(inputOf(cloud), r)) << r.error;
     expectValidMesh(r);
