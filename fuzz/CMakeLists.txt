@@ -28,6 +28,7 @@ target_link_libraries(fuzz_extractor PRIVATE pcl_common)
 
 # The loader and all its readers (src/io/), instrumented: no PCL or VTK reader is involved.
 pcl_consensus_add_fuzzer(fuzz_cloud_io ${PROJECT_SOURCE_DIR}/src/io/cloud_io.cpp
+                         ${PROJECT_SOURCE_DIR}/src/io/atomic_file.cpp
                          ${PROJECT_SOURCE_DIR}/src/io/read_pcd.cpp
                          ${PROJECT_SOURCE_DIR}/src/io/read_ply.cpp
                          ${PROJECT_SOURCE_DIR}/src/io/read_text_formats.cpp
