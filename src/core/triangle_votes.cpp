@@ -11,13 +11,13 @@ namespace pcl_consensus {
 
 namespace {
 // An empty slot holds a degenerate key, which is never stored.
-constexpr VertexIndex kNone = std::numeric_limits<VertexIndex>::max();
-const Triangle kEmpty{kNone, kNone, kNone};
+constexpr VertexIndex kEmptySlot = std::numeric_limits<VertexIndex>::max();
+const Triangle kEmpty{kEmptySlot, kEmptySlot, kEmptySlot};
 
 bool
 isEmpty(const Triangle& t)
 {
-  return t.v[0] == kNone && t.v[1] == kNone;
+  return t.v[0] == kEmptySlot && t.v[1] == kEmptySlot;
 }
 
 bool

@@ -25,7 +25,7 @@ namespace pcl_consensus {
 
 namespace {
 
-const float kNaN = std::numeric_limits<float>::quiet_NaN();
+const float kNoNormal = std::numeric_limits<float>::quiet_NaN();
 
 std::string
 lowerExtension(const std::string& path)
@@ -124,7 +124,7 @@ readCloudImpl(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
       if (!n.allFinite() || n.squaredNorm() == 0.f)
         ++info.invalid_normals;
     } else
-      p.normal_x = p.normal_y = p.normal_z = kNaN;
+      p.normal_x = p.normal_y = p.normal_z = kNoNormal;
     p.curvature = 0.f;
     cloud.push_back(p);
   }

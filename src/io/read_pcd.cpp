@@ -100,7 +100,7 @@ wholeNumber(const std::string& s, long long& v)
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
-struct Header
+struct PcdHeader
 {
   std::vector<Field> fields;
   unsigned long long width = 0, height = 1, points = 0;
@@ -113,7 +113,7 @@ struct Header
 };
 
 bool
-parseHeader(const std::string& path, const std::string& bytes, Header& h,
+parsePcdHeader(const std::string& path, const std::string& bytes, PcdHeader& h,
             std::string& error)
 {
   TextCursor c(bytes.data(), bytes.data() + bytes.size());
@@ -225,7 +225,7 @@ struct Roles
 };
 
 Roles
-findRoles(const Header& h)
+findRoles(const PcdHeader& h)
 {
   static const char* const kNames[6]
     = {"x", "y", "z", "normal_x", "normal_y", "normal_z"};
@@ -238,7 +238,7 @@ findRoles(const Header& h)
 }
 
 bool
-readAscii(const std::string& path, const std::string& bytes, const Header& h,
+readAscii(const std::string& path, const std::string& bytes, const PcdHeader& h,
           const Roles& roles, RawCloud& out, std::string& error)
 {
   TextCursor c(h.body, bytes.data() + bytes.size());
@@ -289,7 +289,7 @@ readAscii(const std::string& path, const std::string& bytes, const Header& h,
 
 /** Binary data; \a field_major: binary_compressed's layout (all x, then all y, ...). */
 void
-readBinary(const unsigned char* data, const Header& h, bool field_major,
+readBinary(const unsigned char* data, const PcdHeader& h, bool field_major,
            const Roles& roles, RawCloud& out)
 {
   const int used = roles.normals() ? 6 : 3;
@@ -315,8 +315,8 @@ bool
 readPcd(const std::string& path, const std::string& bytes, RawCloud& out,
         std::string& error)
 {
-  Header h;
-  if (!parseHeader(path, bytes, h, error))
+  PcdHeader h;
+  if (!parsePcdHeader(path, bytes, h, error))
     return false;
   const Roles roles = findRoles(h);
   if (roles.field[0] < 0 || roles.field[1] < 0 || roles.field[2] < 0) {

@@ -60,7 +60,7 @@ struct Element
   std::vector<Property> props;
 };
 
-struct Header
+struct PlyHeader
 {
   Encoding encoding = Encoding::Ascii;
   std::vector<Element> elements;
@@ -68,7 +68,7 @@ struct Header
 };
 
 bool
-parseHeader(const std::string& path, const std::string& bytes, Header& h,
+parsePlyHeader(const std::string& path, const std::string& bytes, PlyHeader& h,
             std::string& error)
 {
   TextCursor c(bytes.data(), bytes.data() + bytes.size());
@@ -173,7 +173,7 @@ faceList(const Element& e)
 class BinaryBody
 {
 public:
-  BinaryBody(const std::string& path, const Header& h, const std::string& bytes) :
+  BinaryBody(const std::string& path, const PlyHeader& h, const std::string& bytes) :
     path_(path), swap_((h.encoding == Encoding::BigEndian) == hostIsLittleEndian()),
     p_(reinterpret_cast<const unsigned char*>(h.data)),
     end_(reinterpret_cast<const unsigned char*>(bytes.data() + bytes.size()))
@@ -296,7 +296,7 @@ private:
 class AsciiBody
 {
 public:
-  AsciiBody(const std::string& path, const Header& h, const std::string& bytes,
+  AsciiBody(const std::string& path, const PlyHeader& h, const std::string& bytes,
             std::size_t header_lines) :
     path_(path),
     c_(h.data, bytes.data() + bytes.size())
@@ -385,8 +385,8 @@ bool
 readPly(const std::string& path, const std::string& bytes, bool faces, RawCloud& out,
         std::string& error)
 {
-  Header h;
-  if (!parseHeader(path, bytes, h, error))
+  PlyHeader h;
+  if (!parsePlyHeader(path, bytes, h, error))
     return false;
   int vertex = -1;
   for (int i = 0; i < static_cast<int>(h.elements.size()); ++i)
