@@ -272,9 +272,11 @@ input and output:
                                  hue per cell, grey for the faces stitching added)
   --progress [auto|plain|off]    progress on stderr. auto (the default): when stderr is
                                  a terminal, one line per stage redrawn in place with
-                                 percent, elapsed time and time left; otherwise none.
-                                 plain (also --progress alone): one line per stage and
-                                 per step. off: none
+                                 percent, elapsed time and time left; otherwise none
+                                 (a script's stderr keeps only its failure line).
+                                 plain (also --progress alone; for logs): whole lines,
+                                 one per stage and one per tenth of a long stage with
+                                 its time left, at most one a second. off: none
   --max-memory SIZE              refuse (exit 4) before any work when the estimated peak
                                  memory exceeds SIZE (500M, 8G; default: the memory
                                  available, /proc/meminfo MemAvailable)

@@ -23,7 +23,7 @@ namespace app {
 enum class ProgressMode
 {
   Auto,  ///< default: one redrawn line per stage when stderr is a terminal, else nothing
-  Plain, ///< --progress, --progress plain: a line per stage and per step
+  Plain, ///< --progress, --progress plain: whole lines (stages, every tenth), for logs
   Off    ///< --progress off
 };
 

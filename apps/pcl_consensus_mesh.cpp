@@ -13,6 +13,7 @@
  * (or more memory needed than --max-memory / MemAvailable); 130/143 SIGINT/SIGTERM.
  */
 #include "mesh_app_options.h"
+#include "progress_printer.h"
 
 #include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/pipeline.h>
@@ -59,6 +60,21 @@ struct Failure
 std::atomic<bool> g_stop{false};
 volatile std::sig_atomic_t g_signal = 0;
 
+/** Set by the new-handler: an allocation failed somewhere in this run. The library
+ * turns a std::bad_alloc into a failed stage (a PCL_ERROR and an empty result, never an
+ * exception across its API), so a run that ran out of memory could end as "no mesh
+ * produced"; this flag lets its one line say what happened. Eigen's aligned allocator
+ * throws std::bad_alloc without calling the handler: those reach the pipeline's own
+ * "out of memory" or read as a failed stage. */
+std::atomic<bool> g_out_of_memory{false};
+
+void
+onOutOfMemory()
+{
+  g_out_of_memory.store(true, std::memory_order_relaxed);
+  throw std::bad_alloc(); // what operator new does without a handler
+}
+
 extern "C" void
 onStopSignal(int sig)
 {
@@ -93,100 +109,6 @@ interrupted()
                               + "): no OUTPUT written"};
 }
 
-/** Progress on stderr (--progress). Plain: a line at each stage's start and at each
- * step, "[ 40%] normals: estimating, k = 16 (0.52 s elapsed)". Terminal: one line per
- * stage, redrawn in place (\r, at most 10 times a second) with the stage's percent,
- * the elapsed time and an estimate of the time left, ended by a newline when the next
- * stage begins. The app's own stages (read, write) frame the pipeline's. */
-class ProgressPrinter
-{
-public:
-  ProgressPrinter(bool enabled, bool terminal) : enabled_(enabled), terminal_(terminal) {}
-
-  void setStages(std::size_t pipeline_stages)
-  {
-    count_ = pipeline_stages + 2;
-    known_ = true;
-  }
-
-  void stage(std::size_t index, const std::string& name, const std::string& detail)
-  {
-    if (!enabled_)
-      return;
-    if (terminal_) {
-      closeLine();
-      index_ = index;
-      name_ = name;
-      detail_ = detail;
-      stage_watch_.reset();
-      redraw(0, 1);
-      return;
-    }
-    std::fprintf(stderr, "%s: [%3zu%%] %s%s%s (%.2f s elapsed)\n", g_argv0,
-                 100 * index / count_, name.c_str(), detail.empty() ? "" : ": ",
-                 detail.c_str(), watch_.getTimeSeconds());
-  }
-  /** Pipeline events: a line at each stage's start, then its steps. */
-  void operator()(const ProgressEvent& e)
-  {
-    if (e.done == 0 && (!terminal_ || e.stage != name_ || !open_))
-      stage(e.stage_index + 1, e.stage, e.detail);
-    else if (enabled_ && terminal_) {
-      const double now = watch_.getTimeSeconds();
-      if (e.done < e.total && now - last_draw_ < 0.1)
-        return; // ~10 Hz
-      redraw(e.done, e.total);
-    } else if (enabled_ && e.done < e.total)
-      std::fprintf(stderr, "%s: %s: %zu of %zu\n", g_argv0, e.stage.c_str(), e.done,
-                   e.total);
-  }
-  void finish()
-  {
-    if (!enabled_)
-      return;
-    closeLine();
-    std::fprintf(stderr, "%s: [100%%] done (%.2f s elapsed)\n", g_argv0,
-                 watch_.getTimeSeconds());
-  }
-  /** Ends a redrawn line, so that what follows (an error) has a line of its own. */
-  void closeLine()
-  {
-    if (open_)
-      std::fputc('\n', stderr);
-    open_ = false;
-  }
-  std::size_t count() const { return count_; }
-
-private:
-  void redraw(std::size_t done, std::size_t total)
-  {
-    const double t = stage_watch_.getTimeSeconds();
-    char eta[64] = "";
-    if (done > 0 && done < total && t > 0.5)
-      std::snprintf(eta, sizeof(eta), ", ~%.0f s left",
-                    t * static_cast<double>(total - done) / static_cast<double>(done));
-    // \r and erase-to-end-of-line (\033[K): the line is rewritten in place.
-    // The stage count is known once INPUT is read (it depends on its normals).
-    const std::string of = known_ ? std::to_string(count_) : std::string("?");
-    std::fprintf(stderr, "\r%s: [%zu/%s] %s%s%s %3zu%% %.1f s%s\033[K", g_argv0,
-                 index_ + 1, of.c_str(), name_.c_str(), detail_.empty() ? "" : ": ",
-                 detail_.c_str(), total ? 100 * done / total : 100, t, eta);
-    std::fflush(stderr);
-    open_ = true;
-    last_draw_ = watch_.getTimeSeconds();
-  }
-
-  bool enabled_;
-  bool terminal_;
-  bool open_ = false;
-  bool known_ = false; ///< setStages() was called
-  std::size_t count_ = 2;
-  std::size_t index_ = 0;
-  std::string name_, detail_;
-  double last_draw_ = -1.0;
-  pcl::StopWatch watch_, stage_watch_;
-};
-
 /** Reads INPUT as it is (non-finite points kept, organized clouds stay organized: the
  * pipeline filters) and the --from-meshes files. */
 PipelineInput
@@ -196,7 +118,8 @@ readInput(const MeshAppOptions& o)
   pcl::PointCloud<pcl::PointNormal>::Ptr cloud(new pcl::PointCloud<pcl::PointNormal>);
   CloudReadInfo info;
   if (!readCloud(o.input, *cloud, info, true, &in.polygons))
-    throw Failure{3, info.error};
+    throw g_out_of_memory.load() ? Failure{4, "out of memory reading " + o.input}
+                                 : Failure{3, info.error};
   in.cloud = cloud;
   in.has_normals = info.has_normals;
   in.has_sensor_origin = info.has_sensor_origin;
@@ -213,17 +136,18 @@ readInput(const MeshAppOptions& o)
   return in;
 }
 
-/** MemAvailable of /proc/meminfo in bytes; 0 when unknown (not Linux). */
+/** A "Key:   N kB" field of a /proc file in bytes; 0 when unknown (not Linux). */
 std::uint64_t
-availableMemoryBytes()
+procKilobytes(const char* path, const char* key)
 {
-  std::FILE* f = std::fopen("/proc/meminfo", "r");
+  std::FILE* f = std::fopen(path, "r");
   if (!f)
     return 0;
   char line[256];
   unsigned long long kb = 0;
+  const std::size_t len = std::strlen(key);
   while (std::fgets(line, sizeof(line), f))
-    if (std::sscanf(line, "MemAvailable: %llu kB", &kb) == 1)
+    if (std::strncmp(line, key, len) == 0 && std::sscanf(line + len, " %llu", &kb) == 1)
       break;
   std::fclose(f);
   return static_cast<std::uint64_t>(kb) * 1024u;
@@ -237,43 +161,60 @@ megabytes(std::uint64_t bytes)
   return buf;
 }
 
-/** Exit 4 before any work when the estimated peak (estimatePeakMemoryBytes) exceeds
- * --max-memory or, without it, MemAvailable; suggests a tiled run that fits. */
+/** Exit 4 before any work when the estimated peak (estimatePeakMemoryBytes, a resident
+ * size) does not fit; suggests a tiled run that does. The limit: --max-memory (the
+ * whole peak), else what this process can still grow by: MemAvailable, or the address
+ * space left under an RLIMIT_AS (ulimit -v) when that is smaller — the limit minus the
+ * address space mapped now (libraries, the input), against the estimate minus the
+ * memory resident now. */
 void
 checkMemory(const MeshAppOptions& o, const PipelineInput& input)
 {
-  std::uint64_t limit = o.max_memory ? o.max_memory : availableMemoryBytes();
-  // A job's address-space limit (ulimit -v) binds too, unless --max-memory overrides.
-  rlimit as{};
-  const bool as_limited = !o.max_memory && ::getrlimit(RLIMIT_AS, &as) == 0
-                          && as.rlim_cur != RLIM_INFINITY
-                          && (limit == 0 || as.rlim_cur < limit);
-  if (as_limited)
-    limit = static_cast<std::uint64_t>(as.rlim_cur);
-  if (limit == 0)
-    return;
+  std::uint64_t limit = 0, resident = 0;
+  std::string what;
+  if (o.max_memory) {
+    limit = o.max_memory;
+    what = "--max-memory " + megabytes(limit);
+  } else {
+    limit = procKilobytes("/proc/meminfo", "MemAvailable:");
+    what = "the available memory " + megabytes(limit);
+    rlimit as{};
+    if (::getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY) {
+      const std::uint64_t mapped = procKilobytes("/proc/self/status", "VmSize:");
+      const std::uint64_t cap = static_cast<std::uint64_t>(as.rlim_cur);
+      const std::uint64_t left = cap > mapped ? cap - mapped : 0;
+      if (limit == 0 || left < limit) {
+        limit = left;
+        what = "the address space left under ulimit -v (" + megabytes(left) + " of "
+               + megabytes(cap) + ")";
+      }
+    }
+    if (limit == 0 && what.find("ulimit") == std::string::npos)
+      return; // nothing known
+    resident = procKilobytes("/proc/self/status", "VmRSS:");
+  }
   const std::size_t n = input.cloud->size();
-  const std::uint64_t need = estimatePeakMemoryBytes(o.pipeline, n);
-  if (need <= limit)
+  const auto fits = [&](const PipelineOptions& p) {
+    const std::uint64_t need = estimatePeakMemoryBytes(p, n);
+    return need <= resident || need - resident <= limit;
+  };
+  if (fits(o.pipeline))
     return;
   std::string hint;
   PipelineOptions tiled = o.pipeline;
   tiled.method = MeshingMethod::Tiled;
   for (std::size_t cell = 200000; cell >= 5000; cell /= 2) {
     tiled.tile_points = cell;
-    if (cell < n && estimatePeakMemoryBytes(tiled, n) <= limit) {
+    if (cell < n && fits(tiled)) {
       hint = "; try --method tiled --tile-points " + std::to_string(cell);
       break;
     }
   }
-  if (hint.empty() && o.pipeline.method != MeshingMethod::Tiled)
-    hint = "; even --method tiled needs more";
-  throw Failure{4, "estimated peak memory " + megabytes(need) + " for "
-                     + std::to_string(n) + " points exceeds "
-                     + (o.max_memory ? "--max-memory "
-                        : as_limited ? "the address-space limit (ulimit -v) "
-                                     : "the available memory ")
-                     + megabytes(limit) + hint};
+  if (hint.empty())
+    hint = "; even --method tiled --tile-points 5000 needs more";
+  throw Failure{4, "estimated peak memory "
+                     + megabytes(estimatePeakMemoryBytes(o.pipeline, n)) + " for "
+                     + std::to_string(n) + " points exceeds " + what + hint};
 }
 
 void
@@ -299,11 +240,7 @@ runApp(const MeshAppOptions& o)
 {
   if (o.pipeline.threads > 0)
     omp_set_num_threads(static_cast<int>(o.pipeline.threads));
-  const bool terminal = ::isatty(STDERR_FILENO) == 1;
-  ProgressPrinter progress(!o.quiet
-                             && (o.progress == ProgressMode::Plain
-                                 || (o.progress == ProgressMode::Auto && terminal)),
-                           terminal && o.progress == ProgressMode::Auto);
+  ProgressPrinter progress = ProgressPrinter::forMode(g_argv0, o.progress, o.quiet);
   MeshingPipeline pipeline(o.pipeline);
   pipeline.getRunControl()->setStopFlag(&g_stop);
   pipeline.setReportLevel(!o.report.empty() ? ReportLevel::Full
@@ -331,8 +268,10 @@ runApp(const MeshAppOptions& o)
 
   PipelineResult result;
   if (!pipeline.run(input, result))
-    throw result.status == PipelineStatus::Cancelled
-      ? interrupted()
+    throw result.status == PipelineStatus::Cancelled ? interrupted()
+    : g_out_of_memory.load()
+      ? Failure{4, "out of memory meshing " + o.input
+                     + " (try --method tiled with a smaller --tile-points)"}
       : Failure{static_cast<int>(result.status), result.error};
   if (g_stop.load())
     throw interrupted();
@@ -385,12 +324,15 @@ main(int argc, char** argv)
     return 2;
   }
   installSignalHandlers();
+  std::set_new_handler(onOutOfMemory);
   try {
     return runApp(options);
   } catch (const Failure& f) {
     std::fprintf(stderr, "%s: %s\n", g_argv0, f.message.c_str());
     return f.code;
   } catch (const std::bad_alloc&) {
+    // Outside the pipeline (reading, writing; the pipeline returns its own as
+    // PipelineStatus::NoMesh with the same line): one line, no OUTPUT.
     std::fprintf(stderr, "%s: out of memory meshing %s\n", g_argv0,
                  options.input.c_str());
     return 4;

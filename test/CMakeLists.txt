@@ -97,6 +97,7 @@ pcl_consensus_add_test(test_pipeline SPLIT data MeshingPipelineData.*)
 pcl_consensus_add_test(test_pipeline_options)
 pcl_consensus_add_test(test_progress) # RunControl: progress, cancellation, concurrent use
 pcl_consensus_add_test(test_atomic_file)
+pcl_consensus_add_test(test_concurrent_use) # two threads, shared samplers: sequential results
 # Bad-input battery (issue 8): a hang fails through the timeout, not by waiting forever.
 # The tiled cases are their own ctest entry, so their outcome is seen apart.
 pcl_consensus_add_test(test_robustness TIMEOUT 300 LABELS robustness
@@ -189,12 +190,12 @@ if(TARGET pcl_consensus_mesh AND PCL_CONSENSUS_PYTHON3)
   endforeach()
   set_tests_properties(app_data PROPERTIES LABELS "robustness;data")
   # Faults of the run (issue 17) and the progress display (issue 18): a pseudo-terminal,
-  # RLIMIT_FSIZE, SIGKILL mid-write, SIGINT/SIGTERM, --max-memory.
+  # RLIMIT_FSIZE, SIGKILL mid-write, SIGINT/SIGTERM, --max-memory, RLIMIT_AS (ulimit -v).
   add_test(NAME app_faults
     COMMAND ${PCL_CONSENSUS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/app/faults_app.py
             --app $<TARGET_FILE:pcl_consensus_mesh>
             --cloud ${PROJECT_SOURCE_DIR}/examples/data/bunny_8709_normals.ply
-            --work ${CMAKE_CURRENT_BINARY_DIR})
+            --work ${CMAKE_CURRENT_BINARY_DIR} ${sanitized_flag})
   set_tests_properties(app_faults PROPERTIES TIMEOUT 600 LABELS robustness)
 endif()
 

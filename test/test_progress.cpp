@@ -3,7 +3,7 @@
  * SPDX-License-Identifier: BSD-3-Clause
  *
  * RunControl (progress.h): progress sequences, cancellation from another thread at
- * random points of every method, and concurrent use of the reconstruction classes.
+ * random points of every method.
  */
 #include <pcl_consensus/ball_pivoting.h>
 #include <pcl_consensus/ball_pivoting_sampler.h>
@@ -271,59 +271,4 @@ TEST(RunControl, ClassesStoppedGiveEmptyResults)
   pcl::console::setVerbosityLevel(saved);
 }
 
-/** Two objects meshing in two threads at once (one sampler object shared by both)
- * give exactly the sequential results, for every class. */
-TEST(RunControl, ConcurrentObjectsGiveTheSequentialResults)
-{
-  const Cloud::Ptr a = test::evenSphere(5000, 1.f, 0.1f, 3);
-  const Cloud::Ptr b = test::torus(80, 30);
-  auto consensus
-    = [](const Cloud::Ptr& c, const MeshSampler<pcl::PointNormal>::Ptr& sampler) {
-        ConsensusReconstruction<pcl::PointNormal> cr;
-        if (sampler)
-          cr.addSampler(sampler);
-        cr.setNumberOfThreads(2);
-        cr.setInputCloud(c);
-        Cloud points;
-        std::vector<pcl::Vertices> polygons;
-        cr.reconstruct(points, polygons);
-        return cr.getTriangles();
-      };
-  auto tiled = [](const Cloud::Ptr& c) {
-    TiledConsensusReconstruction<pcl::PointNormal> t;
-    t.setTargetPointsPerCell(1500);
-    t.setNumberOfThreads(2);
-    t.setInputCloud(c);
-    Cloud points;
-    std::vector<pcl::Vertices> polygons;
-    t.reconstruct(points, polygons);
-    return t.getTriangles();
-  };
-  auto bpa = [](const Cloud::Ptr& c) {
-    BallPivoting<pcl::PointNormal> r;
-    r.setRadii({0.05, 0.08});
-    r.setInputCloud(c);
-    Triangles t;
-    r.reconstructTriangles(t);
-    return t;
-  };
-  const std::vector<std::function<Triangles(const Cloud::Ptr&)>> runs = {
-    [&](const Cloud::Ptr& c) { return consensus(c, nullptr); },
-    [&](const Cloud::Ptr& c) {
-      return consensus(c, std::make_shared<TangentDelaunaySampler<pcl::PointNormal>>());
-    },
-    tiled, bpa};
-  for (std::size_t k = 0; k < runs.size(); ++k) {
-    SCOPED_TRACE(k);
-    const Triangles ra = runs[k](a), rb = runs[k](b);
-    ASSERT_FALSE(ra.empty());
-    ASSERT_FALSE(rb.empty());
-    Triangles ca, cb;
-    std::thread ta([&] { ca = runs[k](a); });
-    std::thread tb([&] { cb = runs[k](b); });
-    ta.join();
-    tb.join();
-    EXPECT_EQ(ca, ra);
-    EXPECT_EQ(cb, rb);
-  }
-}
+// Concurrent use of every class (issue 17 item 4): test_concurrent_use.cpp.

@@ -123,7 +123,7 @@ public:
   const BallPivotingOptions& getOptions() const { return options_; }
 
   /** \brief The radii of the samples, valid after prepare(). */
-  const std::vector<double>& getSampleRadii() const { return radii_; }
+  const std::vector<double>& getSampleRadii() const { return run_->radii; }
 
   /** \brief Pivots and seed attempts, summed over the samples generated since the last
    * prepare(), that read more than BallPivotingStats::kOverfullReads points (a ball far
@@ -131,14 +131,14 @@ public:
    * says so once in a PCL_WARN. Safe to read while samples run; the total does not
    * depend on the thread count.
    */
-  std::size_t getOverfullPivots() const { return overfull_.load(); }
+  std::size_t getOverfullPivots() const { return run_->overfull.load(); }
 
   /** \brief The shared index, valid after prepare(). */
-  const BallPivotingIndex& getIndex() const { return index_; }
+  const BallPivotingIndex& getIndex() const { return run_->index; }
 
   bool prepare() override;
 
-  std::size_t getNumberOfSamples() const override { return radii_.size(); }
+  std::size_t getNumberOfSamples() const override { return run_->radii.size(); }
 
   void generateSample(std::size_t i, Triangles& out) const override;
 
@@ -147,6 +147,11 @@ public:
                       const RunControl* control) const override;
 
   std::string getClassName() const override { return "BallPivotingSampler"; }
+
+  typename MeshSampler<PointNT>::Ptr cloneSettings() const override
+  {
+    return MeshSampler<PointNT>::copySettings(*this);
+  }
 
   /** \brief The radius rule alone: [r_min, r_max] from \a index by the settings above.
    * Returns false when the index has fewer than two points.
@@ -182,12 +187,17 @@ private:
     return o;
   }
 
-  BallPivotingIndex index_;
-  std::vector<double> radii_;
-  // Written by concurrent generateSample() calls, hence atomic (and mutable: sampling
-  // is const).
-  mutable std::atomic<std::size_t> overfull_{0};
-  mutable std::atomic<bool> warned_{false};
+  /** What prepare() builds and the samples count (not copied: MeshSampler). */
+  struct Run
+  {
+    BallPivotingIndex index;
+    std::vector<double> radii;
+    // Written by concurrent generateSample() calls, hence atomic (and mutable: sampling
+    // is const).
+    mutable std::atomic<std::size_t> overfull{0};
+    mutable std::atomic<bool> warned{false};
+  };
+  SamplerRunState<Run> run_;
 };
 
 } // namespace pcl_consensus

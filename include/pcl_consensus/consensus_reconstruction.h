@@ -52,7 +52,9 @@ public:
 
   /** \brief Add a source of sample meshes; all samplers vote into one table. Default:
    * none set, meaning one TangentDelaunaySampler with its defaults (docs/design.md §12:
-   * it covers, joins and smooths best of the samplers on real scans).
+   * it covers, joins and smooths best of the samplers on real scans). The run meshes
+   * with a copy of each sampler's settings (MeshSampler::voteOn()): the sampler is not
+   * changed, and one object may serve several reconstructions running at once.
    */
   void addSampler(const SamplerPtr& sampler) { samplers_.push_back(sampler); }
   void setSamplers(const std::vector<SamplerPtr>& samplers) { samplers_ = samplers; }
@@ -87,8 +89,7 @@ public:
   /** \brief Progress ("sampling": samples per sampler, "extraction": candidates) and
    * the stop request, polled before every sample, inside BPA samples and every 4096
    * extraction steps; default none. A stopped run gives no polygon after a PCL_ERROR
-   * "... cancelled". The samplers get it per vote() call, so one sampler object may
-   * serve several reconstructions at once. */
+   * "... cancelled". The samplers get it per vote() call. */
   void setRunControl(const RunControl::Ptr& control) { control_ = control; }
   const RunControl::Ptr& getRunControl() const { return control_; }
 

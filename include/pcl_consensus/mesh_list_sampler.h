@@ -8,6 +8,7 @@
 
 #include <pcl/console/print.h>
 
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -28,11 +29,18 @@ public:
   using ConstPtr = std::shared_ptr<const MeshListSampler<PointT>>;
 
   MeshListSampler() = default;
-  explicit MeshListSampler(std::vector<Triangles> meshes) : meshes_(std::move(meshes)) {}
+  explicit MeshListSampler(std::vector<Triangles> meshes)
+  {
+    setMeshes(std::move(meshes));
+  }
 
-  /** \brief The sample meshes; default none. */
-  void setMeshes(std::vector<Triangles> meshes) { meshes_ = std::move(meshes); }
-  const std::vector<Triangles>& getMeshes() const { return meshes_; }
+  /** \brief The sample meshes; default none. Held immutable, so that cloneSettings()
+   * shares them. */
+  void setMeshes(std::vector<Triangles> meshes)
+  {
+    meshes_ = std::make_shared<const std::vector<Triangles>>(std::move(meshes));
+  }
+  const std::vector<Triangles>& getMeshes() const { return *meshes_; }
 
   bool prepare() override
   {
@@ -40,7 +48,7 @@ public:
       PCL_ERROR("[pcl_consensus::MeshListSampler::prepare] no input cloud.\n");
       return false;
     }
-    for (const Triangles& m : meshes_)
+    for (const Triangles& m : *meshes_)
       for (const Triangle& t : m)
         if (t.v[0] >= input_->size() || t.v[1] >= input_->size()
             || t.v[2] >= input_->size()) {
@@ -51,17 +59,26 @@ public:
     return true;
   }
 
-  std::size_t getNumberOfSamples() const override { return meshes_.size(); }
+  std::size_t getNumberOfSamples() const override { return meshes_->size(); }
 
-  void generateSample(std::size_t i, Triangles& out) const override { out = meshes_[i]; }
+  void generateSample(std::size_t i, Triangles& out) const override
+  {
+    out = (*meshes_)[i];
+  }
 
   std::string getClassName() const override { return "MeshListSampler"; }
+
+  typename MeshSampler<PointT>::Ptr cloneSettings() const override
+  {
+    return MeshSampler<PointT>::copySettings(*this);
+  }
 
 protected:
   using MeshSampler<PointT>::input_;
 
 private:
-  std::vector<Triangles> meshes_;
+  std::shared_ptr<const std::vector<Triangles>> meshes_
+    = std::make_shared<const std::vector<Triangles>>();
 };
 
 } // namespace pcl_consensus

@@ -12,9 +12,33 @@
 #include <pcl/point_cloud.h>
 
 #include <memory>
+#include <mutex>
 #include <string>
 
 namespace pcl_consensus {
+
+/** \brief The run state of a sampler (what prepare() builds, the samples' statistics),
+ * held apart from its settings: a copy starts with a new, empty T, so a sampler's copy
+ * constructor copies its settings only (MeshSampler::cloneSettings()). One heap block.
+ */
+template <typename T> class SamplerRunState
+{
+public:
+  SamplerRunState() : state_(new T) {}
+  SamplerRunState(const SamplerRunState&) : state_(new T) {}
+  SamplerRunState& operator=(const SamplerRunState&)
+  {
+    state_.reset(new T);
+    return *this;
+  }
+  T* operator->() { return state_.get(); }
+  const T* operator->() const { return state_.get(); }
+  T& operator*() { return *state_; }
+  const T& operator*() const { return *state_; }
+
+private:
+  std::unique_ptr<T> state_;
+};
 
 /** \brief A source of sample meshes over one fixed point set (docs/design.md §3, §5).
  *
@@ -24,6 +48,15 @@ namespace pcl_consensus {
  * indices. generateSample() must be safe to call concurrently for distinct i after
  * prepare(): vote() runs samples in parallel with thread-local vote tables merged in
  * thread order, which gives the same table for any thread count (TriangleVotes::merge).
+ *
+ * Sharing (issue 17): a sampler holds its settings and the state of one run (input,
+ * indices, what prepare() built, statistics). Reconstructions do not run the sampler
+ * given to them but a copy of its settings (cloneSettings(), through voteOn()), so one
+ * sampler object may serve any number of reconstructions at once, each getting exactly
+ * the votes it would get alone, and the object itself is never changed by them (its
+ * getters describe only runs made on it directly: prepare(), vote()). Subclasses keep
+ * their run state in a SamplerRunState, so that their copy constructor copies settings
+ * only, and implement cloneSettings() with copySettings().
  */
 template <typename PointT> class MeshSampler
 {
@@ -33,6 +66,16 @@ public:
   using PointCloud = pcl::PointCloud<PointT>;
   using PointCloudConstPtr = typename PointCloud::ConstPtr;
 
+  MeshSampler() = default;
+  /** \brief Copies the input and indices (not the lock of voteOn()). */
+  MeshSampler(const MeshSampler& other) : input_(other.input_), indices_(other.indices_)
+  {}
+  MeshSampler& operator=(const MeshSampler& other)
+  {
+    input_ = other.input_;
+    indices_ = other.indices_;
+    return *this;
+  }
   virtual ~MeshSampler() = default;
 
   /** \brief The point set every sample meshes. */
@@ -78,9 +121,40 @@ public:
   bool vote(TriangleVotes& votes, unsigned threads = 0,
             const RunControl* control = nullptr);
 
+  /** \brief A new sampler of the same class with this one's settings and no input,
+   * indices or run state; null when the class cannot make one. Every sampler of the
+   * module makes one (O(settings): a MeshListSampler's meshes are shared, not copied);
+   * the default null is for subclasses written before it, which voteOn() then runs in
+   * place, one run at a time. */
+  virtual Ptr cloneSettings() const { return nullptr; }
+
+  /** \brief vote() over \a cloud (restricted to \a indices, may be null) on a copy of
+   * this sampler's settings (cloneSettings()), leaving this object unchanged: any
+   * number of threads may call it on one sampler at once, each gets the votes a
+   * sequential run would give. Without cloneSettings() the run is made on this object
+   * under a lock (concurrent calls wait for each other). Returns what vote() returns;
+   * what vote() rethrows passes through. ConsensusReconstruction calls this. */
+  bool voteOn(const PointCloudConstPtr& cloud, const pcl::IndicesConstPtr& indices,
+              TriangleVotes& votes, unsigned threads = 0,
+              const RunControl* control = nullptr);
+
 protected:
+  /** \brief For cloneSettings(): a copy of \a self (the copy constructor: settings, a
+   * fresh SamplerRunState) without input and indices. */
+  template <typename Derived> static Ptr copySettings(const Derived& self)
+  {
+    std::shared_ptr<Derived> copy = std::make_shared<Derived>(self);
+    MeshSampler& base = *copy;
+    base.input_.reset();
+    base.indices_.reset();
+    return copy;
+  }
+
   PointCloudConstPtr input_;
   pcl::IndicesConstPtr indices_;
+
+private:
+  std::mutex in_place_; ///< voteOn() of a class without cloneSettings()
 };
 
 } // namespace pcl_consensus

@@ -200,18 +200,23 @@ public:
 
   std::size_t getNumberOfSamples() const override
   {
-    return prepared_ ? steps_.size() * samplesPerStep() : 0;
+    return run_->prepared ? steps_.size() * samplesPerStep() : 0;
   }
 
   void generateSample(std::size_t i, Triangles& out) const override;
 
   std::string getClassName() const override { return "OrganizedGridSampler"; }
 
+  typename MeshSampler<PointT>::Ptr cloneSettings() const override
+  {
+    return MeshSampler<PointT>::copySettings(*this);
+  }
+
   /** \brief Angular pixel spacing ω in radians per pixel, after prepare(). */
-  double getPixelAngle() const { return core_.getPixelAngle(); }
+  double getPixelAngle() const { return run_->core.getPixelAngle(); }
 
   /** \brief Points on the lattice (finite, in the indices), after prepare(). */
-  std::size_t getNumberOfUsablePoints() const { return usable_; }
+  std::size_t getNumberOfUsablePoints() const { return run_->usable; }
 
 protected:
   using MeshSampler<PointT>::input_;
@@ -228,9 +233,14 @@ private:
   Eigen::Vector3f viewpoint_ = Eigen::Vector3f::Zero();
   bool has_viewpoint_ = false;
 
-  detail::OrganizedGridCore core_;
-  bool prepared_ = false;
-  std::size_t usable_ = 0;
+  /** What prepare() builds (not copied: MeshSampler). */
+  struct Run
+  {
+    detail::OrganizedGridCore core;
+    bool prepared = false;
+    std::size_t usable = 0;
+  };
+  SamplerRunState<Run> run_;
 };
 
 /** \brief The pixel of every finite point of \a organized, in order: pixel_of_point[i] =

@@ -73,7 +73,10 @@ public:
 
   /** \brief Number of samples. Default 1; ≥ 1. */
   void setNumberOfSamples(std::size_t n) { samples_ = n; }
-  std::size_t getNumberOfSamples() const override { return prepared_ ? samples_ : 0; }
+  std::size_t getNumberOfSamples() const override
+  {
+    return run_->prepared ? samples_ : 0;
+  }
 
   /** \brief Largest distance between an output vertex and the input point it is mapped
    * to, relative to the cloud's bounding-box diagonal. Default 1e-6 (float rounding of
@@ -87,17 +90,22 @@ public:
   bool getOrientAlongNormals() const { return orient_; }
 
   /** \brief Median nearest-neighbour distance of the points, after prepare(). */
-  double getSpacing() const { return spacing_; }
+  double getSpacing() const { return run_->spacing; }
 
   /** \brief Samples rejected so far (a vertex not an input point, or the mesher threw).
    */
-  std::size_t getNumberOfRejectedSamples() const { return rejected_.load(); }
+  std::size_t getNumberOfRejectedSamples() const { return run_->rejected.load(); }
 
   bool prepare() override;
 
   void generateSample(std::size_t i, Triangles& out) const override;
 
   std::string getClassName() const override { return "ReconstructionSampler"; }
+
+  typename MeshSampler<PointNT>::Ptr cloneSettings() const override
+  {
+    return MeshSampler<PointNT>::copySettings(*this);
+  }
 
 protected:
   using MeshSampler<PointNT>::input_;
@@ -115,13 +123,18 @@ private:
   double tolerance_ = 1e-6;
   bool orient_ = true;
 
-  bool prepared_ = false;
-  typename pcl::PointCloud<PointNT>::Ptr points_; ///< the sampler's points (sub-cloud)
-  std::vector<VertexIndex> cloud_index_;          ///< sub-cloud -> input index
-  pcl::KdTreeFLANN<PointNT> tree_;                ///< over points_, for position mapping
-  double spacing_ = 0.0;
-  double abs_tolerance_ = 0.0;
-  mutable std::atomic<std::size_t> rejected_{0};
+  /** What prepare() builds and the samples count (not copied: MeshSampler). */
+  struct Run
+  {
+    bool prepared = false;
+    typename pcl::PointCloud<PointNT>::Ptr points; ///< the sampler's points (sub-cloud)
+    std::vector<VertexIndex> cloud_index;          ///< sub-cloud -> input index
+    pcl::KdTreeFLANN<PointNT> tree;                ///< over points, for position mapping
+    double spacing = 0.0;
+    double abs_tolerance = 0.0;
+    mutable std::atomic<std::size_t> rejected{0};
+  };
+  SamplerRunState<Run> run_;
 };
 
 /** \brief Settings of makeGreedyProjectionSweep(). */

@@ -213,17 +213,22 @@ public:
 
   bool prepare() override;
 
-  std::size_t getNumberOfSamples() const override { return seeds_.size(); }
+  std::size_t getNumberOfSamples() const override { return run_->seeds.size(); }
 
   void generateSample(std::size_t i, Triangles& out) const override;
 
   std::string getClassName() const override { return "TangentDelaunaySampler"; }
 
+  typename MeshSampler<PointNT>::Ptr cloneSettings() const override
+  {
+    return MeshSampler<PointNT>::copySettings(*this);
+  }
+
   /** \brief Input-cloud index of the seed of sample \a i (after prepare()). */
-  VertexIndex getSeed(std::size_t i) const { return cloud_index_[seeds_[i]]; }
+  VertexIndex getSeed(std::size_t i) const { return run_->cloud_index[run_->seeds[i]]; }
 
   /** \brief Number of points used (valid position and normal), after prepare(). */
-  std::size_t getNumberOfUsablePoints() const { return core_.size(); }
+  std::size_t getNumberOfUsablePoints() const { return run_->core.size(); }
 
 protected:
   using MeshSampler<PointNT>::input_;
@@ -233,9 +238,14 @@ private:
   TangentDelaunayOptions options_;
   std::size_t stride_ = 1;
 
-  detail::TangentDelaunayCore core_;
-  std::vector<VertexIndex> cloud_index_; ///< point number -> input-cloud index
-  std::vector<std::uint32_t> seeds_;     ///< point numbers of the seeds
+  /** What prepare() builds (not copied: MeshSampler). */
+  struct Run
+  {
+    detail::TangentDelaunayCore core;
+    std::vector<VertexIndex> cloud_index; ///< point number -> input-cloud index
+    std::vector<std::uint32_t> seeds;     ///< point numbers of the seeds
+  };
+  SamplerRunState<Run> run_;
 };
 
 } // namespace pcl_consensus

@@ -15,7 +15,13 @@ Cases (each prints one line; any failure exits 1):
   sigint       SIGINT (and SIGTERM) during the sampling stage: exit 130 (143), one
                line, no OUTPUT, no temporary;
   memory       --max-memory 1M: exit 4 before the work, one line with the estimate and
-               a --method tiled suggestion.
+               a --method tiled suggestion;
+  vlimit       under RLIMIT_AS (ulimit -v) a cloud whose estimate exceeds the address
+               space left exits 4 before the work with one line suggesting --method
+               tiled --tile-points N (N fits); and with the check bypassed (--max-memory
+               far above the limit) a run that really runs out of memory ends with one
+               line and exit 4, no abort, no OUTPUT. Skipped with --sanitized (ASan
+               reserves terabytes of shadow address space: no run fits a ulimit -v).
 With --big (e.g. the 362k scans), prints the stop-to-exit latency of SIGINT per method
 as a figure (not asserted).
 """
@@ -224,6 +230,110 @@ def case_memory(a):
     ok('memory', err.strip() if err else '')
 
 
+def write_sphere_ply(path, n):
+    """n points on the unit sphere (Fibonacci spiral) with outward normals, binary PLY."""
+    import array
+    import math
+    golden = math.pi * (3.0 - math.sqrt(5.0))
+    v = array.array('f')
+    for i in range(n):
+        z = 1.0 - (2.0 * i + 1.0) / n
+        r = math.sqrt(max(0.0, 1.0 - z * z))
+        x, y = r * math.cos(golden * i), r * math.sin(golden * i)
+        v.extend((x, y, z, x, y, z))
+    if sys.byteorder != 'little':
+        v.byteswap()
+    with open(path, 'wb') as f:
+        f.write(('ply\nformat binary_little_endian 1.0\nelement vertex %d\n' % n).encode())
+        for p in ('x', 'y', 'z', 'nx', 'ny', 'nz'):
+            f.write(('property float %s\n' % p).encode())
+        f.write(b'end_header\n')
+        v.tofile(f)
+
+
+def address_space_baseline(a):
+    """Smallest RLIMIT_AS (bytes, 4 MB steps) under which the app starts and prints its
+    help: its libraries' mappings."""
+    import resource
+
+    def starts(limit):
+        def pre():
+            resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+        return subprocess.run([a.app, '--help'], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL, preexec_fn=pre).returncode == 0
+
+    lo, hi = 16 << 20, 8 << 30
+    if not starts(hi):
+        return None
+    while hi - lo > 4 << 20:
+        mid = (lo + hi) // 2
+        if starts(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
+def case_vlimit(a):
+    if a.sanitized:
+        return ok('vlimit', 'skipped: sanitizer build (ASan maps terabytes of shadow '
+                  'memory, no ulimit -v fits it)')
+    import resource
+    base = address_space_baseline(a)
+    if base is None:
+        return fail('vlimit', 'the app does not start even under an 8 GB address space')
+
+    def limited(extra):
+        limit = base + extra
+
+        def pre():
+            resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+        return pre
+
+    # 1. The estimate: 250k points need ~395 MB by estimatePeakMemoryBytes (consensus,
+    # 2 threads) and a tiled run with 25k-point cells ~285 MB; 265 MB above the
+    # libraries leaves ~245 MB once the cloud is read: refused, tiled suggested.
+    big = os.path.join(a.work, 'sphere_250k.ply')
+    write_sphere_ply(big, 250000)
+    out = os.path.join(a.work, 'vlimit.ply')
+    rc, err = run([a.app, big, out, '--threads', '2'], preexec_fn=limited(265 << 20))
+    lines = err.splitlines()
+    import re
+    m = re.search(r'--method tiled --tile-points (\d+)$', err.strip())
+    if rc != 4 or len(lines) != 1 or 'ulimit -v' not in err or not m \
+            or not 5000 <= int(m.group(1)) < 250000 or os.path.exists(out):
+        return fail('vlimit', 'estimate: exit %d, stderr %r' % (rc, err))
+    ok('vlimit', 'estimate (libraries %d MB + 265 MB): %s' % (base >> 20, lines[0]))
+    # The suggestion passes the same check: it gets past reading into the pipeline's
+    # first stage (then stopped with SIGINT: meshing 250k points is not the point).
+    p = subprocess.Popen([a.app, big, out, '--threads', '2', '--progress', 'plain',
+                          '--method', 'tiled', '--tile-points', m.group(1)],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                         preexec_fn=limited(265 << 20))
+    err = b''
+    for line in p.stderr:
+        err += line
+        if b'%] ' in line and b'] read:' not in line:
+            p.send_signal(signal.SIGINT)
+            break
+    err += p.stderr.read()
+    p.wait()
+    if p.returncode != 130:
+        return fail('vlimit', 'the suggested --tile-points %s: exit %d %r' %
+                    (m.group(1), p.returncode, err.decode(errors='replace')[-300:]))
+    # 2. A real std::bad_alloc: the check bypassed by --max-memory, 40 MB above the
+    # libraries for the same cloud (reading it takes ~20 MB, meshing it ~300 MB). One
+    # thread: no thread stack to map, so the failure is an allocation, wherever it
+    # lands; the line must say so (not "no mesh produced").
+    rc, err = run([a.app, big, out, '--threads', '1', '--max-memory', '100G'],
+                  preexec_fn=limited(40 << 20))
+    lines = err.splitlines()
+    if rc != 4 or len(lines) != 1 or not err.startswith(APP_NAME + 'out of memory') \
+            or os.path.exists(out) or temporaries(out):
+        return fail('vlimit', 'out of memory: exit %d, stderr %r' % (rc, err[-500:]))
+    ok('vlimit', 'out of memory (libraries + 40 MB): exit 4: %s' % lines[0])
+
+
 def figures(a):
     for method in ('consensus', 'bpa', 'tiled'):
         marker = {'consensus': 'sampling', 'bpa': 'ball_pivoting', 'tiled': 'cells'}[method]
@@ -241,9 +351,11 @@ def main():
     ap.add_argument('--work', default=None)
     ap.add_argument('--big', default=None)
     ap.add_argument('--only', default=None)
+    ap.add_argument('--sanitized', action='store_true')
     a = ap.parse_args()
     a.work = tempfile.mkdtemp(prefix='faults_', dir=a.work)
-    cases = [case_tty, case_notty, case_fsize, case_sigkill, case_sigint, case_memory]
+    cases = [case_tty, case_notty, case_fsize, case_sigkill, case_sigint, case_memory,
+             case_vlimit]
     for c in cases:
         if a.only is None or c.__name__ == 'case_' + a.only:
             c(a)

@@ -80,9 +80,9 @@ template <typename PointNT>
 bool
 BallPivotingSampler<PointNT>::prepare()
 {
-  radii_.clear();
-  overfull_ = 0;
-  warned_ = false;
+  run_->radii.clear();
+  run_->overfull = 0;
+  run_->warned = false;
   if (!input_) {
     PCL_ERROR("[pcl_consensus::%s::prepare] No input cloud set.\n",
               getClassName().c_str());
@@ -127,21 +127,21 @@ BallPivotingSampler<PointNT>::prepare()
   }
   std::size_t skipped = 0, out_of_range = 0;
   try {
-    BallPivoting<PointNT>::buildIndex(*input_, indices_.get(), index_, &skipped,
+    BallPivoting<PointNT>::buildIndex(*input_, indices_.get(), run_->index, &skipped,
                                       &out_of_range);
   } catch (const std::bad_alloc&) {
     PCL_ERROR("[pcl_consensus::%s::prepare] Out of memory building the index.\n",
               getClassName().c_str());
-    index_ = BallPivotingIndex();
+    run_->index = BallPivotingIndex();
     return false;
   }
   if (out_of_range > 0) {
     PCL_ERROR("[pcl_consensus::%s::prepare] %zu indices are outside the input cloud.\n",
               getClassName().c_str(), out_of_range);
-    index_ = BallPivotingIndex();
+    run_->index = BallPivotingIndex();
     return false;
   }
-  if (index_.empty()) {
+  if (run_->index.empty()) {
     PCL_ERROR(
       "[pcl_consensus::%s::prepare] No point with a finite position and a non-zero "
       "normal.\n",
@@ -154,20 +154,20 @@ BallPivotingSampler<PointNT>::prepare()
              getClassName().c_str(), skipped);
   try {
     if (options_.max_spacing_ratio > 0.0 || !(explicit_list || explicit_range))
-      index_.computeSpacing(k_);
+      run_->index.computeSpacing(k_);
   } catch (const std::bad_alloc&) {
     PCL_ERROR("[pcl_consensus::%s::prepare] Out of memory.\n", getClassName().c_str());
-    index_ = BallPivotingIndex();
+    run_->index = BallPivotingIndex();
     return false;
   }
   if (explicit_list) {
-    radii_ = explicit_radii_;
+    run_->radii = explicit_radii_;
     return true;
   }
   double r_min = range_min_, r_max = range_max_;
   bool derived = explicit_range;
   try {
-    derived = derived || deriveRadiusRange(index_, r_min, r_max);
+    derived = derived || deriveRadiusRange(run_->index, r_min, r_max);
   } catch (const std::bad_alloc&) {
     derived = false;
   }
@@ -178,7 +178,7 @@ BallPivotingSampler<PointNT>::prepare()
       getClassName().c_str());
     return false;
   }
-  radii_ = spreadRadii(r_min, r_max, num_radii_, spacing_);
+  run_->radii = spreadRadii(r_min, r_max, num_radii_, spacing_);
   return true;
 }
 
@@ -195,21 +195,21 @@ BallPivotingSampler<PointNT>::generateSample(std::size_t i, Triangles& out,
                                              const RunControl* control) const
 {
   out.clear();
-  if (i >= radii_.size())
+  if (i >= run_->radii.size())
     return;
   // Allocates its own working state: concurrent calls only share the read-only index.
   BallPivotingOptions options = options_;
   options.control = control;
   BallPivotingStats stats;
-  ballPivot(index_, std::vector<double>{radii_[i]}, options, out, &stats);
+  ballPivot(run_->index, std::vector<double>{run_->radii[i]}, options, out, &stats);
   if (stats.overfull == 0)
     return;
-  overfull_ += stats.overfull;
-  if (!warned_.exchange(true))
+  run_->overfull += stats.overfull;
+  if (!run_->warned.exchange(true))
     PCL_WARN("[pcl_consensus::%s::generateSample] Radius %g: %zu pivots read more than "
              "%zu points each (the ball is far larger than the spacing of the densest "
              "parts, which makes them slow); getOverfullPivots() counts them.\n",
-             getClassName().c_str(), radii_[i], stats.overfull,
+             getClassName().c_str(), run_->radii[i], stats.overfull,
              BallPivotingStats::kOverfullReads);
 }
 

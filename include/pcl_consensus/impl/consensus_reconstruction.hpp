@@ -78,9 +78,8 @@ ConsensusReconstruction<PointNT>::runStages()
                 getClassName().c_str());
       return false;
     }
-    sampler->setInputCloud(input_);
-    sampler->setIndices(indices_);
-    if (!sampler->vote(votes_, threads_, control_.get())) {
+    // On a copy of the sampler's settings: the object may be shared (MeshSampler).
+    if (!sampler->voteOn(input_, indices_, votes_, threads_, control_.get())) {
       votes_.clear();
       if (stopRequested(control_.get())) {
         PCL_ERROR("[pcl_consensus::%s::reconstruct] cancelled.\n",

@@ -67,4 +67,21 @@ MeshSampler<PointT>::vote(TriangleVotes& votes, unsigned threads,
   return true;
 }
 
+template <typename PointT>
+bool
+MeshSampler<PointT>::voteOn(const PointCloudConstPtr& cloud,
+                            const pcl::IndicesConstPtr& indices, TriangleVotes& votes,
+                            unsigned threads, const RunControl* control)
+{
+  if (const Ptr copy = cloneSettings()) {
+    copy->setInputCloud(cloud);
+    copy->setIndices(indices);
+    return copy->vote(votes, threads, control);
+  }
+  std::lock_guard<std::mutex> lock(in_place_);
+  setInputCloud(cloud);
+  setIndices(indices);
+  return vote(votes, threads, control);
+}
+
 } // namespace pcl_consensus

@@ -18,9 +18,9 @@ template <typename PointT>
 bool
 OrganizedGridSampler<PointT>::prepare()
 {
-  prepared_ = false;
-  usable_ = 0;
-  core_.clear();
+  run_->prepared = false;
+  run_->usable = 0;
+  run_->core.clear();
   const char* name = "OrganizedGridSampler";
   if (!input_ || input_->empty()) {
     PCL_ERROR("[pcl_consensus::%s::prepare] The input cloud is empty or not set.\n",
@@ -99,7 +99,7 @@ OrganizedGridSampler<PointT>::prepare()
         continue;
       }
       position[p] = x;
-      ++usable_;
+      ++run_->usable;
     }
     if (non_finite > 0)
       PCL_WARN("[pcl_consensus::%s::prepare] Skipped %zu points without a finite "
@@ -107,15 +107,16 @@ OrganizedGridSampler<PointT>::prepare()
                name, non_finite);
     if (!has_viewpoint_)
       viewpoint_ = input_->sensor_origin_.template head<3>();
-    if (!core_.build(width_, height_, std::move(vertex), std::move(position), viewpoint_))
+    if (!run_->core.build(width_, height_, std::move(vertex), std::move(position),
+                          viewpoint_))
       return false;
   } catch (const std::bad_alloc&) {
     PCL_ERROR("[pcl_consensus::%s::prepare] Out of memory for a %u x %u lattice.\n", name,
               width_, height_);
-    core_.clear();
+    run_->core.clear();
     return false;
   }
-  prepared_ = true;
+  run_->prepared = true;
   return true;
 }
 
@@ -124,16 +125,17 @@ void
 OrganizedGridSampler<PointT>::generateSample(std::size_t i, Triangles& out) const
 {
   out.clear();
-  if (!prepared_ || i >= getNumberOfSamples())
+  if (!run_->prepared || i >= getNumberOfSamples())
     return;
   // Sample order: step-major, then ratio, then the alternate diagonals at the largest
   // ratio; any order gives the same votes.
   const std::size_t per = samplesPerStep(), j = i % per;
   const unsigned step = steps_[i / per];
   if (j < ratios_.size())
-    core_.generate(step, ratios_[j], false, out);
+    run_->core.generate(step, ratios_[j], false, out);
   else
-    core_.generate(step, *std::max_element(ratios_.begin(), ratios_.end()), true, out);
+    run_->core.generate(step, *std::max_element(ratios_.begin(), ratios_.end()), true,
+                        out);
 }
 
 } // namespace pcl_consensus

@@ -24,10 +24,10 @@ template <typename PointNT>
 bool
 ReconstructionSampler<PointNT>::prepare()
 {
-  prepared_ = false;
-  points_.reset();
-  cloud_index_.clear();
-  spacing_ = 0.0;
+  run_->prepared = false;
+  run_->points.reset();
+  run_->cloud_index.clear();
+  run_->spacing = 0.0;
   const char* name = "ReconstructionSampler";
   if (!input_ || input_->empty()) {
     PCL_ERROR("[pcl_consensus::%s::prepare] The input cloud is empty or not set.\n",
@@ -45,18 +45,18 @@ ReconstructionSampler<PointNT>::prepare()
     return false;
   }
   try {
-    points_.reset(new pcl::PointCloud<PointNT>);
+    run_->points.reset(new pcl::PointCloud<PointNT>);
     const std::size_t n = indices_ ? indices_->size() : input_->size();
-    points_->reserve(n);
-    cloud_index_.reserve(n);
+    run_->points->reserve(n);
+    run_->cloud_index.reserve(n);
     std::size_t skipped = 0;
     for (std::size_t j = 0; j < n; ++j) {
       const auto i = indices_ ? static_cast<std::size_t>((*indices_)[j]) : j;
       if (i >= input_->size()) {
         PCL_ERROR("[pcl_consensus::%s::prepare] Index %zu is outside the input cloud.\n",
                   name, i);
-        points_.reset();
-        cloud_index_.clear();
+        run_->points.reset();
+        run_->cloud_index.clear();
         return false;
       }
       const PointNT& p = (*input_)[i];
@@ -64,42 +64,42 @@ ReconstructionSampler<PointNT>::prepare()
         ++skipped; // meshers and the k-d tree cannot use it
         continue;
       }
-      points_->push_back(p);
-      cloud_index_.push_back(static_cast<VertexIndex>(i));
+      run_->points->push_back(p);
+      run_->cloud_index.push_back(static_cast<VertexIndex>(i));
     }
-    if (points_->size() < 3) {
+    if (run_->points->size() < 3) {
       PCL_ERROR("[pcl_consensus::%s::prepare] Fewer than 3 finite points.\n", name);
-      points_.reset();
-      cloud_index_.clear();
+      run_->points.reset();
+      run_->cloud_index.clear();
       return false;
     }
     if (skipped > 0)
       PCL_WARN("[pcl_consensus::%s::prepare] %zu non-finite points are not meshed.\n",
                name, skipped);
-    tree_.setInputCloud(points_);
+    run_->tree.setInputCloud(run_->points);
     // Median nearest-neighbour distance over (up to) 10,000 evenly strided points.
     std::vector<float> nn;
     pcl::Indices found;
     std::vector<float> d2;
-    const std::size_t stride = std::max<std::size_t>(1, points_->size() / 10000);
-    for (std::size_t i = 0; i < points_->size(); i += stride)
-      if (tree_.nearestKSearch((*points_)[i], 2, found, d2) == 2)
+    const std::size_t stride = std::max<std::size_t>(1, run_->points->size() / 10000);
+    for (std::size_t i = 0; i < run_->points->size(); i += stride)
+      if (run_->tree.nearestKSearch((*run_->points)[i], 2, found, d2) == 2)
         nn.push_back(std::sqrt(d2[1]));
     if (!nn.empty()) {
       auto mid = nn.begin() + static_cast<std::ptrdiff_t>(nn.size() / 2);
       std::nth_element(nn.begin(), mid, nn.end());
-      spacing_ = *mid;
+      run_->spacing = *mid;
     }
     PointNT lo, hi;
-    pcl::getMinMax3D(*points_, lo, hi);
-    abs_tolerance_ = tolerance_ * (hi.getVector3fMap() - lo.getVector3fMap()).norm();
+    pcl::getMinMax3D(*run_->points, lo, hi);
+    run_->abs_tolerance = tolerance_ * (hi.getVector3fMap() - lo.getVector3fMap()).norm();
   } catch (const std::bad_alloc&) {
     PCL_ERROR("[pcl_consensus::%s::prepare] Out of memory.\n", name);
-    points_.reset();
-    cloud_index_.clear();
+    run_->points.reset();
+    run_->cloud_index.clear();
     return false;
   }
-  prepared_ = true;
+  run_->prepared = true;
   return true;
 }
 
@@ -113,9 +113,9 @@ ReconstructionSampler<PointNT>::mapVertices(const pcl::PolygonMesh& mesh,
   pcl::fromPCLPointCloud2(mesh.cloud, xyz);
   map.assign(xyz.size(), std::numeric_limits<std::uint32_t>::max());
   // The common case: the mesher returned our points unchanged.
-  bool same = xyz.size() == points_->size();
+  bool same = xyz.size() == run_->points->size();
   for (std::size_t i = 0; same && i < xyz.size(); ++i)
-    same = xyz[i].getVector3fMap() == (*points_)[i].getVector3fMap();
+    same = xyz[i].getVector3fMap() == (*run_->points)[i].getVector3fMap();
   if (same) {
     for (std::size_t i = 0; i < map.size(); ++i)
       map[i] = static_cast<std::uint32_t>(i);
@@ -134,11 +134,11 @@ ReconstructionSampler<PointNT>::mapVertices(const pcl::PolygonMesh& mesh,
     if (!used[i])
       continue;
     q.getVector3fMap() = xyz[i].getVector3fMap();
-    if (!q.getVector3fMap().allFinite() || tree_.nearestKSearch(q, 1, found, d2) != 1
-        || std::sqrt(static_cast<double>(d2[0])) > abs_tolerance_) {
+    if (!q.getVector3fMap().allFinite() || run_->tree.nearestKSearch(q, 1, found, d2) != 1
+        || std::sqrt(static_cast<double>(d2[0])) > run_->abs_tolerance) {
       PCL_WARN("[pcl_consensus::%s] Sample %zu rejected: its vertex %zu is not an input "
                "point (no point within %g).\n",
-               getClassName().c_str(), sample, i, abs_tolerance_);
+               getClassName().c_str(), sample, i, run_->abs_tolerance);
       return false;
     }
     map[i] = static_cast<std::uint32_t>(found[0]);
@@ -151,24 +151,24 @@ void
 ReconstructionSampler<PointNT>::generateSample(std::size_t i, Triangles& out) const
 {
   out.clear();
-  if (!prepared_ || i >= samples_)
+  if (!run_->prepared || i >= samples_)
     return;
   try {
     MesherPtr mesher = factory_();
     if (!mesher) {
       PCL_WARN("[pcl_consensus::%s] Sample %zu: the factory returned no mesher.\n",
                getClassName().c_str(), i);
-      ++rejected_;
+      ++run_->rejected;
       return;
     }
     if (setter_)
-      setter_(*mesher, SampleContext{i, samples_, spacing_});
-    mesher->setInputCloud(points_);
+      setter_(*mesher, SampleContext{i, samples_, run_->spacing});
+    mesher->setInputCloud(run_->points);
     pcl::PolygonMesh mesh;
     mesher->reconstruct(mesh);
     std::vector<std::uint32_t> map;
     if (!mapVertices(mesh, i, map)) {
-      ++rejected_;
+      ++run_->rejected;
       return;
     }
     out.reserve(mesh.polygons.size());
@@ -190,28 +190,29 @@ ReconstructionSampler<PointNT>::generateSample(std::size_t i, Triangles& out) co
         if (!ok || m[0] == m[1] || m[1] == m[2] || m[0] == m[2])
           continue;
         if (orient_) {
-          const Eigen::Vector3f a = (*points_)[m[0]].getVector3fMap();
-          const Eigen::Vector3f nt = ((*points_)[m[1]].getVector3fMap() - a)
-                                       .cross((*points_)[m[2]].getVector3fMap() - a);
-          const Eigen::Vector3f nv = (*points_)[m[0]].getNormalVector3fMap()
-                                     + (*points_)[m[1]].getNormalVector3fMap()
-                                     + (*points_)[m[2]].getNormalVector3fMap();
+          const Eigen::Vector3f a = (*run_->points)[m[0]].getVector3fMap();
+          const Eigen::Vector3f nt = ((*run_->points)[m[1]].getVector3fMap() - a)
+                                       .cross((*run_->points)[m[2]].getVector3fMap() - a);
+          const Eigen::Vector3f nv = (*run_->points)[m[0]].getNormalVector3fMap()
+                                     + (*run_->points)[m[1]].getNormalVector3fMap()
+                                     + (*run_->points)[m[2]].getNormalVector3fMap();
           if (nt.dot(nv) < 0.f)
             std::swap(m[1], m[2]);
         }
-        out.push_back({cloud_index_[m[0]], cloud_index_[m[1]], cloud_index_[m[2]]});
+        out.push_back(
+          {run_->cloud_index[m[0]], run_->cloud_index[m[1]], run_->cloud_index[m[2]]});
       }
     }
   } catch (const std::exception& e) {
     PCL_WARN("[pcl_consensus::%s] Sample %zu: the mesher failed (%s).\n",
              getClassName().c_str(), i, e.what());
     out.clear();
-    ++rejected_;
+    ++run_->rejected;
   } catch (...) {
     PCL_WARN("[pcl_consensus::%s] Sample %zu: the mesher failed.\n",
              getClassName().c_str(), i);
     out.clear();
-    ++rejected_;
+    ++run_->rejected;
   }
 }
 

@@ -19,9 +19,9 @@ template <typename PointNT>
 bool
 TangentDelaunaySampler<PointNT>::prepare()
 {
-  core_.clear();
-  cloud_index_.clear();
-  seeds_.clear();
+  run_->core.clear();
+  run_->cloud_index.clear();
+  run_->seeds.clear();
   const char* name = "TangentDelaunaySampler";
   if (!input_ || input_->empty()) {
     PCL_ERROR("[pcl_consensus::%s::prepare] The input cloud is empty or not set.\n",
@@ -55,18 +55,18 @@ TangentDelaunaySampler<PointNT>::prepare()
     const std::size_t skipped = usable.skipped, out_of_range = usable.out_of_range;
     std::vector<Eigen::Vector3f>& points = usable.points;
     std::vector<Eigen::Vector3f>& normals = usable.normals;
-    cloud_index_ = std::move(usable.ids);
+    run_->cloud_index = std::move(usable.ids);
     if (out_of_range > 0) {
       PCL_ERROR("[pcl_consensus::%s::prepare] %zu indices are outside the input cloud.\n",
                 name, out_of_range);
-      cloud_index_.clear();
+      run_->cloud_index.clear();
       return false;
     }
     if (points.size() < 3) {
       PCL_ERROR("[pcl_consensus::%s::prepare] Fewer than 3 points with a finite position "
                 "and a non-zero finite normal (%zu skipped): normals missing?\n",
                 name, skipped);
-      cloud_index_.clear();
+      run_->cloud_index.clear();
       return false;
     }
     if (skipped > 0)
@@ -74,24 +74,24 @@ TangentDelaunaySampler<PointNT>::prepare()
                "normal are not meshed.\n",
                name, skipped);
     const std::size_t n = points.size();
-    if (!core_.build(std::move(points), std::move(normals), options_)) {
+    if (!run_->core.build(std::move(points), std::move(normals), options_)) {
       PCL_ERROR("[pcl_consensus::%s::prepare] Could not build the neighbour graph.\n",
                 name);
-      cloud_index_.clear();
+      run_->cloud_index.clear();
       return false;
     }
     if (o.seed_cover > 0)
-      core_.selectSeeds(seeds_);
+      run_->core.selectSeeds(run_->seeds);
     else {
-      seeds_.reserve((n + stride_ - 1) / stride_);
+      run_->seeds.reserve((n + stride_ - 1) / stride_);
       for (std::size_t s = 0; s < n; s += stride_)
-        seeds_.push_back(static_cast<std::uint32_t>(s));
+        run_->seeds.push_back(static_cast<std::uint32_t>(s));
     }
   } catch (const std::bad_alloc&) {
     PCL_ERROR("[pcl_consensus::%s::prepare] Out of memory.\n", name);
-    core_.clear();
-    cloud_index_.clear();
-    seeds_.clear();
+    run_->core.clear();
+    run_->cloud_index.clear();
+    run_->seeds.clear();
     return false;
   }
   return true;
@@ -102,12 +102,12 @@ void
 TangentDelaunaySampler<PointNT>::generateSample(std::size_t i, Triangles& out) const
 {
   out.clear();
-  if (i >= seeds_.size())
+  if (i >= run_->seeds.size())
     return;
-  core_.meshSeed(seeds_[i], out);
+  run_->core.meshSeed(run_->seeds[i], out);
   for (Triangle& t : out)
     for (VertexIndex& v : t.v)
-      v = cloud_index_[v];
+      v = run_->cloud_index[v];
 }
 
 } // namespace pcl_consensus
