@@ -7,7 +7,7 @@ Cases (each prints one line; any failure exits 1):
   tty          under a pseudo-terminal the default shows progress redrawn in place
                (\\r, an ETA-capable line per stage), every line is the app's;
   notty        with stderr a pipe the default prints nothing but notes; --progress
-               plain prints whole lines, never \\r;
+               plain prints whole lines, never \\r, throttled (not one per sample);
   fsize        under RLIMIT_FSIZE (SIGXFSZ ignored) the run exits 2 with one line and
                an earlier OUTPUT stays byte-identical, no temporary left;
   sigkill      SIGKILL while the temporary is being written: OUTPUT is the earlier file,
@@ -109,6 +109,10 @@ def case_notty(a):
         return fail('notty', 'plain progress: exit %d %r' % (rc, err[:300]))
     if not any('sampling' in l for l in lines) or '[100%] done' not in lines[-1]:
         return fail('notty', 'plain progress lacks stages: %r' % lines)
+    # Throttled for logs: a line per stage and per tenth of a long stage, at most one a
+    # second (one line per sample would be ~8,700 here).
+    if len(lines) > 150:
+        return fail('notty', 'plain progress floods: %d lines' % len(lines))
     ok('notty', '%d plain lines' % len(lines))
 
 
