@@ -4,10 +4,9 @@
  *
  * Concurrent use (issue 17 item 4): two objects of every reconstruction class meshing in
  * two std::threads at once, and one sampler object of every sampler class shared by two
- * reconstructions running at once, give exactly the results of sequential runs; the
- * shared sampler itself is left unchanged (MeshSampler::voteOn() runs a copy of its
- * settings). Run under ThreadSanitizer this is also the data-race check (a sampler
- * shared before voteOn() existed raced in prepare()).
+ * reconstructions running at once, give exactly the results of sequential runs
+ * (MeshSampler::voteOn(): a run that finds the sampler in use meshes with a copy of its
+ * settings). test/tsan/shared_sampler_probe.cpp is the ThreadSanitizer check.
  */
 #include <pcl_consensus/ball_pivoting.h>
 #include <pcl_consensus/ball_pivoting_sampler.h>
@@ -26,6 +25,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <thread>
@@ -112,8 +112,7 @@ TEST(ConcurrentUse, ConsensusReconstructionsInTwoThreads)
 }
 
 /** One sampler object of each point-cloud sampler class shared by both reconstructions
- * (different clouds): exact sequential results, and the shared object is untouched
- * (never prepared: its run state stays empty). */
+ * (different clouds): exact sequential results. */
 TEST(ConcurrentUse, OneSamplerSharedByTwoReconstructions)
 {
   Quiet quiet;
@@ -132,9 +131,18 @@ TEST(ConcurrentUse, OneSamplerSharedByTwoReconstructions)
     SCOPED_TRACE(s.first);
     expectConcurrentEqualsSequential(
       [&s](const Cloud::Ptr& c) { return consensus(c, s.second); }, a, b);
-    EXPECT_EQ(s.second->getNumberOfSamples(), 0u) << "the shared sampler was prepared";
-    EXPECT_FALSE(s.second->getInputCloud()) << "the shared sampler was given an input";
+    // The object holds the run state of one of the runs (the one that found it free).
+    EXPECT_TRUE(s.second->getInputCloud() == a || s.second->getInputCloud() == b);
   }
+  // Used by one reconstruction at a time, the object itself is run: its getters
+  // describe the last run, as after prepare() (what bench_ball_pivoting reads).
+  consensus(b, bpa);
+  BallPivotingSampler<pcl::PointNormal> alone;
+  alone.setNumberOfRadii(4);
+  alone.setInputCloud(b);
+  ASSERT_TRUE(alone.prepare());
+  EXPECT_EQ(bpa->getInputCloud(), b);
+  EXPECT_EQ(bpa->getSampleRadii(), alone.getSampleRadii());
   // Both samplers of one reconstruction shared too (they vote into one table).
   expectConcurrentEqualsSequential(
     [&](const Cloud::Ptr& c) {
@@ -164,7 +172,7 @@ TEST(ConcurrentUse, OneOrganizedGridSamplerSharedByTwoReconstructions)
   grid->setLattice(80, 60, pixels);
   expectConcurrentEqualsSequential(
     [&grid](const Cloud::Ptr& c) { return consensus(c, grid); }, a, b);
-  EXPECT_EQ(grid->getNumberOfSamples(), 0u);
+  EXPECT_TRUE(grid->getInputCloud() == a || grid->getInputCloud() == b);
 }
 
 /** Given meshes: one MeshListSampler shared by reconstructions of two clouds with the
@@ -214,7 +222,6 @@ TEST(ConcurrentUse, TiledReconstructionsInTwoThreads)
       },
       a, b);
   }
-  EXPECT_EQ(shared->getNumberOfSamples(), 0u);
 }
 
 TEST(ConcurrentUse, BallPivotingInTwoThreads)
@@ -359,6 +366,61 @@ TEST(ConcurrentUse, SamplerWithoutCloneSettingsRunsOneAtATime)
   EXPECT_EQ(s->most.load(), 1);
 }
 
+/** A sampler with cloneSettings(): a run that finds the object busy does not wait but
+ * runs on a copy, so two runs overlap (both inside prepare() at once), each with its own
+ * state, and their votes are still their own. */
+namespace {
+std::atomic<int> g_inside{0}, g_most{0};
+class CopyingSampler : public MeshSampler<pcl::PointNormal>
+{
+public:
+  bool prepare() override
+  {
+    const int now = ++g_inside;
+    int m = g_most.load();
+    while (now > m && !g_most.compare_exchange_weak(m, now)) {
+    }
+    run_->n = input_ ? input_->size() : 0;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200)); // let the other start
+    --g_inside;
+    return run_->n >= 3;
+  }
+  std::size_t getNumberOfSamples() const override { return run_->n / 3; }
+  void generateSample(std::size_t i, Triangles& out) const override
+  {
+    out.assign(1, Triangle{static_cast<VertexIndex>(3 * i),
+                           static_cast<VertexIndex>(3 * i + 1),
+                           static_cast<VertexIndex>(3 * i + 2)});
+  }
+  std::string getClassName() const override { return "CopyingSampler"; }
+  Ptr cloneSettings() const override { return copySettings(*this); }
+
+private:
+  struct Run
+  {
+    std::size_t n = 0;
+  };
+  SamplerRunState<Run> run_;
+};
+} // namespace
+
+TEST(ConcurrentUse, SamplerWithCloneSettingsRunsConcurrentlyOnACopy)
+{
+  auto s = std::make_shared<CopyingSampler>();
+  const Cloud::Ptr a = test::evenSphere(300), b = test::evenSphere(600);
+  TriangleVotes va, vb;
+  std::thread ta([&] { EXPECT_TRUE(s->voteOn(a, nullptr, va, 1)); });
+  std::thread tb([&] { EXPECT_TRUE(s->voteOn(b, nullptr, vb, 1)); });
+  ta.join();
+  tb.join();
+  EXPECT_EQ(g_most.load(), 2); // overlapped: the second did not wait for the first
+  EXPECT_EQ(va.getNumberOfSamples(), 100u);
+  EXPECT_EQ(vb.getNumberOfSamples(), 200u);
+  // The object holds the state of the run that found it free.
+  EXPECT_TRUE(s->getInputCloud() == a || s->getInputCloud() == b);
+  EXPECT_EQ(s->getNumberOfSamples(), s->getInputCloud()->size() / 3);
+}
+
 /** cloneSettings() copies every setting and no run state. */
 TEST(ConcurrentUse, CloneSettingsCopiesSettingsNotState)
 {
@@ -369,7 +431,7 @@ TEST(ConcurrentUse, CloneSettingsCopiesSettingsNotState)
   ASSERT_TRUE(bpa.prepare());
   const auto copy = bpa.cloneSettings();
   ASSERT_TRUE(copy);
-  EXPECT_FALSE(copy->getInputCloud());
+  EXPECT_FALSE(copy->getInputCloud());       // input and indices belong to a run
   EXPECT_EQ(copy->getNumberOfSamples(), 0u); // the prepared index was not copied
   copy->setInputCloud(c);
   ASSERT_TRUE(copy->prepare());

@@ -52,9 +52,9 @@ public:
 
   /** \brief Add a source of sample meshes; all samplers vote into one table. Default:
    * none set, meaning one TangentDelaunaySampler with its defaults (docs/design.md §12:
-   * it covers, joins and smooths best of the samplers on real scans). The run meshes
-   * with a copy of each sampler's settings (MeshSampler::voteOn()): the sampler is not
-   * changed, and one object may serve several reconstructions running at once.
+   * it covers, joins and smooths best of the samplers on real scans). The samplers run
+   * through MeshSampler::voteOn(): one object may serve several reconstructions
+   * running at once (a run finding it in use meshes with a copy of its settings).
    */
   void addSampler(const SamplerPtr& sampler) { samplers_.push_back(sampler); }
   void setSamplers(const std::vector<SamplerPtr>& samplers) { samplers_ = samplers; }

@@ -50,13 +50,14 @@ private:
  * thread order, which gives the same table for any thread count (TriangleVotes::merge).
  *
  * Sharing (issue 17): a sampler holds its settings and the state of one run (input,
- * indices, what prepare() built, statistics). Reconstructions do not run the sampler
- * given to them but a copy of its settings (cloneSettings(), through voteOn()), so one
- * sampler object may serve any number of reconstructions at once, each getting exactly
- * the votes it would get alone, and the object itself is never changed by them (its
- * getters describe only runs made on it directly: prepare(), vote()). Subclasses keep
- * their run state in a SamplerRunState, so that their copy constructor copies settings
- * only, and implement cloneSettings() with copySettings().
+ * indices, what prepare() built, statistics). Reconstructions run it through voteOn():
+ * on the object itself when no other voteOn() is using it (its getters then describe
+ * that run, as after prepare()), on a copy of its settings (cloneSettings()) when one
+ * is. So one sampler object may serve any number of reconstructions at once, each
+ * getting exactly the votes it would get alone, and never sharing run state with
+ * another. Subclasses keep their run state in a SamplerRunState, so that their copy
+ * constructor copies settings only (prepare() writes nothing else), and implement
+ * cloneSettings() with copySettings().
  */
 template <typename PointT> class MeshSampler
 {
@@ -67,15 +68,10 @@ public:
   using PointCloudConstPtr = typename PointCloud::ConstPtr;
 
   MeshSampler() = default;
-  /** \brief Copies the input and indices (not the lock of voteOn()). */
-  MeshSampler(const MeshSampler& other) : input_(other.input_), indices_(other.indices_)
-  {}
-  MeshSampler& operator=(const MeshSampler& other)
-  {
-    input_ = other.input_;
-    indices_ = other.indices_;
-    return *this;
-  }
+  /** \brief A copy has no input and no indices: they belong to a run (and another
+   * thread's voteOn() may be setting them while cloneSettings() copies). */
+  MeshSampler(const MeshSampler&) {}
+  MeshSampler& operator=(const MeshSampler&) { return *this; }
   virtual ~MeshSampler() = default;
 
   /** \brief The point set every sample meshes. */
@@ -128,33 +124,29 @@ public:
    * place, one run at a time. */
   virtual Ptr cloneSettings() const { return nullptr; }
 
-  /** \brief vote() over \a cloud (restricted to \a indices, may be null) on a copy of
-   * this sampler's settings (cloneSettings()), leaving this object unchanged: any
-   * number of threads may call it on one sampler at once, each gets the votes a
-   * sequential run would give. Without cloneSettings() the run is made on this object
-   * under a lock (concurrent calls wait for each other). Returns what vote() returns;
+  /** \brief vote() over \a cloud (restricted to \a indices, may be null), safe to
+   * call from any number of threads on one sampler at once: each call gets the votes
+   * a sequential run would give. The first caller runs on this object (its getters
+   * then describe that run); a caller that finds it in use runs on cloneSettings(),
+   * or, for a class without one, waits for the object. Returns what vote() returns;
    * what vote() rethrows passes through. ConsensusReconstruction calls this. */
   bool voteOn(const PointCloudConstPtr& cloud, const pcl::IndicesConstPtr& indices,
               TriangleVotes& votes, unsigned threads = 0,
               const RunControl* control = nullptr);
 
 protected:
-  /** \brief For cloneSettings(): a copy of \a self (the copy constructor: settings, a
-   * fresh SamplerRunState) without input and indices. */
+  /** \brief For cloneSettings(): a copy of \a self by its copy constructor (settings,
+   * a fresh SamplerRunState, no input or indices). */
   template <typename Derived> static Ptr copySettings(const Derived& self)
   {
-    std::shared_ptr<Derived> copy = std::make_shared<Derived>(self);
-    MeshSampler& base = *copy;
-    base.input_.reset();
-    base.indices_.reset();
-    return copy;
+    return std::make_shared<Derived>(self);
   }
 
   PointCloudConstPtr input_;
   pcl::IndicesConstPtr indices_;
 
 private:
-  std::mutex in_place_; ///< voteOn() of a class without cloneSettings()
+  std::mutex in_place_; ///< held by the voteOn() running on this object
 };
 
 } // namespace pcl_consensus

@@ -185,7 +185,10 @@ public:
     has_viewpoint_ = true;
   }
   /** \brief The viewpoint used (after prepare() when none was set). */
-  Eigen::Vector3f getViewpoint() const { return viewpoint_; }
+  Eigen::Vector3f getViewpoint() const
+  {
+    return has_viewpoint_ ? viewpoint_ : run_->viewpoint;
+  }
 
   /** \brief Also one sample per step, at the largest ratio, of every quad split along
    * the other diagonal. Default false. Those triangles have one vote (two where a quad's
@@ -239,6 +242,7 @@ private:
     detail::OrganizedGridCore core;
     bool prepared = false;
     std::size_t usable = 0;
+    Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero(); ///< the one used
   };
   SamplerRunState<Run> run_;
 };

@@ -78,7 +78,7 @@ ConsensusReconstruction<PointNT>::runStages()
                 getClassName().c_str());
       return false;
     }
-    // On a copy of the sampler's settings: the object may be shared (MeshSampler).
+    // The object may be shared by reconstructions running at once (MeshSampler).
     if (!sampler->voteOn(input_, indices_, votes_, threads_, control_.get())) {
       votes_.clear();
       if (stopRequested(control_.get())) {

@@ -73,12 +73,17 @@ MeshSampler<PointT>::voteOn(const PointCloudConstPtr& cloud,
                             const pcl::IndicesConstPtr& indices, TriangleVotes& votes,
                             unsigned threads, const RunControl* control)
 {
-  if (const Ptr copy = cloneSettings()) {
-    copy->setInputCloud(cloud);
-    copy->setIndices(indices);
-    return copy->vote(votes, threads, control);
+  std::unique_lock<std::mutex> lock(in_place_, std::try_to_lock);
+  if (!lock.owns_lock()) {
+    // In use by another run: a copy of the settings (which in-place runs never write),
+    // or wait when the class has none.
+    if (const Ptr copy = cloneSettings()) {
+      copy->setInputCloud(cloud);
+      copy->setIndices(indices);
+      return copy->vote(votes, threads, control);
+    }
+    lock.lock();
   }
-  std::lock_guard<std::mutex> lock(in_place_);
   setInputCloud(cloud);
   setIndices(indices);
   return vote(votes, threads, control);

@@ -105,10 +105,10 @@ OrganizedGridSampler<PointT>::prepare()
       PCL_WARN("[pcl_consensus::%s::prepare] Skipped %zu points without a finite "
                "position.\n",
                name, non_finite);
-    if (!has_viewpoint_)
-      viewpoint_ = input_->sensor_origin_.template head<3>();
+    run_->viewpoint
+      = has_viewpoint_ ? viewpoint_ : input_->sensor_origin_.template head<3>();
     if (!run_->core.build(width_, height_, std::move(vertex), std::move(position),
-                          viewpoint_))
+                          run_->viewpoint))
       return false;
   } catch (const std::bad_alloc&) {
     PCL_ERROR("[pcl_consensus::%s::prepare] Out of memory for a %u x %u lattice.\n", name,
