@@ -58,19 +58,26 @@ expectConcurrentEqualsSequential(const Run& run, const Cloud::Ptr& a, const Clou
   }
 }
 
-/** A ConsensusReconstruction (2 threads) over \a c with \a sampler (none: default). */
+/** Meshes \a c with \a r (a consensus class, already configured). */
+template <typename Reconstruction>
 Triangles
-consensus(const Cloud::Ptr& c, const Sampler::Ptr& sampler)
+trianglesOf(Reconstruction& r, const Cloud::Ptr& c)
 {
-  ConsensusReconstruction<pcl::PointNormal> cr;
-  if (sampler)
-    cr.addSampler(sampler);
-  cr.setNumberOfThreads(2);
-  cr.setInputCloud(c);
+  r.setInputCloud(c);
   Cloud points;
   std::vector<pcl::Vertices> polygons;
-  cr.reconstruct(points, polygons);
-  return cr.getTriangles();
+  r.reconstruct(points, polygons);
+  return r.getTriangles();
+}
+
+/** A ConsensusReconstruction (2 threads) over \a c with \a samplers (none: default). */
+Triangles
+consensus(const Cloud::Ptr& c, const std::vector<Sampler::Ptr>& samplers)
+{
+  ConsensusReconstruction<pcl::PointNormal> cr;
+  cr.setSamplers(samplers);
+  cr.setNumberOfThreads(2);
+  return trianglesOf(cr, c);
 }
 
 /** A W×H depth frame seen from the origin (all pixels valid, normals facing it): a
@@ -106,9 +113,9 @@ struct Quiet
 /** Two objects, each its own default sampler (TangentDelaunaySampler). */
 TEST(ConcurrentUse, ConsensusReconstructionsInTwoThreads)
 {
-  expectConcurrentEqualsSequential(
-    [](const Cloud::Ptr& c) { return consensus(c, nullptr); },
-    test::evenSphere(2500, 1.f, 0.1f, 3), test::torus(50, 20));
+  expectConcurrentEqualsSequential([](const Cloud::Ptr& c) { return consensus(c, {}); },
+                                   test::evenSphere(2500, 1.f, 0.1f, 3),
+                                   test::torus(50, 20));
 }
 
 /** One sampler object of each point-cloud sampler class shared by both reconstructions
@@ -130,13 +137,13 @@ TEST(ConcurrentUse, OneSamplerSharedByTwoReconstructions)
   for (const auto& s : shared) {
     SCOPED_TRACE(s.first);
     expectConcurrentEqualsSequential(
-      [&s](const Cloud::Ptr& c) { return consensus(c, s.second); }, a, b);
+      [&s](const Cloud::Ptr& c) { return consensus(c, {s.second}); }, a, b);
     // The object holds the run state of one of the runs (the one that found it free).
     EXPECT_TRUE(s.second->getInputCloud() == a || s.second->getInputCloud() == b);
   }
   // Used by one reconstruction at a time, the object itself is run: its getters
   // describe the last run, as after prepare() (what bench_ball_pivoting reads).
-  consensus(b, bpa);
+  consensus(b, {bpa});
   BallPivotingSampler<pcl::PointNormal> alone;
   alone.setNumberOfRadii(4);
   alone.setInputCloud(b);
@@ -146,14 +153,7 @@ TEST(ConcurrentUse, OneSamplerSharedByTwoReconstructions)
   // Both samplers of one reconstruction shared too (they vote into one table).
   expectConcurrentEqualsSequential(
     [&](const Cloud::Ptr& c) {
-      ConsensusReconstruction<pcl::PointNormal> cr;
-      cr.setSamplers({tsd, bpa});
-      cr.setNumberOfThreads(2);
-      cr.setInputCloud(c);
-      Cloud points;
-      std::vector<pcl::Vertices> polygons;
-      cr.reconstruct(points, polygons);
-      return cr.getTriangles();
+      return consensus(c, {tsd, bpa});
     },
     a, b);
 }
@@ -171,7 +171,7 @@ TEST(ConcurrentUse, OneOrganizedGridSamplerSharedByTwoReconstructions)
   auto grid = std::make_shared<OrganizedGridSampler<pcl::PointNormal>>();
   grid->setLattice(80, 60, pixels);
   expectConcurrentEqualsSequential(
-    [&grid](const Cloud::Ptr& c) { return consensus(c, grid); }, a, b);
+    [&grid](const Cloud::Ptr& c) { return consensus(c, {grid}); }, a, b);
   EXPECT_TRUE(grid->getInputCloud() == a || grid->getInputCloud() == b);
 }
 
@@ -191,7 +191,7 @@ TEST(ConcurrentUse, OneMeshListSamplerSharedByTwoReconstructions)
   }
   auto list = std::make_shared<MeshListSampler<pcl::PointNormal>>(meshes);
   expectConcurrentEqualsSequential(
-    [&list](const Cloud::Ptr& c) { return consensus(c, list); }, a, b);
+    [&list](const Cloud::Ptr& c) { return consensus(c, {list}); }, a, b);
   EXPECT_EQ(list->getMeshes(), meshes);
 }
 
@@ -214,11 +214,7 @@ TEST(ConcurrentUse, TiledReconstructionsInTwoThreads)
             cell->addSampler(shared);
             return cell;
           });
-        t.setInputCloud(c);
-        Cloud points;
-        std::vector<pcl::Vertices> polygons;
-        t.reconstruct(points, polygons);
-        return t.getTriangles();
+        return trianglesOf(t, c);
       },
       a, b);
   }
