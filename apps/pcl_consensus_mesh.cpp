@@ -203,7 +203,7 @@ checkMemory(const MeshAppOptions& o, const PipelineInput& input)
   std::string hint;
   PipelineOptions tiled = o.pipeline;
   tiled.method = MeshingMethod::Tiled;
-  for (std::size_t cell = 200000; cell >= 5000; cell /= 2) {
+  for (const std::size_t cell : {200000, 100000, 50000, 20000, 10000, 5000}) {
     tiled.tile_points = cell;
     if (cell < n && fits(tiled)) {
       hint = "; try --method tiled --tile-points " + std::to_string(cell);
