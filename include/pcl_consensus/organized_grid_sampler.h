@@ -185,7 +185,10 @@ public:
     has_viewpoint_ = true;
   }
   /** \brief The viewpoint used (after prepare() when none was set). */
-  Eigen::Vector3f getViewpoint() const { return viewpoint_; }
+  Eigen::Vector3f getViewpoint() const
+  {
+    return has_viewpoint_ ? viewpoint_ : run_->viewpoint;
+  }
 
   /** \brief Also one sample per step, at the largest ratio, of every quad split along
    * the other diagonal. Default false. Those triangles have one vote (two where a quad's
@@ -200,18 +203,23 @@ public:
 
   std::size_t getNumberOfSamples() const override
   {
-    return prepared_ ? steps_.size() * samplesPerStep() : 0;
+    return run_->prepared ? steps_.size() * samplesPerStep() : 0;
   }
 
   void generateSample(std::size_t i, Triangles& out) const override;
 
   std::string getClassName() const override { return "OrganizedGridSampler"; }
 
+  typename MeshSampler<PointT>::Ptr cloneSettings() const override
+  {
+    return MeshSampler<PointT>::copySettings(*this);
+  }
+
   /** \brief Angular pixel spacing ω in radians per pixel, after prepare(). */
-  double getPixelAngle() const { return core_.getPixelAngle(); }
+  double getPixelAngle() const { return run_->core.getPixelAngle(); }
 
   /** \brief Points on the lattice (finite, in the indices), after prepare(). */
-  std::size_t getNumberOfUsablePoints() const { return usable_; }
+  std::size_t getNumberOfUsablePoints() const { return run_->usable; }
 
 protected:
   using MeshSampler<PointT>::input_;
@@ -228,9 +236,15 @@ private:
   Eigen::Vector3f viewpoint_ = Eigen::Vector3f::Zero();
   bool has_viewpoint_ = false;
 
-  detail::OrganizedGridCore core_;
-  bool prepared_ = false;
-  std::size_t usable_ = 0;
+  /** What prepare() builds (not copied: MeshSampler). */
+  struct Run
+  {
+    detail::OrganizedGridCore core;
+    bool prepared = false;
+    std::size_t usable = 0;
+    Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero(); ///< the one used
+  };
+  SamplerRunState<Run> run_;
 };
 
 /** \brief The pixel of every finite point of \a organized, in order: pixel_of_point[i] =
