@@ -152,6 +152,30 @@ benchSweep(benchmark::State& state, Cloud::ConstPtr cloud)
   state.counters["overfull_pivots"] = static_cast<double>(sampler.getOverfullPivots());
 }
 
+/** Sample \a i of the default sweep alone (index, spacings and radii prepared once), one
+ * thread: where a sweep's time goes, radius by radius. */
+void
+benchSweepSample(
+  benchmark::State& state,
+  std::shared_ptr<pcl_consensus::BallPivotingSampler<pcl::PointNormal>> sampler,
+  std::size_t i)
+{
+  Triangles tris;
+  pcl_consensus::BallPivotingStats stats;
+  const double radius = sampler->getSampleRadii()[i];
+  for (auto _ : state) {
+    pcl_consensus::ballPivot(sampler->getIndex(), {radius}, sampler->getOptions(), tris,
+                             &stats);
+    benchmark::DoNotOptimize(tris.data());
+  }
+  state.counters["r"] = radius;
+  state.counters["faces"] = static_cast<double>(tris.size());
+  state.counters["pivots"] = static_cast<double>(stats.pivots);
+  state.counters["seed_attempts"] = static_cast<double>(stats.seed_attempts);
+  state.counters["points_read"] = static_cast<double>(stats.points_read);
+  state.counters["overfull"] = static_cast<double>(stats.overfull);
+}
+
 /** The whole consensus meshing call with the default BPA sweep, on range(0) threads
  * (what `pcl_consensus_mesh IN OUT --sampler bpa` times as sampling + extraction). */
 void
@@ -308,6 +332,18 @@ registerCloud(const std::string& name, Cloud::ConstPtr cloud, double radius,
     ->Arg(1)
     ->Arg(2)
     ->UseRealTime();
+  // Registered lazily would hide them from --benchmark_list_tests; the sampler is
+  // prepared here once (O(n k log n)) and shared read-only by the ten benchmarks.
+  auto sampler = std::make_shared<pcl_consensus::BallPivotingSampler<pcl::PointNormal>>();
+  sampler->setInputCloud(cloud);
+  if (sampler->prepare())
+    for (std::size_t i = 0; i < sampler->getNumberOfSamples(); ++i)
+      benchmark::RegisterBenchmark(
+        ("BM_SweepSample/" + name + "/" + std::to_string(i)).c_str(), benchSweepSample,
+        sampler, i)
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1)
+        ->UseRealTime();
   benchmark::RegisterBenchmark(("BM_ConsensusBpaSweep/" + name).c_str(),
                                benchConsensusSweep, cloud)
     ->Unit(benchmark::kMillisecond)

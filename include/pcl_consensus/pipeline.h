@@ -67,6 +67,11 @@ struct PipelineRunInfo
   std::size_t meshes = 0; ///< given meshes (from-meshes)
   MatchedMeshes matched;  ///< their matching counts (meshes cleared after the run)
   std::size_t cells = 0;  ///< tiled: cells
+  /// Ball pivoting ran (sweep or --method bpa): overfull_pivots below is reported.
+  bool ball_pivoting = false;
+  /// Pivots and seed attempts that read more than BallPivotingStats::kOverfullReads
+  /// points (balls far larger than the local spacing: the slow case, issue 19).
+  std::size_t overfull_pivots = 0;
   std::uint64_t seed = 0;
 };
 
@@ -82,7 +87,8 @@ struct PipelineReport
  * mesh_report.h), then "run": {input, output, method, points_in_file,
  * dropped_non_finite, normals, denoise_requested, denoise, [layer_ratio,
  * layer_thickness], [mls_radius, mls_points_moved], [meshes,
- * mesh_triangles, dropped_unmatched, dropped_degenerate, flipped_meshes], seed}. */
+ * mesh_triangles, dropped_unmatched, dropped_degenerate, flipped_meshes], [cells],
+ * [overfull_pivots], seed}. */
 void writeJson(std::ostream& out, const PipelineReport& report, int indent = 2);
 
 /** \brief writeJson() into a string. */

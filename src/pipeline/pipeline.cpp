@@ -42,11 +42,13 @@ struct Failure
 };
 
 /** Samplers and extractor options of a consensus run; unset options keep the library
- * defaults. Given meshes, when there are any, replace the samplers. */
-void
+ * defaults. Given meshes, when there are any, replace the samplers. Returns the BPA
+ * sweep when one was added (its overfull count goes into the report), else null. */
+std::shared_ptr<BallPivotingSampler<pcl::PointNormal>>
 configureConsensus(const PipelineOptions& o, SamplerKind kind,
                    ConsensusReconstruction<pcl::PointNormal>& cr)
 {
+  std::shared_ptr<BallPivotingSampler<pcl::PointNormal>> added;
   const bool bpa = kind == SamplerKind::Bpa || kind == SamplerKind::Both;
   const bool tsd = kind == SamplerKind::TangentDelaunay || kind == SamplerKind::Both;
   if (bpa) {
@@ -56,6 +58,7 @@ configureConsensus(const PipelineOptions& o, SamplerKind kind,
     if (!o.radii.empty())
       sweep->setRadii(o.radii);
     cr.addSampler(sweep);
+    added = sweep;
   }
   if (kind == SamplerKind::GreedyProjection)
     cr.addSampler(makeGreedyProjectionSweep<pcl::PointNormal>());
@@ -67,6 +70,7 @@ configureConsensus(const PipelineOptions& o, SamplerKind kind,
       sampler->setSeedCover(*o.seed_cover);
     cr.addSampler(sampler);
   }
+  return added;
 }
 
 /** Extractor options; the quality score modes rank by the radius ratio over \a cloud. */
@@ -473,6 +477,19 @@ private:
                                      + " candidate triangles)");
   }
 
+  /** The guard of issue 19 in the report and as one note (the app silences the
+   * library's PCL_WARN): balls far larger than the local spacing, the slow case. */
+  void reportOverfull(std::size_t overfull)
+  {
+    r_.report.run.ball_pivoting = true;
+    r_.report.run.overfull_pivots = overfull;
+    if (overfull > 0)
+      note("ball pivoting: %zu pivots or seed attempts read more than %zu points each "
+           "(balls far larger than the local spacing, which is slow; smaller radii or "
+           "BallPivotingSampler::setMaxSpacingRatio bound it)",
+           overfull, BallPivotingStats::kOverfullReads);
+  }
+
   void meshBallPivoting()
   {
     std::vector<double> radii = o_.radii;
@@ -494,6 +511,7 @@ private:
     if (!bpa.reconstructTriangles(r_.triangles))
       r_.triangles.clear();
     end();
+    reportOverfull(bpa.getOverfullPivots());
     r_.report.mesh.samples = 1;
     r_.report.mesh.candidates = r_.triangles.size();
   }
@@ -550,16 +568,20 @@ private:
       r_.report.run.meshes = in_.meshes.size();
       cr.addSampler(std::make_shared<MeshListSampler<pcl::PointNormal>>(
         std::move(r_.report.run.matched.meshes)));
-    } else {
+    }
+    std::shared_ptr<BallPivotingSampler<pcl::PointNormal>> sweep;
+    if (!given) {
       const SamplerKind kind = samplerKind();
       r_.report.run.sampler = toString(kind);
       if (kind == SamplerKind::Grid)
         addGridSampler(cr);
       else
-        configureConsensus(o_, kind, cr);
+        sweep = configureConsensus(o_, kind, cr);
     }
     configureExtraction(o_, scoreMode(), r_.cloud, cr);
     reconstruct(cr);
+    if (sweep)
+      reportOverfull(sweep->getOverfullPivots());
     r_.report.mesh.candidates = cr.getVotes().size();
     r_.report.mesh.samples = cr.getVotes().getNumberOfSamples();
   }

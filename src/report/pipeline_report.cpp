@@ -50,6 +50,8 @@ writeJson(std::ostream& out, const PipelineReport& report, int indent)
   }
   if (run.cells > 0)
     w.field("cells", run.cells);
+  if (run.ball_pivoting)
+    w.field("overfull_pivots", run.overfull_pivots);
   w.field("seed", static_cast<std::size_t>(run.seed));
   w.end();
   w.end();

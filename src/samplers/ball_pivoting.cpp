@@ -54,6 +54,11 @@ struct Stopped
 // within 2r — on dense, noisy parts, where most attempts fail, that was the whole cost.
 constexpr std::size_t kSeedCandidates = 32;
 
+// seedBallSurelyFull() tests this many of v's nearest points: a seed ball through v that
+// is not empty nearly always holds one of them, and testing more would cost what it
+// saves (the exact test that follows reads all of them anyway).
+constexpr std::size_t kSeedPreTest = 8;
+
 // Smallest first turn (radians) of the pivot's grown query: at most 7 doublings to π.
 constexpr double kMinStartTurn = 1.0 / 32.0;
 
@@ -185,6 +190,44 @@ private:
         return false;
     }
     return true;
+  }
+
+  /** A conservative pre-test of a seed pair: true only when the exact tests of trySeed
+   * would reject the triangle (v, v + da, v + db) anyway, because its circumradius is
+   * clearly above r or a point of seed_near_ lies clearly inside each of its two balls.
+   * \a cross = da × db, \a cross2 its squared norm (> 0). It reuses the cross product
+   * for the circumcentre and tests only the few points nearest to v, where a ball through
+   * v that is not empty almost always has one; the margin (1e-6 r², far above the
+   * rounding of either computation) keeps it from rejecting anything the exact tests
+   * accept. On a noisy depth frame ~70 % of the pairs of the many failing seeds end
+   * here, which skips their normal tests, circumcentre and exact emptiness test. */
+  bool seedBallSurelyFull(const Vec3& da, const Vec3& db, const Vec3& cross,
+                          double cross2) const
+  {
+    const double r2 = r_ * r_;
+    const double margin = 1e-6 * r2;
+    const Vec3 off
+      = (da.squaredNorm() * db - db.squaredNorm() * da).cross(cross) / (2.0 * cross2);
+    const double h2 = r2 - off.squaredNorm();
+    if (h2 < -margin)
+      return true; // circumradius clearly > r
+    if (h2 < margin)
+      return false; // nearly diametral: leave it to the exact test
+    // Either orientation may be chosen later: the pair is surely rejected only when
+    // both balls (centre v + off ± h·n̂) hold a point clearly inside.
+    const Vec3 up = std::sqrt(h2 / cross2) * cross;
+    const Vec3 c1 = idx_.point(seed_v_).cast<double>() + off + up;
+    const Vec3 c2 = c1 - 2.0 * up;
+    const double limit = r2 * kInsideScale - margin;
+    bool full1 = false, full2 = false;
+    const std::size_t n = std::min<std::size_t>(seed_near_.size(), kSeedPreTest);
+    for (std::size_t i = 0; i < n && !(full1 && full2); ++i) {
+      const Vec3 p = pos(seed_near_[i].k);
+      // A candidate of the pair itself is on both spheres, never clearly inside.
+      full1 = full1 || (p - c1).squaredNorm() < limit;
+      full2 = full2 || (p - c2).squaredNorm() < limit;
+    }
+    return full1 && full2;
   }
 
   /** Number of faces on the undirected edge {u, v} (0, 1 or 2) and whether one of them
@@ -361,12 +404,34 @@ private:
     }
   }
 
+  /** True when an interior vertex lies within \a radius of v: then v sits on (or just
+   * off) that vertex's closed fan and seeds nothing (trySeed's rule). Reads only the
+   * points within \a radius. */
+  bool nearInterior(std::uint32_t v, double radius)
+  {
+    idx_.radiusSearch(idx_.point(v), static_cast<float>(radius), nbrs_);
+    stats_.points_read += nbrs_.size();
+    const Vec3 pv = pos(v);
+    const double r2 = radius * radius;
+    for (std::uint32_t p : nbrs_)
+      if (used_[p] && border_count_[p] == 0 && (pos(p) - pv).squaredNorm() < r2)
+        return true;
+    return false;
+  }
+
   bool trySeed(std::uint32_t v)
   {
     const Vec3 pv = pos(v);
+    seed_v_ = v;
     r_ = localRadius(idx_.spacing(v));
-    idx_.radiusSearch(idx_.point(v), static_cast<float>(2.0 * r_), nbrs_);
     ++stats_.seed_attempts;
+    // Most failed seeds of a large ball are points just off an already meshed surface
+    // (noise, overlapping layers), rejected by the interior rule below, which needs only
+    // the points within r: check it on those (a quarter of the 2r neighbourhood) before
+    // reading the whole 2r neighbourhood. Same result, the rule is only checked earlier.
+    if (nearInterior(v, r_))
+      return false;
+    idx_.radiusSearch(idx_.point(v), static_cast<float>(2.0 * r_), nbrs_);
     stats_.points_read += nbrs_.size();
     stats_.overfull += nbrs_.size() > BallPivotingStats::kOverfullReads;
     // Neighbours by increasing distance (Bernardini): the closest pairs are the most
@@ -400,19 +465,27 @@ private:
           break;
       }
     const Vec3 nv = idx_.normal(v).cast<double>();
+    // Positions and normals of the candidates, converted once instead of once per pair.
+    seed_pos_.clear();
+    seed_nrm_.clear();
+    for (const Hit& h : seed_cands_) {
+      seed_pos_.push_back(pos(h.k));
+      seed_nrm_.push_back(idx_.normal(h.k).cast<double>());
+    }
     for (std::size_t i = 0; i < seed_cands_.size(); ++i) {
       for (std::size_t j = i + 1; j < seed_cands_.size(); ++j) {
         std::uint32_t a = seed_cands_[i].k, b = seed_cands_[j].k;
-        Vec3 pa = pos(a), pb = pos(b);
+        Vec3 pa = seed_pos_[i], pb = seed_pos_[j];
         if ((pa - pb).squaredNorm() > 4.0 * r2)
           continue;
         Vec3 n = (pa - pv).cross(pb - pv);
         const double len = n.norm();
         if (len == 0.0)
           continue;
+        if (seedBallSurelyFull(pa - pv, pb - pv, n, len * len))
+          continue;
         n /= len;
-        if (n.dot(nv + idx_.normal(a).cast<double>() + idx_.normal(b).cast<double>())
-            < 0) {
+        if (n.dot(nv + seed_nrm_[i] + seed_nrm_[j]) < 0) {
           std::swap(a, b);
           std::swap(pa, pb);
           n = -n;
@@ -644,6 +717,9 @@ private:
   std::vector<Hit> hits_;
   std::vector<Hit> seed_cands_;
   std::vector<Hit> seed_near_;
+  std::vector<Vec3> seed_pos_;   ///< positions of seed_cands_
+  std::vector<Vec3> seed_nrm_;   ///< normals of seed_cands_
+  std::uint32_t seed_v_ = kNone; ///< the point trySeed() is working on
 };
 
 } // namespace
