@@ -549,3 +549,45 @@ TEST(BallPivoting, ScanLinesAreSeededAcrossLines)
   expectValidBpaMesh(cloud, tris, radii);
   EXPECT_GT(coverage(*cloud, tris), 0.9);
 }
+
+TEST(BallPivoting, SeedWhoseBackBallIsFullIsStillFound)
+{
+  // v, a, b and a point p under them: p lies inside the ball through v, a, b on the back
+  // side but not in the one on the front (the +z normals' side). The seed's pre-test of a
+  // pair rejects it only when both balls hold a point, so (v, a, b) must be found, once,
+  // facing +z.
+  auto cloud = std::make_shared<Cloud>();
+  auto add = [&](float x, float y, float z) {
+    pcl::PointNormal p;
+    p.x = x;
+    p.y = y;
+    p.z = z;
+    p.normal_x = 0.f;
+    p.normal_y = 0.f;
+    p.normal_z = 1.f;
+    cloud->push_back(p);
+  };
+  add(0.f, 0.f, 0.f);
+  add(1.f, 0.f, 0.f);
+  add(0.f, 1.f, 0.f);
+  add(0.3f, 0.3f, -0.5f);
+  const Triangles tris = runBpa(cloud, {1.0});
+  std::size_t found = 0;
+  for (const Triangle& t : tris)
+    found += t.canonical() == Triangle(0, 1, 2);
+  EXPECT_EQ(found, 1u);
+  expectValidBpaMesh(cloud, tris, {1.0});
+}
+
+TEST(BallPivoting, NoisyVariableDensityIsValidAndDeterministic)
+{
+  // Noise of half the local spacing along the normals: most seeds fail (the case the
+  // seed shortcuts are for), and every kept triangle must still have an empty ball.
+  auto cloud = std::make_shared<Cloud>(
+    examples::variableDensityCloud(20000, examples::DensityLayout::regions, 0.5));
+  const std::vector<double> radii{0.01, 0.02};
+  const Triangles tris = runBpa(cloud, radii);
+  expectValidBpaMesh(cloud, tris, radii);
+  EXPECT_GT(coverage(*cloud, tris), 0.5);
+  EXPECT_EQ(runBpa(cloud, radii), tris);
+}
