@@ -35,6 +35,7 @@
 #include <pcl/point_types.h>
 
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #ifdef PCL_CONSENSUS_HAVE_OPEN3D
 #include <open3d/geometry/PointCloud.h>
@@ -90,6 +91,16 @@ writeMesh(const Cloud& cloud, const Triangles& tris, const std::string& name)
     out.write(reinterpret_cast<const char*>(&n), 1);
     out.write(reinterpret_cast<const char*>(v), sizeof(v));
   }
+}
+
+/** User + system CPU seconds of every thread of this process so far. */
+double
+processCpuSeconds()
+{
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec)
+         + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 /** A full pass as a user calls it: index build + pivoting (what Open3D's call does too).
@@ -184,6 +195,9 @@ benchConsensusSweep(benchmark::State& state, Cloud::ConstPtr cloud)
   pcl::PolygonMesh mesh;
   std::size_t overfull = 0;
   double sampling = 0.0;
+  // CPU seconds of all threads of the process over the iterations: on a loaded machine
+  // the wall time says more about the other processes than about this one.
+  const double cpu_start = processCpuSeconds();
   for (auto _ : state) {
     pcl_consensus::ConsensusReconstruction<pcl::PointNormal> cr;
     auto sweep = std::make_shared<pcl_consensus::BallPivotingSampler<pcl::PointNormal>>();
@@ -197,6 +211,8 @@ benchConsensusSweep(benchmark::State& state, Cloud::ConstPtr cloud)
         sampling = stage.second;
   }
   state.counters["faces"] = static_cast<double>(mesh.polygons.size());
+  state.counters["process_cpu_s"]
+    = (processCpuSeconds() - cpu_start) / static_cast<double>(state.iterations());
   state.counters["sampling_s"] = sampling;
   state.counters["overfull_pivots"] = static_cast<double>(overfull);
 }
