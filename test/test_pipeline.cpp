@@ -380,3 +380,40 @@ TEST(MeshingPipelineData, RetilingRaisesTheQualityOfTheZipperedBunny)
   EXPECT_LE(after.boundary_loops, before.boundary_loops); // the base's holes may close
   EXPECT_EQ(after.faces_intersecting, 0u);
 }
+
+TEST(MeshingPipeline, OverfullBallPivotingIsCountedAndNotedOnce)
+{
+  // The guard of issue 19: a ball far larger than the spacing (r = 0.6 on a unit sphere
+  // of 6000 points, spacing ~0.046) reads thousands of points per pivot; the run says so
+  // in one note and counts it in the report.
+  const Cloud::Ptr sphere = test::evenSphere(6000);
+  PipelineOptions o;
+  o.method = MeshingMethod::Bpa;
+  o.radii = {0.6};
+  std::vector<std::string> notes;
+  MeshingPipeline large(o);
+  large.setNoteCallback([&notes](const std::string& n) { notes.push_back(n); });
+  PipelineResult r;
+  ASSERT_TRUE(large.run(inputOf(sphere), r)) << r.error;
+  EXPECT_TRUE(r.report.run.ball_pivoting);
+  EXPECT_GT(r.report.run.overfull_pivots, 0u);
+  std::size_t guard_notes = 0;
+  for (const std::string& n : notes)
+    guard_notes += n.rfind("ball pivoting: ", 0) == 0;
+  EXPECT_EQ(guard_notes, 1u);
+  EXPECT_NE(toJson(r.report).find("\"overfull_pivots\""), std::string::npos);
+
+  // The default sweep on an even sampling: counted, none, no note.
+  PipelineOptions sweep;
+  sweep.sampler = SamplerKind::Bpa;
+  sweep.sampler_given = true;
+  notes.clear();
+  MeshingPipeline even(sweep);
+  even.setNoteCallback([&notes](const std::string& n) { notes.push_back(n); });
+  ASSERT_TRUE(even.run(inputOf(sphere), r)) << r.error;
+  EXPECT_EQ(r.report.run.sampler, "bpa");
+  EXPECT_TRUE(r.report.run.ball_pivoting);
+  EXPECT_EQ(r.report.run.overfull_pivots, 0u);
+  for (const std::string& n : notes)
+    EXPECT_NE(n.rfind("ball pivoting: ", 0), 0u) << n;
+}
