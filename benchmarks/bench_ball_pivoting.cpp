@@ -10,7 +10,10 @@
  * Open3D's CreateFromPointCloudBallPivoting at the same radius when built with
  * -DPCL_CONSENSUS_BENCH_PEERS=ON. BM_ConsensusBpaSweep times the whole consensus meshing
  * call with the default BPA sweep on 2 threads (issue 19: Kinect <= 5 s; a
- * variable-density cloud <= 3x the even one). Not a test: it asserts nothing.
+ * variable-density cloud <= 3x the even one); its process_cpu_s counter is the CPU of all
+ * threads, the figure to compare on a loaded machine. BM_SweepSample/<cloud>/<i> times
+ * sample i of that sweep alone (one thread, index prepared once) with its pivots, seed
+ * attempts and points read: where a sweep's time goes. Not a test: it asserts nothing.
  *
  *   xz -dc ../shared/data/bunny_scans_362272_normals.ply.xz > /tmp/scans.ply
  *   bench_ball_pivoting [--scans /tmp/scans.ply] [--bunny-radius R] [--scans-radius R]
