@@ -10,7 +10,10 @@
  * Open3D's CreateFromPointCloudBallPivoting at the same radius when built with
  * -DPCL_CONSENSUS_BENCH_PEERS=ON. BM_ConsensusBpaSweep times the whole consensus meshing
  * call with the default BPA sweep on 2 threads (issue 19: Kinect <= 5 s; a
- * variable-density cloud <= 3x the even one). Not a test: it asserts nothing.
+ * variable-density cloud <= 3x the even one); its process_cpu_s counter is the CPU of all
+ * threads, the figure to compare on a loaded machine. BM_SweepSample/<cloud>/<i> times
+ * sample i of that sweep alone (one thread, index prepared once) with its pivots, seed
+ * attempts and points read: where a sweep's time goes. Not a test: it asserts nothing.
  *
  *   xz -dc ../shared/data/bunny_scans_362272_normals.ply.xz > /tmp/scans.ply
  *   bench_ball_pivoting [--scans /tmp/scans.ply] [--bunny-radius R] [--scans-radius R]
@@ -35,6 +38,7 @@
 #include <pcl/point_types.h>
 
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #ifdef PCL_CONSENSUS_HAVE_OPEN3D
 #include <open3d/geometry/PointCloud.h>
@@ -90,6 +94,16 @@ writeMesh(const Cloud& cloud, const Triangles& tris, const std::string& name)
     out.write(reinterpret_cast<const char*>(&n), 1);
     out.write(reinterpret_cast<const char*>(v), sizeof(v));
   }
+}
+
+/** User + system CPU seconds of every thread of this process so far. */
+double
+processCpuSeconds()
+{
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec)
+         + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 /** A full pass as a user calls it: index build + pivoting (what Open3D's call does too).
@@ -152,6 +166,30 @@ benchSweep(benchmark::State& state, Cloud::ConstPtr cloud)
   state.counters["overfull_pivots"] = static_cast<double>(sampler.getOverfullPivots());
 }
 
+/** Sample \a i of the default sweep alone (index, spacings and radii prepared once), one
+ * thread: where a sweep's time goes, radius by radius. */
+void
+benchSweepSample(
+  benchmark::State& state,
+  std::shared_ptr<pcl_consensus::BallPivotingSampler<pcl::PointNormal>> sampler,
+  std::size_t i)
+{
+  Triangles tris;
+  pcl_consensus::BallPivotingStats stats;
+  const double radius = sampler->getSampleRadii()[i];
+  for (auto _ : state) {
+    pcl_consensus::ballPivot(sampler->getIndex(), {radius}, sampler->getOptions(), tris,
+                             &stats);
+    benchmark::DoNotOptimize(tris.data());
+  }
+  state.counters["r"] = radius;
+  state.counters["faces"] = static_cast<double>(tris.size());
+  state.counters["pivots"] = static_cast<double>(stats.pivots);
+  state.counters["seed_attempts"] = static_cast<double>(stats.seed_attempts);
+  state.counters["points_read"] = static_cast<double>(stats.points_read);
+  state.counters["overfull"] = static_cast<double>(stats.overfull);
+}
+
 /** The whole consensus meshing call with the default BPA sweep, on range(0) threads
  * (what `pcl_consensus_mesh IN OUT --sampler bpa` times as sampling + extraction). */
 void
@@ -160,6 +198,9 @@ benchConsensusSweep(benchmark::State& state, Cloud::ConstPtr cloud)
   pcl::PolygonMesh mesh;
   std::size_t overfull = 0;
   double sampling = 0.0;
+  // CPU seconds of all threads of the process over the iterations: on a loaded machine
+  // the wall time says more about the other processes than about this one.
+  const double cpu_start = processCpuSeconds();
   for (auto _ : state) {
     pcl_consensus::ConsensusReconstruction<pcl::PointNormal> cr;
     auto sweep = std::make_shared<pcl_consensus::BallPivotingSampler<pcl::PointNormal>>();
@@ -173,6 +214,8 @@ benchConsensusSweep(benchmark::State& state, Cloud::ConstPtr cloud)
         sampling = stage.second;
   }
   state.counters["faces"] = static_cast<double>(mesh.polygons.size());
+  state.counters["process_cpu_s"]
+    = (processCpuSeconds() - cpu_start) / static_cast<double>(state.iterations());
   state.counters["sampling_s"] = sampling;
   state.counters["overfull_pivots"] = static_cast<double>(overfull);
 }
@@ -308,6 +351,18 @@ registerCloud(const std::string& name, Cloud::ConstPtr cloud, double radius,
     ->Arg(1)
     ->Arg(2)
     ->UseRealTime();
+  // Registered lazily would hide them from --benchmark_list_tests; the sampler is
+  // prepared here once (O(n k log n)) and shared read-only by the ten benchmarks.
+  auto sampler = std::make_shared<pcl_consensus::BallPivotingSampler<pcl::PointNormal>>();
+  sampler->setInputCloud(cloud);
+  if (sampler->prepare())
+    for (std::size_t i = 0; i < sampler->getNumberOfSamples(); ++i)
+      benchmark::RegisterBenchmark(
+        ("BM_SweepSample/" + name + "/" + std::to_string(i)).c_str(), benchSweepSample,
+        sampler, i)
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1)
+        ->UseRealTime();
   benchmark::RegisterBenchmark(("BM_ConsensusBpaSweep/" + name).c_str(),
                                benchConsensusSweep, cloud)
     ->Unit(benchmark::kMillisecond)
