@@ -53,6 +53,7 @@ set(PCL_CONSENSUS_SOURCES
     src/tiling/tiling.cpp
     src/tiling/seam_zipper.cpp
     src/tiling/tiled_consensus_reconstruction.cpp
+    src/tiling/tile_executor.cpp
     src/io/atomic_file.cpp
     src/io/cloud_io.cpp
     src/io/read_pcd.cpp
@@ -80,6 +81,24 @@ target_link_libraries(pcl_consensus PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen OpenMP
 pcl_consensus_set_warnings(pcl_consensus)
 pcl_consensus_apply_sanitizers(pcl_consensus)
 set_target_properties(pcl_consensus PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+
+# ---------------------------------------------------------------- MPI (optional)
+# The tiled reconstruction over MPI ranks (MpiTileExecutor, pcl_consensus_mesh_mpi): its
+# own small library, so that the core never links MPI. Without MPI it is not built.
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  include(GNUInstallDirs)
+  add_library(pcl_consensus_mpi src/tiling/mpi_tile_executor.cpp)
+  add_library(pcl_consensus::pcl_consensus_mpi ALIAS pcl_consensus_mpi)
+  target_link_libraries(pcl_consensus_mpi PUBLIC pcl_consensus MPI::MPI_CXX)
+  pcl_consensus_set_warnings(pcl_consensus_mpi)
+  pcl_consensus_apply_sanitizers(pcl_consensus_mpi)
+  set_target_properties(pcl_consensus_mpi PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+  install(TARGETS pcl_consensus_mpi LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+else()
+  message(STATUS "MPI not found: pcl_consensus_mpi and pcl_consensus_mesh_mpi are not built")
+endif()
 
 # ---------------------------------------------------------------- parts
 if(PCL_CONSENSUS_BUILD_APPS AND EXISTS ${PROJECT_SOURCE_DIR}/apps/CMakeLists.txt)

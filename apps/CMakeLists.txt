@@ -27,3 +27,12 @@ if(VTK_FOUND)
 else()
   message(STATUS "VTK rendering modules not found: pcl_consensus_render is not built")
 endif()
+
+# pcl_consensus_mesh_mpi: pcl_consensus_mesh --method tiled over MPI ranks (mpirun -np N),
+# built when MPI is found (pcl_consensus_mpi, top CMakeLists.txt).
+if(TARGET pcl_consensus_mpi)
+  add_executable(pcl_consensus_mesh_mpi pcl_consensus_mesh_mpi.cpp mesh_app_options.cpp)
+  target_link_libraries(pcl_consensus_mesh_mpi PRIVATE pcl_consensus_mpi)
+  pcl_consensus_set_warnings(pcl_consensus_mesh_mpi)
+  install(TARGETS pcl_consensus_mesh_mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

@@ -77,6 +77,7 @@ pcl_consensus_add_test(test_consensus_reconstruction)
 # MeshReportVsMeshcheck: shared/tools/meshcheck.py (beside the data) and numpy.
 pcl_consensus_add_test(test_mesh_report SPLIT data MeshReportVsMeshcheck.*)
 pcl_consensus_add_test(test_tiled_consensus_reconstruction)
+pcl_consensus_add_test(test_tile_executor) # the executor contract, threads as processes
 pcl_consensus_add_test(test_organized_grid_sampler)
 pcl_consensus_add_test(test_cloud_io)
 # The internal readers behind cloud_io.h (src/io/readers.h), against PCL's and VTK's.
@@ -196,6 +197,26 @@ if(TARGET pcl_consensus_mesh AND PCL_CONSENSUS_PYTHON3)
             --cloud ${PROJECT_SOURCE_DIR}/examples/data/bunny_8709_normals.ply
             --work ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(app_faults PROPERTIES TIMEOUT 600 LABELS robustness)
+endif()
+
+# pcl_consensus_mesh_mpi (issue 16), when MPI is found: byte-identical to
+# pcl_consensus_mesh --method tiled for mpirun -np 1..4 (a generated cloud; a crop of the
+# shared scans), a killed rank, usage and input errors. Label "mpi".
+find_program(PCL_CONSENSUS_MPIRUN NAMES mpirun mpiexec HINTS ${MPIEXEC_EXECUTABLE})
+if(TARGET pcl_consensus_mesh_mpi AND TARGET pcl_consensus_mesh
+   AND TARGET example_generate_big_cloud AND PCL_CONSENSUS_MPIRUN AND PCL_CONSENSUS_PYTHON3)
+  foreach(case generated data fault errors)
+    add_test(NAME mpi_${case}
+      COMMAND ${PCL_CONSENSUS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_cases.py ${case}
+              --app $<TARGET_FILE:pcl_consensus_mesh_mpi>
+              --mesh $<TARGET_FILE:pcl_consensus_mesh>
+              --generator $<TARGET_FILE:example_generate_big_cloud>
+              --mpirun ${PCL_CONSENSUS_MPIRUN} --data ${PCL_CONSENSUS_TEST_DATA_DIR}
+              --work ${CMAKE_CURRENT_BINARY_DIR}/mpi_work)
+    set_tests_properties(mpi_${case} PROPERTIES TIMEOUT 300 LABELS mpi
+      SKIP_REGULAR_EXPRESSION "${PCL_CONSENSUS_SKIP_REGEX}")
+  endforeach()
+  set_tests_properties(mpi_data PROPERTIES LABELS "mpi;data")
 endif()
 
 # Sanitized builds stop at the first report, with a stack trace for UBSan too.

@@ -8,6 +8,7 @@
 #include <pcl_consensus/mesh_report.h>
 #include <pcl_consensus/pipeline_options.h>
 #include <pcl_consensus/progress.h>
+#include <pcl_consensus/tile_executor.h>
 #include <pcl_consensus/triangle.h>
 
 #include <pcl/point_cloud.h>
@@ -195,6 +196,13 @@ public:
    * (default none). */
   void setNoteCallback(NoteCallback callback) { note_ = std::move(callback); }
 
+  /** \brief Where a tiled run's cells and stitches execute
+   * (TiledConsensusReconstruction::setExecutor); default null: this process. With an
+   * executor whose finishesRun() is false, run() ends after the stitches with status Ok
+   * and no mesh (the finishing process has it; give such processes ReportLevel::None). */
+  void setTileExecutor(const TileExecutor::Ptr& executor) { executor_ = executor; }
+  const TileExecutor::Ptr& getTileExecutor() const { return executor_; }
+
   /** \brief The number of stages run() will report for \a input (for progress bars). */
   std::size_t stageCount(const PipelineInput& input) const;
 
@@ -212,6 +220,7 @@ private:
   ProgressCallback progress_;
   RunControl::Ptr control_ = std::make_shared<RunControl>();
   NoteCallback note_;
+  TileExecutor::Ptr executor_;
 };
 
 } // namespace pcl_consensus

@@ -6,11 +6,13 @@
 
 #include <pcl_consensus/consensus_reconstruction.h>
 #include <pcl_consensus/guarded_reconstruction.h>
+#include <pcl_consensus/tile_executor.h>
 #include <pcl_consensus/tiling.h>
 
 #include <pcl/PolygonMesh.h>
 #include <pcl/surface/reconstruction.h>
 
+#include <exception>
 #include <functional>
 #include <memory>
 #include <string>
@@ -89,6 +91,13 @@ public:
 
   /** \brief Reconstruction used per band; default: the cell factory. */
   void setStitchFactory(Factory f) { stitch_factory_ = std::move(f); }
+
+  /** \brief Where cells and stitches run: LocalTileExecutor (this process, the default
+   * when null) or e.g. MpiTileExecutor (every rank of a communicator runs reconstruct()
+   * on the same input; the mesh, the same as a local run's, is on the rank whose
+   * executor finishesRun(), the others get no polygon). */
+  void setExecutor(const TileExecutor::Ptr& executor) { executor_ = executor; }
+  const TileExecutor::Ptr& getExecutor() const { return executor_; }
 
   /** \brief Threads over cells (0 = all, the default). */
   void setNumberOfThreads(unsigned threads) { threads_ = threads; }
@@ -176,6 +185,7 @@ private:
     std::vector<Triangles> repair_tris; ///< per repair pass
     std::vector<std::vector<float>> repair_scores;
     std::vector<std::vector<std::uint32_t>> stamps; ///< per thread scratch
+    TileExecutor::Ptr executor;                     ///< executor_, or a LocalTileExecutor
   };
 
   /** \brief Checks the parameters and the input (PCL_ERROR and false when unusable). */
@@ -198,6 +208,9 @@ private:
   /** \brief Appends triangles and their scores to the output, from \a origin. */
   void append(const Triangles& tris, const std::vector<float>& scores,
               std::size_t origin);
+  /** \brief The first exception of this process's jobs: told to the executor (other
+   * processes may wait for these jobs), then rethrown. */
+  static void rethrowJobError(TileExecutor& executor, const std::exception_ptr& error);
   /** \brief \a factory with every reconstruction it makes set to \a threads. */
   static Factory withThreads(const Factory& factory, unsigned threads);
 
@@ -274,6 +287,7 @@ private:
   unsigned threads_ = 0;
   std::function<void(std::size_t, std::size_t)> progress_;
   RunControl::Ptr control_;
+  TileExecutor::Ptr executor_;
 
   std::vector<TileCell> cells_;
   std::vector<TileFace> faces_;

@@ -466,11 +466,18 @@ private:
     else
       meshConsensus();
     checkStop();
-    if (r_.triangles.empty())
+    if (r_.triangles.empty() && !meshedElsewhere())
       fail(PipelineStatus::NoMesh, "no mesh produced from " + in_.name + " ("
                                      + std::to_string(r_.cloud->size()) + " points, "
                                      + std::to_string(r_.report.mesh.candidates)
                                      + " candidate triangles)");
+  }
+
+  /** A tiled run whose mesh another process assembles (TileExecutor::finishesRun). */
+  bool meshedElsewhere() const
+  {
+    return o_.method == MeshingMethod::Tiled && p_.executor_
+           && !p_.executor_->finishesRun();
   }
 
   void meshBallPivoting()
@@ -517,6 +524,7 @@ private:
       return cell;
     });
     tiled.setNumberOfThreads(o_.threads);
+    tiled.setExecutor(p_.executor_);
     reconstruct(tiled);
     r_.origins = tiled.getTriangleOrigins();
     r_.report.run.cells = tiled.getCells().size();

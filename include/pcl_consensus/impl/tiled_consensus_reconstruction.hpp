@@ -422,6 +422,11 @@ TiledConsensusReconstruction<PointNT>::run()
   timed("stitching");
   if (cancelled())
     return false;
+  if (!w.executor->finishesRun()) { // another process assembles the mesh
+    for (TileCell& c : cells_)
+      c.points = {};
+    return true;
+  }
   repairStitches(w);
   assemble(w);
   if (zip_seams_) {
@@ -478,6 +483,7 @@ TiledConsensusReconstruction<PointNT>::prepare(Work& w)
     return r;
   };
   w.stitch_factory = stitch_factory_ ? stitch_factory_ : w.cell_factory;
+  w.executor = executor_ ? executor_ : std::make_shared<LocalTileExecutor>();
   if (control_) {
     // Every nested reconstruction stops with this run; only this class reports progress.
     const RunControl::Ptr nested = control_->child();
@@ -503,22 +509,20 @@ TiledConsensusReconstruction<PointNT>::prepare(Work& w)
   faces_ = computeTileFaces(cells_);
 }
 
-/** Stage 1: cells in parallel, largest first (the dynamic schedule then balances the
- * tail); each result lands in its own slot, so the output order is fixed. */
+/** Stage 1: the executor's cells in parallel, largest first (the dynamic schedule then
+ * balances the tail); each result lands in its own slot, so the output order is fixed.
+ * The executor then brings the other processes' cells. */
 template <typename PointNT>
 void
 TiledConsensusReconstruction<PointNT>::meshCells(Work& w)
 {
-  const std::size_t nc = cells_.size();
-  std::vector<std::uint32_t> by_size(nc);
-  for (std::uint32_t c = 0; c < nc; ++c)
-    by_size[c] = c;
-  std::stable_sort(by_size.begin(), by_size.end(),
-                   [this](std::uint32_t a, std::uint32_t b) {
-                     return cells_[a].points.size() > cells_[b].points.size();
-                   });
-  w.cell_tris.assign(nc, {});
-  w.cell_scores.assign(nc, {});
+  std::vector<std::size_t> weights(cells_.size());
+  for (std::size_t c = 0; c < cells_.size(); ++c)
+    weights[c] = cells_[c].points.size();
+  const std::vector<std::uint32_t> by_size = w.executor->assign(weights);
+  const std::size_t nc = by_size.size(); // this process's cells
+  w.cell_tris.assign(cells_.size(), {});
+  w.cell_scores.assign(cells_.size(), {});
   std::size_t done = 0;
   const Factory single = withThreads(w.cell_factory, 1);
   if (control_)
@@ -546,8 +550,25 @@ TiledConsensusReconstruction<PointNT>::meshCells(Work& w)
         control_->progress("cells", done, nc);
     }
   }
-  if (error)
+  rethrowJobError(*w.executor, error);
+  w.executor->share(by_size, w.cell_tris, w.cell_scores);
+}
+
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::rethrowJobError(TileExecutor& executor,
+                                                       const std::exception_ptr& error)
+{
+  if (!error)
+    return;
+  try {
     std::rethrow_exception(error);
+  } catch (const std::exception& e) {
+    executor.fail(e.what());
+  } catch (...) {
+    executor.fail("unknown exception");
+  }
+  std::rethrow_exception(error);
 }
 
 /** Stage 2: band widths, then every triangle with a vertex in a band B (half width
@@ -593,8 +614,9 @@ TiledConsensusReconstruction<PointNT>::dropBands(Work& w)
 }
 
 /** Stage 3: the faces class by class (colourTileFaces): the faces of a class touch
- * disjoint points, so they run in parallel and give what a sequential run would; a face
- * sees the cells and the bands of earlier classes. */
+ * disjoint points, so they run in parallel (over threads and the executor's processes)
+ * and give what a sequential run would; a face sees the cells and the bands of earlier
+ * classes. */
 template <typename PointNT>
 void
 TiledConsensusReconstruction<PointNT>::stitchBands(Work& w)
@@ -612,16 +634,24 @@ TiledConsensusReconstruction<PointNT>::stitchBands(Work& w)
   for (const std::vector<std::uint32_t>& cls : classes) {
     if (stopRequested(control_.get()))
       return;
+    // This process's faces of the class, weighted by the points of their two cells.
+    std::vector<std::size_t> weights(cls.size());
+    for (std::size_t k = 0; k < cls.size(); ++k)
+      weights[k]
+        = cells_[faces_[cls[k]].i].points.size() + cells_[faces_[cls[k]].j].points.size();
+    std::vector<std::uint32_t> mine = w.executor->assign(weights);
+    for (std::uint32_t& k : mine)
+      k = cls[k];
     // Few faces in a class: the threads go to the samplers inside each stitch instead.
-    const bool wide = cls.size() >= 2 && w.threads > 1;
+    const bool wide = mine.size() >= 2 && w.threads > 1;
     const Factory factory = withThreads(w.stitch_factory, wide ? 1u : threads_);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(wide ? w.threads : 1)
-    for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(cls.size()); ++k) {
+    for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(mine.size()); ++k) {
       std::vector<std::uint32_t>& stamp
         = w.stamps[static_cast<std::size_t>(omp_get_thread_num())];
       if (stamp.empty())
         stamp.assign(input_->size(), 0);
-      const std::uint32_t fi = cls[k];
+      const std::uint32_t fi = mine[k];
       try { // no exception may leave the OpenMP region: keep the first
         stitchFace(factory, fi, w.chunks, w.dropped, w.positions, stamp, w.band_tris[fi],
                    w.band_scores[fi]);
@@ -631,8 +661,8 @@ TiledConsensusReconstruction<PointNT>::stitchBands(Work& w)
           error = std::current_exception();
       }
     }
-    if (error)
-      std::rethrow_exception(error);
+    rethrowJobError(*w.executor, error);
+    w.executor->share(mine, w.band_tris, w.band_scores);
     if (control_)
       control_->progress("stitching", ++classes_done, classes.size());
     for (const std::uint32_t fi : cls) {

@@ -1,0 +1,316 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ *
+ * mpirun -np N pcl_consensus_mesh_mpi INPUT OUTPUT [options]
+ *
+ * pcl_consensus_mesh --method tiled over MPI ranks (docs/notes/h-mpi.md): the same
+ * command line (mesh_app_options.h; --method defaults to tiled, and only tiled runs
+ * here), the same MeshingPipeline, the same OUTPUT bytes for any N.
+ *
+ * Rank 0 reads INPUT and broadcasts it (only rank 0 needs the file); every rank runs the
+ * pipeline (normals, MLS: deterministic, so every rank gets the same points) with an
+ * MpiTileExecutor, which deals out the cells and the stitches of each colour class over
+ * the ranks; rank 0 assembles the mesh and writes OUTPUT (atomically: complete or
+ * absent) and --report. Unless --quiet, rank 0 prints one line per rank on stderr: its
+ * cells and points, seconds, peak memory (getrusage), bytes sent and received.
+ *
+ * Exit codes: pcl_consensus_mesh's (0 ok, 2 usage, 3 input, 4 no mesh). A rank that
+ * fails prints one line "pcl_consensus_mesh_mpi: rank R of N: reason" and aborts the
+ * job (MPI_Abort with the code); a rank killed outright makes mpirun end the job and
+ * name the rank and the signal. Either way mpirun exits non-zero and OUTPUT is not
+ * written.
+ */
+#include "mesh_app_options.h"
+
+#include <pcl_consensus/cloud_io.h>
+#include <pcl_consensus/mpi_tile_executor.h>
+#include <pcl_consensus/pipeline.h>
+
+#include <pcl/common/time.h>
+#include <pcl/console/print.h>
+
+#include <mpi.h>
+#include <omp.h>
+
+#include <sys/resource.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <new>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace pcl_consensus;
+using namespace pcl_consensus::app;
+
+const char* const g_argv0 = "pcl_consensus_mesh_mpi";
+
+/** A failed step: exit code and the one-line message. */
+struct Failure
+{
+  int code;
+  std::string message;
+};
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void
+onStopSignal(int)
+{
+  g_stop.store(true, std::memory_order_relaxed);
+}
+
+int g_rank = 0, g_size = 1;
+
+/** The line of a failure of this rank alone, then the end of the whole job: the others
+ * may wait for this rank in a collective. */
+[[noreturn]] void
+abortJob(int code, const std::string& message)
+{
+  std::fprintf(stderr, "%s: rank %d of %d: %s\n", g_argv0, g_rank, g_size,
+               message.c_str());
+  std::fflush(stderr);
+  MPI_Abort(MPI_COMM_WORLD, code);
+  std::_Exit(code); // not reached
+}
+
+/** Rank 0's decision (code 0: go on; else its message printed by rank 0 alone and
+ * every rank returns the code). Collective. */
+int
+agree(int code, const std::string& message)
+{
+  MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (code != 0 && g_rank == 0)
+    std::fprintf(stderr, "%s: %s\n", g_argv0, message.c_str());
+  return code;
+}
+
+/** Rank 0 reads INPUT (non-finite points kept: the pipeline filters); the others receive
+ * the same cloud and what is known about it. A read failure ends every rank (exit 3). */
+bool
+shareInput(const MeshAppOptions& o, PipelineInput& in, MpiTraffic& traffic)
+{
+  pcl::PointCloud<pcl::PointNormal>::Ptr cloud(new pcl::PointCloud<pcl::PointNormal>);
+  CloudReadInfo info;
+  int code = 0;
+  if (g_rank == 0 && !readCloud(o.input, *cloud, info, true, &in.polygons))
+    code = 3;
+  if (agree(code, info.error) != 0)
+    return false;
+  broadcastCloud(*cloud, 0, MPI_COMM_WORLD, &traffic);
+  // Flags, sensor origin, then the input's own faces as [n, v0 .. vn-1] runs.
+  float head[5]
+    = {info.has_normals ? 1.f : 0.f, info.has_sensor_origin ? 1.f : 0.f,
+       info.sensor_origin.x(), info.sensor_origin.y(), info.sensor_origin.z()};
+  broadcastBytes(head, sizeof(head), 0, MPI_COMM_WORLD, &traffic);
+  std::vector<std::uint32_t> faces;
+  for (const pcl::Vertices& p : in.polygons) {
+    faces.push_back(static_cast<std::uint32_t>(p.vertices.size()));
+    faces.insert(faces.end(), p.vertices.begin(), p.vertices.end());
+  }
+  std::uint64_t n = faces.size();
+  broadcastBytes(&n, sizeof(n), 0, MPI_COMM_WORLD, &traffic);
+  faces.resize(static_cast<std::size_t>(n));
+  broadcastBytes(faces.data(), n * sizeof(std::uint32_t), 0, MPI_COMM_WORLD, &traffic);
+  if (g_rank != 0)
+    for (std::size_t at = 0; at < faces.size(); at += faces[at] + 1) {
+      pcl::Vertices p;
+      p.vertices.assign(faces.begin() + static_cast<std::ptrdiff_t>(at + 1),
+                        faces.begin() + static_cast<std::ptrdiff_t>(at + 1 + faces[at]));
+      in.polygons.push_back(std::move(p));
+    }
+  in.cloud = cloud;
+  in.has_normals = head[0] != 0.f;
+  in.has_sensor_origin = head[1] != 0.f;
+  in.sensor_origin = Eigen::Vector3f(head[2], head[3], head[4]);
+  in.name = o.input;
+  return true;
+}
+
+/** Rank 0: OUTPUT through the atomic writer, then --report; returns the exit code. */
+int
+writeResults(const MeshAppOptions& o, PipelineResult& r, double read_seconds)
+{
+  pcl::StopWatch watch;
+  MeshWriteOptions wo;
+  wo.ascii = o.ascii;
+  std::vector<float> values;
+  if (o.color_by) {
+    values = computeFaceValues(*o.color_by, *r.cloud, r.triangles, r.scores, r.origins,
+                               r.report.run.cells);
+    wo.face_values = &values;
+    wo.face_colors = true;
+  }
+  wo.cancel = &g_stop;
+  std::string error;
+  if (!writeMesh(o.output, *r.cloud, r.triangles, wo, error)) {
+    std::fprintf(stderr, "%s: %s\n", g_argv0, error.c_str());
+    return 2;
+  }
+  PipelineReport& report = r.report;
+  auto& stages = report.mesh.stage_seconds;
+  stages.insert(stages.begin(), {"read", read_seconds});
+  stages.emplace_back("write", watch.getTimeSeconds());
+  report.mesh.peak_memory_bytes = peakMemoryBytes();
+  report.run.output = o.output;
+  if (!o.report.empty() && !saveJson(o.report, report, error)) {
+    std::fprintf(stderr, "%s: cannot write --report: %s\n", g_argv0, error.c_str());
+    return 2;
+  }
+  if (!o.quiet)
+    std::printf("%s\n", summaryLine(report.mesh).c_str());
+  return 0;
+}
+
+/** Every rank's figures, gathered at rank 0 and printed there, one line per rank. */
+void
+printRankFigures(const MpiTileExecutor& executor, const MpiTraffic& input_traffic,
+                 double seconds, bool print)
+{
+  rusage ru{};
+  ::getrusage(RUSAGE_SELF, &ru);
+  std::size_t cells = 0, cell_points = 0, stitches = 0;
+  const auto& assigned = executor.getAssigned();
+  for (std::size_t k = 0; k < assigned.size(); ++k)
+    (k == 0 ? cells : stitches) += assigned[k].first;
+  if (!assigned.empty())
+    cell_points = assigned[0].second;
+  const double mine[7]
+    = {static_cast<double>(cells),
+       static_cast<double>(cell_points),
+       static_cast<double>(stitches),
+       seconds,
+       static_cast<double>(ru.ru_maxrss) * 1024.0,
+       static_cast<double>(executor.getTraffic().sent + input_traffic.sent),
+       static_cast<double>(executor.getTraffic().received + input_traffic.received)};
+  std::vector<double> all(7 * static_cast<std::size_t>(g_size));
+  MPI_Gather(mine, 7, MPI_DOUBLE, all.data(), 7, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  if (g_rank != 0 || !print)
+    return;
+  for (int r = 0; r < g_size; ++r) {
+    const double* f = &all[7 * static_cast<std::size_t>(r)];
+    std::fprintf(stderr,
+                 "%s: rank %d of %d: %.0f cells (%.0f points), %.0f stitches, %.2f s, "
+                 "peak %.1f MB, sent %.1f MB, received %.1f MB\n",
+                 g_argv0, r, g_size, f[0], f[1], f[2], f[3], f[4] / 1048576.0,
+                 f[5] / 1048576.0, f[6] / 1048576.0);
+  }
+}
+
+/** Test hook (test/mpi): PCL_CONSENSUS_MPI_KILL_RANK=k makes rank k SIGKILL itself once
+ * it has meshed its first cell, as a crashed or OOM-killed node would vanish. */
+int
+killRank()
+{
+  const char* v = std::getenv("PCL_CONSENSUS_MPI_KILL_RANK");
+  return v && *v ? std::atoi(v) : -1;
+}
+
+int
+runRanks(const MeshAppOptions& o)
+{
+  if (o.pipeline.threads > 0)
+    omp_set_num_threads(static_cast<int>(o.pipeline.threads));
+  pcl::StopWatch total;
+  MpiTraffic input_traffic;
+  PipelineInput input;
+  pcl::StopWatch watch;
+  if (!shareInput(o, input, input_traffic))
+    return 3;
+  const double read_seconds = watch.getTimeSeconds();
+
+  const auto executor = std::make_shared<MpiTileExecutor>(MPI_COMM_WORLD, 0);
+  executor->setMessagePrefix(g_argv0);
+  MeshingPipeline pipeline(o.pipeline);
+  pipeline.setTileExecutor(executor);
+  pipeline.getRunControl()->setStopFlag(&g_stop);
+  const bool root = g_rank == 0;
+  pipeline.setReportLevel(!root               ? ReportLevel::None
+                          : !o.report.empty() ? ReportLevel::Full
+                          : o.quiet           ? ReportLevel::None
+                                              : ReportLevel::Summary);
+  const bool progress = root && o.progress == ProgressMode::Plain && !o.quiet;
+  const int kill = killRank();
+  pipeline.setProgressCallback([progress, kill](const ProgressEvent& e) {
+    if (kill == g_rank && e.stage == "cells" && e.done >= 1)
+      std::raise(SIGKILL);
+    if (progress && (e.done == 0 || e.done == e.total))
+      std::fprintf(stderr, "%s: %s%s%s: %zu of %zu\n", g_argv0, e.stage.c_str(),
+                   e.detail.empty() ? "" : ", ", e.detail.c_str(), e.done, e.total);
+  });
+  if (root && !o.quiet)
+    pipeline.setNoteCallback([](const std::string& note) {
+      std::fprintf(stderr, "%s: %s\n", g_argv0, note.c_str());
+    });
+
+  PipelineResult result;
+  if (!pipeline.run(input, result))
+    abortJob(result.status == PipelineStatus::Cancelled ? 130
+                                                        : static_cast<int>(result.status),
+             result.error);
+  if (g_stop.load())
+    abortJob(130, "interrupted: no OUTPUT written");
+  int code = 0;
+  if (root)
+    code = writeResults(o, result, read_seconds);
+  printRankFigures(*executor, input_traffic, total.getTimeSeconds(), !o.quiet);
+  return code;
+}
+
+} // namespace
+
+int
+main(int argc, char** argv)
+{
+  int provided = 0;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  MPI_Comm_rank(MPI_COMM_WORLD, &g_rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &g_size);
+  // Library messages are silenced, as in pcl_consensus_mesh: every failure is one line.
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  // --method tiled first: the user's own --method, when given, must say tiled too.
+  std::vector<const char*> args(argv, argv + argc);
+  args.insert(args.begin() + 1, {"--method", "tiled"});
+  MeshAppOptions options;
+  std::string error;
+  int code = 0;
+  if (!parseMeshAppOptions(static_cast<int>(args.size()), args.data(), options, error))
+    code = agree(2, error + " (see --help)");
+  else if (options.help) {
+    if (g_rank == 0)
+      std::fputs(meshAppUsage(g_argv0).c_str(), stdout);
+  } else if (options.pipeline.method != MeshingMethod::Tiled)
+    code = agree(2, "only --method tiled runs over MPI (use pcl_consensus_mesh)");
+  else if (!options.from_meshes.empty())
+    code = agree(2, "--from-meshes does not run over MPI (use pcl_consensus_mesh)");
+  else {
+    // OUTPUT and --report are rank 0's paths: only rank 0 checks them.
+    const bool valid = g_rank != 0 || validateMeshAppOptions(options, error);
+    code = agree(valid ? 0 : 2, error);
+    if (code == 0) {
+      struct sigaction sa;
+      std::memset(&sa, 0, sizeof(sa));
+      sa.sa_handler = onStopSignal;
+      sigemptyset(&sa.sa_mask);
+      sa.sa_flags = SA_RESETHAND;
+      sigaction(SIGINT, &sa, nullptr);
+      sigaction(SIGTERM, &sa, nullptr);
+      try {
+        code = runRanks(options);
+      } catch (const std::bad_alloc&) {
+        abortJob(4, "out of memory meshing " + options.input);
+      } catch (const std::exception& e) {
+        abortJob(3, options.input + ": " + e.what());
+      }
+    }
+  }
+  MPI_Finalize();
+  return code;
+}
