@@ -34,6 +34,7 @@
 #include <omp.h>
 
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <csignal>
@@ -79,6 +80,29 @@ abortJob(int code, const std::string& message)
   std::fflush(stderr);
   MPI_Abort(MPI_COMM_WORLD, code);
   std::_Exit(code); // not reached
+}
+
+/** A failure every rank may have met alike (bad input: same bits, same code): when all
+ * ranks arrive here within \a wait seconds (a non-blocking barrier), rank 0 alone
+ * prints the line and every rank returns \a code; when some rank does not (it is busy
+ * in the tiled stage: the failure was this rank's own), abortJob(). */
+int
+sharedFailure(int code, const std::string& message, double wait = 10.0)
+{
+  MPI_Request barrier;
+  MPI_Ibarrier(MPI_COMM_WORLD, &barrier);
+  const double until = MPI_Wtime() + wait;
+  int done = 0;
+  while (!done && MPI_Wtime() < until) {
+    MPI_Test(&barrier, &done, MPI_STATUS_IGNORE);
+    if (!done)
+      ::usleep(10000);
+  }
+  if (!done)
+    abortJob(code, message);
+  if (g_rank == 0)
+    std::fprintf(stderr, "%s: %s\n", g_argv0, message.c_str());
+  return code;
 }
 
 /** Rank 0's decision (code 0: go on; else its message printed by rank 0 alone and
@@ -251,10 +275,19 @@ runRanks(const MeshAppOptions& o)
     });
 
   PipelineResult result;
-  if (!pipeline.run(input, result))
-    abortJob(result.status == PipelineStatus::Cancelled ? 130
-                                                        : static_cast<int>(result.status),
-             result.error);
+  if (!pipeline.run(input, result)) {
+    const int code = result.status == PipelineStatus::Cancelled
+                       ? 130
+                       : static_cast<int>(result.status);
+    // Before the first cell (nothing assigned yet), the input's own failures (too few
+    // points, no normals) meet every rank: one line, a clean exit.
+    const bool before_cells = executor->getAssigned().empty();
+    if (before_cells
+        && (result.status == PipelineStatus::InvalidInput
+            || result.status == PipelineStatus::InvalidOptions))
+      return sharedFailure(code, result.error);
+    abortJob(code, result.error);
+  }
   if (g_stop.load())
     abortJob(130, "interrupted: no OUTPUT written");
   int code = 0;

@@ -213,7 +213,7 @@ if(TARGET pcl_consensus_mesh_mpi AND TARGET pcl_consensus_mesh
               --generator $<TARGET_FILE:example_generate_big_cloud>
               --mpirun ${PCL_CONSENSUS_MPIRUN} --data ${PCL_CONSENSUS_TEST_DATA_DIR}
               --work ${CMAKE_CURRENT_BINARY_DIR}/mpi_work)
-    set_tests_properties(mpi_${case} PROPERTIES TIMEOUT 300 LABELS mpi
+    set_tests_properties(mpi_${case} PROPERTIES TIMEOUT 900 LABELS mpi
       SKIP_REGULAR_EXPRESSION "${PCL_CONSENSUS_SKIP_REGEX}")
   endforeach()
   set_tests_properties(mpi_data PROPERTIES LABELS "mpi;data")

@@ -9,7 +9,8 @@ data       the same on the top fifth of the shared scans (72k points, 15 cells; 
            362k takes 90 s per run here), SKIPPED: when the data folder is absent
 fault      rank 1 SIGKILLs itself after its first cell: mpirun exits non-zero, a line
            names rank 1 and the signal, no OUTPUT (nor its temporary) is left
-errors     usage and input errors: exit 2 / 3 and one line, printed once (rank 0)
+errors     usage and input errors (also one every rank meets in the pipeline): exit 2 / 3
+           and one line, printed once (rank 0)
 
 Open MPI runs with --oversubscribe (2 cores here, up to 4 ranks) and, as root (CI),
 with OMPI_ALLOW_RUN_AS_ROOT*.
@@ -139,8 +140,14 @@ def case_errors(args):
     out = os.path.join(args.work, "mpi_errors_out.ply")
     if os.path.exists(out):
         os.remove(out)
+    two = os.path.join(args.work, "mpi_errors_two.ply")
+    with open(two, "w") as f:  # every rank finds too few points: still one line
+        f.write("ply\nformat ascii 1.0\nelement vertex 2\n"
+                + "".join("property float %s\n" % n for n in ("x", "y", "z", "nx", "ny", "nz"))
+                + "end_header\n0 0 0 0 0 1\n1 0 0 0 0 1\n")
     checks = [
         ([cloud, out], 3, "mpi_errors_missing.ply"),
+        ([two, out], 3, "only 2 finite points"),
         ([cloud, out, "--tile-points", "nope"], 2, "--tile-points"),
         ([cloud, out, "--method", "consensus"], 2, "only --method tiled"),
         ([cloud, out, "--from-meshes", "a.ply"], 2, "--from-meshes"),
