@@ -13,7 +13,8 @@
  * MpiTileExecutor, which deals out the cells and the stitches of each colour class over
  * the ranks; rank 0 assembles the mesh and writes OUTPUT (atomically: complete or
  * absent) and --report. Unless --quiet, rank 0 prints one line per rank on stderr: its
- * cells and points, seconds, peak memory (getrusage), bytes sent and received.
+ * cells and points, stitches, wall and CPU seconds, peak memory (getrusage maxrss),
+ * bytes sent and received (MpiTraffic).
  *
  * Exit codes: pcl_consensus_mesh's (0 ok, 2 usage, 3 input, 4 no mesh). A rank that
  * fails prints one line "pcl_consensus_mesh_mpi: rank R of N: reason" and aborts the
@@ -206,24 +207,28 @@ printRankFigures(const MpiTileExecutor& executor, const MpiTraffic& input_traffi
     (k == 0 ? cells : stitches) += assigned[k].first;
   if (!assigned.empty())
     cell_points = assigned[0].second;
-  const double mine[7]
+  const double cpu
+    = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec)
+      + 1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+  const double mine[8]
     = {static_cast<double>(cells),
        static_cast<double>(cell_points),
        static_cast<double>(stitches),
        seconds,
        static_cast<double>(ru.ru_maxrss) * 1024.0,
        static_cast<double>(executor.getTraffic().sent + input_traffic.sent),
-       static_cast<double>(executor.getTraffic().received + input_traffic.received)};
-  std::vector<double> all(7 * static_cast<std::size_t>(g_size));
-  MPI_Gather(mine, 7, MPI_DOUBLE, all.data(), 7, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+       static_cast<double>(executor.getTraffic().received + input_traffic.received),
+       cpu};
+  std::vector<double> all(8 * static_cast<std::size_t>(g_size));
+  MPI_Gather(mine, 8, MPI_DOUBLE, all.data(), 8, MPI_DOUBLE, 0, MPI_COMM_WORLD);
   if (g_rank != 0 || !print)
     return;
   for (int r = 0; r < g_size; ++r) {
-    const double* f = &all[7 * static_cast<std::size_t>(r)];
+    const double* f = &all[8 * static_cast<std::size_t>(r)];
     std::fprintf(stderr,
-                 "%s: rank %d of %d: %.0f cells (%.0f points), %.0f stitches, %.2f s, "
-                 "peak %.1f MB, sent %.1f MB, received %.1f MB\n",
-                 g_argv0, r, g_size, f[0], f[1], f[2], f[3], f[4] / 1048576.0,
+                 "%s: rank %d of %d: %.0f cells (%.0f points), %.0f stitches, %.2f s "
+                 "(cpu %.2f s), peak %.1f MB, sent %.1f MB, received %.1f MB\n",
+                 g_argv0, r, g_size, f[0], f[1], f[2], f[3], f[7], f[4] / 1048576.0,
                  f[5] / 1048576.0, f[6] / 1048576.0);
   }
 }
