@@ -9,7 +9,7 @@ endfunction()
 pcl_consensus_add_app(pcl_consensus_report)
 
 pcl_consensus_add_app(pcl_consensus_mesh)
-target_sources(pcl_consensus_mesh PRIVATE mesh_app_options.cpp)
+target_sources(pcl_consensus_mesh PRIVATE mesh_app_options.cpp mesh_app_output.cpp)
 
 # pcl_consensus_render: PNG pictures of meshes (README images) with VTK offscreen. Built
 # only when VTK's rendering modules are there (PCL's VTK usually brings them); the mesh
@@ -31,7 +31,8 @@ endif()
 # pcl_consensus_mesh_mpi: pcl_consensus_mesh --method tiled over MPI ranks (mpirun -np N),
 # built when MPI is found (pcl_consensus_mpi, top CMakeLists.txt).
 if(TARGET pcl_consensus_mpi)
-  add_executable(pcl_consensus_mesh_mpi pcl_consensus_mesh_mpi.cpp mesh_app_options.cpp)
+  add_executable(pcl_consensus_mesh_mpi pcl_consensus_mesh_mpi.cpp mesh_app_options.cpp
+                                      mesh_app_output.cpp)
   target_link_libraries(pcl_consensus_mesh_mpi PRIVATE pcl_consensus_mpi)
   pcl_consensus_set_warnings(pcl_consensus_mesh_mpi)
   install(TARGETS pcl_consensus_mesh_mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -13,6 +13,7 @@
  * (or more memory needed than --max-memory / MemAvailable); 130/143 SIGINT/SIGTERM.
  */
 #include "mesh_app_options.h"
+#include "mesh_app_output.h"
 
 #include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/pipeline.h>
@@ -279,18 +280,8 @@ checkMemory(const MeshAppOptions& o, const PipelineInput& input)
 void
 writeOutput(const MeshAppOptions& o, const PipelineResult& r)
 {
-  MeshWriteOptions wo;
-  wo.ascii = o.ascii;
-  std::vector<float> values;
-  if (o.color_by) {
-    values = computeFaceValues(*o.color_by, *r.cloud, r.triangles, r.scores, r.origins,
-                               r.report.run.cells);
-    wo.face_values = &values;
-    wo.face_colors = true;
-  }
-  wo.cancel = &g_stop;
   std::string error;
-  if (!writeMesh(o.output, *r.cloud, r.triangles, wo, error))
+  if (!writeMeshOutput(o, r, &g_stop, error))
     throw g_stop.load() ? interrupted() : Failure{2, error};
 }
 
@@ -342,14 +333,8 @@ runApp(const MeshAppOptions& o)
   writeOutput(o, result);
   std::string error;
   PipelineReport& report = result.report;
-  auto& stages = report.mesh.stage_seconds;
-  stages.insert(stages.begin(), {"read", read_seconds});
-  stages.emplace_back("write", watch.getTimeSeconds());
-  report.mesh.peak_memory_bytes = peakMemoryBytes();
-  report.run.output = o.output;
-
-  if (!o.report.empty() && !saveJson(o.report, report, error))
-    throw Failure{2, "cannot write --report: " + error};
+  if (!finishReport(o, report, read_seconds, watch.getTimeSeconds(), error))
+    throw Failure{2, error};
   progress.finish();
   if (!o.quiet)
     std::printf("%s\n", summaryLine(report.mesh).c_str());

@@ -23,6 +23,7 @@
  * written.
  */
 #include "mesh_app_options.h"
+#include "mesh_app_output.h"
 
 #include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/mpi_tile_executor.h>
@@ -164,33 +165,14 @@ int
 writeResults(const MeshAppOptions& o, PipelineResult& r, double read_seconds)
 {
   pcl::StopWatch watch;
-  MeshWriteOptions wo;
-  wo.ascii = o.ascii;
-  std::vector<float> values;
-  if (o.color_by) {
-    values = computeFaceValues(*o.color_by, *r.cloud, r.triangles, r.scores, r.origins,
-                               r.report.run.cells);
-    wo.face_values = &values;
-    wo.face_colors = true;
-  }
-  wo.cancel = &g_stop;
   std::string error;
-  if (!writeMesh(o.output, *r.cloud, r.triangles, wo, error)) {
+  if (!writeMeshOutput(o, r, &g_stop, error)
+      || !finishReport(o, r.report, read_seconds, watch.getTimeSeconds(), error)) {
     std::fprintf(stderr, "%s: %s\n", g_argv0, error.c_str());
     return 2;
   }
-  PipelineReport& report = r.report;
-  auto& stages = report.mesh.stage_seconds;
-  stages.insert(stages.begin(), {"read", read_seconds});
-  stages.emplace_back("write", watch.getTimeSeconds());
-  report.mesh.peak_memory_bytes = peakMemoryBytes();
-  report.run.output = o.output;
-  if (!o.report.empty() && !saveJson(o.report, report, error)) {
-    std::fprintf(stderr, "%s: cannot write --report: %s\n", g_argv0, error.c_str());
-    return 2;
-  }
   if (!o.quiet)
-    std::printf("%s\n", summaryLine(report.mesh).c_str());
+    std::printf("%s\n", summaryLine(r.report.mesh).c_str());
   return 0;
 }
 

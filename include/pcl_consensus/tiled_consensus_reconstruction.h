@@ -130,7 +130,7 @@ public:
   }
 
   /** \brief Progress callback: (cells done, cells total), called from the thread that
-   * finished a cell; default none.
+   * finished a cell; default none. With an executor: this process's cells.
    */
   void setProgressCallback(std::function<void(std::size_t, std::size_t)> f)
   {
