@@ -55,13 +55,6 @@ using namespace pcl_consensus::app;
 
 const char* const g_argv0 = "pcl_consensus_mesh_mpi";
 
-/** A failed step: exit code and the one-line message. */
-struct Failure
-{
-  int code;
-  std::string message;
-};
-
 std::atomic<bool> g_stop{false};
 
 extern "C" void
