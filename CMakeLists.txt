@@ -6,6 +6,7 @@ option(PCL_CONSENSUS_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PCL_CONSENSUS_BUILD_APPS "Build the command-line applications" ON)
 option(PCL_CONSENSUS_BUILD_EXAMPLES "Build the example programs" ON)
 option(PCL_CONSENSUS_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
+option(PCL_CONSENSUS_BUILD_MPI "Build pcl_consensus_mpi and pcl_consensus_mesh_mpi when MPI is found" ON)
 option(PCL_CONSENSUS_BUILD_ROS "Build the ROS 1 node, nodelet and bag converter when ROS is found" ON)
 option(PCL_CONSENSUS_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 set(PCL_CONSENSUS_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
@@ -85,8 +86,10 @@ set_target_properties(pcl_consensus PROPERTIES VERSION ${PROJECT_VERSION} SOVERS
 # ---------------------------------------------------------------- MPI (optional)
 # The tiled reconstruction over MPI ranks (MpiTileExecutor, pcl_consensus_mesh_mpi): its
 # own small library, so that the core never links MPI. Without MPI it is not built.
-find_package(MPI COMPONENTS CXX)
-if(MPI_CXX_FOUND)
+if(PCL_CONSENSUS_BUILD_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
+if(PCL_CONSENSUS_BUILD_MPI AND MPI_CXX_FOUND)
   include(GNUInstallDirs)
   add_library(pcl_consensus_mpi src/tiling/mpi_tile_executor.cpp)
   add_library(pcl_consensus::pcl_consensus_mpi ALIAS pcl_consensus_mpi)
@@ -97,7 +100,8 @@ if(MPI_CXX_FOUND)
   install(TARGETS pcl_consensus_mpi LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 else()
-  message(STATUS "MPI not found: pcl_consensus_mpi and pcl_consensus_mesh_mpi are not built")
+  message(STATUS "MPI (C++) not found or PCL_CONSENSUS_BUILD_MPI off: pcl_consensus_mpi and "
+                 "pcl_consensus_mesh_mpi are not built")
 endif()
 
 # ---------------------------------------------------------------- parts
