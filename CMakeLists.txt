@@ -6,6 +6,7 @@ option(PCL_CONSENSUS_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PCL_CONSENSUS_BUILD_APPS "Build the command-line applications" ON)
 option(PCL_CONSENSUS_BUILD_EXAMPLES "Build the example programs" ON)
 option(PCL_CONSENSUS_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
+option(PCL_CONSENSUS_BUILD_MPI "Build pcl_consensus_mpi and pcl_consensus_mesh_mpi when MPI is found" ON)
 option(PCL_CONSENSUS_BUILD_ROS "Build the ROS 1 node, nodelet and bag converter when ROS is found" ON)
 option(PCL_CONSENSUS_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 option(PCL_CONSENSUS_UNITY_BUILD
@@ -56,6 +57,7 @@ set(PCL_CONSENSUS_SOURCES
     src/tiling/tiling.cpp
     src/tiling/seam_zipper.cpp
     src/tiling/tiled_consensus_reconstruction.cpp
+    src/tiling/tile_executor.cpp
     src/io/atomic_file.cpp
     src/io/cloud_io.cpp
     src/io/read_pcd.cpp
@@ -87,6 +89,27 @@ if(PCL_CONSENSUS_UNITY_BUILD)
   # Each batch instantiates and optimises the PCL templates it shares (kd-trees, clouds) once
   # instead of once per file. Names in anonymous namespaces must be unique across src/.
   set_target_properties(pcl_consensus PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+endif()
+
+# ---------------------------------------------------------------- MPI (optional)
+# The tiled reconstruction over MPI ranks (MpiTileExecutor, pcl_consensus_mesh_mpi): its
+# own small library, so that the core never links MPI. Without MPI it is not built.
+if(PCL_CONSENSUS_BUILD_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
+if(PCL_CONSENSUS_BUILD_MPI AND MPI_CXX_FOUND)
+  include(GNUInstallDirs)
+  add_library(pcl_consensus_mpi src/tiling/mpi_tile_executor.cpp)
+  add_library(pcl_consensus::pcl_consensus_mpi ALIAS pcl_consensus_mpi)
+  target_link_libraries(pcl_consensus_mpi PUBLIC pcl_consensus MPI::MPI_CXX)
+  pcl_consensus_set_warnings(pcl_consensus_mpi)
+  pcl_consensus_apply_sanitizers(pcl_consensus_mpi)
+  set_target_properties(pcl_consensus_mpi PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+  install(TARGETS pcl_consensus_mpi LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+else()
+  message(STATUS "MPI (C++) not found or PCL_CONSENSUS_BUILD_MPI off: pcl_consensus_mpi and "
+                 "pcl_consensus_mesh_mpi are not built")
 endif()
 
 # ---------------------------------------------------------------- parts
