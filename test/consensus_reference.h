@@ -322,6 +322,9 @@ public:
           }
         }
         choice = firstAddable();
+        if (choice == npos && cfg_.getPairExtraction() && cfg_.getClosingPairs()
+            && closingPair(scores))
+          continue;
         if (choice == npos && grow())
           for (std::size_t r = 0; r < cands.size() && choice == npos; ++r) {
             const Triangle& t = cands[r].t;
@@ -345,6 +348,42 @@ public:
   static constexpr std::size_t npos = static_cast<std::size_t>(-1);
 
 private:
+  /** §4.6 closing pairs: the best-ranked live candidate with one bow-tie vertex c that
+   * has a partner (any score) at c sharing an edge with it: both are added.
+   */
+  bool closingPair(std::vector<float>& scores)
+  {
+    TriangleFilter* filter = cfg_.getFilter().get();
+    for (std::size_t k = 0; k < cands_.size(); ++k) {
+      const Triangle tk = cands_[k].t;
+      if (filtered_[k] || inM(tk) || !compatible(tk))
+        continue;
+      VertexIndex c = 0;
+      if (fanFailures({tk}, &c) != 1)
+        continue;
+      const int s = tk.v[0] == c ? 0 : (tk.v[1] == c ? 1 : 2);
+      const VertexIndex x = tk.v[(s + 1) % 3], y = tk.v[(s + 2) % 3];
+      for (std::size_t r = 0; r < cands_.size(); ++r) {
+        const Triangle& t = cands_[r].t;
+        if (r == k || filtered_[r] || inM(t) || !compatible(t))
+          continue;
+        if (!t.contains(c) || (!t.contains(x) && !t.contains(y)))
+          continue;
+        if (!pairValid(tk, t))
+          continue;
+        const Triangle both[2] = {tk, t};
+        if (filter && !filter->accept(both, 2))
+          continue;
+        insert(tk);
+        insert(t);
+        scores.push_back(cands_[k].score);
+        scores.push_back(cands_[r].score);
+        return true;
+      }
+    }
+    return false;
+  }
+
   const ConsensusExtractor& cfg_;
   std::vector<RefCandidate> cands_;
   std::vector<bool> filtered_;

@@ -147,6 +147,7 @@ struct Mode
   int filter; // 0 none, 1 SumFilter, 2 HistoryFilter
   bool constraints;
   float window;
+  bool closing = true; // closing pairs (§4.6)
 };
 
 std::string
@@ -156,7 +157,7 @@ describe(const Mode& m)
          + (m.pairs ? " pairs" : " nopairs") + " min=" + std::to_string(m.min_votes)
          + " score=" + std::to_string(static_cast<int>(m.score))
          + " filter=" + std::to_string(m.filter) + (m.constraints ? " constraints" : "")
-         + " window=" + std::to_string(m.window);
+         + " window=" + std::to_string(m.window) + (m.closing ? " closing" : "");
 }
 
 /** Totals over a test's soups: proof that the soups exercise every branch. */
@@ -171,6 +172,7 @@ compareWithReference(unsigned seed, const Mode& mode)
   ex.setSeedMode(mode.seeds);
   ex.setPairExtraction(mode.pairs);
   ex.setPairWindow(mode.window);
+  ex.setClosingPairs(mode.closing);
   ex.setMinVotes(mode.min_votes);
   ex.setScoreMode(mode.score);
   if (mode.score != ScoreMode::Frequency)
@@ -206,6 +208,7 @@ compareWithReference(unsigned seed, const Mode& mode)
   }
   const ExtractionStats& st = ex.getStats();
   g_total.pairs += st.pairs;
+  g_total.closing_pairs += st.closing_pairs;
   g_total.seeds += st.seeds;
   g_total.filtered += st.filtered;
   g_total.discarded += st.discarded;
@@ -233,21 +236,25 @@ TEST(ConsensusExtractor, EqualsReferenceOnRandomSoupsInEveryMode)
     {SeedMode::Islands, true, 1, ScoreMode::Frequency, 2, true, 0.9f},
     {SeedMode::Grow, true, 1, ScoreMode::Frequency, 0, true, 0.9f},
     {SeedMode::Grow, true, 1, ScoreMode::Frequency, 0, false, 0.3f},
+    {SeedMode::Grow, true, 1, ScoreMode::Frequency, 0, false, 0.9f, false},
+    {SeedMode::Islands, true, 1, ScoreMode::Frequency, 2, true, 0.9f, false},
   };
   g_total = ExtractionStats{};
   for (unsigned seed = 1; seed <= 300; ++seed)
     compareWithReference(seed, modes[seed % modes.size()]);
   // The soups must reach every branch of the algorithm, or the equality proves little.
   EXPECT_GT(g_total.pairs, 10u);
+  EXPECT_GT(g_total.closing_pairs, 10u);
   EXPECT_GT(g_total.seeds, 150u);
   EXPECT_GT(g_total.filtered, 10u);
   EXPECT_GT(g_total.discarded, 1000u);
   EXPECT_GT(g_total.skipped, 100u);
   EXPECT_GT(g_total.constraints_added, 50u);
   EXPECT_GT(g_total.below_min_votes, 10u);
-  std::printf("totals: pairs %zu seeds %zu filtered %zu discarded %zu skipped %zu\n",
-              g_total.pairs, g_total.seeds, g_total.filtered, g_total.discarded,
-              g_total.skipped);
+  std::printf("totals: pairs %zu closing pairs %zu seeds %zu filtered %zu discarded %zu "
+              "skipped %zu\n",
+              g_total.pairs, g_total.closing_pairs, g_total.seeds, g_total.filtered,
+              g_total.discarded, g_total.skipped);
 }
 
 TEST(ConsensusExtractor, EveryModeOnTheSameSoups)
@@ -255,7 +262,9 @@ TEST(ConsensusExtractor, EveryModeOnTheSameSoups)
   for (unsigned seed = 1000; seed < 1030; ++seed)
     for (SeedMode s : {SeedMode::Grow, SeedMode::Islands})
       for (bool pairs : {false, true})
-        compareWithReference(seed, {s, pairs, 1, ScoreMode::Frequency, 0, false, 0.9f});
+        for (bool closing : {false, true})
+          compareWithReference(
+            seed, {s, pairs, 1, ScoreMode::Frequency, 0, false, 0.9f, closing});
 }
 
 // ------------------------------------------------------------------ pair rule (§4.6)

@@ -45,6 +45,7 @@ struct ExtractionStats
   std::size_t added = 0;           ///< candidates added to M (seeds and pairs included)
   std::size_t seeds = 0;           ///< of those, component seeds (grow mode)
   std::size_t pairs = 0;           ///< gap-crossing pairs added (two triangles each)
+  std::size_t closing_pairs = 0;   ///< closing pairs added (two triangles each, §4.6)
   std::size_t discarded = 0;       ///< found incompatible with M (topology)
   std::size_t filtered = 0;        ///< vetoed by the TriangleFilter
   std::size_t skipped = 0;         ///< left at the end, never addable
@@ -80,6 +81,14 @@ public:
   /** \brief Gap-crossing pair extraction (§4.6); default true. */
   void setPairExtraction(bool enabled) { pairs_ = enabled; }
   bool getPairExtraction() const { return pairs_; }
+
+  /** \brief Closing pairs (docs/design.md §4.6): when nothing is addable, before a new
+   * component is seeded, join two sheets at the best-ranked candidate that has any pair
+   * partner across its gap (no window). Closes the one-triangle-wide slits left where
+   * two growth fronts meet; only with pair extraction on. Default true.
+   */
+  void setClosingPairs(bool enabled) { closing_pairs_ = enabled; }
+  bool getClosingPairs() const { return closing_pairs_; }
 
   /** \brief Pair partner window: a partner t_j needs score(t_j) ≥ window · score(t_k);
    * default 0.9, in (0, 1].
@@ -149,6 +158,7 @@ private:
 
   SeedMode seed_mode_ = SeedMode::Grow;
   bool pairs_ = true;
+  bool closing_pairs_ = true;
   float pair_window_ = 0.9f;
   std::uint32_t min_votes_ = 1;
   ScoreMode score_mode_ = ScoreMode::Frequency;

@@ -96,6 +96,13 @@ public:
     pending_.reset(n);
     builder_.reset(nv);
     grow_ = cfg_.getSeedMode() == SeedMode::Grow;
+    closing_ = cfg_.getPairExtraction() && cfg_.getClosingPairs();
+    // Nothing is known about closing pairs yet: every candidate may have one.
+    unknown_.reset(closing_ ? n : 0);
+    for (std::size_t i = 0; closing_ && i < n; ++i)
+      unknown_.insert(i);
+    touched_.clear();
+    touched_flag_.assign(closing_ ? nv : 0, 0);
     filter_ = cfg_.getFilter().get();
     // Incidence lists (CSR), each in rank order because ranks are visited in order.
     offset_.assign(nv + 1, 0);
@@ -178,6 +185,8 @@ public:
         if (cfg_.getPairExtraction() && tryPair(top))
           continue;
         choice = firstAddable();
+        if (choice == RankBitmap::npos && closing_ && tryClosingPair())
+          continue;
         if (choice == RankBitmap::npos && grow_) {
           choice = nextSeed(seed);
           is_seed = true;
@@ -263,6 +272,8 @@ private:
   {
     state_[i] = kDiscarded;
     pending_.erase(i);
+    if (closing_)
+      unknown_.erase(i);
   }
 
   void markDirty(std::size_t i)
@@ -275,6 +286,8 @@ private:
   {
     state_[i] = kAdded;
     pending_.erase(i);
+    if (closing_)
+      unknown_.erase(i);
     order_.push_back(static_cast<std::uint32_t>(i));
     ++stats_.added;
     if (filter_)
@@ -317,6 +330,10 @@ private:
     std::uint32_t* ids = ids_.data() + offset_[v];
     const std::uint32_t n = length_[v];
     const bool interior = builder_.isInterior(v);
+    if (closing_ && !interior && !touched_flag_[v]) {
+      touched_flag_[v] = 1;
+      touched_.push_back(v);
+    }
     std::uint32_t w = 0;
     for (std::uint32_t r = 0; r < n; ++r) {
       const std::uint32_t i = ids[r];
@@ -353,16 +370,33 @@ private:
    */
   bool tryPair(std::size_t k)
   {
-    const Triangle tk = tris_[k];
-    const Classification c = builder_.classify(tk);
+    const Classification c = builder_.classify(tris_[k]);
     if (c.fan_failures != 1)
       return false;
-    const VertexIndex cv = c.fan_failure_vertex;
+    const std::size_t j = pairPartner(k, c.fan_failure_vertex, cfg_.getPairWindow());
+    if (j == RankBitmap::npos)
+      return false;
+    const std::size_t n = firstAddable();
+    if (n != RankBitmap::npos
+        && !((static_cast<double>(score_[k]) + score_[j]) / 2.0 > score_[n]))
+      return false;
+    addPair(k, j);
+    ++stats_.pairs;
+    return true;
+  }
+
+  /** The best live partner of t_k (not addable: one bow-tie vertex \a cv) across the
+   * gap at cv: a candidate at cv sharing the edge (cv, x) or (cv, y) of t_k, with score
+   * ≥ window · score(t_k), that ManifoldBuilder and the filter accept together with t_k.
+   * npos when there is none. O(|candidates at cv|).
+   */
+  std::size_t pairPartner(std::size_t k, VertexIndex cv, float window)
+  {
+    const Triangle tk = tris_[k];
     const int s = tk.v[0] == cv ? 0 : (tk.v[1] == cv ? 1 : 2);
     const VertexIndex x = tk.v[(s + 1) % 3], y = tk.v[(s + 2) % 3];
-    const float need = cfg_.getPairWindow() * score_[k];
+    const float need = window * score_[k];
     const std::uint32_t* ids = ids_.data() + offset_[cv];
-    std::size_t j = RankBitmap::npos;
     for (std::uint32_t r = 0; r < length_[cv]; ++r) {
       const std::uint32_t i = ids[r];
       if (i == k || !live(i))
@@ -382,23 +416,67 @@ private:
       const Triangle both[2] = {tk, t};
       if (filter_ && !filter_->accept(both, 2))
         continue;
-      j = i;
-      break;
+      return i;
     }
-    if (j == RankBitmap::npos)
-      return false;
-    const std::size_t n = firstAddable();
-    if (n != RankBitmap::npos
-        && !((static_cast<double>(score_[k]) + score_[j]) / 2.0 > score_[n]))
-      return false;
-    builder_.addPair(tk, tris_[j]);
+    return RankBitmap::npos;
+  }
+
+  void addPair(std::size_t k, std::size_t j)
+  {
+    builder_.addPair(tris_[k], tris_[j]);
     added(k);
     added(j);
-    ++stats_.pairs;
     for (const std::size_t i : {k, j})
       for (VertexIndex v : tris_[i].v)
         touch(v);
-    return true;
+  }
+
+  /** §4.6 closing pairs: nothing is addable, so join two sheets where the best-ranked
+   * live candidate with one bow-tie vertex has any partner (no window) across the gap.
+   * That is where two fronts of one growth met (a slit one triangle wide), or a front
+   * met another component. Exact and lazy: `unknown_` holds every live candidate whose
+   * pair test may have changed since it last failed. A test depends on the fans of t_k's
+   * vertices and of its partners' (candidates sharing two vertices with t_k); so the
+   * candidates within two steps of a vertex touched since the last call are re-queued
+   * (the touched vertices are mostly interior by then, with empty lists). Partners only
+   * die and the filter only rejects more as M grows, so a failed test stays failed
+   * otherwise. Cost O(Σ deg²) over the open touched vertices plus one test per queued
+   * candidate.
+   */
+  bool tryClosingPair()
+  {
+    for (const VertexIndex v : touched_) {
+      touched_flag_[v] = 0;
+      const std::uint32_t* ids = ids_.data() + offset_[v];
+      for (std::uint32_t r = 0; r < length_[v]; ++r) {
+        if (!live(ids[r]))
+          continue;
+        for (const VertexIndex p : tris_[ids[r]].v) {
+          const std::uint32_t* near = ids_.data() + offset_[p];
+          for (std::uint32_t q = 0; q < length_[p]; ++q)
+            if (live(near[q]))
+              unknown_.insert(near[q]);
+        }
+      }
+    }
+    touched_.clear();
+    for (std::size_t k = unknown_.first(); k != RankBitmap::npos; k = unknown_.first()) {
+      unknown_.erase(k);
+      if (state_[k] == kDirty)
+        update(k);
+      if (!live(k))
+        continue;
+      const Classification c = builder_.classify(tris_[k]);
+      if (c.status != AddStatus::NotYet || c.fan_failures != 1)
+        continue;
+      const std::size_t j = pairPartner(k, c.fan_failure_vertex, 0.0f);
+      if (j == RankBitmap::npos)
+        continue;
+      addPair(k, j);
+      ++stats_.closing_pairs;
+      return true;
+    }
+    return false;
   }
 
   const ConsensusExtractor& cfg_;
@@ -408,7 +486,11 @@ private:
   std::vector<Triangle> tris_;
   std::vector<float> score_;
   std::vector<std::uint8_t> state_;
-  RankBitmap pending_; ///< ranks that are addable or dirty
+  RankBitmap pending_;   ///< ranks that are addable or dirty
+  bool closing_ = false; ///< closing pairs on
+  RankBitmap unknown_;   ///< closing: live ranks whose pair test may succeed now
+  std::vector<VertexIndex> touched_;       ///< closing: open vertices touched since
+  std::vector<std::uint8_t> touched_flag_; ///< closing: in touched_
   ManifoldBuilder builder_;
   std::vector<std::uint32_t> offset_, length_, ids_;
   std::vector<std::uint32_t> order_; ///< ranks in the order they were added
