@@ -69,6 +69,7 @@ LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
       soup.push_back({t, 1u + data[i + 3] % 8u});
   }
   ex.setConstraints(constraints);
+  ex.setHoleFilling(0); // new triangles, not candidates: the reference has none
 
   Triangles out;
   std::vector<float> scores;

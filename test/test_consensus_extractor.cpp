@@ -173,6 +173,7 @@ compareWithReference(unsigned seed, const Mode& mode)
   ex.setPairExtraction(mode.pairs);
   ex.setPairWindow(mode.window);
   ex.setClosingPairs(mode.closing);
+  ex.setHoleFilling(0); // a stage after the restart loop; tested on its own
   ex.setMinVotes(mode.min_votes);
   ex.setScoreMode(mode.score);
   if (mode.score != ScoreMode::Frequency)

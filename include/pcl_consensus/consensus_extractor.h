@@ -46,6 +46,8 @@ struct ExtractionStats
   std::size_t seeds = 0;           ///< of those, component seeds (grow mode)
   std::size_t pairs = 0;           ///< gap-crossing pairs added (two triangles each)
   std::size_t closing_pairs = 0;   ///< closing pairs added (two triangles each, §4.6)
+  std::size_t holes_filled = 0;    ///< boundary loops closed by hole filling (§4.9)
+  std::size_t fill_triangles = 0;  ///< triangles hole filling added (score 0)
   std::size_t discarded = 0;       ///< found incompatible with M (topology)
   std::size_t filtered = 0;        ///< vetoed by the TriangleFilter
   std::size_t skipped = 0;         ///< left at the end, never addable
@@ -90,6 +92,26 @@ public:
   void setClosingPairs(bool enabled) { closing_pairs_ = enabled; }
   bool getClosingPairs() const { return closing_pairs_; }
 
+  /** \brief Hole filling (docs/design.md §4.9): after the greedy extraction, every
+   * boundary loop of M with at most \a max_edges edges is closed with new triangles over
+   * its vertices by ear clipping (each ear addable and accepted by the filter; best
+   * fill quality first), score 0. These are not candidates: no sample proposed them.
+   * Default 16: such a loop is at most ~16/π ≈ 5 edge lengths across, well inside any
+   * sampler's neighbourhood (a tangent-Delaunay map of k = 200 points spans ~8 spacings
+   * in radius), so it is a defect of the extraction (the last gap between fronts, where
+   * no sample voted a fitting triangle), not a hole in the data; only loops of large
+   * components are filled (see §4.9). 0, 1 or 2: off.
+   */
+  void setHoleFilling(std::size_t max_edges) { hole_filling_ = max_edges; }
+  std::size_t getHoleFilling() const { return hole_filling_; }
+
+  /** \brief Quality in [0, 1] ranking the ears of hole filling (e.g. the radius ratio;
+   * ConsensusReconstruction supplies it over its input); default none: ears in loop
+   * order from the loop's smallest vertex.
+   */
+  void setFillQualityFunction(QualityFunction f) { fill_quality_ = std::move(f); }
+  const QualityFunction& getFillQualityFunction() const { return fill_quality_; }
+
   /** \brief Pair partner window: a partner t_j needs score(t_j) ≥ window · score(t_k);
    * default 0.9, in (0, 1].
    */
@@ -129,7 +151,8 @@ public:
 
   /** \brief Extract the consensus mesh of \a candidates (any order, any rotation; they
    * are canonicalised, de-duplicated by summing votes, and sorted by score).
-   * \param[out] triangles the mesh: accepted constraints first, then additions in order
+   * \param[out] triangles the mesh: accepted constraints first, then additions in order,
+   * then the hole-filling triangles
    * \param[out] scores one score per output triangle (constraints: their candidate's
    * score, 0 if not a candidate) \return false, after a PCL_ERROR and with empty outputs,
    * on invalid settings.
@@ -159,6 +182,8 @@ private:
   SeedMode seed_mode_ = SeedMode::Grow;
   bool pairs_ = true;
   bool closing_pairs_ = true;
+  std::size_t hole_filling_ = 16;
+  QualityFunction fill_quality_;
   float pair_window_ = 0.9f;
   std::uint32_t min_votes_ = 1;
   ScoreMode score_mode_ = ScoreMode::Frequency;

@@ -16,6 +16,9 @@ namespace pcl_consensus {
 
 namespace {
 
+/** Hole filling closes a loop of L edges only on a component of ≥ this × L² faces. */
+constexpr std::size_t kFillFaceFactor = 4;
+
 /** Candidate states; the first three are "live". */
 enum State : std::uint8_t
 {
@@ -216,6 +219,88 @@ public:
 
   const std::vector<std::uint32_t>& order() const { return order_; }
 
+  /** §4.9 hole filling: every boundary loop of M with 3..max_edges edges is closed by
+   * ear clipping. A loop v_0 -> v_1 -> ... (the boundary half-edges of M's faces) gets
+   * ears (v_{i+1}, v_i, v_{i-1}), which hold the twins of the loop's edges: the fan of
+   * v_i closes, its neighbours' fans extend, and the last ear closes three. Each step
+   * takes the best ear (fill quality, then loop order) that ManifoldBuilder finds
+   * addable and the filter accepts; a loop with no such ear stays as far as it got.
+   * Vertices with several fans (constraints) are left alone. Only a loop of a component
+   * with at least kFillFaceFactor · L² faces is filled: a patch (nearly planar or not)
+   * whose whole boundary is L edges long holds about L²/(4π) / 0.43 ≈ 0.19 L² triangles
+   * of mean edge length (isoperimetric bound), so this keeps a small separate patch from
+   * being closed into a two-sided pillow, with a margin of 20×; a loop that short on a
+   * component that large is a hole in it. O(F α) to find the loops and components,
+   * O(L²) per loop of L edges.
+   */
+  void fillHoles(std::size_t max_edges)
+  {
+    if (max_edges < 3)
+      return;
+    const ConsensusExtractor::QualityFunction& quality = cfg_.getFillQualityFunction();
+    const std::size_t nv = builder_.getNumberOfVertices();
+    constexpr VertexIndex kNone = ~VertexIndex{0};
+    std::vector<VertexIndex> next(nv, kNone);
+    const Triangles& faces = builder_.getTriangles();
+    const std::size_t nf = faces.size();
+    for (std::size_t f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const VertexIndex a = faces[f].v[k], b = faces[f].v[(k + 1) % 3];
+        if (!builder_.hasDirectedEdge(b, a))
+          next[a] = next[a] == kNone ? b : kNone - 1; // kNone - 1: several (bow-tie)
+      }
+    // Components over vertices (with one fan per vertex, vertex-connected faces share
+    // edges) and their face counts.
+    std::vector<VertexIndex> root(nv);
+    for (VertexIndex v = 0; v < nv; ++v)
+      root[v] = v;
+    const auto find = [&root](VertexIndex v) {
+      while (root[v] != v)
+        v = root[v] = root[root[v]];
+      return v;
+    };
+    for (const Triangle& t : faces)
+      for (int k = 1; k < 3; ++k) {
+        const VertexIndex a = find(t.v[0]), b = find(t.v[k]);
+        if (a != b)
+          root[std::max(a, b)] = std::min(a, b);
+      }
+    std::vector<std::uint32_t> component_faces(nv, 0);
+    for (const Triangle& t : faces)
+      ++component_faces[find(t.v[0])];
+    std::vector<VertexIndex> loop;
+    std::vector<float> ear_quality;
+    for (VertexIndex start = 0; start < nv; ++start) {
+      if (next[start] >= kNone - 1)
+        continue;
+      // Walk the loop once, from its smallest vertex (the first one met), marking it.
+      loop.clear();
+      bool simple = true;
+      for (VertexIndex v = start; next[v] != kNone;) {
+        if (next[v] == kNone - 1 || builder_.getNumberOfFans(v) != 1) {
+          simple = false;
+          break;
+        }
+        loop.push_back(v);
+        const VertexIndex w = next[v];
+        next[v] = kNone;
+        v = w;
+        if (loop.size() > nv)
+          break;
+      }
+      for (const VertexIndex v : loop)
+        next[v] = kNone; // visited
+      if (!simple || loop.size() < 3 || loop.size() > max_edges
+          || component_faces[find(loop[0])] < kFillFaceFactor * loop.size() * loop.size())
+        continue;
+      if (fillLoop(loop, quality, ear_quality))
+        ++stats_.holes_filled;
+    }
+  }
+
+  /** Fills added by fillHoles(), after the order() additions. */
+  std::size_t fillCount() const { return fills_; }
+
   /** The unit of extraction progress: faces of a closed mesh over the vertices (≥ 2). */
   std::size_t expectedFaces() const
   {
@@ -265,6 +350,57 @@ public:
   }
 
 private:
+  /** Ear clipping of one boundary loop (see fillHoles()); true when it closed. */
+  bool fillLoop(std::vector<VertexIndex>& loop,
+                const ConsensusExtractor::QualityFunction& quality,
+                std::vector<float>& ear_quality)
+  {
+    while (loop.size() >= 3) {
+      const std::size_t n = loop.size();
+      ear_quality.assign(n, 0.0f);
+      if (quality)
+        for (std::size_t i = 0; i < n; ++i) {
+          const float q = quality(ear(loop, i));
+          ear_quality[i] = std::isfinite(q) ? q : 0.0f;
+        }
+      std::size_t chosen = n;
+      for (;;) {
+        // Best untried ear: highest quality, ties in loop order.
+        std::size_t best = n;
+        for (std::size_t i = 0; i < n; ++i)
+          if (ear_quality[i] >= 0.0f && (best == n || ear_quality[i] > ear_quality[best]))
+            best = i;
+        if (best == n)
+          break;
+        const Triangle t = ear(loop, best);
+        ear_quality[best] = -1.0f; // tried
+        const Classification c = builder_.classify(t);
+        if (c.status != AddStatus::Addable || (filter_ && !filter_->accept(&t, 1)))
+          continue;
+        builder_.add(t);
+        if (filter_)
+          filter_->insert(t);
+        ++fills_;
+        ++stats_.fill_triangles;
+        chosen = best;
+        break;
+      }
+      if (chosen == n)
+        return false;
+      if (n == 3)
+        return true;
+      loop.erase(loop.begin() + static_cast<long>(chosen));
+    }
+    return false;
+  }
+
+  /** The ear at loop position i: (v_{i+1}, v_i, v_{i-1}). */
+  static Triangle ear(const std::vector<VertexIndex>& loop, std::size_t i)
+  {
+    const std::size_t n = loop.size();
+    return Triangle(loop[(i + 1) % n], loop[i], loop[(i + n - 1) % n]);
+  }
+
   /** Not added and not known to be incompatible (dirty candidates count as live). */
   bool live(std::size_t i) const { return state_[i] <= kDirty; }
 
@@ -494,6 +630,7 @@ private:
   ManifoldBuilder builder_;
   std::vector<std::uint32_t> offset_, length_, ids_;
   std::vector<std::uint32_t> order_; ///< ranks in the order they were added
+  std::size_t fills_ = 0;            ///< hole-filling triangles after them
 };
 
 /** Number of vertices the flat per-vertex arrays need: max index + 1. */
@@ -630,6 +767,7 @@ ConsensusExtractor::extract(const std::vector<VotedTriangle>& input, Triangles& 
     stats_ = ExtractionStats{};
     return false;
   }
+  run.fillHoles(hole_filling_);
   if (control_)
     control_->progress("extraction", run.expectedFaces(), run.expectedFaces());
 

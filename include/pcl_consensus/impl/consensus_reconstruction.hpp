@@ -5,6 +5,7 @@
 #pragma once
 
 #include <pcl_consensus/consensus_reconstruction.h>
+#include <pcl_consensus/geometry.h>
 #include <pcl_consensus/tangent_delaunay_sampler.h>
 #include <pcl_consensus/triangle_clash_filter.h>
 
@@ -112,7 +113,19 @@ ConsensusReconstruction<PointNT>::runStages()
   extractor_.setFilter(clash_rejection_ ? std::make_shared<TriangleClashFilter>(*input_)
                                         : TriangleFilter::Ptr());
   extractor_.setRunControl(control_);
+  // Hole filling (§4.9) takes the best-shaped ear first (unless the caller set a rule).
+  const PointCloud& cloud = *input_;
+  const bool own_fill_quality = !extractor_.getFillQualityFunction();
+  if (own_fill_quality)
+    extractor_.setFillQualityFunction([&cloud](const Triangle& t) {
+      const Eigen::Vector3f a = cloud[t.v[0]].getVector3fMap();
+      const Eigen::Vector3f b = cloud[t.v[1]].getVector3fMap();
+      const Eigen::Vector3f c = cloud[t.v[2]].getVector3fMap();
+      return static_cast<float>(geometry::radiusRatio(a, b, c));
+    });
   const bool ok = extractor_.extract(candidates, triangles_, scores_);
+  if (own_fill_quality)
+    extractor_.setFillQualityFunction(ConsensusExtractor::QualityFunction());
   extractor_.setRunControl(RunControl::Ptr());
   extractor_.setFilter(TriangleFilter::Ptr());
   stage_seconds_.emplace_back("extraction", watch.getTimeSeconds());
