@@ -3,10 +3,17 @@
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl_consensus/consensus_extractor.h>
+#include <pcl_consensus/geometry.h>
+#include <pcl_consensus/tangent_delaunay_sampler.h>
+#include <pcl_consensus/triangle_clash_filter.h>
 
+#include "cloud_generators.h"
 #include "consensus_reference.h"
 
 #include <gtest/gtest.h>
+
+#include <cstdio>
+#include <set>
 
 using namespace pcl_consensus;
 using namespace pcl_consensus::test;
@@ -503,4 +510,231 @@ TEST(ConsensusExtractor, RepeatedKeysAreSummedEvenInCandidateOrder)
   ASSERT_TRUE(ex.extract(unordered, out, s));
   EXPECT_EQ(out, Triangles({{0, 1, 2}, {1, 6, 2}, {3, 4, 5}}));
   EXPECT_EQ(s, std::vector<float>({6, 1, 4})); // grow mode: the neighbour before the seed
+}
+
+// ------------------------------------------------------------------ closing pairs (§4.6)
+
+TEST(ConsensusExtractor, ClosingPairJoinsAGapTheBestCandidateBlocks)
+{
+  // The gap of PairWhereNeitherTriangleIsAddableAlone, but the best live candidate is
+  // the blocker (1,8,7): a bow-tie at 1 with no partner, forever. The restart loop tries
+  // a pair only there, so without closing pairs the gap stays open; the closing step
+  // finds (0,4,5) + (0,3,4) further down the ranking.
+  const std::vector<VotedTriangle> c
+    = {{{0, 1, 2}, 50}, {{0, 2, 3}, 50}, {{4, 6, 5}, 45},
+       {{1, 8, 7}, 42}, {{0, 4, 5}, 40}, {{0, 3, 4}, 20}};
+  ConsensusExtractor ex;
+  ex.setSeedMode(SeedMode::Islands);
+  Triangles out;
+  std::vector<float> scores;
+  ex.setClosingPairs(false);
+  ASSERT_TRUE(ex.extract(c, out, scores));
+  EXPECT_EQ(out.size(), 3u);
+  EXPECT_EQ(ex.getStats().pairs + ex.getStats().closing_pairs, 0u);
+  ex.setClosingPairs(true);
+  ASSERT_TRUE(ex.extract(c, out, scores));
+  EXPECT_EQ(checkMesh(out), "");
+  EXPECT_EQ(out, Triangles({{0, 1, 2}, {0, 2, 3}, {4, 6, 5}, {0, 4, 5}, {0, 3, 4}}));
+  EXPECT_EQ(ex.getStats().closing_pairs, 1u);
+  EXPECT_EQ(ex.getStats().pairs, 0u);
+  EXPECT_EQ(scores, std::vector<float>({50, 50, 45, 40, 20}));
+  // Closing pairs belong to pair extraction: off with it.
+  ex.setPairExtraction(false);
+  ASSERT_TRUE(ex.extract(c, out, scores));
+  EXPECT_EQ(out.size(), 3u);
+}
+
+namespace {
+/** Boundary half-edges of \a mesh (those without a twin). */
+std::size_t
+boundaryEdges(const Triangles& mesh)
+{
+  std::set<std::pair<VertexIndex, VertexIndex>> he;
+  for (const Triangle& t : mesh)
+    for (int i = 0; i < 3; ++i)
+      he.insert({t.v[i], t.v[(i + 1) % 3]});
+  std::size_t n = 0;
+  for (const auto& e : he)
+    n += he.count({e.second, e.first}) == 0;
+  return n;
+}
+} // namespace
+
+TEST(ConsensusExtractor, ClosingPairsAndHoleFillingCloseTheSlitsWhereFrontsMeet)
+{
+  // Tangent-Delaunay votes of a jittered closed sphere from a seed cover: the growth
+  // meets itself (and other fronts) along lines where the local meshes disagree. Without
+  // the two stages those lines stay one-triangle-wide slits; with them the sphere
+  // closes, still manifold and oriented.
+  std::size_t open_without = 0;
+  for (std::uint32_t seed = 1; seed <= 4; ++seed) {
+    // Radial noise of ±0.25 spacing: the local meshes disagree where they overlap.
+    const Cloud::Ptr cloud = evenSphere(3000, 1.f, 0.4f, seed);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> noise(-0.25f * 0.065f, 0.25f * 0.065f);
+    for (pcl::PointNormal& p : *cloud)
+      p.getVector3fMap() *= 1.f + noise(rng);
+    TangentDelaunaySampler<pcl::PointNormal> sampler;
+    sampler.setSeedCover(2);
+    sampler.setInputCloud(cloud);
+    TriangleVotes votes;
+    ASSERT_TRUE(sampler.vote(votes, 1, nullptr));
+    ConsensusExtractor ex;
+    Triangles out;
+    std::vector<float> scores;
+    ex.setFilter(std::make_shared<TriangleClashFilter>(*cloud));
+    ex.setClosingPairs(false);
+    ex.setHoleFilling(0);
+    ASSERT_TRUE(ex.extract(votes, out, scores));
+    EXPECT_EQ(checkMesh(out), "");
+    const std::size_t before = boundaryEdges(out);
+    open_without += before > 0;
+    ex.setFilter(std::make_shared<TriangleClashFilter>(*cloud));
+    ex.setClosingPairs(true);
+    ex.setHoleFilling(16);
+    const auto& c = *cloud;
+    ex.setFillQualityFunction([&c](const Triangle& t) {
+      const Eigen::Vector3f a = c[t.v[0]].getVector3fMap();
+      const Eigen::Vector3f b = c[t.v[1]].getVector3fMap();
+      const Eigen::Vector3f d = c[t.v[2]].getVector3fMap();
+      return static_cast<float>(geometry::radiusRatio(a, b, d));
+    });
+    ASSERT_TRUE(ex.extract(votes, out, scores));
+    const std::string what = "seed " + std::to_string(seed);
+    EXPECT_EQ(checkMesh(out), "") << what;
+    EXPECT_EQ(boundaryEdges(out), 0u) << what << ", " << before << " before";
+    EXPECT_EQ(out.size(), 2 * cloud->size() - 4) << what; // closed genus 0: F = 2V - 4
+    std::vector<Eigen::Vector3f> positions;
+    for (const pcl::PointNormal& p : *cloud)
+      positions.push_back(p.getVector3fMap());
+    EXPECT_EQ(countClashingFaces(positions, out), 0u) << what;
+    std::printf(
+      "seed %u: boundary edges %zu -> %zu, closing pairs %zu, holes filled %zu\n", seed,
+      before, boundaryEdges(out), ex.getStats().closing_pairs,
+      ex.getStats().holes_filled);
+  }
+  std::printf("open without the stages: %zu of 4\n", open_without);
+}
+
+TEST(ConsensusExtractor, ClosingPairsCloseTheSeamWhereTwoCapsMeet)
+{
+  // A closed UV sphere whose two caps are given (constraints, as the meshes of two
+  // tiling cells around a band are); the candidates are the ring of quads between ring 3
+  // and ring 4 (5-9 votes, random diagonals) and four blockers (40 votes: bow-ties at a
+  // ring-3 vertex toward two extra vertices, never addable, never paired, never seeds).
+  // Every ring triangle is a bow-tie at its apex until a pair starts the zip, and the
+  // restart loop tries a pair only at the best live candidate, a blocker: the ring stays
+  // a slit one triangle wide (as on the shared scans: 18,134 boundary edges in 2 loops).
+  // Closing pairs start the zip and the sphere closes.
+  const int rings = 8, cols = 12;
+  const auto ring
+    = [cols](VertexIndex v) { return v < 2 ? -1 : static_cast<int>(v - 2) / cols; };
+  for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+    std::mt19937 rng(seed);
+    const Triangles sphere = sphereTriangulation(rings, cols, rng, 0.0);
+    std::vector<VotedTriangle> soup;
+    Triangles caps;
+    for (const Triangle& t : sphere) {
+      bool r3 = false, r4 = false;
+      for (const VertexIndex v : t.v) {
+        r3 = r3 || ring(v) == 3;
+        r4 = r4 || ring(v) == 4;
+      }
+      if (r3 && r4)
+        soup.push_back({t, 5u + static_cast<std::uint32_t>(rng() % 5)});
+      else
+        caps.push_back(t);
+    }
+    const VertexIndex extra = static_cast<VertexIndex>(2 + rings * cols);
+    for (VertexIndex k = 0; k < 4; ++k)
+      soup.push_back({{static_cast<VertexIndex>(2 + 3 * cols + 3 * k), extra + 2 * k,
+                       extra + 2 * k + 1},
+                      40u});
+    ConsensusExtractor ex;
+    ex.setConstraints(caps);
+    Triangles out;
+    std::vector<float> scores;
+    ex.setClosingPairs(false);
+    ASSERT_TRUE(ex.extract(soup, out, scores));
+    const std::string what = "seed " + std::to_string(seed);
+    EXPECT_EQ(checkMesh(out, caps), "") << what;
+    EXPECT_EQ(boundaryEdges(out), static_cast<std::size_t>(2 * cols)) << what; // the slit
+    ex.setClosingPairs(true);
+    ASSERT_TRUE(ex.extract(soup, out, scores));
+    EXPECT_EQ(checkMesh(out, caps), "") << what;
+    EXPECT_EQ(boundaryEdges(out), 0u) << what;
+    EXPECT_EQ(out.size(), sphere.size()) << what;
+    EXPECT_EQ(ex.getStats().closing_pairs, 1u) << what;  // one pair, then the zip
+    EXPECT_EQ(ex.getStats().fill_triangles, 0u) << what; // voted triangles only
+  }
+}
+
+// ------------------------------------------------------------------ hole filling (§4.9)
+
+TEST(ConsensusExtractor, HoleFillingClosesSmallHolesOfLargeComponentsOnly)
+{
+  std::mt19937 rng(5);
+  const int rings = 16, cols = 24;
+  const Triangles sphere = sphereTriangulation(rings, cols, rng, 0.0);
+  // No sample voted the faces around vertex h: a hole bounded by h's link.
+  const VertexIndex h = 2 + 7 * cols + 5;
+  std::vector<VotedTriangle> soup;
+  std::size_t around = 0;
+  for (const Triangle& t : sphere)
+    if (t.contains(h))
+      ++around;
+    else
+      soup.push_back({t, 10});
+  // A small separate patch (2x2 quads, boundary 8 edges): its own boundary, never filled.
+  const Triangles patch = gridTriangulation(3, 3, rng, 0.0);
+  for (const Triangle& t : patch)
+    soup.push_back({{t.v[0] + 1000, t.v[1] + 1000, t.v[2] + 1000}, 5});
+  ConsensusExtractor ex;
+  Triangles out;
+  std::vector<float> scores;
+  ex.setHoleFilling(0);
+  ASSERT_TRUE(ex.extract(soup, out, scores));
+  const std::size_t open_edges = boundaryEdges(out);
+  EXPECT_EQ(open_edges, around + 8); // the link of h and the patch's boundary
+  ex.setHoleFilling(16);
+  ASSERT_TRUE(ex.extract(soup, out, scores));
+  EXPECT_EQ(checkMesh(out), "");
+  EXPECT_EQ(boundaryEdges(out), 8u); // only the patch stays open
+  EXPECT_EQ(ex.getStats().holes_filled, 1u);
+  EXPECT_EQ(ex.getStats().fill_triangles, around - 2); // L - 2 ears for a loop of L
+  EXPECT_EQ(out.size(), sphere.size() - around + patch.size() + around - 2);
+  // Fill triangles come last, with score 0.
+  for (std::size_t i = out.size() - (around - 2); i < out.size(); ++i)
+    EXPECT_EQ(scores[i], 0.0f);
+  // A limit below the hole's length leaves it open.
+  ex.setHoleFilling(around - 1);
+  ASSERT_TRUE(ex.extract(soup, out, scores));
+  EXPECT_EQ(boundaryEdges(out), open_edges);
+  // The filter's veto is respected: one that accepts only voted triangles fills nothing.
+  class VotedOnly : public TriangleFilter
+  {
+  public:
+    void reset(const std::vector<VotedTriangle>& c) override
+    {
+      for (const VotedTriangle& v : c)
+        voted_.insert(v.triangle.canonical());
+    }
+    bool accept(const Triangle* t, std::size_t n) override
+    {
+      for (std::size_t i = 0; i < n; ++i)
+        if (voted_.count(t[i].canonical()) == 0)
+          return false;
+      return true;
+    }
+    void insert(const Triangle&) override {}
+    std::string getClassName() const override { return "VotedOnly"; }
+
+  private:
+    std::set<Triangle> voted_;
+  };
+  ex.setFilter(std::make_shared<VotedOnly>());
+  ex.setHoleFilling(16);
+  ASSERT_TRUE(ex.extract(soup, out, scores));
+  EXPECT_EQ(boundaryEdges(out), open_edges);
+  EXPECT_EQ(ex.getStats().fill_triangles, 0u);
 }
