@@ -106,8 +106,9 @@ public:
   std::size_t getHoleFilling() const { return hole_filling_; }
 
   /** \brief Quality in [0, 1] ranking the ears of hole filling (e.g. the radius ratio;
-   * ConsensusReconstruction supplies it over its input); default none: ears in loop
-   * order from the loop's smallest vertex.
+   * ConsensusReconstruction supplies it over its input, 0 for an ear facing against
+   * the vertex normals); an ear of quality ≤ 0 is never added. Default none: every ear
+   * may be added, in loop order from the loop's smallest vertex.
    */
   void setFillQualityFunction(QualityFunction f) { fill_quality_ = std::move(f); }
   const QualityFunction& getFillQualityFunction() const { return fill_quality_; }

@@ -225,7 +225,8 @@ public:
    * v_i closes, its neighbours' fans extend, and the last ear closes three. Each step
    * takes the best ear (fill quality, then loop order) that ManifoldBuilder finds
    * addable and the filter accepts; a loop with no such ear stays as far as it got.
-   * Vertices with several fans (constraints) are left alone. Only a loop of a component
+   * Vertices with several fans (constraints), and loops through a vertex no candidate
+   * uses, are left alone. Only a loop of a component
    * with at least kFillFaceFactor · L² faces is filled: a patch (nearly planar or not)
    * whose whole boundary is L edges long holds about L²/(4π) / 0.43 ≈ 0.19 L² triangles
    * of mean edge length (isoperimetric bound), so this keeps a small separate patch from
@@ -277,7 +278,11 @@ public:
       loop.clear();
       bool simple = true;
       for (VertexIndex v = start; next[v] != kNone;) {
-        if (next[v] == kNone - 1 || builder_.getNumberOfFans(v) != 1) {
+        // A vertex no candidate uses belongs to the constraints only: with constraints
+        // (a part of a bigger mesh, such as the triangles around a tiling band) a loop
+        // through it can be the part's outer border, not a hole.
+        if (next[v] == kNone - 1 || builder_.getNumberOfFans(v) != 1
+            || offset_[v + 1] == offset_[v]) {
           simple = false;
           break;
         }
@@ -357,11 +362,13 @@ private:
   {
     while (loop.size() >= 3) {
       const std::size_t n = loop.size();
-      ear_quality.assign(n, 0.0f);
+      // Without a quality every ear may be tried (loop order); with one, an ear of
+      // quality ≤ 0 (or not finite) never is: the caller's veto (e.g. against normals).
+      ear_quality.assign(n, 1.0f);
       if (quality)
         for (std::size_t i = 0; i < n; ++i) {
           const float q = quality(ear(loop, i));
-          ear_quality[i] = std::isfinite(q) ? q : 0.0f;
+          ear_quality[i] = std::isfinite(q) && q > 0.0f ? q : -1.0f;
         }
       std::size_t chosen = n;
       for (;;) {

@@ -113,7 +113,8 @@ ConsensusReconstruction<PointNT>::runStages()
   extractor_.setFilter(clash_rejection_ ? std::make_shared<TriangleClashFilter>(*input_)
                                         : TriangleFilter::Ptr());
   extractor_.setRunControl(control_);
-  // Hole filling (§4.9) takes the best-shaped ear first (unless the caller set a rule).
+  // Hole filling (§4.9) takes the best-shaped ear first and none that faces against the
+  // vertex normals (unless the caller set a rule).
   const PointCloud& cloud = *input_;
   const bool own_fill_quality = !extractor_.getFillQualityFunction();
   if (own_fill_quality)
@@ -121,6 +122,11 @@ ConsensusReconstruction<PointNT>::runStages()
       const Eigen::Vector3f a = cloud[t.v[0]].getVector3fMap();
       const Eigen::Vector3f b = cloud[t.v[1]].getVector3fMap();
       const Eigen::Vector3f c = cloud[t.v[2]].getVector3fMap();
+      const Eigen::Vector3f n = cloud[t.v[0]].getNormalVector3fMap()
+                                + cloud[t.v[1]].getNormalVector3fMap()
+                                + cloud[t.v[2]].getNormalVector3fMap();
+      if (!((b - a).cross(c - a).dot(n) > 0.f))
+        return 0.0f;
       return static_cast<float>(geometry::radiusRatio(a, b, c));
     });
   const bool ok = extractor_.extract(candidates, triangles_, scores_);
