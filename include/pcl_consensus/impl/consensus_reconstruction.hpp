@@ -114,18 +114,32 @@ ConsensusReconstruction<PointNT>::runStages()
                                         : TriangleFilter::Ptr());
   extractor_.setRunControl(control_);
   // Hole filling (§4.9) takes the best-shaped ear first and none that faces against the
-  // vertex normals (unless the caller set a rule).
+  // vertex normals or has an edge longer than kFillEdges × the candidates' mean edge (a
+  // hole bounded by long edges is one of the data, however few its edges); unless the
+  // caller set a rule. O(C) for the mean.
   const PointCloud& cloud = *input_;
+  double edge_sum = 0.0;
+  for (const VotedTriangle& c : candidates)
+    for (int k = 0; k < 3; ++k)
+      edge_sum += (cloud[c.triangle.v[k]].getVector3fMap()
+                   - cloud[c.triangle.v[(k + 1) % 3]].getVector3fMap())
+                    .norm();
+  constexpr double kFillEdges = 3.0;
+  const double mean_edge
+    = candidates.empty() ? 0.0 : edge_sum / (3.0 * candidates.size());
+  const float max_edge2
+    = static_cast<float>(kFillEdges * kFillEdges * mean_edge * mean_edge);
   const bool own_fill_quality = !extractor_.getFillQualityFunction();
   if (own_fill_quality)
-    extractor_.setFillQualityFunction([&cloud](const Triangle& t) {
+    extractor_.setFillQualityFunction([&cloud, max_edge2](const Triangle& t) {
       const Eigen::Vector3f a = cloud[t.v[0]].getVector3fMap();
       const Eigen::Vector3f b = cloud[t.v[1]].getVector3fMap();
       const Eigen::Vector3f c = cloud[t.v[2]].getVector3fMap();
       const Eigen::Vector3f n = cloud[t.v[0]].getNormalVector3fMap()
                                 + cloud[t.v[1]].getNormalVector3fMap()
                                 + cloud[t.v[2]].getNormalVector3fMap();
-      if (!((b - a).cross(c - a).dot(n) > 0.f))
+      if (!((b - a).cross(c - a).dot(n) > 0.f) || (b - a).squaredNorm() > max_edge2
+          || (c - b).squaredNorm() > max_edge2 || (a - c).squaredNorm() > max_edge2)
         return 0.0f;
       return static_cast<float>(geometry::radiusRatio(a, b, c));
     });
