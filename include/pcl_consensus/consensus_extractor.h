@@ -100,7 +100,8 @@ public:
    * sampler's neighbourhood (a tangent-Delaunay map of k = 200 points spans ~8 spacings
    * in radius), so it is a defect of the extraction (the last gap between fronts, where
    * no sample voted a fitting triangle), not a hole in the data; only loops of large
-   * components are filled (see §4.9). 0, 1 or 2: off.
+   * components are filled (see §4.9); not with constraints (a part of a bigger mesh).
+   * 0, 1 or 2: off.
    */
   void setHoleFilling(std::size_t max_edges) { hole_filling_ = max_edges; }
   std::size_t getHoleFilling() const { return hole_filling_; }

@@ -774,7 +774,10 @@ ConsensusExtractor::extract(const std::vector<VotedTriangle>& input, Triangles& 
     stats_ = ExtractionStats{};
     return false;
   }
-  run.fillHoles(hole_filling_);
+  // With constraints the mesh is a part of a bigger one (a tiling band), whose clash
+  // filter does not see the triangles beyond the part: no new triangles there.
+  if (constraints_.empty())
+    run.fillHoles(hole_filling_);
   if (control_)
     control_->progress("extraction", run.expectedFaces(), run.expectedFaces());
 
