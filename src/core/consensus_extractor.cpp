@@ -16,6 +16,9 @@ namespace pcl_consensus {
 
 namespace {
 
+/** Hole filling closes a loop of L edges only on a component of ≥ this × L² faces. */
+constexpr std::size_t kFillFaceFactor = 4;
+
 /** Candidate states; the first three are "live". */
 enum State : std::uint8_t
 {
@@ -96,6 +99,13 @@ public:
     pending_.reset(n);
     builder_.reset(nv);
     grow_ = cfg_.getSeedMode() == SeedMode::Grow;
+    closing_ = cfg_.getPairExtraction() && cfg_.getClosingPairs();
+    // Nothing is known about closing pairs yet: every candidate may have one.
+    unknown_.reset(closing_ ? n : 0);
+    for (std::size_t i = 0; closing_ && i < n; ++i)
+      unknown_.insert(i);
+    touched_.clear();
+    touched_flag_.assign(closing_ ? nv : 0, 0);
     filter_ = cfg_.getFilter().get();
     // Incidence lists (CSR), each in rank order because ranks are visited in order.
     offset_.assign(nv + 1, 0);
@@ -178,6 +188,8 @@ public:
         if (cfg_.getPairExtraction() && tryPair(top))
           continue;
         choice = firstAddable();
+        if (choice == RankBitmap::npos && closing_ && tryClosingPair())
+          continue;
         if (choice == RankBitmap::npos && grow_) {
           choice = nextSeed(seed);
           is_seed = true;
@@ -206,6 +218,93 @@ public:
   }
 
   const std::vector<std::uint32_t>& order() const { return order_; }
+
+  /** §4.9 hole filling: every boundary loop of M with 3..max_edges edges is closed by
+   * ear clipping. A loop v_0 -> v_1 -> ... (the boundary half-edges of M's faces) gets
+   * ears (v_{i+1}, v_i, v_{i-1}), which hold the twins of the loop's edges: the fan of
+   * v_i closes, its neighbours' fans extend, and the last ear closes three. Each step
+   * takes the best ear (fill quality, then loop order) that ManifoldBuilder finds
+   * addable and the filter accepts; a loop with no such ear stays as far as it got.
+   * Vertices with several fans (constraints), and loops through a vertex no candidate
+   * uses, are left alone. Only a loop of a component
+   * with at least kFillFaceFactor · L² faces is filled: a patch (nearly planar or not)
+   * whose whole boundary is L edges long holds about L²/(4π) / 0.43 ≈ 0.19 L² triangles
+   * of mean edge length (isoperimetric bound), so this keeps a small separate patch from
+   * being closed into a two-sided pillow, with a margin of 20×; a loop that short on a
+   * component that large is a hole in it. O(F α) to find the loops and components,
+   * O(L²) per loop of L edges.
+   */
+  void fillHoles(std::size_t max_edges)
+  {
+    if (max_edges < 3)
+      return;
+    const ConsensusExtractor::QualityFunction& quality = cfg_.getFillQualityFunction();
+    const std::size_t nv = builder_.getNumberOfVertices();
+    constexpr VertexIndex kNone = ~VertexIndex{0};
+    std::vector<VertexIndex> next(nv, kNone);
+    const Triangles& faces = builder_.getTriangles();
+    const std::size_t nf = faces.size();
+    for (std::size_t f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const VertexIndex a = faces[f].v[k], b = faces[f].v[(k + 1) % 3];
+        if (!builder_.hasDirectedEdge(b, a))
+          next[a] = next[a] == kNone ? b : kNone - 1; // kNone - 1: several (bow-tie)
+      }
+    // Components over vertices (with one fan per vertex, vertex-connected faces share
+    // edges) and their face counts.
+    std::vector<VertexIndex> root(nv);
+    for (VertexIndex v = 0; v < nv; ++v)
+      root[v] = v;
+    const auto find = [&root](VertexIndex v) {
+      while (root[v] != v)
+        v = root[v] = root[root[v]];
+      return v;
+    };
+    for (const Triangle& t : faces)
+      for (int k = 1; k < 3; ++k) {
+        const VertexIndex a = find(t.v[0]), b = find(t.v[k]);
+        if (a != b)
+          root[std::max(a, b)] = std::min(a, b);
+      }
+    std::vector<std::uint32_t> component_faces(nv, 0);
+    for (const Triangle& t : faces)
+      ++component_faces[find(t.v[0])];
+    std::vector<VertexIndex> loop;
+    std::vector<float> ear_quality;
+    for (VertexIndex start = 0; start < nv; ++start) {
+      if (next[start] >= kNone - 1)
+        continue;
+      // Walk the loop once, from its smallest vertex (the first one met), marking it.
+      loop.clear();
+      bool simple = true;
+      for (VertexIndex v = start; next[v] != kNone;) {
+        // A vertex no candidate uses belongs to the constraints only: with constraints
+        // (a part of a bigger mesh, such as the triangles around a tiling band) a loop
+        // through it can be the part's outer border, not a hole.
+        if (next[v] == kNone - 1 || builder_.getNumberOfFans(v) != 1
+            || offset_[v + 1] == offset_[v]) {
+          simple = false;
+          break;
+        }
+        loop.push_back(v);
+        const VertexIndex w = next[v];
+        next[v] = kNone;
+        v = w;
+        if (loop.size() > nv)
+          break;
+      }
+      for (const VertexIndex v : loop)
+        next[v] = kNone; // visited
+      if (!simple || loop.size() < 3 || loop.size() > max_edges
+          || component_faces[find(loop[0])] < kFillFaceFactor * loop.size() * loop.size())
+        continue;
+      if (fillLoop(loop, quality, ear_quality))
+        ++stats_.holes_filled;
+    }
+  }
+
+  /** Fills added by fillHoles(), after the order() additions. */
+  std::size_t fillCount() const { return fills_; }
 
   /** The unit of extraction progress: faces of a closed mesh over the vertices (≥ 2). */
   std::size_t expectedFaces() const
@@ -256,6 +355,59 @@ public:
   }
 
 private:
+  /** Ear clipping of one boundary loop (see fillHoles()); true when it closed. */
+  bool fillLoop(std::vector<VertexIndex>& loop,
+                const ConsensusExtractor::QualityFunction& quality,
+                std::vector<float>& ear_quality)
+  {
+    while (loop.size() >= 3) {
+      const std::size_t n = loop.size();
+      // Without a quality every ear may be tried (loop order); with one, an ear of
+      // quality ≤ 0 (or not finite) never is: the caller's veto (e.g. against normals).
+      ear_quality.assign(n, 1.0f);
+      if (quality)
+        for (std::size_t i = 0; i < n; ++i) {
+          const float q = quality(ear(loop, i));
+          ear_quality[i] = std::isfinite(q) && q > 0.0f ? q : -1.0f;
+        }
+      std::size_t chosen = n;
+      for (;;) {
+        // Best untried ear: highest quality, ties in loop order.
+        std::size_t best = n;
+        for (std::size_t i = 0; i < n; ++i)
+          if (ear_quality[i] >= 0.0f && (best == n || ear_quality[i] > ear_quality[best]))
+            best = i;
+        if (best == n)
+          break;
+        const Triangle t = ear(loop, best);
+        ear_quality[best] = -1.0f; // tried
+        const Classification c = builder_.classify(t);
+        if (c.status != AddStatus::Addable || (filter_ && !filter_->accept(&t, 1)))
+          continue;
+        builder_.add(t);
+        if (filter_)
+          filter_->insert(t);
+        ++fills_;
+        ++stats_.fill_triangles;
+        chosen = best;
+        break;
+      }
+      if (chosen == n)
+        return false;
+      if (n == 3)
+        return true;
+      loop.erase(loop.begin() + static_cast<long>(chosen));
+    }
+    return false;
+  }
+
+  /** The ear at loop position i: (v_{i+1}, v_i, v_{i-1}). */
+  static Triangle ear(const std::vector<VertexIndex>& loop, std::size_t i)
+  {
+    const std::size_t n = loop.size();
+    return Triangle(loop[(i + 1) % n], loop[i], loop[(i + n - 1) % n]);
+  }
+
   /** Not added and not known to be incompatible (dirty candidates count as live). */
   bool live(std::size_t i) const { return state_[i] <= kDirty; }
 
@@ -263,6 +415,8 @@ private:
   {
     state_[i] = kDiscarded;
     pending_.erase(i);
+    if (closing_)
+      unknown_.erase(i);
   }
 
   void markDirty(std::size_t i)
@@ -275,6 +429,8 @@ private:
   {
     state_[i] = kAdded;
     pending_.erase(i);
+    if (closing_)
+      unknown_.erase(i);
     order_.push_back(static_cast<std::uint32_t>(i));
     ++stats_.added;
     if (filter_)
@@ -317,6 +473,10 @@ private:
     std::uint32_t* ids = ids_.data() + offset_[v];
     const std::uint32_t n = length_[v];
     const bool interior = builder_.isInterior(v);
+    if (closing_ && !interior && !touched_flag_[v]) {
+      touched_flag_[v] = 1;
+      touched_.push_back(v);
+    }
     std::uint32_t w = 0;
     for (std::uint32_t r = 0; r < n; ++r) {
       const std::uint32_t i = ids[r];
@@ -353,16 +513,33 @@ private:
    */
   bool tryPair(std::size_t k)
   {
-    const Triangle tk = tris_[k];
-    const Classification c = builder_.classify(tk);
+    const Classification c = builder_.classify(tris_[k]);
     if (c.fan_failures != 1)
       return false;
-    const VertexIndex cv = c.fan_failure_vertex;
+    const std::size_t j = pairPartner(k, c.fan_failure_vertex, cfg_.getPairWindow());
+    if (j == RankBitmap::npos)
+      return false;
+    const std::size_t n = firstAddable();
+    if (n != RankBitmap::npos
+        && !((static_cast<double>(score_[k]) + score_[j]) / 2.0 > score_[n]))
+      return false;
+    addPair(k, j);
+    ++stats_.pairs;
+    return true;
+  }
+
+  /** The best live partner of t_k (not addable: one bow-tie vertex \a cv) across the
+   * gap at cv: a candidate at cv sharing the edge (cv, x) or (cv, y) of t_k, with score
+   * ≥ window · score(t_k), that ManifoldBuilder and the filter accept together with t_k.
+   * npos when there is none. O(|candidates at cv|).
+   */
+  std::size_t pairPartner(std::size_t k, VertexIndex cv, float window)
+  {
+    const Triangle tk = tris_[k];
     const int s = tk.v[0] == cv ? 0 : (tk.v[1] == cv ? 1 : 2);
     const VertexIndex x = tk.v[(s + 1) % 3], y = tk.v[(s + 2) % 3];
-    const float need = cfg_.getPairWindow() * score_[k];
+    const float need = window * score_[k];
     const std::uint32_t* ids = ids_.data() + offset_[cv];
-    std::size_t j = RankBitmap::npos;
     for (std::uint32_t r = 0; r < length_[cv]; ++r) {
       const std::uint32_t i = ids[r];
       if (i == k || !live(i))
@@ -382,23 +559,67 @@ private:
       const Triangle both[2] = {tk, t};
       if (filter_ && !filter_->accept(both, 2))
         continue;
-      j = i;
-      break;
+      return i;
     }
-    if (j == RankBitmap::npos)
-      return false;
-    const std::size_t n = firstAddable();
-    if (n != RankBitmap::npos
-        && !((static_cast<double>(score_[k]) + score_[j]) / 2.0 > score_[n]))
-      return false;
-    builder_.addPair(tk, tris_[j]);
+    return RankBitmap::npos;
+  }
+
+  void addPair(std::size_t k, std::size_t j)
+  {
+    builder_.addPair(tris_[k], tris_[j]);
     added(k);
     added(j);
-    ++stats_.pairs;
     for (const std::size_t i : {k, j})
       for (VertexIndex v : tris_[i].v)
         touch(v);
-    return true;
+  }
+
+  /** §4.6 closing pairs: nothing is addable, so join two sheets where the best-ranked
+   * live candidate with one bow-tie vertex has any partner (no window) across the gap.
+   * That is where two fronts of one growth met (a slit one triangle wide), or a front
+   * met another component. Exact and lazy: `unknown_` holds every live candidate whose
+   * pair test may have changed since it last failed. A test depends on the fans of t_k's
+   * vertices and of its partners' (candidates sharing two vertices with t_k); so the
+   * candidates within two steps of a vertex touched since the last call are re-queued
+   * (the touched vertices are mostly interior by then, with empty lists). Partners only
+   * die and the filter only rejects more as M grows, so a failed test stays failed
+   * otherwise. Cost O(Σ deg²) over the open touched vertices plus one test per queued
+   * candidate.
+   */
+  bool tryClosingPair()
+  {
+    for (const VertexIndex v : touched_) {
+      touched_flag_[v] = 0;
+      const std::uint32_t* ids = ids_.data() + offset_[v];
+      for (std::uint32_t r = 0; r < length_[v]; ++r) {
+        if (!live(ids[r]))
+          continue;
+        for (const VertexIndex p : tris_[ids[r]].v) {
+          const std::uint32_t* near = ids_.data() + offset_[p];
+          for (std::uint32_t q = 0; q < length_[p]; ++q)
+            if (live(near[q]))
+              unknown_.insert(near[q]);
+        }
+      }
+    }
+    touched_.clear();
+    for (std::size_t k = unknown_.first(); k != RankBitmap::npos; k = unknown_.first()) {
+      unknown_.erase(k);
+      if (state_[k] == kDirty)
+        update(k);
+      if (!live(k))
+        continue;
+      const Classification c = builder_.classify(tris_[k]);
+      if (c.status != AddStatus::NotYet || c.fan_failures != 1)
+        continue;
+      const std::size_t j = pairPartner(k, c.fan_failure_vertex, 0.0f);
+      if (j == RankBitmap::npos)
+        continue;
+      addPair(k, j);
+      ++stats_.closing_pairs;
+      return true;
+    }
+    return false;
   }
 
   const ConsensusExtractor& cfg_;
@@ -408,10 +629,15 @@ private:
   std::vector<Triangle> tris_;
   std::vector<float> score_;
   std::vector<std::uint8_t> state_;
-  RankBitmap pending_; ///< ranks that are addable or dirty
+  RankBitmap pending_;   ///< ranks that are addable or dirty
+  bool closing_ = false; ///< closing pairs on
+  RankBitmap unknown_;   ///< closing: live ranks whose pair test may succeed now
+  std::vector<VertexIndex> touched_;       ///< closing: open vertices touched since
+  std::vector<std::uint8_t> touched_flag_; ///< closing: in touched_
   ManifoldBuilder builder_;
   std::vector<std::uint32_t> offset_, length_, ids_;
   std::vector<std::uint32_t> order_; ///< ranks in the order they were added
+  std::size_t fills_ = 0;            ///< hole-filling triangles after them
 };
 
 /** Number of vertices the flat per-vertex arrays need: max index + 1. */
@@ -548,6 +774,10 @@ ConsensusExtractor::extract(const std::vector<VotedTriangle>& input, Triangles& 
     stats_ = ExtractionStats{};
     return false;
   }
+  // With constraints the mesh is a part of a bigger one (a tiling band), whose clash
+  // filter does not see the triangles beyond the part: no new triangles there.
+  if (constraints_.empty())
+    run.fillHoles(hole_filling_);
   if (control_)
     control_->progress("extraction", run.expectedFaces(), run.expectedFaces());
 
