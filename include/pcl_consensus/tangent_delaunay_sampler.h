@@ -42,9 +42,10 @@ struct TangentDelaunayOptions
   /** Seed cover m: seeds are chosen so that every point is among the first
    * cover_fraction · k points (along the surface) of at least m seeds, or is a seed.
    * 0: every point is a seed (the paper's setting; then the sampler's seed stride
-   * applies). Default 0: the cover (2, ~10x faster) can leave a strip open where the
-   * extraction's growth fronts meet on a closed surface (docs/design.md §5.2). */
-  std::size_t seed_cover = 0;
+   * applies). Default 2: ~10x fewer samples; the strips it used to leave open where the
+   * extraction's growth fronts meet are closed by the extractor's closing pairs and hole
+   * filling (docs/design.md §4.6, §4.9). */
+  std::size_t seed_cover = 2;
   /** β of the seed cover, a fraction of k; in (0, disk_fraction²]. Default 0.25: for an
    * even sampling the disk of radius 0.5·d_max, well inside the α·d_max disk where
    * triangles are kept. */
@@ -167,9 +168,9 @@ public:
   std::size_t getK() const { return options_.k; }
 
   /** \brief Seed cover m: every point is among the first cover fraction · k points
-   * (along the surface) of at least m seeds, or is a seed. Default 0 = every stride-th
-   * point is a seed (the paper's setting); 2 needs ~10× fewer seeds and time, at the
-   * price of strips left open where growth fronts meet on closed surfaces. */
+   * (along the surface) of at least m seeds, or is a seed. Default 2 (~10× fewer seeds
+   * and time than every point); 0 = every stride-th point is a seed (the paper's
+   * setting). */
   void setSeedCover(std::size_t m) { options_.seed_cover = m; }
   std::size_t getSeedCover() const { return options_.seed_cover; }
 
