@@ -42,10 +42,11 @@ struct TangentDelaunayOptions
   /** Seed cover m: seeds are chosen so that every point is among the first
    * cover_fraction · k points (along the surface) of at least m seeds, or is a seed.
    * 0: every point is a seed (the paper's setting; then the sampler's seed stride
-   * applies). Default 2: ~10x fewer samples; the strips it used to leave open where the
-   * extraction's growth fronts meet are closed by the extractor's closing pairs and hole
-   * filling (docs/design.md §4.6, §4.9). */
-  std::size_t seed_cover = 2;
+   * applies). Default 0. The cover (2) needs ~10x fewer samples; since the extractor's
+   * closing pairs (docs/design.md §4.6) it meshes as well as every point on the shared
+   * scans (1 piece against 2), but leaves a few more small holes on the bunny (6 boundary
+   * loops against 4). */
+  std::size_t seed_cover = 0;
   /** β of the seed cover, a fraction of k; in (0, disk_fraction²]. Default 0.25: for an
    * even sampling the disk of radius 0.5·d_max, well inside the α·d_max disk where
    * triangles are kept. */
@@ -141,15 +142,14 @@ private:
  * prepare() fails (PCL_ERROR) when fewer than three remain or a setting is out of range.
  * Normals are normalised; they must be consistently oriented.
  *
- * Seeds (setSeedCover()): by default a cover, not every point. A local mesh is only
- * trustworthy well inside its disk, and the paper's setting (every point a seed) meshes
- * each part of the surface ~100 times over. The cover picks seeds greedily in Morton
- * order so that every point is among the first β·k points (β = 0.25: for an even
- * sampling the disk of radius 0.5·d_max, well inside the kept α·d_max = 0.8·d_max) of at
- * least m = 2 seeds, or is a seed: ~n/11 seeds, each point in ~4 kept local meshes. On
- * the 35k bunny: 3,098 samples instead of 34,834, coverage 100%, boundary loops 1
- * (every point: 5), mean radius ratio 0.817 (the same). setSeedCover(0) seeds every
- * stride-th point in index order (the paper's setting).
+ * Seeds (setSeedCover()): by default every point (the paper's setting), or a cover. A
+ * local mesh is only trustworthy well inside its disk, so every point a seed meshes each
+ * part of the surface ~100 times over. The cover (setSeedCover(2)) picks seeds greedily
+ * in Morton order so that every point is among the first β·k points (β = 0.25: for an
+ * even sampling the disk of radius 0.5·d_max, well inside the kept α·d_max = 0.8·d_max)
+ * of at least m = 2 seeds, or is a seed: ~n/11 seeds, each point in ~4 kept local
+ * meshes. On the 35k bunny: 3,098 samples instead of 34,834, coverage 100%, 6 boundary
+ * loops (every point: 4), mean radius ratio 0.817 (the same).
  *
  * Cost: prepare() builds the k-NN graph once (O(n log n), parallel) and the cover
  * (sequential, one Dijkstra of β·k points per seed: ~0.3 s for 362k points); each
@@ -168,9 +168,8 @@ public:
   std::size_t getK() const { return options_.k; }
 
   /** \brief Seed cover m: every point is among the first cover fraction · k points
-   * (along the surface) of at least m seeds, or is a seed. Default 2 (~10× fewer seeds
-   * and time than every point); 0 = every stride-th point is a seed (the paper's
-   * setting). */
+   * (along the surface) of at least m seeds, or is a seed. Default 0 = every stride-th
+   * point is a seed (the paper's setting); 2 needs ~10× fewer seeds and ~4× less time. */
   void setSeedCover(std::size_t m) { options_.seed_cover = m; }
   std::size_t getSeedCover() const { return options_.seed_cover; }
 

@@ -142,7 +142,14 @@ ConsensusReconstruction<PointNT>::runStages()
         return 0.0f;
       return static_cast<float>(geometry::radiusRatio(a, b, c));
     });
+  // Filled ears are triangles no sampler proposed: only the clash filter can tell that
+  // one crosses the mesh, so without it (clash rejection off, as for the grid sampler,
+  // whose own triangles cannot cross) holes stay open.
+  const std::size_t hole_filling = extractor_.getHoleFilling();
+  if (!clash_rejection_)
+    extractor_.setHoleFilling(0);
   const bool ok = extractor_.extract(candidates, triangles_, scores_);
+  extractor_.setHoleFilling(hole_filling);
   if (own_fill_quality)
     extractor_.setFillQualityFunction(ConsensusExtractor::QualityFunction());
   extractor_.setRunControl(RunControl::Ptr());
