@@ -115,6 +115,9 @@ meshFrame(const Cloud& organized, unsigned threads = 2, bool clash = false,
   ConsensusReconstruction<pcl::PointNormal> cr;
   cr.addSampler(grid);
   cr.setClashRejection(clash);
+  // Hole filling runs only with the clash filter (it checks the filled ears); off here so
+  // that a run with the filter differs from one without only by the filter's vetoes.
+  cr.getExtractor().setHoleFilling(0);
   cr.setNumberOfThreads(threads);
   cr.setInputCloud(m.cloud);
   std::vector<pcl::Vertices> polygons;
