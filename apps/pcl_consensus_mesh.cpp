@@ -15,6 +15,7 @@
 #include "mesh_app_options.h"
 #include "mesh_app_output.h"
 #include "progress_printer.h"
+#include "stop_signals.h"
 
 #include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/pipeline.h>
@@ -83,21 +84,13 @@ onStopSignal(int sig)
   g_stop.store(true, std::memory_order_relaxed);
 }
 
-/** SIGINT/SIGTERM ask the library to stop (a second one kills: SA_RESETHAND); SIGXFSZ
- * is ignored so that a write over RLIMIT_FSIZE fails (EFBIG) and is reported. */
+/** SIGINT/SIGTERM ask the library to stop (stop_signals.h). */
 void
 installSignalHandlers()
 {
   static_assert(std::atomic<bool>::is_always_lock_free,
                 "the handler needs a lock-free flag");
-  struct sigaction sa;
-  std::memset(&sa, 0, sizeof(sa));
-  sa.sa_handler = onStopSignal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = SA_RESETHAND;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  std::signal(SIGXFSZ, SIG_IGN);
+  installStopSignals(onStopSignal);
 }
 
 /** The failure of an interrupted run: exit 128 + the signal, no OUTPUT. */

@@ -25,6 +25,7 @@
 #include "mesh_app_options.h"
 #include "mesh_app_output.h"
 #include "progress_printer.h"
+#include "stop_signals.h"
 
 #include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/mpi_tile_executor.h>
@@ -317,13 +318,7 @@ main(int argc, char** argv)
     const bool valid = g_rank != 0 || validateMeshAppOptions(options, error);
     code = agree(valid ? 0 : 2, error);
     if (code == 0) {
-      struct sigaction sa;
-      std::memset(&sa, 0, sizeof(sa));
-      sa.sa_handler = onStopSignal;
-      sigemptyset(&sa.sa_mask);
-      sa.sa_flags = SA_RESETHAND;
-      sigaction(SIGINT, &sa, nullptr);
-      sigaction(SIGTERM, &sa, nullptr);
+      installStopSignals(onStopSignal);
       try {
         code = runRanks(options);
       } catch (const std::bad_alloc&) {
