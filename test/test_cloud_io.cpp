@@ -306,9 +306,23 @@ TEST_F(CloudIo, EveryOutputFormatReadsBack)
     EXPECT_EQ(mesh.polygons.size(), 2u) << name;
     EXPECT_EQ(mesh.cloud.width * mesh.cloud.height, 5u) << name;
   }
+#if !defined(__SANITIZE_ADDRESS__)
+  // VTK's reader through prebuilt PCL mixes Eigen's aligned malloc (sanitized inline
+  // code) with PCL's plain one under ASan (the mismatched free of test_io_readers' VTK
+  // references); there our own reader checks the file instead.
   pcl::PolygonMesh vtk;
   EXPECT_GT(pcl::io::loadPolygonFileVTK(path("o.vtk"), vtk), 0);
   EXPECT_EQ(vtk.polygons.size(), 2u);
+#else
+  std::vector<Eigen::Vector3f> vtk_positions;
+  std::vector<pcl::Vertices> vtk_polygons;
+  std::string vtk_error;
+  EXPECT_TRUE(
+    pcl_consensus::readMeshFile(path("o.vtk"), vtk_positions, vtk_polygons, vtk_error))
+    << vtk_error;
+  EXPECT_EQ(vtk_polygons.size(), 2u);
+  EXPECT_EQ(vtk_positions.size(), 5u);
+#endif
 
   // Face properties: quality value and colour red (0) / blue (1).
   const std::string ascii = slurp(path("a.ply"));
