@@ -114,7 +114,7 @@ struct PcdHeader
 
 bool
 parsePcdHeader(const std::string& path, const std::string& bytes, PcdHeader& h,
-            std::string& error)
+               std::string& error)
 {
   TextCursor c(bytes.data(), bytes.data() + bytes.size());
   std::vector<std::string> sizes, types, counts;

@@ -69,7 +69,7 @@ struct PlyHeader
 
 bool
 parsePlyHeader(const std::string& path, const std::string& bytes, PlyHeader& h,
-            std::string& error)
+               std::string& error)
 {
   TextCursor c(bytes.data(), bytes.data() + bytes.size());
   if (c.readWord() != "ply" || !c.atLineEnd()) {
