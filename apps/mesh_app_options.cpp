@@ -272,8 +272,8 @@ input and output:
                                  hue per cell, grey for the faces stitching added)
   --progress [auto|plain|off]    progress on stderr. auto (the default): when stderr is
                                  a terminal, one line per stage redrawn in place with
-                                 percent, elapsed time and time left; otherwise none
-                                 (a script's stderr keeps only its failure line).
+                                 percent, elapsed time and time left; otherwise the
+                                 plain lines, once the run has taken a second.
                                  plain (also --progress alone; for logs): whole lines,
                                  one per stage and one per tenth of a long stage with
                                  its time left, at most one a second. off: none

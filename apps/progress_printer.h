@@ -32,26 +32,34 @@ namespace app {
  * (the percent is of the run's stages), then a step line "sampling: 4000 of 34834 (11%,
  * 3.2 s, ~25 s left)" when another tenth of the stage is done or 30 s passed since its
  * last line, at most one a second: about ten lines per long stage, none inside short
- * ones. Nothing when disabled (--quiet, --progress off, auto without a terminal: a
- * script's stderr keeps only its failure line). The front end's own stages (read,
- * write) frame the pipeline's: stage(0, ...) before, setStages() once the pipeline's
- * count is known, stage(count() - 1, ...) after.
+ * ones. Auto without a terminal (a log, a pipe) prints plain lines too, but only once
+ * the run has taken kQuietSeconds: a run that long says where it is and how long is
+ * left, while a quick run — and a bad input that fails at once — keeps stderr to its
+ * summary or its one failure line. Nothing with --quiet or --progress off. The front
+ * end's own stages (read, write) frame the pipeline's: stage(0, ...) before,
+ * setStages() once the pipeline's count is known, stage(count() - 1, ...) after.
  */
 class ProgressPrinter
 {
 public:
-  ProgressPrinter(const char* program, bool enabled, bool terminal) :
-    program_(program), enabled_(enabled), terminal_(terminal)
+  /** \a deferred (plain lines only): print nothing before kQuietSeconds of the run. */
+  ProgressPrinter(const char* program, bool enabled, bool terminal,
+                  bool deferred = false) :
+    program_(program),
+    enabled_(enabled), terminal_(terminal), deferred_(deferred && !terminal)
   {}
+
+  /** Seconds a run without a terminal stays silent under --progress auto. */
+  static constexpr double kQuietSeconds = 1.0;
 
   /** \brief The printer --progress \a mode asks for on this process's stderr. */
   static ProgressPrinter forMode(const char* program, ProgressMode mode, bool quiet)
   {
     const bool terminal = ::isatty(STDERR_FILENO) == 1;
-    const bool enabled
-      = !quiet
-        && (mode == ProgressMode::Plain || (mode == ProgressMode::Auto && terminal));
-    return ProgressPrinter(program, enabled, terminal && mode == ProgressMode::Auto);
+    const bool enabled = !quiet && mode != ProgressMode::Off;
+    const bool redraw = terminal && mode == ProgressMode::Auto;
+    return ProgressPrinter(program, enabled, redraw,
+                           mode == ProgressMode::Auto && !terminal);
   }
 
   bool enabled() const { return enabled_; }
@@ -77,9 +85,9 @@ public:
       redraw(0, 1);
       return;
     }
-    std::fprintf(stderr, "%s: [%3zu%%] %s%s%s (%.2f s elapsed)\n", program_,
-                 100 * index / count_, name.c_str(), detail.empty() ? "" : ": ",
-                 detail.c_str(), watch_.getTimeSeconds());
+    stage_printed_ = false;
+    if (!held())
+      printStageLine();
   }
 
   /** \brief A pipeline event: a stage's start, or a step of the current stage. */
@@ -98,8 +106,12 @@ public:
       redraw(e.done, e.total);
       return;
     }
-    if (e.done >= e.total)
-      return; // the next stage's line says it
+    if (e.done >= e.total || held())
+      return;              // the next stage's line says it
+    if (!stage_printed_) { // the deferred run has just passed kQuietSeconds
+      printStageLine();
+      return;
+    }
     const std::size_t tenth = 10 * e.done / e.total;
     if (now - last_line_ < 1.0 || (tenth <= tenth_ && now - last_line_ < 30.0))
       return;
@@ -114,7 +126,7 @@ public:
 
   void finish()
   {
-    if (!enabled_)
+    if (!enabled_ || held())
       return;
     closeLine();
     std::fprintf(stderr, "%s: [100%%] done (%.2f s elapsed)\n", program_,
@@ -133,6 +145,24 @@ public:
   std::size_t count() const { return count_; }
 
 private:
+  /** Deferred and still within kQuietSeconds: nothing is printed yet. Once a line is
+   * out, the rest of the run prints as plain does. */
+  bool held()
+  {
+    if (deferred_ && watch_.getTimeSeconds() >= kQuietSeconds)
+      deferred_ = false;
+    return deferred_;
+  }
+
+  void printStageLine()
+  {
+    stage_printed_ = true;
+    last_line_ = watch_.getTimeSeconds();
+    std::fprintf(stderr, "%s: [%3zu%%] %s%s%s (%.2f s elapsed)\n", program_,
+                 100 * index_ / count_, name_.c_str(), detail_.empty() ? "" : ": ",
+                 detail_.c_str(), watch_.getTimeSeconds());
+  }
+
   /** ", ~25 s left" from the stage's rate so far; empty before 0.5 s or any progress. */
   void timeLeft(std::size_t done, std::size_t total, char* out, std::size_t size) const
   {
@@ -162,6 +192,8 @@ private:
   const char* program_;
   bool enabled_;
   bool terminal_;
+  bool deferred_;              ///< auto without a terminal, before kQuietSeconds
+  bool stage_printed_ = false; ///< plain: the current stage's line is out
   bool open_ = false;
   bool known_ = false; ///< setStages() was called
   std::size_t count_ = 2;

@@ -6,8 +6,9 @@ usage: faults_app.py --app APP --cloud CLOUD [--work DIR] [--big BIG.ply]
 Cases (each prints one line; any failure exits 1):
   tty          under a pseudo-terminal the default shows progress redrawn in place
                (\\r, an ETA-capable line per stage), every line is the app's;
-  notty        with stderr a pipe the default prints nothing but notes; --progress
-               plain prints whole lines, never \\r, throttled (not one per sample);
+  notty        with stderr a pipe the default prints plain lines once the run has
+               taken a second (none for a quicker run), never \\r, throttled (not one
+               per sample), as --progress plain does; --quiet prints nothing;
   fsize        under RLIMIT_FSIZE (SIGXFSZ ignored) the run exits 2 with one line and
                an earlier OUTPUT stays byte-identical, no temporary left;
   sigkill      SIGKILL while the temporary is being written: OUTPUT is the earlier file,
@@ -29,6 +30,7 @@ import argparse
 import glob
 import os
 import pty
+import re
 import select
 import signal
 import subprocess
@@ -53,6 +55,14 @@ def run(args, **kw):
     p = subprocess.run(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=600,
                        **kw)
     return p.returncode, p.stderr.decode(errors='replace')
+
+
+PROGRESS_LINE = re.compile(r'^pcl_consensus_mesh: (\[ *\d+%\] |\S+: \d+ of \d+ )')
+
+
+def message_lines(err):
+    """stderr without its progress lines (plain progress, the default on a pipe)."""
+    return [l for l in err.splitlines() if not PROGRESS_LINE.match(l)]
 
 
 def temporaries(path):
@@ -98,22 +108,47 @@ def case_tty(a):
     ok('tty', '%d redraws, stages %s' % (text.count('\r'), ' '.join(sorted(stages))))
 
 
-def case_notty(a):
-    out = os.path.join(a.work, 'notty.ply')
-    rc, err = run([a.app, a.cloud, out, '--threads', '2'])
-    if rc != 0 or err.strip():
-        return fail('notty', 'default without a terminal printed %r (exit %d)' % (err, rc))
-    rc, err = run([a.app, a.cloud, out, '--threads', '2', '--progress', 'plain'])
+def check_plain(name, rc, err):
+    """Whole app lines, never \\r, with the stages, throttled: True, or False after
+    recording the failure."""
     lines = err.splitlines()
     if rc != 0 or '\r' in err or not lines or any(not l.startswith(APP_NAME) for l in lines):
-        return fail('notty', 'plain progress: exit %d %r' % (rc, err[:300]))
-    if not any('sampling' in l for l in lines) or '[100%] done' not in lines[-1]:
-        return fail('notty', 'plain progress lacks stages: %r' % lines)
+        fail('notty', '%s: exit %d %r' % (name, rc, err[:300]))
+        return False
+    if not any('sampling' in l for l in lines) or not any('[100%] done' in l for l in lines):
+        fail('notty', '%s lacks stages: %r' % (name, lines))
+        return False
     # Throttled for logs: a line per stage and per tenth of a long stage, at most one a
     # second (one line per sample would be ~8,700 here).
     if len(lines) > 150:
-        return fail('notty', 'plain progress floods: %d lines' % len(lines))
-    ok('notty', '%d plain lines' % len(lines))
+        fail('notty', '%s floods: %d lines' % (name, len(lines)))
+        return False
+    return True
+
+
+def case_notty(a):
+    out = os.path.join(a.work, 'notty.ply')
+    # The cloud takes several seconds: the default shows progress on a pipe too.
+    rc, err = run([a.app, a.cloud, out, '--threads', '2'])
+    if not check_plain('default', rc, err):
+        return
+    rc, err = run([a.app, a.cloud, out, '--threads', '2', '--progress', 'plain'])
+    if not check_plain('--progress plain', rc, err):
+        return
+    n = len(err.splitlines())
+    rc, err = run([a.app, a.cloud, out, '--threads', '2', '--quiet'])
+    if rc != 0 or err:
+        return fail('notty', '--quiet printed %r (exit %d)' % (err, rc))
+    # A run under a second prints no progress (the summary goes to stdout).
+    small = os.path.join(a.work, 'small.xyz')
+    with open(small, 'w') as f:
+        for i in range(12):
+            for j in range(12):
+                f.write('%d %d 0 0 0 1\n' % (i, j))
+    rc, err = run([a.app, small, out, '--method', 'bpa'])
+    if rc != 0 or '%]' in err:
+        return fail('notty', 'a quick run printed progress: exit %d %r' % (rc, err))
+    ok('notty', '%d plain lines' % n)
 
 
 def case_fsize(a):
@@ -130,13 +165,15 @@ def case_fsize(a):
 
     rc, err = run([a.app, a.cloud, out, '--threads', '2', '--ascii', '--sampler', 'bpa', '--samples', '4'],
                   preexec_fn=limit)
-    if rc == 0 or len(err.splitlines()) != 1 or not err.startswith(APP_NAME):
+    msg = message_lines(err)
+    if rc == 0 or len(msg) != 1 or not msg[0].startswith(APP_NAME) \
+            or not err.splitlines()[-1] == msg[0]:
         return fail('fsize', 'exit %d, stderr %r' % (rc, err))
     if open(out, 'rb').read() != before:
         return fail('fsize', 'OUTPUT changed')
     if temporaries(out):
         return fail('fsize', 'temporaries left: %s' % temporaries(out))
-    ok('fsize', 'exit %d: %s' % (rc, err.strip()))
+    ok('fsize', 'exit %d: %s' % (rc, msg[0]))
 
 
 def case_sigkill(a):
