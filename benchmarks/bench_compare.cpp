@@ -9,37 +9,34 @@
  *   bench_compare [--methods m1,m2,..] [--markdown FILE] [--json FILE]
  *                 [--write-meshes DIR] CLOUD...
  *
- * Methods, run in this order on every cloud (peers only when built in):
- *   consensus      ConsensusReconstruction, default BPA radius sweep   (app defaults)
- *   consensus_tsd  ConsensusReconstruction, tangent-Delaunay sampler   (--sampler tsd)
- *   tiled          TiledConsensusReconstruction, default cells          (--method tiled)
- *   bpa            our BallPivoting, 3 derived radii                     (--method bpa)
- *   open3d_bpa1    Open3D ball pivoting, r = 3·d̄
- *   open3d_bpa3    Open3D ball pivoting, radii 1.5·d̄, 3·d̄, 6·d̄
- *   pcl_gp3        pcl::GreedyProjectionTriangulation, mu 2.5, radius 5·s̃
- *   cgal_afront    CGAL::advancing_front_surface_reconstruction, defaults
- * d̄ is the mean distance to the nearest other point (Open3D's
- * compute_nearest_neighbor_distance, whose mean is the recipe its users scale BPA radii
- * from); s̃ is the median nearest-neighbour distance (the spacing our GP3 sweep uses).
+ * Methods, run in this order on every cloud (peers only when built in). Ours are
+ * pcl_consensus_mesh command lines run through the library's MeshingPipeline:
+ *   consensus      defaults (tangent Delaunay; --denoise auto)    pcl_consensus_mesh IN
+ * OUT consensus_bpa  the BPA radius sweep                           --sampler bpa tiled
+ * tiled consensus, default cells                 --method tiled bpa            one
+ * ball-pivoting run, 3 derived radii         --method bpa open3d_bpa1    Open3D ball
+ * pivoting, r = 3·d̄ open3d_bpa3    Open3D ball pivoting, radii 1.5·d̄, 3·d̄, 6·d̄ pcl_gp3
+ * pcl::GreedyProjectionTriangulation, mu 2.5, radius 5·s̃ cgal_afront
+ * CGAL::advancing_front_surface_reconstruction, defaults d̄ is the mean distance to the
+ * nearest other point (Open3D's compute_nearest_neighbor_distance, whose mean is the
+ * recipe its users scale BPA radii from); s̃ is the median nearest-neighbour distance (the
+ * spacing our GP3 sweep uses).
  *
  * Each method runs in a fresh child process (this program re-executed with --child), so
  * the peak memory read from wait4()'s ru_maxrss is that method's alone: loading the cloud
- * plus meshing. The child times only the meshing call (wall clock and process CPU time),
- * writes the triangles to a file and exits; the parent scores every mesh with the same
- * computeMeshReport() the app's --report uses. Our methods are configured exactly as the
- * app's defaults, so their rows match `pcl_consensus_mesh IN OUT --report r.json`
- * (compare.sh checks this on the bunny).
+ * plus meshing. The child times only the meshing call (wall clock and process CPU time;
+ * for ours the pipeline without its report: normals check, layer test, denoising when
+ * chosen, the method), writes the triangles to a file and exits; the parent scores
+ * every mesh with the same computeMeshReport() the app's --report uses. Our rows run
+ * the app's own pipeline, so they match `pcl_consensus_mesh IN OUT [options] --report
+ * r.json` (compare.sh checks this on the bunny).
  */
 #include "bench_compare_peers.h"
 
-#include <pcl_consensus/ball_pivoting.h>
-#include <pcl_consensus/ball_pivoting_sampler.h>
 #include <pcl_consensus/cloud_io.h>
-#include <pcl_consensus/consensus_reconstruction.h>
 #include <pcl_consensus/mesh_report.h>
 #include <pcl_consensus/normal_orientation.h>
-#include <pcl_consensus/tangent_delaunay_sampler.h>
-#include <pcl_consensus/tiled_consensus_reconstruction.h>
+#include <pcl_consensus/pipeline.h>
 
 #include <pcl/console/print.h>
 #include <pcl/kdtree/kdtree_flann.h>
@@ -177,68 +174,47 @@ timed(MethodOutput& out, F&& f)
 }
 
 // ------------------------------------------------------------------ our methods
-// Each mirrors pcl_consensus_mesh's defaults for the same --method/--sampler (see
-// configureConsensus() and runApp() in apps/pcl_consensus_mesh.cpp).
+// Each row is a pcl_consensus_mesh command line run through the same library pipeline
+// (MeshingPipeline: normals policy, layer test and --denoise auto, the method), so a
+// row is what a user gets from that command, not a hand-configured class.
 
-/** Runs a (tiled) consensus reconstruction as the app does: all threads, the
- * (points, polygons) overload, triangles and scores from the getters. */
-template <typename Reconstruction>
-void
-runReconstruction(Reconstruction& r, const Cloud::ConstPtr& cloud, MethodOutput& out)
-{
-  r.setNumberOfThreads(0);
-  r.setInputCloud(cloud);
-  Cloud points;
-  std::vector<pcl::Vertices> polygons;
-  timed(out, [&] { r.reconstruct(points, polygons); });
-  out.triangles = r.getTriangles();
-  out.scores = r.getFaceScores();
-}
-
-template <typename MakeSampler>
+/** Runs `pcl_consensus_mesh IN OUT` + \a args (option name, value; "" for none) on
+ * the cloud: the timed call is the whole pipeline without its report. */
 bool
-runConsensus(const Cloud::ConstPtr& cloud, MethodOutput& out, MakeSampler make)
+runPipeline(const Cloud::ConstPtr& cloud,
+            const std::vector<std::pair<std::string, std::string>>& args,
+            MethodOutput& out)
 {
-  ConsensusReconstruction<pcl::PointNormal> cr;
-  cr.addSampler(make());
-  runReconstruction(cr, cloud, out);
-  out.settings = std::to_string(cr.getVotes().getNumberOfSamples()) + " samples";
+  PipelineOptions options;
+  std::string error, command = "defaults";
+  for (const auto& a : args) {
+    if (!setPipelineOption(options, a.first, a.second, error)) {
+      std::fprintf(stderr, "bench_compare: %s\n", error.c_str());
+      return false;
+    }
+    command = (command == "defaults" ? "--" : command + " --") + a.first
+              + (a.second.empty() ? "" : " " + a.second);
+  }
+  MeshingPipeline pipeline(options);
+  pipeline.setReportLevel(ReportLevel::None);
+  PipelineInput input;
+  input.cloud = cloud;
+  input.has_normals = true;
+  PipelineResult result;
+  bool ok = false;
+  timed(out, [&] { ok = pipeline.run(input, result); });
+  if (!ok) {
+    std::fprintf(stderr, "bench_compare: %s\n", result.error.c_str());
+    return false;
+  }
+  out.triangles = std::move(result.triangles);
+  out.scores = std::move(result.scores);
+  const PipelineRunInfo& run = result.report.run;
+  out.settings = command + ": " + run.method
+                 + (run.sampler.empty() ? "" : ", " + run.sampler)
+                 + (run.denoise == DenoiseMode::Mls ? ", denoised (mls)" : "")
+                 + (run.cells ? ", " + std::to_string(run.cells) + " cells" : "");
   return true;
-}
-
-bool
-runTiled(const Cloud::ConstPtr& cloud, const Spacing&, MethodOutput& out)
-{
-  TiledConsensusReconstruction<pcl::PointNormal> tiled;
-  tiled.setCellFactory([] {
-    auto cell = std::make_shared<ConsensusReconstruction<pcl::PointNormal>>();
-    cell->addSampler(std::make_shared<BallPivotingSampler<pcl::PointNormal>>());
-    return cell;
-  });
-  runReconstruction(tiled, cloud, out);
-  out.settings = std::to_string(tiled.getCells().size()) + " cells";
-  return true;
-}
-
-bool
-runBpa(const Cloud::ConstPtr& cloud, const Spacing&, MethodOutput& out)
-{
-  BallPivoting<pcl::PointNormal> bpa;
-  std::vector<double> radii;
-  timed(out, [&] {
-    // The radius derivation is part of the method (the app's "radii" stage).
-    BallPivotingSampler<pcl::PointNormal> sweep;
-    sweep.setNumberOfRadii(3);
-    sweep.setInputCloud(cloud);
-    if (sweep.prepare())
-      radii = sweep.getSampleRadii();
-    bpa.setInputCloud(cloud);
-    bpa.setRadii(radii);
-    if (radii.empty() || !bpa.reconstructTriangles(out.triangles))
-      out.triangles.clear();
-  });
-  out.settings = "radii " + listRadii(radii);
-  return !radii.empty();
 }
 
 // ------------------------------------------------------------------ peers
@@ -299,6 +275,20 @@ runCgal(const Cloud::ConstPtr& cloud, const Spacing&, MethodOutput& out)
   bool ok = false;
   timed(out, [&] { ok = bench::cgalAdvancingFront(points, out.triangles); });
   out.settings = "defaults (radius ratio bound 5, beta 0.52)";
+  // CGAL winds its surface by a convention of its own, consistently; a user with
+  // oriented normals flips it once. Untimed, and said in the settings, so that
+  // roughness and "agree with normals" compare surfaces, not conventions.
+  std::size_t agree = 0;
+  for (const Triangle& t : out.triangles) {
+    const Eigen::Vector3f n
+      = (points[t[1]] - points[t[0]]).cross(points[t[2]] - points[t[0]]);
+    agree += n.dot(normals[t[0]] + normals[t[1]] + normals[t[2]]) > 0.0f;
+  }
+  if (2 * agree < out.triangles.size()) {
+    for (Triangle& t : out.triangles)
+      std::swap(t.v[1], t.v[2]);
+    out.settings += ", all faces flipped to the normals";
+  }
   return ok;
 }
 
@@ -306,19 +296,15 @@ std::vector<Method>
 allMethods()
 {
   std::vector<Method> m;
-  m.push_back({"consensus", "consensus (BPA sweep)", false, [](auto c, auto&, auto& o) {
-                 return runConsensus(c, o, [] {
-                   return std::make_shared<BallPivotingSampler<pcl::PointNormal>>();
-                 });
-               }});
-  m.push_back(
-    {"consensus_tsd", "consensus (tangent Delaunay)", false, [](auto c, auto&, auto& o) {
-       return runConsensus(c, o, [] {
-         return std::make_shared<TangentDelaunaySampler<pcl::PointNormal>>();
-       });
-     }});
-  m.push_back({"tiled", "tiled consensus", false, runTiled});
-  m.push_back({"bpa", "our BPA (3 radii)", false, runBpa});
+  using Args = std::vector<std::pair<std::string, std::string>>;
+  const auto ours = [&m](const char* name, const char* label, Args args) {
+    m.push_back({name, label, false,
+                 [args](auto c, auto&, auto& o) { return runPipeline(c, args, o); }});
+  };
+  ours("consensus", "consensus (defaults)", {});
+  ours("consensus_bpa", "consensus, BPA sweep", {{"sampler", "bpa"}});
+  ours("tiled", "tiled consensus", {{"method", "tiled"}});
+  ours("bpa", "our BPA (3 radii)", {{"method", "bpa"}});
   if (bench::haveOpen3d()) {
     m.push_back({"open3d_bpa1", "Open3D BPA (1 radius)", true,
                  [](auto c, auto& s, auto& o) { return runOpen3d(c, s, o, {3.0}); }});
@@ -474,11 +460,12 @@ writeMarkdown(std::ostream& md, const std::string& cloud_name, std::size_t point
      << ", median s̃ = " << spacing.median << ". "
      << "Load average (1 min) " << fixed(load_before, 2) << " before, "
      << fixed(load_after, 2) << " after; times are wall seconds of the meshing call, "
-     << "× is the time relative to the consensus row of this run.\n\n"
+     << "× is the time relative to the consensus row of this run; roughness: the lean of "
+     << "the faces against the input's local surface (mesh_report, as --report).\n\n"
      << "| method | seconds | × | CPU s | peak MB | faces | coverage | non-manifold "
         "v / e | orientation conflicts | clashing faces | boundary loops | components "
-        "| agree with normals | mean radius ratio |\n"
-     << "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+        "| agree with normals | mean radius ratio | roughness median | > 45° |\n"
+     << "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
   double base = 0.0;
   for (const auto& r : rows)
     if (r.ok && std::string(r.method->name) == "consensus")
@@ -486,7 +473,7 @@ writeMarkdown(std::ostream& md, const std::string& cloud_name, std::size_t point
   for (const auto& r : rows) {
     md << "| " << r.method->label << " | ";
     if (!r.ok) {
-      md << "failed: " << r.failure << " | | | | | | | | | | | | |\n";
+      md << "failed: " << r.failure << " | | | | | | | | | | | | | | |\n";
       continue;
     }
     const MeshReport& m = r.report;
@@ -499,7 +486,12 @@ writeMarkdown(std::ostream& md, const std::string& cloud_name, std::size_t point
        << m.same_direction_halfedge_pairs << " | " << m.faces_intersecting << " | "
        << m.boundary_loops << " | " << m.components << " | "
        << fixed(100.0 * m.faces_agree_with_normals, 2) << "% | "
-       << fixed(m.radius_ratio.mean, 3) << " |\n";
+       << fixed(m.radius_ratio.mean, 3) << " | ";
+    if (m.roughness_computed)
+      md << fixed(m.roughness.median_deg, 2) << "° | "
+         << fixed(100.0 * m.roughness.frac_over_45, 2) << "% |\n";
+    else
+      md << "– | – |\n";
   }
   md << "\nSettings: ";
   bool first = true;

@@ -6,7 +6,8 @@
 # 1. configures and builds bench_compare with the peers (-DPCL_CONSENSUS_BENCH_PEERS=ON:
 #    Debian's libopen3d-dev and libcgal-dev must be installed; the library never needs
 #    them) and pcl_consensus_mesh in $BUILD;
-# 2. runs bench_compare on the 35k bunny and the 362k bunny scans (decompressed to
+# 2. runs bench_compare on the 35k bunny, a generated 200k cloud ($GENERATED, made by
+#    example_generate_big_cloud if missing) and the 362k bunny scans (decompressed to
 #    $SCANS if missing): every method in its own child process, same order, same cloud,
 #    every mesh scored by mesh_report; writes $OUT/compare.md (the tables, with this
 #    machine's description) and $OUT/compare.json (every row's full report);
@@ -16,7 +17,8 @@
 #    (TOOLS, default ../shared/tools): $OUT/checks.md, one row per mesh.
 #
 # Environment: BUILD (default build-compare), OUT (default $BUILD/compare), DATA
-# (default ../shared/data), SCANS (default /tmp/bunny_scans_362272_normals.ply), CLOUDS
+# (default ../shared/data), SCANS (default /tmp/bunny_scans_362272_normals.ply),
+# GENERATED (default /tmp/generated_200k.ply), CLOUDS
 # (override the cloud list; the app check needs the bunny in it), JOBS (default 2). The
 # whole run takes ~6 minutes on 2 cores; docs/images/render.sh then makes the pictures.
 set -euo pipefail
@@ -25,15 +27,18 @@ BUILD=${BUILD:-$ROOT/build-compare}
 OUT=${OUT:-$BUILD/compare}
 DATA=${DATA:-$ROOT/../shared/data}
 SCANS=${SCANS:-/tmp/bunny_scans_362272_normals.ply}
+GENERATED=${GENERATED:-/tmp/generated_200k.ply}
 JOBS=${JOBS:-2}
 BUNNY=$DATA/bunny_34834_normals.ply
 
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DPCL_CONSENSUS_BUILD_BENCHMARKS=ON \
   -DPCL_CONSENSUS_BENCH_PEERS=ON >/dev/null
-cmake --build "$BUILD" -j"$JOBS" --target bench_compare pcl_consensus_mesh
+cmake --build "$BUILD" -j"$JOBS" --target bench_compare pcl_consensus_mesh \
+  example_generate_big_cloud
 if [ -z "${CLOUDS:-}" ]; then
   [ -f "$SCANS" ] || xz -dc "$DATA/bunny_scans_362272_normals.ply.xz" >"$SCANS"
-  CLOUDS="$BUNNY $SCANS"
+  [ -f "$GENERATED" ] || "$BUILD/examples/example_generate_big_cloud" "$GENERATED" 200000
+  CLOUDS="$BUNNY $GENERATED $SCANS"
 fi
 mkdir -p "$OUT"
 
@@ -81,7 +86,7 @@ APP=$BUILD/apps/pcl_consensus_mesh
 CHECK=$OUT/app_check
 mkdir -p "$CHECK"
 "$APP" "$BUNNY" "$CHECK/consensus.ply" --report "$CHECK/consensus.json" --quiet
-"$APP" "$BUNNY" "$CHECK/consensus_tsd.ply" --sampler tsd --report "$CHECK/consensus_tsd.json" --quiet
+"$APP" "$BUNNY" "$CHECK/consensus_bpa.ply" --sampler bpa --report "$CHECK/consensus_bpa.json" --quiet
 "$APP" "$BUNNY" "$CHECK/tiled.ply" --method tiled --report "$CHECK/tiled.json" --quiet
 "$APP" "$BUNNY" "$CHECK/bpa.ply" --method bpa --report "$CHECK/bpa.json" --quiet
 python3 - "$OUT/compare.json" "$CHECK" "$(basename "$BUNNY")" <<'PY'
@@ -90,7 +95,7 @@ rows, check, cloud = json.load(open(sys.argv[1])), sys.argv[2], sys.argv[3]
 skip = {"stage_seconds", "total_seconds", "peak_memory_bytes", "candidates", "samples",
         "points_moved", "run"}
 bad = 0
-for method in ("consensus", "consensus_tsd", "tiled", "bpa"):
+for method in ("consensus", "consensus_bpa", "tiled", "bpa"):
     mine = [r["report"] for r in rows if r["cloud"] == cloud and r["method"] == method]
     if not mine:
         print(f"app check: {method}: no bench_compare row for {cloud}"); bad += 1; continue
