@@ -6,7 +6,8 @@
  * (OrganizedGridSampler) beside pcl::OrganizedFastMesh. Not a test: it asserts nothing.
  *
  *   bench_organized [--repeat N] [--threads T] [--steps 1,2,3] [--ratios 2,4,8,16]
- *                   [--alternate-diagonals] [--no-pairs] [--no-clash-row]
+ *                   [--alternate-diagonals] [--no-pairs] [--no-closing-pairs]
+ *                   [--no-clash-row]
  *                   [--write-meshes DIR] FRAME.pcd
  *
  * The frame is read with pcl::io::loadPCDFile (NaN pixels kept); our methods mesh its
@@ -114,7 +115,7 @@ main(int argc, char** argv)
   std::string path, write_dir;
   std::vector<unsigned> steps;
   std::vector<float> ratios;
-  bool pairs = true, clash_row = true, alternate = false;
+  bool pairs = true, closing_pairs = true, clash_row = true, alternate = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc)
@@ -131,6 +132,8 @@ main(int argc, char** argv)
       clash_row = false;
     else if (a == "--no-pairs")
       pairs = false;
+    else if (a == "--no-closing-pairs")
+      closing_pairs = false;
     else if (a == "--write-meshes" && i + 1 < argc)
       write_dir = argv[++i];
     else
@@ -207,6 +210,7 @@ main(int argc, char** argv)
       cr.addSampler(grid);
       cr.setClashRejection(clash);
       cr.getExtractor().setPairExtraction(pairs);
+      cr.getExtractor().setClosingPairs(closing_pairs);
       cr.setNumberOfThreads(threads);
       cr.setInputCloud(cloud);
       cr.reconstruct(points, polygons);

@@ -102,7 +102,8 @@ struct Meshed
 
 Meshed
 meshFrame(const Cloud& organized, unsigned threads = 2, bool clash = false,
-          const std::vector<unsigned>& steps = {}, const std::vector<float>& ratios = {})
+          const std::vector<unsigned>& steps = {}, const std::vector<float>& ratios = {},
+          bool closing_pairs = false)
 {
   Meshed m;
   EXPECT_TRUE(finitePointsOfOrganizedCloud(organized, *m.cloud, m.pixel_of_point));
@@ -118,6 +119,8 @@ meshFrame(const Cloud& organized, unsigned threads = 2, bool clash = false,
   // Hole filling runs only with the clash filter (it checks the filled ears); off here so
   // that a run with the filter differs from one without only by the filter's vetoes.
   cr.getExtractor().setHoleFilling(0);
+  // Off as in the pipeline (the header says why; KinectFrame shows it).
+  cr.getExtractor().setClosingPairs(closing_pairs);
   cr.setNumberOfThreads(threads);
   cr.setInputCloud(m.cloud);
   std::vector<pcl::Vertices> polygons;
@@ -452,6 +455,15 @@ TEST(OrganizedGridSampler, KinectFrame)
   EXPECT_EQ(r.faces_intersecting, 0u);
   // Facing the sensor: the frame's viewpoint is the origin.
   EXPECT_EQ(facingSensor(*m.cloud, m.triangles), m.triangles.size());
+  // No holes inside the pieces: the gaps are depth jumps, each piece has its rim (and
+  // rarely an island's). With closing pairs the extraction bridges the jumps and leaves
+  // holes beside the bridges (780 loops on 40 pieces, measured).
+  EXPECT_LE(r.boundary_loops, 2 * r.components);
+  const Meshed bridged = meshFrame(organized, 2, false, {}, {}, true);
+  ASSERT_TRUE(bridged.ok);
+  MeshReport rb;
+  ASSERT_TRUE(computeMeshReport(pos, nullptr, bridged.triangles, rb));
+  EXPECT_GT(rb.boundary_loops, r.boundary_loops);
 }
 
 } // namespace

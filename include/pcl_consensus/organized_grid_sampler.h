@@ -116,7 +116,11 @@ private:
  * from one viewpoint, triangles with disjoint image footprints cannot intersect. So for
  * a depth frame (points on their pixels' rays from the viewpoint) the consensus needs no
  * clash rejection: ConsensusReconstruction::setClashRejection(false) gives the same mesh
- * (tested) at a third of the time (Kinect frame: 1.6–1.8 s → 0.56–0.59 s CPU).
+ * (tested) at a third of the time (Kinect frame: 1.6–1.8 s → 0.56–0.59 s CPU). Turn the
+ * extractor's closing pairs off too (ConsensusExtractor::setClosingPairs(false), as the
+ * pipeline does): the lattice offers every connection the frame has, so a gap left after
+ * the extraction is a depth jump, and a closing pair can only bridge it (Kinect frame:
+ * 24k more faces, 6 m² of bridging area, 40 → 780 boundary loops).
  *
  * Orientation: every triangle is wound to face the viewpoint (the winding of the lattice
  * is the majority of its triangles' facing test, so the mesh is consistently

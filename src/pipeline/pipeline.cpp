@@ -439,7 +439,9 @@ private:
   /** OrganizedGridSampler over the input's lattice: the kept points' input indices are
    * their pixels. Seen from one viewpoint, triangles of disjoint pixel footprints
    * cannot intersect, so the clash filter (3x the time, vetoes nothing) is off unless
-   * asked for. */
+   * asked for. Closing pairs are off: the lattice already offers every connection a
+   * frame has, so a gap the extraction leaves is a depth jump, and a closing pair can
+   * only bridge it (Kinect frame: +24k faces, +6 m² of risers, 40 → 780 holes). */
   void addGridSampler(ConsensusReconstruction<pcl::PointNormal>& cr) const
   {
     const Cloud& in = *in_.cloud;
@@ -454,6 +456,7 @@ private:
                                              : Eigen::Vector3f::Zero());
     cr.addSampler(grid);
     cr.setClashRejection(false);
+    cr.getExtractor().setClosingPairs(false);
   }
 
   /** Stage 5: the method. */
