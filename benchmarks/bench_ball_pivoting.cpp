@@ -177,12 +177,15 @@ benchSweepSample(
   Triangles tris;
   pcl_consensus::BallPivotingStats stats;
   const double radius = sampler->getSampleRadii()[i];
+  pcl_consensus::BallPivotingOptions options = sampler->getOptions();
+  options.scale_with_spacing = sampler->getScalesWithSpacing(); // what the sample runs
   for (auto _ : state) {
-    pcl_consensus::ballPivot(sampler->getIndex(), {radius}, sampler->getOptions(), tris,
-                             &stats);
+    pcl_consensus::ballPivot(sampler->getIndex(), {radius}, options, tris, &stats);
     benchmark::DoNotOptimize(tris.data());
   }
   state.counters["r"] = radius;
+  state.counters["scaled"] = sampler->getScalesWithSpacing() ? 1.0 : 0.0;
+  state.counters["spread"] = sampler->getScaleSpread();
   state.counters["faces"] = static_cast<double>(tris.size());
   state.counters["pivots"] = static_cast<double>(stats.pivots);
   state.counters["seed_attempts"] = static_cast<double>(stats.seed_attempts);
@@ -297,6 +300,9 @@ sweepRadii(Cloud::ConstPtr cloud)
 {
   pcl_consensus::BallPivotingSampler<pcl::PointNormal> sampler;
   sampler.setInputCloud(cloud);
+  // Cloud units: the pass benchmarks (ours and Open3D's) take one absolute radius.
+  sampler.setRadiusScaling(
+    pcl_consensus::BallPivotingSampler<pcl::PointNormal>::RadiusScaling::absolute);
   sampler.prepare();
   return sampler.getSampleRadii();
 }

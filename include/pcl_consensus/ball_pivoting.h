@@ -73,6 +73,26 @@ public:
   /** \brief The k of the stored spacings (0 without computeSpacing()). */
   unsigned spacingK() const { return hasSpacing() ? spacing_k_ : 0; }
 
+  /** \brief Store each point's local scale: the median spacing of the points within
+   * twice its own spacing (~30 points; a smooth estimate of the sampling density that a
+   * single noisy or border spacing does not move), divided by the median of these over
+   * the cloud. So the scale is ~1 everywhere on an even sampling and follows the density
+   * where it varies (~2 where the points are 4× sparser per area). Needs
+   * computeSpacing() first (else does nothing); a point whose neighbourhood holds only
+   * duplicates gets scale 1. O(n k) for the ~30 points k read per point, once; used by
+   * BallPivotingOptions::scale_with_spacing. */
+  void computeScale();
+
+  /** \brief Whether computeScale() has run since the last build() / computeSpacing(). */
+  bool hasScale() const { return !scale_.empty() && scale_.size() == size(); }
+
+  /** \brief Local scale of point \a i (1 without computeScale()). */
+  float scale(std::uint32_t i) const { return hasScale() ? scale_[i] : 1.f; }
+
+  /** \brief The spacing a scale of 1 stands for: the median of the points' smoothed
+   * spacings (cloud units; 0 without computeScale()). */
+  float referenceSpacing() const { return hasScale() ? reference_spacing_ : 0.f; }
+
 private:
   struct Node
   {
@@ -90,6 +110,8 @@ private:
   std::vector<VertexIndex> cloud_indices_;
   std::vector<float> spacing_; ///< k-th neighbour distance per point, or empty
   unsigned spacing_k_ = 0;
+  std::vector<float> scale_; ///< smoothed spacing / reference_spacing_, or empty
+  float reference_spacing_ = 0.f;
   std::vector<Node> nodes_;
 };
 
@@ -117,6 +139,16 @@ struct BallPivotingOptions
    * variable-density input. Default 0 (off): every ball has the pass radius, the plain
    * algorithm. */
   double max_spacing_ratio = 0.0;
+  /** When true, each radius r given to ballPivot() is the ball's radius where the local
+   * scale (BallPivotingIndex::computeScale) is 1, i.e. where the cloud has its median
+   * density; the ball at a pivot has radius r × the largest scale of the three points it
+   * rests on, at a seed r × the seed point's scale (then capped by max_spacing_ratio).
+   * Every ball then holds about as many points as a ball of radius r on the median
+   * part of the cloud, so a pass costs about the same whatever the density variation,
+   * and each part of the cloud is meshed with balls sized to its own spacing. On an even
+   * sampling (scale ~1 everywhere) it changes little. The index must hold scales, else
+   * this is ignored. Default false: every ball has the pass radius. */
+  bool scale_with_spacing = false;
 };
 
 /** \brief What one ballPivot() call did, over all its radii.

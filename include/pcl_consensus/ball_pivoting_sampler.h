@@ -29,10 +29,14 @@ namespace pcl_consensus {
  * [r_min, r_max] linearly, geometrically (default: constant ratio, denser at small radii)
  * or quadratically (denser still at small radii).
  *
- * Where the density varies, the large radii chosen for the sparse parts would roll balls
- * many spacings wide over the dense parts; each ball is therefore capped at 3 × the
- * neighbourhood radius of the points it rests on (setMaxSpacingRatio), which never binds
- * on an even sampling.
+ * Where the density varies (the smoothed spacing spreads by more than
+ * kAutomaticScaleSpread), the radii are those of the density-normalised cloud and each
+ * ball scales with the local spacing of the points it rests on (setRadiusScaling): every
+ * pass then meshes every part of the cloud at the ratio r/s of an even sampling, instead
+ * of rolling balls many spacings wide over the dense parts (slow: O((r/s)²) points per
+ * query) and balls too small to reach anything over the sparse ones. Each ball is also
+ * capped at 3 × the neighbourhood radius of the points it rests on (setMaxSpacingRatio),
+ * which never binds on an even sampling.
  *
  * prepare() builds the flat index once (O(n log n)) and computes the radii (O(n k log
  * n)); generateSample() only reads them, so samples run concurrently and each sample's
@@ -118,6 +122,45 @@ public:
 
   static constexpr double kDefaultMaxSpacingRatio = 3.0;
 
+  /** \brief Whether the balls of a sample keep its radius everywhere or scale with the
+   * local spacing (BallPivotingOptions::scale_with_spacing). */
+  enum class RadiusScaling
+  {
+    absolute, ///< every ball of sample i has radius r_i (the plain sweep)
+    local,    ///< r_i is the radius where the density is the cloud's median; elsewhere
+              ///< the ball is r_i × the local scale (BallPivotingIndex::computeScale)
+    automatic ///< local when the smoothed spacing varies by more than
+              ///< kAutomaticScaleSpread over the cloud, else absolute
+  };
+
+  /** \brief Radius scaling of the derived radii. Default RadiusScaling::automatic.
+   * Explicit radii or an explicit range are cloud units: automatic keeps them absolute
+   * (local still applies them as radii at the median density).
+   *
+   * Why: with absolute radii spread over the density range of the whole cloud, most
+   * points meet balls many of their own spacings wide (a Kinect frame's spacing varies
+   * ~9× with depth): each query reads O((r/s)²) points and the large balls rarely seed
+   * on the dense, noisy parts. With local scaling every pass meshes every part of the
+   * cloud at the same ratio r/s as the sweep of an even sampling, and costs about the
+   * same. */
+  void setRadiusScaling(RadiusScaling scaling) { scaling_ = scaling; }
+  RadiusScaling getRadiusScaling() const { return scaling_; }
+
+  /** \brief Spread (ratio of the upper to the lower percentile of setPercentiles()) of
+   * the smoothed local spacing above which RadiusScaling::automatic scales the balls.
+   * Even samplings have ~1.1–1.4 (35k bunny 1.32, merged scans 1.45, the generated
+   * even cloud 1.08); the Kinect frame 6.2, the generated 100:1 regions 9.6. */
+  static constexpr double kAutomaticScaleSpread = 2.5;
+
+  /** \brief Whether the samples of the last prepare() scale their balls with the local
+   * spacing (the choice RadiusScaling::automatic made). */
+  bool getScalesWithSpacing() const { return run_->scaled; }
+
+  /** \brief The spread of the smoothed local spacing measured by the last prepare() (see
+   * kAutomaticScaleSpread); 0 when it was not measured (absolute scaling, explicit
+   * radii). */
+  double getScaleSpread() const { return run_->scale_spread; }
+
   /** \brief Options of every BallPivoting run (normal angle, retries, spacing cap). */
   void setOptions(const BallPivotingOptions& options) { options_ = options; }
   const BallPivotingOptions& getOptions() const { return options_; }
@@ -154,10 +197,12 @@ public:
   }
 
   /** \brief The radius rule alone: [r_min, r_max] from \a index by the settings above.
+   * With \a scaled (the index must hold scales) the rule reads each point's spacing
+   * divided by its local scale, so the range is that of the density-normalised cloud.
    * Returns false when the index has fewer than two points.
    */
-  bool deriveRadiusRange(const BallPivotingIndex& index, double& r_min,
-                         double& r_max) const;
+  bool deriveRadiusRange(const BallPivotingIndex& index, double& r_min, double& r_max,
+                         bool scaled = false) const;
 
   /** \brief N values spread over [r_min, r_max] by \a spacing (N = 1 gives r_min). */
   static std::vector<double> spreadRadii(double r_min, double r_max, std::size_t n,
@@ -178,7 +223,11 @@ private:
   double range_min_ = 0.0;
   double range_max_ = 0.0;
   std::vector<double> explicit_radii_;
+  RadiusScaling scaling_ = RadiusScaling::automatic;
   BallPivotingOptions options_ = defaultOptions();
+
+  /** Upper over lower percentile of the index's scales (0 when undefined). */
+  double scaleSpread(const BallPivotingIndex& index) const;
 
   static BallPivotingOptions defaultOptions()
   {
@@ -192,6 +241,8 @@ private:
   {
     BallPivotingIndex index;
     std::vector<double> radii;
+    bool scaled = false;       ///< samples run with scale_with_spacing
+    double scale_spread = 0.0; ///< see getScaleSpread()
     // Written by concurrent generateSample() calls, hence atomic (and mutable: sampling
     // is const).
     mutable std::atomic<std::size_t> overfull{0};

@@ -504,6 +504,9 @@ private:
       begin("radii");
       BallPivotingSampler<pcl::PointNormal> sweep;
       sweep.setNumberOfRadii(o_.samples ? *o_.samples : 3);
+      // Plain passes take cloud units: the sweep's rule on the cloud as it is.
+      sweep.setRadiusScaling(
+        BallPivotingSampler<pcl::PointNormal>::RadiusScaling::absolute);
       sweep.setInputCloud(r_.cloud);
       if (!sweep.prepare())
         fail(PipelineStatus::InvalidInput, in_.name + ": cannot derive ball radii");

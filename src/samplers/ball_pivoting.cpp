@@ -95,8 +95,9 @@ public:
     idx_(index), cos_max_(std::cos(options.max_normal_angle)),
     retry_(options.retry_topological_failures),
     spacing_ratio_(index.hasSpacing() ? options.max_spacing_ratio : 0.0),
-    control_(options.control), corner_head_(index.size(), kNone),
-    border_count_(index.size(), 0), used_(index.size(), 0)
+    scaled_(options.scale_with_spacing && index.hasScale()), control_(options.control),
+    corner_head_(index.size(), kNone), border_count_(index.size(), 0),
+    used_(index.size(), 0)
   {}
 
   void run(const std::vector<double>& radii)
@@ -145,14 +146,16 @@ public:
 private:
   Vec3 pos(std::uint32_t i) const { return idx_.point(i).cast<double>(); }
 
-  /** The ball radius at points with local spacing up to \a spacing: the pass radius,
-   * capped at max_spacing_ratio × spacing when that option is on (a spacing of 0, a
-   * stack of duplicates, sets no cap). */
-  double localRadius(float spacing) const
+  /** The ball radius at points with local spacing up to \a spacing and local scale up
+   * to \a scale: the pass radius (times \a scale under scale_with_spacing), capped at
+   * max_spacing_ratio × spacing when that option is on (a spacing of 0, a stack of
+   * duplicates, sets no cap). */
+  double localRadius(float spacing, float scale) const
   {
+    const double r = scaled_ ? r_pass_ * static_cast<double>(scale) : r_pass_;
     if (spacing_ratio_ <= 0.0 || !(spacing > 0.f))
-      return r_pass_;
-    return std::min(r_pass_, spacing_ratio_ * static_cast<double>(spacing));
+      return r;
+    return std::min(r, spacing_ratio_ * static_cast<double>(spacing));
   }
 
   bool normalsAgree(const Vec3& unit_normal, std::uint32_t a, std::uint32_t b,
@@ -423,7 +426,7 @@ private:
   {
     const Vec3 pv = pos(v);
     seed_v_ = v;
-    r_ = localRadius(idx_.spacing(v));
+    r_ = localRadius(idx_.spacing(v), idx_.scale(v));
     ++stats_.seed_attempts;
     // Most failed seeds of a large ball are points just off an already meshed surface
     // (noise, overlapping layers), rejected by the interior rule below, which needs only
@@ -583,10 +586,14 @@ private:
   PivotResult pivot(const FrontEdge& e)
   {
     const Vec3 pa = pos(e.a), pb = pos(e.b), po = pos(e.opp);
-    // The largest spacing of the three: where a dense region meets a sparse one the ball
-    // may grow to bridge into the sparse side.
-    r_ = localRadius(
-      std::max({idx_.spacing(e.a), idx_.spacing(e.b), idx_.spacing(e.opp)}));
+    // The largest spacing and scale of the three: where a dense region meets a sparse
+    // one the ball may grow to bridge into the sparse side. (The radius is a function of
+    // the edge and its triangle alone, so a run stays deterministic; the ball resting on
+    // the old triangle is that of this radius, and a triangle too big for it ends the
+    // pivot below as a border edge.)
+    r_
+      = localRadius(std::max({idx_.spacing(e.a), idx_.spacing(e.b), idx_.spacing(e.opp)}),
+                    std::max({idx_.scale(e.a), idx_.scale(e.b), idx_.scale(e.opp)}));
     const double r2 = r_ * r_;
     const Vec3 m = 0.5 * (pa + pb);
     Vec3 axis = pb - pa;
@@ -689,9 +696,10 @@ private:
   const BallPivotingIndex& idx_;
   const double cos_max_;
   const bool retry_;
-  const double spacing_ratio_; ///< 0: every ball has the pass radius
+  const double spacing_ratio_; ///< 0: no cap at a multiple of the spacing
+  const bool scaled_;          ///< balls scale with the local scale (scale_with_spacing)
   double r_pass_ = 0.0;        ///< radius of the current pass
-  double r_ = 0.0;             ///< radius of the current pivot or seed (≤ r_pass_)
+  double r_ = 0.0;             ///< radius of the current pivot or seed
   bool sweeping_ = false;      ///< last retry sweep: failures become border edges
   const RunControl* control_;  ///< polled every 4096 seeds and pivots (may be null)
 

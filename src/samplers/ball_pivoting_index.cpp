@@ -36,6 +36,7 @@ BallPivotingIndex::build(const std::vector<Eigen::Vector3f>& points,
   const std::size_t n = points.size();
   nodes_.clear();
   spacing_.clear();
+  scale_.clear();
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
   if (n > 0) {
@@ -121,12 +122,51 @@ void
 BallPivotingIndex::computeSpacing(unsigned k)
 {
   spacing_.assign(points_.size(), 0.f);
+  scale_.clear(); // scales are derived from the spacings
   spacing_k_ = k;
   std::vector<float> d;
   for (std::uint32_t i = 0; i < points_.size(); ++i) {
     nearestDistances(i, k, d);
     spacing_[i] = d.empty() ? 0.f : d.back();
   }
+}
+
+void
+BallPivotingIndex::computeScale()
+{
+  scale_.clear();
+  reference_spacing_ = 0.f;
+  if (!hasSpacing())
+    return;
+  std::vector<float> smooth(points_.size(), 0.f);
+  std::vector<std::uint32_t> near;
+  std::vector<float> values;
+  for (std::uint32_t i = 0; i < points_.size(); ++i) {
+    if (!(spacing_[i] > 0.f))
+      continue;
+    radiusSearch(points_[i], 2.f * spacing_[i], near);
+    values.clear();
+    for (std::uint32_t j : near)
+      if (spacing_[j] > 0.f)
+        values.push_back(spacing_[j]);
+    if (values.empty())
+      continue;
+    const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+    std::nth_element(values.begin(), mid, values.end());
+    smooth[i] = *mid;
+  }
+  values.clear();
+  for (float s : smooth)
+    if (s > 0.f)
+      values.push_back(s);
+  if (values.empty())
+    return;
+  const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), mid, values.end());
+  reference_spacing_ = *mid;
+  scale_.resize(points_.size());
+  for (std::size_t i = 0; i < points_.size(); ++i)
+    scale_[i] = smooth[i] > 0.f ? smooth[i] / reference_spacing_ : 1.f;
 }
 
 void

@@ -39,12 +39,33 @@ BallPivotingSampler<PointNT>::spreadRadii(double r_min, double r_max, std::size_
 }
 
 template <typename PointNT>
+double
+BallPivotingSampler<PointNT>::scaleSpread(const BallPivotingIndex& index) const
+{
+  std::vector<float> scales;
+  scales.reserve(index.size());
+  for (std::uint32_t i = 0; i < index.size(); ++i)
+    scales.push_back(index.scale(i));
+  if (scales.empty())
+    return 0.0;
+  auto percentile = [&](double q) {
+    const auto pos = static_cast<std::size_t>(q * static_cast<double>(scales.size() - 1));
+    std::nth_element(scales.begin(), scales.begin() + pos, scales.end());
+    return static_cast<double>(scales[pos]);
+  };
+  const double lo = percentile(percentile_lo_), hi = percentile(percentile_hi_);
+  return lo > 0.0 ? hi / lo : 0.0;
+}
+
+template <typename PointNT>
 bool
 BallPivotingSampler<PointNT>::deriveRadiusRange(const BallPivotingIndex& index,
-                                                double& r_min, double& r_max) const
+                                                double& r_min, double& r_max,
+                                                bool scaled) const
 {
   if (index.size() < 2)
     return false;
+  scaled = scaled && index.hasScale();
   // One neighbourhood radius per point: the distance to its k-th nearest neighbour.
   // (All k-NN edge lengths would be dominated, on merged scans, by the tiny gaps between
   // overlapping layers.) n floats; O(n k log n).
@@ -58,7 +79,9 @@ BallPivotingSampler<PointNT>::deriveRadiusRange(const BallPivotingIndex& index,
       index.nearestDistances(i, k_, local);
       d = local.empty() ? 0.f : local.back();
     }
-    if (d > 0.f) // duplicates say nothing about spacing
+    if (scaled)
+      d /= index.scale(i); // scales are > 0
+    if (d > 0.f)           // duplicates say nothing about spacing
       lengths.push_back(d);
   }
   if (lengths.empty())
@@ -81,6 +104,8 @@ bool
 BallPivotingSampler<PointNT>::prepare()
 {
   run_->radii.clear();
+  run_->scaled = false;
+  run_->scale_spread = 0.0;
   run_->overfull = 0;
   run_->warned = false;
   if (!input_) {
@@ -152,9 +177,22 @@ BallPivotingSampler<PointNT>::prepare()
     PCL_WARN("[pcl_consensus::%s::prepare] %zu points without a finite position and "
              "normal were left out.\n",
              getClassName().c_str(), skipped);
+  // Scales: always for local, for automatic only with derived radii (explicit ones are
+  // cloud units and stay so).
+  const bool want_scale
+    = scaling_ == RadiusScaling::local
+      || (scaling_ == RadiusScaling::automatic && !(explicit_list || explicit_range));
   try {
-    if (options_.max_spacing_ratio > 0.0 || !(explicit_list || explicit_range))
+    if (options_.max_spacing_ratio > 0.0 || !(explicit_list || explicit_range)
+        || want_scale)
       run_->index.computeSpacing(k_);
+    if (want_scale) {
+      run_->index.computeScale();
+      run_->scale_spread = scaleSpread(run_->index);
+      run_->scaled = run_->index.hasScale()
+                     && (scaling_ == RadiusScaling::local
+                         || run_->scale_spread > kAutomaticScaleSpread);
+    }
   } catch (const std::bad_alloc&) {
     PCL_ERROR("[pcl_consensus::%s::prepare] Out of memory.\n", getClassName().c_str());
     run_->index = BallPivotingIndex();
@@ -167,7 +205,7 @@ BallPivotingSampler<PointNT>::prepare()
   double r_min = range_min_, r_max = range_max_;
   bool derived = explicit_range;
   try {
-    derived = derived || deriveRadiusRange(run_->index, r_min, r_max);
+    derived = derived || deriveRadiusRange(run_->index, r_min, r_max, run_->scaled);
   } catch (const std::bad_alloc&) {
     derived = false;
   }
@@ -200,6 +238,7 @@ BallPivotingSampler<PointNT>::generateSample(std::size_t i, Triangles& out,
   // Allocates its own working state: concurrent calls only share the read-only index.
   BallPivotingOptions options = options_;
   options.control = control;
+  options.scale_with_spacing = run_->scaled;
   BallPivotingStats stats;
   ballPivot(run_->index, std::vector<double>{run_->radii[i]}, options, out, &stats);
   if (stats.overfull == 0)
