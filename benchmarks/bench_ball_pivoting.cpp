@@ -160,8 +160,11 @@ benchSweep(benchmark::State& state, Cloud::ConstPtr cloud)
     sampler.vote(votes, static_cast<unsigned>(state.range(0)));
   }
   const auto& radii = sampler.getSampleRadii();
-  state.counters["r_min"] = radii.empty() ? 0.0 : radii.front();
-  state.counters["r_max"] = radii.empty() ? 0.0 : radii.back();
+  // Derived radii are stored largest first.
+  state.counters["r_min"]
+    = radii.empty() ? 0.0 : *std::min_element(radii.begin(), radii.end());
+  state.counters["r_max"]
+    = radii.empty() ? 0.0 : *std::max_element(radii.begin(), radii.end());
   state.counters["distinct_triangles"] = static_cast<double>(votes.size());
   state.counters["overfull_pivots"] = static_cast<double>(sampler.getOverfullPivots());
 }

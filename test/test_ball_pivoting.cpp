@@ -591,3 +591,86 @@ TEST(BallPivoting, NoisyVariableDensityIsValidAndDeterministic)
   EXPECT_GT(coverage(*cloud, tris), 0.5);
   EXPECT_EQ(runBpa(cloud, radii), tris);
 }
+
+TEST(BallPivotingIndex, ScaleIsOneOnEvenInputAndFollowsTheDensity)
+{
+  // Even: every smoothed spacing is the median's, within the jitter.
+  auto even = test::openPatch(0.6f, 0.01f, 0.f);
+  BallPivotingIndex index;
+  BallPivoting<pcl::PointNormal>::buildIndex(*even, nullptr, index);
+  index.computeScale();
+  EXPECT_FALSE(index.hasScale()); // needs the spacings first
+  EXPECT_EQ(index.scale(0), 1.f);
+  index.computeSpacing(6);
+  index.computeScale();
+  ASSERT_TRUE(index.hasScale());
+  EXPECT_NEAR(index.referenceSpacing(), std::sqrt(2.f) * 0.01f, 0.004f);
+  std::size_t near_one = 0;
+  for (std::uint32_t i = 0; i < index.size(); ++i)
+    near_one += std::abs(index.scale(i) - 1.f) < 0.2f;
+  EXPECT_GT(near_one, index.size() * 95 / 100);
+  // Along a strip whose spacing grows 10× the scale grows with it, smoothly: between
+  // x = 0.1 and x = 0.9 the spacing grows 10^0.8 = 6.3×.
+  auto strip = test::variableDensityStrip(0.005f, 1.f, 0.2f);
+  BallPivoting<pcl::PointNormal>::buildIndex(*strip, nullptr, index);
+  index.computeSpacing(6);
+  index.computeScale();
+  ASSERT_TRUE(index.hasScale());
+  double near_lo = 0.0, near_hi = 0.0;
+  std::size_t n_lo = 0, n_hi = 0;
+  for (std::uint32_t i = 0; i < index.size(); ++i) {
+    const Eigen::Vector3f& p = index.point(i);
+    if (p.y() < 0.03f || p.y() > 0.17f)
+      continue; // away from the strip's long borders
+    if (std::abs(p.x() - 0.1f) < 0.03f) {
+      near_lo += index.scale(i);
+      ++n_lo;
+    } else if (std::abs(p.x() - 0.9f) < 0.05f) {
+      near_hi += index.scale(i);
+      ++n_hi;
+    }
+  }
+  ASSERT_GT(n_lo, 10u);
+  ASSERT_GT(n_hi, 3u);
+  const double ratio = (near_hi / n_hi) / (near_lo / n_lo);
+  EXPECT_GT(ratio, 4.0);
+  EXPECT_LT(ratio, 9.0);
+  // Rebuilding drops the scales with the spacings.
+  BallPivoting<pcl::PointNormal>::buildIndex(*even, nullptr, index);
+  EXPECT_FALSE(index.hasScale());
+}
+
+TEST(BallPivoting, BallsScaledWithTheSpacingMeshBothEndsOfAStrip)
+{
+  // Spacing 0.005 → 0.05 along x. One pass at r = 1.2 × the median smoothed spacing:
+  // absolute, the ball is too small for the sparse end; scaled, every part gets a ball
+  // sized to its own spacing, so the whole strip is meshed, and the output keeps every
+  // guarantee (manifold, oriented, the same on every run).
+  auto cloud = test::variableDensityStrip(0.005f, 1.f, 0.2f);
+  BallPivotingIndex index;
+  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+  index.computeSpacing(6);
+  index.computeScale();
+  ASSERT_TRUE(index.hasScale());
+  const double r = 1.2 * index.referenceSpacing();
+  BallPivotingOptions options;
+  Triangles plain, scaled, again;
+  ASSERT_TRUE(ballPivot(index, {r}, options, plain));
+  options.scale_with_spacing = true;
+  BallPivotingStats stats;
+  ASSERT_TRUE(ballPivot(index, {r}, options, scaled, &stats));
+  ASSERT_TRUE(ballPivot(index, {r}, options, again));
+  EXPECT_EQ(scaled, again);
+  const auto topo = test::countTopology(scaled);
+  EXPECT_EQ(topo.nonmanifold_edges, 0u);
+  EXPECT_EQ(topo.same_direction_pairs, 0u);
+  EXPECT_EQ(topo.nonmanifold_vertices, 0u);
+  EXPECT_GE(test::normalAgreement(*cloud, scaled), 0.999);
+  EXPECT_GT(coverage(*cloud, scaled), 0.97);
+  EXPECT_GT(coverage(*cloud, scaled), coverage(*cloud, plain) + 0.05);
+  EXPECT_EQ(stats.overfull, 0u);
+  // Without scales in the index the option is ignored: the plain pass.
+  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+  ASSERT_TRUE(ballPivot(index, {r}, options, again));
+  EXPECT_EQ(again, plain);
+}

@@ -10,9 +10,13 @@
 
 #include <gtest/gtest.h>
 
+#include <pcl/io/ply_io.h>
+
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
+#include <string>
 
 namespace {
 
@@ -27,9 +31,14 @@ TEST(BallPivotingSampler, DerivedRadiiFollowTheRule)
   sampler.setInputCloud(cloud);
   sampler.setNumberOfRadii(5);
   ASSERT_TRUE(sampler.prepare());
-  const auto& radii = sampler.getSampleRadii();
+  // Stored largest first (the costliest sample is dispatched first).
+  std::vector<double> radii = sampler.getSampleRadii();
   ASSERT_EQ(radii.size(), 5u);
   ASSERT_EQ(sampler.getNumberOfSamples(), 5u);
+  EXPECT_FALSE(sampler.getScalesWithSpacing()); // even: automatic keeps absolute radii
+  EXPECT_LT(sampler.getScaleSpread(), 1.5);
+  EXPECT_GT(radii.front(), radii.back());
+  std::reverse(radii.begin(), radii.end());
   // 6th-neighbour distance on a grid of spacing s: s√2 inside (4 at s, 4 at s√2), 2s on
   // the border rows, which hold ~8% of the points here (> 1%).
   EXPECT_NEAR(radii.front(), 0.75 * std::sqrt(2.0) * 0.02, 1e-5);
@@ -66,7 +75,7 @@ TEST(BallPivotingSampler, ExplicitRadiiAndRange)
   sampler.setNumberOfRadii(3);
   sampler.setSpacing(Sampler::Spacing::linear);
   ASSERT_TRUE(sampler.prepare());
-  EXPECT_EQ(sampler.getSampleRadii(), (std::vector<double>{0.02, 0.03, 0.04}));
+  EXPECT_EQ(sampler.getSampleRadii(), (std::vector<double>{0.04, 0.03, 0.02}));
   sampler.setRadii({0.05, 0.025});
   ASSERT_TRUE(sampler.prepare());
   EXPECT_EQ(sampler.getSampleRadii(), (std::vector<double>{0.05, 0.025}));
@@ -217,7 +226,7 @@ TEST(BallPivotingSampler, VariableDensityCloudIsMeshedValidlyAndDeterministicall
   EXPECT_EQ(sampler.getOverfullPivots(), 0u);
   const auto& radii = sampler.getSampleRadii();
   // Wider than an even sampling's range (~1.7): it reaches into the sparse half.
-  ASSERT_GT(radii.back() / radii.front(), 2.0);
+  ASSERT_GT(radii.front() / radii.back(), 2.0); // largest first
   for (std::size_t i = 0; i < sampler.getNumberOfSamples(); ++i) {
     Triangles sample;
     sampler.generateSample(i, sample);
@@ -275,4 +284,88 @@ TEST(BallPivotingSampler, OverfullPivotsAreCounted)
   EXPECT_EQ(sampler.getOverfullPivots(), 0u);
   sampler.setMaxSpacingRatio(-1.0);
   EXPECT_FALSE(sampler.prepare());
+}
+
+TEST(BallPivotingSampler, ScaledSweepOnVariableDensityIsValidAndDeterministic)
+{
+  // Spacing 0.005 → 0.05 along the strip: the smoothed spacing spreads far beyond
+  // kAutomaticScaleSpread, so the default (automatic) scales every ball with it.
+  auto cloud = test::variableDensityStrip(0.005f, 1.f, 0.2f);
+  Sampler sampler;
+  sampler.setInputCloud(cloud);
+  sampler.setNumberOfRadii(5);
+  EXPECT_EQ(sampler.getRadiusScaling(), Sampler::RadiusScaling::automatic);
+  TriangleVotes one, two;
+  ASSERT_TRUE(sampler.vote(one, 1));
+  EXPECT_GT(sampler.getScaleSpread(), Sampler::kAutomaticScaleSpread);
+  ASSERT_TRUE(sampler.getScalesWithSpacing());
+  ASSERT_TRUE(sampler.vote(two, 2));
+  const auto a = one.getCandidates(), b = two.getCandidates();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].triangle, b[i].triangle);
+    ASSERT_EQ(a[i].votes, b[i].votes);
+  }
+  EXPECT_EQ(sampler.getOverfullPivots(), 0u);
+  // Every sample, even the one of the smallest ball, meshes the whole strip: each part
+  // gets a ball sized to its own spacing.
+  Sampler absolute;
+  absolute.setInputCloud(cloud);
+  absolute.setNumberOfRadii(5);
+  absolute.setRadiusScaling(Sampler::RadiusScaling::absolute);
+  ASSERT_TRUE(absolute.prepare());
+  EXPECT_FALSE(absolute.getScalesWithSpacing());
+  Triangles smallest_absolute;
+  absolute.generateSample(absolute.getNumberOfSamples() - 1, smallest_absolute);
+  for (std::size_t i = 0; i < sampler.getNumberOfSamples(); ++i) {
+    Triangles sample;
+    sampler.generateSample(i, sample);
+    const auto topo = test::countTopology(sample);
+    EXPECT_EQ(topo.nonmanifold_edges, 0u);
+    EXPECT_EQ(topo.same_direction_pairs, 0u);
+    EXPECT_EQ(topo.nonmanifold_vertices, 0u);
+    EXPECT_GE(test::normalAgreement(*cloud, sample), 0.999);
+    TriangleVotes v;
+    v.addSample(sample);
+    EXPECT_GT(voteCoverage(v, cloud->size()), 0.95) << "sample " << i;
+    if (i + 1 == sampler.getNumberOfSamples()) {
+      TriangleVotes w;
+      w.addSample(smallest_absolute);
+      EXPECT_GT(voteCoverage(v, cloud->size()), voteCoverage(w, cloud->size()) + 0.05);
+    }
+  }
+  EXPECT_GT(voteCoverage(one, cloud->size()), 0.98);
+  // Explicit radii are cloud units: automatic keeps them absolute.
+  sampler.setRadii({0.02});
+  ASSERT_TRUE(sampler.prepare());
+  EXPECT_FALSE(sampler.getScalesWithSpacing());
+  sampler.setRadiusScaling(Sampler::RadiusScaling::local);
+  ASSERT_TRUE(sampler.prepare());
+  EXPECT_TRUE(sampler.getScalesWithSpacing());
+}
+
+TEST(BallPivotingSampler, BunnySweepKeepsAbsoluteRadiiAndItsCoverage)
+{
+  const std::string dir = PCL_CONSENSUS_TEST_DATA_DIR;
+  if (!std::filesystem::is_directory(dir))
+    GTEST_SKIP() << "shared test data folder " << dir << " is missing";
+  Cloud::Ptr cloud(new Cloud);
+  ASSERT_EQ(pcl::io::loadPLYFile(dir + "/bunny_34834_normals.ply", *cloud), 0);
+  // The bunny is evenly sampled (spread ~1.3): automatic keeps the plain sweep, sample
+  // for sample, so its figures are those of the absolute sweep.
+  Sampler sampler, absolute;
+  sampler.setInputCloud(cloud);
+  absolute.setInputCloud(cloud);
+  absolute.setRadiusScaling(Sampler::RadiusScaling::absolute);
+  TriangleVotes votes;
+  ASSERT_TRUE(sampler.vote(votes, 2));
+  ASSERT_TRUE(absolute.prepare());
+  EXPECT_FALSE(sampler.getScalesWithSpacing());
+  EXPECT_LT(sampler.getScaleSpread(), Sampler::kAutomaticScaleSpread);
+  ASSERT_EQ(sampler.getSampleRadii(), absolute.getSampleRadii());
+  Triangles x, y;
+  sampler.generateSample(0, x);
+  absolute.generateSample(0, y);
+  EXPECT_EQ(x, y);
+  EXPECT_GT(voteCoverage(votes, cloud->size()), 0.999);
 }

@@ -165,7 +165,10 @@ public:
   void setOptions(const BallPivotingOptions& options) { options_ = options; }
   const BallPivotingOptions& getOptions() const { return options_; }
 
-  /** \brief The radii of the samples, valid after prepare(). */
+  /** \brief The radii of the samples (cloud units; sample i has radius [i]), valid after
+   * prepare(). Derived radii are stored largest first (the costliest sample is
+   * dispatched first); explicit ones in the given order. When getScalesWithSpacing(),
+   * each is the radius where the local scale is 1 (the median density). */
   const std::vector<double>& getSampleRadii() const { return run_->radii; }
 
   /** \brief Pivots and seed attempts, summed over the samples generated since the last

@@ -59,6 +59,14 @@ constexpr std::size_t kSeedCandidates = 32;
 // saves (the exact test that follows reads all of them anyway).
 constexpr std::size_t kSeedPreTest = 8;
 
+// Under scale_with_spacing a point whose own spacing is below 1/this of the seed ball's
+// radius seeds nothing: the ball would rest on a part of the cloud sampled more finely
+// than the pass is for (a point finer than its smoothed scale: the inside of a Kinect
+// depth terrace, noise under the surface), where an empty ball through it is rare and
+// each failing attempt reads O((r/s)²) points; the finer passes of the sweep seed there,
+// and this pass's fronts still reach it. Never binds on an even sampling (r/s ≤ 1.5).
+constexpr double kSeedSpacingRatio = 2.0;
+
 // Smallest first turn (radians) of the pivot's grown query: at most 7 doublings to π.
 constexpr double kMinStartTurn = 1.0 / 32.0;
 
@@ -427,6 +435,9 @@ private:
     const Vec3 pv = pos(v);
     seed_v_ = v;
     r_ = localRadius(idx_.spacing(v), idx_.scale(v));
+    if (scaled_ && idx_.spacing(v) > 0.f
+        && r_ > kSeedSpacingRatio * static_cast<double>(idx_.spacing(v)))
+      return false;
     ++stats_.seed_attempts;
     // Most failed seeds of a large ball are points just off an already meshed surface
     // (noise, overlapping layers), rejected by the interior rule below, which needs only

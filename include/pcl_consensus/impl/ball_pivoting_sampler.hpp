@@ -217,6 +217,9 @@ BallPivotingSampler<PointNT>::prepare()
     return false;
   }
   run_->radii = spreadRadii(r_min, r_max, num_radii_, spacing_);
+  // Largest first: vote() dispatches samples in index order and the largest ball is the
+  // costliest sample, so starting it first lets the threads finish together.
+  std::reverse(run_->radii.begin(), run_->radii.end());
   return true;
 }
 
