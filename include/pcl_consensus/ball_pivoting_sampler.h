@@ -148,8 +148,10 @@ public:
 
   /** \brief Spread (ratio of the upper to the lower percentile of setPercentiles()) of
    * the smoothed local spacing above which RadiusScaling::automatic scales the balls.
-   * Even samplings have ~1.1–1.4 (35k bunny 1.32, merged scans 1.45, the generated
-   * even cloud 1.08); the Kinect frame 6.2, the generated 100:1 regions 9.6. */
+   * Measured: 35k bunny 1.32, the generated even, 100:1 regions and scan-line clouds
+   * 1.07–1.09 (the regions' sparse half holds < 1% of the points, so the percentiles of
+   * the sweep's rule do not see it either), the Kinect frame 4.33, a strip whose spacing
+   * grows 10× ~6 (test). */
   static constexpr double kAutomaticScaleSpread = 2.5;
 
   /** \brief Whether the samples of the last prepare() scale their balls with the local
