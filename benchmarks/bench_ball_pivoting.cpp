@@ -45,6 +45,7 @@
 #include <open3d/geometry/TriangleMesh.h>
 #endif
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -307,7 +308,11 @@ sweepRadii(Cloud::ConstPtr cloud)
   sampler.setRadiusScaling(
     pcl_consensus::BallPivotingSampler<pcl::PointNormal>::RadiusScaling::absolute);
   sampler.prepare();
-  return sampler.getSampleRadii();
+  // Ascending (the sampler stores derived radii largest first), so the "middle radius"
+  // of the pass benchmarks stays the one of earlier runs.
+  std::vector<double> radii = sampler.getSampleRadii();
+  std::sort(radii.begin(), radii.end());
+  return radii;
 }
 
 void
