@@ -45,6 +45,7 @@
 #include <open3d/geometry/TriangleMesh.h>
 #endif
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -160,8 +161,11 @@ benchSweep(benchmark::State& state, Cloud::ConstPtr cloud)
     sampler.vote(votes, static_cast<unsigned>(state.range(0)));
   }
   const auto& radii = sampler.getSampleRadii();
-  state.counters["r_min"] = radii.empty() ? 0.0 : radii.front();
-  state.counters["r_max"] = radii.empty() ? 0.0 : radii.back();
+  // Derived radii are stored largest first.
+  state.counters["r_min"]
+    = radii.empty() ? 0.0 : *std::min_element(radii.begin(), radii.end());
+  state.counters["r_max"]
+    = radii.empty() ? 0.0 : *std::max_element(radii.begin(), radii.end());
   state.counters["distinct_triangles"] = static_cast<double>(votes.size());
   state.counters["overfull_pivots"] = static_cast<double>(sampler.getOverfullPivots());
 }
@@ -177,12 +181,15 @@ benchSweepSample(
   Triangles tris;
   pcl_consensus::BallPivotingStats stats;
   const double radius = sampler->getSampleRadii()[i];
+  pcl_consensus::BallPivotingOptions options = sampler->getOptions();
+  options.scale_with_spacing = sampler->getScalesWithSpacing(); // what the sample runs
   for (auto _ : state) {
-    pcl_consensus::ballPivot(sampler->getIndex(), {radius}, sampler->getOptions(), tris,
-                             &stats);
+    pcl_consensus::ballPivot(sampler->getIndex(), {radius}, options, tris, &stats);
     benchmark::DoNotOptimize(tris.data());
   }
   state.counters["r"] = radius;
+  state.counters["scaled"] = sampler->getScalesWithSpacing() ? 1.0 : 0.0;
+  state.counters["spread"] = sampler->getScaleSpread();
   state.counters["faces"] = static_cast<double>(tris.size());
   state.counters["pivots"] = static_cast<double>(stats.pivots);
   state.counters["seed_attempts"] = static_cast<double>(stats.seed_attempts);
@@ -297,8 +304,15 @@ sweepRadii(Cloud::ConstPtr cloud)
 {
   pcl_consensus::BallPivotingSampler<pcl::PointNormal> sampler;
   sampler.setInputCloud(cloud);
+  // Cloud units: the pass benchmarks (ours and Open3D's) take one absolute radius.
+  sampler.setRadiusScaling(
+    pcl_consensus::BallPivotingSampler<pcl::PointNormal>::RadiusScaling::absolute);
   sampler.prepare();
-  return sampler.getSampleRadii();
+  // Ascending (the sampler stores derived radii largest first), so the "middle radius"
+  // of the pass benchmarks stays the one of earlier runs.
+  std::vector<double> radii = sampler.getSampleRadii();
+  std::sort(radii.begin(), radii.end());
+  return radii;
 }
 
 void
