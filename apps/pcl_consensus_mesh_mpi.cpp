@@ -8,13 +8,14 @@
  * command line (mesh_app_options.h; --method defaults to tiled, and only tiled runs
  * here), the same MeshingPipeline, the same OUTPUT bytes for any N.
  *
- * Rank 0 reads INPUT and broadcasts it (only rank 0 needs the file); every rank runs the
- * pipeline (normals, MLS: deterministic, so every rank gets the same points) with an
- * MpiTileExecutor, which deals out the cells and the stitches of each colour class over
- * the ranks; rank 0 assembles the mesh and writes OUTPUT (atomically: complete or
- * absent) and --report. Unless --quiet, rank 0 prints one line per rank on stderr: its
- * cells and points, stitches, wall and CPU seconds, peak memory (getrusage maxrss),
- * bytes sent and received (MpiTraffic).
+ * Rank 0 reads INPUT (only rank 0 needs the file) and runs the pipeline (normals, MLS,
+ * the tiled stages) with an MpiTileExecutor, which deals out the cells and the stitches
+ * of each colour class over the ranks and ships every other rank its jobs' points only;
+ * the other ranks run the pipeline on an empty cloud, which meshes what arrives. Rank 0
+ * assembles the mesh and writes OUTPUT (atomically: complete or absent) and --report.
+ * Unless --quiet, rank 0 prints one line per rank on stderr: its cells and stitches and
+ * their points, wall, CPU and meshing seconds, peak memory (getrusage maxrss), bytes
+ * sent and received (MpiTraffic).
  *
  * Exit codes: pcl_consensus_mesh's (0 ok, 2 usage, 3 input, 4 no mesh). A rank that
  * fails prints one line "pcl_consensus_mesh_mpi: rank R of N: reason" and aborts the
@@ -79,29 +80,6 @@ abortJob(int code, const std::string& message)
   std::_Exit(code); // not reached
 }
 
-/** A failure every rank may have met alike (bad input: same bits, same code): when all
- * ranks arrive here within \a wait seconds (a non-blocking barrier), rank 0 alone
- * prints the line and every rank returns \a code; when some rank does not (it is busy
- * in the tiled stage: the failure was this rank's own), abortJob(). */
-int
-sharedFailure(int code, const std::string& message, double wait = 10.0)
-{
-  MPI_Request barrier;
-  MPI_Ibarrier(MPI_COMM_WORLD, &barrier);
-  const double until = MPI_Wtime() + wait;
-  int done = 0;
-  while (!done && MPI_Wtime() < until) {
-    MPI_Test(&barrier, &done, MPI_STATUS_IGNORE);
-    if (!done)
-      ::usleep(10000);
-  }
-  if (!done)
-    abortJob(code, message);
-  if (g_rank == 0)
-    std::fprintf(stderr, "%s: %s\n", g_argv0, message.c_str());
-  return code;
-}
-
 /** Rank 0's decision (code 0: go on; else its message printed by rank 0 alone and
  * every rank returns the code). Collective. */
 int
@@ -113,10 +91,11 @@ agree(int code, const std::string& message)
   return code;
 }
 
-/** Rank 0 reads INPUT (non-finite points kept: the pipeline filters); the others receive
- * the same cloud and what is known about it. A read failure ends every rank (exit 3). */
+/** Rank 0 reads INPUT (non-finite points kept: the pipeline filters); the others get an
+ * empty cloud (they mesh the jobs rank 0 ships them). A read failure ends every rank
+ * (exit 3). */
 bool
-shareInput(const MeshAppOptions& o, PipelineInput& in, MpiTraffic& traffic)
+readInput(const MeshAppOptions& o, PipelineInput& in)
 {
   pcl::PointCloud<pcl::PointNormal>::Ptr cloud(new pcl::PointCloud<pcl::PointNormal>);
   CloudReadInfo info;
@@ -125,32 +104,10 @@ shareInput(const MeshAppOptions& o, PipelineInput& in, MpiTraffic& traffic)
     code = 3;
   if (agree(code, info.error) != 0)
     return false;
-  broadcastCloud(*cloud, 0, MPI_COMM_WORLD, &traffic);
-  // Flags, sensor origin, then the input's own faces as [n, v0 .. vn-1] runs.
-  float head[5]
-    = {info.has_normals ? 1.f : 0.f, info.has_sensor_origin ? 1.f : 0.f,
-       info.sensor_origin.x(), info.sensor_origin.y(), info.sensor_origin.z()};
-  broadcastBytes(head, sizeof(head), 0, MPI_COMM_WORLD, &traffic);
-  std::vector<std::uint32_t> faces;
-  for (const pcl::Vertices& p : in.polygons) {
-    faces.push_back(static_cast<std::uint32_t>(p.vertices.size()));
-    faces.insert(faces.end(), p.vertices.begin(), p.vertices.end());
-  }
-  std::uint64_t n = faces.size();
-  broadcastBytes(&n, sizeof(n), 0, MPI_COMM_WORLD, &traffic);
-  faces.resize(static_cast<std::size_t>(n));
-  broadcastBytes(faces.data(), n * sizeof(std::uint32_t), 0, MPI_COMM_WORLD, &traffic);
-  if (g_rank != 0)
-    for (std::size_t at = 0; at < faces.size(); at += faces[at] + 1) {
-      pcl::Vertices p;
-      p.vertices.assign(faces.begin() + static_cast<std::ptrdiff_t>(at + 1),
-                        faces.begin() + static_cast<std::ptrdiff_t>(at + 1 + faces[at]));
-      in.polygons.push_back(std::move(p));
-    }
   in.cloud = cloud;
-  in.has_normals = head[0] != 0.f;
-  in.has_sensor_origin = head[1] != 0.f;
-  in.sensor_origin = Eigen::Vector3f(head[2], head[3], head[4]);
+  in.has_normals = info.has_normals;
+  in.has_sensor_origin = info.has_sensor_origin;
+  in.sensor_origin = info.sensor_origin;
   in.name = o.input;
   return true;
 }
@@ -173,40 +130,43 @@ writeResults(const MeshAppOptions& o, PipelineResult& r, double read_seconds)
 
 /** Every rank's figures, gathered at rank 0 and printed there, one line per rank. */
 void
-printRankFigures(const MpiTileExecutor& executor, const MpiTraffic& input_traffic,
-                 double seconds, bool print)
+printRankFigures(const MpiTileExecutor& executor, double seconds, bool print)
 {
+  // The ranks done early wait here without spinning on the cores rank 0 still uses.
+  quietBarrier(MPI_COMM_WORLD);
   rusage ru{};
   ::getrusage(RUSAGE_SELF, &ru);
-  std::size_t cells = 0, cell_points = 0, stitches = 0;
-  const auto& assigned = executor.getAssigned();
-  for (std::size_t k = 0; k < assigned.size(); ++k)
-    (k == 0 ? cells : stitches) += assigned[k].first;
-  if (!assigned.empty())
-    cell_points = assigned[0].second;
+  const MpiJobCounts& jobs = executor.getJobCounts();
   const double cpu
     = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec)
       + 1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-  const double mine[8]
-    = {static_cast<double>(cells),
-       static_cast<double>(cell_points),
-       static_cast<double>(stitches),
-       seconds,
-       static_cast<double>(ru.ru_maxrss) * 1024.0,
-       static_cast<double>(executor.getTraffic().sent + input_traffic.sent),
-       static_cast<double>(executor.getTraffic().received + input_traffic.received),
-       cpu};
-  std::vector<double> all(8 * static_cast<std::size_t>(g_size));
-  MPI_Gather(mine, 8, MPI_DOUBLE, all.data(), 8, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  constexpr std::size_t kFields = 10;
+  const double mine[kFields] = {static_cast<double>(jobs.cells),
+                                static_cast<double>(jobs.cell_points),
+                                static_cast<double>(jobs.stitches),
+                                static_cast<double>(jobs.stitch_points),
+                                seconds,
+                                cpu,
+                                jobs.busy_seconds,
+                                static_cast<double>(ru.ru_maxrss) * 1024.0,
+                                static_cast<double>(executor.getTraffic().sent),
+                                static_cast<double>(executor.getTraffic().received)};
+  std::vector<double> all(kFields * static_cast<std::size_t>(g_size));
+  MPI_Gather(mine, kFields, MPI_DOUBLE, all.data(), kFields, MPI_DOUBLE, 0,
+             MPI_COMM_WORLD);
   if (g_rank != 0 || !print)
     return;
   for (int r = 0; r < g_size; ++r) {
-    const double* f = &all[8 * static_cast<std::size_t>(r)];
+    const double* f = &all[kFields * static_cast<std::size_t>(r)];
+    char meshing[64] = ""; // the serving ranks' seconds in the jobs they were sent
+    if (r != 0)
+      std::snprintf(meshing, sizeof(meshing), ", meshing %.2f s", f[6]);
     std::fprintf(stderr,
-                 "%s: rank %d of %d: %.0f cells (%.0f points), %.0f stitches, %.2f s "
-                 "(cpu %.2f s), peak %.1f MB, sent %.1f MB, received %.1f MB\n",
-                 g_argv0, r, g_size, f[0], f[1], f[2], f[3], f[7], f[4] / 1048576.0,
-                 f[5] / 1048576.0, f[6] / 1048576.0);
+                 "%s: rank %d of %d: %.0f cells (%.0f points), %.0f stitches (%.0f "
+                 "points), %.2f s (cpu %.2f s%s), peak %.1f MB, sent %.1f MB, received "
+                 "%.1f MB\n",
+                 g_argv0, r, g_size, f[0], f[1], f[2], f[3], f[4], f[5], meshing,
+                 f[7] / 1048576.0, f[8] / 1048576.0, f[9] / 1048576.0);
   }
 }
 
@@ -225,10 +185,9 @@ runRanks(const MeshAppOptions& o)
   if (o.pipeline.threads > 0)
     omp_set_num_threads(static_cast<int>(o.pipeline.threads));
   pcl::StopWatch total;
-  MpiTraffic input_traffic;
   PipelineInput input;
   pcl::StopWatch watch;
-  if (!shareInput(o, input, input_traffic))
+  if (!readInput(o, input))
     return 3;
   const double read_seconds = watch.getTimeSeconds();
 
@@ -262,19 +221,26 @@ runRanks(const MeshAppOptions& o)
   PipelineResult result;
   const bool ran = pipeline.run(input, result);
   progress.closeLine(); // a failure's line must not share a redrawn progress line
-  if (!ran) {
-    const int code = result.status == PipelineStatus::Cancelled
-                       ? 130
-                       : static_cast<int>(result.status);
-    // Before the first cell (nothing assigned yet), the input's own failures (too few
-    // points, no normals) meet every rank: one line, a clean exit.
-    const bool before_cells = executor->getAssigned().empty();
-    if (before_cells
-        && (result.status == PipelineStatus::InvalidInput
-            || result.status == PipelineStatus::InvalidOptions))
-      return sharedFailure(code, result.error);
-    abortJob(code, result.error);
-  }
+  const int status
+    = result.status == PipelineStatus::Cancelled ? 130 : static_cast<int>(result.status);
+  if (root) {
+    if (!ran && executor->started()) // the others may be inside their jobs
+      abortJob(status, result.error);
+    // Before the first job (bad input: too few points, no normals) the others only
+    // wait for jobs: they end with rank 0's code, and rank 0 alone prints the line.
+    executor->endJobs(ran ? 0 : status);
+    if (!ran) {
+      std::fprintf(stderr, "%s: %s\n", g_argv0, result.error.c_str());
+      return status;
+    }
+  } else if (!ran) {
+    // The options are checked alike on every rank (rank 0 prints the line); anything
+    // else failed here alone, and rank 0 may wait for this rank's jobs.
+    if (result.status == PipelineStatus::InvalidOptions && !executor->started())
+      return status;
+    abortJob(status, result.error);
+  } else if (executor->getEndCode() != 0)
+    return executor->getEndCode(); // rank 0 failed before any job and said why
   if (g_stop.load())
     abortJob(130, "interrupted: no OUTPUT written");
   int code = 0;
@@ -283,7 +249,7 @@ runRanks(const MeshAppOptions& o)
     code = writeResults(o, result, read_seconds);
     progress.finish();
   }
-  printRankFigures(*executor, input_traffic, total.getTimeSeconds(), !o.quiet);
+  printRankFigures(*executor, total.getTimeSeconds(), !o.quiet);
   return code;
 }
 

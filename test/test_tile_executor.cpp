@@ -14,7 +14,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <condition_variable>
+#include <deque>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -140,6 +142,144 @@ private:
   std::vector<std::size_t> loads_;
 };
 
+/** Shipped jobs between threads standing in for processes: the root's dispatch() posts
+ * each other "process" its batch (TileJob: points and constraints only), serve() there
+ * meshes it and posts the results back, share() maps them to input indices. */
+struct ShipMail
+{
+  struct Batch
+  {
+    TileJobKind kind = TileJobKind::Cell;
+    std::vector<TileJob> jobs;
+    bool end = false;
+  };
+  struct Reply
+  {
+    int from = 0;
+    std::vector<TileJobResult> results;
+  };
+  explicit ShipMail(int size) : inbox(static_cast<std::size_t>(size)) {}
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::vector<std::deque<Batch>> inbox;
+  std::deque<Reply> replies;
+};
+
+class ThreadShipExecutor : public TileExecutor
+{
+public:
+  ThreadShipExecutor(ShipMail& mail, int rank) : mail_(mail), rank_(rank) {}
+
+  std::vector<std::uint32_t> assign(const std::vector<std::size_t>& weights) override
+  {
+    weights_ = weights;
+    part_ = balanceLargestFirst(weights, size(), &loads_);
+    std::vector<std::uint32_t> mine;
+    for (const std::uint32_t j : largestFirst(weights))
+      if (part_[j] == rank_)
+        mine.push_back(j);
+    return mine;
+  }
+  void dispatch(TileJobKind kind, const std::vector<std::uint32_t>& slots,
+                const TileJobMaker& make) override
+  {
+    sent_.assign(static_cast<std::size_t>(size()), {});
+    for (int r = 1; r < size(); ++r) {
+      ShipMail::Batch batch;
+      batch.kind = kind;
+      for (const std::uint32_t j : largestFirst(weights_))
+        if (part_[j] == r) {
+          TileJob job;
+          job.slot = slots.empty() ? j : slots[j];
+          make(job.slot, job);
+          sent_[r].emplace_back(job.slot, job.global);
+          job.global.clear(); // a serving process never sees input indices
+          batch.jobs.push_back(std::move(job));
+        }
+      if (batch.jobs.empty())
+        continue;
+      std::lock_guard<std::mutex> lock(mail_.mutex);
+      mail_.inbox[r].push_back(std::move(batch));
+      mail_.cv.notify_all();
+    }
+  }
+  void share(const std::vector<std::uint32_t>&, std::vector<Triangles>& tris,
+             std::vector<std::vector<float>>& scores) override
+  {
+    std::size_t waiting = 0;
+    for (const auto& s : sent_)
+      waiting += s.empty() ? 0 : 1;
+    for (; waiting > 0; --waiting) {
+      std::unique_lock<std::mutex> lock(mail_.mutex);
+      mail_.cv.wait(lock, [&] { return !mail_.replies.empty(); });
+      const ShipMail::Reply reply = std::move(mail_.replies.front());
+      mail_.replies.pop_front();
+      lock.unlock();
+      const auto& sent = sent_[static_cast<std::size_t>(reply.from)];
+      ASSERT_EQ(reply.results.size(), sent.size());
+      for (std::size_t k = 0; k < sent.size(); ++k) {
+        Triangles& out = tris[sent[k].first];
+        out.clear();
+        for (const Triangle& t : reply.results[k].tris)
+          out.push_back(
+            {sent[k].second[t.v[0]], sent[k].second[t.v[1]], sent[k].second[t.v[2]]});
+        scores[sent[k].first] = reply.results[k].scores;
+      }
+    }
+    sent_.clear();
+  }
+  bool finishesRun() const override { return rank_ == 0; }
+  bool servesJobs() const override { return rank_ != 0; }
+  int serve(const TileJobSolver& solve, const std::function<bool()>&) override
+  {
+    for (;;) {
+      std::unique_lock<std::mutex> lock(mail_.mutex);
+      mail_.cv.wait(lock, [&] { return !mail_.inbox[rank_].empty(); });
+      ShipMail::Batch batch = std::move(mail_.inbox[rank_].front());
+      mail_.inbox[rank_].pop_front();
+      lock.unlock();
+      if (batch.end)
+        return 0;
+      (batch.kind == TileJobKind::Cell ? cells_ : stitches_) += batch.jobs.size();
+      std::size_t points = 0;
+      for (const TileJob& job : batch.jobs)
+        points += job.count;
+      max_batch_points_ = std::max(max_batch_points_, points);
+      ShipMail::Reply reply;
+      reply.from = rank_;
+      solve(batch.kind, batch.jobs, reply.results);
+      lock.lock();
+      mail_.replies.push_back(std::move(reply));
+      mail_.cv.notify_all();
+    }
+  }
+  void endJobs(int) override
+  {
+    if (rank_ != 0 || ended_)
+      return;
+    ended_ = true;
+    std::lock_guard<std::mutex> lock(mail_.mutex);
+    for (int r = 1; r < size(); ++r) {
+      ShipMail::Batch end;
+      end.end = true;
+      mail_.inbox[r].push_back(std::move(end));
+    }
+    mail_.cv.notify_all();
+  }
+  std::string getClassName() const override { return "ThreadShipExecutor"; }
+
+  std::size_t cells_ = 0, stitches_ = 0, max_batch_points_ = 0;
+
+private:
+  int size() const { return static_cast<int>(mail_.inbox.size()); }
+  ShipMail& mail_;
+  int rank_;
+  bool ended_ = false;
+  std::vector<std::size_t> weights_, loads_;
+  std::vector<int> part_;
+  std::vector<std::vector<std::pair<std::uint32_t, std::vector<std::uint32_t>>>> sent_;
+};
+
 /** A local executor that remembers what fail() was told. */
 class RecordingExecutor : public LocalTileExecutor
 {
@@ -197,6 +337,61 @@ TEST(TileExecutor, SpreadRunGivesTheLocalMeshOnTheFinishingProcess)
     }
     EXPECT_EQ(cells, local.getCells().size()); // every cell ran exactly once
     EXPECT_EQ(stitches, local.getFaces().size());
+  }
+}
+
+TEST(TileExecutor, ShippedJobsGiveTheLocalMeshWithoutTheInputElsewhere)
+{
+  const auto cloud = pcl_consensus::test::torus(160, 60);
+  const auto configure = [](TiledConsensusReconstruction<pcl::PointNormal>& t) {
+    t.setTargetPointsPerCell(1500);
+    t.setNumberOfThreads(2);
+  };
+  TiledConsensusReconstruction<pcl::PointNormal> local;
+  configure(local);
+  local.setInputCloud(cloud);
+  pcl::PolygonMesh local_mesh;
+  local.reconstruct(local_mesh);
+  ASSERT_GE(local.getCells().size(), 8u);
+  ASSERT_FALSE(local.getTriangles().empty());
+
+  for (const int size : {2, 3}) {
+    ShipMail mail(size);
+    std::vector<std::shared_ptr<ThreadShipExecutor>> executors;
+    std::vector<TiledConsensusReconstruction<pcl::PointNormal>> runs(
+      static_cast<std::size_t>(size));
+    std::vector<pcl::PolygonMesh> meshes(static_cast<std::size_t>(size));
+    for (int r = 0; r < size; ++r) {
+      executors.push_back(std::make_shared<ThreadShipExecutor>(mail, r));
+      configure(runs[r]);
+      // Only the root holds the input; the serving processes get an empty cloud.
+      runs[r].setInputCloud(r == 0 ? cloud
+                                   : pcl::PointCloud<pcl::PointNormal>::Ptr(
+                                     new pcl::PointCloud<pcl::PointNormal>));
+      runs[r].setExecutor(executors.back());
+    }
+    std::vector<std::thread> threads;
+    for (int r = 0; r < size; ++r)
+      threads.emplace_back([&, r] { runs[r].reconstruct(meshes[r]); });
+    for (std::thread& t : threads)
+      t.join();
+    EXPECT_EQ(runs[0].getTriangles(), local.getTriangles()) << size << " processes";
+    EXPECT_EQ(runs[0].getFaceScores(), local.getFaceScores());
+    EXPECT_EQ(runs[0].getTriangleOrigins(), local.getTriangleOrigins());
+    std::size_t shipped_cells = 0, shipped_stitches = 0;
+    for (int r = 1; r < size; ++r) {
+      EXPECT_GT(executors[r]->cells_, 0u) << "process " << r << " meshed no cell";
+      // A serving process holds one batch at a time, its jobs' points only (its cells;
+      // one class's bands and their constraint vertices), not the whole cloud.
+      EXPECT_LT(executors[r]->max_batch_points_, cloud->size() * 7 / 10)
+        << "process " << r << " of " << size;
+      EXPECT_TRUE(runs[r].getTriangles().empty());
+      EXPECT_TRUE(meshes[r].polygons.empty());
+      shipped_cells += executors[r]->cells_;
+      shipped_stitches += executors[r]->stitches_;
+    }
+    EXPECT_LT(shipped_cells, local.getCells().size()); // the root meshed some too
+    EXPECT_GT(shipped_stitches, 0u);
   }
 }
 

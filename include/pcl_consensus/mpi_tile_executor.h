@@ -13,7 +13,9 @@
 
 #include <mpi.h>
 
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -21,31 +23,50 @@
 
 namespace pcl_consensus {
 
-/** \brief Bytes this rank moved, counted by the algorithm's volume: a broadcast counts
- * size × (ranks − 1) sent at the root and size received elsewhere, an all-gather its
- * own block × (ranks − 1) sent and the others' blocks received (the MPI library's tree
- * or ring may route them differently, the totals are what crosses the network). */
+/** \brief Bytes this rank moved, counted by the algorithm's volume: a point-to-point
+ * message its size at both ends, a broadcast size × (ranks − 1) sent at the root and
+ * size received elsewhere (the MPI library's tree may route it differently, the totals
+ * are what crosses the network). */
 struct MpiTraffic
 {
   std::uint64_t sent = 0;
   std::uint64_t received = 0;
 };
 
-/** \brief TileExecutor over the ranks of an MPI communicator: every rank calls
- * TiledConsensusReconstruction::reconstruct() on the same cloud (same options); the
- * cells, then the faces of each colour class, are dealt out by balanceLargestFirst()
- * over their point counts, each rank meshes its own with OpenMP, and an all-gather
- * gives every rank every result before the next class. The root rank finishes the run
- * (repairs, assembly, zipping) and gets the mesh, the same bytes as a one-process run;
- * the others get no polygon.
+/** \brief Per rank: the jobs it meshed and their points (a job's region), and the
+ * seconds it spent meshing them. */
+struct MpiJobCounts
+{
+  std::size_t cells = 0;
+  std::size_t cell_points = 0;
+  std::size_t stitches = 0;
+  std::size_t stitch_points = 0;
+  double busy_seconds = 0.0; ///< serving ranks: in the solver; the root: not counted
+};
+
+/** \brief TileExecutor over the ranks of an MPI communicator that ships the jobs: only
+ * the root rank holds the input and runs the tiled stages; every rank calls
+ * TiledConsensusReconstruction::reconstruct(), the others (servesJobs()) with any cloud,
+ * even empty, and mesh what the root sends them.
  *
- * Memory per rank: the whole cloud (every rank reads or receives it: broadcastCloud())
- * and every cell's triangles (the stitches read their neighbours'), plus its cells in
- * flight; so ranks divide the time of the cells and stitches, not the whole-cloud
- * arrays (docs/notes/h-mpi.md). MPI must be initialised (MPI_THREAD_FUNNELED is enough:
- * all MPI calls come from the thread that calls reconstruct()); the executor must be
- * destroyed before MPI_Finalize.
- */
+ * The cells, then the faces of each colour class, are dealt out by balanceLargestFirst()
+ * over their point counts (the root included); the root builds every other rank's jobs
+ * (TileJob: the cell's points, or the doubled band's points, the constraint triangles
+ * around it and the cells' dropped triangles in it, with the constraints' outer vertices)
+ * and sends each rank its batch in one message, meshes its own, then receives the
+ * others' triangles and maps them to input indices. The root then finishes the run
+ * (repairs, assembly, zipping) and gets the mesh, the same bytes as a one-process run.
+ *
+ * Memory: a serving rank holds one batch at a time: its cells' points (48 B/point for
+ * PointNormal, n / ranks points) and their meshes, then one colour class's bands; the
+ * root holds the whole input, every mesh and the tail's arrays, as one process would,
+ * plus the batch it is sending. Traffic: the root sends each cell's points once and
+ * every band's points and constraints once; a rank sends back only its triangles.
+ *
+ * MPI must be initialised (MPI_THREAD_FUNNELED is enough: all MPI calls come from the
+ * thread that calls reconstruct()); one run per executor; the executor must be destroyed
+ * before MPI_Finalize (on the root its destructor calls endJobs()). Waiting ranks poll
+ * with short sleeps, so that they leave the cores to the working ones. */
 class MpiTileExecutor : public TileExecutor
 {
 public:
@@ -59,14 +80,21 @@ public:
   MpiTileExecutor(const MpiTileExecutor&) = delete;
   MpiTileExecutor& operator=(const MpiTileExecutor&) = delete;
 
+  /** \brief Root: its own jobs (the others' are sent by dispatch()). */
   std::vector<std::uint32_t> assign(const std::vector<std::size_t>& weights) override;
+  void dispatch(TileJobKind kind, const std::vector<std::uint32_t>& slots,
+                const TileJobMaker& make) override;
+  /** \brief Root: the other ranks' triangles of this stage, in input indices. */
   void share(const std::vector<std::uint32_t>& mine, std::vector<Triangles>& tris,
              std::vector<std::vector<float>>& scores) override;
   bool finishesRun() const override { return rank_ == root_; }
+  bool servesJobs() const override { return rank_ != root_; }
+  int serve(const TileJobSolver& solve, const std::function<bool()>& stop) override;
+  void endJobs(int code = 0) override;
 
   /** \brief Prints one line "<prefix>: rank R of N: <reason>" on stderr, then
-   * MPI_Abort(comm, abort code): the other ranks wait in share() for this rank's jobs,
-   * and plain MPI cannot tell them, so the whole job ends (mpirun exits non-zero). */
+   * MPI_Abort(comm, abort code): the other ranks wait for this rank's jobs, and plain
+   * MPI cannot tell them, so the whole job ends (mpirun exits non-zero). */
   void fail(const std::string& reason) override;
 
   std::string getClassName() const override { return "MpiTileExecutor"; }
@@ -81,27 +109,44 @@ public:
   /** \brief What fail()'s line starts with; default "pcl_consensus". */
   void setMessagePrefix(const std::string& prefix) { prefix_ = prefix; }
 
-  /** \brief Bytes moved by share() so far. */
+  /** \brief Bytes this rank sent and received in jobs and results so far. */
   const MpiTraffic& getTraffic() const { return traffic_; }
 
-  /** \brief Per assign() call (the cells first, then one per colour class): this rank's
-   * jobs and the sum of their weights (points). */
-  const std::vector<std::pair<std::size_t, std::size_t>>& getAssigned() const
-  {
-    return assigned_;
-  }
+  /** \brief The jobs this rank meshed so far. */
+  const MpiJobCounts& getJobCounts() const { return counts_; }
+
+  /** \brief A serving rank: the code endJobs() sent (0 until then). */
+  int getEndCode() const { return end_code_; }
+
+  /** \brief Whether any job was dealt out yet (the root: assign() was called; the
+   * others: a batch arrived). */
+  bool started() const { return started_; }
 
 private:
+  void sendBuffer(const std::vector<std::uint8_t>& buffer, int dest, int tag);
+  void receiveBuffer(std::vector<std::uint8_t>& buffer, int source, int tag);
+
   MPI_Comm comm_ = MPI_COMM_NULL;
   int rank_ = 0;
   int size_ = 1;
   int root_ = 0;
   int abort_code_ = 4;
+  bool started_ = false;
+  bool ended_ = false;
+  int end_code_ = 0;
   std::string prefix_ = "pcl_consensus";
   MpiTraffic traffic_;
-  std::vector<std::pair<std::size_t, std::size_t>> assigned_;
-  std::vector<std::size_t> loads_; ///< per rank: the weight assigned so far
+  MpiJobCounts counts_;
+  std::vector<std::size_t> loads_;   ///< per rank: the weight assigned so far
+  std::vector<int> part_;            ///< the last assign(): the rank of every job
+  std::vector<std::size_t> weights_; ///< the last assign()'s weights
+  /** Per rank: the (slot, local -> input map) of the jobs sent in this stage. */
+  std::vector<std::vector<std::pair<std::uint32_t, std::vector<std::uint32_t>>>> pending_;
 };
+
+/** \brief MPI_Ibarrier polled with short sleeps: the ranks that wait leave the cores to
+ * those still working (Open MPI's blocking calls spin). Collective. */
+void quietBarrier(MPI_Comm comm);
 
 /** \brief MPI_Bcast of \a size bytes of any size, in pieces of at most 1 GiB (MPI counts
  * are int). Collective; adds to \a traffic when given. */

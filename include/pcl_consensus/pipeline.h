@@ -205,7 +205,9 @@ public:
   /** \brief Where a tiled run's cells and stitches execute
    * (TiledConsensusReconstruction::setExecutor); default null: this process. With an
    * executor whose finishesRun() is false, run() ends after the stitches with status Ok
-   * and no mesh (the finishing process has it; give such processes ReportLevel::None). */
+   * and no mesh (the finishing process has it; give such processes ReportLevel::None).
+   * With one that servesJobs(), run() skips every stage but the tiled one, whose jobs
+   * arrive from the finishing process: \a input may be an empty cloud. */
   void setTileExecutor(const TileExecutor::Ptr& executor) { executor_ = executor; }
   const TileExecutor::Ptr& getTileExecutor() const { return executor_; }
 

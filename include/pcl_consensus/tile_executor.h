@@ -8,11 +8,49 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace pcl_consensus {
+
+/** \brief The two kinds of jobs of a tiled run: a cell, or the stitch of one face. */
+enum class TileJobKind : std::uint32_t
+{
+  Cell = 0,
+  Stitch = 1
+};
+
+/** \brief One region to mesh, self-contained, so that it can run in another process:
+ * a local cloud (its points' bytes: PCL point types are trivially copyable), of which the
+ * first \a region points are meshed and the rest only carry constraints, the
+ * constraints and the meshes that vote beside the samplers, in local indices. \a global
+ * maps local to input indices; it stays with the process that built the job. */
+struct TileJob
+{
+  std::uint32_t slot = 0;           ///< the cell or face index
+  std::uint32_t region = 0;         ///< points [0, region) are meshed
+  std::uint32_t count = 0;          ///< points in the local cloud
+  std::vector<std::uint8_t> points; ///< count points' bytes
+  Triangles constraints;
+  std::vector<Triangles> given;
+  std::vector<std::uint32_t> global; ///< local -> input index (not sent)
+};
+
+/** \brief What a job made, in the job's local indices. */
+struct TileJobResult
+{
+  Triangles tris;
+  std::vector<float> scores;
+};
+
+/** \brief Builds the job of one slot (a cell or face index) into \a job. */
+using TileJobMaker = std::function<void(std::uint32_t slot, TileJob& job)>;
+/** \brief Meshes a batch of jobs of one kind (OpenMP inside); results[k] for jobs[k]. */
+using TileJobSolver
+  = std::function<void(TileJobKind kind, const std::vector<TileJob>& jobs,
+                       std::vector<TileJobResult>& results)>;
 
 /** \brief Where the independent jobs of a tiled run execute (docs/design.md §7): the
  * cells, and the stitches of one colour class. TiledConsensusReconstruction asks
@@ -24,6 +62,14 @@ namespace pcl_consensus {
  * over the ranks of a communicator. Every process of a run makes the same calls in the
  * same order with the same arguments (assign() and share() are collective), so a job's
  * result does not depend on where it ran: the mesh is the same for any executor.
+ *
+ * Two ways to spread the jobs. Replicated: every process holds the whole input, runs
+ * reconstruct() and its own jobs, and share() brings the others' results (dispatch() does
+ * nothing). Shipped (MpiTileExecutor): only the finishing process holds the input; after
+ * assign() it calls dispatch(), which builds every other process's jobs (TileJob: the
+ * job's points and constraints only) and sends them; those processes servesJobs(): their
+ * reconstruct() calls serve(), which meshes what arrives until endJobs(); share() then
+ * brings their results back, mapped to input indices.
  */
 class TileExecutor
 {
@@ -48,6 +94,36 @@ public:
    * zipping: sequential, over the whole mesh) and gets the triangles; the others end
    * after the last stitch class with none. */
   virtual bool finishesRun() const = 0;
+
+  /** \brief After assign(): builds (\a make, sequentially, on this thread) and sends the
+   * jobs assign() gave other processes; job k of the assign() call is slot \a slots[k]
+   * (the identity when \a slots is empty); default: nothing (replicated executors). */
+  virtual void dispatch(TileJobKind kind, const std::vector<std::uint32_t>& slots,
+                        const TileJobMaker& make)
+  {
+    (void)kind;
+    (void)slots;
+    (void)make;
+  }
+
+  /** \brief Whether this process only meshes jobs shipped to it (serve()) instead of
+   * running the tiled stages over an input; default false. */
+  virtual bool servesJobs() const { return false; }
+
+  /** \brief On a process that servesJobs(): meshes every batch that arrives with
+   * \a solve and sends the results back, until endJobs() on the finishing process;
+   * returns the code given there (0: the jobs are done), 130 when \a stop says so.
+   * Default: 0 at once. */
+  virtual int serve(const TileJobSolver& solve, const std::function<bool()>& stop)
+  {
+    (void)solve;
+    (void)stop;
+    return 0;
+  }
+
+  /** \brief On the finishing process: no more jobs, the serving processes' serve()
+   * returns \a code. Once per run (later calls do nothing); default: nothing. */
+  virtual void endJobs(int code = 0) { (void)code; }
 
   /** \brief This process's job failed (\a reason: the exception's message) while the
    * other processes may be waiting in share(). The caller rethrows after it; default:

@@ -93,9 +93,11 @@ public:
   void setStitchFactory(Factory f) { stitch_factory_ = std::move(f); }
 
   /** \brief Where cells and stitches run: LocalTileExecutor (this process, the default
-   * when null) or e.g. MpiTileExecutor (every rank of a communicator runs reconstruct()
-   * on the same input; the mesh, the same as a local run's, is on the rank whose
-   * executor finishesRun(), the others get no polygon). */
+   * when null) or e.g. MpiTileExecutor (every rank of a communicator calls
+   * reconstruct(); the mesh, the same as a local run's, is on the rank whose executor
+   * finishesRun(), the others get no polygon). On a process whose executor
+   * servesJobs(), reconstruct() ignores the input (any cloud, even empty) and meshes the
+   * cells and stitches shipped to it (TileJob) until the finishing process ends them. */
   void setExecutor(const TileExecutor::Ptr& executor) { executor_ = executor; }
   const TileExecutor::Ptr& getExecutor() const { return executor_; }
 
@@ -199,6 +201,9 @@ private:
    * false, the results cleared: nothing escapes reconstruct(). */
   bool runGuarded();
   void prepare(Work& w);
+  void prepareFactories(Work& w) const;
+  /** \brief reconstruct() on a process whose executor servesJobs(). */
+  bool serveJobs();
   void meshCells(Work& w);
   void dropBands(Work& w);
   void stitchBands(Work& w);
@@ -217,6 +222,13 @@ private:
   /** \brief Flag the points within \a fraction × width of some face (B: 0.5). */
   void markBands(const std::vector<Eigen::Vector3f>& positions, double fraction,
                  std::vector<std::uint8_t>& flags) const;
+
+  /** \brief The job of face \a fi's stitch (stitchFace() without the meshing): what a
+   * shipping executor sends. */
+  void stitchJob(std::size_t fi, const std::vector<Chunk>& chunks,
+                 const std::vector<Triangles>& dropped,
+                 const std::vector<Eigen::Vector3f>& positions,
+                 std::vector<std::uint32_t>& stamp, TileJob& job) const;
 
   /** \brief Stitch face \a fi: mesh its doubled band with every triangle of \a chunks
    * touching it as constraints and the cells' \a dropped triangles voting.
@@ -260,6 +272,20 @@ private:
   bool meshRegion(const Factory& factory, const std::vector<std::uint32_t>& points,
                   const Triangles& constraints, const std::vector<Triangles>& given,
                   Triangles& out, std::vector<float>& out_scores) const;
+
+  /** \brief The local problem of meshRegion() (\a points first, then the constraints'
+   * other vertices), self-contained. O(points + constraints). */
+  void makeRegionJob(const std::vector<std::uint32_t>& points,
+                     const Triangles& constraints, const std::vector<Triangles>& given,
+                     TileJob& job) const;
+  /** \brief Meshes \a job by a fresh reconstruction from \a factory: its new triangles
+   * (and the closers of fillTriangularHoles()) in local indices. Needs no input cloud. */
+  bool solveRegionJob(const Factory& factory, const TileJob& job,
+                      TileJobResult& out) const;
+  /** \brief Appends \a result mapped through \a global. */
+  static void appendGlobal(const std::vector<std::uint32_t>& global,
+                           const TileJobResult& result, Triangles& out,
+                           std::vector<float>& scores);
 
   /** \brief Faces closing the three-edge holes of \a mesh (all faces at its first
    * \a region vertices) whose corners are region vertices, when manifold.

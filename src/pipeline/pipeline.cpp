@@ -116,6 +116,13 @@ public:
 
   void execute()
   {
+    if (p_.executor_ && p_.executor_->servesJobs()) {
+      // This process meshes the cells and stitches another one ships to it
+      // (TileExecutor::servesJobs()): no input, no stage of its own but those.
+      r_.cloud.reset(new Cloud);
+      meshTiled();
+      return;
+    }
     filterFinite();
     if (!in_.meshes.empty())
       matchMeshes();
@@ -539,6 +546,19 @@ private:
       auto cell = std::make_shared<ConsensusReconstruction<pcl::PointNormal>>();
       configureConsensus(o, sampler, *cell);
       configureExtraction(o, score, cloud, *cell);
+      if (score != ScoreMode::Frequency) {
+        // A cell meshes its own local cloud (cell or band points first): the radius
+        // ratio must read that cloud, not the input (which a process serving shipped
+        // jobs does not even hold).
+        const auto* own = cell.get();
+        cell->getExtractor().setQualityFunction([own](const Triangle& t) {
+          const Cloud& c = *own->getInputCloud();
+          const Eigen::Vector3f a = c[t.v[0]].getVector3fMap();
+          const Eigen::Vector3f b = c[t.v[1]].getVector3fMap();
+          const Eigen::Vector3f d = c[t.v[2]].getVector3fMap();
+          return static_cast<float>(geometry::radiusRatio(a, b, d));
+        });
+      }
       return cell;
     });
     tiled.setNumberOfThreads(o_.threads);

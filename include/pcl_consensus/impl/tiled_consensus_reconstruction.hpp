@@ -19,8 +19,10 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <limits>
+#include <type_traits>
 #include <unordered_map>
 
 namespace pcl_consensus {
@@ -40,11 +42,29 @@ TiledConsensusReconstruction<PointNT>::meshRegion(
 {
   if (points.size() < 3)
     return true;
+  TileJob job;
+  makeRegionJob(points, constraints, given, job);
+  TileJobResult result;
+  if (!solveRegionJob(factory, job, result))
+    return false;
+  appendGlobal(job.global, result, out, out_scores);
+  return true;
+}
+
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::makeRegionJob(
+  const std::vector<std::uint32_t>& points, const Triangles& constraints,
+  const std::vector<Triangles>& given, TileJob& job) const
+{
+  static_assert(std::is_trivially_copyable<PointNT>::value,
+                "a region's points travel as their bytes");
   // Local cloud: the region's points first (the samplers' indices), then the constraint
   // vertices outside the region, which only constraints may use.
   std::unordered_map<std::uint32_t, std::uint32_t> local;
   local.reserve(points.size() * 2);
-  std::vector<std::uint32_t> global(points);
+  std::vector<std::uint32_t>& global = job.global;
+  global = points;
   for (std::uint32_t i = 0; i < points.size(); ++i)
     local.emplace(points[i], i);
   const auto toLocal = [&](const Triangle& t) {
@@ -57,20 +77,36 @@ TiledConsensusReconstruction<PointNT>::meshRegion(
     }
     return l;
   };
-  Triangles local_constraints;
-  local_constraints.reserve(constraints.size());
+  job.constraints.clear();
+  job.constraints.reserve(constraints.size());
   for (const Triangle& t : constraints)
-    local_constraints.push_back(toLocal(t));
-  std::vector<Triangles> local_given(given.size());
+    job.constraints.push_back(toLocal(t));
+  job.given.assign(given.size(), {});
   for (std::size_t g = 0; g < given.size(); ++g)
     for (const Triangle& t : given[g])
-      local_given[g].push_back(toLocal(t)); // given triangles use region points only
-  typename PointCloud::Ptr cloud(new PointCloud);
-  cloud->resize(global.size());
+      job.given[g].push_back(toLocal(t)); // given triangles use region points only
+  job.region = static_cast<std::uint32_t>(points.size());
+  job.count = static_cast<std::uint32_t>(global.size());
+  job.points.resize(global.size() * sizeof(PointNT));
   for (std::size_t i = 0; i < global.size(); ++i)
-    (*cloud)[i] = (*input_)[global[i]];
-  pcl::IndicesPtr region(new pcl::Indices(points.size()));
-  for (std::size_t i = 0; i < points.size(); ++i)
+    std::memcpy(job.points.data() + i * sizeof(PointNT), &(*input_)[global[i]],
+                sizeof(PointNT));
+}
+
+template <typename PointNT>
+bool
+TiledConsensusReconstruction<PointNT>::solveRegionJob(const Factory& factory,
+                                                      const TileJob& job,
+                                                      TileJobResult& out) const
+{
+  if (job.region < 3)
+    return true;
+  typename PointCloud::Ptr cloud(new PointCloud);
+  cloud->resize(job.count);
+  std::memcpy(static_cast<void*>(cloud->data()), job.points.data(),
+              std::size_t{job.count} * sizeof(PointNT));
+  pcl::IndicesPtr region(new pcl::Indices(job.region));
+  for (std::size_t i = 0; i < job.region; ++i)
     (*region)[i] = static_cast<pcl::index_t>(i);
 
   const typename CellReconstruction::Ptr rec = factory();
@@ -78,12 +114,12 @@ TiledConsensusReconstruction<PointNT>::meshRegion(
     return false;
   rec->setInputCloud(cloud);
   rec->setIndices(region);
-  rec->setConstraints(local_constraints);
-  if (!local_given.empty()) {
+  rec->setConstraints(job.constraints);
+  if (!job.given.empty()) {
     // The given meshes vote beside the reconstruction's own samplers.
     if (rec->getSamplers().empty())
       rec->addSampler(CellReconstruction::makeDefaultSampler());
-    rec->addSampler(std::make_shared<MeshListSampler<PointNT>>(std::move(local_given)));
+    rec->addSampler(std::make_shared<MeshListSampler<PointNT>>(job.given));
   }
   PointCloud unused;
   std::vector<pcl::Vertices> polygons;
@@ -99,16 +135,27 @@ TiledConsensusReconstruction<PointNT>::meshRegion(
   }
   const Triangles& tris = rec->getTriangles();
   const std::vector<float>& scores = rec->getFaceScores();
-  for (std::size_t i = st.constraints_added; i < tris.size(); ++i) {
-    out.push_back({global[tris[i].v[0]], global[tris[i].v[1]], global[tris[i].v[2]]});
-    out_scores.push_back(scores[i]);
-  }
-  if (!local_constraints.empty())
-    for (const Triangle& t : fillTriangularHoles(tris, points.size(), cloud->size())) {
-      out.push_back({global[t.v[0]], global[t.v[1]], global[t.v[2]]});
-      out_scores.push_back(0.0f);
+  out.tris.assign(tris.begin() + static_cast<std::ptrdiff_t>(st.constraints_added),
+                  tris.end());
+  out.scores.assign(scores.begin() + static_cast<std::ptrdiff_t>(st.constraints_added),
+                    scores.end());
+  if (!job.constraints.empty())
+    for (const Triangle& t : fillTriangularHoles(tris, job.region, cloud->size())) {
+      out.tris.push_back(t);
+      out.scores.push_back(0.0f);
     }
   return true;
+}
+
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::appendGlobal(
+  const std::vector<std::uint32_t>& global, const TileJobResult& result, Triangles& out,
+  std::vector<float>& scores)
+{
+  for (const Triangle& t : result.tris)
+    out.push_back({global[t.v[0]], global[t.v[1]], global[t.v[2]]});
+  scores.insert(scores.end(), result.scores.begin(), result.scores.end());
 }
 
 template <typename PointNT>
@@ -186,6 +233,20 @@ TiledConsensusReconstruction<PointNT>::stitchFace(
   const std::vector<Triangles>& dropped, const std::vector<Eigen::Vector3f>& positions,
   std::vector<std::uint32_t>& stamp, Triangles& out, std::vector<float>& scores) const
 {
+  TileJob job;
+  stitchJob(fi, chunks, dropped, positions, stamp, job);
+  TileJobResult result;
+  if (solveRegionJob(factory, job, result))
+    appendGlobal(job.global, result, out, scores);
+}
+
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::stitchJob(
+  std::size_t fi, const std::vector<Chunk>& chunks, const std::vector<Triangles>& dropped,
+  const std::vector<Eigen::Vector3f>& positions, std::vector<std::uint32_t>& stamp,
+  TileJob& job) const
+{
   const TileFace& f = faces_[fi];
   const double w = f.width;
   const Eigen::Vector3d lo = f.lo.array() - w, hi = f.hi.array() + w;
@@ -227,7 +288,7 @@ TiledConsensusReconstruction<PointNT>::stitchFace(
     if (!inside.empty())
       given.push_back(std::move(inside));
   }
-  meshRegion(factory, points, constraints, given, out, scores);
+  makeRegionJob(points, constraints, given, job);
 }
 
 template <typename PointNT>
@@ -404,6 +465,8 @@ bool
 TiledConsensusReconstruction<PointNT>::run()
 {
   clearResults();
+  if (executor_ && executor_->servesJobs())
+    return serveJobs();
   if (!checkParameters())
     return false;
   Work w;
@@ -419,6 +482,7 @@ TiledConsensusReconstruction<PointNT>::run()
     return false;
   dropBands(w);
   stitchBands(w);
+  w.executor->endJobs(); // the serving processes are done
   timed("stitching");
   if (cancelled())
     return false;
@@ -473,6 +537,23 @@ template <typename PointNT>
 void
 TiledConsensusReconstruction<PointNT>::prepare(Work& w)
 {
+  prepareFactories(w);
+  w.positions.resize(input_->size());
+  for (std::size_t i = 0; i < input_->size(); ++i)
+    w.positions[i] = (*input_)[i].getVector3fMap();
+  w.valid.reserve(indices_->size());
+  for (const pcl::index_t i : *indices_)
+    if (w.positions[static_cast<std::size_t>(i)].allFinite())
+      w.valid.push_back(static_cast<std::uint32_t>(i));
+  cells_ = computeTileCells(w.positions, w.valid, mode_, target_points_, grid_);
+  faces_ = computeTileFaces(cells_);
+}
+
+/** The factories (with the run control), the executor and the thread count. */
+template <typename PointNT>
+void
+TiledConsensusReconstruction<PointNT>::prepareFactories(Work& w) const
+{
   // Default cells and stitches: the BPA sweep. The stitch of a band must close the
   // crack against the constraints around it; with tangent-Delaunay samples it leaves
   // cracks the BPA sweep closes (docs/design.md §7), so tiling keeps the sweep until it
@@ -498,15 +579,6 @@ TiledConsensusReconstruction<PointNT>::prepare(Work& w)
   // Clamped to 4 per core: an absurd request would make OpenMP start that many threads
   // (or, cast to int, ask for a negative team). Results do not depend on it.
   w.threads = threadCount(threads_, std::numeric_limits<std::size_t>::max());
-  w.positions.resize(input_->size());
-  for (std::size_t i = 0; i < input_->size(); ++i)
-    w.positions[i] = (*input_)[i].getVector3fMap();
-  w.valid.reserve(indices_->size());
-  for (const pcl::index_t i : *indices_)
-    if (w.positions[static_cast<std::size_t>(i)].allFinite())
-      w.valid.push_back(static_cast<std::uint32_t>(i));
-  cells_ = computeTileCells(w.positions, w.valid, mode_, target_points_, grid_);
-  faces_ = computeTileFaces(cells_);
 }
 
 /** Stage 1: the executor's cells in parallel, largest first (the dynamic schedule then
@@ -520,6 +592,10 @@ TiledConsensusReconstruction<PointNT>::meshCells(Work& w)
   for (std::size_t c = 0; c < cells_.size(); ++c)
     weights[c] = cells_[c].points.size();
   const std::vector<std::uint32_t> by_size = w.executor->assign(weights);
+  // Shipping executors send the other processes their cells' points now.
+  w.executor->dispatch(TileJobKind::Cell, {}, [this](std::uint32_t c, TileJob& job) {
+    makeRegionJob(cells_[c].points, {}, {}, job);
+  });
   const std::size_t nc = by_size.size(); // this process's cells
   w.cell_tris.assign(cells_.size(), {});
   w.cell_scores.assign(cells_.size(), {});
@@ -569,6 +645,59 @@ TiledConsensusReconstruction<PointNT>::rethrowJobError(TileExecutor& executor,
     executor.fail("unknown exception");
   }
   std::rethrow_exception(error);
+}
+
+/** A process that only meshes shipped jobs (TileExecutor::servesJobs()): batches of cells
+ * or stitches, in parallel as reconstruct() would run them here. */
+template <typename PointNT>
+bool
+TiledConsensusReconstruction<PointNT>::serveJobs()
+{
+  Work w;
+  prepareFactories(w);
+  const TileJobSolver solve
+    = [this, &w](TileJobKind kind, const std::vector<TileJob>& jobs,
+                 std::vector<TileJobResult>& results) {
+        results.assign(jobs.size(), {});
+        const bool cells = kind == TileJobKind::Cell;
+        // As in meshCells() and stitchBands(): threads over the jobs, unless a batch of
+        // stitches is too small, then inside them.
+        const bool wide = cells || (jobs.size() >= 2 && w.threads > 1);
+        const Factory factory
+          = withThreads(cells ? w.cell_factory : w.stitch_factory, wide ? 1u : threads_);
+        std::size_t done = 0;
+        if (cells && control_)
+          control_->progress("cells", 0, jobs.size());
+        std::exception_ptr error;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(wide ? w.threads : 1)
+        for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(jobs.size()); ++k) {
+          if (stopRequested(control_.get()))
+            continue;
+          try { // no exception may leave the OpenMP region: keep the first
+            solveRegionJob(factory, jobs[k], results[k]);
+          } catch (...) {
+#pragma omp critical(pcl_consensus_tiled_error)
+            if (!error)
+              error = std::current_exception();
+          }
+          if (cells) {
+#pragma omp critical(pcl_consensus_tiled_progress)
+            {
+              ++done;
+              if (progress_)
+                progress_(done, jobs.size());
+              if (control_)
+                control_->progress("cells", done, jobs.size());
+            }
+          }
+        }
+        rethrowJobError(*w.executor, error);
+      };
+  const int code
+    = w.executor->serve(solve, [this] { return stopRequested(control_.get()); });
+  if (code == 130 && cancelled())
+    return false;
+  return code == 0;
 }
 
 /** Stage 2: band widths, then every triangle with a vertex in a band B (half width
@@ -640,6 +769,12 @@ TiledConsensusReconstruction<PointNT>::stitchBands(Work& w)
       weights[k]
         = cells_[faces_[cls[k]].i].points.size() + cells_[faces_[cls[k]].j].points.size();
     std::vector<std::uint32_t> mine = w.executor->assign(weights);
+    w.executor->dispatch(
+      TileJobKind::Stitch, cls, [this, &w](std::uint32_t fi, TileJob& job) {
+        if (w.stamps[0].empty())
+          w.stamps[0].assign(input_->size(), 0);
+        stitchJob(fi, w.chunks, w.dropped, w.positions, w.stamps[0], job);
+      });
     for (std::uint32_t& k : mine)
       k = cls[k];
     // Few faces in a class: the threads go to the samplers inside each stitch instead.
