@@ -202,11 +202,12 @@ endif()
 
 # pcl_consensus_mesh_mpi (issue 16), when MPI is found: byte-identical to
 # pcl_consensus_mesh --method tiled for mpirun -np 1..4 (a generated cloud; a crop of the
-# shared scans), a killed rank, usage and input errors. Label "mpi".
+# shared scans), -np 4 on the whole shared scans, a killed rank, usage and input errors.
+# Label "mpi".
 find_program(PCL_CONSENSUS_MPIRUN NAMES mpirun mpiexec HINTS ${MPIEXEC_EXECUTABLE})
 if(TARGET pcl_consensus_mesh_mpi AND TARGET pcl_consensus_mesh
    AND TARGET example_generate_big_cloud AND PCL_CONSENSUS_MPIRUN AND PCL_CONSENSUS_PYTHON3)
-  foreach(case generated data fault errors)
+  foreach(case generated data scans fault errors)
     add_test(NAME mpi_${case}
       COMMAND ${PCL_CONSENSUS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_cases.py ${case}
               --app $<TARGET_FILE:pcl_consensus_mesh_mpi>
@@ -217,7 +218,7 @@ if(TARGET pcl_consensus_mesh_mpi AND TARGET pcl_consensus_mesh
     set_tests_properties(mpi_${case} PROPERTIES TIMEOUT 900 LABELS mpi
       SKIP_REGULAR_EXPRESSION "${PCL_CONSENSUS_SKIP_REGEX}")
   endforeach()
-  set_tests_properties(mpi_data PROPERTIES LABELS "mpi;data")
+  set_tests_properties(mpi_data mpi_scans PROPERTIES LABELS "mpi;data")
 endif()
 
 # Sanitized builds stop at the first report, with a stack trace for UBSan too.

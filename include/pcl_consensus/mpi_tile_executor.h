@@ -33,8 +33,9 @@ struct MpiTraffic
   std::uint64_t received = 0;
 };
 
-/** \brief Per rank: the jobs it meshed and their points (a job's region), and the
- * seconds it spent meshing them. */
+/** \brief Per rank: the jobs it meshed and their weights (what assign() balances: a
+ * cell's points; a stitch's, the points of the face's two cells), and the seconds it
+ * spent meshing them. */
 struct MpiJobCounts
 {
   std::size_t cells = 0;

@@ -140,9 +140,10 @@ MpiTileExecutor::dispatch(TileJobKind kind, const std::vector<std::uint32_t>& sl
       const std::uint32_t slot = slots.empty() ? j : slots[j];
       TileJob job;
       make(slot, job);
-      // Per job: slot, region, count, point bytes, constraints, given meshes (their
-      // sizes, then their triangles), then the bytes.
+      // Per job: slot, weight, region, count, point bytes, constraints, given meshes
+      // (their sizes, then their triangles), then the bytes.
       mpiPutWord(batch, slot);
+      mpiPutWord(batch, weights_[j]);
       mpiPutWord(batch, job.region);
       mpiPutWord(batch, job.count);
       mpiPutWord(batch, job.points.size());
@@ -233,6 +234,7 @@ MpiTileExecutor::serve(const TileJobSolver& solve, const std::function<bool()>& 
       jobs.resize(static_cast<std::size_t>(in.word()));
       for (TileJob& job : jobs) {
         job.slot = static_cast<std::uint32_t>(in.word());
+        const std::uint64_t weight = in.word();
         job.region = static_cast<std::uint32_t>(in.word());
         job.count = static_cast<std::uint32_t>(in.word());
         job.points.resize(static_cast<std::size_t>(in.word()));
@@ -246,7 +248,7 @@ MpiTileExecutor::serve(const TileJobSolver& solve, const std::function<bool()>& 
           in.get(g.data(), g.size() * sizeof(Triangle));
         (kind == TileJobKind::Cell ? counts_.cells : counts_.stitches) += 1;
         (kind == TileJobKind::Cell ? counts_.cell_points : counts_.stitch_points)
-          += job.region;
+          += static_cast<std::size_t>(weight);
       }
     }
     std::vector<std::uint8_t>().swap(buffer); // the jobs hold the bytes now

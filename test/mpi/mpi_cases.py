@@ -5,8 +5,10 @@
 
 generated  a generated cloud (example_generate_big_cloud): the OUTPUT of mpirun -np 1..4
            is byte-identical to pcl_consensus_mesh --method tiled with the same options
-data       the same on the top fifth of the shared scans (72k points, 15 cells; the whole
-           362k takes 90 s per run here), SKIPPED: when the data folder is absent
+data       the same on the top fifth of the shared scans (72k points), SKIPPED: when
+           the data folder is absent
+scans      the whole shared scans (362k points): -np 4 against the single-process mesh
+           (made with 2 threads: the same bytes), SKIPPED: when the data is absent
 fault      rank 1 SIGKILLs itself after its first cell: mpirun exits non-zero, a line
            names rank 1 and the signal, no OUTPUT (nor its temporary) is left
 errors     usage and input errors (also one every rank meets in the pipeline): exit 2 / 3
@@ -47,13 +49,15 @@ def same_bytes(a, b):
         return fa.read() == fb.read()
 
 
-def compare_ranks(args, cloud, options, tag):
-    """The single-process reference, then np 1..4: identical bytes."""
+def compare_ranks(args, cloud, options, tag, ranks_list=(1, 2, 3, 4), ref_options=None):
+    """The single-process reference, then np 1..4: identical bytes. The reference may
+    run with other thread counts (ref_options): the tiled mesh is the same for any."""
     ref = os.path.join(args.work, tag + "_reference.ply")
-    code, _, err = run([args.mesh, cloud, ref, "--method", "tiled"] + options)
+    code, _, err = run([args.mesh, cloud, ref, "--method", "tiled"]
+                       + (ref_options if ref_options is not None else options))
     if code != 0:
         fail("pcl_consensus_mesh exited %d: %s" % (code, err))
-    for ranks in range(1, 5):
+    for ranks in ranks_list:
         out = os.path.join(args.work, "%s_np%d.ply" % (tag, ranks))
         if os.path.exists(out):
             os.remove(out)
@@ -108,6 +112,25 @@ def case_data(args):
     cloud = os.path.join(args.work, "mpi_scans_top.ply")
     crop_scans(packed, cloud)
     compare_ranks(args, cloud, args.data_options.split(), "scans")
+
+
+def case_scans(args):
+    """The whole shared scans (362,272 points, 25 cells at --tile-points 15000): -np 4
+    against the single-process mesh (made with 2 threads, the same bytes)."""
+    packed = os.path.join(args.data, "bunny_scans_362272_normals.ply.xz")
+    if not os.path.exists(packed):
+        print("SKIPPED: %s is absent" % packed)
+        return
+    cloud = os.path.join(args.work, "mpi_scans_full.ply")
+    with open(cloud + ".part", "wb") as f:
+        subprocess.run(["xz", "-dc", packed], stdout=f, check=True)
+    os.replace(cloud + ".part", cloud)
+    options = args.data_options.split()
+    ref_options = list(options)
+    if "--threads" in ref_options:
+        ref_options[ref_options.index("--threads") + 1] = "2"
+    compare_ranks(args, cloud, options, "scans_full", ranks_list=(4,),
+                  ref_options=ref_options)
 
 
 def case_fault(args):
@@ -166,7 +189,7 @@ def case_errors(args):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("case", choices=["generated", "data", "fault", "errors"])
+    ap.add_argument("case", choices=["generated", "data", "scans", "fault", "errors"])
     ap.add_argument("--app", required=True)
     ap.add_argument("--mesh", required=True)
     ap.add_argument("--generator", required=True)
@@ -176,8 +199,8 @@ def main():
     ap.add_argument("--work", required=True)
     args = ap.parse_args()
     os.makedirs(args.work, exist_ok=True)
-    {"generated": case_generated, "data": case_data, "fault": case_fault,
-     "errors": case_errors}[args.case](args)
+    {"generated": case_generated, "data": case_data, "scans": case_scans,
+     "fault": case_fault, "errors": case_errors}[args.case](args)
     print("PASS")
 
 
