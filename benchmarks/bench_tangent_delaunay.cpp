@@ -10,7 +10,9 @@
  *
  *   xz -dc ../shared/data/bunny_scans_362272_normals.ply.xz > /tmp/scans.ply
  *   bench_tangent_delaunay [--scans /tmp/scans.ply] [--k K] [--alpha A] [--cover M]
- *                          [--beta B] [google-benchmark flags]
+ *                          [--beta B] [--ring C]
+ *                          [--write MESH.ply]
+ *                          [google-benchmark flags]
  *
  * --cover 0 seeds every point (the paper's setting); the default is the sampler's seed
  * cover (m = 2, β = 0.25). The per-seed benchmarks cycle through the cover's seeds.
@@ -49,6 +51,8 @@ std::size_t g_k = 200;
 double g_alpha = 0.8;
 std::size_t g_cover = TangentDelaunayOptions().seed_cover;
 double g_beta = TangentDelaunayOptions().cover_fraction;
+double g_ring = TangentDelaunayOptions().cover_ring_factor;
+std::string g_write; ///< --write FILE: the last consensus mesh, PLY
 
 const std::string kData = PCL_CONSENSUS_TEST_DATA_DIR;
 
@@ -131,12 +135,15 @@ runConsensus(benchmark::State& state, const Cloud::Ptr& cloud)
     tsd->setDiskFraction(g_alpha);
     tsd->setSeedCover(g_cover);
     tsd->setCoverFraction(g_beta);
+    tsd->setCoverRingFactor(g_ring);
     cr.setSamplers({tsd});
     cr.setInputCloud(cloud);
     cr.reconstruct(mesh);
     samples = tsd->getNumberOfSamples();
   }
   reportCounters(state, *cloud, cr, mesh);
+  if (!g_write.empty())
+    pcl::io::savePLYFileBinary(g_write, mesh);
   state.counters["samples"] = static_cast<double>(samples);
 }
 
@@ -312,6 +319,10 @@ main(int argc, char** argv)
       g_cover = static_cast<std::size_t>(std::atol(argv[++i]));
     else if (std::strcmp(argv[i], "--beta") == 0 && i + 1 < argc)
       g_beta = std::atof(argv[++i]);
+    else if (std::strcmp(argv[i], "--ring") == 0 && i + 1 < argc)
+      g_ring = std::atof(argv[++i]);
+    else if (std::strcmp(argv[i], "--write") == 0 && i + 1 < argc)
+      g_write = argv[++i];
     else
       rest.push_back(argv[i]);
   }

@@ -51,6 +51,11 @@ struct TangentDelaunayOptions
    * even sampling the disk of radius 0.5·d_max, well inside the α·d_max disk where
    * triangles are kept. */
   double cover_fraction = 0.25;
+  /** Ring guard c of the seed cover (dimensionless, ≥ 0): a seed s counts for a point p
+   * only when d_s(p) + c·ρ_p ≤ α·d_max (ρ_p: p's 6th shortest graph edge, about its
+   * ring's circumradius; d_max estimated from the cover prefix), so that p's whole
+   * first ring can be kept by s. Default 2; 0: every prefix point counts. */
+  double cover_ring_factor = 2.0;
 };
 
 namespace detail {
@@ -177,6 +182,11 @@ public:
    * (0, disk fraction²]. */
   void setCoverFraction(double beta) { options_.cover_fraction = beta; }
   double getCoverFraction() const { return options_.cover_fraction; }
+
+  /** \brief Ring guard c of the seed cover (dimensionless, see
+   * TangentDelaunayOptions::cover_ring_factor). Default 2; ≥ 0 and finite. */
+  void setCoverRingFactor(double c) { options_.cover_ring_factor = c; }
+  double getCoverRingFactor() const { return options_.cover_ring_factor; }
 
   /** \brief With seed cover 0: seed every stride-th usable point (index order). Default
    * 1 (every point); ≥ 1. */
