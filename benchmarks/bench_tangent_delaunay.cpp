@@ -10,7 +10,7 @@
  *
  *   xz -dc ../shared/data/bunny_scans_362272_normals.ply.xz > /tmp/scans.ply
  *   bench_tangent_delaunay [--scans /tmp/scans.ply] [--k K] [--alpha A] [--cover M]
- *                          [--beta B] [--ring C]
+ *                          [--beta B] [--cover-angle DEG]
  *                          [--write MESH.ply]
  *                          [google-benchmark flags]
  *
@@ -35,6 +35,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -51,7 +52,7 @@ std::size_t g_k = 200;
 double g_alpha = 0.8;
 std::size_t g_cover = TangentDelaunayOptions().seed_cover;
 double g_beta = TangentDelaunayOptions().cover_fraction;
-double g_ring = TangentDelaunayOptions().cover_ring_factor;
+double g_cover_angle = TangentDelaunayOptions().cover_normal_angle;
 std::string g_write; ///< --write FILE: the last consensus mesh, PLY
 
 const std::string kData = PCL_CONSENSUS_TEST_DATA_DIR;
@@ -135,7 +136,7 @@ runConsensus(benchmark::State& state, const Cloud::Ptr& cloud)
     tsd->setDiskFraction(g_alpha);
     tsd->setSeedCover(g_cover);
     tsd->setCoverFraction(g_beta);
-    tsd->setCoverRingFactor(g_ring);
+    tsd->setCoverNormalAngle(g_cover_angle);
     cr.setSamplers({tsd});
     cr.setInputCloud(cloud);
     cr.reconstruct(mesh);
@@ -319,8 +320,8 @@ main(int argc, char** argv)
       g_cover = static_cast<std::size_t>(std::atol(argv[++i]));
     else if (std::strcmp(argv[i], "--beta") == 0 && i + 1 < argc)
       g_beta = std::atof(argv[++i]);
-    else if (std::strcmp(argv[i], "--ring") == 0 && i + 1 < argc)
-      g_ring = std::atof(argv[++i]);
+    else if (std::strcmp(argv[i], "--cover-angle") == 0 && i + 1 < argc)
+      g_cover_angle = std::atof(argv[++i]) * M_PI / 180.0;
     else if (std::strcmp(argv[i], "--write") == 0 && i + 1 < argc)
       g_write = argv[++i];
     else

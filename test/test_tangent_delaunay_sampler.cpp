@@ -333,6 +333,50 @@ TEST(TangentDelaunaySampler, SeedCoverMeshesEveryPointWithFewSeeds)
   EXPECT_EQ(r.components, 1u);
 }
 
+TEST(TangentDelaunaySampler, CoverNormalGuardSeedsTheCrease)
+{
+  // A sheet folded by 90° along x = 0 (a roof): y = |x|, normals (∓1, 1, 0)/√2 on the two
+  // sides, jittered. With the normal guard (30°, the default) a seed counts only for
+  // points of its own side, so the crease gets seeds of its own; without it (π) the
+  // cover crosses the crease. Away from the crease the guard changes nothing.
+  Cloud::Ptr roof(new Cloud);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> jitter(-0.3f, 0.3f);
+  const float h = 0.02f;
+  for (int i = -30; i <= 30; ++i)
+    for (int j = 0; j <= 60; ++j) {
+      const float x = (static_cast<float>(i) + jitter(rng)) * h;
+      const float z = (static_cast<float>(j) + jitter(rng)) * h;
+      const float sx = x < 0.f ? -1.f : 1.f;
+      roof->push_back(test::makePoint(x, std::abs(x) * 1.f, z, -sx * 0.70710678f,
+                                      0.70710678f, 0.f));
+    }
+  const auto seedsNearCrease = [&](double angle, std::size_t& all) {
+    Sampler s;
+    s.setInputCloud(roof);
+    s.setCoverNormalAngle(angle);
+    EXPECT_TRUE(s.prepare());
+    all = s.getNumberOfSamples();
+    std::size_t near = 0;
+    for (std::size_t i = 0; i < all; ++i)
+      near += std::abs((*roof)[s.getSeed(i)].x) < 3.f * h;
+    return near;
+  };
+  EXPECT_DOUBLE_EQ(Sampler().getCoverNormalAngle(), M_PI / 6);
+  std::size_t all_off = 0, all_on = 0;
+  const std::size_t near_off = seedsNearCrease(M_PI, all_off);
+  const std::size_t near_on = seedsNearCrease(M_PI / 6, all_on);
+  EXPECT_GT(near_on, near_off + 5) << "the guard should add seeds along the crease";
+  EXPECT_GT(all_on, all_off);
+  EXPECT_LT(all_on, roof->size() / 4) << "still a cover, not every point";
+  // And the crease is meshed through: one piece, every point used.
+  const MeshReport r = tangentConsensus(roof);
+  expectManifoldOriented(r);
+  EXPECT_GE(static_cast<double>(r.vertices_used), 0.999 * roof->size());
+  EXPECT_EQ(r.components, 1u);
+  EXPECT_EQ(r.boundary_loops, 1u);
+}
+
 TEST(TangentDelaunaySampler, ErrorPaths)
 {
   Sampler s;
@@ -368,6 +412,11 @@ TEST(TangentDelaunaySampler, ErrorPaths)
     EXPECT_FALSE(s.prepare());
   }
   s.setCoverFraction(0.25);
+  for (const double angle : {0.0, -0.1, 3.2, std::numeric_limits<double>::quiet_NaN()}) {
+    s.setCoverNormalAngle(angle); // (0, π]
+    EXPECT_FALSE(s.prepare());
+  }
+  s.setCoverNormalAngle(M_PI);
   ASSERT_TRUE(s.prepare());
   pcl::IndicesPtr bad(new pcl::Indices{0, 1, static_cast<pcl::index_t>(cloud->size())});
   s.setIndices(bad);
@@ -469,6 +518,32 @@ TEST(TangentDelaunaySamplerData, BunnyIsCoveredManifoldAndOriented)
   EXPECT_GE(r.vertex_coverage, 0.999);
   EXPECT_LE(r.boundary_loops, 5u); // the true surface has 5 holes in its base
   EXPECT_EQ(r.components, 1u);
+  EXPECT_GE(r.radius_ratio.mean, 0.80);
+}
+
+TEST(TangentDelaunaySamplerData, BunnyDefaultCoverIsAsGoodAsEveryPoint)
+{
+  // The default seed cover (m = 2, 30° normal guard) against every point a seed: far
+  // fewer samples, and the bars hold for both (coverage, ≤ 5 loops, quality).
+  if (!std::filesystem::is_directory(kData))
+    GTEST_SKIP() << "shared test data folder " << kData << " not found";
+  Cloud::Ptr cloud(new Cloud);
+  ASSERT_GE(pcl::io::loadPLYFile(kData + "/bunny_34834_normals.ply", *cloud), 0);
+  Sampler sampler;
+  sampler.setInputCloud(cloud);
+  ASSERT_TRUE(sampler.prepare());
+  const std::size_t cover_samples = sampler.getNumberOfSamples();
+  const MeshReport cover = tangentConsensus(cloud);
+  const MeshReport every = tangentConsensus(cloud, [](Sampler& s) { s.setSeedCover(0); });
+  EXPECT_LT(cover_samples, cloud->size() / 6);
+  for (const MeshReport* r : {&cover, &every}) {
+    expectManifoldOriented(*r);
+    EXPECT_GE(r->vertex_coverage, 0.999);
+    EXPECT_LE(r->boundary_loops, 5u);
+    EXPECT_EQ(r->components, 1u);
+    EXPECT_GE(r->radius_ratio.mean, 0.80);
+  }
+  EXPECT_LE(cover.boundary_loops, every.boundary_loops + 1);
 }
 
 TEST(TangentDelaunaySamplerData, RetilingTheZipperedBunnyImprovesTriangleQuality)

@@ -40,22 +40,21 @@ struct TangentDelaunayOptions
   /** Distortion guard of the map, see ExponentialMap::setDistortionBounds(). */
   double distortion_lo = 0.5, distortion_hi = 1.3;
   /** Seed cover m: seeds are chosen so that every point is among the first
-   * cover_fraction · k points (along the surface) of at least m seeds, or is a seed.
-   * 0: every point is a seed (the paper's setting; then the sampler's seed stride
-   * applies). Default 0. The cover (2) needs ~10x fewer samples; since the extractor's
-   * closing pairs (docs/design.md §4.6) it meshes as well as every point on the shared
-   * scans (1 piece against 2), but leaves a few more small holes on the bunny (6 boundary
-   * loops against 4). */
-  std::size_t seed_cover = 0;
+   * cover_fraction · k points (along the surface) of at least m seeds whose normal is
+   * within cover_normal_angle of its own, or is a seed. 0: every point is a seed (the
+   * paper's setting; then the sampler's seed stride applies). Default 2: ~8x fewer
+   * samples than every point, and as good (bunny: 4 boundary loops, as every point;
+   * scans: 1 piece against 2). */
+  std::size_t seed_cover = 2;
   /** β of the seed cover, a fraction of k; in (0, disk_fraction²]. Default 0.25: for an
    * even sampling the disk of radius 0.5·d_max, well inside the α·d_max disk where
    * triangles are kept. */
   double cover_fraction = 0.25;
-  /** Ring guard c of the seed cover (dimensionless, ≥ 0): a seed s counts for a point p
-   * only when d_s(p) + c·ρ_p ≤ α·d_max (ρ_p: p's 6th shortest graph edge, about its
-   * ring's circumradius; d_max estimated from the cover prefix), so that p's whole
-   * first ring can be kept by s. Default 2; 0: every prefix point counts. */
-  double cover_ring_factor = 2.0;
+  /** Normal guard of the seed cover (radians, in (0, π]): a seed counts for a point only
+   * when their normals differ by at most this angle, so creases and tight bends get
+   * seeds of their own (a map across a crease is distorted, and its triangles there lose
+   * to wrong ones). Default π/6 (30°); π: off. */
+  double cover_normal_angle = 0.5235987755982988;
 };
 
 namespace detail {
@@ -183,10 +182,10 @@ public:
   void setCoverFraction(double beta) { options_.cover_fraction = beta; }
   double getCoverFraction() const { return options_.cover_fraction; }
 
-  /** \brief Ring guard c of the seed cover (dimensionless, see
-   * TangentDelaunayOptions::cover_ring_factor). Default 2; ≥ 0 and finite. */
-  void setCoverRingFactor(double c) { options_.cover_ring_factor = c; }
-  double getCoverRingFactor() const { return options_.cover_ring_factor; }
+  /** \brief Normal guard of the seed cover in radians (see
+   * TangentDelaunayOptions::cover_normal_angle). Default π/6; in (0, π], π: off. */
+  void setCoverNormalAngle(double radians) { options_.cover_normal_angle = radians; }
+  double getCoverNormalAngle() const { return options_.cover_normal_angle; }
 
   /** \brief With seed cover 0: seed every stride-th usable point (index order). Default
    * 1 (every point); ≥ 1. */

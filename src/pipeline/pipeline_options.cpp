@@ -164,8 +164,8 @@ const std::vector<PipelineOptionSpec> kSpecs = {
      return true;
    }},
   {"seed-cover", "M",
-   "tangent-Delaunay seeds: 0 = every point (default), M >= 1\nevery point inside M "
-   "seeds' maps (~4x faster)",
+   "tangent-Delaunay seeds: every point inside M seeds' maps\n(default 2), 0 = every "
+   "point a seed (~4x slower)",
    [](PipelineOptions& o, S shown, S v, std::string& e) {
      std::uint64_t n = 0;
      if (!count(shown, v, 0, 16, n, e))

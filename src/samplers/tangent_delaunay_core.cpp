@@ -124,29 +124,13 @@ TangentDelaunayCore::selectSeeds(std::vector<std::uint32_t>& seeds) const
   // memory. Only this Dijkstra prefix is walked: β·k points, not k.
   const std::size_t reach = std::max<std::size_t>(
     2, static_cast<std::size_t>(std::ceil(options_.cover_fraction * options_.k)));
-  // Ring guard: a point covers only when its whole first ring can be kept, i.e. when
-  // the circumdisks of its triangles (radius ~ its ring radius ρ_p, here its 6th
-  // shortest graph edge) lie inside the kept disk: d_s(p) + c·ρ_p ≤ α·d_max. d_max is
-  // estimated from the prefix (d_reach/√β, exact for an even sampling; larger at a
-  // border, which only adds seeds). Where the sampling is sparse or irregular (a
-  // point with a long ring) only seeds close to it count, so seeds get denser there.
-  const double ring_factor = options_.cover_ring_factor;
-  std::vector<float> ring;
-  if (ring_factor > 0.0) {
-    ring.assign(n, 0.f);
-    float sorted[64];
-    for (std::uint32_t p = 0; p < n; ++p) {
-      const std::size_t deg = std::min<std::size_t>(graph_.degree(p), 64);
-      if (deg == 0)
-        continue;
-      std::copy(graph_.lengths(p), graph_.lengths(p) + deg, sorted);
-      const std::size_t r = std::min<std::size_t>(5, deg - 1);
-      std::nth_element(sorted, sorted + r, sorted + deg);
-      ring[p] = sorted[r];
-    }
-  }
-  const double scale
-    = options_.disk_fraction / std::sqrt(static_cast<double>(reach) / options_.k);
+  // Normal guard: a seed counts only for points whose normal is within the cover
+  // normal angle of its own. A map across a crease or a tight bend is distorted (the
+  // bunny's base rim: 90° between side and bottom), and its triangles there lose to
+  // wrong ones; so such places get seeds of their own, as with every point a seed.
+  const float normal_cos = options_.cover_normal_angle >= M_PI
+                             ? -2.f // off (no rounding of a dot below -1 matters)
+                             : static_cast<float>(std::cos(options_.cover_normal_angle));
   std::vector<std::uint32_t> count(n, 0);
   std::unique_ptr<Scratch> scratch = acquire();
   ExponentialMap& map = scratch->map;
@@ -159,16 +143,9 @@ TangentDelaunayCore::selectSeeds(std::vector<std::uint32_t>& seeds) const
       ++count[p];
       continue;
     }
-    const std::vector<std::uint32_t>& idx = map.getIndices(); // the seed first
-    if (ring_factor > 0.0) {
-      const std::vector<double>& d = map.getDistances();
-      const double limit = scale * d.back();
-      ++count[p];
-      for (std::size_t i = 1; i < idx.size(); ++i)
-        if (d[i] + ring_factor * ring[idx[i]] <= limit)
-          ++count[idx[i]];
-    } else
-      for (const std::uint32_t q : idx)
+    const Eigen::Vector3f np = normals_[p];
+    for (const std::uint32_t q : map.getIndices()) // the seed first
+      if (np.dot(normals_[q]) >= normal_cos)
         ++count[q];
   }
   map.setMaxPoints(options_.k);

@@ -35,14 +35,15 @@ TangentDelaunaySampler<PointNT>::prepare()
       || !(o.distortion_lo > 0.0 && o.distortion_lo <= 1.0 && o.distortion_hi >= 1.0
            && std::isfinite(o.distortion_hi))
       || !(o.cover_fraction > 0.0
-           && o.cover_fraction <= o.disk_fraction * o.disk_fraction)) {
+           && o.cover_fraction <= o.disk_fraction * o.disk_fraction)
+      || !(o.cover_normal_angle > 0.0 && o.cover_normal_angle <= M_PI)) {
     PCL_ERROR("[pcl_consensus::%s::prepare] Need k >= 3, stride >= 1, graph neighbours "
               ">= 2, disk fraction in (0, 1], max normal angle in (0, pi], distortion "
-              "bounds 0 < lo <= 1 <= hi and cover fraction in (0, disk fraction^2] (got "
-              "k %zu, stride %zu, graph %u, alpha %g, angle %g, bounds [%g, %g], cover "
-              "%g).\n",
+              "bounds 0 < lo <= 1 <= hi, cover fraction in (0, disk fraction^2] and "
+              "cover normal angle in (0, pi] (got k %zu, stride %zu, graph %u, alpha %g, "
+              "angle %g, bounds [%g, %g], cover %g, cover angle %g).\n",
               name, o.k, stride_, o.graph_neighbours, o.disk_fraction, o.max_normal_angle,
-              o.distortion_lo, o.distortion_hi, o.cover_fraction);
+              o.distortion_lo, o.distortion_hi, o.cover_fraction, o.cover_normal_angle);
     return false;
   }
   if (input_->size() >= std::numeric_limits<VertexIndex>::max()) {
