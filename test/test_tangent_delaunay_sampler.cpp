@@ -348,8 +348,8 @@ TEST(TangentDelaunaySampler, CoverNormalGuardSeedsTheCrease)
       const float x = (static_cast<float>(i) + jitter(rng)) * h;
       const float z = (static_cast<float>(j) + jitter(rng)) * h;
       const float sx = x < 0.f ? -1.f : 1.f;
-      roof->push_back(test::makePoint(x, std::abs(x) * 1.f, z, -sx * 0.70710678f,
-                                      0.70710678f, 0.f));
+      roof->push_back(
+        test::makePoint(x, std::abs(x) * 1.f, z, -sx * 0.70710678f, 0.70710678f, 0.f));
     }
   const auto seedsNearCrease = [&](double angle, std::size_t& all) {
     Sampler s;

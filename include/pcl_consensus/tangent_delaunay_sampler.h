@@ -85,7 +85,8 @@ public:
 
   /** \brief The seed cover (TangentDelaunayOptions::seed_cover = m ≥ 1): point numbers
    * of seeds such that every point is a seed or among the first cover_fraction · k
-   * points of the Dijkstra order of at least m seeds. Greedy in Morton order,
+   * points of the Dijkstra order of at least m seeds whose normal is within
+   * cover_normal_angle of its own. Greedy in Morton order,
    * sequential, so the same for any thread count. Cost: one Dijkstra of β·k points per
    * seed (~2.2·n·m/(β·k) seeds), a few percent of the sampling. */
   void selectSeeds(std::vector<std::uint32_t>& seeds) const;
@@ -146,14 +147,17 @@ private:
  * prepare() fails (PCL_ERROR) when fewer than three remain or a setting is out of range.
  * Normals are normalised; they must be consistently oriented.
  *
- * Seeds (setSeedCover()): by default every point (the paper's setting), or a cover. A
- * local mesh is only trustworthy well inside its disk, so every point a seed meshes each
- * part of the surface ~100 times over. The cover (setSeedCover(2)) picks seeds greedily
- * in Morton order so that every point is among the first β·k points (β = 0.25: for an
- * even sampling the disk of radius 0.5·d_max, well inside the kept α·d_max = 0.8·d_max)
- * of at least m = 2 seeds, or is a seed: ~n/11 seeds, each point in ~4 kept local
- * meshes. On the 35k bunny: 3,098 samples instead of 34,834, coverage 100%, 6 boundary
- * loops (every point: 4), mean radius ratio 0.817 (the same).
+ * Seeds (setSeedCover()): by default a cover, or every point (setSeedCover(0), the
+ * paper's setting). A local mesh is only trustworthy well inside its disk, so every
+ * point a seed meshes each part of the surface ~100 times over. The cover (m = 2) picks
+ * seeds greedily in Morton order so that every point is among the first β·k points
+ * (β = 0.25: for an even sampling the disk of radius 0.5·d_max, well inside the kept
+ * α·d_max = 0.8·d_max) of at least m seeds whose normal is within 30° of its own
+ * (setCoverNormalAngle(): a map across a crease is distorted, so creases get seeds of
+ * their own), or is a seed: ~n/10 seeds, each point in ~4 kept local meshes. On the 35k
+ * bunny: 3,546 samples instead of 34,834, coverage 100%, 4 boundary loops (the same as
+ * every point; without the normal guard 6, from folds on the base's rim), mean radius
+ * ratio 0.817 (the same).
  *
  * Cost: prepare() builds the k-NN graph once (O(n log n), parallel) and the cover
  * (sequential, one Dijkstra of β·k points per seed: ~0.3 s for 362k points); each
@@ -172,8 +176,9 @@ public:
   std::size_t getK() const { return options_.k; }
 
   /** \brief Seed cover m: every point is among the first cover fraction · k points
-   * (along the surface) of at least m seeds, or is a seed. Default 0 = every stride-th
-   * point is a seed (the paper's setting); 2 needs ~10× fewer seeds and ~4× less time. */
+   * (along the surface) of at least m seeds of about its normal, or is a seed. Default 2
+   * (~10× fewer seeds and ~4× less time than every point); 0 = every stride-th point is
+   * a seed (the paper's setting). */
   void setSeedCover(std::size_t m) { options_.seed_cover = m; }
   std::size_t getSeedCover() const { return options_.seed_cover; }
 
