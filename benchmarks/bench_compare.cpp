@@ -12,6 +12,7 @@
  * Methods, run in this order on every cloud (peers only when built in):
  *   consensus      ConsensusReconstruction, default BPA radius sweep   (app defaults)
  *   consensus_tsd  ConsensusReconstruction, tangent-Delaunay sampler   (--sampler tsd)
+ *   consensus_tsd_every  the same, every point a seed                  (--seed-cover 0)
  *   tiled          TiledConsensusReconstruction, default cells          (--method tiled)
  *   bpa            our BallPivoting, 3 derived radii                     (--method bpa)
  *   open3d_bpa1    Open3D ball pivoting, r = 3·d̄
@@ -317,6 +318,14 @@ allMethods()
          return std::make_shared<TangentDelaunaySampler<pcl::PointNormal>>();
        });
      }});
+  m.push_back({"consensus_tsd_every", "consensus (tangent Delaunay, every point a seed)",
+               false, [](auto c, auto&, auto& o) {
+                 return runConsensus(c, o, [] {
+                   auto s = std::make_shared<TangentDelaunaySampler<pcl::PointNormal>>();
+                   s->setSeedCover(0);
+                   return s;
+                 });
+               }});
   m.push_back({"tiled", "tiled consensus", false, runTiled});
   m.push_back({"bpa", "our BPA (3 radii)", false, runBpa});
   if (bench::haveOpen3d()) {
