@@ -165,7 +165,7 @@ const std::vector<PipelineOptionSpec> kSpecs = {
    }},
   {"seed-cover", "M",
    "tangent-Delaunay seeds: every point inside M seeds' maps\n(default 2), 0 = every "
-   "point a seed (~4x slower)",
+   "point a seed (~6x slower)",
    [](PipelineOptions& o, S shown, S v, std::string& e) {
      std::uint64_t n = 0;
      if (!count(shown, v, 0, 16, n, e))
