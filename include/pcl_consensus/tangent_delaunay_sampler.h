@@ -44,7 +44,7 @@ struct TangentDelaunayOptions
    * within cover_normal_angle of its own, or is a seed. 0: every point is a seed (the
    * paper's setting; then the sampler's seed stride applies). Default 2: ~8x fewer
    * samples than every point, and as good (bunny: 4 boundary loops, as every point;
-   * scans: 1 piece against 2). */
+   * MLS-denoised scans: 107 loops against 109, 99.95% both). */
   std::size_t seed_cover = 2;
   /** β of the seed cover, a fraction of k; in (0, disk_fraction²]. Default 0.25: for an
    * even sampling the disk of radius 0.5·d_max, well inside the α·d_max disk where
