@@ -302,6 +302,7 @@ allMethods()
                  [args](auto c, auto&, auto& o) { return runPipeline(c, args, o); }});
   };
   ours("consensus", "consensus (defaults)", {});
+  ours("consensus_every", "consensus, every point a seed", {{"seed-cover", "0"}});
   ours("consensus_bpa", "consensus, BPA sweep", {{"sampler", "bpa"}});
   ours("tiled", "tiled consensus", {{"method", "tiled"}});
   ours("bpa", "our BPA (3 radii)", {{"method", "bpa"}});

@@ -124,6 +124,13 @@ TangentDelaunayCore::selectSeeds(std::vector<std::uint32_t>& seeds) const
   // memory. Only this Dijkstra prefix is walked: β·k points, not k.
   const std::size_t reach = std::max<std::size_t>(
     2, static_cast<std::size_t>(std::ceil(options_.cover_fraction * options_.k)));
+  // Normal guard: a seed counts only for points whose normal is within the cover
+  // normal angle of its own. A map across a crease or a tight bend is distorted (the
+  // bunny's base rim: 90° between side and bottom), and its triangles there lose to
+  // wrong ones; so such places get seeds of their own, as with every point a seed.
+  const float normal_cos = options_.cover_normal_angle >= M_PI
+                             ? -2.f // off (no rounding of a dot below -1 matters)
+                             : static_cast<float>(std::cos(options_.cover_normal_angle));
   std::vector<std::uint32_t> count(n, 0);
   std::unique_ptr<Scratch> scratch = acquire();
   ExponentialMap& map = scratch->map;
@@ -136,8 +143,10 @@ TangentDelaunayCore::selectSeeds(std::vector<std::uint32_t>& seeds) const
       ++count[p];
       continue;
     }
+    const Eigen::Vector3f np = normals_[p];
     for (const std::uint32_t q : map.getIndices()) // the seed first
-      ++count[q];
+      if (np.dot(normals_[q]) >= normal_cos)
+        ++count[q];
   }
   map.setMaxPoints(options_.k);
   release(std::move(scratch));
