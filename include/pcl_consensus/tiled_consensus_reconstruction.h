@@ -262,10 +262,11 @@ private:
                   Triangles& out, std::vector<float>& out_scores) const;
 
   /** \brief Faces closing the three-edge holes of \a mesh (all faces at its first
-   * \a region vertices) whose corners are region vertices, when manifold.
+   * \a region vertices of \a cloud) whose corners are region vertices, when manifold
+   * and clashing with no face of \a mesh (TriangleClashFilter).
    */
   static Triangles fillTriangularHoles(const Triangles& mesh, std::size_t region,
-                                       std::size_t vertices);
+                                       const PointCloud& cloud);
 
   /** Bands are at least this many mean edge lengths wide. */
   static constexpr double kMinBandEdges = 6.0;

@@ -11,6 +11,7 @@
 #include <pcl_consensus/parallel.h>
 #include <pcl_consensus/seam_zipper.h>
 #include <pcl_consensus/tiled_consensus_reconstruction.h>
+#include <pcl_consensus/triangle_clash_filter.h>
 
 #include <pcl/common/time.h>
 #include <pcl/console/print.h>
@@ -103,8 +104,11 @@ TiledConsensusReconstruction<PointNT>::meshRegion(
     out.push_back({global[tris[i].v[0]], global[tris[i].v[1]], global[tris[i].v[2]]});
     out_scores.push_back(scores[i]);
   }
-  if (!local_constraints.empty())
-    for (const Triangle& t : fillTriangularHoles(tris, points.size(), cloud->size())) {
+  // The closers are no sample's triangles: like the extraction's hole filling they need
+  // the clash filter, or a three-edge "hole" over a fold of the constraints closes across
+  // them (4 intersecting faces on the scans with tangent-Delaunay cells).
+  if (!local_constraints.empty() && rec->getClashRejection())
+    for (const Triangle& t : fillTriangularHoles(tris, points.size(), *cloud)) {
       out.push_back({global[t.v[0]], global[t.v[1]], global[t.v[2]]});
       out_scores.push_back(0.0f);
     }
@@ -115,14 +119,24 @@ template <typename PointNT>
 Triangles
 TiledConsensusReconstruction<PointNT>::fillTriangularHoles(const Triangles& mesh,
                                                            std::size_t region,
-                                                           std::size_t vertices)
+                                                           const PointCloud& cloud)
 {
   // Where a band meets its constraints, the samplers may lack the one triangle that
   // closes a three-edge hole. Every face of the region's vertices is in \a mesh, so the
-  // builder's verdict on the closing face is the global one. O(F log F).
-  ManifoldBuilder b(vertices);
+  // builder's verdict on the closing face is the global one. The clash filter sees the
+  // faces of \a mesh (those touching the region), which are the ones a closer of three
+  // short edges can meet. O(F log F).
+  ManifoldBuilder b(cloud.size());
+  TriangleClashFilter clash(cloud);
+  double edge_sum = 0.0;
   for (const Triangle& t : mesh)
+    edge_sum += (cloud[t.v[0]].getVector3fMap() - cloud[t.v[1]].getVector3fMap()).norm();
+  clash.setCellSize(mesh.empty() ? 0.0 : 2.0 * edge_sum / mesh.size());
+  clash.reset({});
+  for (const Triangle& t : mesh) {
     b.addConstraint(t);
+    clash.insert(t);
+  }
   std::vector<std::pair<VertexIndex, VertexIndex>> boundary; // directed, without twin
   for (const Triangle& t : mesh)
     for (int k = 0; k < 3; ++k)
@@ -146,8 +160,9 @@ TiledConsensusReconstruction<PointNT>::fillTriangularHoles(const Triangles& mesh
     const Triangle t(e.first, c, e.second); // reverses a->b, b->c, c->a
     if (t.v[0] >= region || t.v[1] >= region || t.v[2] >= region || t.isDegenerate())
       continue;
-    if (b.classify(t).status == AddStatus::Addable) {
+    if (b.classify(t).status == AddStatus::Addable && clash.accept(&t, 1)) {
       b.add(t);
+      clash.insert(t);
       filled.push_back(t);
     }
   }
