@@ -120,8 +120,14 @@ TEST(PipelineOptions, CombinationsThatExcludeEachOther)
   o = PipelineOptions();
   o.k = 30;
   EXPECT_TRUE(validatePipelineOptions(o, false, e)) << e; // tsd is the default
-  o.method = MeshingMethod::Tiled;                        // tiled: the BPA sweep
-  EXPECT_EQ(validationOf(o), "--k applies to --sampler tsd or both");
+  o.method = MeshingMethod::Tiled;                        // for tiled runs too
+  EXPECT_TRUE(validatePipelineOptions(o, false, e)) << e;
+  o.method = MeshingMethod::Bpa; // plain BPA takes no consensus option
+  EXPECT_EQ(validationOf(o).rfind("--method bpa takes no consensus options", 0), 0u);
+  o = PipelineOptions();
+  o.method = MeshingMethod::Tiled;
+  o.samples = 3; // the tiled default sampler is tsd: no sweep to size
+  EXPECT_EQ(validationOf(o), "--samples and --radii apply to --sampler bpa or both");
   o = PipelineOptions();
   o.sampler = SamplerKind::Grid;
   o.method = MeshingMethod::Tiled;

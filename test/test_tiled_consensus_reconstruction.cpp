@@ -2,7 +2,10 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include <pcl_consensus/cloud_io.h>
+#include <pcl_consensus/tangent_delaunay_sampler.h>
 #include <pcl_consensus/tiled_consensus_reconstruction.h>
+#include <pcl_consensus/triangle_clash_filter.h>
 
 #include "cloud_generators.h"
 #include "mesh_checks.h"
@@ -12,9 +15,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <random>
+#include <unistd.h>
 
 using namespace pcl_consensus;
 using pcl_consensus::test::countTopology;
@@ -32,6 +38,32 @@ used(const Triangles& t, std::size_t n)
         ++k;
       }
   return k;
+}
+std::size_t
+clashingFaces(const pcl::PointCloud<pcl::PointNormal>& cloud, const Triangles& tris)
+{
+  std::vector<Eigen::Vector3f> positions;
+  for (const auto& p : cloud)
+    positions.push_back(p.getVector3fMap());
+  return countClashingFaces(positions, tris);
+}
+/** Boundary edges whose midpoint passes \a where. */
+template <typename Where>
+std::size_t
+boundaryEdgesWhere(const Triangles& tris, const pcl::PointCloud<pcl::PointNormal>& cloud,
+                   Where where)
+{
+  std::map<std::pair<VertexIndex, VertexIndex>, int> edges;
+  for (const Triangle& f : tris)
+    for (int k = 0; k < 3; ++k)
+      ++edges[{std::min(f.v[k], f.v[(k + 1) % 3]), std::max(f.v[k], f.v[(k + 1) % 3])}];
+  std::size_t n = 0;
+  for (const auto& e : edges)
+    n += e.second == 1
+         && where(Eigen::Vector3f(0.5f
+                                  * (cloud[e.first.first].getVector3fMap()
+                                     + cloud[e.first.second].getVector3fMap())));
+  return n;
 }
 /** Boundary edges whose midpoint lies in some band: cracks the stitching left. */
 std::size_t
@@ -189,4 +221,86 @@ TEST(TiledConsensusReconstruction, BadSettingsGiveAnEmptyMesh)
   t.setTargetPointsPerCell(500);
   t.reconstruct(mesh);
   EXPECT_FALSE(mesh.polygons.empty());
+}
+
+TEST(TiledConsensusReconstruction, DefaultCellsMeshACleanSheetInOnePiece)
+{
+  // A clean open sheet cut into cells: with the defaults (tangent-Delaunay cells) the
+  // stitches and the zipper leave one piece, manifold, oriented, free of clashes, the
+  // same for any thread count.
+  const auto cloud = pcl_consensus::test::openPatch(1.f, 0.01f); // 101 × 101 points
+  std::vector<Triangles> results;
+  for (unsigned threads : {1u, 2u, 4u}) {
+    TiledConsensusReconstruction<pcl::PointNormal> t;
+    t.setInputCloud(cloud);
+    t.setTargetPointsPerCell(1500);
+    t.setNumberOfThreads(threads);
+    pcl::PolygonMesh mesh;
+    t.reconstruct(mesh);
+    ASSERT_GE(t.getCells().size(), 8u);
+    const Triangles& tris = t.getTriangles();
+    results.push_back(tris);
+    const auto topo = countTopology(tris);
+    EXPECT_EQ(topo.same_direction_pairs, 0u);
+    EXPECT_EQ(topo.nonmanifold_edges, 0u);
+    EXPECT_EQ(topo.nonmanifold_vertices, 0u);
+    EXPECT_EQ(pcl_consensus::test::largestComponentFaces(tris), tris.size());
+    EXPECT_EQ(clashingFaces(*cloud, tris), 0u);
+    EXPECT_GE(static_cast<double>(used(tris, cloud->size())), 0.995 * cloud->size());
+    EXPECT_GE(pcl_consensus::test::normalAgreement(*cloud, tris), 0.999);
+    // No boundary edge away from the sheet's own border: no crack along the cell faces
+    // (and none inside a cell).
+    const auto inner = [](const Eigen::Vector3f& m) {
+      return m.x() > 0.03f && m.x() < 0.97f && m.y() > 0.03f && m.y() < 0.97f;
+    };
+    EXPECT_EQ(boundaryEdgesWhere(tris, *cloud, inner), 0u);
+    EXPECT_GT(boundaryEdgesWhere(tris, *cloud, [](const auto&) { return true; }), 0u);
+  }
+  EXPECT_EQ(results[0], results[1]);
+  EXPECT_EQ(results[0], results[2]);
+}
+
+TEST(TiledConsensusReconstruction, ClosersOfBandHolesNeverCrossTheMesh)
+{
+  // Tangent-Delaunay cells on the shared multi-scan data: a crop of the scans, several
+  // cells. A band's three-edge closer over a fold of a cell's mesh crossed it (4
+  // intersecting faces on the whole scans) before the closers passed the clash filter.
+  const std::string xz
+    = std::string(PCL_CONSENSUS_TEST_DATA_DIR) + "/bunny_scans_362272_normals.ply.xz";
+  if (!std::filesystem::exists(xz))
+    GTEST_SKIP() << "shared data missing: " << xz;
+  const std::string ply
+    = (std::filesystem::temp_directory_path()
+       / ("pcl_consensus_tiled_" + std::to_string(::getpid()) + ".ply"))
+        .string();
+  if (std::system(("xz -dc " + xz + " > " + ply + " 2>/dev/null").c_str()) != 0) {
+    std::remove(ply.c_str());
+    GTEST_SKIP() << "xz is not available";
+  }
+  pcl::PointCloud<pcl::PointNormal> scans;
+  CloudReadInfo info;
+  const bool read = readCloud(ply, scans, info);
+  std::remove(ply.c_str());
+  ASSERT_TRUE(read) << info.error;
+  // A 6 cm box of the back of the head, several scans deep (37k points), where the
+  // closer crossed on the whole scans.
+  const Eigen::Vector3f centre(-0.0247f, 0.0952f, 0.0444f);
+  auto crop = std::make_shared<pcl::PointCloud<pcl::PointNormal>>();
+  for (const auto& p : scans)
+    if (((p.getVector3fMap() - centre).array().abs() < 0.03f).all())
+      crop->push_back(p);
+  std::cout << "[ NOTE     ] crop " << crop->size() << " points\n";
+  TiledConsensusReconstruction<pcl::PointNormal> t;
+  t.setInputCloud(crop);
+  t.setTargetPointsPerCell(6000);
+  pcl::PolygonMesh mesh;
+  t.reconstruct(mesh);
+  ASSERT_GE(t.getCells().size(), 4u);
+  const Triangles& tris = t.getTriangles();
+  const auto topo = countTopology(tris);
+  EXPECT_EQ(topo.same_direction_pairs, 0u);
+  EXPECT_EQ(topo.nonmanifold_edges, 0u);
+  EXPECT_EQ(topo.nonmanifold_vertices, 0u);
+  EXPECT_EQ(clashingFaces(*crop, tris), 0u);
+  EXPECT_GE(static_cast<double>(used(tris, crop->size())), 0.99 * crop->size());
 }

@@ -531,9 +531,8 @@ private:
     const PipelineOptions& o = o_;
     const Cloud::ConstPtr cloud = r_.cloud;
     const ScoreMode score = scoreMode();
-    // Tiled keeps the BPA sweep unless asked: tangent-Delaunay stitches leave cracks
-    // (TiledConsensusReconstruction's default, docs/design.md §7).
-    const SamplerKind sampler = o.sampler_given ? o.sampler : SamplerKind::Bpa;
+    // Unset: tangent Delaunay, as untiled (TiledConsensusReconstruction's default).
+    const SamplerKind sampler = o.sampler;
     r_.report.run.sampler = toString(sampler);
     tiled.setCellFactory([&o, score, cloud, sampler]() {
       auto cell = std::make_shared<ConsensusReconstruction<pcl::PointNormal>>();

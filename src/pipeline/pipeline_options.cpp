@@ -349,11 +349,10 @@ validatePipelineOptions(const PipelineOptions& o, bool given_meshes, std::string
     error = message;
     return false;
   };
-  // Unset: consensus runs use tangent Delaunay; tiled runs the BPA sweep (docs/design.md
-  // §7); --method bpa takes --samples and --radii as its passes.
-  const SamplerKind kind = o.sampler_given || o.method == MeshingMethod::Consensus
-                             ? o.sampler
-                             : SamplerKind::Bpa;
+  // Unset: consensus and tiled runs use tangent Delaunay; --method bpa takes --samples
+  // and --radii as its passes.
+  const SamplerKind kind
+    = o.sampler_given || o.method != MeshingMethod::Bpa ? o.sampler : SamplerKind::Bpa;
   const bool bpa_sweep = kind == SamplerKind::Bpa || kind == SamplerKind::Both;
   const bool tsd = kind == SamplerKind::TangentDelaunay || kind == SamplerKind::Both;
   if (o.tile_points && o.method != MeshingMethod::Tiled)

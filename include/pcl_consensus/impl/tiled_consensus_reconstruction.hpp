@@ -4,7 +4,6 @@
  */
 #pragma once
 
-#include <pcl_consensus/ball_pivoting_sampler.h>
 #include <pcl_consensus/impl/consensus_reconstruction.hpp>
 #include <pcl_consensus/manifold_builder.h>
 #include <pcl_consensus/mesh_list_sampler.h>
@@ -488,15 +487,10 @@ template <typename PointNT>
 void
 TiledConsensusReconstruction<PointNT>::prepare(Work& w)
 {
-  // Default cells and stitches: the BPA sweep. The stitch of a band must close the
-  // crack against the constraints around it; with tangent-Delaunay samples it leaves
-  // cracks the BPA sweep closes (docs/design.md §7), so tiling keeps the sweep until it
-  // does not.
-  w.cell_factory = cell_factory_ ? cell_factory_ : [] {
-    auto r = std::make_shared<CellReconstruction>();
-    r->addSampler(std::make_shared<BallPivotingSampler<PointNT>>());
-    return r;
-  };
+  // Default cells and stitches: a ConsensusReconstruction with its defaults (the
+  // tangent-Delaunay sampler, as an untiled run).
+  w.cell_factory = cell_factory_ ? cell_factory_
+                                 : [] { return std::make_shared<CellReconstruction>(); };
   w.stitch_factory = stitch_factory_ ? stitch_factory_ : w.cell_factory;
   w.executor = executor_ ? executor_ : std::make_shared<LocalTileExecutor>();
   if (control_) {
