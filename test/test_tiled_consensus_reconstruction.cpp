@@ -248,8 +248,10 @@ TEST(TiledConsensusReconstruction, DefaultCellsMeshACleanSheetInOnePiece)
     EXPECT_EQ(clashingFaces(*cloud, tris), 0u);
     EXPECT_GE(static_cast<double>(used(tris, cloud->size())), 0.995 * cloud->size());
     EXPECT_GE(pcl_consensus::test::normalAgreement(*cloud, tris), 0.999);
-    // No boundary edge away from the sheet's own border: no crack along the cell faces
-    // (and none inside a cell).
+    // Away from the sheet's own border only a few small holes stay open: the octree
+    // also cuts the sheet along z = 0, whose band then holds most of it, and where the
+    // x faces' doubled bands end inside it three 5-edge holes are left (15 edges; the
+    // stitches run without the extraction's hole filling, docs/design.md §4.9).
     const auto inner = [](const Eigen::Vector3f& m) {
       return m.x() > 0.03f && m.x() < 0.97f && m.y() > 0.03f && m.y() < 0.97f;
     };

@@ -43,6 +43,10 @@ struct SeamZipOptions
  *
  * \param[in] mesh a manifold, consistently oriented mesh over \a positions (every vertex
  * one fan), e.g. the tiled output after largestFanFaces().
+ * \param[in] covered optional, one flag per position: the vertex was inside its region's
+ * own mesh before the seams were cut out of it (TiledConsensusReconstruction: interior to
+ * its cell's mesh). A candidate of three covered vertices may lie in one region: the
+ * hole there is the cutting's, not the data's. Empty (default): none is.
  * \return the added triangles in order; \a mesh plus them is manifold, oriented and
  * self-intersection free near the seams. Deterministic (sequential). Cost: O(B k log B)
  * per pass for B seam boundary edges with k boundary vertices near each, plus O(T) to
@@ -52,6 +56,7 @@ Triangles zipSeams(const std::vector<Eigen::Vector3f>& positions,
                    const std::vector<Eigen::Vector3f>& normals,
                    const std::vector<std::uint32_t>& region_of,
                    const std::vector<std::uint8_t>& seam, const Triangles& mesh,
-                   const SeamZipOptions& options);
+                   const SeamZipOptions& options,
+                   const std::vector<std::uint8_t>& covered = {});
 
 } // namespace pcl_consensus

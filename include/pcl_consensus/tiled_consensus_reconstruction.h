@@ -178,6 +178,7 @@ private:
     std::vector<std::vector<float>> cell_scores;
     std::vector<Triangles> dropped;    ///< per cell: triangles dropped in bands
     std::vector<std::uint8_t> settled; ///< dataHoleVertices()
+    std::vector<std::uint8_t> open;    ///< open in their cell's own mesh (the same)
     double mean_edge = 0.0;            ///< of the cells' meshes
     std::vector<Chunk> chunks;         ///< current triangles, by box
     std::vector<Triangles> band_tris;  ///< per face: the stitch's triangles
@@ -239,11 +240,13 @@ private:
 
   /** \brief Flags of the points in blocks where the cells' own meshes were open (the
    * data's holes): boundary edges between two of them are not cracks to repair.
+   * \a open gets the points on a boundary of their cell's mesh or unused by it.
    */
   std::vector<std::uint8_t>
   dataHoleVertices(const std::vector<Eigen::Vector3f>& positions,
                    const std::vector<std::uint32_t>& valid,
-                   const std::vector<Triangles>& cell_tris) const;
+                   const std::vector<Triangles>& cell_tris,
+                   std::vector<std::uint8_t>& open) const;
 
   /** \brief Crack repair radius: the narrowest band width. */
   double repairRadius() const;

@@ -37,9 +37,10 @@ public:
          const std::vector<Eigen::Vector3f>& normals,
          const std::vector<std::uint32_t>& region_of,
          const std::vector<std::uint8_t>& seam, const Triangles& mesh,
-         const SeamZipOptions& o) :
+         const SeamZipOptions& o, const std::vector<std::uint8_t>& covered) :
     pos_(positions),
-    nrm_(normals), region_(region_of), seam_(seam), o_(o), clash_(positions)
+    nrm_(normals), region_(region_of), seam_(seam), covered_(covered), o_(o),
+    clash_(positions)
   {
     // Only faces touching the seam can decide whether a seam triangle fits: the builder
     // holds just those, over their vertices renumbered densely (its 64 bytes per vertex
@@ -146,8 +147,11 @@ private:
     return added_.size() > before;
   }
 
+  /** All in one region, and not a hole the cutting made (three covered vertices). */
   bool oneRegion(const Triangle& t) const
   {
+    if (!covered_.empty() && covered_[t.v[0]] && covered_[t.v[1]] && covered_[t.v[2]])
+      return false;
     return region_[t.v[0]] == region_[t.v[1]] && region_[t.v[1]] == region_[t.v[2]];
   }
 
@@ -226,6 +230,7 @@ private:
   const std::vector<Eigen::Vector3f>& nrm_;
   const std::vector<std::uint32_t>& region_;
   const std::vector<std::uint8_t>& seam_;
+  const std::vector<std::uint8_t>& covered_;
   SeamZipOptions o_;
   std::vector<VertexIndex> local_;  ///< cloud index -> builder index (kNone: off seam)
   std::vector<VertexIndex> global_; ///< builder index -> cloud index
@@ -242,13 +247,14 @@ zipSeams(const std::vector<Eigen::Vector3f>& positions,
          const std::vector<Eigen::Vector3f>& normals,
          const std::vector<std::uint32_t>& region_of,
          const std::vector<std::uint8_t>& seam, const Triangles& mesh,
-         const SeamZipOptions& options)
+         const SeamZipOptions& options, const std::vector<std::uint8_t>& covered)
 {
   if (!(options.max_edge > 0.0) || positions.empty()
       || region_of.size() != positions.size() || seam.size() != positions.size()
-      || (!normals.empty() && normals.size() != positions.size()))
+      || (!normals.empty() && normals.size() != positions.size())
+      || (!covered.empty() && covered.size() != positions.size()))
     return {};
-  return Zipper(positions, normals, region_of, seam, mesh, options).run();
+  return Zipper(positions, normals, region_of, seam, mesh, options, covered).run();
 }
 
 } // namespace pcl_consensus

@@ -333,11 +333,11 @@ template <typename PointNT>
 std::vector<std::uint8_t>
 TiledConsensusReconstruction<PointNT>::dataHoleVertices(
   const std::vector<Eigen::Vector3f>& positions, const std::vector<std::uint32_t>& valid,
-  const std::vector<Triangles>& cell_tris) const
+  const std::vector<Triangles>& cell_tris, std::vector<std::uint8_t>& open) const
 {
   // Open vertices: on a boundary edge of their cell's mesh, or unused by it.
   // Cells share no vertex: they run in parallel.
-  std::vector<std::uint8_t> open(positions.size(), 1);
+  open.assign(positions.size(), 1);
   const int nthreads = threadCount(threads_, cell_tris.size());
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
   for (std::ptrdiff_t c = 0; c < static_cast<std::ptrdiff_t>(cell_tris.size()); ++c) {
@@ -601,7 +601,7 @@ TiledConsensusReconstruction<PointNT>::dropBands(Work& w)
 
   std::vector<std::uint8_t> in_band(input_->size(), 0);
   markBands(w.positions, 0.5, in_band);
-  w.settled = dataHoleVertices(w.positions, w.valid, w.cell_tris);
+  w.settled = dataHoleVertices(w.positions, w.valid, w.cell_tris, w.open);
   const std::size_t nc = cells_.size();
   w.dropped.assign(nc, {});
   for (std::size_t c = 0; c < nc; ++c) {
@@ -768,8 +768,12 @@ TiledConsensusReconstruction<PointNT>::zipCracks(Work& w)
     normals[i] = (*input_)[i].getNormalVector3fMap();
   SeamZipOptions zip;
   zip.max_edge = kZipEdges * w.mean_edge;
+  // Interior to their cell's own mesh: a hole of such vertices is the bands', not the
+  // data's, and may be zipped within one cell.
+  for (std::uint8_t& o : w.open)
+    o = !o;
   const Triangles zipped
-    = zipSeams(w.positions, normals, region_of, seam, triangles_, zip);
+    = zipSeams(w.positions, normals, region_of, seam, triangles_, zip, w.open);
   // No sample voted for them: score 0, like the closers of fillTriangularHoles().
   append(zipped, std::vector<float>(zipped.size(), 0.f),
          nc + faces_.size() + kRepairPasses);
