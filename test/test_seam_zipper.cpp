@@ -138,6 +138,51 @@ TEST(SeamZipper, LeavesHolesInsideARegionAndWideGaps)
   EXPECT_TRUE(zipSeams(s.positions, down, s.region, s.seam, s.mesh, o).empty());
 }
 
+TEST(SeamZipper, ClosesHolesOfCoveredVerticesInsideARegion)
+{
+  // The same hole inside region 0, but its vertices were interior to the region's own
+  // mesh before the seam was cut (covered): the hole is the cutting's and is closed,
+  // while the zip of a hole of uncovered vertices stays as before.
+  TwoSheets s(12, 20, 6, 3);
+  const VertexIndex corner = s.id(4, 10), across = s.id(5, 11);
+  Triangles holed;
+  for (const Triangle& t : s.mesh)
+    if (!(t.contains(corner) && t.contains(across)) || s.region[t.v[0]] != 0)
+      holed.push_back(t);
+  ASSERT_LT(holed.size(), s.mesh.size());
+  SeamZipOptions o;
+  o.max_edge = 2.0;
+  std::vector<std::uint8_t> covered(s.positions.size(), 0);
+  const std::vector<int> square_x = {4, 5}, square_y = {10, 11};
+  for (int y : square_y)
+    for (int x : square_x)
+      covered[s.id(x, y)] = 1;
+  const Triangles zip
+    = zipSeams(s.positions, s.normals, s.region, s.seam, holed, o, covered);
+  std::size_t inside = 0;
+  for (const Triangle& t : zip)
+    if (s.region[t.v[0]] == 0 && s.region[t.v[1]] == 0 && s.region[t.v[2]] == 0) {
+      ++inside;
+      for (const VertexIndex v : t.v)
+        EXPECT_TRUE(covered[v]) << v; // only covered vertices close a one-region hole
+    }
+  EXPECT_GE(inside, 1u);
+  const Triangles all = joined(holed, zip);
+  const auto topo = countTopology(all);
+  EXPECT_EQ(topo.same_direction_pairs, 0u);
+  EXPECT_EQ(topo.nonmanifold_edges, 0u);
+  EXPECT_EQ(topo.nonmanifold_vertices, 0u);
+  // Two faces over the square's corners again (either diagonal): the hole is closed.
+  std::size_t in_square = 0;
+  for (const Triangle& t : all)
+    in_square += covered[t.v[0]] && covered[t.v[1]] && covered[t.v[2]];
+  EXPECT_EQ(in_square, 2u);
+  // Flags of the wrong size are bad arguments.
+  EXPECT_TRUE(zipSeams(s.positions, s.normals, s.region, s.seam, holed, o,
+                       std::vector<std::uint8_t>(3, 1))
+                .empty());
+}
+
 TEST(SeamZipper, BadArgumentsGiveNothing)
 {
   TwoSheets s(8, 8, 4, 1);
