@@ -209,12 +209,7 @@ runConsensus(const Cloud::ConstPtr& cloud, MethodOutput& out, MakeSampler make)
 bool
 runTiled(const Cloud::ConstPtr& cloud, const Spacing&, MethodOutput& out)
 {
-  TiledConsensusReconstruction<pcl::PointNormal> tiled;
-  tiled.setCellFactory([] {
-    auto cell = std::make_shared<ConsensusReconstruction<pcl::PointNormal>>();
-    cell->addSampler(std::make_shared<BallPivotingSampler<pcl::PointNormal>>());
-    return cell;
-  });
+  TiledConsensusReconstruction<pcl::PointNormal> tiled; // tangent-Delaunay cells
   runReconstruction(tiled, cloud, out);
   out.settings = std::to_string(tiled.getCells().size()) + " cells";
   return true;
