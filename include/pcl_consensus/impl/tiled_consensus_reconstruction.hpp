@@ -4,13 +4,13 @@
  */
 #pragma once
 
-#include <pcl_consensus/ball_pivoting_sampler.h>
 #include <pcl_consensus/impl/consensus_reconstruction.hpp>
 #include <pcl_consensus/manifold_builder.h>
 #include <pcl_consensus/mesh_list_sampler.h>
 #include <pcl_consensus/parallel.h>
 #include <pcl_consensus/seam_zipper.h>
 #include <pcl_consensus/tiled_consensus_reconstruction.h>
+#include <pcl_consensus/triangle_clash_filter.h>
 
 #include <pcl/common/time.h>
 #include <pcl/console/print.h>
@@ -139,8 +139,11 @@ TiledConsensusReconstruction<PointNT>::solveRegionJob(const Factory& factory,
                   tris.end());
   out.scores.assign(scores.begin() + static_cast<std::ptrdiff_t>(st.constraints_added),
                     scores.end());
-  if (!job.constraints.empty())
-    for (const Triangle& t : fillTriangularHoles(tris, job.region, cloud->size())) {
+  // The closers are no sample's triangles: like the extraction's hole filling they need
+  // the clash filter, or a three-edge "hole" over a fold of the constraints closes across
+  // them (4 intersecting faces on the scans with tangent-Delaunay cells).
+  if (!job.constraints.empty() && rec->getClashRejection())
+    for (const Triangle& t : fillTriangularHoles(tris, job.region, *cloud)) {
       out.tris.push_back(t);
       out.scores.push_back(0.0f);
     }
@@ -162,14 +165,24 @@ template <typename PointNT>
 Triangles
 TiledConsensusReconstruction<PointNT>::fillTriangularHoles(const Triangles& mesh,
                                                            std::size_t region,
-                                                           std::size_t vertices)
+                                                           const PointCloud& cloud)
 {
   // Where a band meets its constraints, the samplers may lack the one triangle that
   // closes a three-edge hole. Every face of the region's vertices is in \a mesh, so the
-  // builder's verdict on the closing face is the global one. O(F log F).
-  ManifoldBuilder b(vertices);
+  // builder's verdict on the closing face is the global one. The clash filter sees the
+  // faces of \a mesh (those touching the region), which are the ones a closer of three
+  // short edges can meet. O(F log F).
+  ManifoldBuilder b(cloud.size());
+  TriangleClashFilter clash(cloud);
+  double edge_sum = 0.0;
   for (const Triangle& t : mesh)
+    edge_sum += (cloud[t.v[0]].getVector3fMap() - cloud[t.v[1]].getVector3fMap()).norm();
+  clash.setCellSize(mesh.empty() ? 0.0 : 2.0 * edge_sum / mesh.size());
+  clash.reset({});
+  for (const Triangle& t : mesh) {
     b.addConstraint(t);
+    clash.insert(t);
+  }
   std::vector<std::pair<VertexIndex, VertexIndex>> boundary; // directed, without twin
   for (const Triangle& t : mesh)
     for (int k = 0; k < 3; ++k)
@@ -193,8 +206,9 @@ TiledConsensusReconstruction<PointNT>::fillTriangularHoles(const Triangles& mesh
     const Triangle t(e.first, c, e.second); // reverses a->b, b->c, c->a
     if (t.v[0] >= region || t.v[1] >= region || t.v[2] >= region || t.isDegenerate())
       continue;
-    if (b.classify(t).status == AddStatus::Addable) {
+    if (b.classify(t).status == AddStatus::Addable && clash.accept(&t, 1)) {
       b.add(t);
+      clash.insert(t);
       filled.push_back(t);
     }
   }
@@ -380,11 +394,11 @@ template <typename PointNT>
 std::vector<std::uint8_t>
 TiledConsensusReconstruction<PointNT>::dataHoleVertices(
   const std::vector<Eigen::Vector3f>& positions, const std::vector<std::uint32_t>& valid,
-  const std::vector<Triangles>& cell_tris) const
+  const std::vector<Triangles>& cell_tris, std::vector<std::uint8_t>& open) const
 {
   // Open vertices: on a boundary edge of their cell's mesh, or unused by it.
   // Cells share no vertex: they run in parallel.
-  std::vector<std::uint8_t> open(positions.size(), 1);
+  open.assign(positions.size(), 1);
   const int nthreads = threadCount(threads_, cell_tris.size());
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
   for (std::ptrdiff_t c = 0; c < static_cast<std::ptrdiff_t>(cell_tris.size()); ++c) {
@@ -554,15 +568,10 @@ template <typename PointNT>
 void
 TiledConsensusReconstruction<PointNT>::prepareFactories(Work& w) const
 {
-  // Default cells and stitches: the BPA sweep. The stitch of a band must close the
-  // crack against the constraints around it; with tangent-Delaunay samples it leaves
-  // cracks the BPA sweep closes (docs/design.md §7), so tiling keeps the sweep until it
-  // does not.
-  w.cell_factory = cell_factory_ ? cell_factory_ : [] {
-    auto r = std::make_shared<CellReconstruction>();
-    r->addSampler(std::make_shared<BallPivotingSampler<PointNT>>());
-    return r;
-  };
+  // Default cells and stitches: a ConsensusReconstruction with its defaults (the
+  // tangent-Delaunay sampler, as an untiled run).
+  w.cell_factory = cell_factory_ ? cell_factory_
+                                 : [] { return std::make_shared<CellReconstruction>(); };
   w.stitch_factory = stitch_factory_ ? stitch_factory_ : w.cell_factory;
   w.executor = executor_ ? executor_ : std::make_shared<LocalTileExecutor>();
   if (control_) {
@@ -721,7 +730,7 @@ TiledConsensusReconstruction<PointNT>::dropBands(Work& w)
 
   std::vector<std::uint8_t> in_band(input_->size(), 0);
   markBands(w.positions, 0.5, in_band);
-  w.settled = dataHoleVertices(w.positions, w.valid, w.cell_tris);
+  w.settled = dataHoleVertices(w.positions, w.valid, w.cell_tris, w.open);
   const std::size_t nc = cells_.size();
   w.dropped.assign(nc, {});
   for (std::size_t c = 0; c < nc; ++c) {
@@ -894,8 +903,12 @@ TiledConsensusReconstruction<PointNT>::zipCracks(Work& w)
     normals[i] = (*input_)[i].getNormalVector3fMap();
   SeamZipOptions zip;
   zip.max_edge = kZipEdges * w.mean_edge;
+  // Interior to their cell's own mesh: a hole of such vertices is the bands', not the
+  // data's, and may be zipped within one cell.
+  for (std::uint8_t& o : w.open)
+    o = !o;
   const Triangles zipped
-    = zipSeams(w.positions, normals, region_of, seam, triangles_, zip);
+    = zipSeams(w.positions, normals, region_of, seam, triangles_, zip, w.open);
   // No sample voted for them: score 0, like the closers of fillTriangularHoles().
   append(zipped, std::vector<float>(zipped.size(), 0.f),
          nc + faces_.size() + kRepairPasses);
