@@ -15,6 +15,7 @@
 #include <pcl/common/time.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include <unistd.h>
@@ -42,14 +43,18 @@ namespace app {
 class ProgressPrinter
 {
 public:
-  /** \a deferred (plain lines only): print nothing before kQuietSeconds of the run. */
-  ProgressPrinter(const char* program, bool enabled, bool terminal,
-                  bool deferred = false) :
+  /** \a deferred (plain lines only): print nothing before \a quiet_seconds of the run.
+   */
+  ProgressPrinter(const char* program, bool enabled, bool terminal, bool deferred = false,
+                  double quiet_seconds = kQuietSeconds) :
     program_(program),
-    enabled_(enabled), terminal_(terminal), deferred_(deferred && !terminal)
+    enabled_(enabled), terminal_(terminal), deferred_(deferred && !terminal),
+    quiet_seconds_(quiet_seconds)
   {}
 
-  /** Seconds a run without a terminal stays silent under --progress auto. */
+  /** Seconds a run without a terminal stays silent under --progress auto; the
+   * environment variable PCL_CONSENSUS_PROGRESS_DELAY (seconds) overrides it (the app
+   * tests set it, so that what they check does not depend on the machine's speed). */
   static constexpr double kQuietSeconds = 1.0;
 
   /** \brief The printer --progress \a mode asks for on this process's stderr. */
@@ -58,8 +63,15 @@ public:
     const bool terminal = ::isatty(STDERR_FILENO) == 1;
     const bool enabled = !quiet && mode != ProgressMode::Off;
     const bool redraw = terminal && mode == ProgressMode::Auto;
+    double quiet_seconds = kQuietSeconds;
+    if (const char* env = std::getenv("PCL_CONSENSUS_PROGRESS_DELAY")) {
+      char* end = nullptr;
+      const double v = std::strtod(env, &end);
+      if (end != env && *end == '\0' && v >= 0.0 && v < 1e9)
+        quiet_seconds = v;
+    }
     return ProgressPrinter(program, enabled, redraw,
-                           mode == ProgressMode::Auto && !terminal);
+                           mode == ProgressMode::Auto && !terminal, quiet_seconds);
   }
 
   bool enabled() const { return enabled_; }
@@ -149,7 +161,7 @@ private:
    * out, the rest of the run prints as plain does. */
   bool held()
   {
-    if (deferred_ && watch_.getTimeSeconds() >= kQuietSeconds)
+    if (deferred_ && watch_.getTimeSeconds() >= quiet_seconds_)
       deferred_ = false;
     return deferred_;
   }
@@ -192,7 +204,8 @@ private:
   const char* program_;
   bool enabled_;
   bool terminal_;
-  bool deferred_;              ///< auto without a terminal, before kQuietSeconds
+  bool deferred_; ///< auto without a terminal, before quiet_seconds_
+  double quiet_seconds_;
   bool stage_printed_ = false; ///< plain: the current stage's line is out
   bool open_ = false;
   bool known_ = false; ///< setStages() was called

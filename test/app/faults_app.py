@@ -128,8 +128,11 @@ def check_plain(name, rc, err):
 
 def case_notty(a):
     out = os.path.join(a.work, 'notty.ply')
-    # The cloud takes several seconds: the default shows progress on a pipe too.
-    rc, err = run([a.app, a.cloud, out, '--threads', '2'])
+    # The default shows progress on a pipe too, once the run has taken its quiet time
+    # (PCL_CONSENSUS_PROGRESS_DELAY, default 1 s; 0 here so the check does not depend on
+    # how fast this machine meshes the cloud).
+    rc, err = run([a.app, a.cloud, out, '--threads', '2'], env=dict(os.environ,
+                  PCL_CONSENSUS_PROGRESS_DELAY='0'))
     if not check_plain('default', rc, err):
         return
     rc, err = run([a.app, a.cloud, out, '--threads', '2', '--progress', 'plain'])
@@ -139,13 +142,15 @@ def case_notty(a):
     rc, err = run([a.app, a.cloud, out, '--threads', '2', '--quiet'])
     if rc != 0 or err:
         return fail('notty', '--quiet printed %r (exit %d)' % (err, rc))
-    # A run under a second prints no progress (the summary goes to stdout).
+    # A run within its quiet time prints no progress (the summary goes to stdout);
+    # the delay is set far above the run's time, for any machine.
     small = os.path.join(a.work, 'small.xyz')
     with open(small, 'w') as f:
         for i in range(12):
             for j in range(12):
                 f.write('%d %d 0 0 0 1\n' % (i, j))
-    rc, err = run([a.app, small, out, '--method', 'bpa'])
+    rc, err = run([a.app, small, out, '--method', 'bpa'], env=dict(os.environ,
+                  PCL_CONSENSUS_PROGRESS_DELAY='1000'))
     if rc != 0 or '%]' in err:
         return fail('notty', 'a quick run printed progress: exit %d %r' % (rc, err))
     ok('notty', '%d plain lines' % n)
