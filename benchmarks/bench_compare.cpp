@@ -76,6 +76,9 @@ struct MethodOutput
   Triangles triangles;
   std::vector<float> scores; ///< consensus score per face; empty for non-consensus
   std::string settings;      ///< the parameters used, for the table's notes
+  /** The mesh's vertex positions when the method moved the points (our --denoise
+   * auto → MLS), else empty: the faces index the input's points as they are. */
+  std::vector<Eigen::Vector3f> moved;
 };
 
 /** The cloud's nearest-neighbour spacing, computed once by the parent (so that the
@@ -209,6 +212,11 @@ runPipeline(const Cloud::ConstPtr& cloud,
   }
   out.triangles = std::move(result.triangles);
   out.scores = std::move(result.scores);
+  if (result.report.run.denoise == DenoiseMode::Mls) {
+    out.moved.resize(result.cloud->size());
+    for (std::size_t i = 0; i < out.moved.size(); ++i)
+      out.moved[i] = (*result.cloud)[i].getVector3fMap();
+  }
   const PipelineRunInfo& run = result.report.run;
   out.settings = command + ": " + run.method
                  + (run.sampler.empty() ? "" : ", " + run.sampler)
@@ -368,6 +376,7 @@ childMain(const std::string& method, const std::string& path, const std::string&
     writeVector(f, out.triangles);
     writeVector(f, out.scores);
     writeVector(f, std::vector<char>(out.settings.begin(), out.settings.end()));
+    writeVector(f, out.moved);
     return f.good() ? 0 : 5;
   }
   std::fprintf(stderr, "bench_compare: unknown method %s\n", method.c_str());
@@ -426,7 +435,7 @@ spawnChild(const std::string& self, const std::string& method, const std::string
   const bool ok = f.read(reinterpret_cast<char*>(&row.out.seconds), sizeof(double))
                   && f.read(reinterpret_cast<char*>(&row.out.cpu_seconds), sizeof(double))
                   && readVector(f, row.out.triangles) && readVector(f, row.out.scores)
-                  && readVector(f, settings);
+                  && readVector(f, settings) && readVector(f, row.out.moved);
   row.out.settings.assign(settings.begin(), settings.end());
   f.close();
   std::filesystem::remove(result);
@@ -538,7 +547,13 @@ writeRowMesh(const std::string& dir, const std::string& stem, const Cloud& cloud
   }
   std::string error;
   const std::string path = dir + "/" + stem + "_" + row.method->name + ".ply";
-  if (!writeMesh(path, cloud, row.out.triangles, wo, error))
+  Cloud moved;
+  if (row.out.moved.size() == cloud.size()) { // the mesh as the method left its points
+    moved = cloud;
+    for (std::size_t i = 0; i < moved.size(); ++i)
+      moved[i].getVector3fMap() = row.out.moved[i];
+  }
+  if (!writeMesh(path, moved.empty() ? cloud : moved, row.out.triangles, wo, error))
     std::fprintf(stderr, "bench_compare: %s\n", error.c_str());
 }
 
@@ -614,8 +629,17 @@ main(int argc, char** argv)
       std::fprintf(stderr, "bench_compare: %s: %s ...\n", name.c_str(), m.name);
       row.ok = spawnChild(self, m.name, path, spacing, row);
       if (row.ok) {
-        // The same scoring as the app's --report (clash count included).
-        row.ok = computeMeshReport(points, &normals, row.out.triangles, row.report);
+        // The same scoring as the app's --report (clash count included): a mesh over
+        // moved points is measured where its vertices are, its roughness against the
+        // input as given (as the app's report and shared/tools/roughness.py do).
+        MeshReportOptions ro;
+        const bool moved = row.out.moved.size() == points.size();
+        if (moved) {
+          ro.roughness_positions = &points;
+          ro.roughness_normals = &normals;
+        }
+        row.ok = computeMeshReport(moved ? row.out.moved : points, &normals,
+                                   row.out.triangles, row.report, ro);
         if (!row.ok)
           row.failure = row.report.error;
         else

@@ -6,7 +6,7 @@
  * (OrganizedGridSampler) beside pcl::OrganizedFastMesh. Not a test: it asserts nothing.
  *
  *   bench_organized [--repeat N] [--threads T] [--steps 1,2,3] [--ratios 2,4,8,16]
- *                   [--alternate-diagonals] [--no-pairs] [--no-closing-pairs]
+ *                   [--alternate-diagonals] [--no-pairs] [--closing-pairs]
  *                   [--no-clash-row]
  *                   [--write-meshes DIR] FRAME.pcd
  *
@@ -115,7 +115,8 @@ main(int argc, char** argv)
   std::string path, write_dir;
   std::vector<unsigned> steps;
   std::vector<float> ratios;
-  bool pairs = true, closing_pairs = true, clash_row = true, alternate = false;
+  // closing pairs off as in the pipeline's grid runs (organized_grid_sampler.h says why)
+  bool pairs = true, closing_pairs = false, clash_row = true, alternate = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc)
@@ -132,8 +133,8 @@ main(int argc, char** argv)
       clash_row = false;
     else if (a == "--no-pairs")
       pairs = false;
-    else if (a == "--no-closing-pairs")
-      closing_pairs = false;
+    else if (a == "--closing-pairs")
+      closing_pairs = true;
     else if (a == "--write-meshes" && i + 1 < argc)
       write_dir = argv[++i];
     else
