@@ -101,9 +101,10 @@ bool saveJson(const std::string& path, const PipelineReport& report, std::string
 
 /** \brief Estimated peak resident memory in bytes of MeshingPipeline::run on \a points
  * points with \a options: a linear fit, base + bytes per point by method and sampler,
- * to peaks measured with the app's --report peak_memory_bytes (docs/measurements/h-faults.md);
- * tiled runs add, per thread, the per-point cost of a cell of tile_points. Meant for a
- * refusal before the work (pcl_consensus_mesh --max-memory), so it errs high. O(1). */
+ * to peaks measured with the app's --report peak_memory_bytes
+ * (docs/measurements/h-faults.md); tiled runs add, per thread, the per-point cost of a
+ * cell of tile_points. Meant for a refusal before the work (pcl_consensus_mesh
+ * --max-memory), so it errs high. O(1). */
 std::uint64_t estimatePeakMemoryBytes(const PipelineOptions& options, std::size_t points);
 
 /** \brief How a run ended; the values are pcl_consensus_mesh's exit codes. */
