@@ -10,6 +10,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
+
 using namespace pcl_consensus;
 
 TEST(Tiling, EveryPointInExactlyOneCellInsideItsBox)
@@ -144,4 +147,52 @@ TEST(Tiling, BandCracksAreOpenEdgesInBandsOutsideDataHoles)
   const Triangles left = {{0, 1, 2}}, right = {{1, 3, 2}};
   EXPECT_EQ(findBandCracks({&left, &right}, pos, {f}, none),
             std::vector<std::uint32_t>({0, 1, 2, 3}));
+}
+
+TEST(Tiling, BandCracksAreTheSameWithTheNearBandFilter)
+{
+  // A jittered grid sheet over two faces, with random triangles removed (holes) and a few
+  // long edges: the filter (points within 2 widths of a band) skips edges away from the
+  // bands but must find exactly the same cracks.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> jitter(-0.2f, 0.2f);
+  const int n = 60;
+  std::vector<Eigen::Vector3f> pos;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x)
+      pos.emplace_back(x + jitter(rng), y + jitter(rng), 0.f);
+  Triangles mesh;
+  std::bernoulli_distribution keep(0.9);
+  for (int y = 0; y + 1 < n; ++y)
+    for (int x = 0; x + 1 < n; ++x) {
+      const VertexIndex a = y * n + x, b = a + 1, c = a + n, d = c + 1;
+      if (keep(rng))
+        mesh.push_back({a, b, d});
+      if (keep(rng))
+        mesh.push_back({a, d, c});
+    }
+  // A long edge (10, 30) whose ends are far from the band x = 20 but whose midpoint is in
+  // it: kept by its length.
+  mesh.push_back({10, 30, 2 * n + 20});
+  std::vector<TileFace> faces(2);
+  faces[0].axis = 0;
+  faces[0].coord = 20.0;
+  faces[0].lo = Eigen::Vector3d(20, 0, -1);
+  faces[0].hi = Eigen::Vector3d(20, 59, 1);
+  faces[0].width = 1.5;
+  faces[1].axis = 1;
+  faces[1].coord = 40.0;
+  faces[1].lo = Eigen::Vector3d(0, 40, -1);
+  faces[1].hi = Eigen::Vector3d(59, 40, 1);
+  faces[1].width = 2.5;
+  std::vector<std::uint8_t> hole(pos.size(), 0), near(pos.size(), 0);
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    hole[i] = (i % 17) == 0;
+    for (const TileFace& f : faces)
+      near[i] |= inTileBand(f, pos[i], 2.0 * f.width);
+  }
+  const std::vector<std::uint32_t> all = findBandCracks({&mesh}, pos, faces, hole);
+  EXPECT_GT(all.size(), 20u);
+  EXPECT_TRUE(std::find(all.begin(), all.end(), 10u) != all.end()); // the long edge's end
+  EXPECT_EQ(findBandCracks({&mesh}, pos, faces, hole, near), all);
 }

@@ -178,12 +178,13 @@ private:
     std::vector<std::uint32_t> valid;       ///< indices_ with finite positions
     std::vector<Triangles> cell_tris;       ///< per cell: kept triangles
     std::vector<std::vector<float>> cell_scores;
-    std::vector<Triangles> dropped;    ///< per cell: triangles dropped in bands
-    std::vector<std::uint8_t> settled; ///< dataHoleVertices()
-    std::vector<std::uint8_t> open;    ///< open in their cell's own mesh (the same)
-    double mean_edge = 0.0;            ///< of the cells' meshes
-    std::vector<Chunk> chunks;         ///< current triangles, by box
-    std::vector<Triangles> band_tris;  ///< per face: the stitch's triangles
+    std::vector<Triangles> dropped;      ///< per cell: triangles dropped in bands
+    std::vector<std::uint8_t> settled;   ///< dataHoleVertices()
+    std::vector<std::uint8_t> open;      ///< open in their cell's own mesh (the same)
+    std::vector<std::uint8_t> near_band; ///< within 2 band widths (findBandCracks())
+    double mean_edge = 0.0;              ///< of the cells' meshes
+    std::vector<Chunk> chunks;           ///< current triangles, by box
+    std::vector<Triangles> band_tris;    ///< per face: the stitch's triangles
     std::vector<std::vector<float>> band_scores;
     std::vector<Triangles> repair_tris; ///< per repair pass
     std::vector<std::vector<float>> repair_scores;
@@ -246,7 +247,8 @@ private:
    */
   bool repairCracks(const Factory& factory, const std::vector<Eigen::Vector3f>& positions,
                     const std::vector<std::uint32_t>& valid,
-                    const std::vector<std::uint8_t>& settled, std::uint32_t mark,
+                    const std::vector<std::uint8_t>& settled,
+                    const std::vector<std::uint8_t>& near_band, std::uint32_t mark,
                     std::vector<Chunk>& chunks, std::vector<std::uint32_t>& stamp,
                     Triangles& out, std::vector<float>& scores) const;
 

@@ -83,13 +83,18 @@ colourTileFaces(const std::vector<TileFace>& faces);
 
 /** \brief The vertices of band cracks, ascending: boundary edges of \a meshes whose
  * midpoint lies in some doubled band (half width face.width), except edges with both ends
- * flagged in \a data_hole (vertices on a hole of the data rather than of the tiling). O(T
- * log T) in the triangles of \a meshes.
+ * flagged in \a data_hole (vertices on a hole of the data rather than of the tiling).
+ * \param near_band optional (empty, or one flag per position): 1 for the points within
+ *        half width 2 · face.width of some face's band (inTileBand()); the result is the
+ *        same, but edges away from the bands are skipped before the sort.
+ * O(T log T) in the triangles of \a meshes, or in those near the bands with \a near_band.
  */
 std::vector<std::uint32_t> findBandCracks(const std::vector<const Triangles*>& meshes,
                                           const std::vector<Eigen::Vector3f>& positions,
                                           const std::vector<TileFace>& faces,
-                                          const std::vector<std::uint8_t>& data_hole);
+                                          const std::vector<std::uint8_t>& data_hole,
+                                          const std::vector<std::uint8_t>& near_band
+                                          = {});
 
 } // namespace pcl_consensus
 

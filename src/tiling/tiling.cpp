@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 namespace pcl_consensus {
 
@@ -230,25 +231,43 @@ std::vector<std::uint32_t>
 findBandCracks(const std::vector<const Triangles*>& meshes,
                const std::vector<Eigen::Vector3f>& positions,
                const std::vector<TileFace>& faces,
-               const std::vector<std::uint8_t>& data_hole)
+               const std::vector<std::uint8_t>& data_hole,
+               const std::vector<std::uint8_t>& near_band)
 {
-  std::vector<std::pair<VertexIndex, VertexIndex>> directed;
+  // An edge whose midpoint is in a band, of half width w >= w_min, has both ends within
+  // 2w of it when it is shorter than 2 w_min: with near_band (within 2w) flagged, every
+  // other edge is dropped unread, and with it its twin (same ends): exact, and the sort
+  // below then holds the bands' edges only instead of the whole mesh's.
+  double min_width = std::numeric_limits<double>::max();
+  for (const TileFace& f : faces)
+    min_width = std::min(min_width, f.width);
+  const bool filter = near_band.size() == positions.size() && !faces.empty();
+  const float long_edge_sq = static_cast<float>(4.0 * min_width * min_width);
+  // Directed edges packed as (from << 32 | to): one sort of integers, twins by lookup.
+  std::vector<std::uint64_t> directed;
   for (const Triangles* tris : meshes)
     for (const Triangle& t : *tris)
-      for (int k = 0; k < 3; ++k)
-        directed.emplace_back(t.v[k], t.v[(k + 1) % 3]);
+      for (int k = 0; k < 3; ++k) {
+        const VertexIndex a = t.v[k], b = t.v[(k + 1) % 3];
+        if (filter && !near_band[a] && !near_band[b]
+            && (positions[a] - positions[b]).squaredNorm() < long_edge_sq)
+          continue;
+        directed.push_back(std::uint64_t(a) << 32 | b);
+      }
   std::sort(directed.begin(), directed.end());
   std::vector<std::uint32_t> crack;
-  for (const auto& e : directed) {
-    if ((data_hole[e.first] && data_hole[e.second])
+  for (const std::uint64_t e : directed) {
+    const VertexIndex a = static_cast<VertexIndex>(e >> 32);
+    const VertexIndex b = static_cast<VertexIndex>(e & 0xFFFFFFFFu);
+    if ((data_hole[a] && data_hole[b])
         || std::binary_search(directed.begin(), directed.end(),
-                              std::make_pair(e.second, e.first)))
+                              std::uint64_t(b) << 32 | a))
       continue;
-    const Eigen::Vector3f m = 0.5f * (positions[e.first] + positions[e.second]);
+    const Eigen::Vector3f m = 0.5f * (positions[a] + positions[b]);
     for (const TileFace& f : faces)
       if (inTileBand(f, m, f.width)) {
-        crack.push_back(e.first);
-        crack.push_back(e.second);
+        crack.push_back(a);
+        crack.push_back(b);
         break;
       }
   }

@@ -310,14 +310,15 @@ bool
 TiledConsensusReconstruction<PointNT>::repairCracks(
   const Factory& factory, const std::vector<Eigen::Vector3f>& positions,
   const std::vector<std::uint32_t>& valid, const std::vector<std::uint8_t>& settled,
-  std::uint32_t mark, std::vector<Chunk>& chunks, std::vector<std::uint32_t>& stamp,
-  Triangles& out, std::vector<float>& scores) const
+  const std::vector<std::uint8_t>& near_band, std::uint32_t mark,
+  std::vector<Chunk>& chunks, std::vector<std::uint32_t>& stamp, Triangles& out,
+  std::vector<float>& scores) const
 {
   std::vector<const Triangles*> meshes;
   for (const Chunk& ch : chunks)
     meshes.push_back(ch.tris);
   const std::vector<std::uint32_t> crack
-    = findBandCracks(meshes, positions, faces_, settled);
+    = findBandCracks(meshes, positions, faces_, settled, near_band);
   PCL_DEBUG("[pcl_consensus::%s::reconstruct] %zu crack vertices left in the bands.\n",
             getClassName().c_str(), crack.size());
   if (crack.empty())
@@ -830,12 +831,16 @@ TiledConsensusReconstruction<PointNT>::repairStitches(Work& w)
   if (w.stamps[0].empty())
     w.stamps[0].assign(input_->size(), 0);
   const Factory threaded = withThreads(w.stitch_factory, threads_);
+  if (!faces_.empty()) {
+    w.near_band.assign(input_->size(), 0);
+    markBands(w.positions, 2.0, w.near_band);
+  }
   for (int pass = 0; pass < kRepairPasses && !faces_.empty(); ++pass) {
     if (stopRequested(control_.get()))
       return;
     const std::uint32_t mark = static_cast<std::uint32_t>(faces_.size() + 1 + pass);
-    if (!repairCracks(threaded, w.positions, w.valid, w.settled, mark, w.chunks,
-                      w.stamps[0], w.repair_tris[pass], w.repair_scores[pass]))
+    if (!repairCracks(threaded, w.positions, w.valid, w.settled, w.near_band, mark,
+                      w.chunks, w.stamps[0], w.repair_tris[pass], w.repair_scores[pass]))
       break;
     w.chunks.push_back({Eigen::Vector3d::Constant(-std::numeric_limits<double>::max()),
                         Eigen::Vector3d::Constant(std::numeric_limits<double>::max()),
