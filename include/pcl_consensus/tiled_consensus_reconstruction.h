@@ -243,7 +243,9 @@ private:
                   std::vector<float>& scores) const;
 
   /** \brief One crack repair pass over \a chunks (which lose the un-meshed triangles);
-   * false when there is no crack left outside the \a settled vertices.
+   * false when there is no crack left outside the \a settled vertices. Cracks more than
+   * two repair radii apart are meshed as separate regions, in parallel; \a factory's
+   * reconstructions get the threads when there is only one.
    */
   bool repairCracks(const Factory& factory, const std::vector<Eigen::Vector3f>& positions,
                     const std::vector<std::uint32_t>& valid,

@@ -5,8 +5,9 @@
 
 generated  a generated cloud (example_generate_big_cloud): the OUTPUT of mpirun -np 1..4
            is byte-identical to pcl_consensus_mesh --method tiled with the same options
-data       the same on the top fifth of the shared scans (72k points), SKIPPED: when
-           the data folder is absent
+data       the same on the top fifth of the shared scans (72k points) for -np 2 and 3
+           (1 and 4 are the generated and scans cases' share), SKIPPED: when the data
+           folder is absent
 scans      the whole shared scans (362k points): -np 4 against the single-process mesh
            (made with 2 threads: the same bytes), SKIPPED: when the data is absent
 fault      rank 1 SIGKILLs itself after its first cell: mpirun exits non-zero, a line
@@ -111,7 +112,7 @@ def case_data(args):
         return
     cloud = os.path.join(args.work, "mpi_scans_top.ply")
     crop_scans(packed, cloud)
-    compare_ranks(args, cloud, args.data_options.split(), "scans")
+    compare_ranks(args, cloud, args.data_options.split(), "scans", ranks_list=(2, 3))
 
 
 def case_scans(args):

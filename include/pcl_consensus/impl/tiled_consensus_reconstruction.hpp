@@ -326,28 +326,61 @@ TiledConsensusReconstruction<PointNT>::repairCracks(
   // Points near a crack vertex, by a hash grid of the crack vertices (cell = radius).
   const double radius = repairRadius();
   std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;
-  for (std::uint32_t v : crack)
-    grid[gridKey(positions[v], radius, 0, 0, 0)].push_back(v);
+  for (std::uint32_t k = 0; k < crack.size(); ++k)
+    grid[gridKey(positions[crack[k]], radius, 0, 0, 0)].push_back(k);
+  // The crack vertex nearest to p (its index in crack) and its distance.
   const auto nearest = [&](const Eigen::Vector3f& p) {
-    double best = std::numeric_limits<double>::max();
+    std::pair<double, std::uint32_t> best{std::numeric_limits<double>::max(), 0};
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
           const auto it = grid.find(gridKey(p, radius, dx, dy, dz));
           if (it != grid.end())
-            for (std::uint32_t v : it->second)
-              best = std::min(best, static_cast<double>((positions[v] - p).norm()));
+            for (std::uint32_t k : it->second)
+              best = std::min(
+                best,
+                std::make_pair(static_cast<double>((positions[crack[k]] - p).norm()), k));
         }
     return best;
   };
-  std::vector<std::uint32_t> points;
+  // Crack vertices closer than 2 radii repair together: their neighbourhoods may touch.
+  // Clusters further apart are independent problems (union-find; a constraint
+  // triangle reaching two clusters joins them below). O(crack · its 2-radius neighbours).
+  std::vector<std::uint32_t> parent(crack.size());
+  for (std::uint32_t k = 0; k < crack.size(); ++k)
+    parent[k] = k;
+  const auto find = [&parent](std::uint32_t k) {
+    while (parent[k] != k)
+      k = parent[k] = parent[parent[k]];
+    return k;
+  };
+  const auto unite = [&](std::uint32_t a, std::uint32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b)
+      parent[std::max(a, b)] = std::min(a, b);
+  };
+  for (std::uint32_t k = 0; k < crack.size(); ++k)
+    for (int dx = -2; dx <= 2; ++dx)
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dz = -2; dz <= 2; ++dz) {
+          const auto it = grid.find(gridKey(positions[crack[k]], radius, dx, dy, dz));
+          if (it != grid.end())
+            for (std::uint32_t m : it->second)
+              if (m > k
+                  && (positions[crack[m]] - positions[crack[k]]).norm() < 2.0 * radius)
+                unite(k, m);
+        }
+  std::vector<std::uint32_t> points, point_crack;
   std::vector<std::uint8_t> inner(positions.size(), 0);
+  std::vector<std::uint32_t> crack_of(positions.size(), 0);
   for (std::uint32_t p : valid) {
-    const double d = nearest(positions[p]);
-    if (d < radius) {
+    const auto near = nearest(positions[p]);
+    if (near.first < radius) {
       points.push_back(p);
       stamp[p] = mark;
-      inner[p] = d < 0.5 * radius;
+      inner[p] = near.first < 0.5 * radius;
+      crack_of[p] = near.second;
     }
   }
   // Un-mesh the inner neighbourhood, keep the rest as constraints. (The un-meshed
@@ -361,15 +394,73 @@ TiledConsensusReconstruction<PointNT>::repairCracks(
       const Triangle t = tris[i];
       if (inner[t.v[0]] || inner[t.v[1]] || inner[t.v[2]])
         continue;
-      if (stamp[t.v[0]] == mark || stamp[t.v[1]] == mark || stamp[t.v[2]] == mark)
+      if (stamp[t.v[0]] == mark || stamp[t.v[1]] == mark || stamp[t.v[2]] == mark) {
         constraints.push_back(t);
+        std::uint32_t first = std::numeric_limits<std::uint32_t>::max();
+        for (const VertexIndex v : t.v)
+          if (stamp[v] == mark) {
+            if (first == std::numeric_limits<std::uint32_t>::max())
+              first = crack_of[v];
+            else
+              unite(first, crack_of[v]);
+          }
+      }
       tri_scores[w] = tri_scores[i];
       tris[w++] = t;
     }
     tris.resize(w);
     tri_scores.resize(w);
   }
-  meshRegion(factory, points, constraints, {}, out, scores);
+  // One region per cluster, numbered by its first point; regions share no point, so they
+  // run in parallel (largest first) and give the same triangles for any thread count.
+  std::vector<std::uint32_t> region_of_root(crack.size(),
+                                            std::numeric_limits<std::uint32_t>::max());
+  std::vector<std::vector<std::uint32_t>> region_points;
+  for (std::uint32_t p : points) {
+    std::uint32_t& r = region_of_root[find(crack_of[p])];
+    if (r == std::numeric_limits<std::uint32_t>::max()) {
+      r = static_cast<std::uint32_t>(region_points.size());
+      region_points.emplace_back();
+    }
+    region_points[r].push_back(p);
+  }
+  std::vector<Triangles> region_constraints(region_points.size());
+  for (const Triangle& t : constraints)
+    for (const VertexIndex v : t.v)
+      if (stamp[v] == mark) {
+        region_constraints[region_of_root[find(crack_of[v])]].push_back(t);
+        break;
+      }
+  std::vector<std::uint32_t> order(region_points.size());
+  for (std::uint32_t r = 0; r < order.size(); ++r)
+    order[r] = r;
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return region_points[a].size() > region_points[b].size();
+  });
+  std::vector<Triangles> region_tris(region_points.size());
+  std::vector<std::vector<float>> region_scores(region_points.size());
+  const int nthreads = threadCount(threads_, region_points.size());
+  // One region: the threads go to its samplers instead.
+  const Factory region_factory = withThreads(factory, nthreads > 1 ? 1u : threads_);
+  std::exception_ptr error;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
+  for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(order.size()); ++k) {
+    const std::uint32_t r = order[k];
+    try { // no exception may leave the OpenMP region: keep the first
+      meshRegion(region_factory, region_points[r], region_constraints[r], {},
+                 region_tris[r], region_scores[r]);
+    } catch (...) {
+#pragma omp critical(pcl_consensus_tiled_error)
+      if (!error)
+        error = std::current_exception();
+    }
+  }
+  if (error)
+    std::rethrow_exception(error);
+  for (std::size_t r = 0; r < region_tris.size(); ++r) {
+    out.insert(out.end(), region_tris[r].begin(), region_tris[r].end());
+    scores.insert(scores.end(), region_scores[r].begin(), region_scores[r].end());
+  }
   return true;
 }
 
@@ -830,7 +921,6 @@ TiledConsensusReconstruction<PointNT>::repairStitches(Work& w)
   w.repair_scores.assign(kRepairPasses, {});
   if (w.stamps[0].empty())
     w.stamps[0].assign(input_->size(), 0);
-  const Factory threaded = withThreads(w.stitch_factory, threads_);
   if (!faces_.empty()) {
     w.near_band.assign(input_->size(), 0);
     markBands(w.positions, 2.0, w.near_band);
@@ -839,8 +929,9 @@ TiledConsensusReconstruction<PointNT>::repairStitches(Work& w)
     if (stopRequested(control_.get()))
       return;
     const std::uint32_t mark = static_cast<std::uint32_t>(faces_.size() + 1 + pass);
-    if (!repairCracks(threaded, w.positions, w.valid, w.settled, w.near_band, mark,
-                      w.chunks, w.stamps[0], w.repair_tris[pass], w.repair_scores[pass]))
+    if (!repairCracks(w.stitch_factory, w.positions, w.valid, w.settled, w.near_band,
+                      mark, w.chunks, w.stamps[0], w.repair_tris[pass],
+                      w.repair_scores[pass]))
       break;
     w.chunks.push_back({Eigen::Vector3d::Constant(-std::numeric_limits<double>::max()),
                         Eigen::Vector3d::Constant(std::numeric_limits<double>::max()),
