@@ -2,30 +2,34 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  *
- * TiledConsensusReconstruction scaling (docs/design.md §7): the same cloud meshed with 1
- * and 2 threads (cells and stitching both parallel), and the untiled
- * ConsensusReconstruction on all cores for reference. Not a test: it asserts nothing. The
- * speed-up is the ratio of the two tiled real times, measured in the same run.
+ * Tiled scaling (docs/design.md §7, issue 14): `pcl_consensus_mesh IN OUT --method tiled`
+ * run through the library's MeshingPipeline (normals policy, layer test, --denoise auto,
+ * the tiled defaults) with 1 and 2 threads, and the untiled defaults on 2 threads for
+ * reference. Not a test: it asserts nothing. The speed-up is the ratio of the two tiled
+ * real times, measured in the same run; the timed call is the whole pipeline without its
+ * report (the app adds reading, the report and writing).
  *
  *   xz -dc ../shared/data/bunny_scans_362272_normals.ply.xz > /tmp/scans.ply
  *   bench_tiled --cloud /tmp/scans.ply [--tile-points N] [google-benchmark flags]
  *
- * Counters: coverage, faces, boundary loops, non-manifold vertices, orientation
- * conflicts (same-direction half-edge pairs) of computeMeshReport() on the last mesh,
- * and the cells/stitching seconds of the tiled run.
+ * Counters: coverage, faces, pieces, boundary loops, non-manifold vertices, orientation
+ * conflicts of computeMeshReport() (topology only) on the mesh, process CPU seconds of
+ * the call, and the pipeline's and the tiled run's stage seconds ("cells_s", …).
  */
-#include <pcl_consensus/consensus_reconstruction.h>
 #include <pcl_consensus/mesh_report.h>
-#include <pcl_consensus/tiled_consensus_reconstruction.h>
+#include <pcl_consensus/pipeline.h>
+#include <pcl_consensus/pipeline_options.h>
 
 #include <pcl/io/ply_io.h>
 #include <pcl/point_types.h>
 
 #include <benchmark/benchmark.h>
+#include <omp.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <string>
 
 namespace {
@@ -34,7 +38,7 @@ using Cloud = pcl::PointCloud<pcl::PointNormal>;
 using namespace pcl_consensus;
 
 std::string g_cloud_path;
-std::size_t g_tile_points = 50000;
+std::size_t g_tile_points = 0; // 0: the pipeline's default
 
 const Cloud::ConstPtr&
 cloud()
@@ -48,44 +52,82 @@ cloud()
   return c;
 }
 
+double
+processCpuSeconds()
+{
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 void
-reportMesh(benchmark::State& state, const Triangles& tris)
+reportMesh(benchmark::State& state, const PipelineResult& result)
 {
   std::vector<Eigen::Vector3f> positions;
-  for (const auto& p : *cloud())
+  positions.reserve(result.cloud->size());
+  for (const auto& p : *result.cloud)
     positions.push_back(p.getVector3fMap());
   MeshReportOptions options;
   options.compute_intersections = false; // topology only: this times the meshing
   MeshReport r;
-  computeMeshReport(positions, nullptr, tris, r, options);
+  computeMeshReport(positions, nullptr, result.triangles, r, options);
   state.counters["coverage"] = r.vertex_coverage;
   state.counters["faces"] = static_cast<double>(r.faces);
+  state.counters["pieces"] = static_cast<double>(r.components);
   state.counters["loops"] = static_cast<double>(r.boundary_loops);
   state.counters["nonmanifold_v"] = static_cast<double>(r.nonmanifold_vertices);
   state.counters["conflicts"] = static_cast<double>(r.same_direction_halfedge_pairs);
+  for (const auto& s : result.report.mesh.stage_seconds)
+    state.counters[s.first + "_s"] = s.second;
 }
 
+/** The pipeline with \a method on \a threads threads (OpenMP's count set process-wide,
+ * as the app does). */
 void
-BM_Tiled(benchmark::State& state)
+runPipeline(benchmark::State& state, const std::string& method, unsigned threads)
 {
   if (!cloud()) {
     state.SkipWithError("no cloud: pass --cloud FILE.ply (with normals)");
     return;
   }
-  TiledConsensusReconstruction<pcl::PointNormal> t;
-  t.setInputCloud(cloud());
-  t.setTargetPointsPerCell(g_tile_points);
-  t.setNumberOfThreads(static_cast<unsigned>(state.range(0)));
-  std::vector<pcl::Vertices> polygons;
-  Cloud unused;
-  for (auto _ : state)
-    t.reconstruct(unused, polygons);
-  reportMesh(state, t.getTriangles());
-  state.counters["cells"] = static_cast<double>(t.getCells().size());
-  for (const auto& s : t.getStageSeconds())
-    state.counters[s.first + "_s"] = s.second;
+  PipelineOptions options;
+  std::string error;
+  bool ok = setPipelineOption(options, "method", method, error)
+            && setPipelineOption(options, "threads", std::to_string(threads), error);
+  if (ok && g_tile_points > 0 && method == "tiled")
+    ok = setPipelineOption(options, "tile-points", std::to_string(g_tile_points), error);
+  if (!ok) {
+    state.SkipWithError(error.c_str());
+    return;
+  }
+  omp_set_num_threads(static_cast<int>(threads));
+  MeshingPipeline pipeline(options);
+  pipeline.setReportLevel(ReportLevel::None);
+  PipelineInput input;
+  input.cloud = cloud();
+  input.has_normals = true;
+  PipelineResult result;
+  double cpu = 0.0;
+  for (auto _ : state) {
+    const double c0 = processCpuSeconds();
+    ok = pipeline.run(input, result);
+    cpu += processCpuSeconds() - c0;
+  }
+  if (!ok) {
+    state.SkipWithError(result.error.c_str());
+    return;
+  }
+  reportMesh(state, result);
+  state.counters["cpu_s"] = cpu / static_cast<double>(state.iterations());
+  state.counters["cells"] = static_cast<double>(result.report.run.cells);
   state.SetItemsProcessed(
     static_cast<std::int64_t>(state.iterations() * cloud()->size()));
+}
+
+void
+BM_Tiled(benchmark::State& state)
+{
+  runPipeline(state, "tiled", static_cast<unsigned>(state.range(0)));
 }
 BENCHMARK(BM_Tiled)
   ->Arg(1)
@@ -97,19 +139,7 @@ BENCHMARK(BM_Tiled)
 void
 BM_Untiled(benchmark::State& state)
 {
-  if (!cloud()) {
-    state.SkipWithError("no cloud: pass --cloud FILE.ply (with normals)");
-    return;
-  }
-  ConsensusReconstruction<pcl::PointNormal> c;
-  c.setInputCloud(cloud());
-  std::vector<pcl::Vertices> polygons;
-  Cloud unused;
-  for (auto _ : state)
-    c.reconstruct(unused, polygons);
-  reportMesh(state, c.getTriangles());
-  state.SetItemsProcessed(
-    static_cast<std::int64_t>(state.iterations() * cloud()->size()));
+  runPipeline(state, "consensus", 2);
 }
 BENCHMARK(BM_Untiled)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
