@@ -118,7 +118,7 @@ private:
  * Only triangles about to be added are tested (accept()), against the triangles of M near
  * them, found with a TriangleBoxGrid of M's boxes: ~O(1) per call on meshes with local
  * triangles (a few cells, a few tens of neighbours, most rejected by their box), no
- * allocation once warmed up. Memory: ~40 bytes per triangle of M plus the grid.
+ * allocation once warmed up. Memory: ~72 bytes per triangle of M plus the grid.
  *
  * Usage:
  * \code
@@ -220,6 +220,8 @@ private:
   double cell_size_factor_ = 2.0;
   TriangleBoxGrid grid_;
   Triangles mesh_;
+  std::vector<TriangleBox> boxes_;  ///< per triangle of M: its box (cheap rejection)
+  std::vector<double> extents_;     ///< per triangle of M: its box's longest side
   std::vector<std::uint32_t> near_; ///< query scratch, reused
   std::size_t pair_tests_ = 0;
   std::size_t rejections_ = 0;

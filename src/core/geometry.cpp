@@ -89,26 +89,45 @@ separates(const V& axis, const V (&p)[3], const V (&q)[3], double tol)
 }
 
 /** Separating axis test of two closed triangles, at least one of them non-flat (then the
- * axis set below is complete: the faces of their Minkowski difference). */
+ * axis set below is complete: the faces of their Minkowski difference). A flat one is
+ * passed as its longest edge {s0, s1, s1} (\a p_edges = 1) or a point {s0, s0, s0} (0),
+ * a proper triangle with 3. The caller has tested the two plane normals already.
+ *
+ * Cost: the full set is the two normals, the 9 edge cross products and the 12 in-plane
+ * edge normals. Only the axes that can separate are tested, and the likely ones first
+ * — the result is the same for any order (false iff some axis separates): a flat shape's
+ * normal is exactly zero, so are its zero edges and their products, and its third edge
+ * is exactly the negated first (negation is exact, so the axis separates iff the first
+ * does). For the shared-vertex test (an edge against a triangle) that leaves 7 axes of
+ * 21; the in-plane normals of the triangle's edges, which separate a fan's neighbours,
+ * come first. */
 bool
-satIntersect(const V (&p)[3], const V (&q)[3], double tol)
+satIntersect(const V (&p)[3], int p_edges, const V (&q)[3], int q_edges, double tol)
 {
   const V e[3] = {p[1] - p[0], p[2] - p[1], p[0] - p[2]};
   const V f[3] = {q[1] - q[0], q[2] - q[1], q[0] - q[2]};
-  const V np = e[0].cross(p[2] - p[0]);
-  const V nq = f[0].cross(q[2] - q[0]);
-  if (separates(np, p, q, tol) || separates(nq, p, q, tol))
-    return false;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
+  if (q_edges == 3) {
+    const V nq = f[0].cross(q[2] - q[0]);
+    for (int i = 0; i < 3; ++i)
+      if (separates(nq.cross(f[i]), p, q, tol))
+        return false;
+    for (int i = 0; i < p_edges; ++i)
+      if (separates(nq.cross(e[i]), p, q, tol))
+        return false;
+  }
+  if (p_edges == 3) {
+    const V np = e[0].cross(p[2] - p[0]);
+    for (int i = 0; i < 3; ++i)
+      if (separates(np.cross(e[i]), p, q, tol))
+        return false;
+    for (int i = 0; i < q_edges; ++i)
+      if (separates(np.cross(f[i]), p, q, tol))
+        return false;
+  }
+  for (int i = 0; i < p_edges; ++i)
+    for (int j = 0; j < q_edges; ++j)
       if (separates(e[i].cross(f[j]), p, q, tol))
         return false;
-  // In-plane edge normals: needed for coplanar pairs and for flat (segment) triangles.
-  for (int i = 0; i < 3; ++i) {
-    if (separates(np.cross(e[i]), p, q, tol) || separates(np.cross(f[i]), p, q, tol)
-        || separates(nq.cross(e[i]), p, q, tol) || separates(nq.cross(f[i]), p, q, tol))
-      return false;
-  }
   return true;
 }
 
@@ -168,8 +187,10 @@ closedSetsIntersect(const V (&p)[3], const V (&q)[3], double tol)
     // A flat triangle is its longest edge (documented semantics of the tolerance).
     const V ps[3] = {a0, a1, a1};
     const V qs[3] = {b0, b1, b1};
-    return satIntersect(sp == Shape::Triangle ? p : ps, sq == Shape::Triangle ? q : qs,
-                        tol);
+    const auto edges
+      = [](Shape s) { return s == Shape::Triangle ? 3 : (s == Shape::Segment ? 1 : 0); };
+    return satIntersect(sp == Shape::Triangle ? p : ps, edges(sp),
+                        sq == Shape::Triangle ? q : qs, edges(sq), tol);
   }
   return segmentSegmentDistance2(a0, a1, b0, b1) <= tol * tol;
 }

@@ -71,6 +71,35 @@ meanEdgeLength(std::size_t count, Get get, const std::vector<Eigen::Vector3f>& p
   return edges > 0 ? sum / static_cast<double>(edges) : 0.0;
 }
 
+/** Longest side of \a b in double, as geometry::trianglesIntersect() computes it from the
+ * triangle's (float) vertices: the box corners are those vertices' coordinates. */
+inline double
+clashBoxExtent(const TriangleBox& b)
+{
+  double e = 0.0;
+  for (int k = 0; k < 3; ++k)
+    e = std::max(e, static_cast<double>(b.max[k]) - static_cast<double>(b.min[k]));
+  return e;
+}
+
+/** True when the boxes are apart by more than τ = kIntersectionTolerance · the larger
+ * extent along some axis: exactly the box rejection that geometry::trianglesIntersect()
+ * starts with (same double arithmetic, symmetric in the two), so classifyClash() would
+ * return None for such a pair — boxes that far apart cannot share a vertex, and two
+ * triangles sharing none clash only by intersecting. ~10 flops, against ~50 for the
+ * set-up of classifyClash() before it reaches the same test. */
+inline bool
+clashBoxesApart(const TriangleBox& a, double extent_a, const TriangleBox& b,
+                double extent_b)
+{
+  const double tau = geometry::kIntersectionTolerance * std::max(extent_a, extent_b);
+  for (int k = 0; k < 3; ++k)
+    if (static_cast<double>(b.min[k]) - static_cast<double>(a.max[k]) > tau
+        || static_cast<double>(a.min[k]) - static_cast<double>(b.max[k]) > tau)
+      return true;
+  return false;
+}
+
 } // namespace
 
 // ---------------------------------------------------------------- TriangleBox
@@ -280,6 +309,8 @@ void
 TriangleClashFilter::reset(const std::vector<VotedTriangle>& candidates)
 {
   mesh_.clear();
+  boxes_.clear();
+  extents_.clear();
   pair_tests_ = 0;
   rejections_ = 0;
   last_clash_ = geometry::ClashType::None;
@@ -298,9 +329,15 @@ TriangleClashFilter::reset(const std::vector<VotedTriangle>& candidates)
 geometry::ClashType
 TriangleClashFilter::clashWithMesh(const Triangle& t)
 {
-  grid_.query(TriangleBox::of(t, positions_), near_);
+  const TriangleBox box = TriangleBox::of(t, positions_);
+  const double extent = clashBoxExtent(box);
+  grid_.query(box, near_);
   for (const std::uint32_t id : near_) {
     ++pair_tests_;
+    // Most grid neighbours are rejected by their boxes (a cell holds every triangle
+    // near it): test that first, exactly as classifyClash() would.
+    if (clashBoxesApart(box, extent, boxes_[id], extents_[id]))
+      continue;
     const geometry::ClashType c
       = geometry::classifyClash(t, mesh_[id], positions_, fold_angle_);
     if (c != geometry::ClashType::None)
@@ -350,8 +387,11 @@ TriangleClashFilter::insert(const Triangle& t)
     warnInvalid(t, "insert");
     return;
   }
-  grid_.insert(static_cast<std::uint32_t>(mesh_.size()), TriangleBox::of(t, positions_));
+  const TriangleBox box = TriangleBox::of(t, positions_);
+  grid_.insert(static_cast<std::uint32_t>(mesh_.size()), box);
   mesh_.push_back(t);
+  boxes_.push_back(box);
+  extents_.push_back(clashBoxExtent(box));
 }
 
 // ---------------------------------------------------------------- counting
@@ -428,13 +468,17 @@ countClashingFaces(const std::vector<Eigen::Vector3f>& positions, const Triangle
       grid.insert(static_cast<std::uint32_t>(i), boxes[i]);
   // Each unordered pair is tested once, from its smaller id; a pair whose two faces are
   // already flagged cannot change the result and is skipped.
+  std::vector<double> extents(faces.size(), 0.0);
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    extents[i] = clashBoxExtent(boxes[i]);
   std::vector<std::uint32_t> near;
   for (std::size_t i = 0; i < faces.size(); ++i) {
     if (!ok[i])
       continue;
     grid.query(boxes[i], near);
     for (const std::uint32_t j : near) {
-      if (j <= i || (flags[i] && flags[j]))
+      if (j <= i || (flags[i] && flags[j])
+          || clashBoxesApart(boxes[i], extents[i], boxes[j], extents[j]))
         continue;
       if (geometry::classifyClash(faces[i], faces[j], positions, fold_angle)
           != geometry::ClashType::None)
