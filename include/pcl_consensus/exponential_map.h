@@ -128,19 +128,32 @@ private:
   double distortion_hi_ = 1.3;
   double duplicate_tolerance_ = 1e-5;
 
-  /** Per-vertex Dijkstra state, valid where stamp == stamp_now_; one record so that a
-   * neighbour costs one cache miss, not three. */
+  /** Per-vertex Dijkstra state, valid where stamp == stamp_now_; 8 bytes, so that a
+   * neighbour costs one cache miss. A reached vertex is either frozen (slot = kFrozen |
+   * its freezing position) or open, in the heap (slot = its heap position; its
+   * tentative distance is that heap entry's). */
   struct VertexState
   {
     std::uint32_t stamp;
-    std::uint32_t slot; ///< freezing position, or kOpen while tentative
-    double tentative;   ///< best graph distance so far
+    std::uint32_t slot;
   };
+  static constexpr std::uint32_t kFrozen = 0x80000000u;
   std::vector<VertexState> state_;
   std::uint32_t stamp_now_ = 0;
-  /** Min-heap of (distance, (vertex, parent)); pairs compare lexicographically, so ties
-   * are broken by index and the freezing order is deterministic. */
-  std::vector<std::pair<double, std::pair<std::uint32_t, std::uint32_t>>> heap_;
+  /** Open vertex with its tentative distance and the frozen vertex it came from. */
+  struct HeapEntry
+  {
+    double distance;
+    std::uint32_t vertex;
+    std::uint32_t parent;
+  };
+  /** Binary min-heap of the open vertices by (distance, index), one entry per vertex
+   * (decrease-key, not lazy deletion: ~4× fewer pops, a smaller heap). (distance,
+   * index) is a strict total order, so the freezing order is the unique Dijkstra order
+   * with ties by index, whatever the queue. */
+  std::vector<HeapEntry> heap_;
+  void siftUp(std::size_t i);
+  void siftDown(std::size_t i);
 
   // Results and per-point frames, in freezing order.
   std::vector<std::uint32_t> indices_;

@@ -6,18 +6,58 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <limits>
 
 namespace pcl_consensus {
 
 namespace {
-constexpr std::uint32_t kOpen = std::numeric_limits<std::uint32_t>::max();
-
-using HeapEntry = std::pair<double, std::pair<std::uint32_t, std::uint32_t>>;
-// std heap functions build a max-heap; greater<> turns it into a min-heap.
-const std::greater<HeapEntry> kHeapOrder{};
+/** (distance, vertex) order of the Dijkstra queue; a strict total order (a vertex is
+ * in the queue once). */
+inline bool
+expMapBefore(double da, std::uint32_t va, double db, std::uint32_t vb)
+{
+  return da < db || (da == db && va < vb);
+}
 } // namespace
+
+void
+ExponentialMap::siftUp(std::size_t i)
+{
+  const HeapEntry e = heap_[i];
+  while (i > 0) {
+    const std::size_t up = (i - 1) / 2;
+    if (!expMapBefore(e.distance, e.vertex, heap_[up].distance, heap_[up].vertex))
+      break;
+    heap_[i] = heap_[up];
+    state_[heap_[i].vertex].slot = static_cast<std::uint32_t>(i);
+    i = up;
+  }
+  heap_[i] = e;
+  state_[e.vertex].slot = static_cast<std::uint32_t>(i);
+}
+
+void
+ExponentialMap::siftDown(std::size_t i)
+{
+  const HeapEntry e = heap_[i];
+  const std::size_t n = heap_.size();
+  for (;;) {
+    std::size_t c = 2 * i + 1;
+    if (c >= n)
+      break;
+    if (c + 1 < n
+        && expMapBefore(heap_[c + 1].distance, heap_[c + 1].vertex, heap_[c].distance,
+                        heap_[c].vertex))
+      ++c;
+    if (!expMapBefore(heap_[c].distance, heap_[c].vertex, e.distance, e.vertex))
+      break;
+    heap_[i] = heap_[c];
+    state_[heap_[i].vertex].slot = static_cast<std::uint32_t>(i);
+    i = c;
+  }
+  heap_[i] = e;
+  state_[e.vertex].slot = static_cast<std::uint32_t>(i);
+}
 
 Eigen::Vector3d
 ExponentialMap::perpendicular(const Eigen::Vector3d& n)
@@ -80,8 +120,10 @@ ExponentialMap::run(std::uint32_t seed, bool coordinates)
   e2_ = seed_normal_.cross(e1_);
 
   const std::size_t n = graph_->size();
+  if (n >= kFrozen) // slots hold 31 bits
+    return false;
   if (state_.size() != n) {
-    state_.assign(n, VertexState{0, kOpen, 0.0});
+    state_.assign(n, VertexState{0, 0});
     stamp_now_ = 0;
   }
   if (++stamp_now_ == 0) { // wrapped after 2^32 maps: reset once
@@ -95,32 +137,38 @@ ExponentialMap::run(std::uint32_t seed, bool coordinates)
   epsilon_ = 1e-12 * h * h + std::numeric_limits<double>::min();
 
   const std::uint32_t now = stamp_now_;
-  state_[seed] = VertexState{now, kOpen, 0.0};
-  heap_.push_back({0.0, {seed, seed}});
+  state_[seed] = VertexState{now, 0};
+  heap_.push_back({0.0, seed, seed});
   while (!heap_.empty() && indices_.size() < max_points_) {
-    std::pop_heap(heap_.begin(), heap_.end(), kHeapOrder);
-    const HeapEntry top = heap_.back();
+    const HeapEntry top = heap_.front();
+    heap_.front() = heap_.back();
     heap_.pop_back();
-    const std::uint32_t v = top.second.first;
-    if (state_[v].slot != kOpen || top.first > state_[v].tentative)
-      continue; // stale entry (lazy deletion)
+    if (!heap_.empty())
+      siftDown(0);
+    const std::uint32_t v = top.vertex;
     if (coordinates)
-      freeze(v, top.first, top.second.second);
+      freeze(v, top.distance, top.parent);
     else
-      freezeDistance(v, top.first, top.second.second);
+      freezeDistance(v, top.distance, top.parent);
 
     const float* length = graph_->lengths(v);
     for (const std::uint32_t* w = graph_->begin(v); w != graph_->end(v); ++w, ++length) {
-      const double nd = top.first + static_cast<double>(*length);
+      const double nd = top.distance + static_cast<double>(*length);
       VertexState& sw = state_[*w];
       if (sw.stamp != now) {
         sw.stamp = now;
-        sw.slot = kOpen;
-      } else if (sw.slot != kOpen || nd >= sw.tentative)
+        heap_.push_back({nd, *w, v});
+        siftUp(heap_.size() - 1);
         continue;
-      sw.tentative = nd;
-      heap_.push_back({nd, {*w, v}});
-      std::push_heap(heap_.begin(), heap_.end(), kHeapOrder);
+      }
+      if (sw.slot & kFrozen)
+        continue;
+      HeapEntry& e = heap_[sw.slot];
+      if (nd >= e.distance)
+        continue;
+      e.distance = nd; // decrease-key: the vertex only moves up
+      e.parent = v;
+      siftUp(sw.slot);
     }
   }
   return true;
@@ -130,17 +178,17 @@ void
 ExponentialMap::freezeDistance(std::uint32_t v, double d, std::uint32_t parent)
 {
   const auto pos = static_cast<std::uint32_t>(indices_.size());
-  state_[v].slot = pos;
+  state_[v].slot = kFrozen | pos;
   indices_.push_back(v);
   distances_.push_back(d);
-  parents_.push_back(pos == 0 ? 0u : state_[parent].slot);
+  parents_.push_back(pos == 0 ? 0u : state_[parent].slot & ~kFrozen);
 }
 
 void
 ExponentialMap::freeze(std::uint32_t v, double d, std::uint32_t parent)
 {
   const auto pos = static_cast<std::uint32_t>(indices_.size());
-  state_[v].slot = pos;
+  state_[v].slot = kFrozen | pos;
   const Eigen::Vector3d x = (*points_)[v].cast<double>();
   const Eigen::Vector3d nv = (*normals_)[v].cast<double>();
 
@@ -164,9 +212,9 @@ ExponentialMap::freeze(std::uint32_t v, double d, std::uint32_t parent)
     bool duplicate = false;
     for (const std::uint32_t* q = graph_->begin(v); q != graph_->end(v); ++q) {
       const VertexState& sq = state_[*q];
-      if (sq.stamp != stamp_now_ || sq.slot == kOpen)
+      if (sq.stamp != stamp_now_ || !(sq.slot & kFrozen))
         continue;
-      const std::uint32_t s = sq.slot;
+      const std::uint32_t s = sq.slot & ~kFrozen;
       const Eigen::Vector3d dx = x - (*points_)[*q].cast<double>();
       const double d2 = dx.squaredNorm();
       if (d2 <= duplicate2_) {
@@ -189,7 +237,7 @@ ExponentialMap::freeze(std::uint32_t v, double d, std::uint32_t parent)
         u = sum / wsum;
       else {
         // Every frozen neighbour is flipped: place v from its parent in the seed frame.
-        const std::uint32_t s = state_[parent].slot;
+        const std::uint32_t s = state_[parent].slot & ~kFrozen;
         const Eigen::Vector3d dx = x - (*points_)[parent].cast<double>();
         u = coordinates_[s] + Eigen::Vector2d(e1_.dot(dx), e2_.dot(dx));
         ++unsupported_;
@@ -204,7 +252,7 @@ ExponentialMap::freeze(std::uint32_t v, double d, std::uint32_t parent)
   indices_.push_back(v);
   coordinates_.push_back(u);
   distances_.push_back(d);
-  parents_.push_back(pos == 0 ? 0u : state_[parent].slot);
+  parents_.push_back(pos == 0 ? 0u : state_[parent].slot & ~kFrozen);
   axis_u_.push_back(au);
   axis_v_.push_back(av);
   usable_.push_back(usable ? 1 : 0);
