@@ -14,9 +14,13 @@ namespace delaunay_predicates {
 
 __extension__ typedef __int128 Int128; // GCC/Clang; -Wpedantic-clean
 
-int
-inCircle(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by,
-         std::int64_t cx, std::int64_t cy, std::int64_t dx, std::int64_t dy)
+namespace {
+
+/** inCircle(), inlined into the cavity search (~9 tests per inserted point): the call
+ * cost ~15% of a test. */
+inline int
+delaunayInCircleSign(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by,
+                     std::int64_t cx, std::int64_t cy, std::int64_t dx, std::int64_t dy)
 {
   // Differences ≤ 2^29, lifts and 2x2 minors ≤ 2^59 (int64), products ≤ 2^118, the sum
   // ≤ 2^120: exact in 128 bits.
@@ -32,8 +36,30 @@ inCircle(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by,
   return (det > 0) - (det < 0);
 }
 
+/** std::llround(x) for finite |x| < 2^62, inline (the libm call was ~3% of a
+ * triangulation): truncate, then the remainder x − t is exact (Sterbenz for |x| ≥ 1,
+ * t = 0 below) and decides the rounding, halves away from zero as llround. */
+inline std::int64_t
+delaunayRoundHalfAway(double x)
+{
+  const auto t = static_cast<std::int64_t>(x);
+  const double f = x - static_cast<double>(t);
+  return f >= 0.5 ? t + 1 : (f <= -0.5 ? t - 1 : t);
+}
+
+} // namespace
+
+int
+inCircle(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by,
+         std::int64_t cx, std::int64_t cy, std::int64_t dx, std::int64_t dy)
+{
+  return delaunayInCircleSign(ax, ay, bx, by, cx, cy, dx, dy);
+}
+
 } // namespace delaunay_predicates
 
+using delaunay_predicates::delaunayInCircleSign;
+using delaunay_predicates::delaunayRoundHalfAway;
 using delaunay_predicates::inCircle;
 using delaunay_predicates::orient;
 
@@ -76,7 +102,7 @@ Delaunay2D::conflicts(std::int32_t t, std::int32_t p) const
   const auto a = static_cast<std::size_t>(tr.v[0]);
   const auto b = static_cast<std::size_t>(tr.v[1]);
   const auto c = static_cast<std::size_t>(tr.v[2]);
-  return inCircle(sx_[a], sy_[a], sx_[b], sy_[b], sx_[c], sy_[c], px, py) > 0;
+  return delaunayInCircleSign(sx_[a], sy_[a], sx_[b], sy_[b], sx_[c], sy_[c], px, py) > 0;
 }
 
 std::int32_t
@@ -246,8 +272,8 @@ Delaunay2D::triangulate(const Eigen::Vector2d* points, std::size_t n,
   std::frexp(extent, &e);
   scale_ = std::ldexp(1.0, 28 - e);
   for (std::size_t i = 0; i < n; ++i) {
-    sx_[i] = std::llround(points[i].x() * scale_);
-    sy_[i] = std::llround(points[i].y() * scale_);
+    sx_[i] = delaunayRoundHalfAway(points[i].x() * scale_);
+    sy_[i] = delaunayRoundHalfAway(points[i].y() * scale_);
   }
   start_of_.resize(n + 1);
   vertex_tri_.assign(n, -1);
