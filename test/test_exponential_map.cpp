@@ -11,7 +11,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -302,4 +304,67 @@ TEST(ExponentialMap, SmallComponentsBadSeedsAndDeterminism)
   // A zero normal at the seed is refused.
   s.normals[5] = Eigen::Vector3f::Zero();
   EXPECT_FALSE(map.compute(5));
+}
+
+/** The queue (a decrease-key heap) must give exactly the Dijkstra freezing order with
+ * ties broken by index, the same distances and the parents of the first strict
+ * improvement: compared with a plain std::set Dijkstra on a grid without jitter, where
+ * many points are at exactly the same graph distance. */
+TEST(ExponentialMap, FreezingOrderIsDijkstraWithTiesByIndex)
+{
+  Surface s;
+  const int m = 30;
+  for (int a = 0; a < m; ++a)
+    for (int b = 0; b < m; ++b) {
+      s.points.emplace_back(0.01f * static_cast<float>(a), 0.01f * static_cast<float>(b),
+                            0.f);
+      s.normals.emplace_back(0.f, 0.f, 1.f);
+    }
+  s.build(8);
+  ExponentialMap map;
+  map.setSurface(&s.graph, &s.points, &s.normals);
+  const std::size_t n = s.points.size();
+  std::size_t ties = 0;
+  for (const std::uint32_t seed : {0u, 17u, 465u, 899u}) {
+    for (const std::size_t k : {std::size_t(1), std::size_t(50), std::size_t(200), n}) {
+      map.setMaxPoints(k);
+      ASSERT_TRUE(map.compute(seed));
+      // Reference: tentative distances and parents, an ordered set of (distance, index).
+      std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+      std::vector<std::uint32_t> parent(n, seed), slot(n, 0);
+      std::vector<char> frozen(n, 0);
+      std::set<std::pair<double, std::uint32_t>> open{{0.0, seed}};
+      dist[seed] = 0.0;
+      std::vector<std::uint32_t> order;
+      std::vector<double> order_dist;
+      std::vector<std::uint32_t> order_parent;
+      while (!open.empty() && order.size() < k) {
+        const auto [d, v] = *open.begin();
+        open.erase(open.begin());
+        frozen[v] = 1;
+        slot[v] = static_cast<std::uint32_t>(order.size());
+        order_parent.push_back(order.empty() ? 0u : slot[parent[v]]);
+        order.push_back(v);
+        order_dist.push_back(d);
+        const float* len = s.graph.lengths(v);
+        for (const std::uint32_t* w = s.graph.begin(v); w != s.graph.end(v); ++w, ++len) {
+          const double nd = d + static_cast<double>(*len);
+          if (frozen[*w] || !(nd < dist[*w]))
+            continue;
+          open.erase({dist[*w], *w});
+          dist[*w] = nd;
+          parent[*w] = v;
+          open.insert({nd, *w});
+        }
+      }
+      EXPECT_EQ(map.getIndices(), order) << "seed " << seed << " k " << k;
+      EXPECT_EQ(map.getDistances(), order_dist) << "seed " << seed << " k " << k;
+      EXPECT_EQ(map.getParents(), order_parent) << "seed " << seed << " k " << k;
+      for (std::size_t i = 1; i < order_dist.size(); ++i)
+        ties += order_dist[i] == order_dist[i - 1];
+      EXPECT_TRUE(map.computeDistances(seed));
+      EXPECT_EQ(map.getIndices(), order);
+    }
+  }
+  EXPECT_GT(ties, 100u); // the grid does exercise the index tie-break
 }
