@@ -71,8 +71,9 @@ public:
   double getDuplicateTolerance() const { return duplicate_tolerance_; }
 
   /** \brief Parameterise around \a seed (a graph vertex). Returns false when no surface
-   * is set, the seed is out of range or its normal is not unit length (then size() is
-   * 0). */
+   * is set, the seed is out of range, its normal is not unit length or the graph has
+   * 2^31 points or more (the per-vertex state packs a position in 31 bits); then size()
+   * is 0. */
   bool compute(std::uint32_t seed);
 
   /** \brief Only the Dijkstra part of compute(): getIndices(), getDistances() and
