@@ -149,9 +149,9 @@ private:
     std::uint32_t parent;
   };
   /** Binary min-heap of the open vertices by (distance, index), one entry per vertex
-   * (decrease-key, not lazy deletion: ~4× fewer pops, a smaller heap). (distance,
-   * index) is a strict total order, so the freezing order is the unique Dijkstra order
-   * with ties by index, whatever the queue. */
+   * (decrease-key, not lazy deletion: one pop per frozen point, a smaller heap).
+   * (distance, index) is a strict total order, so the freezing order is the unique
+   * Dijkstra order with ties by index, whatever the queue. */
   std::vector<HeapEntry> heap_;
   void siftUp(std::size_t i);
   void siftDown(std::size_t i);
