@@ -89,26 +89,45 @@ separates(const V& axis, const V (&p)[3], const V (&q)[3], double tol)
 }
 
 /** Separating axis test of two closed triangles, at least one of them non-flat (then the
- * axis set below is complete: the faces of their Minkowski difference). */
+ * axis set below is complete: the faces of their Minkowski difference). A flat one is
+ * passed as its longest edge {s0, s1, s1} (\a p_edges = 1) or a point {s0, s0, s0} (0),
+ * a proper triangle with 3. The caller has tested the two plane normals already.
+ *
+ * Cost: the full set is the two normals, the 9 edge cross products and the 12 in-plane
+ * edge normals. Only the axes that can separate are tested, and the likely ones first
+ * — the result is the same for any order (false iff some axis separates): a flat shape's
+ * normal is exactly zero, so are its zero edges and their products, and its third edge
+ * is exactly the negated first (negation is exact, so the axis separates iff the first
+ * does). For the shared-vertex test (an edge against a triangle) that leaves 7 axes of
+ * 21; the in-plane normals of the triangle's edges, which separate a fan's neighbours,
+ * come first. */
 bool
-satIntersect(const V (&p)[3], const V (&q)[3], double tol)
+satIntersect(const V (&p)[3], int p_edges, const V (&q)[3], int q_edges, double tol)
 {
   const V e[3] = {p[1] - p[0], p[2] - p[1], p[0] - p[2]};
   const V f[3] = {q[1] - q[0], q[2] - q[1], q[0] - q[2]};
-  const V np = e[0].cross(p[2] - p[0]);
-  const V nq = f[0].cross(q[2] - q[0]);
-  if (separates(np, p, q, tol) || separates(nq, p, q, tol))
-    return false;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
+  if (q_edges == 3) {
+    const V nq = f[0].cross(q[2] - q[0]);
+    for (int i = 0; i < 3; ++i)
+      if (separates(nq.cross(f[i]), p, q, tol))
+        return false;
+    for (int i = 0; i < p_edges; ++i)
+      if (separates(nq.cross(e[i]), p, q, tol))
+        return false;
+  }
+  if (p_edges == 3) {
+    const V np = e[0].cross(p[2] - p[0]);
+    for (int i = 0; i < 3; ++i)
+      if (separates(np.cross(e[i]), p, q, tol))
+        return false;
+    for (int i = 0; i < q_edges; ++i)
+      if (separates(np.cross(f[i]), p, q, tol))
+        return false;
+  }
+  for (int i = 0; i < p_edges; ++i)
+    for (int j = 0; j < q_edges; ++j)
       if (separates(e[i].cross(f[j]), p, q, tol))
         return false;
-  // In-plane edge normals: needed for coplanar pairs and for flat (segment) triangles.
-  for (int i = 0; i < 3; ++i) {
-    if (separates(np.cross(e[i]), p, q, tol) || separates(np.cross(f[i]), p, q, tol)
-        || separates(nq.cross(e[i]), p, q, tol) || separates(nq.cross(f[i]), p, q, tol))
-      return false;
-  }
   return true;
 }
 
@@ -168,10 +187,37 @@ closedSetsIntersect(const V (&p)[3], const V (&q)[3], double tol)
     // A flat triangle is its longest edge (documented semantics of the tolerance).
     const V ps[3] = {a0, a1, a1};
     const V qs[3] = {b0, b1, b1};
-    return satIntersect(sp == Shape::Triangle ? p : ps, sq == Shape::Triangle ? q : qs,
-                        tol);
+    const auto edges
+      = [](Shape s) { return s == Shape::Triangle ? 3 : (s == Shape::Segment ? 1 : 0); };
+    return satIntersect(sp == Shape::Triangle ? p : ps, edges(sp),
+                        sq == Shape::Triangle ? q : qs, edges(sq), tol);
   }
   return segmentSegmentDistance2(a0, a1, b0, b1) <= tol * tol;
+}
+
+/** closedSetsIntersect({a, b, b}, t, tol) for a triangle t = {0, c, d} whose area vector
+ * c × d the caller has computed as \a n: the edge opposite the shared vertex against the
+ * other triangle (sharedVertexClash(), ~5 per candidate of a growing mesh). The same
+ * tests on the same values, less what cannot change the result: the edge's own plane
+ * axis (exactly zero, never separates), t's normal (recomputed bit for bit as n: c − 0
+ * is c), and the shape of {a, b, b} — its longest edge is b − a (the others are 0 and
+ * a − b, of the same length), so it is a point when that edge is within tol, else the
+ * segment ab. ~35% fewer instructions per call. */
+bool
+edgeMeetsTriangleAtOrigin(const V& a, const V& b, const V (&t)[3], const V& n, double tol)
+{
+  const V ab[3] = {a, b, b};
+  if (separates(n, ab, t, tol))
+    return false;
+  const bool point = (b - a).squaredNorm() <= tol * tol;
+  V t0, t1;
+  if (classifyShape(t, tol, t0, t1) == Shape::Triangle) {
+    if (!point)
+      return satIntersect(ab, 1, t, 3, tol);
+    const V aa[3] = {a, a, a};
+    return satIntersect(aa, 0, t, 3, tol);
+  }
+  return segmentSegmentDistance2(a, point ? a : b, t0, t1) <= tol * tol;
 }
 
 inline double
@@ -224,9 +270,9 @@ sharedVertexClash(const V& a, const V& b, const V& c, const V& d, double tol,
   // Every vertex of the convex set T1 ∩ T2 other than v is a vertex of one triangle
   // inside the other or an edge crossing; crossings of two edges through v other than at
   // v imply collinear overlap, which again puts a vertex inside the other triangle.
-  const V ab[3] = {a, b, b}, cd[3] = {c, d, d};
   const V t1[3] = {zero, a, b}, t2[3] = {zero, c, d};
-  if (closedSetsIntersect(ab, t2, tol) || closedSetsIntersect(cd, t1, tol))
+  if (edgeMeetsTriangleAtOrigin(a, b, t2, n2, tol)
+      || edgeMeetsTriangleAtOrigin(c, d, t1, n1, tol))
     return ClashType::SharedVertexOverlap;
   return ClashType::None;
 }
@@ -345,8 +391,9 @@ classifyClash(const Triangle& s, const Eigen::Vector3d& s0, const Eigen::Vector3
   const bool swap = t.canonical() < s.canonical();
   const Triangle& A = swap ? t : s;
   const Triangle& B = swap ? s : t;
-  const V pa[3] = {swap ? t0 : s0, swap ? t1 : s1, swap ? t2 : s2};
-  const V pb[3] = {swap ? s0 : t0, swap ? s1 : t1, swap ? s2 : t2};
+  // References, not copies (this runs ~6 times per triangle the extraction adds).
+  const V* const pa[3] = {swap ? &t0 : &s0, swap ? &t1 : &s1, swap ? &t2 : &s2};
+  const V* const pb[3] = {swap ? &s0 : &t0, swap ? &s1 : &t1, swap ? &s2 : &t2};
 
   int in_b[3]; // for each vertex of A, its position in B or -1
   int shared = 0;
@@ -358,7 +405,7 @@ classifyClash(const Triangle& s, const Eigen::Vector3d& s0, const Eigen::Vector3
     shared += in_b[i] >= 0;
   }
   if (shared == 0)
-    return trianglesIntersect(pa[0], pa[1], pa[2], pb[0], pb[1], pb[2])
+    return trianglesIntersect(*pa[0], *pa[1], *pa[2], *pb[0], *pb[1], *pb[2])
              ? ClashType::Intersection
              : ClashType::None;
   if (shared == 3)
@@ -366,11 +413,11 @@ classifyClash(const Triangle& s, const Eigen::Vector3d& s0, const Eigen::Vector3
 
   // Shared vertices: work relative to one of them (A's copy), scaled by the larger box
   // extent so that the tolerance is relative as in trianglesIntersect().
-  if (!(pa[0].allFinite() && pa[1].allFinite() && pa[2].allFinite() && pb[0].allFinite()
-        && pb[1].allFinite() && pb[2].allFinite()))
+  if (!(pa[0]->allFinite() && pa[1]->allFinite() && pa[2]->allFinite()
+        && pb[0]->allFinite() && pb[1]->allFinite() && pb[2]->allFinite()))
     return shared == 1 ? ClashType::SharedVertexOverlap : ClashType::Fold; // conservative
   const double extent
-    = std::max(maxExtent(pa[0], pa[1], pa[2]), maxExtent(pb[0], pb[1], pb[2]));
+    = std::max(maxExtent(*pa[0], *pa[1], *pa[2]), maxExtent(*pb[0], *pb[1], *pb[2]));
   if (!(extent > 0.0))
     return ClashType::None; // every vertex at one position: they meet only there
   const double inv = 1.0 / extent;
@@ -381,9 +428,9 @@ classifyClash(const Triangle& s, const Eigen::Vector3d& s0, const Eigen::Vector3
     while (in_b[i] < 0)
       ++i;
     const int j = in_b[i];
-    const V& v = pa[i];
-    const V a = (pa[(i + 1) % 3] - v) * inv, b = (pa[(i + 2) % 3] - v) * inv;
-    const V c = (pb[(j + 1) % 3] - v) * inv, d = (pb[(j + 2) % 3] - v) * inv;
+    const V& v = *pa[i];
+    const V a = (*pa[(i + 1) % 3] - v) * inv, b = (*pa[(i + 2) % 3] - v) * inv;
+    const V c = (*pb[(j + 1) % 3] - v) * inv, d = (*pb[(j + 2) % 3] - v) * inv;
     return sharedVertexClash(a, b, c, d, tol, fold_angle);
   }
 
@@ -394,14 +441,14 @@ classifyClash(const Triangle& s, const Eigen::Vector3d& s0, const Eigen::Vector3
   int m = 0;
   while (B[m] == A[0] || B[m] == A[1] || B[m] == A[2])
     ++m;
-  const V& a = pa[(k + 1) % 3];
-  const V e = (pa[(k + 2) % 3] - a) * inv;
+  const V& a = *pa[(k + 1) % 3];
+  const V e = (*pa[(k + 2) % 3] - a) * inv;
   const double len = e.norm();
   if (len <= tol)
     return ClashType::None; // zero-length shared edge: no fold direction
   const V ehat = e / len;
-  V u = (pa[k] - a) * inv;
-  V w = (pb[m] - a) * inv;
+  V u = (*pa[k] - a) * inv;
+  V w = (*pb[m] - a) * inv;
   u -= u.dot(ehat) * ehat;
   w -= w.dot(ehat) * ehat;
   if (u.squaredNorm() <= tol * tol || w.squaredNorm() <= tol * tol)
