@@ -474,6 +474,65 @@ TEST(CountClashingFaces, GridEqualsBruteForceOnRandomSoups)
   EXPECT_LT(total, faces * 9 / 10); // ... but not everywhere
 }
 
+TEST(CountClashingFaces, ThreadsGiveTheSameFlags)
+{
+  // 40 soups side by side (~10k faces, enough for several threads' chunks): the flags
+  // of 2 and 3 threads equal one thread's, which equal the brute force per soup above.
+  Soup all;
+  for (unsigned seed = 0; seed < 40; ++seed) {
+    const Soup s = randomSoup(200 + seed);
+    const auto base = static_cast<VertexIndex>(all.p.size());
+    const Eigen::Vector3f shift(3.0f * static_cast<float>(seed % 8),
+                                3.0f * static_cast<float>(seed / 8), 0.0f);
+    for (const Eigen::Vector3f& p : s.p)
+      all.p.push_back(p + shift);
+    for (const Triangle& t : s.t)
+      all.t.push_back({t.v[0] + base, t.v[1] + base, t.v[2] + base});
+  }
+  ASSERT_GT(all.t.size(), 8192u);
+  std::vector<std::uint8_t> one, many;
+  const std::size_t n1
+    = countClashingFaces(all.p, all.t, &one, geometry::kDefaultFoldAngle, 0.0, 1);
+  EXPECT_GT(n1, all.t.size() / 10);
+  for (const unsigned threads : {2u, 3u, 0u}) {
+    EXPECT_EQ(
+      countClashingFaces(all.p, all.t, &many, geometry::kDefaultFoldAngle, 0.0, threads),
+      n1)
+      << threads << " threads";
+    EXPECT_EQ(many, one) << threads << " threads";
+  }
+}
+
+TEST(TriangleBoxGrid, ConstQueryWithOwnStampsEqualsQuery)
+{
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(0.0f, 5.0f), size(0.0f, 0.4f);
+  TriangleBoxGrid grid;
+  grid.reset(0.3, Eigen::Vector3d(0, 0, 0));
+  for (std::uint32_t i = 0; i < 400; ++i) {
+    TriangleBox b;
+    for (int k = 0; k < 3; ++k) {
+      b.min[k] = u(rng);
+      b.max[k] = b.min[k] + size(rng);
+    }
+    grid.insert(i, b);
+  }
+  TriangleBoxGrid::QueryStamps stamps;
+  std::vector<std::uint32_t> a, b;
+  for (int q = 0; q < 200; ++q) {
+    TriangleBox box;
+    for (int k = 0; k < 3; ++k) {
+      box.min[k] = u(rng);
+      box.max[k] = box.min[k] + size(rng);
+    }
+    grid.query(box, a);
+    static_cast<const TriangleBoxGrid&>(grid).query(box, b, stamps);
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    ASSERT_EQ(a, b) << "query " << q;
+  }
+}
+
 TEST(CountClashingFaces, CrossingSheetsAndEdgeCases)
 {
   Soup s;

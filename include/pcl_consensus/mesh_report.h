@@ -151,8 +151,8 @@ struct MeshReportOptions
    * ~100k points, and at most ~1.2 s of CPU (~6 µs per face) on larger ones (a 668k-face
    * mesh of the bunny scans: median 26.51° on every face, 26.52° on the sample). */
   std::size_t roughness_max_faces = 200000;
-  /** OpenMP threads of the roughness, 0 = all (default). The result does not depend on
-   * it. */
+  /** OpenMP threads of the roughness and the intersection count, 0 = all (default). The
+   * result does not depend on it. */
   unsigned threads = 0;
 };
 

@@ -67,6 +67,20 @@ public:
    */
   void query(const TriangleBox& box, std::vector<std::uint32_t>& out);
 
+  /** \brief Per-caller scratch of the const query(): a stamp per id, to list each once.
+   */
+  struct QueryStamps
+  {
+    std::vector<std::uint32_t> stamp;
+    std::uint32_t current = 0;
+  };
+
+  /** \brief query() that only reads the grid, so threads may query at once, each with
+   * its own \a stamps (grown to the ids on first use: 4 bytes per registered id).
+   */
+  void query(const TriangleBox& box, std::vector<std::uint32_t>& out,
+             QueryStamps& stamps) const;
+
   /** \brief Number of registered boxes. */
   std::size_t size() const { return ids_.size(); }
 
@@ -93,7 +107,8 @@ private:
   bool cellRange(const TriangleBox& box, std::int64_t lo[3], std::int64_t hi[3]) const;
   std::size_t findSlot(std::int64_t x, std::int64_t y, std::int64_t z) const;
   void growTable();
-  void mark(std::uint32_t id, std::vector<std::uint32_t>& out);
+  static void mark(std::uint32_t id, std::vector<std::uint32_t>& out,
+                   QueryStamps& stamps);
 
   double cell_size_ = 1.0;
   double inv_cell_ = 1.0;
@@ -104,8 +119,8 @@ private:
   std::vector<Entry> entries_;
   std::vector<std::uint32_t> large_; ///< ids of boxes over too many cells
   std::vector<std::uint32_t> ids_;   ///< every registered id (for oversized queries)
-  std::vector<std::uint32_t> stamp_; ///< per id: query stamp, to list each id once
-  std::uint32_t current_stamp_ = 0;
+  std::uint32_t max_id_ = 0;         ///< largest registered id + 1
+  QueryStamps stamps_;               ///< of the non-const query()
 };
 
 /** \brief Geometric clash rejection for the consensus extraction (docs/design.md §4.3
@@ -237,13 +252,14 @@ private:
  * counted, reported once with PCL_WARN). \param[out] clashing when given, resized to
  * faces.size(): 1 for a clashing face, else 0 \param[in] fold_angle radians, see
  * classifyClash(); default 1° \param[in] cell_size grid cell; 0 (default) = 2 × the mean
- * edge length
+ * edge length \param[in] threads OpenMP threads (0 = all; default 1); the result does not
+ * depend on it
  */
 std::size_t countClashingFaces(const std::vector<Eigen::Vector3f>& positions,
                                const Triangles& faces,
                                std::vector<std::uint8_t>* clashing = nullptr,
                                double fold_angle = geometry::kDefaultFoldAngle,
-                               double cell_size = 0.0);
+                               double cell_size = 0.0, unsigned threads = 1);
 
 /** \brief Same result as countClashingFaces() by testing all n(n−1)/2 pairs: O(n²), the
  * reference of the tests. */

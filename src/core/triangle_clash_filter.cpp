@@ -2,14 +2,18 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include <pcl_consensus/parallel.h>
 #include <pcl_consensus/triangle_clash_filter.h>
 
 #include <pcl/console/print.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <cmath>
+#include <cstddef>
 #include <limits>
+#include <memory>
 
 namespace pcl_consensus {
 
@@ -142,8 +146,9 @@ TriangleBoxGrid::reset(double cell_size, const Eigen::Vector3d& origin)
   entries_.clear();
   large_.clear();
   ids_.clear();
-  std::fill(stamp_.begin(), stamp_.end(), 0u);
-  current_stamp_ = 0;
+  std::fill(stamps_.stamp.begin(), stamps_.stamp.end(), 0u);
+  stamps_.current = 0;
+  max_id_ = 0;
 }
 
 bool
@@ -190,8 +195,7 @@ TriangleBoxGrid::insert(std::uint32_t id, const TriangleBox& box)
 {
   assert(id != kNone);
   ids_.push_back(id);
-  if (id >= stamp_.size())
-    stamp_.resize(static_cast<std::size_t>(id) + 1, 0u);
+  max_id_ = std::max(max_id_, id + 1);
   std::int64_t lo[3], hi[3];
   if (!cellRange(box, lo, hi)) {
     large_.push_back(id);
@@ -216,10 +220,11 @@ TriangleBoxGrid::insert(std::uint32_t id, const TriangleBox& box)
 }
 
 inline void
-TriangleBoxGrid::mark(std::uint32_t id, std::vector<std::uint32_t>& out)
+TriangleBoxGrid::mark(std::uint32_t id, std::vector<std::uint32_t>& out,
+                      QueryStamps& stamps)
 {
-  if (stamp_[id] != current_stamp_) {
-    stamp_[id] = current_stamp_;
+  if (stamps.stamp[id] != stamps.current) {
+    stamps.stamp[id] = stamps.current;
     out.push_back(id);
   }
 }
@@ -227,19 +232,28 @@ TriangleBoxGrid::mark(std::uint32_t id, std::vector<std::uint32_t>& out)
 void
 TriangleBoxGrid::query(const TriangleBox& box, std::vector<std::uint32_t>& out)
 {
+  query(box, out, stamps_);
+}
+
+void
+TriangleBoxGrid::query(const TriangleBox& box, std::vector<std::uint32_t>& out,
+                       QueryStamps& stamps) const
+{
   out.clear();
   if (ids_.empty())
     return;
-  if (++current_stamp_ == 0) { // wrapped after 2^32 queries: restart the stamps
-    std::fill(stamp_.begin(), stamp_.end(), 0u);
-    current_stamp_ = 1;
+  if (stamps.stamp.size() < max_id_)
+    stamps.stamp.resize(max_id_, 0u);
+  if (++stamps.current == 0) { // wrapped after 2^32 queries: restart the stamps
+    std::fill(stamps.stamp.begin(), stamps.stamp.end(), 0u);
+    stamps.current = 1;
   }
   for (const std::uint32_t id : large_)
-    mark(id, out);
+    mark(id, out, stamps);
   std::int64_t lo[3], hi[3];
   if (!cellRange(box, lo, hi)) {
     for (const std::uint32_t id : ids_)
-      mark(id, out);
+      mark(id, out, stamps);
     return;
   }
   for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
@@ -247,7 +261,7 @@ TriangleBoxGrid::query(const TriangleBox& box, std::vector<std::uint32_t>& out)
       for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
         const Cell& cell = table_[findSlot(x, y, z)];
         for (std::uint32_t e = cell.head; e != kNone; e = entries_[e].next)
-          mark(entries_[e].id, out);
+          mark(entries_[e].id, out, stamps);
       }
 }
 
@@ -435,7 +449,7 @@ finish(std::vector<std::uint8_t>& flags, std::vector<std::uint8_t>* clashing)
 std::size_t
 countClashingFaces(const std::vector<Eigen::Vector3f>& positions, const Triangles& faces,
                    std::vector<std::uint8_t>* clashing, double fold_angle,
-                   double cell_size)
+                   double cell_size, unsigned threads)
 {
   const std::vector<std::uint8_t> ok = validFaces(positions, faces, "countClashingFaces");
   std::vector<std::uint8_t> flags(faces.size(), 0);
@@ -466,25 +480,45 @@ countClashingFaces(const std::vector<Eigen::Vector3f>& positions, const Triangle
   for (std::size_t i = 0; i < faces.size(); ++i)
     if (ok[i])
       grid.insert(static_cast<std::uint32_t>(i), boxes[i]);
-  // Each unordered pair is tested once, from its smaller id; a pair whose two faces are
-  // already flagged cannot change the result and is skipped.
+  // Each unordered pair is tested once, from its smaller id, the faces split over the
+  // threads: the grid is only read (each thread has its own query stamps). A pair whose
+  // two faces are already flagged cannot change the result and is skipped; the flags
+  // are relaxed atomics, so which pairs get skipped depends on the timing but the flags
+  // (the OR over the clashing pairs) never do.
   std::vector<double> extents(faces.size(), 0.0);
   for (std::size_t i = 0; i < faces.size(); ++i)
     extents[i] = clashBoxExtent(boxes[i]);
-  std::vector<std::uint32_t> near;
-  for (std::size_t i = 0; i < faces.size(); ++i) {
-    if (!ok[i])
-      continue;
-    grid.query(boxes[i], near);
-    for (const std::uint32_t j : near) {
-      if (j <= i || (flags[i] && flags[j])
-          || clashBoxesApart(boxes[i], extents[i], boxes[j], extents[j]))
+  std::unique_ptr<std::atomic<std::uint8_t>[]> hit(
+    new std::atomic<std::uint8_t>[faces.size()]);
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    hit[i].store(0, std::memory_order_relaxed);
+  const auto flagged
+    = [&hit](std::size_t i) { return hit[i].load(std::memory_order_relaxed) != 0; };
+  const int nthreads = threadCount(threads, faces.size() / 4096 + 1);
+#pragma omp parallel num_threads(nthreads)
+  {
+    TriangleBoxGrid::QueryStamps stamps;
+    std::vector<std::uint32_t> near;
+#pragma omp for schedule(dynamic, 1024)
+    for (std::ptrdiff_t si = 0; si < static_cast<std::ptrdiff_t>(faces.size()); ++si) {
+      const std::size_t i = static_cast<std::size_t>(si);
+      if (!ok[i])
         continue;
-      if (geometry::classifyClash(faces[i], faces[j], positions, fold_angle)
-          != geometry::ClashType::None)
-        flags[i] = flags[j] = 1;
+      grid.query(boxes[i], near, stamps);
+      for (const std::uint32_t j : near) {
+        if (j <= i || (flagged(i) && flagged(j))
+            || clashBoxesApart(boxes[i], extents[i], boxes[j], extents[j]))
+          continue;
+        if (geometry::classifyClash(faces[i], faces[j], positions, fold_angle)
+            != geometry::ClashType::None) {
+          hit[i].store(1, std::memory_order_relaxed);
+          hit[j].store(1, std::memory_order_relaxed);
+        }
+      }
     }
   }
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    flags[i] = hit[i].load(std::memory_order_relaxed);
   return finish(flags, clashing);
 }
 

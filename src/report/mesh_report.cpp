@@ -417,7 +417,7 @@ computeMeshReport(const std::vector<Eigen::Vector3f>& positions,
       }
       report.faces_intersecting
         = countClashingFaces(positions, report.degenerate_faces > 0 ? proper : faces,
-                             nullptr, options.fold_angle);
+                             nullptr, options.fold_angle, 0.0, options.threads);
       report.faces_intersecting_computed = true;
     }
   } catch (...) { // bad_alloc: never throw across the API
