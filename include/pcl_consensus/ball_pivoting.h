@@ -54,15 +54,26 @@ public:
   void radiusSearch(const Eigen::Vector3f& center, float radius,
                     std::vector<std::uint32_t>& out) const;
 
+  /** \brief radiusSearch() started near stored point \a hint instead of at the root:
+   * it climbs from \a hint's leaf to the first node whose kd cell holds the whole query
+   * ball (no point outside that subtree can be within \a radius) and descends from there.
+   * Same points in the same order (ascending index) as radiusSearch(); a hint far from
+   * \a center only climbs to the root. For the small queries of ball pivoting, centred
+   * next to a known point, this skips most of the ~50 node tests (and their mispredicted
+   * branches) of a descent from the root. */
+  void radiusSearch(std::uint32_t hint, const Eigen::Vector3f& center, float radius,
+                    std::vector<std::uint32_t>& out) const;
+
   /** \brief Distances from point \a i to its \a k nearest other points, ascending, into
    * \a out (fewer when the index is smaller). O(log n + k) expected per call.
    */
   void nearestDistances(std::uint32_t i, unsigned k, std::vector<float>& out) const;
 
   /** \brief Store each point's local spacing: its distance to its \a k-th nearest other
-   * point (k ≥ 1). O(n k log n) once; used by BallPivotingOptions::max_spacing_ratio.
+   * point (k ≥ 1). O(n k log n) once, on \a threads threads (default 1; the result does
+   * not depend on it); used by BallPivotingOptions::max_spacing_ratio.
    */
-  void computeSpacing(unsigned k);
+  void computeSpacing(unsigned k, unsigned threads = 1);
 
   /** \brief Whether computeSpacing() has run since the last build(). */
   bool hasSpacing() const { return !spacing_.empty() && spacing_.size() == size(); }
@@ -80,8 +91,9 @@ public:
    * where it varies (~2 where the points are 4× sparser per area). Needs
    * computeSpacing() first (else does nothing); a point whose neighbourhood holds only
    * duplicates gets scale 1. O(n k) for the ~30 points k read per point, once; used by
-   * BallPivotingOptions::scale_with_spacing. */
-  void computeScale();
+   * BallPivotingOptions::scale_with_spacing. On \a threads threads (default 1; the
+   * result does not depend on it). */
+  void computeScale(unsigned threads = 1);
 
   /** \brief Whether computeScale() has run since the last build() / computeSpacing(). */
   bool hasScale() const { return !scale_.empty() && scale_.size() == size(); }
@@ -102,8 +114,21 @@ private:
     bool leaf = true;
   };
 
+  /** The kd cell of a node (the region its splits give it, unbounded at the root): a
+   * point outside the node's subtree is never strictly inside it. */
+  struct Cell
+  {
+    Eigen::Vector3f lo, hi;
+    std::uint32_t parent = 0; ///< parent node (the root's is itself)
+  };
+
   std::uint32_t buildNode(std::vector<std::uint32_t>& order, std::uint32_t begin,
                           std::uint32_t end, const std::vector<Eigen::Vector3f>& points);
+  /** Cells, parents and leaf_of_ from the built tree. O(nodes + n). */
+  void buildCells();
+  /** Depth-first search of the subtree at \a root (left first: ascending index). */
+  void searchFrom(std::uint32_t root, const Eigen::Vector3f& center, float radius,
+                  std::vector<std::uint32_t>& out) const;
 
   std::vector<Eigen::Vector3f> points_;
   std::vector<Eigen::Vector3f> normals_;
@@ -113,6 +138,8 @@ private:
   std::vector<float> scale_; ///< smoothed spacing / reference_spacing_, or empty
   float reference_spacing_ = 0.f;
   std::vector<Node> nodes_;
+  std::vector<Cell> cells_;            ///< per node, for the hinted search
+  std::vector<std::uint32_t> leaf_of_; ///< per point: its leaf node
 };
 
 /** \brief Parameters of one ball-pivoting run besides its radii. */

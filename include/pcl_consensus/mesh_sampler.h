@@ -144,6 +144,10 @@ protected:
 
   PointCloudConstPtr input_;
   pcl::IndicesConstPtr indices_;
+  /** \brief Threads a prepare() may use: set by vote() from its request (threadCount())
+   * just before it calls prepare(); 1 until then. A prepare() whose result does not
+   * depend on it may run its per-point passes on that many threads. */
+  unsigned prepare_threads_ = 1;
 
 private:
   std::mutex in_place_; ///< held by the voteOn() running on this object

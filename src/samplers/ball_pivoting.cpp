@@ -420,7 +420,7 @@ private:
    * points within \a radius. */
   bool nearInterior(std::uint32_t v, double radius)
   {
-    idx_.radiusSearch(idx_.point(v), static_cast<float>(radius), nbrs_);
+    idx_.radiusSearch(v, idx_.point(v), static_cast<float>(radius), nbrs_);
     stats_.points_read += nbrs_.size();
     const Vec3 pv = pos(v);
     const double r2 = radius * radius;
@@ -445,7 +445,7 @@ private:
     // reading the whole 2r neighbourhood. Same result, the rule is only checked earlier.
     if (nearInterior(v, r_))
       return false;
-    idx_.radiusSearch(idx_.point(v), static_cast<float>(2.0 * r_), nbrs_);
+    idx_.radiusSearch(v, idx_.point(v), static_cast<float>(2.0 * r_), nbrs_);
     stats_.points_read += nbrs_.size();
     stats_.overfull += nbrs_.size() > BallPivotingStats::kOverfullReads;
     // Neighbours by increasing distance (Bernardini): the closest pairs are the most
@@ -660,7 +660,8 @@ private:
         limit = pseudoAngle(c, sn);
       }
       // The margin absorbs the float query; extra points only cost a test.
-      idx_.radiusSearch(qc.cast<float>(), static_cast<float>(qr * (1.0 + 1e-5)), nbrs_);
+      idx_.radiusSearch(e.a, qc.cast<float>(), static_cast<float>(qr * (1.0 + 1e-5)),
+                        nbrs_);
       read += nbrs_.size();
       best = collectHits(e, m, axis, u, w, rho2);
       if (full || best + kAngleTie <= limit)

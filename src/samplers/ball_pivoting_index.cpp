@@ -52,6 +52,40 @@ BallPivotingIndex::build(const std::vector<Eigen::Vector3f>& points,
     normals_[i] = normals[order[i]];
     cloud_indices_[i] = cloud_indices[order[i]];
   }
+  buildCells();
+}
+
+void
+BallPivotingIndex::buildCells()
+{
+  cells_.assign(nodes_.size(), Cell());
+  leaf_of_.assign(points_.size(), 0);
+  if (nodes_.empty())
+    return;
+  const float inf = std::numeric_limits<float>::infinity();
+  cells_[0].lo.setConstant(-inf);
+  cells_[0].hi.setConstant(inf);
+  // Nodes are stored parent first, so one pass in id order sees every parent's cell
+  // before its children. A child's cell is its parent's, cut at its sibling's box on the
+  // split axis (the axis buildNode() chose: the widest side of the node's box); every
+  // point of the sibling lies on the far side of that bound or on it.
+  for (std::uint32_t id = 0; id < nodes_.size(); ++id) {
+    const Node& node = nodes_[id];
+    if (node.leaf) {
+      for (std::uint32_t i = node.begin; i < node.end; ++i)
+        leaf_of_[i] = id;
+      continue;
+    }
+    int axis = 0;
+    (node.hi - node.lo).maxCoeff(&axis);
+    Cell& left = cells_[node.begin];
+    Cell& right = cells_[node.end];
+    left = cells_[id];
+    right = cells_[id];
+    left.parent = right.parent = id;
+    left.hi[axis] = nodes_[node.end].lo[axis];
+    right.lo[axis] = nodes_[node.begin].hi[axis];
+  }
 }
 
 std::uint32_t
@@ -97,10 +131,43 @@ BallPivotingIndex::radiusSearch(const Eigen::Vector3f& center, float radius,
   out.clear();
   if (nodes_.empty())
     return;
+  searchFrom(0, center, radius, out);
+}
+
+void
+BallPivotingIndex::radiusSearch(std::uint32_t hint, const Eigen::Vector3f& center,
+                                float radius, std::vector<std::uint32_t>& out) const
+{
+  out.clear();
+  if (nodes_.empty())
+    return;
+  std::uint32_t root = hint < leaf_of_.size() ? leaf_of_[hint] : 0;
+  // In double with a relative margin far above the float rounding of the distance test:
+  // a point outside the cell is then surely farther than radius from center, so the
+  // subtree holds every point the full search would return.
+  const double reach = static_cast<double>(radius) * (1.0 + 1e-4);
+  while (root != 0) {
+    const Cell& cell = cells_[root];
+    bool inside = true;
+    for (int k = 0; k < 3 && inside; ++k) {
+      const double c = center[k];
+      inside = c - reach > cell.lo[k] && c + reach < cell.hi[k];
+    }
+    if (inside)
+      break;
+    root = cell.parent;
+  }
+  searchFrom(root, center, radius, out);
+}
+
+void
+BallPivotingIndex::searchFrom(std::uint32_t root, const Eigen::Vector3f& center,
+                              float radius, std::vector<std::uint32_t>& out) const
+{
   const float r2 = radius * radius;
   std::array<std::uint32_t, kMaxStack> stack;
   int top = 0;
-  stack[top++] = 0;
+  stack[top++] = root;
   while (top > 0) {
     const Node& node = nodes_[stack[--top]];
     // Box pruning is much tighter than split planes for thin surface samples.
@@ -119,43 +186,55 @@ BallPivotingIndex::radiusSearch(const Eigen::Vector3f& center, float radius,
 }
 
 void
-BallPivotingIndex::computeSpacing(unsigned k)
+BallPivotingIndex::computeSpacing(unsigned k, unsigned threads)
 {
   spacing_.assign(points_.size(), 0.f);
   scale_.clear(); // scales are derived from the spacings
   spacing_k_ = k;
-  std::vector<float> d;
-  for (std::uint32_t i = 0; i < points_.size(); ++i) {
-    nearestDistances(i, k, d);
-    spacing_[i] = d.empty() ? 0.f : d.back();
+  const auto n = static_cast<std::ptrdiff_t>(points_.size());
+  // Each point's entry depends on the read-only tree alone: any thread count gives the
+  // same array.
+#pragma omp parallel num_threads(static_cast <int>(std::max(1u, threads)))
+  {
+    std::vector<float> d;
+#pragma omp for schedule(static, 1024)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      nearestDistances(static_cast<std::uint32_t>(i), k, d);
+      spacing_[i] = d.empty() ? 0.f : d.back();
+    }
   }
 }
 
 void
-BallPivotingIndex::computeScale()
+BallPivotingIndex::computeScale(unsigned threads)
 {
   scale_.clear();
   reference_spacing_ = 0.f;
   if (!hasSpacing())
     return;
   std::vector<float> smooth(points_.size(), 0.f);
-  std::vector<std::uint32_t> near;
-  std::vector<float> values;
-  for (std::uint32_t i = 0; i < points_.size(); ++i) {
-    if (!(spacing_[i] > 0.f))
-      continue;
-    radiusSearch(points_[i], 2.f * spacing_[i], near);
-    values.clear();
-    for (std::uint32_t j : near)
-      if (spacing_[j] > 0.f)
-        values.push_back(spacing_[j]);
-    if (values.empty())
-      continue;
-    const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-    std::nth_element(values.begin(), mid, values.end());
-    smooth[i] = *mid;
+  const auto n = static_cast<std::ptrdiff_t>(points_.size());
+#pragma omp parallel num_threads(static_cast <int>(std::max(1u, threads)))
+  {
+    std::vector<std::uint32_t> near;
+    std::vector<float> local;
+#pragma omp for schedule(static, 1024)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      if (!(spacing_[i] > 0.f))
+        continue;
+      radiusSearch(static_cast<std::uint32_t>(i), points_[i], 2.f * spacing_[i], near);
+      local.clear();
+      for (std::uint32_t j : near)
+        if (spacing_[j] > 0.f)
+          local.push_back(spacing_[j]);
+      if (local.empty())
+        continue;
+      const auto mid = local.begin() + static_cast<std::ptrdiff_t>(local.size() / 2);
+      std::nth_element(local.begin(), mid, local.end());
+      smooth[i] = *mid;
+    }
   }
-  values.clear();
+  std::vector<float> values;
   for (float s : smooth)
     if (s > 0.f)
       values.push_back(s);

@@ -185,9 +185,9 @@ BallPivotingSampler<PointNT>::prepare()
   try {
     if (options_.max_spacing_ratio > 0.0 || !(explicit_list || explicit_range)
         || want_scale)
-      run_->index.computeSpacing(k_);
+      run_->index.computeSpacing(k_, this->prepare_threads_);
     if (want_scale) {
-      run_->index.computeScale();
+      run_->index.computeScale(this->prepare_threads_);
       run_->scale_spread = scaleSpread(run_->index);
       run_->scaled = run_->index.hasScale()
                      && (scaling_ == RadiusScaling::local

@@ -18,6 +18,7 @@ bool
 MeshSampler<PointT>::vote(TriangleVotes& votes, unsigned threads,
                           const RunControl* control)
 {
+  prepare_threads_ = static_cast<unsigned>(threadCount(threads, std::size_t{1} << 20));
   if (stopRequested(control) || !prepare())
     return false;
   const std::size_t n = getNumberOfSamples();
