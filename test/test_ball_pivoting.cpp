@@ -451,6 +451,77 @@ denseGrid(float size, float s)
 
 } // namespace
 
+TEST(BallPivotingIndex, HintedSearchReturnsWhatTheFullSearchReturns)
+{
+  // Three kinds of input: a torus, a 100:1 variable-density cloud with noise, and a
+  // regular grid with duplicated points, whose coordinates tie at every split and whose
+  // queries (centred on grid points, radius one step) put points exactly on the sphere
+  // and on cell bounds. For every query the hinted search must give the same indices in
+  // the same order, with the query's own point as hint, a neighbour's, or a far one.
+  std::vector<Cloud::Ptr> clouds;
+  clouds.push_back(test::torus(60, 20));
+  clouds.emplace_back(new Cloud(
+    examples::variableDensityCloud(20000, examples::DensityLayout::regions, 0.5)));
+  Cloud::Ptr grid(new Cloud);
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j < 40; ++j)
+      for (int dup = 0; dup < 1 + ((i + j) % 7 == 0); ++dup) {
+        pcl::PointNormal p;
+        p.getVector3fMap() = Eigen::Vector3f(0.01f * i, 0.01f * j, 0.f);
+        p.getNormalVector3fMap() = Eigen::Vector3f::UnitZ();
+        grid->push_back(p);
+      }
+  clouds.push_back(grid);
+  std::vector<std::uint32_t> full, hinted;
+  std::size_t compared = 0, nonempty = 0;
+  for (const auto& cloud : clouds) {
+    BallPivotingIndex index;
+    BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+    ASSERT_EQ(index.size(), cloud->size());
+    const auto n = static_cast<std::uint32_t>(index.size());
+    for (std::uint32_t q = 0; q < n; q += 13) {
+      for (float radius : {0.f, 0.002f, 0.01f, 0.03f, 0.1f, 0.5f, 10.f}) {
+        const Eigen::Vector3f c = index.point(q);
+        index.radiusSearch(c, radius, full);
+        for (std::uint32_t hint : {q, (q + 1) % n, (q + n / 2) % n, n + 5}) {
+          index.radiusSearch(hint, c, radius, hinted);
+          ASSERT_EQ(hinted, full) << "q " << q << " r " << radius << " hint " << hint;
+          ++compared;
+          nonempty += !full.empty();
+        }
+      }
+    }
+  }
+  EXPECT_GT(compared, 10000u);
+  EXPECT_GT(nonempty, compared / 2);
+  // An empty index answers nothing, whatever the hint.
+  BallPivotingIndex empty;
+  empty.radiusSearch(3u, Eigen::Vector3f::Zero(), 1.f, hinted);
+  EXPECT_TRUE(hinted.empty());
+}
+
+TEST(BallPivotingIndex, SpacingAndScaleDoNotDependOnTheThreadCount)
+{
+  Cloud::Ptr cloud(new Cloud(
+    examples::variableDensityCloud(20000, examples::DensityLayout::regions, 0.5)));
+  BallPivotingIndex one, two;
+  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, one);
+  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, two);
+  one.computeSpacing(6, 1);
+  two.computeSpacing(6, 2);
+  one.computeScale(1);
+  two.computeScale(2);
+  ASSERT_TRUE(one.hasScale() && two.hasScale());
+  EXPECT_EQ(one.referenceSpacing(), two.referenceSpacing());
+  std::size_t distinct_scales = 0;
+  for (std::uint32_t i = 0; i < one.size(); ++i) {
+    ASSERT_EQ(one.spacing(i), two.spacing(i)) << i;
+    ASSERT_EQ(one.scale(i), two.scale(i)) << i;
+    distinct_scales += one.scale(i) != one.scale(0);
+  }
+  EXPECT_GT(distinct_scales, one.size() / 2); // the scales follow the density
+}
+
 TEST(BallPivoting, LargeBallOnADenseGridStaysValid)
 {
   // A ball 6 spacings wide: the pivot reads only the points near the ball's path, which
