@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <numeric>
 
@@ -192,16 +193,28 @@ BallPivotingIndex::computeSpacing(unsigned k, unsigned threads)
   scale_.clear(); // scales are derived from the spacings
   spacing_k_ = k;
   const auto n = static_cast<std::ptrdiff_t>(points_.size());
+  const int team = static_cast<int>(std::max(1u, threads));
+  std::exception_ptr error;
   // Each point's entry depends on the read-only tree alone: any thread count gives the
-  // same array.
-#pragma omp parallel num_threads(static_cast <int>(std::max(1u, threads)))
+  // same array. An exception (bad_alloc) must not leave the parallel region.
+#pragma omp parallel num_threads(team)
   {
     std::vector<float> d;
 #pragma omp for schedule(static, 1024)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
-      nearestDistances(static_cast<std::uint32_t>(i), k, d);
-      spacing_[i] = d.empty() ? 0.f : d.back();
+      try {
+        nearestDistances(static_cast<std::uint32_t>(i), k, d);
+        spacing_[i] = d.empty() ? 0.f : d.back();
+      } catch (...) {
+#pragma omp critical(pcl_consensus_bpa_index_error)
+        if (!error)
+          error = std::current_exception();
+      }
     }
+  }
+  if (error) {
+    spacing_.clear();
+    std::rethrow_exception(error);
   }
 }
 
@@ -214,7 +227,9 @@ BallPivotingIndex::computeScale(unsigned threads)
     return;
   std::vector<float> smooth(points_.size(), 0.f);
   const auto n = static_cast<std::ptrdiff_t>(points_.size());
-#pragma omp parallel num_threads(static_cast <int>(std::max(1u, threads)))
+  const int team = static_cast<int>(std::max(1u, threads));
+  std::exception_ptr error;
+#pragma omp parallel num_threads(team)
   {
     std::vector<std::uint32_t> near;
     std::vector<float> local;
@@ -222,11 +237,18 @@ BallPivotingIndex::computeScale(unsigned threads)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
       if (!(spacing_[i] > 0.f))
         continue;
-      radiusSearch(static_cast<std::uint32_t>(i), points_[i], 2.f * spacing_[i], near);
-      local.clear();
-      for (std::uint32_t j : near)
-        if (spacing_[j] > 0.f)
-          local.push_back(spacing_[j]);
+      try {
+        radiusSearch(static_cast<std::uint32_t>(i), points_[i], 2.f * spacing_[i], near);
+        local.clear();
+        for (std::uint32_t j : near)
+          if (spacing_[j] > 0.f)
+            local.push_back(spacing_[j]);
+      } catch (...) {
+#pragma omp critical(pcl_consensus_bpa_index_error)
+        if (!error)
+          error = std::current_exception();
+        continue;
+      }
       if (local.empty())
         continue;
       const auto mid = local.begin() + static_cast<std::ptrdiff_t>(local.size() / 2);
@@ -234,6 +256,8 @@ BallPivotingIndex::computeScale(unsigned threads)
       smooth[i] = *mid;
     }
   }
+  if (error)
+    std::rethrow_exception(error);
   std::vector<float> values;
   for (float s : smooth)
     if (s > 0.f)
