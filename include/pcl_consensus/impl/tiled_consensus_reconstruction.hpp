@@ -24,6 +24,7 @@
 #include <limits>
 #include <type_traits>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace pcl_consensus {
 
@@ -371,10 +372,20 @@ TiledConsensusReconstruction<PointNT>::repairCracks(
                   && (positions[crack[m]] - positions[crack[k]]).norm() < 2.0 * radius)
                 unite(k, m);
         }
-  std::vector<std::uint32_t> points, point_crack;
+  // The cells next to a crack cell: a point elsewhere has no crack vertex within the
+  // radius, so one lookup rules it out instead of 27 (millions of points, few cracks).
+  std::unordered_set<std::int64_t> near_cells;
+  for (const std::uint32_t v : crack)
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz)
+          near_cells.insert(gridKey(positions[v], radius, dx, dy, dz));
+  std::vector<std::uint32_t> points;
   std::vector<std::uint8_t> inner(positions.size(), 0);
   std::vector<std::uint32_t> crack_of(positions.size(), 0);
   for (std::uint32_t p : valid) {
+    if (!near_cells.count(gridKey(positions[p], radius, 0, 0, 0)))
+      continue;
     const auto near = nearest(positions[p]);
     if (near.first < radius) {
       points.push_back(p);
