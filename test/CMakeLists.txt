@@ -62,6 +62,7 @@ function(pcl_consensus_add_test name)
 endfunction()
 
 pcl_consensus_add_test(test_triangle)
+pcl_consensus_add_test(test_disjoint_sets)
 pcl_consensus_add_test(test_triangle_votes)
 pcl_consensus_add_test(test_geometry)
 pcl_consensus_add_test(test_triangle_clash_filter)

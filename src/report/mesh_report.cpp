@@ -3,6 +3,7 @@
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl_consensus/atomic_file.h>
+#include <pcl_consensus/disjoint_sets.h>
 #include <pcl_consensus/mesh_report.h>
 #include <pcl_consensus/triangle_clash_filter.h>
 
@@ -27,46 +28,6 @@ namespace pcl_consensus {
 namespace {
 
 using Vec3 = Eigen::Vector3d;
-
-/** Union-find over [0, n) with path halving, in one flat array. */
-class DisjointSets
-{
-public:
-  void reset(std::size_t n)
-  {
-    parent_.resize(n);
-    std::iota(parent_.begin(), parent_.end(), std::uint32_t(0));
-  }
-
-  std::uint32_t find(std::uint32_t x)
-  {
-    while (parent_[x] != x) {
-      parent_[x] = parent_[parent_[x]];
-      x = parent_[x];
-    }
-    return x;
-  }
-
-  void unite(std::uint32_t a, std::uint32_t b)
-  {
-    a = find(a);
-    b = find(b);
-    if (a != b)
-      parent_[b] = a;
-  }
-
-  /** Number of classes among [0, n). */
-  std::size_t countRoots()
-  {
-    std::size_t roots = 0;
-    for (std::uint32_t i = 0; i < parent_.size(); ++i)
-      roots += find(i) == i;
-    return roots;
-  }
-
-private:
-  std::vector<std::uint32_t> parent_;
-};
 
 /** Statistics of \a values (reordered: nth_element for the median, O(n)). numpy's
  * median averages the two middle values of an even count; so does this. */

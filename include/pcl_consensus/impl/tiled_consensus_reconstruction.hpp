@@ -4,6 +4,7 @@
  */
 #pragma once
 
+#include <pcl_consensus/disjoint_sets.h>
 #include <pcl_consensus/impl/consensus_reconstruction.hpp>
 #include <pcl_consensus/manifold_builder.h>
 #include <pcl_consensus/mesh_list_sampler.h>
@@ -347,20 +348,10 @@ TiledConsensusReconstruction<PointNT>::repairCracks(
   // Crack vertices closer than 2 radii repair together: their neighbourhoods may touch.
   // Clusters further apart are independent problems (union-find; a constraint
   // triangle reaching two clusters joins them below). O(crack · its 2-radius neighbours).
-  std::vector<std::uint32_t> parent(crack.size());
-  for (std::uint32_t k = 0; k < crack.size(); ++k)
-    parent[k] = k;
-  const auto find = [&parent](std::uint32_t k) {
-    while (parent[k] != k)
-      k = parent[k] = parent[parent[k]];
-    return k;
-  };
-  const auto unite = [&](std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b)
-      parent[std::max(a, b)] = std::min(a, b);
-  };
+  DisjointSets sets;
+  sets.reset(crack.size());
+  const auto find = [&sets](std::uint32_t k) { return sets.find(k); };
+  const auto unite = [&sets](std::uint32_t a, std::uint32_t b) { sets.unite(a, b); };
   for (std::uint32_t k = 0; k < crack.size(); ++k)
     for (int dx = -2; dx <= 2; ++dx)
       for (int dy = -2; dy <= 2; ++dy)
