@@ -106,24 +106,22 @@ satIntersect(const V (&p)[3], int p_edges, const V (&q)[3], int q_edges, double 
 {
   const V e[3] = {p[1] - p[0], p[2] - p[1], p[0] - p[2]};
   const V f[3] = {q[1] - q[0], q[2] - q[1], q[0] - q[2]};
-  if (q_edges == 3) {
-    const V nq = f[0].cross(q[2] - q[0]);
-    for (int i = 0; i < 3; ++i)
-      if (separates(nq.cross(f[i]), p, q, tol))
+  // The in-plane normals of a triangle (normal n): of its own three edges, then of the
+  // other shape's edges.
+  const auto inPlaneSeparates
+    = [&](const V& n, const V(&own)[3], const V(&other)[3], int other_edges) {
+        for (int i = 0; i < 3; ++i)
+          if (separates(n.cross(own[i]), p, q, tol))
+            return true;
+        for (int i = 0; i < other_edges; ++i)
+          if (separates(n.cross(other[i]), p, q, tol))
+            return true;
         return false;
-    for (int i = 0; i < p_edges; ++i)
-      if (separates(nq.cross(e[i]), p, q, tol))
-        return false;
-  }
-  if (p_edges == 3) {
-    const V np = e[0].cross(p[2] - p[0]);
-    for (int i = 0; i < 3; ++i)
-      if (separates(np.cross(e[i]), p, q, tol))
-        return false;
-    for (int i = 0; i < q_edges; ++i)
-      if (separates(np.cross(f[i]), p, q, tol))
-        return false;
-  }
+      };
+  if (q_edges == 3 && inPlaneSeparates(f[0].cross(q[2] - q[0]), f, e, p_edges))
+    return false;
+  if (p_edges == 3 && inPlaneSeparates(e[0].cross(p[2] - p[0]), e, f, q_edges))
+    return false;
   for (int i = 0; i < p_edges; ++i)
     for (int j = 0; j < q_edges; ++j)
       if (separates(e[i].cross(f[j]), p, q, tol))

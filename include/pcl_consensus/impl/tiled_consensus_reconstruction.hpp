@@ -350,8 +350,6 @@ TiledConsensusReconstruction<PointNT>::repairCracks(
   // triangle reaching two clusters joins them below). O(crack · its 2-radius neighbours).
   DisjointSets sets;
   sets.reset(crack.size());
-  const auto find = [&sets](std::uint32_t k) { return sets.find(k); };
-  const auto unite = [&sets](std::uint32_t a, std::uint32_t b) { sets.unite(a, b); };
   for (std::uint32_t k = 0; k < crack.size(); ++k)
     for (int dx = -2; dx <= 2; ++dx)
       for (int dy = -2; dy <= 2; ++dy)
@@ -361,7 +359,7 @@ TiledConsensusReconstruction<PointNT>::repairCracks(
             for (std::uint32_t m : it->second)
               if (m > k
                   && (positions[crack[m]] - positions[crack[k]]).norm() < 2.0 * radius)
-                unite(k, m);
+                sets.unite(k, m);
         }
   // The cells next to a crack cell: a point elsewhere has no crack vertex within the
   // radius, so one lookup rules it out instead of 27 (millions of points, few cracks).
@@ -404,7 +402,7 @@ TiledConsensusReconstruction<PointNT>::repairCracks(
             if (first == std::numeric_limits<std::uint32_t>::max())
               first = crack_of[v];
             else
-              unite(first, crack_of[v]);
+              sets.unite(first, crack_of[v]);
           }
       }
       tri_scores[w] = tri_scores[i];
@@ -419,7 +417,7 @@ TiledConsensusReconstruction<PointNT>::repairCracks(
                                             std::numeric_limits<std::uint32_t>::max());
   std::vector<std::vector<std::uint32_t>> region_points;
   for (std::uint32_t p : points) {
-    std::uint32_t& r = region_of_root[find(crack_of[p])];
+    std::uint32_t& r = region_of_root[sets.find(crack_of[p])];
     if (r == std::numeric_limits<std::uint32_t>::max()) {
       r = static_cast<std::uint32_t>(region_points.size());
       region_points.emplace_back();
@@ -430,7 +428,7 @@ TiledConsensusReconstruction<PointNT>::repairCracks(
   for (const Triangle& t : constraints)
     for (const VertexIndex v : t.v)
       if (stamp[v] == mark) {
-        region_constraints[region_of_root[find(crack_of[v])]].push_back(t);
+        region_constraints[region_of_root[sets.find(crack_of[v])]].push_back(t);
         break;
       }
   std::vector<std::uint32_t> order(region_points.size());
