@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 using namespace pcl_consensus;
@@ -450,6 +451,76 @@ TEST(TriangleClashFilter, GreedyDecisionsEqualBruteForceOnRandomSoups)
   EXPECT_GT(total_accepted, 2000u);
 }
 
+TEST(TriangleClashFilter, ClashTableDecisionsEqualTheLazyFilterAndBruteForce)
+{
+  // Same decisions with and without the table, against the brute force, on every path:
+  // candidates by id, the id-free accept() of an ear, a wrong id, foreign insert()s,
+  // pairs.
+  std::size_t rejected = 0, accepted = 0, pairs = 0;
+  for (unsigned seed = 0; seed < 40; ++seed) {
+    const Soup s = randomSoup(seed);
+    const std::vector<VotedTriangle> cands = s.voted();
+    TriangleClashFilter lazy(s.p), table(s.p);
+    table.setThreads(2);
+    table.setMaxTableCandidatesPerFace(std::numeric_limits<double>::infinity());
+    for (TriangleClashFilter* f : {&lazy, &table}) {
+      if (seed % 4 == 1)
+        f->setCellSize(0.01);
+      if (seed % 4 == 2)
+        f->setCellSize(100.0);
+      if (seed % 4 == 3)
+        f->setFoldAngle(0.0);
+      f->reset(cands);
+    }
+    ASSERT_FALSE(lazy.hasClashTable());
+    ASSERT_TRUE(table.hasClashTable());
+    const double fold = lazy.getFoldAngle();
+    std::vector<std::uint32_t> order(cands.size());
+    for (std::size_t i = 0; i < order.size(); ++i)
+      order[i] = static_cast<std::uint32_t>(i);
+    std::mt19937 rng(seed + 100);
+    std::shuffle(order.begin(), order.end(), rng);
+    Triangles m;
+    for (std::size_t step = 0; step < order.size(); ++step) {
+      const std::uint32_t id = order[step];
+      const Triangle& t = cands[id].triangle;
+      if (step % 11 == 3 && step + 1 < order.size()) { // a pair, not added
+        const std::uint32_t ids[2] = {id, order[step + 1]};
+        const Triangle both[2] = {t, cands[ids[1]].triangle};
+        const bool brute = !geometry::trianglesClash(both[0], both[1], s.p, fold)
+                           && !clashesWithAny(both[0], m, s.p, fold)
+                           && !clashesWithAny(both[1], m, s.p, fold);
+        ASSERT_EQ(lazy.accept(both, 2), brute) << "seed " << seed;
+        ASSERT_EQ(table.acceptCandidates(both, ids, 2), brute) << "seed " << seed;
+        ++pairs;
+      }
+      const bool brute = !clashesWithAny(t, m, s.p, fold);
+      ASSERT_EQ(lazy.accept(&t, 1), brute) << "seed " << seed << ", |M| " << m.size();
+      const std::uint32_t wrong = (id + 1) % static_cast<std::uint32_t>(cands.size());
+      const bool by_table = step % 5 == 0    ? table.accept(&t, 1)
+                            : step % 13 == 0 ? table.acceptCandidates(&t, &wrong, 1)
+                                             : table.acceptCandidates(&t, &id, 1);
+      ASSERT_EQ(by_table, brute) << "seed " << seed << ", |M| " << m.size();
+      if (!brute) {
+        EXPECT_NE(table.getLastClash(), ClashType::None);
+        ++rejected;
+        continue;
+      }
+      ++accepted;
+      m.push_back(t);
+      lazy.insert(t);
+      if (step % 7 == 0)
+        table.insert(t); // foreign: tested through the grid from now on
+      else
+        table.insertCandidate(t, id);
+    }
+    EXPECT_EQ(table.getMesh(), m);
+  }
+  EXPECT_GT(rejected, 500u);
+  EXPECT_GT(accepted, 2000u);
+  EXPECT_GT(pairs, 300u);
+}
+
 TEST(CountClashingFaces, GridEqualsBruteForceOnRandomSoups)
 {
   std::size_t total = 0, faces = 0;
@@ -676,4 +747,105 @@ TEST(ClashRejection, FilterIsNeutralWhenNothingClashes)
   EXPECT_EQ(a, b);
   EXPECT_EQ(ex.getStats().filtered, 0u);
   EXPECT_EQ(a.size(), s.t.size());
+}
+
+TEST(ClashRejection, TheClashTableGivesTheSameMesh)
+{
+  // The extractor with the filter's table (2 threads) and without (1) on soups where the
+  // filter decides a lot: crossing sheets, interleaved noisy layers, random soups with
+  // uneven votes; with constraints (inserted without ids) and hole filling (ears asked
+  // without ids).
+  std::vector<std::pair<Soup, std::vector<VotedTriangle>>> cases;
+  {
+    const Soup s = crossingSheets(20);
+    cases.emplace_back(s, s.voted(3));
+  }
+  {
+    std::mt19937 rng(21);
+    Soup s;
+    s.addSheet({0, 0, 0}, {0.1f, 0, 0}, {0, 0.1f, 0}, 20, 20, &rng, 0.01f);
+    s.addSheet({0.05f, 0.043f, 0.002f}, {0.1f, 0, 0}, {0, 0.1f, 0}, 20, 20, &rng, 0.01f);
+    cases.emplace_back(s, s.voted(2));
+  }
+  for (unsigned seed = 0; seed < 8; ++seed) {
+    const Soup s = randomSoup(seed);
+    std::vector<VotedTriangle> v = s.voted();
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<std::uint32_t> votes(1, 6);
+    for (VotedTriangle& c : v)
+      c.votes = votes(rng);
+    cases.emplace_back(s, v);
+  }
+  std::size_t filtered = 0, with_constraints = 0;
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    const Soup& s = cases[c].first;
+    for (const bool constrained : {false, true}) {
+      Triangles mesh[2];
+      std::vector<float> scores[2];
+      ExtractionStats stats[2];
+      for (const unsigned threads : {1u, 2u}) {
+        ConsensusExtractor ex;
+        auto filter = std::make_shared<TriangleClashFilter>(s.p);
+        filter->setThreads(threads);
+        filter->setMaxTableCandidatesPerFace(std::numeric_limits<double>::infinity());
+        ex.setFilter(filter);
+        if (constrained)
+          ex.setConstraints(Triangles(s.t.begin(), s.t.begin() + 12));
+        ASSERT_TRUE(ex.extract(cases[c].second, mesh[threads - 1], scores[threads - 1]));
+        ASSERT_EQ(filter->hasClashTable(), threads == 2);
+        stats[threads - 1] = ex.getStats();
+      }
+      EXPECT_EQ(mesh[0], mesh[1]) << "case " << c << ", constraints " << constrained;
+      EXPECT_EQ(scores[0], scores[1]);
+      EXPECT_EQ(stats[0].filtered, stats[1].filtered);
+      EXPECT_EQ(stats[0].fill_triangles, stats[1].fill_triangles);
+      if (!constrained) { // constraints are taken as given, clashing or not
+        EXPECT_EQ(countClashingFacesBruteForce(s.p, mesh[1]), 0u) << "case " << c;
+      }
+      filtered += stats[1].filtered;
+      with_constraints += constrained ? stats[1].constraints_added : 0;
+    }
+  }
+  EXPECT_GT(filtered, 100u);
+  EXPECT_GT(with_constraints, 50u);
+}
+
+TEST(TriangleClashFilter, ClashTableOnlyWhenItPays)
+{
+  // One clean sheet: 2·20² faces over 21² vertices, below one candidate per expected
+  // face. With both diagonals of every quad: two per face, above the default 1.2.
+  Soup clean;
+  clean.addSheet({0, 0, 0}, {0.1f, 0, 0}, {0, 0.1f, 0}, 20, 20);
+  Soup both = clean;
+  for (int j = 0; j < 20; ++j)
+    for (int i = 0; i < 20; ++i) {
+      const auto id = [](int x, int y) { return static_cast<VertexIndex>(y * 21 + x); };
+      both.t.push_back({id(i, j), id(i + 1, j), id(i, j + 1)});
+      both.t.push_back({id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  TriangleClashFilter filter(clean.p);
+  EXPECT_EQ(filter.getMaxTableCandidatesPerFace(), 1.2);
+  filter.reset(clean.voted());
+  EXPECT_FALSE(filter.hasClashTable()) << "one thread: never";
+  filter.setThreads(2);
+  filter.reset(clean.voted());
+  EXPECT_TRUE(filter.hasClashTable());
+  filter.reset(both.voted());
+  EXPECT_FALSE(filter.hasClashTable()) << "too many candidates per face";
+  filter.setMaxTableCandidatesPerFace(0.0);
+  filter.reset(clean.voted());
+  EXPECT_FALSE(filter.hasClashTable());
+  filter.setMaxTableCandidatesPerFace(1.2);
+  bool inside = true;
+#pragma omp parallel num_threads(2)
+  {
+#pragma omp single
+    {
+      TriangleClashFilter nested(clean.p);
+      nested.setThreads(2);
+      nested.reset(clean.voted());
+      inside = nested.hasClashTable();
+    }
+  }
+  EXPECT_FALSE(inside) << "inside a parallel region: no table";
 }

@@ -175,11 +175,13 @@ public:
   std::string getClassName() const { return "ConsensusExtractor"; }
 
 private:
-  /** \brief Ranked candidates (score descending, key ascending) of \a input; with
-   * \a presorted the input is trusted to be canonical and in candidate order.
+  /** \brief Ranked candidates (score descending, key ascending) of \a input, with their
+   * scores and vote counts; with \a presorted the input is trusted to be canonical and
+   * in candidate order.
    */
   void rankCandidates(const std::vector<VotedTriangle>& input, bool presorted,
-                      std::vector<Triangle>& tris, std::vector<float>& scores);
+                      std::vector<Triangle>& tris, std::vector<float>& scores,
+                      std::vector<std::uint32_t>& votes);
 
   SeedMode seed_mode_ = SeedMode::Grow;
   bool pairs_ = true;

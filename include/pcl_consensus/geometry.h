@@ -169,6 +169,11 @@ void neighbourhoodScatter(const std::vector<Eigen::Vector3f>& points,
                           const pcl::Indices& indices, Eigen::Vector3d& centroid,
                           Eigen::Matrix3d& scatter);
 
+/** \brief The indices of \a points in Morton (Z-curve) order: 21 bits per axis over
+ * their bounding box, ties by index. Points close in space come close in the order, so a
+ * sweep in it keeps its working set in cache. O(n log n). */
+std::vector<std::uint32_t> mortonOrder(const std::vector<Eigen::Vector3f>& points);
+
 // ---------------------------------------------------------------- float overloads
 // Templates that only match Eigen::Vector3f exactly, so that calls with Eigen expressions
 // (p + q, p.cast<double>()) resolve to the double versions without ambiguity.

@@ -180,12 +180,43 @@ public:
   /** \brief Cell size in use (after reset(), or the fallback before the first reset). */
   double getEffectiveCellSize() const { return grid_.getCellSize(); }
 
+  /** \brief Threads of reset()'s clash table; default 1, 0 = all.
+   *
+   * With 1 thread a candidate is tested against M's grid when the extraction is about to
+   * add it: work only for the candidates it reaches. With more, reset() may find every
+   * clashing pair among the candidates at once — each unordered pair tested once, the
+   * candidates split over the threads, in Morton order — and acceptCandidates() then
+   * only asks whether a partner of the candidate is in M: O(partners), no geometry. It
+   * does so when that pays, i.e. when there are at most
+   * getMaxTableCandidatesPerFace() candidates per expected face (2 per vertex used): the
+   * table tests every candidate, also those the extraction never reaches. The decisions
+   * are the same either way (classifyClash() is symmetric: it orders the pair by
+   * canonical key), so the mesh does not depend on this setting; pair-test counts and
+   * getLastClash() on a rejection may. The table costs ~40 bytes per candidate and 8 per
+   * clashing pair.
+   */
+  void setThreads(unsigned threads) { threads_ = threads; }
+  unsigned getThreads() const { return threads_; }
+
+  /** \brief Candidates per expected face (2 per vertex the candidates use) up to which
+   * reset() builds the clash table when it has threads (see setThreads()); default 1.2.
+   * Measured (CPU of the table against the lazy filter's): 1.0× at 1.04 candidates per
+   * face (tangent Delaunay on the shared scans), 2.6× at 1.35 (a BPA sweep on the Kinect
+   * frame); on two threads the table wins below 2×. Infinity: always, 0: never.
+   */
+  void setMaxTableCandidatesPerFace(double ratio) { table_ratio_ = ratio; }
+  double getMaxTableCandidatesPerFace() const { return table_ratio_; }
+
+  /** \brief Did the last reset() build the clash table (see setThreads())? */
+  bool hasClashTable() const { return table_; }
+
   const std::vector<Eigen::Vector3f>& getPositions() const { return positions_; }
 
   /** \brief The triangles inserted since the last reset(), in order (= M). */
   const Triangles& getMesh() const { return mesh_; }
 
-  /** \brief Triangle–triangle tests run by accept() since the last reset(). */
+  /** \brief Triangle–triangle tests run by reset() (the clash table) and accept() since
+   * the last reset(). */
   std::size_t getNumberOfPairTests() const { return pair_tests_; }
 
   /** \brief Calls of accept() that returned false since the last reset(). */
@@ -195,7 +226,9 @@ public:
   geometry::ClashType getLastClash() const { return last_clash_; }
 
   /** \brief Clears M and sets the grid up for \a candidates (cell size, see
-   * setCellSize()). O(C) for the mean edge length.
+   * setCellSize()). O(C) for the mean edge length; with more than one thread also the
+   * clash table of the candidates (see setThreads()): O(C · near candidates) over the
+   * threads.
    */
   void reset(const std::vector<VotedTriangle>& candidates) override;
 
@@ -207,6 +240,15 @@ public:
 
   /** \brief Record \a t as part of M (ignored, with PCL_WARN, when invalid). */
   void insert(const Triangle& t) override;
+
+  /** \brief accept() of candidates[ids[i]] of the last reset() (see setThreads()); an id
+   * out of range, or a triangle that is not that candidate, is answered by accept().
+   */
+  bool acceptCandidates(const Triangle* tris, const std::uint32_t* ids,
+                        std::size_t n) override;
+
+  /** \brief insert() of candidates[id] of the last reset(). */
+  void insertCandidate(const Triangle& t, std::uint32_t id) override;
 
   std::string getClassName() const override { return "TriangleClashFilter"; }
 
@@ -223,8 +265,19 @@ private:
 
   bool valid(const Triangle& t) const;
   void warnInvalid(const Triangle& t, const char* where);
-  /** Clash type of t against M (None if no clash). */
-  geometry::ClashType clashWithMesh(const Triangle& t);
+  /** Clash type of t against M (None if no clash); \a id: t is that candidate of the
+   * clash table (kNoId: not known to be one). */
+  geometry::ClashType clashWithMesh(const Triangle& t, std::uint32_t id);
+  /** Clash type of t against the triangles of M in grid_ (all of M without a table, the
+   * ones not from the table with one). */
+  geometry::ClashType clashWithGrid(const Triangle& t);
+  /** The clash table of reset(): every clashing pair among the candidates. */
+  void buildTable(const std::vector<VotedTriangle>& candidates, double cell);
+  /** Id of a table candidate equal to \a t (kNoId if none or no table). */
+  std::uint32_t tableId(const Triangle& t, std::uint32_t id) const;
+  bool acceptImpl(const Triangle* tris, const std::uint32_t* ids, std::size_t n);
+
+  static constexpr std::uint32_t kNoId = 0xFFFFFFFFu;
 
   std::vector<Eigen::Vector3f> positions_;
   std::vector<std::uint8_t> finite_; ///< per vertex: all coordinates finite
@@ -242,6 +295,23 @@ private:
   std::size_t rejections_ = 0;
   geometry::ClashType last_clash_ = geometry::ClashType::None;
   bool warned_ = false;
+  unsigned threads_ = 1;
+  double table_ratio_ = 1.2;
+  // The clash table (setThreads() > 1): the candidates of reset(); the valid ones in
+  // Morton order (cand_perm_: candidate id of each) with their triangles, boxes and grid;
+  // each candidate's clashing partners (CSR, ascending) and whether it is in M. grid_
+  // then holds only the triangles of M that entered by insert() (constraints, ears).
+  bool table_ = false;
+  Triangles cands_;
+  std::vector<std::uint32_t> cand_perm_;
+  Triangles cand_tris_;
+  TriangleBoxGrid cand_grid_;
+  std::vector<TriangleBox> cand_boxes_;
+  std::vector<double> cand_extents_;
+  std::vector<std::uint32_t> partner_offset_, partners_;
+  std::vector<std::uint8_t> in_mesh_;
+  std::size_t foreign_ = 0; ///< triangles in grid_ (table mode)
+  TriangleBoxGrid::QueryStamps cand_stamps_;
 };
 
 /** \brief Number of faces of the mesh (\a positions, \a faces) that clash with another

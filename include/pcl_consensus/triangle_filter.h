@@ -7,6 +7,7 @@
 #include <pcl_consensus/triangle.h>
 #include <pcl_consensus/triangle_votes.h>
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,10 +18,11 @@ namespace pcl_consensus {
  *
  * The consensus core is topological (indices only, docs/design.md §4.3); anything that
  * needs positions — the geometric clash test first of all — is a filter. The extractor
- * calls accept() only for triangles it is about to add (the popped best candidate, a
- * seed, or a gap-crossing pair), and insert() for every triangle that enters M,
- * constraints included. A rejection must be permanent (M only grows): a rejected
- * candidate is discarded.
+ * asks only about triangles it is about to add (the popped best candidate, a seed, or a
+ * gap-crossing pair: acceptCandidates(); a hole-filling ear: accept()), and tells of
+ * every triangle that enters M (insertCandidate(), or insert() for constraints and
+ * ears). A rejection must be permanent (M only grows): a rejected candidate is
+ * discarded.
  */
 class TriangleFilter
 {
@@ -29,7 +31,10 @@ public:
 
   virtual ~TriangleFilter() = default;
 
-  /** \brief Called once before an extraction, with M empty and the candidates to come. */
+  /** \brief Called once before an extraction, with M empty and the candidates to come
+   * (ConsensusExtractor passes its ranked candidates: the ids of acceptCandidates() and
+   * insertCandidate() index this list).
+   */
   virtual void reset(const std::vector<VotedTriangle>& candidates) = 0;
 
   /** \brief May triangles \a tris[0..n) (n is 1 or 2) be added to M together? Tests them
@@ -39,6 +44,24 @@ public:
 
   /** \brief Triangle \a t has entered M. */
   virtual void insert(const Triangle& t) = 0;
+
+  /** \brief accept() for triangles that are candidates of the last reset():
+   * \a tris[i] is candidates[ids[i]] of that list. A filter may use the ids to answer
+   * from work done in reset(); the answer must be that of accept(). Default: accept().
+   */
+  virtual bool acceptCandidates(const Triangle* tris, const std::uint32_t* ids,
+                                std::size_t n)
+  {
+    (void)ids;
+    return accept(tris, n);
+  }
+
+  /** \brief insert() of candidates[id] of the last reset(). Default: insert(). */
+  virtual void insertCandidate(const Triangle& t, std::uint32_t id)
+  {
+    (void)id;
+    insert(t);
+  }
 
   virtual std::string getClassName() const = 0;
 };

@@ -197,7 +197,8 @@ public:
         if (choice == RankBitmap::npos)
           break;
       }
-      if (filter_ && !filter_->accept(&tris_[choice], 1)) {
+      const auto choice_id = static_cast<std::uint32_t>(choice);
+      if (filter_ && !filter_->acceptCandidates(&tris_[choice], &choice_id, 1)) {
         ++stats_.filtered;
         discard(choice);
         continue;
@@ -218,6 +219,7 @@ public:
   }
 
   const std::vector<std::uint32_t>& order() const { return order_; }
+  const std::vector<Triangle>& candidates() const { return tris_; }
 
   /** §4.9 hole filling: every boundary loop of M with 3..max_edges edges is closed by
    * ear clipping. A loop v_0 -> v_1 -> ... (the boundary half-edges of M's faces) gets
@@ -434,7 +436,7 @@ private:
     order_.push_back(static_cast<std::uint32_t>(i));
     ++stats_.added;
     if (filter_)
-      filter_->insert(tris_[i]);
+      filter_->insertCandidate(tris_[i], static_cast<std::uint32_t>(i));
   }
 
   /** Classify candidate i against M. O(deg) of its three vertices. */
@@ -557,7 +559,9 @@ private:
       if (!builder_.canAddPair(tk, t))
         continue;
       const Triangle both[2] = {tk, t};
-      if (filter_ && !filter_->accept(both, 2))
+      const std::uint32_t both_ids[2]
+        = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(i)};
+      if (filter_ && !filter_->acceptCandidates(both, both_ids, 2))
         continue;
       return i;
     }
@@ -655,14 +659,17 @@ vertexCount(const std::vector<Triangle>& tris)
 void
 ConsensusExtractor::rankCandidates(const std::vector<VotedTriangle>& input,
                                    bool presorted, std::vector<Triangle>& tris,
-                                   std::vector<float>& scores)
+                                   std::vector<float>& scores,
+                                   std::vector<std::uint32_t>& votes)
 {
   tris.clear();
   scores.clear();
+  votes.clear();
   stats_.below_min_votes = 0;
   if (presorted) { // already canonical, unique (checked later) and ranked by votes
     tris.reserve(input.size());
     scores.reserve(input.size());
+    votes.reserve(input.size());
     for (const VotedTriangle& c : input) {
       if (c.votes < min_votes_) {
         ++stats_.below_min_votes;
@@ -670,6 +677,7 @@ ConsensusExtractor::rankCandidates(const std::vector<VotedTriangle>& input,
       }
       tris.push_back(c.triangle);
       scores.push_back(static_cast<float>(c.votes));
+      votes.push_back(c.votes);
     }
     stats_.candidates = tris.size();
     return;
@@ -683,6 +691,7 @@ ConsensusExtractor::rankCandidates(const std::vector<VotedTriangle>& input,
   {
     Triangle t;
     float score;
+    std::uint32_t votes;
   };
   std::vector<Ranked> ranked;
   ranked.reserve(cands.size());
@@ -700,7 +709,7 @@ ConsensusExtractor::rankCandidates(const std::vector<VotedTriangle>& input,
             ? q
             : static_cast<float>(c.votes) / static_cast<float>(max_votes) * q;
     }
-    ranked.push_back({c.triangle, s});
+    ranked.push_back({c.triangle, s, c.votes});
   }
   // Keys are unique, so (score desc, key asc) is a strict order: deterministic.
   std::sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) {
@@ -708,9 +717,11 @@ ConsensusExtractor::rankCandidates(const std::vector<VotedTriangle>& input,
   });
   tris.resize(ranked.size());
   scores.resize(ranked.size());
+  votes.resize(ranked.size());
   for (std::size_t i = 0; i < ranked.size(); ++i) {
     tris[i] = ranked[i].t;
     scores[i] = ranked[i].score;
+    votes[i] = ranked[i].votes;
   }
   stats_.candidates = tris.size();
 }
@@ -748,17 +759,24 @@ ConsensusExtractor::extract(const std::vector<VotedTriangle>& input, Triangles& 
   const bool presorted = score_mode_ == ScoreMode::Frequency && isCandidateOrdered(input);
   std::vector<Triangle> tris;
   std::vector<float> rank_score;
-  rankCandidates(input, presorted, tris, rank_score);
+  std::vector<std::uint32_t> rank_votes;
+  rankCandidates(input, presorted, tris, rank_score, rank_votes);
   Run run(*this, stats_);
   std::size_t nv = std::max(vertexCount(tris), vertexCount(constraints_));
   run.init(std::move(tris), std::move(rank_score), nv);
   if (presorted && run.hasRepeatedKeys()) {
-    rankCandidates(input, false, tris, rank_score);
+    rankCandidates(input, false, tris, rank_score, rank_votes);
     nv = std::max(vertexCount(tris), vertexCount(constraints_));
     run.init(std::move(tris), std::move(rank_score), nv);
   }
-  if (filter_)
-    filter_->reset(input);
+  if (filter_) {
+    // The filter gets the ranked candidates, so that the ids the run passes it are ranks.
+    const std::vector<Triangle>& ranked = run.candidates();
+    std::vector<VotedTriangle> voted(ranked.size());
+    for (std::size_t i = 0; i < ranked.size(); ++i)
+      voted[i] = {ranked[i], rank_votes[i]};
+    filter_->reset(voted);
+  }
   std::vector<std::size_t> rejected;
   run.addConstraints(constraints_, rejected);
   for (std::size_t i : rejected)

@@ -488,5 +488,42 @@ neighbourhoodScatter(const std::vector<Eigen::Vector3f>& points,
   }
 }
 
+std::vector<std::uint32_t>
+mortonOrder(const std::vector<Eigen::Vector3f>& points)
+{
+  const std::size_t n = points.size();
+  if (n == 0)
+    return {};
+  Eigen::Vector3f lo = points[0], hi = points[0];
+  for (const Eigen::Vector3f& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Eigen::Vector3f extent = (hi - lo).cwiseMax(Eigen::Vector3f::Constant(1e-30f));
+  const auto spread = [](std::uint64_t x) { // 21 bits -> every third bit of 63
+    x &= 0x1FFFFF;
+    x = (x | x << 32) & 0x1F00000000FFFFull;
+    x = (x | x << 16) & 0x1F0000FF0000FFull;
+    x = (x | x << 8) & 0x100F00F00F00F00Full;
+    x = (x | x << 4) & 0x10C30C30C30C30C3ull;
+    x = (x | x << 2) & 0x1249249249249249ull;
+    return x;
+  };
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3f q = (points[i] - lo).cwiseQuotient(extent) * 2097151.f;
+    const auto c = [&](int a) {
+      return static_cast<std::uint64_t>(std::min(2097151.f, std::max(0.f, q[a])));
+    };
+    keys[i] = {spread(c(0)) | spread(c(1)) << 1 | spread(c(2)) << 2,
+               static_cast<std::uint32_t>(i)};
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t j = 0; j < n; ++j)
+    order[j] = keys[j].second;
+  return order;
+}
+
 } // namespace geometry
 } // namespace pcl_consensus

@@ -104,6 +104,53 @@ clashBoxesApart(const TriangleBox& a, double extent_a, const TriangleBox& b,
   return false;
 }
 
+/** Calls visit(thread, i, j) for every pair i < j of \a grid's ids whose boxes share a
+ * cell and are not apart (clashBoxesApart()), unless skip(i, j); ids with ok[i] == 0 are
+ * not queried (they must not be in the grid). The ids are split over \a nthreads threads
+ * in dynamic chunks; the grid is only read, each thread with its own query stamps, so
+ * visit() runs concurrently (thread in [0, nthreads)). O(Σ ids listed per query).
+ */
+template <typename Skip, typename Visit>
+void
+forEachNearPair(const TriangleBoxGrid& grid, const std::vector<TriangleBox>& boxes,
+                const std::vector<double>& extents, const std::vector<std::uint8_t>& ok,
+                int nthreads, Skip skip, Visit visit)
+{
+  const auto n = static_cast<std::ptrdiff_t>(boxes.size());
+#pragma omp parallel num_threads(nthreads)
+  {
+    TriangleBoxGrid::QueryStamps stamps;
+    std::vector<std::uint32_t> near;
+    const int thread = omp_get_thread_num();
+#pragma omp for schedule(dynamic, 1024)
+    for (std::ptrdiff_t si = 0; si < n; ++si) {
+      const auto i = static_cast<std::uint32_t>(si);
+      if (!ok[i])
+        continue;
+      grid.query(boxes[i], near, stamps);
+      for (const std::uint32_t j : near)
+        if (j > i && !skip(i, j)
+            && !clashBoxesApart(boxes[i], extents[i], boxes[j], extents[j]))
+          visit(thread, i, j);
+    }
+  }
+}
+
+/** Number of distinct in-range vertices of \a candidates. O(C + n). */
+std::size_t
+usedVertices(const std::vector<VotedTriangle>& candidates, std::size_t n)
+{
+  std::vector<std::uint8_t> used(n, 0);
+  std::size_t count = 0;
+  for (const VotedTriangle& c : candidates)
+    for (const VertexIndex v : c.triangle.v)
+      if (v < n && !used[v]) {
+        used[v] = 1;
+        ++count;
+      }
+  return count;
+}
+
 } // namespace
 
 // ---------------------------------------------------------------- TriangleBox
@@ -338,11 +385,111 @@ TriangleClashFilter::reset(const std::vector<VotedTriangle>& candidates)
     cell = mean > 0.0 ? cell_size_factor_ * mean : fallback_cell_;
   }
   grid_.reset(cell, origin_);
+  foreign_ = 0;
+  // The table when there is more than one thread to run it on (not inside a parallel
+  // region, a tile's cell, where the team would be one thread), and when it pays (see
+  // setMaxTableCandidatesPerFace()): it tests every candidate against all candidates, the
+  // lazy filter only the ones the extraction reaches (at most its faces, ~2 per vertex)
+  // against M.
+  table_ = threadCount(threads_, std::numeric_limits<std::size_t>::max()) > 1
+           && !omp_in_parallel() && candidates.size() < std::size_t(kNoId)
+           && static_cast<double>(candidates.size())
+                <= table_ratio_ * 2.0
+                     * static_cast<double>(usedVertices(candidates, positions_.size()));
+  if (table_) {
+    buildTable(candidates, cell);
+  } else {
+    cands_.clear();
+    partner_offset_.clear();
+    partners_.clear();
+    in_mesh_.clear();
+  }
+}
+
+void
+TriangleClashFilter::buildTable(const std::vector<VotedTriangle>& candidates, double cell)
+{
+  const std::size_t n = candidates.size();
+  cands_.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    cands_[i] = candidates[i].triangle;
+  // The valid candidates in Morton order of their centroids: the grid, the boxes and the
+  // sweep below live in that order (ranks are scattered over the surface, so a sweep in
+  // rank order would miss the cache on nearly every neighbour).
+  std::vector<std::uint32_t> ids;
+  std::vector<Eigen::Vector3f> centres;
+  ids.reserve(n);
+  centres.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Triangle& t = cands_[i];
+    if (!valid(t) || t.isDegenerate())
+      continue; // never in the grid: accept() rejects it first
+    ids.push_back(static_cast<std::uint32_t>(i));
+    centres.push_back((positions_[t[0]] + positions_[t[1]] + positions_[t[2]]) / 3.f);
+  }
+  const std::vector<std::uint32_t> order = geometry::mortonOrder(centres);
+  const std::size_t m = order.size();
+  cand_perm_.resize(m);
+  cand_tris_.resize(m);
+  cand_boxes_.resize(m);
+  cand_extents_.resize(m);
+  cand_grid_.reset(cell, origin_);
+  for (std::size_t k = 0; k < m; ++k) {
+    cand_perm_[k] = ids[order[k]];
+    cand_tris_[k] = cands_[cand_perm_[k]];
+    cand_boxes_[k] = TriangleBox::of(cand_tris_[k], positions_);
+    cand_extents_[k] = clashBoxExtent(cand_boxes_[k]);
+    cand_grid_.insert(static_cast<std::uint32_t>(k), cand_boxes_[k]);
+  }
+  // Clashing pairs per thread (as candidate ids), then CSR in both directions, each list
+  // ascending.
+  const int nthreads = threadCount(threads_, m / 4096 + 1);
+  std::vector<std::vector<std::uint32_t>> found(static_cast<std::size_t>(nthreads));
+  std::vector<std::size_t> tests(static_cast<std::size_t>(nthreads), 0);
+  const std::vector<std::uint8_t> all(m, 1);
+  forEachNearPair(
+    cand_grid_, cand_boxes_, cand_extents_, all, nthreads,
+    [](std::uint32_t, std::uint32_t) { return false; },
+    [&](int thread, std::uint32_t a, std::uint32_t b) {
+      ++tests[static_cast<std::size_t>(thread)];
+      if (geometry::classifyClash(cand_tris_[a], cand_tris_[b], positions_, fold_angle_)
+          != geometry::ClashType::None) {
+        found[static_cast<std::size_t>(thread)].push_back(cand_perm_[a]);
+        found[static_cast<std::size_t>(thread)].push_back(cand_perm_[b]);
+      }
+    });
+  for (const std::size_t t : tests)
+    pair_tests_ += t;
+  partner_offset_.assign(n + 1, 0);
+  for (const std::vector<std::uint32_t>& f : found)
+    for (const std::uint32_t i : f)
+      ++partner_offset_[i + 1];
+  for (std::size_t i = 0; i < n; ++i)
+    partner_offset_[i + 1] += partner_offset_[i];
+  partners_.resize(partner_offset_[n]);
+  std::vector<std::uint32_t> fill(partner_offset_.begin(), partner_offset_.end() - 1);
+  for (const std::vector<std::uint32_t>& f : found)
+    for (std::size_t k = 0; k < f.size(); k += 2) {
+      partners_[fill[f[k]]++] = f[k + 1];
+      partners_[fill[f[k + 1]]++] = f[k];
+    }
+  for (std::size_t i = 0; i < n; ++i)
+    std::sort(partners_.begin() + partner_offset_[i],
+              partners_.begin() + partner_offset_[i + 1]);
+  in_mesh_.assign(n, 0);
+}
+
+std::uint32_t
+TriangleClashFilter::tableId(const Triangle& t, std::uint32_t id) const
+{
+  return table_ && id < cands_.size() && cands_[id] == t ? id : kNoId;
 }
 
 geometry::ClashType
-TriangleClashFilter::clashWithMesh(const Triangle& t)
+TriangleClashFilter::clashWithGrid(const Triangle& t)
 {
+  if (table_ && foreign_ == 0)
+    return geometry::ClashType::None;
   const TriangleBox box = TriangleBox::of(t, positions_);
   const double extent = clashBoxExtent(box);
   grid_.query(box, near_);
@@ -360,8 +507,39 @@ TriangleClashFilter::clashWithMesh(const Triangle& t)
   return geometry::ClashType::None;
 }
 
+geometry::ClashType
+TriangleClashFilter::clashWithMesh(const Triangle& t, std::uint32_t id)
+{
+  if (!table_)
+    return clashWithGrid(t);
+  if (id != kNoId) {
+    // A partner in M is a clash; the table holds every clashing candidate pair.
+    for (std::uint32_t k = partner_offset_[id]; k < partner_offset_[id + 1]; ++k)
+      if (in_mesh_[partners_[k]])
+        return geometry::classifyClash(t, cands_[partners_[k]], positions_, fold_angle_);
+  } else {
+    // Not a table candidate (an ear): test the table's triangles in M near it.
+    const TriangleBox box = TriangleBox::of(t, positions_);
+    const double extent = clashBoxExtent(box);
+    cand_grid_.query(box, near_, cand_stamps_);
+    for (const std::uint32_t k : near_) {
+      if (!in_mesh_[cand_perm_[k]])
+        continue;
+      ++pair_tests_;
+      if (clashBoxesApart(box, extent, cand_boxes_[k], cand_extents_[k]))
+        continue;
+      const geometry::ClashType c
+        = geometry::classifyClash(t, cand_tris_[k], positions_, fold_angle_);
+      if (c != geometry::ClashType::None)
+        return c;
+    }
+  }
+  return clashWithGrid(t);
+}
+
 bool
-TriangleClashFilter::accept(const Triangle* tris, std::size_t n)
+TriangleClashFilter::acceptImpl(const Triangle* tris, const std::uint32_t* ids,
+                                std::size_t n)
 {
   last_clash_ = geometry::ClashType::None;
   if (!tris || n == 0 || n > 2) {
@@ -385,7 +563,7 @@ TriangleClashFilter::accept(const Triangle* tris, std::size_t n)
     }
   }
   for (std::size_t i = 0; i < n; ++i) {
-    last_clash_ = clashWithMesh(tris[i]);
+    last_clash_ = clashWithMesh(tris[i], ids ? tableId(tris[i], ids[i]) : kNoId);
     if (last_clash_ != geometry::ClashType::None) {
       ++rejections_;
       return false;
@@ -394,18 +572,44 @@ TriangleClashFilter::accept(const Triangle* tris, std::size_t n)
   return true;
 }
 
+bool
+TriangleClashFilter::accept(const Triangle* tris, std::size_t n)
+{
+  return acceptImpl(tris, nullptr, n);
+}
+
+bool
+TriangleClashFilter::acceptCandidates(const Triangle* tris, const std::uint32_t* ids,
+                                      std::size_t n)
+{
+  return acceptImpl(tris, ids, n);
+}
+
 void
 TriangleClashFilter::insert(const Triangle& t)
+{
+  insertCandidate(t, kNoId);
+}
+
+void
+TriangleClashFilter::insertCandidate(const Triangle& t, std::uint32_t id)
 {
   if (!valid(t)) {
     warnInvalid(t, "insert");
     return;
   }
   const TriangleBox box = TriangleBox::of(t, positions_);
-  grid_.insert(static_cast<std::uint32_t>(mesh_.size()), box);
+  const auto index = static_cast<std::uint32_t>(mesh_.size());
   mesh_.push_back(t);
   boxes_.push_back(box);
   extents_.push_back(clashBoxExtent(box));
+  id = tableId(t, id);
+  if (id != kNoId && !t.isDegenerate())
+    in_mesh_[id] = 1;
+  else {
+    grid_.insert(index, box);
+    foreign_ += table_;
+  }
 }
 
 // ---------------------------------------------------------------- counting
@@ -494,29 +698,16 @@ countClashingFaces(const std::vector<Eigen::Vector3f>& positions, const Triangle
     hit[i].store(0, std::memory_order_relaxed);
   const auto flagged
     = [&hit](std::size_t i) { return hit[i].load(std::memory_order_relaxed) != 0; };
-  const int nthreads = threadCount(threads, faces.size() / 4096 + 1);
-#pragma omp parallel num_threads(nthreads)
-  {
-    TriangleBoxGrid::QueryStamps stamps;
-    std::vector<std::uint32_t> near;
-#pragma omp for schedule(dynamic, 1024)
-    for (std::ptrdiff_t si = 0; si < static_cast<std::ptrdiff_t>(faces.size()); ++si) {
-      const std::size_t i = static_cast<std::size_t>(si);
-      if (!ok[i])
-        continue;
-      grid.query(boxes[i], near, stamps);
-      for (const std::uint32_t j : near) {
-        if (j <= i || (flagged(i) && flagged(j))
-            || clashBoxesApart(boxes[i], extents[i], boxes[j], extents[j]))
-          continue;
-        if (geometry::classifyClash(faces[i], faces[j], positions, fold_angle)
-            != geometry::ClashType::None) {
-          hit[i].store(1, std::memory_order_relaxed);
-          hit[j].store(1, std::memory_order_relaxed);
-        }
+  forEachNearPair(
+    grid, boxes, extents, ok, threadCount(threads, faces.size() / 4096 + 1),
+    [&](std::uint32_t i, std::uint32_t j) { return flagged(i) && flagged(j); },
+    [&](int, std::uint32_t i, std::uint32_t j) {
+      if (geometry::classifyClash(faces[i], faces[j], positions, fold_angle)
+          != geometry::ClashType::None) {
+        hit[i].store(1, std::memory_order_relaxed);
+        hit[j].store(1, std::memory_order_relaxed);
       }
-    }
-  }
+    });
   for (std::size_t i = 0; i < faces.size(); ++i)
     flags[i] = hit[i].load(std::memory_order_relaxed);
   return finish(flags, clashing);

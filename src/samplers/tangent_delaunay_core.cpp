@@ -2,6 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include <pcl_consensus/geometry.h>
 #include <pcl_consensus/tangent_delaunay_sampler.h>
 
 #include <algorithm>
@@ -36,38 +37,14 @@ TangentDelaunayCore::build(std::vector<Eigen::Vector3f>&& points,
   const std::size_t n = points.size();
   if (n == 0 || normals.size() != n)
     return false;
-  // Morton order: 21 bits per axis over the bounding box, ties by point number.
-  Eigen::Vector3f lo = points[0], hi = points[0];
-  for (const Eigen::Vector3f& p : points) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const Eigen::Vector3f extent = (hi - lo).cwiseMax(Eigen::Vector3f::Constant(1e-30f));
-  const auto spread = [](std::uint64_t x) { // 21 bits -> every third bit of 63
-    x &= 0x1FFFFF;
-    x = (x | x << 32) & 0x1F00000000FFFFull;
-    x = (x | x << 16) & 0x1F0000FF0000FFull;
-    x = (x | x << 8) & 0x100F00F00F00F00Full;
-    x = (x | x << 4) & 0x10C30C30C30C30C3ull;
-    x = (x | x << 2) & 0x1249249249249249ull;
-    return x;
-  };
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3f q = (points[i] - lo).cwiseQuotient(extent) * 2097151.f;
-    const auto c = [&](int a) {
-      return static_cast<std::uint64_t>(std::min(2097151.f, std::max(0.f, q[a])));
-    };
-    keys[i] = {spread(c(0)) | spread(c(1)) << 1 | spread(c(2)) << 2,
-               static_cast<std::uint32_t>(i)};
-  }
-  std::sort(keys.begin(), keys.end());
+  // Morton order (geometry::mortonOrder): neighbours are near in memory.
+  const std::vector<std::uint32_t> order = geometry::mortonOrder(points);
   external_.resize(n);
   internal_.resize(n);
   points_.resize(n);
   normals_.resize(n);
   for (std::size_t j = 0; j < n; ++j) {
-    const std::uint32_t i = keys[j].second;
+    const std::uint32_t i = order[j];
     external_[j] = i;
     internal_[i] = static_cast<std::uint32_t>(j);
     points_[j] = points[i];

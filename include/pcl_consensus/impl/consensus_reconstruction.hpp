@@ -109,8 +109,14 @@ ConsensusReconstruction<PointNT>::runStages()
              getClassName().c_str(), static_cast<std::size_t>(candidates.end() - bad));
     candidates.erase(bad, candidates.end());
   }
-  extractor_.setFilter(clash_rejection_ ? std::make_shared<TriangleClashFilter>(*input_)
-                                        : TriangleFilter::Ptr());
+  // The clash filter tests the candidates on the reconstruction's threads (its clash
+  // table, built before the serial greedy loop); the mesh does not depend on it.
+  TriangleClashFilter::Ptr clash;
+  if (clash_rejection_) {
+    clash = std::make_shared<TriangleClashFilter>(*input_);
+    clash->setThreads(threads_);
+  }
+  extractor_.setFilter(clash);
   extractor_.setRunControl(control_);
   // Hole filling (§4.9) takes the best-shaped ear first and none that faces against the
   // vertex normals or has an edge longer than kFillEdges × the candidates' mean edge (a
