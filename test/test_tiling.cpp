@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <random>
+#include <set>
 
 using namespace pcl_consensus;
 
@@ -149,7 +150,7 @@ TEST(Tiling, BandCracksAreOpenEdgesInBandsOutsideDataHoles)
             std::vector<std::uint32_t>({0, 1, 2, 3}));
 }
 
-TEST(Tiling, BandCracksAreTheSameWithTheNearBandFilter)
+TEST(Tiling, BandCracksEqualABruteForceWithTheFilterOnAnyThreads)
 {
   // A jittered grid sheet over two faces, with random triangles removed (holes) and a few
   // long edges: the filter (points within 2 widths of a band) skips edges away from the
@@ -191,8 +192,34 @@ TEST(Tiling, BandCracksAreTheSameWithTheNearBandFilter)
     for (const TileFace& f : faces)
       near[i] |= inTileBand(f, pos[i], 2.0 * f.width);
   }
+  // A face listed twice: its edges are one edge each, their twins as before.
+  mesh.push_back(mesh[mesh.size() / 2]);
   const std::vector<std::uint32_t> all = findBandCracks({&mesh}, pos, faces, hole);
   EXPECT_GT(all.size(), 20u);
   EXPECT_TRUE(std::find(all.begin(), all.end(), 10u) != all.end()); // the long edge's end
-  EXPECT_EQ(findBandCracks({&mesh}, pos, faces, hole, near), all);
+  // Brute force: directed edges without their reverse, midpoint in a doubled band.
+  std::set<std::pair<VertexIndex, VertexIndex>> edges;
+  for (const Triangle& t : mesh)
+    for (int k = 0; k < 3; ++k)
+      edges.insert({t.v[k], t.v[(k + 1) % 3]});
+  std::set<std::uint32_t> slow;
+  for (const auto& e : edges) {
+    if (edges.count({e.second, e.first}) || (hole[e.first] && hole[e.second]))
+      continue;
+    const Eigen::Vector3f m = 0.5f * (pos[e.first] + pos[e.second]);
+    for (const TileFace& f : faces)
+      if (inTileBand(f, m, f.width)) {
+        slow.insert(e.first);
+        slow.insert(e.second);
+      }
+  }
+  EXPECT_EQ(all, std::vector<std::uint32_t>(slow.begin(), slow.end()));
+  // Split over two meshes, filtered, on any number of threads: the same.
+  const Triangles first(mesh.begin(), mesh.begin() + 1000),
+    second(mesh.begin() + 1000, mesh.end());
+  for (const unsigned threads : {1u, 2u, 3u, 0u}) {
+    EXPECT_EQ(findBandCracks({&mesh}, pos, faces, hole, near, threads), all);
+    EXPECT_EQ(findBandCracks({&first, &second}, pos, faces, hole, near, threads), all);
+    EXPECT_EQ(findBandCracks({&first, &second}, pos, faces, hole, {}, threads), all);
+  }
 }

@@ -243,16 +243,18 @@ private:
                   std::vector<float>& scores) const;
 
   /** \brief One crack repair pass over \a chunks (which lose the un-meshed triangles);
-   * false when there is no crack left outside the \a settled vertices. Cracks more than
-   * two repair radii apart are meshed as separate regions, in parallel; \a factory's
+   * false, doing nothing, when there is no crack vertex left outside the \a settled
+   * vertices or more than \a max_cracks; \a cracks: how many there were. Cracks more
+   * than two repair radii apart are meshed as separate regions, in parallel; \a factory's
    * reconstructions get the threads when there is only one.
    */
   bool repairCracks(const Factory& factory, const std::vector<Eigen::Vector3f>& positions,
                     const std::vector<std::uint32_t>& valid,
                     const std::vector<std::uint8_t>& settled,
                     const std::vector<std::uint8_t>& near_band, std::uint32_t mark,
-                    std::vector<Chunk>& chunks, std::vector<std::uint32_t>& stamp,
-                    Triangles& out, std::vector<float>& scores) const;
+                    std::size_t max_cracks, std::vector<Chunk>& chunks,
+                    std::vector<std::uint32_t>& stamp, Triangles& out,
+                    std::vector<float>& scores, std::size_t& cracks) const;
 
   /** \brief Flags of the points in blocks where the cells' own meshes were open (the
    * data's holes): boundary edges between two of them are not cracks to repair.
@@ -303,7 +305,7 @@ private:
 
   /** Bands are at least this many mean edge lengths wide. */
   static constexpr double kMinBandEdges = 6.0;
-  /** Crack repair passes after stitching. */
+  /** At most this many crack repair passes after stitching (see repairStitches()). */
   static constexpr int kRepairPasses = 4;
   /** Longest edge of a zipping triangle (zipSeams()), in mean edge lengths of the cells'
    * meshes: a crack one or two point spacings wide closes, a real hole does not. */

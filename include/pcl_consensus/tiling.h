@@ -87,14 +87,16 @@ colourTileFaces(const std::vector<TileFace>& faces);
  * \param near_band optional (empty, or one flag per position): 1 for the points within
  *        half width 2 · face.width of some face's band (inTileBand()); the result is the
  *        same, but edges away from the bands are skipped before the sort.
+ * \param threads OpenMP threads of the edge scan and the two sorts (0 = all; default 1);
+ *        the result does not depend on it.
  * O(T log T) in the triangles of \a meshes, or in those near the bands with \a near_band.
  */
 std::vector<std::uint32_t> findBandCracks(const std::vector<const Triangles*>& meshes,
                                           const std::vector<Eigen::Vector3f>& positions,
                                           const std::vector<TileFace>& faces,
                                           const std::vector<std::uint8_t>& data_hole,
-                                          const std::vector<std::uint8_t>& near_band
-                                          = {});
+                                          const std::vector<std::uint8_t>& near_band = {},
+                                          unsigned threads = 1);
 
 } // namespace pcl_consensus
 

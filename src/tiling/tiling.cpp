@@ -2,11 +2,13 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include <pcl_consensus/parallel.h>
 #include <pcl_consensus/tiling.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <limits>
 
 namespace pcl_consensus {
@@ -232,7 +234,7 @@ findBandCracks(const std::vector<const Triangles*>& meshes,
                const std::vector<Eigen::Vector3f>& positions,
                const std::vector<TileFace>& faces,
                const std::vector<std::uint8_t>& data_hole,
-               const std::vector<std::uint8_t>& near_band)
+               const std::vector<std::uint8_t>& near_band, unsigned threads)
 {
   // An edge whose midpoint is in a band, of half width w >= w_min, has both ends within
   // 2w of it when it is shorter than 2 w_min: with near_band (within 2w) flagged, every
@@ -243,25 +245,58 @@ findBandCracks(const std::vector<const Triangles*>& meshes,
     min_width = std::min(min_width, f.width);
   const bool filter = near_band.size() == positions.size() && !faces.empty();
   const float long_edge_sq = static_cast<float>(4.0 * min_width * min_width);
-  // Directed edges packed as (from << 32 | to): one sort of integers, twins by lookup.
-  std::vector<std::uint64_t> directed;
+  // Directed edges packed as (from << 32 | to), and the same edges reversed: an edge has
+  // a twin iff it is among the reversed ones, so after one sort of each (integers) the
+  // boundary edges are their set difference, a linear merge (a binary search per edge
+  // missed the cache ~20 times). Collected per thread in triangle order, mesh by mesh.
+  std::size_t total = 0;
   for (const Triangles* tris : meshes)
-    for (const Triangle& t : *tris)
-      for (int k = 0; k < 3; ++k) {
-        const VertexIndex a = t.v[k], b = t.v[(k + 1) % 3];
-        if (filter && !near_band[a] && !near_band[b]
-            && (positions[a] - positions[b]).squaredNorm() < long_edge_sq)
-          continue;
-        directed.push_back(std::uint64_t(a) << 32 | b);
+    total += tris->size();
+  const int nthreads = threadCount(threads, total / 65536 + 1);
+  std::vector<std::vector<std::uint64_t>> parts(static_cast<std::size_t>(nthreads));
+#pragma omp parallel num_threads(nthreads)
+  {
+    std::vector<std::uint64_t>& mine
+      = parts[static_cast<std::size_t>(omp_get_thread_num())];
+    for (const Triangles* tris : meshes) {
+#pragma omp for schedule(static) nowait
+      for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(tris->size()); ++i) {
+        const Triangle& t = (*tris)[static_cast<std::size_t>(i)];
+        for (int k = 0; k < 3; ++k) {
+          const VertexIndex a = t.v[k], b = t.v[(k + 1) % 3];
+          if (filter && !near_band[a] && !near_band[b]
+              && (positions[a] - positions[b]).squaredNorm() < long_edge_sq)
+            continue;
+          mine.push_back(std::uint64_t(a) << 32 | b);
+        }
       }
-  std::sort(directed.begin(), directed.end());
+    }
+  }
+  std::vector<std::uint64_t> directed;
+  for (const std::vector<std::uint64_t>& part : parts)
+    directed.insert(directed.end(), part.begin(), part.end());
+  parts.clear();
+  std::vector<std::uint64_t> reversed(directed.size());
+  for (std::size_t i = 0; i < directed.size(); ++i)
+    reversed[i] = directed[i] << 32 | directed[i] >> 32;
+#pragma omp parallel sections num_threads(std::min(nthreads, 2))
+  {
+#pragma omp section
+    std::sort(directed.begin(), directed.end());
+#pragma omp section
+    std::sort(reversed.begin(), reversed.end());
+  }
+  // Sets, as the result is: an edge listed twice (two faces on one side) is one edge.
+  directed.erase(std::unique(directed.begin(), directed.end()), directed.end());
+  reversed.erase(std::unique(reversed.begin(), reversed.end()), reversed.end());
+  std::vector<std::uint64_t> boundary;
+  std::set_difference(directed.begin(), directed.end(), reversed.begin(), reversed.end(),
+                      std::back_inserter(boundary));
   std::vector<std::uint32_t> crack;
-  for (const std::uint64_t e : directed) {
+  for (const std::uint64_t e : boundary) {
     const VertexIndex a = static_cast<VertexIndex>(e >> 32);
     const VertexIndex b = static_cast<VertexIndex>(e & 0xFFFFFFFFu);
-    if ((data_hole[a] && data_hole[b])
-        || std::binary_search(directed.begin(), directed.end(),
-                              std::uint64_t(b) << 32 | a))
+    if (data_hole[a] && data_hole[b])
       continue;
     const Eigen::Vector3f m = 0.5f * (positions[a] + positions[b]);
     for (const TileFace& f : faces)

@@ -312,18 +312,19 @@ bool
 TiledConsensusReconstruction<PointNT>::repairCracks(
   const Factory& factory, const std::vector<Eigen::Vector3f>& positions,
   const std::vector<std::uint32_t>& valid, const std::vector<std::uint8_t>& settled,
-  const std::vector<std::uint8_t>& near_band, std::uint32_t mark,
+  const std::vector<std::uint8_t>& near_band, std::uint32_t mark, std::size_t max_cracks,
   std::vector<Chunk>& chunks, std::vector<std::uint32_t>& stamp, Triangles& out,
-  std::vector<float>& scores) const
+  std::vector<float>& scores, std::size_t& cracks) const
 {
   std::vector<const Triangles*> meshes;
   for (const Chunk& ch : chunks)
     meshes.push_back(ch.tris);
   const std::vector<std::uint32_t> crack
-    = findBandCracks(meshes, positions, faces_, settled, near_band);
+    = findBandCracks(meshes, positions, faces_, settled, near_band, threads_);
   PCL_DEBUG("[pcl_consensus::%s::reconstruct] %zu crack vertices left in the bands.\n",
             getClassName().c_str(), crack.size());
-  if (crack.empty())
+  cracks = crack.size();
+  if (crack.empty() || crack.size() > max_cracks)
     return false;
   // Points near a crack vertex, by a hash grid of the crack vertices (cell = radius).
   const double radius = repairRadius();
@@ -912,7 +913,10 @@ TiledConsensusReconstruction<PointNT>::stitchBands(Work& w)
 /** Stage 4: where bands cross, a stitch can leave a crack it cannot close from its
  * side. Each pass un-meshes a neighbourhood of the remaining band cracks and meshes it
  * again, the crack now in the middle of the region, with everything around it as
- * constraints. O(T log T) per pass. */
+ * constraints. The passes stop when one finds more than half the crack vertices of the
+ * pass before: what is left re-meshing does not close (a data hole at a band), and each
+ * pass costs a scan of the bands' edges. On the shared scans: 1,804, 131, 136, 141 crack
+ * vertices in four passes, and the same boundary loops after two. O(T log T) per pass. */
 template <typename PointNT>
 void
 TiledConsensusReconstruction<PointNT>::repairStitches(Work& w)
@@ -925,14 +929,17 @@ TiledConsensusReconstruction<PointNT>::repairStitches(Work& w)
     w.near_band.assign(input_->size(), 0);
     markBands(w.positions, 2.0, w.near_band);
   }
+  std::size_t max_cracks = std::numeric_limits<std::size_t>::max();
   for (int pass = 0; pass < kRepairPasses && !faces_.empty(); ++pass) {
     if (stopRequested(control_.get()))
       return;
     const std::uint32_t mark = static_cast<std::uint32_t>(faces_.size() + 1 + pass);
+    std::size_t cracks = 0;
     if (!repairCracks(w.stitch_factory, w.positions, w.valid, w.settled, w.near_band,
-                      mark, w.chunks, w.stamps[0], w.repair_tris[pass],
-                      w.repair_scores[pass]))
+                      mark, max_cracks, w.chunks, w.stamps[0], w.repair_tris[pass],
+                      w.repair_scores[pass], cracks))
       break;
+    max_cracks = cracks / 2;
     w.chunks.push_back({Eigen::Vector3d::Constant(-std::numeric_limits<double>::max()),
                         Eigen::Vector3d::Constant(std::numeric_limits<double>::max()),
                         &w.repair_tris[pass], &w.repair_scores[pass]});
