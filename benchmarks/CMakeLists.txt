@@ -45,3 +45,9 @@ endif()
 add_executable(bench_organized bench_organized.cpp)
 target_link_libraries(bench_organized PRIVATE pcl_consensus)
 pcl_consensus_set_warnings(bench_organized)
+
+# MlsProjection beside pcl::MovingLeastSquares: time (1 and 2 threads) and agreement.
+add_executable(bench_mls bench_mls.cpp)
+target_link_libraries(bench_mls PRIVATE pcl_consensus)
+target_include_directories(bench_mls PRIVATE ${PROJECT_SOURCE_DIR}/test)
+pcl_consensus_set_warnings(bench_mls)

@@ -24,17 +24,19 @@ struct MlsResult
   std::size_t moved = 0; ///< points that took their projected position
 };
 
-/** \brief Moving-least-squares projection (pcl::MovingLeastSquares, polynomial order 2)
- * of every point onto the local surface: one output point per input point, in input
- * order. Points MLS cannot fit keep their position and normal; the others take the
+/** \brief Moving-least-squares projection (MlsProjection: pcl::MovingLeastSquares's
+ * mathematics, polynomial order 2, without its per-point allocations) of every point onto
+ * the local surface: one output point per input point, in input order. Points MLS cannot
+ * fit (fewer than 3 neighbours) keep their position and normal; the others take the
  * projected position and the MLS surface normal, oriented like their previous normal.
  *
  * \param[in,out] cloud replaced by the projected cloud (normals unit length)
  * \param[in] radius search radius in cloud units; ≤ 0 derives 2.5 × the median
  *            6th-neighbour distance
- * \param[in] threads OpenMP threads, 0 = all
- * \return false when no radius can be derived (all points at one place); \a cloud is then
- * unchanged. Cost: O(n · m) with m the points within the radius (~30–60).
+ * \param[in] threads OpenMP threads, 0 = all; the result does not depend on it
+ * \return false when no radius can be derived (all points at one place) or the cloud is
+ * empty; \a cloud is then unchanged. Cost: O(n · m) with m the points within the radius
+ * (~30–60): ~0.6 CPU s for 362k points.
  */
 bool projectMovingLeastSquares(pcl::PointCloud<pcl::PointNormal>::Ptr& cloud,
                                double radius, unsigned threads, MlsResult& result);

@@ -3,14 +3,10 @@
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl_consensus/denoise.h>
+#include <pcl_consensus/mls_projection.h>
 #include <pcl_consensus/normal_orientation.h>
 
-#include <pcl/common/point_tests.h>
 #include <pcl/kdtree/kdtree_flann.h>
-#include <pcl/search/kdtree.h>
-#include <pcl/surface/mls.h>
-
-#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -55,33 +51,15 @@ projectMovingLeastSquares(pcl::PointCloud<pcl::PointNormal>::Ptr& cloud, double 
   result.radius = radius > 0.0 ? radius : 2.5 * medianNeighbourSpacing(*cloud);
   if (!(result.radius > 0.0))
     return false;
-  pcl::MovingLeastSquares<pcl::PointNormal, pcl::PointNormal> mls;
-  mls.setInputCloud(cloud);
-  mls.setSearchMethod(pcl::search::KdTree<pcl::PointNormal>::Ptr(
-    new pcl::search::KdTree<pcl::PointNormal>(false)));
+  MlsProjection mls;
   mls.setSearchRadius(result.radius);
-  mls.setPolynomialOrder(2);
-  mls.setComputeNormals(true);
-  mls.setNumberOfThreads(threads == 0 ? static_cast<unsigned>(omp_get_max_threads())
-                                      : threads);
-  Cloud projected;
-  mls.process(projected);
-  const pcl::PointIndicesPtr corr = mls.getCorrespondingIndices();
-  Cloud::Ptr out(new Cloud(*cloud));
-  if (corr && corr->indices.size() == projected.size())
-    for (std::size_t j = 0; j < projected.size(); ++j) {
-      const auto i = static_cast<std::size_t>(corr->indices[j]);
-      const pcl::PointNormal& p = projected[j];
-      if (i >= out->size() || !pcl::isFinite(p))
-        continue;
-      pcl::PointNormal& q = (*out)[i];
-      const Eigen::Vector3f n = p.getNormalVector3fMap();
-      q.getVector3fMap() = p.getVector3fMap();
-      if (n.allFinite() && n.squaredNorm() > 0.f)
-        q.getNormalVector3fMap()
-          = n.dot((*cloud)[i].getNormalVector3fMap()) < 0.f ? -n : n;
-      ++result.moved;
-    }
+  mls.setNumberOfThreads(threads);
+  Cloud::Ptr out(new Cloud);
+  std::vector<MlsFit> fits;
+  if (!mls.project(*cloud, *out, &fits))
+    return false;
+  result.moved = static_cast<std::size_t>(
+    std::count_if(fits.begin(), fits.end(), [](MlsFit f) { return f != MlsFit::kept; }));
   normalizeNormals(*out);
   cloud = out;
   return true;

@@ -1,0 +1,280 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl_consensus/mls_projection.h>
+
+#include <pcl/common/eigen.h>
+#include <pcl/console/print.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+namespace pcl_consensus {
+
+namespace {
+
+/** One finite input point in the grid's cell order: position and input index (16 bytes,
+ * so a cell's run of candidates is one contiguous read). */
+struct MlsGridPoint
+{
+  float x, y, z;
+  std::uint32_t index;
+};
+
+/** Uniform grid over the finite points, cell edge h ≥ r, points counting-sorted by cell
+ * (x fastest), so the candidates of a query are ≤ 9 contiguous runs of ≤ 3 cells each. */
+class MlsGrid
+{
+public:
+  void build(const MlsProjection::Cloud& cloud, double radius)
+  {
+    points_.clear();
+    Eigen::Array3f lo = Eigen::Array3f::Constant(std::numeric_limits<float>::max());
+    Eigen::Array3f hi = -lo;
+    std::size_t finite = 0;
+    for (const auto& p : cloud)
+      if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
+        lo = lo.min(p.getArray3fMap());
+        hi = hi.max(p.getArray3fMap());
+        ++finite;
+      }
+    if (finite == 0)
+      return;
+    lo_ = lo;
+    // Cell edge r unless the grid would then have more than 4 cells per point (sparse
+    // outliers far away): coarser cells only cost more candidates per query.
+    const Eigen::Array3d extent = (hi - lo).cast<double>();
+    double h = radius;
+    const double max_cells = 4.0 * static_cast<double>(finite) + 64.0;
+    for (;;) {
+      const Eigen::Array3d dims = (extent / h).floor() + 1.0;
+      if (dims.prod() <= max_cells)
+        break;
+      h *= std::max(1.01, std::cbrt(dims.prod() / max_cells));
+    }
+    inv_h_ = static_cast<float>(1.0 / h);
+    for (int a = 0; a < 3; ++a)
+      dims_[a] = static_cast<int>(std::floor(extent[a] / h)) + 1;
+    const std::size_t cells = static_cast<std::size_t>(dims_[0])
+                              * static_cast<std::size_t>(dims_[1])
+                              * static_cast<std::size_t>(dims_[2]);
+    start_.assign(cells + 1, 0);
+    cell_of_.resize(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const auto& p = cloud[i];
+      if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) {
+        cell_of_[i] = std::numeric_limits<std::uint32_t>::max();
+        continue;
+      }
+      cell_of_[i] = static_cast<std::uint32_t>(cellIndex(p.getArray3fMap()));
+      ++start_[cell_of_[i] + 1];
+    }
+    for (std::size_t c = 0; c < cells; ++c)
+      start_[c + 1] += start_[c];
+    points_.resize(finite);
+    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      if (cell_of_[i] != std::numeric_limits<std::uint32_t>::max()) {
+        const auto& p = cloud[i];
+        points_[fill[cell_of_[i]]++] = {p.x, p.y, p.z, static_cast<std::uint32_t>(i)};
+      }
+    cell_of_.clear();
+    cell_of_.shrink_to_fit();
+  }
+
+  const std::vector<MlsGridPoint>& points() const { return points_; }
+
+  /** Appends to \a out the points with squared distance to \a q below r2 (float, as
+   * FLANN's radius search compares), q itself included. No allocation once \a out has
+   * grown to the largest neighbourhood. */
+  void radiusSearch(const Eigen::Array3f& q, float radius, float r2,
+                    std::vector<Eigen::Vector3f>& out) const
+  {
+    out.clear();
+    int from[3], to[3];
+    for (int a = 0; a < 3; ++a) {
+      from[a] = clampCell(std::floor((q[a] - radius - lo_[a]) * inv_h_), a);
+      to[a] = clampCell(std::floor((q[a] + radius - lo_[a]) * inv_h_), a);
+    }
+    for (int z = from[2]; z <= to[2]; ++z)
+      for (int y = from[1]; y <= to[1]; ++y) {
+        const std::size_t row
+          = (static_cast<std::size_t>(z) * static_cast<std::size_t>(dims_[1])
+             + static_cast<std::size_t>(y))
+          * static_cast<std::size_t>(dims_[0]);
+        const MlsGridPoint* p = points_.data() + start_[row + from[0]];
+        const MlsGridPoint* end = points_.data() + start_[row + to[0] + 1];
+        for (; p != end; ++p) {
+          const float dx = p->x - q[0], dy = p->y - q[1], dz = p->z - q[2];
+          if (dx * dx + dy * dy + dz * dz < r2)
+            out.emplace_back(p->x, p->y, p->z);
+        }
+      }
+  }
+
+private:
+  int clampCell(float c, int axis) const
+  {
+    return c <= 0.f ? 0 : std::min(static_cast<int>(c), dims_[axis] - 1);
+  }
+
+  std::size_t cellIndex(const Eigen::Array3f& p) const
+  {
+    std::size_t c = 0;
+    for (int a = 2; a >= 0; --a)
+      c = c * static_cast<std::size_t>(dims_[a])
+          + static_cast<std::size_t>(clampCell(std::floor((p[a] - lo_[a]) * inv_h_), a));
+    return c;
+  }
+
+  std::vector<MlsGridPoint> points_;
+  std::vector<std::uint32_t> start_;   ///< first point of each cell, cells + 1 entries
+  std::vector<std::uint32_t> cell_of_; ///< build scratch
+  Eigen::Array3f lo_ = Eigen::Array3f::Zero();
+  float inv_h_ = 1.f;
+  int dims_[3] = {1, 1, 1};
+};
+
+/** The MLS surface through \a nb (q's neighbours, q included) and q's place on it:
+ * PCL's computeMLSSurface + projectQueryPoint(SIMPLE) for order 2. Returns how the point
+ * was placed; position and normal are written unless kept. */
+MlsFit
+mlsProjectOnePoint(const Eigen::Vector3f& q_in, const std::vector<Eigen::Vector3f>& nb,
+                   double r2, Eigen::Vector3d& position, Eigen::Vector3d& normal)
+{
+  const std::size_t m = nb.size();
+  if (m < 3)
+    return MlsFit::kept;
+  // Unweighted centroid and scatter (pcl::compute3DCentroid, computeCovarianceMatrix).
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : nb)
+    centroid += p.cast<double>();
+  centroid /= static_cast<double>(m);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : nb) {
+    const Eigen::Vector3d d = p.cast<double>() - centroid;
+    cov(0, 0) += d.x() * d.x();
+    cov(0, 1) += d.x() * d.y();
+    cov(0, 2) += d.x() * d.z();
+    cov(1, 1) += d.y() * d.y();
+    cov(1, 2) += d.y() * d.z();
+    cov(2, 2) += d.z() * d.z();
+  }
+  cov(1, 0) = cov(0, 1);
+  cov(2, 0) = cov(0, 2);
+  cov(2, 1) = cov(1, 2);
+  double eigenvalue = 0.0;
+  Eigen::Vector3d n;
+  pcl::eigen33(cov, eigenvalue, n);
+  if (!n.allFinite())
+    return MlsFit::kept;
+  const Eigen::Vector3d q = q_in.cast<double>();
+  const Eigen::Vector3d mean = q - (q.dot(n) - n.dot(centroid)) * n;
+  position = mean;
+  normal = n;
+  if (m < 6)
+    return MlsFit::plane;
+  const Eigen::Vector3d v_axis = n.unitOrthogonal();
+  const Eigen::Vector3d u_axis = n.cross(v_axis);
+  // Weighted normal equations of the height w(u, v) over the basis PCL's loop builds:
+  // 1, v, v², u, uv, u². Upper triangle only (21 products per neighbour).
+  Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
+  for (const auto& p : nb) {
+    const Eigen::Vector3d d = p.cast<double>() - mean;
+    const double weight = std::exp(-d.squaredNorm() / r2);
+    const double u = d.dot(u_axis), v = d.dot(v_axis), w = d.dot(n);
+    const double basis[6] = {1.0, v, v * v, u, u * v, u * u};
+    for (int i = 0; i < 6; ++i) {
+      const double wb = weight * basis[i];
+      rhs[i] += wb * w;
+      for (int j = i; j < 6; ++j)
+        a(i, j) += wb * basis[j];
+    }
+  }
+  const Eigen::LLT<Eigen::Matrix<double, 6, 6>, Eigen::Upper> llt(a);
+  if (llt.info() != Eigen::Success)
+    return MlsFit::plane;
+  const Eigen::Matrix<double, 6, 1> c = llt.solve(rhs);
+  if (!c.allFinite())
+    return MlsFit::plane;
+  position = mean + c[0] * n;
+  normal = (n - c[3] * u_axis - c[1] * v_axis).normalized();
+  return MlsFit::polynomial;
+}
+
+} // namespace
+
+bool
+MlsProjection::project(const Cloud& input, Cloud& output, std::vector<MlsFit>* fits) const
+{
+  if (!(radius_ > 0.0) || !std::isfinite(radius_)) {
+    PCL_ERROR("[pcl_consensus::MlsProjection::project] Invalid search radius (%g).\n",
+              radius_);
+    output.clear();
+    return false;
+  }
+  if (input.empty() || input.size() >= std::numeric_limits<std::uint32_t>::max()) {
+    PCL_ERROR("[pcl_consensus::MlsProjection::project] Input has %zu points.\n",
+              input.size());
+    output.clear();
+    return false;
+  }
+  if (&input == &output) {
+    const Cloud copy(input);
+    return project(copy, output, fits);
+  }
+  MlsGrid grid;
+  grid.build(input, radius_);
+  output = input;
+  if (fits)
+    fits->assign(input.size(), MlsFit::kept);
+  // The cell range is padded by float rounding so a candidate that the float distance
+  // test accepts is never outside the scanned cells.
+  const float radius_f = static_cast<float>(radius_) * (1.f + 1e-5f);
+  const float r2f = static_cast<float>(radius_ * radius_);
+  const double r2 = radius_ * radius_;
+  const auto& order = grid.points();
+  const auto count = static_cast<std::ptrdiff_t>(order.size());
+  const int threads
+    = threads_ == 0 ? omp_get_max_threads() : static_cast<int>(threads_);
+#pragma omp parallel num_threads(threads)
+  {
+    // Per-thread neighbour buffer: grows to the largest neighbourhood, then reused.
+    std::vector<Eigen::Vector3f> nb;
+    nb.reserve(256);
+    // Grid order: consecutive points share most candidates (cache); any order gives the
+    // same result since each point reads only the input.
+#pragma omp for schedule(dynamic, 512)
+    for (std::ptrdiff_t s = 0; s < count; ++s) {
+      const MlsGridPoint& g = order[static_cast<std::size_t>(s)];
+      const Eigen::Vector3f q(g.x, g.y, g.z);
+      grid.radiusSearch(q.array(), radius_f, r2f, nb);
+      Eigen::Vector3d position, normal;
+      const MlsFit fit = mlsProjectOnePoint(q, nb, r2, position, normal);
+      if (fits)
+        (*fits)[g.index] = fit;
+      if (fit == MlsFit::kept)
+        continue;
+      pcl::PointNormal& out = output[g.index];
+      out.getVector3fMap() = position.cast<float>();
+      Eigen::Vector3f nf = normal.cast<float>();
+      const Eigen::Vector3f previous = input[g.index].getNormalVector3fMap();
+      if (orient_ && previous.allFinite() && nf.dot(previous) < 0.f)
+        nf = -nf;
+      out.getNormalVector3fMap() = nf;
+    }
+  }
+  return true;
+}
+
+} // namespace pcl_consensus
