@@ -6,7 +6,7 @@
  * normals, the parameters of projectMovingLeastSquares) on one cloud. Not a test: it
  * asserts nothing.
  *
- *   bench_mls [--repeat N] [--threads 1,2] [--radius R] CLOUD.ply|--synthetic
+ *   bench_mls [--repeat N] [--threads 1,2] [--radius R] [--no-pcl] CLOUD|--synthetic
  *
  * --synthetic: a seeded noisy sphere (200k points, radius 1, normal noise σ = 0.3 ×
  * spacing). The radius defaults to 2.5 × the median 6th-neighbour distance. Each call is
@@ -15,7 +15,8 @@
  * PCL's single-thread output (PCL's multi-threaded run shares one MLSResult between its
  * threads, so it is compared too): position differences over the radius, normal angle
  * differences (up to sign), and whether our runs for different thread counts are
- * byte-identical.
+ * byte-identical. --no-pcl: time ours only (the agreement rows then compare with the
+ * input).
  */
 #include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/denoise.h>
@@ -135,10 +136,13 @@ main(int argc, char** argv)
   double radius = 0.0;
   std::vector<unsigned> threads{1, 2};
   std::string path;
+  bool with_pcl = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc)
       repeat = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--no-pcl")
+      with_pcl = false;
     else if (a == "--radius" && i + 1 < argc)
       radius = std::atof(argv[++i]);
     else if (a == "--threads" && i + 1 < argc) {
@@ -152,7 +156,7 @@ main(int argc, char** argv)
       path = a;
   }
   if (path.empty() || threads.empty()) {
-    std::fprintf(stderr, "usage: bench_mls [--repeat N] [--threads 1,2] [--radius R] "
+    std::fprintf(stderr, "usage: bench_mls [--repeat N] [--threads 1,2] [--radius R] [--no-pcl] "
                          "CLOUD|--synthetic\n");
     return 2;
   }
@@ -166,17 +170,24 @@ main(int argc, char** argv)
       return 1;
     }
   }
-  if (!(radius > 0.0))
-    radius = 2.5 * pcl_consensus::medianNeighbourSpacing(*cloud);
-  std::printf("%zu points, radius %.6g\n", cloud->size(), radius);
+  const MlsTiming spacing = timeRuns(1, [&] {
+    if (!(radius > 0.0))
+      radius = 2.5 * pcl_consensus::medianNeighbourSpacing(*cloud);
+  });
+  std::printf("%zu points, radius %.6g (medianNeighbourSpacing %.3f s wall, %.3f s CPU)\n",
+              cloud->size(), radius, spacing.wall, spacing.cpu);
   std::printf("| method | threads | wall s | CPU s |\n|---|---|---|---|\n");
   std::vector<Cloud> pcl_out(threads.size()), ours_out(threads.size());
   std::vector<pcl_consensus::MlsFit> fits;
   for (std::size_t t = 0; t < threads.size(); ++t) {
-    const MlsTiming p
-      = timeRuns(repeat, [&] { pclMls(cloud, radius, threads[t], pcl_out[t]); });
-    std::printf("| pcl::MovingLeastSquares | %u | %.3f | %.3f |\n", threads[t], p.wall,
-                p.cpu);
+    if (with_pcl) {
+      const MlsTiming p
+        = timeRuns(repeat, [&] { pclMls(cloud, radius, threads[t], pcl_out[t]); });
+      std::printf("| pcl::MovingLeastSquares | %u | %.3f | %.3f |\n", threads[t], p.wall,
+                  p.cpu);
+    }
+    else
+      pcl_out[t] = *cloud;
     pcl_consensus::MlsProjection mls;
     mls.setSearchRadius(radius);
     mls.setNumberOfThreads(threads[t]);
@@ -189,6 +200,8 @@ main(int argc, char** argv)
     ++counts[static_cast<int>(f)];
   std::printf("fits: kept %zu, plane %zu, polynomial %zu\n", counts[0], counts[1],
               counts[2]);
+  printAgreement("ours vs input", ours_out[0], *cloud, radius);
+  printAgreement("PCL vs input", pcl_out[0], *cloud, radius);
   for (std::size_t t = 0; t < threads.size(); ++t) {
     const std::string ours = "ours " + std::to_string(threads[t]) + "t vs PCL "
                              + std::to_string(threads[0]) + "t";
