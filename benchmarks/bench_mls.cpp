@@ -151,13 +151,13 @@ main(int argc, char** argv)
         threads.push_back(static_cast<unsigned>(std::strtoul(t, nullptr, 10)));
         t = std::strchr(t, ',') ? std::strchr(t, ',') + 1 : t + std::strlen(t);
       }
-    }
-    else
+    } else
       path = a;
   }
   if (path.empty() || threads.empty()) {
-    std::fprintf(stderr, "usage: bench_mls [--repeat N] [--threads 1,2] [--radius R] [--no-pcl] "
-                         "CLOUD|--synthetic\n");
+    std::fprintf(stderr,
+                 "usage: bench_mls [--repeat N] [--threads 1,2] [--radius R] [--no-pcl] "
+                 "CLOUD|--synthetic\n");
     return 2;
   }
   Cloud::Ptr cloud(new Cloud);
@@ -174,8 +174,9 @@ main(int argc, char** argv)
     if (!(radius > 0.0))
       radius = 2.5 * pcl_consensus::medianNeighbourSpacing(*cloud);
   });
-  std::printf("%zu points, radius %.6g (medianNeighbourSpacing %.3f s wall, %.3f s CPU)\n",
-              cloud->size(), radius, spacing.wall, spacing.cpu);
+  std::printf(
+    "%zu points, radius %.6g (medianNeighbourSpacing %.3f s wall, %.3f s CPU)\n",
+    cloud->size(), radius, spacing.wall, spacing.cpu);
   std::printf("| method | threads | wall s | CPU s |\n|---|---|---|---|\n");
   std::vector<Cloud> pcl_out(threads.size()), ours_out(threads.size());
   std::vector<pcl_consensus::MlsFit> fits;
@@ -185,14 +186,14 @@ main(int argc, char** argv)
         = timeRuns(repeat, [&] { pclMls(cloud, radius, threads[t], pcl_out[t]); });
       std::printf("| pcl::MovingLeastSquares | %u | %.3f | %.3f |\n", threads[t], p.wall,
                   p.cpu);
-    }
-    else
+    } else
       pcl_out[t] = *cloud;
     pcl_consensus::MlsProjection mls;
     mls.setSearchRadius(radius);
     mls.setNumberOfThreads(threads[t]);
     mls.setOrientLikeInput(false);
-    const MlsTiming o = timeRuns(repeat, [&] { mls.project(*cloud, ours_out[t], &fits); });
+    const MlsTiming o
+      = timeRuns(repeat, [&] { mls.project(*cloud, ours_out[t], &fits); });
     std::printf("| MlsProjection | %u | %.3f | %.3f |\n", threads[t], o.wall, o.cpu);
   }
   std::size_t counts[3] = {0, 0, 0};
@@ -210,10 +211,9 @@ main(int argc, char** argv)
       const std::string pcl = "PCL " + std::to_string(threads[t]) + "t vs PCL "
                               + std::to_string(threads[0]) + "t";
       printAgreement(pcl.c_str(), pcl_out[t], pcl_out[0], radius);
-      const bool same
-        = std::memcmp(ours_out[t].data(), ours_out[0].data(),
-                      sizeof(pcl::PointNormal) * ours_out[0].size())
-          == 0;
+      const bool same = std::memcmp(ours_out[t].data(), ours_out[0].data(),
+                                    sizeof(pcl::PointNormal) * ours_out[0].size())
+                        == 0;
       std::printf("ours %ut byte-identical to ours %ut: %s\n", threads[t], threads[0],
                   same ? "yes" : "NO");
     }

@@ -213,7 +213,8 @@ TEST(MlsProjection, ThreadCountDoesNotChangeTheOutput)
   const Cloud two = ours(*cloud, radius, 2, &f2, true);
   const Cloud three = ours(*cloud, radius, 3, &f3, true);
   ASSERT_EQ(one.size(), cloud->size());
-  EXPECT_EQ(0, std::memcmp(one.data(), two.data(), one.size() * sizeof(pcl::PointNormal)));
+  EXPECT_EQ(0,
+            std::memcmp(one.data(), two.data(), one.size() * sizeof(pcl::PointNormal)));
   EXPECT_EQ(0,
             std::memcmp(one.data(), three.data(), one.size() * sizeof(pcl::PointNormal)));
   EXPECT_EQ(f1, f2);
@@ -287,7 +288,8 @@ TEST(MlsProjection, ErrorPaths)
   std::vector<MlsFit> fits;
   ASSERT_TRUE(mls.project(same, out, &fits));
   ASSERT_EQ(out.size(), same.size());
-  EXPECT_EQ(0, std::memcmp(out.data(), same.data(), same.size() * sizeof(pcl::PointNormal)));
+  EXPECT_EQ(0,
+            std::memcmp(out.data(), same.data(), same.size() * sizeof(pcl::PointNormal)));
   EXPECT_EQ(std::count(fits.begin(), fits.end(), MlsFit::kept), 50);
   // In place (input and output the same cloud) gives what a separate output gives.
   Cloud in_place = *sphere;

@@ -15,14 +15,15 @@ namespace pcl_consensus {
 /** \brief How MlsProjection::project() placed one point. */
 enum class MlsFit : std::uint8_t
 {
-  kept,      ///< fewer than 3 neighbours, non-finite input or plane: position and normal kept
-  plane,     ///< 3–5 neighbours, or a singular polynomial fit: projected onto the plane
+  kept,  ///< fewer than 3 neighbours, non-finite input or plane: position and normal kept
+  plane, ///< 3–5 neighbours, or a singular polynomial fit: projected onto the plane
   polynomial ///< order-2 polynomial fit: projected onto the polynomial surface
 };
 
 /** \brief Moving-least-squares projection of each point onto its local surface, the
- * mathematics of pcl::MovingLeastSquares (PCL 1.13, polynomial order 2, SIMPLE projection,
- * no upsampling, computeNormals on) without its per-point allocations (docs/design.md §12).
+ * mathematics of pcl::MovingLeastSquares (PCL 1.13, polynomial order 2, SIMPLE
+ * projection, no upsampling, computeNormals on) without its per-point allocations
+ * (docs/design.md §12).
  *
  * For each point q: its neighbours are the points closer than the radius r (q itself
  * included); with fewer than 3 the point is kept. The plane goes through their unweighted
@@ -31,8 +32,8 @@ enum class MlsFit : std::uint8_t
  * v = n.unitOrthogonal(), u = n × v. With at least 6 neighbours the height
  * w = c0 + c1 v + c2 v² + c3 u + c4 uv + c5 u² is fitted by least squares over the
  * neighbours' (u, v, w) about m, each weighted exp(−|p − m|² / r²); the point becomes
- * m + c0 n and its normal n − c3 u − c1 v, normalised. With 3–5 neighbours (or a fit whose
- * normal equations are not positive definite) it becomes m with normal n.
+ * m + c0 n and its normal n − c3 u − c1 v, normalised. With 3–5 neighbours (or a fit
+ * whose normal equations are not positive definite) it becomes m with normal n.
  *
  * Differences from PCL, all deliberate: a singular fit falls back to the plane (PCL
  * solves through a failed Cholesky factor and keeps whatever finite result comes out);

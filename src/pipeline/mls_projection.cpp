@@ -110,7 +110,7 @@ public:
         const std::size_t row
           = (static_cast<std::size_t>(z) * static_cast<std::size_t>(dims_[1])
              + static_cast<std::size_t>(y))
-          * static_cast<std::size_t>(dims_[0]);
+            * static_cast<std::size_t>(dims_[0]);
         const MlsGridPoint* p = points_.data() + start_[row + from[0]];
         const MlsGridPoint* end = points_.data() + start_[row + to[0] + 1];
         for (; p != end; ++p) {
@@ -245,8 +245,7 @@ MlsProjection::project(const Cloud& input, Cloud& output, std::vector<MlsFit>* f
   const double r2 = radius_ * radius_;
   const auto& order = grid.points();
   const auto count = static_cast<std::ptrdiff_t>(order.size());
-  const int threads
-    = threads_ == 0 ? omp_get_max_threads() : static_cast<int>(threads_);
+  const int threads = threads_ == 0 ? omp_get_max_threads() : static_cast<int>(threads_);
 #pragma omp parallel num_threads(threads)
   {
     // Per-thread neighbour buffer: grows to the largest neighbourhood, then reused.
