@@ -37,10 +37,11 @@ enum class MlsFit : std::uint8_t
  *
  * Differences from PCL, all deliberate: a singular fit falls back to the plane (PCL
  * solves through a failed Cholesky factor and keeps whatever finite result comes out);
- * a non-finite plane keeps the point (PCL reads a stale result); the result is the same
- * for any number of threads (PCL 1.13 shares one MLSResult between its threads when
- * results are not cached, a data race). Sums run in another order than PCL's, so
- * positions agree with PCL's to float rounding, not bit for bit.
+ * a non-finite plane (e.g. all neighbours at one place) keeps the point and its normal
+ * (PCL keeps the position with the never-set normal of a default MLSResult). Nothing per
+ * point is kept (PCL caches one MLSResult, with a heap-allocated coefficient vector, per
+ * input point). Sums run in another order than PCL's, so positions agree with PCL's to
+ * float rounding, not bit for bit (≤ 3e-6 r on the 362k scans).
  *
  * Cost: a uniform grid of cell ≥ r over the finite points (counting sort, O(n)), then per
  * point O(m) for the m candidates of the ≤ 27 cells around it plus a 6×6 Cholesky; no

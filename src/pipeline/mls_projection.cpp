@@ -185,22 +185,63 @@ mlsProjectOnePoint(const Eigen::Vector3f& q_in, const std::vector<Eigen::Vector3
     return MlsFit::plane;
   const Eigen::Vector3d v_axis = n.unitOrthogonal();
   const Eigen::Vector3d u_axis = n.cross(v_axis);
-  // Weighted normal equations of the height w(u, v) over the basis PCL's loop builds:
-  // 1, v, v², u, uv, u². Upper triangle only (21 products per neighbour).
-  Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
+  // Weighted normal equations of the height f(u, v) over the basis PCL's loop builds,
+  // b = (1, v, v², u, uv, u²): A = Σ w b bᵀ holds only the 15 weighted moments
+  // Σ w uⁱ vʲ (i + j ≤ 4), so those are summed (one vector add per neighbour, which the
+  // compiler vectorises) with the 6 right-hand sides Σ w f b, and A is filled after.
+  enum
+  {
+    k1,
+    kV,
+    kV2,
+    kU,
+    kUV,
+    kU2,
+    kV3,
+    kUV2,
+    kU2V,
+    kU3,
+    kV4,
+    kUV3,
+    kU2V2,
+    kU3V,
+    kU4,
+    kF,
+    kSums = kF + 6 + 1 // padded to an even count
+  };
+  Eigen::Matrix<double, kSums, 1> sums = Eigen::Matrix<double, kSums, 1>::Zero();
+  Eigen::Matrix<double, kSums, 1> t = Eigen::Matrix<double, kSums, 1>::Zero();
   for (const auto& p : nb) {
     const Eigen::Vector3d d = p.cast<double>() - mean;
-    const double weight = std::exp(-d.squaredNorm() / r2);
-    const double u = d.dot(u_axis), v = d.dot(v_axis), w = d.dot(n);
-    const double basis[6] = {1.0, v, v * v, u, u * v, u * u};
-    for (int i = 0; i < 6; ++i) {
-      const double wb = weight * basis[i];
-      rhs[i] += wb * w;
-      for (int j = i; j < 6; ++j)
-        a(i, j) += wb * basis[j];
-    }
+    const double u = d.dot(u_axis), v = d.dot(v_axis), f = d.dot(n);
+    t[k1] = std::exp(-d.squaredNorm() / r2);
+    t[kV] = t[k1] * v;
+    t[kV2] = t[kV] * v;
+    t[kU] = t[k1] * u;
+    t[kUV] = t[kU] * v;
+    t[kU2] = t[kU] * u;
+    t[kV3] = t[kV2] * v;
+    t[kUV2] = t[kUV] * v;
+    t[kU2V] = t[kU2] * v;
+    t[kU3] = t[kU2] * u;
+    t[kV4] = t[kV3] * v;
+    t[kUV3] = t[kUV2] * v;
+    t[kU2V2] = t[kU2V] * v;
+    t[kU3V] = t[kU3] * v;
+    t[kU4] = t[kU3] * u;
+    t.segment<6>(kF) = f * t.head<6>();
+    sums += t;
   }
+  // Upper triangle of A from the moments (row i, column j ≥ i of b_i b_j).
+  static constexpr int moment[6][6]
+    = {{k1, kV, kV2, kU, kUV, kU2},    {0, kV2, kV3, kUV, kUV2, kU2V},
+       {0, 0, kV4, kUV2, kUV3, kU2V2}, {0, 0, 0, kU2, kU2V, kU3},
+       {0, 0, 0, 0, kU2V2, kU3V},      {0, 0, 0, 0, 0, kU4}};
+  Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Zero(); // LLT copies all
+  for (int i = 0; i < 6; ++i)
+    for (int j = i; j < 6; ++j)
+      a(i, j) = sums[moment[i][j]];
+  const Eigen::Matrix<double, 6, 1> rhs = sums.segment<6>(kF);
   const Eigen::LLT<Eigen::Matrix<double, 6, 6>, Eigen::Upper> llt(a);
   if (llt.info() != Eigen::Success)
     return MlsFit::plane;
