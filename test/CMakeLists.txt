@@ -91,6 +91,8 @@ pcl_consensus_add_test(test_normal_orientation)
 pcl_consensus_add_test(test_layer_detection)
 pcl_consensus_add_test(test_denoise)
 pcl_consensus_add_test(test_mls_projection)
+pcl_consensus_add_test(test_point_grid) # internal header src/pipeline/point_grid.h
+target_include_directories(test_point_grid PRIVATE ${PROJECT_SOURCE_DIR}/src/pipeline)
 pcl_consensus_add_test(test_exponential_map)
 pcl_consensus_add_test(test_neighbour_graph)
 pcl_consensus_add_test(test_delaunay_2d)

@@ -7,7 +7,11 @@
 
 #include "cloud_generators.h"
 
+#include <pcl/kdtree/kdtree_flann.h>
+
 #include <gtest/gtest.h>
+
+#include <algorithm>
 
 #include <cmath>
 #include <cstring>
@@ -37,6 +41,39 @@ TEST(Denoise, MedianNeighbourSpacingOfAGrid)
   EXPECT_NEAR(medianNeighbourSpacing(*grid, 6), 0.01 * std::sqrt(2.0), 1e-6);
   EXPECT_EQ(medianNeighbourSpacing(Cloud(), 6), 0.0);
   EXPECT_EQ(medianNeighbourSpacing(*grid, 0), 0.0);
+}
+
+/** The kd-tree computation medianNeighbourSpacing() had before its grid. */
+double
+spacingWithKdTree(const Cloud& cloud, unsigned k, std::size_t max_samples)
+{
+  pcl::PointCloud<pcl::PointXYZ>::Ptr xyz(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const auto& p : cloud)
+    xyz->push_back(pcl::PointXYZ(p.x, p.y, p.z));
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(xyz);
+  const std::size_t stride = std::max<std::size_t>(1, cloud.size() / max_samples);
+  std::vector<float> d, d2;
+  pcl::Indices idx;
+  for (std::size_t i = 0; i < cloud.size(); i += stride)
+    if (tree.nearestKSearch((*xyz)[i], static_cast<int>(k + 1), idx, d2)
+        == static_cast<int>(k + 1))
+      d.push_back(std::sqrt(d2[k]));
+  const auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
+  std::nth_element(d.begin(), mid, d.end());
+  return *mid;
+}
+
+TEST(Denoise, MedianNeighbourSpacingEqualsTheKdTreeOne)
+{
+  Cloud::Ptr sphere = test::evenSphere(30000, 1.f, 0.4f, 8);
+  sphere->push_back(test::makePoint(50.f, 0.f, 0.f, 0.f, 0.f, 1.f));  // far outlier
+  const Cloud::Ptr patch = test::openPatch(1.f, 0.01f, 0.f, 0.3f, 2); // flat: no volume
+  for (const Cloud* cloud : {sphere.get(), patch.get()})
+    for (const unsigned k : {1u, 6u, 12u})
+      EXPECT_EQ(medianNeighbourSpacing(*cloud, k, 2000),
+                spacingWithKdTree(*cloud, k, 2000))
+        << cloud->size() << " points, k " << k;
 }
 
 TEST(Denoise, ProjectionMovesOrientsAndIgnoresThreads)

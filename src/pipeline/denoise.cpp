@@ -6,10 +6,11 @@
 #include <pcl_consensus/mls_projection.h>
 #include <pcl_consensus/normal_orientation.h>
 
-#include <pcl/kdtree/kdtree_flann.h>
+#include "point_grid.h"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace pcl_consensus {
@@ -20,21 +21,37 @@ medianNeighbourSpacing(const pcl::PointCloud<pcl::PointNormal>& cloud, unsigned 
 {
   if (cloud.size() <= k || k == 0)
     return 0.0;
-  pcl::PointCloud<pcl::PointXYZ>::Ptr xyz(new pcl::PointCloud<pcl::PointXYZ>);
-  xyz->resize(cloud.size());
-  for (std::size_t i = 0; i < cloud.size(); ++i)
-    (*xyz)[i].getVector3fMap() = cloud[i].getVector3fMap();
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(xyz);
+  // A uniform grid of about one cell per point over the bounding box: exact k-th
+  // neighbours like a kd-tree's (same float distances), but an O(n) build, which was
+  // most of this function's cost (~0.1 s of FLANN build on 362k points for 5000 queries).
+  Eigen::Array3d lo = Eigen::Array3d::Constant(std::numeric_limits<double>::max());
+  Eigen::Array3d hi = -lo;
+  std::size_t finite = 0;
+  for (const auto& p : cloud)
+    if (PointGrid::finitePoint(p)) {
+      lo = lo.min(p.getArray3fMap().cast<double>());
+      hi = hi.max(p.getArray3fMap().cast<double>());
+      ++finite;
+    }
+  if (finite <= k)
+    return 0.0;
+  const double longest = (hi - lo).maxCoeff();
+  const double volume = (hi - lo).prod();
+  const double cell
+    = std::max(std::cbrt(volume / static_cast<double>(finite)), 1e-6 * longest);
+  PointGrid grid;
+  grid.build(cloud, cell > 0.0 ? cell : 1.0);
   const std::size_t stride
     = std::max<std::size_t>(1, cloud.size() / std::max<std::size_t>(1, max_samples));
   std::vector<float> d;
-  pcl::Indices idx;
-  std::vector<float> d2;
-  for (std::size_t i = 0; i < cloud.size(); i += stride)
-    if (tree.nearestKSearch((*xyz)[i], static_cast<int>(k + 1), idx, d2)
-        == static_cast<int>(k + 1))
-      d.push_back(std::sqrt(d2[k]));
+  std::vector<float> heap;
+  for (std::size_t i = 0; i < cloud.size(); i += stride) {
+    if (!PointGrid::finitePoint(cloud[i]))
+      continue;
+    const float d2 = grid.kthSquaredDistance(cloud[i].getArray3fMap(), k + 1, heap);
+    if (d2 >= 0.f)
+      d.push_back(std::sqrt(d2));
+  }
   if (d.empty())
     return 0.0;
   const auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);

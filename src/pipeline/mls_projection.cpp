@@ -4,6 +4,8 @@
  */
 #include <pcl_consensus/mls_projection.h>
 
+#include "point_grid.h"
+
 #include <pcl/common/eigen.h>
 #include <pcl/console/print.h>
 
@@ -21,128 +23,6 @@
 namespace pcl_consensus {
 
 namespace {
-
-/** One finite input point in the grid's cell order: position and input index (16 bytes,
- * so a cell's run of candidates is one contiguous read). */
-struct MlsGridPoint
-{
-  float x, y, z;
-  std::uint32_t index;
-};
-
-/** Uniform grid over the finite points, cell edge h ≥ r, points counting-sorted by cell
- * (x fastest), so the candidates of a query are ≤ 9 contiguous runs of ≤ 3 cells each. */
-class MlsGrid
-{
-public:
-  void build(const MlsProjection::Cloud& cloud, double radius)
-  {
-    points_.clear();
-    Eigen::Array3f lo = Eigen::Array3f::Constant(std::numeric_limits<float>::max());
-    Eigen::Array3f hi = -lo;
-    std::size_t finite = 0;
-    for (const auto& p : cloud)
-      if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
-        lo = lo.min(p.getArray3fMap());
-        hi = hi.max(p.getArray3fMap());
-        ++finite;
-      }
-    if (finite == 0)
-      return;
-    lo_ = lo;
-    // Cell edge r unless the grid would then have more than 4 cells per point (sparse
-    // outliers far away): coarser cells only cost more candidates per query.
-    const Eigen::Array3d extent = (hi - lo).cast<double>();
-    double h = radius;
-    const double max_cells = 4.0 * static_cast<double>(finite) + 64.0;
-    for (;;) {
-      const Eigen::Array3d dims = (extent / h).floor() + 1.0;
-      if (dims.prod() <= max_cells)
-        break;
-      h *= std::max(1.01, std::cbrt(dims.prod() / max_cells));
-    }
-    inv_h_ = static_cast<float>(1.0 / h);
-    for (int a = 0; a < 3; ++a)
-      dims_[a] = static_cast<int>(std::floor(extent[a] / h)) + 1;
-    const std::size_t cells = static_cast<std::size_t>(dims_[0])
-                              * static_cast<std::size_t>(dims_[1])
-                              * static_cast<std::size_t>(dims_[2]);
-    start_.assign(cells + 1, 0);
-    cell_of_.resize(cloud.size());
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      const auto& p = cloud[i];
-      if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) {
-        cell_of_[i] = std::numeric_limits<std::uint32_t>::max();
-        continue;
-      }
-      cell_of_[i] = static_cast<std::uint32_t>(cellIndex(p.getArray3fMap()));
-      ++start_[cell_of_[i] + 1];
-    }
-    for (std::size_t c = 0; c < cells; ++c)
-      start_[c + 1] += start_[c];
-    points_.resize(finite);
-    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
-    for (std::size_t i = 0; i < cloud.size(); ++i)
-      if (cell_of_[i] != std::numeric_limits<std::uint32_t>::max()) {
-        const auto& p = cloud[i];
-        points_[fill[cell_of_[i]]++] = {p.x, p.y, p.z, static_cast<std::uint32_t>(i)};
-      }
-    cell_of_.clear();
-    cell_of_.shrink_to_fit();
-  }
-
-  const std::vector<MlsGridPoint>& points() const { return points_; }
-
-  /** Appends to \a out the points with squared distance to \a q below r2 (float, as
-   * FLANN's radius search compares), q itself included. No allocation once \a out has
-   * grown to the largest neighbourhood. */
-  void radiusSearch(const Eigen::Array3f& q, float radius, float r2,
-                    std::vector<Eigen::Vector3f>& out) const
-  {
-    out.clear();
-    int from[3], to[3];
-    for (int a = 0; a < 3; ++a) {
-      from[a] = clampCell(std::floor((q[a] - radius - lo_[a]) * inv_h_), a);
-      to[a] = clampCell(std::floor((q[a] + radius - lo_[a]) * inv_h_), a);
-    }
-    for (int z = from[2]; z <= to[2]; ++z)
-      for (int y = from[1]; y <= to[1]; ++y) {
-        const std::size_t row
-          = (static_cast<std::size_t>(z) * static_cast<std::size_t>(dims_[1])
-             + static_cast<std::size_t>(y))
-            * static_cast<std::size_t>(dims_[0]);
-        const MlsGridPoint* p = points_.data() + start_[row + from[0]];
-        const MlsGridPoint* end = points_.data() + start_[row + to[0] + 1];
-        for (; p != end; ++p) {
-          const float dx = p->x - q[0], dy = p->y - q[1], dz = p->z - q[2];
-          if (dx * dx + dy * dy + dz * dz < r2)
-            out.emplace_back(p->x, p->y, p->z);
-        }
-      }
-  }
-
-private:
-  int clampCell(float c, int axis) const
-  {
-    return c <= 0.f ? 0 : std::min(static_cast<int>(c), dims_[axis] - 1);
-  }
-
-  std::size_t cellIndex(const Eigen::Array3f& p) const
-  {
-    std::size_t c = 0;
-    for (int a = 2; a >= 0; --a)
-      c = c * static_cast<std::size_t>(dims_[a])
-          + static_cast<std::size_t>(clampCell(std::floor((p[a] - lo_[a]) * inv_h_), a));
-    return c;
-  }
-
-  std::vector<MlsGridPoint> points_;
-  std::vector<std::uint32_t> start_;   ///< first point of each cell, cells + 1 entries
-  std::vector<std::uint32_t> cell_of_; ///< build scratch
-  Eigen::Array3f lo_ = Eigen::Array3f::Zero();
-  float inv_h_ = 1.f;
-  int dims_[3] = {1, 1, 1};
-};
 
 /** The MLS surface through \a nb (q's neighbours, q included) and q's place on it:
  * PCL's computeMLSSurface + projectQueryPoint(SIMPLE) for order 2. Returns how the point
@@ -274,7 +154,7 @@ MlsProjection::project(const Cloud& input, Cloud& output, std::vector<MlsFit>* f
     const Cloud copy(input);
     return project(copy, output, fits);
   }
-  MlsGrid grid;
+  PointGrid grid;
   grid.build(input, radius_);
   output = input;
   if (fits)
@@ -296,7 +176,7 @@ MlsProjection::project(const Cloud& input, Cloud& output, std::vector<MlsFit>* f
     // same result since each point reads only the input.
 #pragma omp for schedule(dynamic, 512)
     for (std::ptrdiff_t s = 0; s < count; ++s) {
-      const MlsGridPoint& g = order[static_cast<std::size_t>(s)];
+      const PointGrid::Point& g = order[static_cast<std::size_t>(s)];
       const Eigen::Vector3f q(g.x, g.y, g.z);
       grid.radiusSearch(q.array(), radius_f, r2f, nb);
       Eigen::Vector3d position, normal;
