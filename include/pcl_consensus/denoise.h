@@ -38,7 +38,7 @@ struct MlsResult
  * \param[in] threads OpenMP threads, 0 = all; the result does not depend on it
  * \return false when no radius can be derived (all points at one place) or the cloud is
  * empty; \a cloud is then unchanged. Cost: O(n · m) with m the points within the radius
- * (~30–60): ~0.6 CPU s for 362k points.
+ * (~30–60): ~1 CPU s for the 362k scans (pcl::MovingLeastSquares 3–4).
  */
 bool projectMovingLeastSquares(pcl::PointCloud<pcl::PointNormal>::Ptr& cloud,
                                double radius, unsigned threads, MlsResult& result);

@@ -43,11 +43,13 @@ enum class MlsFit : std::uint8_t
  * input point). Sums run in another order than PCL's, so positions agree with PCL's to
  * float rounding, not bit for bit (≤ 3e-6 r on the 362k scans).
  *
- * Cost: a uniform grid of cell ≥ r over the finite points (counting sort, O(n)), then per
- * point O(m) for the m candidates of the ≤ 27 cells around it plus a 6×6 Cholesky; no
- * allocation per point (per-thread buffers). ~16 bytes per point plus the grid's cells
- * (at most 4 per point). OpenMP over points, dynamic chunks; each point's result depends
- * only on the input, so the output is byte-identical for any thread count.
+ * Cost: a uniform grid of cell ≥ r over the finite points (PointGrid, counting sort,
+ * O(n), serial, ~2% of the call), then per point the candidates of the ≤ 27 cells around
+ * it (~144 for 42 neighbours on the 362k scans) plus a 6×6 Cholesky; no allocation per
+ * point (per-thread buffers): ~1 CPU s for the scans, pcl::MovingLeastSquares 3–4.
+ * Memory ~16 bytes per point plus 4 per cell (at most 4 cells per point). OpenMP over
+ * points, dynamic chunks; each point's result depends only on the input, so the output is
+ * byte-identical for any thread count.
  */
 class MlsProjection
 {
