@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -107,9 +108,14 @@ public:
   float referenceSpacing() const { return hasScale() ? reference_spacing_ : 0.f; }
 
 private:
+  // lo and hi are each followed by a 0 so that a 4-wide load of either reads a normal
+  // float in its unused lane (an index read as a float is denormal: a slow SSE assist).
   struct Node
   {
-    Eigen::Vector3f lo, hi;  ///< bounding box of the node's points (prunes queries)
+    Eigen::Vector3f lo; ///< bounding box of the node's points (prunes queries)
+    float pad_lo = 0.f;
+    Eigen::Vector3f hi;
+    float pad_hi = 0.f;
     std::uint32_t begin = 0; ///< first point (leaves) / left child (inner)
     std::uint32_t end = 0;   ///< one past the last point (leaves) / right child (inner)
     bool leaf = true;
@@ -119,7 +125,10 @@ private:
    * point outside the node's subtree is never strictly inside it. */
   struct Cell
   {
-    Eigen::Vector3f lo, hi;
+    Eigen::Vector3f lo;
+    float pad_lo = 0.f; ///< see Node
+    Eigen::Vector3f hi;
+    float pad_hi = 0.f;
     std::uint32_t parent = 0; ///< parent node (the root's is itself)
   };
 
@@ -130,6 +139,10 @@ private:
   /** Depth-first search of the subtree at \a root (left first: ascending index). */
   void searchFrom(std::uint32_t root, const Eigen::Vector3f& center, float radius,
                   std::vector<std::uint32_t>& out) const;
+  /** Appends the points of [begin, end) within squared distance \a r2 of \a center,
+   * ascending; 4 at a time (SSE2), the same decisions as the scalar float test. */
+  void scanSpan(std::uint32_t begin, std::uint32_t end, const Eigen::Vector3f& center,
+                float r2, std::vector<std::uint32_t>& out) const;
 
   std::vector<Eigen::Vector3f> points_;
   std::vector<Eigen::Vector3f> normals_;
@@ -141,6 +154,10 @@ private:
   std::vector<Node> nodes_;
   std::vector<Cell> cells_;            ///< per node, for the hinted search
   std::vector<std::uint32_t> leaf_of_; ///< per point: its leaf node
+  /// per node: the span [first, end) of its subtree's points (contiguous: leaf order)
+  std::vector<std::array<std::uint32_t, 2>> span_;
+  /// points_ as three arrays (+3 floats of padding) for the 4-wide distance test
+  std::vector<float> xs_, ys_, zs_;
 };
 
 /** \brief Parameters of one ball-pivoting run besides its radii. */

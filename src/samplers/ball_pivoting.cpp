@@ -4,6 +4,7 @@
  */
 #include <pcl_consensus/ball_pivoting.h>
 #include <pcl_consensus/geometry.h>
+#include <pcl_consensus/impl/ball_pivoting_kernels.hpp>
 
 #include <algorithm>
 #include <array>
@@ -71,12 +72,9 @@ constexpr double kSeedSpacingRatio = 2.0;
 constexpr double kMinStartTurn = 1.0 / 32.0;
 
 /** A point the pivoting ball touches, at rotation angle theta from its start. */
-struct Hit
-{
-  double theta;
-  std::uint32_t k;
-  double pu, pw; ///< ball centre in the (u, w) frame of the pivot circle
-};
+using Hit = detail::BpaHit;
+static_assert(kFullTurn == detail::kBpaFullTurn && kAngleTie == detail::kBpaAngleTie,
+              "the kernels use the same angle constants");
 
 enum class PivotResult
 {
@@ -174,18 +172,19 @@ private:
            && unit_normal.dot(idx_.normal(c).cast<double>()) > cos_max_;
   }
 
-  /** True when no indexed point in \a nbrs other than a, b, c is inside the ball. */
-  bool ballEmpty(const Vec3& center, std::uint32_t a, std::uint32_t b,
-                 std::uint32_t c) const
+  /** True when no point of the last pivot query other than a, b, c is inside the ball.
+   * Reads pts_ (that query without a, b and the edge's opposite vertex, filled by
+   * collectHits()) two points at a time, and the opposite vertex on its own when the
+   * query held it: the same points the plain loop over nbrs_ tested. */
+  bool ballEmpty(const Vec3& center, std::uint32_t a, std::uint32_t b, std::uint32_t c,
+                 std::uint32_t opp) const
   {
     const double limit = r_ * r_ * kInsideScale;
-    for (std::uint32_t p : nbrs_) {
-      if (p == a || p == b || p == c)
-        continue;
-      if ((pos(p) - center).squaredNorm() < limit)
-        return false;
-    }
-    return true;
+    if (opp_read_ && opp != a && opp != b && opp != c
+        && (pos(opp) - center).squaredNorm() < limit)
+      return false;
+    const double cc[3] = {center.x(), center.y(), center.z()};
+    return detail::bpaBallEmptySse2(pts_, cc, limit, c);
   }
 
   /** ballEmpty() for a seed ball through v: reads seed_near_ (v's 2r neighbourhood,
@@ -557,38 +556,33 @@ private:
   double collectHits(const FrontEdge& e, const Vec3& m, const Vec3& axis, const Vec3& u,
                      const Vec3& w, double rho2)
   {
-    const double r2 = r_ * r_;
     hits_.clear();
-    double best = kFullTurn;
+    // The query's points as three arrays of doubles without a, b and opp (which never
+    // hit), then the hit arithmetic two points at a time (bpaPivotHitsSse2: the same
+    // operations as the scalar loop, the same hits bit for bit).
+    pts_.resize(nbrs_.size());
+    std::size_t n = 0;
+    opp_read_ = false;
     for (std::uint32_t k : nbrs_) {
-      if (k == e.a || k == e.b || k == e.opp)
+      if (k == e.a || k == e.b || k == e.opp) {
+        opp_read_ = opp_read_ || k == e.opp;
         continue;
-      const Vec3 d = pos(k) - m;
-      const double z = d.dot(axis);
-      const double rq2 = r2 - z * z; // squared radius of k's sphere cut by the plane
-      if (rq2 <= 0.0)
-        continue;
-      const double qu = d.dot(u), qw = d.dot(w);
-      const double dq2 = qu * qu + qw * qw;
-      if (dq2 <= 1e-18 * r2)
-        continue; // on the edge's line
-      const double dq = std::sqrt(dq2);
-      // Intersect the centre circle (0, rho) with k's circle (q, sqrt(rq2)); the ball
-      // enters k at the solution reached first, a·q̂ − h·q̂⊥.
-      const double along = (rho2 - rq2 + dq2) / (2.0 * dq);
-      const double hh = rho2 - along * along;
-      if (hh < 0.0)
-        continue; // the rolling ball never touches k
-      const double h = std::sqrt(hh);
-      const double pu = (along * qu + h * qw) / dq;
-      const double pw = (along * qw - h * qu) / dq;
-      double theta = pseudoAngle(pu, pw);
-      if (theta > kFullTurn - kAngleTie)
-        theta -= kFullTurn; // touching at the start: co-spherical with the old ball
-      hits_.push_back({theta, k, pu, pw});
-      best = std::min(best, theta);
+      }
+      const Eigen::Vector3f& p = idx_.point(k);
+      pts_.x[n] = p.x();
+      pts_.y[n] = p.y();
+      pts_.z[n] = p.z();
+      pts_.k[n] = k;
+      ++n;
     }
-    return best;
+    pts_.n = n;
+    const detail::BpaPivotFrame frame{{m.x(), m.y(), m.z()},
+                                      {axis.x(), axis.y(), axis.z()},
+                                      {u.x(), u.y(), u.z()},
+                                      {w.x(), w.y(), w.z()},
+                                      r_ * r_,
+                                      rho2};
+    return detail::bpaPivotHitsSse2(pts_, frame, hits_);
   }
 
   /** Rotate the r-ball resting on the triangle (a, b, opp) about the edge a->b, away from
@@ -692,7 +686,7 @@ private:
         continue;
       n /= len;
       if (n.dot(center - m) <= 0.0 || !normalsAgree(n, e.a, e.b, k)
-          || !ballEmpty(center, e.a, e.b, k))
+          || !ballEmpty(center, e.a, e.b, k, e.opp))
         continue;
       std::array<bool, 3> shared;
       if (!canAdd(e.b, e.a, k, shared)) {
@@ -734,6 +728,8 @@ private:
 
   // Scratch reused by every query.
   std::vector<std::uint32_t> nbrs_;
+  detail::BpaPoints pts_; ///< the last pivot query without a, b, opp (collectHits)
+  bool opp_read_ = false; ///< whether that query held the edge's opposite vertex
   std::vector<Hit> hits_;
   std::vector<Hit> seed_cands_;
   std::vector<Hit> seed_near_;

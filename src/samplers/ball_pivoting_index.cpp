@@ -4,6 +4,8 @@
  */
 #include <pcl_consensus/ball_pivoting.h>
 
+#include <emmintrin.h> // SSE2, the x86-64 baseline
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -20,12 +22,49 @@ constexpr std::uint32_t kLeafSize = 12;
 // two entries per level.
 constexpr int kMaxStack = 96;
 
+// A subtree of at most this many points is scanned with the 4-wide distance test instead
+// of being descended: below it a box test (and its often mispredicted branch) costs
+// about what scanning the points it might prune costs.
+constexpr std::uint32_t kScanLimit = 48;
+
 /** Squared distance from \a q to the box [lo, hi] (0 inside). */
 inline float
 boxDistance2(const Eigen::Vector3f& q, const Eigen::Vector3f& lo,
              const Eigen::Vector3f& hi)
 {
   return (lo - q).cwiseMax(q - hi).cwiseMax(0.f).squaredNorm();
+}
+
+/** The three floats at \a p in lanes 0-2 (lane 3: the next float in memory, unused). */
+inline __m128
+bpaLoad3(const float* p)
+{
+  return _mm_loadu_ps(p);
+}
+
+/** boxDistance2(q, lo, hi) > r2 with SSE2 (\a q4 = q in lanes 0-2). Same float
+ * operations in the same order as Eigen's squaredNorm of a 3-vector, x² + (y² + z²), so
+ * the same decision; lane 3 is never read. */
+inline bool
+bpaBoxOutside(__m128 q4, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, float r2)
+{
+  const __m128 t = _mm_max_ps(
+    _mm_max_ps(_mm_sub_ps(bpaLoad3(lo.data()), q4), _mm_sub_ps(q4, bpaLoad3(hi.data()))),
+    _mm_setzero_ps());
+  const __m128 s = _mm_mul_ps(t, t);
+  const __m128 yz = _mm_add_ss(_mm_shuffle_ps(s, s, _MM_SHUFFLE(1, 1, 1, 1)),
+                               _mm_shuffle_ps(s, s, _MM_SHUFFLE(2, 2, 2, 2)));
+  return _mm_comigt_ss(_mm_add_ss(s, yz), _mm_set_ss(r2)) != 0;
+}
+
+/** A float <= \a x (\a sign -1) or >= \a x (\a sign +1), within a few float ulps of
+ * it: \a x moved outward by more than one float ulp (relative 2^-22, absolute 1e-30 for
+ * the denormal range), then rounded to the nearest float, which moves it back by at most
+ * half an ulp. */
+inline float
+bpaFloatOutward(double x, double sign)
+{
+  return static_cast<float>(x + sign * (std::abs(x) * 0x1p-22 + 1e-30));
 }
 } // namespace
 
@@ -53,6 +92,15 @@ BallPivotingIndex::build(const std::vector<Eigen::Vector3f>& points,
     normals_[i] = normals[order[i]];
     cloud_indices_[i] = cloud_indices[order[i]];
   }
+  // Coordinates also as three arrays (the 4-wide distance test loads 4 x, 4 y, 4 z);
+  // 3 floats of padding so the last 4-wide load stays inside the array.
+  for (auto* soa : {&xs_, &ys_, &zs_})
+    soa->assign(n + 3, 0.f);
+  for (std::size_t i = 0; i < n; ++i) {
+    xs_[i] = points_[i].x();
+    ys_[i] = points_[i].y();
+    zs_[i] = points_[i].z();
+  }
   buildCells();
 }
 
@@ -61,8 +109,18 @@ BallPivotingIndex::buildCells()
 {
   cells_.assign(nodes_.size(), Cell());
   leaf_of_.assign(points_.size(), 0);
+  span_.assign(nodes_.size(), {{0, 0}});
   if (nodes_.empty())
     return;
+  // Point span of every subtree: children come after their parent, so a pass in
+  // reverse id order sees both children first.
+  for (std::size_t id = nodes_.size(); id-- > 0;) {
+    const Node& node = nodes_[id];
+    span_[id]
+      = node.leaf
+          ? std::array<std::uint32_t, 2>{{node.begin, node.end}}
+          : std::array<std::uint32_t, 2>{{span_[node.begin][0], span_[node.end][1]}};
+  }
   const float inf = std::numeric_limits<float>::infinity();
   cells_[0].lo.setConstant(-inf);
   cells_[0].hi.setConstant(inf);
@@ -143,18 +201,25 @@ BallPivotingIndex::radiusSearch(std::uint32_t hint, const Eigen::Vector3f& cente
   if (nodes_.empty())
     return;
   std::uint32_t root = hint < leaf_of_.size() ? leaf_of_[hint] : 0;
-  // In double with a relative margin far above the float rounding of the distance test:
-  // a point outside the cell is then surely farther than radius from center, so the
-  // subtree holds every point the full search would return.
+  // The ball's extent in double with a relative margin far above the float rounding of
+  // the distance test: a point outside a cell that holds it is then surely farther than
+  // radius from center, so that subtree holds every point the full search would return.
+  // The extent is rounded outward to float once (bpaFloatOutward), so each step of the
+  // climb is one 4-wide float comparison: lo_q > lo implies center - reach > lo (and hi_q
+  // < hi likewise); a cell bound equal to the rounded extent only climbs one level more,
+  // which returns the same points.
   const double reach = static_cast<double>(radius) * (1.0 + 1e-4);
+  const __m128 lo_q = _mm_setr_ps(bpaFloatOutward(center[0] - reach, -1.0),
+                                  bpaFloatOutward(center[1] - reach, -1.0),
+                                  bpaFloatOutward(center[2] - reach, -1.0), 0.f);
+  const __m128 hi_q = _mm_setr_ps(bpaFloatOutward(center[0] + reach, 1.0),
+                                  bpaFloatOutward(center[1] + reach, 1.0),
+                                  bpaFloatOutward(center[2] + reach, 1.0), 0.f);
   while (root != 0) {
     const Cell& cell = cells_[root];
-    bool inside = true;
-    for (int k = 0; k < 3 && inside; ++k) {
-      const double c = center[k];
-      inside = c - reach > cell.lo[k] && c + reach < cell.hi[k];
-    }
-    if (inside)
+    const __m128 in = _mm_and_ps(_mm_cmpgt_ps(lo_q, bpaLoad3(cell.lo.data())),
+                                 _mm_cmplt_ps(hi_q, bpaLoad3(cell.hi.data())));
+    if ((_mm_movemask_ps(in) & 7) == 7)
       break;
     root = cell.parent;
   }
@@ -166,23 +231,51 @@ BallPivotingIndex::searchFrom(std::uint32_t root, const Eigen::Vector3f& center,
                               float radius, std::vector<std::uint32_t>& out) const
 {
   const float r2 = radius * radius;
+  const __m128 q4 = _mm_setr_ps(center.x(), center.y(), center.z(), 0.f);
   std::array<std::uint32_t, kMaxStack> stack;
   int top = 0;
   stack[top++] = root;
   while (top > 0) {
-    const Node& node = nodes_[stack[--top]];
+    const std::uint32_t id = stack[--top];
+    const Node& node = nodes_[id];
     // Box pruning is much tighter than split planes for thin surface samples.
-    if (boxDistance2(center, node.lo, node.hi) > r2)
+    if (bpaBoxOutside(q4, node.lo, node.hi, r2))
       continue;
-    if (node.leaf) {
-      for (std::uint32_t i = node.begin; i < node.end; ++i)
-        if ((points_[i] - center).squaredNorm() <= r2)
-          out.push_back(i);
+    const std::array<std::uint32_t, 2>& span = span_[id];
+    if (node.leaf || span[1] - span[0] <= kScanLimit) {
+      scanSpan(span[0], span[1], center, r2, out);
       continue;
     }
     // Right pushed first so the left subtree is visited first: a fixed order.
     stack[top++] = node.end;
     stack[top++] = node.begin;
+  }
+}
+
+void
+BallPivotingIndex::scanSpan(std::uint32_t begin, std::uint32_t end,
+                            const Eigen::Vector3f& center, float r2,
+                            std::vector<std::uint32_t>& out) const
+{
+  // (p - center).squaredNorm() <= r2 for 4 points at a time: the same float operations
+  // in the same order as Eigen's squaredNorm of a 3-vector, x² + (y² + z²), so the same
+  // points; the indices come out ascending. The padding of xs_/ys_/zs_ keeps the last
+  // load inside the arrays; lanes past end are masked off.
+  const __m128 cx = _mm_set1_ps(center.x()), cy = _mm_set1_ps(center.y()),
+               cz = _mm_set1_ps(center.z()), lim = _mm_set1_ps(r2);
+  for (std::uint32_t i = begin; i < end; i += 4) {
+    const __m128 dx = _mm_sub_ps(_mm_loadu_ps(&xs_[i]), cx);
+    const __m128 dy = _mm_sub_ps(_mm_loadu_ps(&ys_[i]), cy);
+    const __m128 dz = _mm_sub_ps(_mm_loadu_ps(&zs_[i]), cz);
+    const __m128 d2 = _mm_add_ps(_mm_mul_ps(dx, dx),
+                                 _mm_add_ps(_mm_mul_ps(dy, dy), _mm_mul_ps(dz, dz)));
+    unsigned mask = static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(d2, lim)));
+    if (end - i < 4)
+      mask &= (1u << (end - i)) - 1u;
+    while (mask != 0) {
+      out.push_back(i + static_cast<std::uint32_t>(__builtin_ctz(mask)));
+      mask &= mask - 1u;
+    }
   }
 }
 
