@@ -500,6 +500,58 @@ TEST(BallPivotingIndex, HintedSearchReturnsWhatTheFullSearchReturns)
   EXPECT_TRUE(hinted.empty());
 }
 
+TEST(BallPivotingIndex, RadiusSearchEqualsTheScalarFloatTest)
+{
+  // The 4-wide leaf scan and box test must return exactly the points the plain float
+  // test (p - c).squaredNorm() <= r² accepts, ascending. Adversarial input: integer grid
+  // points whose distances to integer centres are exact, with radii that put many of
+  // them exactly on the sphere (3-4-5 triangles) and one float ulp inside or outside it;
+  // duplicates; the same shapes scaled to huge (1e15: squares near 1e32) and tiny (1e-21:
+  // squares in the denormal range) coordinates; odd leaf sizes.
+  std::vector<std::uint32_t> got, want, hinted;
+  std::size_t compared = 0, on_sphere = 0;
+  for (float scale : {1.f, 1e15f, 1e-21f}) {
+    Cloud cloud;
+    for (int i = -6; i <= 6; ++i)
+      for (int j = -6; j <= 6; ++j)
+        for (int k = -2; k <= 2; ++k)
+          for (int dup = 0; dup < 1 + ((i * 7 + j * 3 + k) % 5 == 0); ++dup) {
+            pcl::PointNormal p;
+            p.getVector3fMap() = scale * Eigen::Vector3f(i, j, 0.5f * k);
+            p.getNormalVector3fMap() = Eigen::Vector3f::UnitZ();
+            cloud.push_back(p);
+          }
+    BallPivotingIndex index;
+    BallPivoting<pcl::PointNormal>::buildIndex(cloud, nullptr, index);
+    ASSERT_EQ(index.size(), cloud.size());
+    const auto n = static_cast<std::uint32_t>(index.size());
+    for (std::uint32_t q = 0; q < n; q += 7) {
+      for (float unit_r : {0.f, 1.f, 2.f, 5.f, 5.5f, 13.f}) {
+        const float base = scale * unit_r;
+        for (float radius :
+             {base, std::nextafter(base, 0.f), std::nextafter(base, 1e30f)}) {
+          const Eigen::Vector3f c = index.point(q);
+          const float r2 = radius * radius;
+          want.clear();
+          for (std::uint32_t i = 0; i < n; ++i) {
+            const float d2 = (index.point(i) - c).squaredNorm();
+            if (d2 <= r2)
+              want.push_back(i);
+            on_sphere += d2 == r2 && r2 > 0.f;
+          }
+          index.radiusSearch(c, radius, got);
+          ASSERT_EQ(got, want) << "scale " << scale << " q " << q << " r " << radius;
+          index.radiusSearch(q, c, radius, hinted);
+          ASSERT_EQ(hinted, want) << "scale " << scale << " q " << q << " r " << radius;
+          ++compared;
+        }
+      }
+    }
+  }
+  EXPECT_GT(compared, 1000u);
+  EXPECT_GT(on_sphere, 1000u); // the boundary case is exercised
+}
+
 TEST(BallPivotingIndex, SpacingAndScaleDoNotDependOnTheThreadCount)
 {
   Cloud::Ptr cloud(new Cloud(

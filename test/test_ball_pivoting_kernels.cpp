@@ -1,0 +1,184 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl_consensus/impl/ball_pivoting_kernels.hpp>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+#include <vector>
+
+namespace {
+
+using namespace pcl_consensus::detail;
+
+bool
+sameBits(double a, double b)
+{
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+/** A pivot frame like Pivoter::pivot() builds: edge a->b, ball radius r, centre circle
+ * of radius rho (≤ r) about the edge midpoint. */
+BpaPivotFrame
+makeFrame(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& up,
+          double r, double rho)
+{
+  BpaPivotFrame f;
+  const Eigen::Vector3d m = 0.5 * (a + b);
+  const Eigen::Vector3d axis = (b - a).normalized();
+  const Eigen::Vector3d u = (up - up.dot(axis) * axis).normalized();
+  const Eigen::Vector3d w = axis.cross(u);
+  for (int i = 0; i < 3; ++i) {
+    f.m[i] = m[i];
+    f.axis[i] = axis[i];
+    f.u[i] = u[i];
+    f.w[i] = w[i];
+  }
+  f.r2 = r * r;
+  f.rho2 = rho * rho;
+  return f;
+}
+
+/** Random points around the frame, from float coordinates (as the index holds them),
+ * with adversarial members: duplicates, points at m and on the edge's line (dq2 = 0),
+ * points at distance r along the axis (rq2 = 0), points on the start ball's sphere
+ * (hits at angle 0, half of them wrapped from just below a full turn). */
+void
+fillPoints(std::mt19937& rng, const BpaPivotFrame& f, double r, std::size_t n,
+           BpaPoints& p)
+{
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> kind(0, 9);
+  const double rho = std::sqrt(f.rho2);
+  p.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    double x = f.m[0] + 2.0 * r * unit(rng), y = f.m[1] + 2.0 * r * unit(rng),
+           z = f.m[2] + 2.0 * r * unit(rng);
+    const int what = kind(rng);
+    if (what == 0 && i > 0) { // duplicate of the previous point
+      x = p.x[i - 1];
+      y = p.y[i - 1];
+      z = p.z[i - 1];
+    } else if (what == 1) { // the edge midpoint itself
+      x = f.m[0];
+      y = f.m[1];
+      z = f.m[2];
+    } else if (what == 2) { // on the edge's line, at distance r along the axis or less
+      const double t = (kind(rng) % 2 ? 1.0 : unit(rng)) * r;
+      x = f.m[0] + t * f.axis[0];
+      y = f.m[1] + t * f.axis[1];
+      z = f.m[2] + t * f.axis[2];
+    } else if (what == 3) { // on the start ball's sphere: touched at the start
+      Eigen::Vector3d d(unit(rng), unit(rng), unit(rng));
+      d = r * d.normalized();
+      x = f.m[0] + rho * f.u[0] + d[0];
+      y = f.m[1] + rho * f.u[1] + d[1];
+      z = f.m[2] + rho * f.u[2] + d[2];
+    }
+    // Through float, as the index stores the points.
+    p.x[i] = static_cast<float>(x);
+    p.y[i] = static_cast<float>(y);
+    p.z[i] = static_cast<float>(z);
+    p.k[i] = static_cast<std::uint32_t>(i * 3 + 1);
+  }
+}
+
+TEST(BallPivotingKernels, EigenDotOrderIsTheKernelOrder)
+{
+  // The scalar kernels spell out the order in which Eigen sums a 3-vector dot product
+  // of doubles (what the pivot computed before them): (x0 y0 + x1 y1) + x2 y2.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::size_t other_order_differs = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const Eigen::Vector3d a(unit(rng), unit(rng), unit(rng)),
+      b(unit(rng), unit(rng), unit(rng));
+    const double kernel = (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2];
+    ASSERT_TRUE(sameBits(a.dot(b), kernel)) << i;
+    const Eigen::Vector3d d = a - b;
+    ASSERT_TRUE(sameBits(d.squaredNorm(), (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]));
+    other_order_differs += a[0] * b[0] + (a[1] * b[1] + a[2] * b[2]) != kernel;
+  }
+  EXPECT_GT(other_order_differs, 1000u); // the order matters, so this test can fail
+}
+
+TEST(BallPivotingKernels, PivotHitsSse2EqualsScalar)
+{
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0), frac(0.0, 1.0);
+  BpaPoints p, q;
+  std::vector<BpaHit> scalar, sse2;
+  std::size_t hits = 0, wrapped = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    // Radii from tiny to huge, edges anywhere: scale 1e-6 … 1e6, offsets up to 1e4.
+    const double scale = std::pow(10.0, 12.0 * frac(rng) - 6.0);
+    const Eigen::Vector3d origin = 1e4 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    const double r = scale * (0.5 + frac(rng));
+    const double half = r * (trial % 10 == 0 ? 1.0 : frac(rng)); // half edge; = r: rho 0
+    const Eigen::Vector3d dir = Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    const Eigen::Vector3d a = origin - half * dir.normalized(),
+                          b = origin + half * dir.normalized();
+    const double rho = std::sqrt(std::max(0.0, r * r - half * half));
+    const BpaPivotFrame f
+      = makeFrame(a, b, Eigen::Vector3d(unit(rng), unit(rng), unit(rng)), r, rho);
+    fillPoints(rng, f, r, static_cast<std::size_t>(trial % 61), p);
+    q = p;
+    scalar.clear();
+    sse2.clear();
+    const double best_scalar = bpaPivotHitsScalar(p, f, scalar);
+    const double best_sse2 = bpaPivotHitsSse2(q, f, sse2);
+    ASSERT_TRUE(sameBits(best_scalar, best_sse2)) << trial;
+    ASSERT_EQ(scalar.size(), sse2.size()) << trial;
+    for (std::size_t i = 0; i < scalar.size(); ++i) {
+      ASSERT_EQ(scalar[i].k, sse2[i].k) << trial;
+      ASSERT_TRUE(sameBits(scalar[i].theta, sse2[i].theta)) << trial;
+      ASSERT_TRUE(sameBits(scalar[i].pu, sse2[i].pu)) << trial;
+      ASSERT_TRUE(sameBits(scalar[i].pw, sse2[i].pw)) << trial;
+      wrapped += scalar[i].theta < 0.0;
+    }
+    hits += scalar.size();
+  }
+  EXPECT_GT(hits, 5000u);
+  EXPECT_GT(wrapped, 0u); // touching-at-the-start hits are exercised
+}
+
+TEST(BallPivotingKernels, BallEmptySse2EqualsScalar)
+{
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  BpaPoints p;
+  std::size_t empty = 0, full = 0, boundary = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const std::size_t n = static_cast<std::size_t>(trial % 23);
+    p.resize(n);
+    const double c[3] = {0.25, -0.5, 1.0};
+    for (std::size_t i = 0; i < n; ++i) {
+      // Small integers (and halves): squared distances are exact, so points land exactly
+      // on the limit; the skipped id is sometimes the only point inside.
+      p.x[i] = c[0] + 0.5 * std::round(6.0 * unit(rng));
+      p.y[i] = c[1] + 0.5 * std::round(6.0 * unit(rng));
+      p.z[i] = c[2] + 0.5 * std::round(6.0 * unit(rng));
+      p.k[i] = static_cast<std::uint32_t>(i % 5);
+    }
+    const double limit = 0.25 * static_cast<double>(1 + trial % 12);
+    const std::uint32_t skip = static_cast<std::uint32_t>(trial % 6);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dx = p.x[i] - c[0], dy = p.y[i] - c[1], dz = p.z[i] - c[2];
+      boundary += (dx * dx + dy * dy) + dz * dz == limit;
+    }
+    const bool scalar = bpaBallEmptyScalar(p, c, limit, skip);
+    ASSERT_EQ(scalar, bpaBallEmptySse2(p, c, limit, skip)) << trial;
+    (scalar ? empty : full) += 1;
+  }
+  EXPECT_GT(empty, 1000u);
+  EXPECT_GT(full, 1000u);
+  EXPECT_GT(boundary, 1000u);
+}
+
+} // namespace
