@@ -18,6 +18,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <random>
 #include <set>
 #include <string>
 
@@ -550,6 +551,47 @@ TEST(BallPivotingIndex, RadiusSearchEqualsTheScalarFloatTest)
   }
   EXPECT_GT(compared, 1000u);
   EXPECT_GT(on_sphere, 1000u); // the boundary case is exercised
+  // Random float coordinates, radii within a few ulps of a point's distance: there the
+  // order of the float sum decides (the test fails for (x² + y²) + z²).
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> unit(-1.f, 1.f);
+  Cloud cloud;
+  for (int i = 0; i < 3000; ++i) {
+    pcl::PointNormal p;
+    p.getVector3fMap() = Eigen::Vector3f(unit(rng), unit(rng), 0.2f * unit(rng));
+    p.getNormalVector3fMap() = Eigen::Vector3f::UnitZ();
+    cloud.push_back(p);
+  }
+  BallPivotingIndex index;
+  BallPivoting<pcl::PointNormal>::buildIndex(cloud, nullptr, index);
+  const auto n = static_cast<std::uint32_t>(index.size());
+  std::size_t order_matters = 0;
+  for (int t = 0; t < 400; ++t) {
+    const Eigen::Vector3f c(0.5f * unit(rng), 0.5f * unit(rng), 0.1f * unit(rng));
+    const std::uint32_t j = static_cast<std::uint32_t>(t * 7) % n;
+    float radius = std::sqrt((index.point(j) - c).squaredNorm());
+    for (int step = -3; step <= 3; ++step) {
+      const float rs = step < 0 ? std::nextafter(radius, 0.f) : radius;
+      radius = rs;
+      const float r2 = radius * radius;
+      want.clear();
+      for (std::uint32_t i = 0; i < n; ++i) {
+        const Eigen::Vector3f d = index.point(i) - c;
+        const float d2 = d.squaredNorm();
+        if (d2 <= r2)
+          want.push_back(i);
+        order_matters
+          += (d2 <= r2) != ((d.x() * d.x() + d.y() * d.y()) + d.z() * d.z() <= r2);
+      }
+      index.radiusSearch(c, radius, got);
+      ASSERT_EQ(got, want) << "t " << t << " r " << radius;
+      index.radiusSearch(j, c, radius, hinted);
+      ASSERT_EQ(hinted, want) << "t " << t << " r " << radius;
+      if (step >= 0)
+        radius = std::nextafter(radius, 2.f);
+    }
+  }
+  EXPECT_GT(order_matters, 10u);
 }
 
 TEST(BallPivotingIndex, SpacingAndScaleDoNotDependOnTheThreadCount)
