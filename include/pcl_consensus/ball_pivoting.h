@@ -139,10 +139,6 @@ private:
   /** Depth-first search of the subtree at \a root (left first: ascending index). */
   void searchFrom(std::uint32_t root, const Eigen::Vector3f& center, float radius,
                   std::vector<std::uint32_t>& out) const;
-  /** Appends the points of [begin, end) within squared distance \a r2 of \a center,
-   * ascending; 4 at a time (SSE2), the same decisions as the scalar float test. */
-  void scanSpan(std::uint32_t begin, std::uint32_t end, const Eigen::Vector3f& center,
-                float r2, std::vector<std::uint32_t>& out) const;
 
   std::vector<Eigen::Vector3f> points_;
   std::vector<Eigen::Vector3f> normals_;

@@ -187,19 +187,21 @@ void
 BallPivotingIndex::radiusSearch(const Eigen::Vector3f& center, float radius,
                                 std::vector<std::uint32_t>& out) const
 {
-  out.clear();
-  if (nodes_.empty())
+  if (nodes_.empty()) {
+    out.clear();
     return;
-  searchFrom(0, center, radius, out);
+  }
+  searchFrom(0, center, radius, out); // overwrites out
 }
 
 void
 BallPivotingIndex::radiusSearch(std::uint32_t hint, const Eigen::Vector3f& center,
                                 float radius, std::vector<std::uint32_t>& out) const
 {
-  out.clear();
-  if (nodes_.empty())
+  if (nodes_.empty()) {
+    out.clear();
     return;
+  }
   std::uint32_t root = hint < leaf_of_.size() ? leaf_of_[hint] : 0;
   // The ball's extent in double with a relative margin far above the float rounding of
   // the distance test: a point outside a cell that holds it is then surely farther than
@@ -232,6 +234,17 @@ BallPivotingIndex::searchFrom(std::uint32_t root, const Eigen::Vector3f& center,
 {
   const float r2 = radius * radius;
   const __m128 q4 = _mm_setr_ps(center.x(), center.y(), center.z(), 0.f);
+  const __m128 cx = _mm_set1_ps(center.x()), cy = _mm_set1_ps(center.y()),
+               cz = _mm_set1_ps(center.z()), lim = _mm_set1_ps(r2);
+  const float *xs = xs_.data(), *ys = ys_.data(), *zs = zs_.data();
+  // out is a write buffer here: every 4-wide test stores all 4 indices and advances the
+  // count by the number inside (no branch per point); out has room for a whole span
+  // before it is scanned and is cut to the count at the end. Its old elements are just
+  // overwritten, so growing it zero-fills only what it never held.
+  std::size_t count = 0;
+  if (out.size() < 64)
+    out.resize(64);
+  std::uint32_t* dst = out.data();
   std::array<std::uint32_t, kMaxStack> stack;
   int top = 0;
   stack[top++] = root;
@@ -241,42 +254,41 @@ BallPivotingIndex::searchFrom(std::uint32_t root, const Eigen::Vector3f& center,
     // Box pruning is much tighter than split planes for thin surface samples.
     if (bpaBoxOutside(q4, node.lo, node.hi, r2))
       continue;
-    const std::array<std::uint32_t, 2>& span = span_[id];
-    if (node.leaf || span[1] - span[0] <= kScanLimit) {
-      scanSpan(span[0], span[1], center, r2, out);
+    const std::uint32_t begin = span_[id][0], end = span_[id][1];
+    if (!node.leaf && end - begin > kScanLimit) {
+      // Right pushed first so the left subtree is visited first: a fixed order.
+      stack[top++] = node.end;
+      stack[top++] = node.begin;
       continue;
     }
-    // Right pushed first so the left subtree is visited first: a fixed order.
-    stack[top++] = node.end;
-    stack[top++] = node.begin;
-  }
-}
-
-void
-BallPivotingIndex::scanSpan(std::uint32_t begin, std::uint32_t end,
-                            const Eigen::Vector3f& center, float r2,
-                            std::vector<std::uint32_t>& out) const
-{
-  // (p - center).squaredNorm() <= r2 for 4 points at a time: the same float operations
-  // in the same order as Eigen's squaredNorm of a 3-vector, x² + (y² + z²), so the same
-  // points; the indices come out ascending. The padding of xs_/ys_/zs_ keeps the last
-  // load inside the arrays; lanes past end are masked off.
-  const __m128 cx = _mm_set1_ps(center.x()), cy = _mm_set1_ps(center.y()),
-               cz = _mm_set1_ps(center.z()), lim = _mm_set1_ps(r2);
-  for (std::uint32_t i = begin; i < end; i += 4) {
-    const __m128 dx = _mm_sub_ps(_mm_loadu_ps(&xs_[i]), cx);
-    const __m128 dy = _mm_sub_ps(_mm_loadu_ps(&ys_[i]), cy);
-    const __m128 dz = _mm_sub_ps(_mm_loadu_ps(&zs_[i]), cz);
-    const __m128 d2 = _mm_add_ps(_mm_mul_ps(dx, dx),
-                                 _mm_add_ps(_mm_mul_ps(dy, dy), _mm_mul_ps(dz, dz)));
-    unsigned mask = static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(d2, lim)));
-    if (end - i < 4)
-      mask &= (1u << (end - i)) - 1u;
-    while (mask != 0) {
-      out.push_back(i + static_cast<std::uint32_t>(__builtin_ctz(mask)));
-      mask &= mask - 1u;
+    if (count + (end - begin) + 4 > out.size()) {
+      out.resize(2 * (count + (end - begin) + 4));
+      dst = out.data();
+    }
+    // (p - center).squaredNorm() <= r2 for 4 points at a time: the same float
+    // operations in the same order as Eigen's squaredNorm of a 3-vector, x² + (y² + z²),
+    // so the same points, ascending. The padding of xs_/ys_/zs_ keeps the last load
+    // inside the arrays; lanes past end are masked off.
+    for (std::uint32_t i = begin; i < end; i += 4) {
+      const __m128 dx = _mm_sub_ps(_mm_loadu_ps(xs + i), cx);
+      const __m128 dy = _mm_sub_ps(_mm_loadu_ps(ys + i), cy);
+      const __m128 dz = _mm_sub_ps(_mm_loadu_ps(zs + i), cz);
+      const __m128 d2 = _mm_add_ps(_mm_mul_ps(dx, dx),
+                                   _mm_add_ps(_mm_mul_ps(dy, dy), _mm_mul_ps(dz, dz)));
+      unsigned mask = static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(d2, lim)));
+      if (end - i < 4)
+        mask &= (1u << (end - i)) - 1u;
+      dst[count] = i;
+      count += mask & 1u;
+      dst[count] = i + 1;
+      count += (mask >> 1) & 1u;
+      dst[count] = i + 2;
+      count += (mask >> 2) & 1u;
+      dst[count] = i + 3;
+      count += mask >> 3;
     }
   }
+  out.resize(count);
 }
 
 void
