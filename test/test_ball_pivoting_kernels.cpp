@@ -131,8 +131,10 @@ TEST(BallPivotingKernels, PivotHitsSse2EqualsScalar)
     q = p;
     scalar.clear();
     sse2.clear();
-    const double best_scalar = bpaPivotHitsScalar(p, f, scalar);
-    const double best_sse2 = bpaPivotHitsSse2(q, f, sse2);
+    // Keep every hit, or only those up to an angle (what a partial turn needs).
+    const double keep = trial % 3 == 0 ? kBpaFullTurn : 4.0 * frac(rng);
+    const double best_scalar = bpaPivotHitsScalar(p, f, keep, scalar);
+    const double best_sse2 = bpaPivotHitsSse2(q, f, keep, sse2);
     ASSERT_TRUE(sameBits(best_scalar, best_sse2)) << trial;
     ASSERT_EQ(scalar.size(), sse2.size()) << trial;
     for (std::size_t i = 0; i < scalar.size(); ++i) {
@@ -141,6 +143,7 @@ TEST(BallPivotingKernels, PivotHitsSse2EqualsScalar)
       ASSERT_TRUE(sameBits(scalar[i].pu, sse2[i].pu)) << trial;
       ASSERT_TRUE(sameBits(scalar[i].pw, sse2[i].pw)) << trial;
       wrapped += scalar[i].theta < 0.0;
+      ASSERT_LE(scalar[i].theta, keep);
     }
     hits += scalar.size();
   }

@@ -6,6 +6,8 @@
 #include <pcl_consensus/geometry.h>
 #include <pcl_consensus/impl/ball_pivoting_kernels.hpp>
 
+#include <emmintrin.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -229,14 +231,22 @@ private:
     const Vec3 c1 = idx_.point(seed_v_).cast<double>() + off + up;
     const Vec3 c2 = c1 - 2.0 * up;
     const double limit = r2 * kInsideScale - margin;
-    bool full1 = false, full2 = false;
-    const std::size_t n = std::min<std::size_t>(seed_near_.size(), kSeedPreTest);
-    for (std::size_t i = 0; i < n && !(full1 && full2); ++i) {
-      const Vec3 p = pos(seed_near_[i].k);
+    // Both balls at once, one per lane of an SSE2 register (each lane computes exactly
+    // what the scalar (p - c).squaredNorm() < limit would), over the nearest points
+    // converted once per seed attempt (seed_pre_).
+    const __m128d cx = _mm_setr_pd(c1.x(), c2.x()), cy = _mm_setr_pd(c1.y(), c2.y()),
+                  cz = _mm_setr_pd(c1.z(), c2.z()), lim = _mm_set1_pd(limit);
+    int full = 0;
+    for (std::size_t i = 0; i < seed_pre_n_ && full != 3; ++i) {
+      const __m128d dx = _mm_sub_pd(_mm_set1_pd(seed_pre_[i].x()), cx);
+      const __m128d dy = _mm_sub_pd(_mm_set1_pd(seed_pre_[i].y()), cy);
+      const __m128d dz = _mm_sub_pd(_mm_set1_pd(seed_pre_[i].z()), cz);
+      const __m128d d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)),
+                                    _mm_mul_pd(dz, dz));
       // A candidate of the pair itself is on both spheres, never clearly inside.
-      full1 = full1 || (p - c1).squaredNorm() < limit;
-      full2 = full2 || (p - c2).squaredNorm() < limit;
+      full |= _mm_movemask_pd(_mm_cmplt_pd(d2, lim));
     }
+    const bool full1 = full & 1, full2 = full & 2;
     return full1 && full2;
   }
 
@@ -467,6 +477,9 @@ private:
     std::sort(seed_near_.begin(), seed_near_.end(), [](const Hit& x, const Hit& y) {
       return x.theta < y.theta || (x.theta == y.theta && x.k < y.k);
     });
+    seed_pre_n_ = std::min<std::size_t>(seed_near_.size(), kSeedPreTest);
+    for (std::size_t i = 0; i < seed_pre_n_; ++i)
+      seed_pre_[i] = pos(seed_near_[i].k);
     // Pairs only among the kSeedCandidates nearest unused points. Exact duplicates of v
     // can never form a triangle with it (skipping them keeps a stack of duplicates from
     // filling the list).
@@ -550,11 +563,12 @@ private:
   }
 
   /** Hits of the ball pivoting about \a axis through \a m (centre circle of squared
-   * radius \a rho2 in the (u, w) plane) on the points of nbrs_, into hits_; returns the
-   * smallest pseudo-angle (kFullTurn when nothing is hit). O(|nbrs_|).
+   * radius \a rho2 in the (u, w) plane) on the points of nbrs_, those at pseudo-angles up
+   * to \a keep into hits_; returns the smallest pseudo-angle (kFullTurn when nothing is
+   * hit). O(|nbrs_|).
    */
   double collectHits(const FrontEdge& e, const Vec3& m, const Vec3& axis, const Vec3& u,
-                     const Vec3& w, double rho2)
+                     const Vec3& w, double rho2, double keep)
   {
     hits_.clear();
     // The query's points as three arrays of doubles without a, b and opp (which never
@@ -582,7 +596,7 @@ private:
                                       {w.x(), w.y(), w.z()},
                                       r_ * r_,
                                       rho2};
-    return detail::bpaPivotHitsSse2(pts_, frame, hits_);
+    return detail::bpaPivotHitsSse2(pts_, frame, keep, hits_);
   }
 
   /** Rotate the r-ball resting on the triangle (a, b, opp) about the edge a->b, away from
@@ -657,7 +671,10 @@ private:
       idx_.radiusSearch(e.a, qc.cast<float>(), static_cast<float>(qr * (1.0 + 1e-5)),
                         nbrs_);
       read += nbrs_.size();
-      best = collectHits(e, m, axis, u, w, rho2);
+      // Only the hits up to limit can be used: the loop ends when the first hit comes
+      // before limit - kAngleTie, and the tied hits all come before best + kAngleTie;
+      // the full turn keeps all (limit = kFullTurn).
+      best = collectHits(e, m, axis, u, w, rho2, limit);
       if (full || best + kAngleTie <= limit)
         break;
       phi = std::min(2.0 * phi, M_PI);
@@ -733,8 +750,10 @@ private:
   std::vector<Hit> hits_;
   std::vector<Hit> seed_cands_;
   std::vector<Hit> seed_near_;
-  std::vector<Vec3> seed_pos_;   ///< positions of seed_cands_
-  std::vector<Vec3> seed_nrm_;   ///< normals of seed_cands_
+  std::vector<Vec3> seed_pos_;              ///< positions of seed_cands_
+  std::vector<Vec3> seed_nrm_;              ///< normals of seed_cands_
+  std::array<Vec3, kSeedPreTest> seed_pre_; ///< the first seed_pre_n_ of seed_near_
+  std::size_t seed_pre_n_ = 0;
   std::uint32_t seed_v_ = kNone; ///< the point trySeed() is working on
 };
 

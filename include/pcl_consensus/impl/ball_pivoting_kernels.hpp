@@ -66,12 +66,14 @@ struct BpaPivotFrame
 constexpr double kBpaFullTurn = 4.0;
 constexpr double kBpaAngleTie = 1e-6;
 
-/** Scalar reference: for each point, the pseudo-angle at which the ball entering it
- * first, appended to \a hits for the points it touches; returns the smallest (kFullTurn
- * when none). The dot products are Eigen's order for a 3-vector of doubles,
+/** Scalar reference: for each point the ball touches, the pseudo-angle at which it
+ * enters it first; returns the smallest (kFullTurn when none) and appends to \a hits
+ * those at angles <= \a keep (the pivot needs only the hits up to the part of the turn
+ * its query covers). The dot products are Eigen's order for a 3-vector of doubles,
  * (x0 y0 + x1 y1) + x2 y2. */
 inline double
-bpaPivotHitsScalar(const BpaPoints& p, const BpaPivotFrame& f, std::vector<BpaHit>& hits)
+bpaPivotHitsScalar(const BpaPoints& p, const BpaPivotFrame& f, double keep,
+                   std::vector<BpaHit>& hits)
 {
   double best = kBpaFullTurn;
   for (std::size_t i = 0; i < p.n; ++i) {
@@ -97,7 +99,8 @@ bpaPivotHitsScalar(const BpaPoints& p, const BpaPivotFrame& f, std::vector<BpaHi
     double theta = pw < 0.0 ? 3.0 + ps : 1.0 - ps;
     if (theta > kBpaFullTurn - kBpaAngleTie)
       theta -= kBpaFullTurn; // touching at the start: co-spherical with the old ball
-    hits.push_back({theta, p.k[i], pu, pw});
+    if (theta <= keep)
+      hits.push_back({theta, p.k[i], pu, pw});
     best = std::min(best, theta);
   }
   return best;
@@ -108,7 +111,8 @@ bpaPivotHitsScalar(const BpaPoints& p, const BpaPivotFrame& f, std::vector<BpaHi
  * behaviour (a lane is kept when `rq2 <= 0` and `dq2 <= ε` are false and `hh < 0` is
  * false). An odd last point is paired with a pad lane at m (dq2 = 0: never a hit). */
 inline double
-bpaPivotHitsSse2(BpaPoints& p, const BpaPivotFrame& f, std::vector<BpaHit>& hits)
+bpaPivotHitsSse2(BpaPoints& p, const BpaPivotFrame& f, double keep,
+                 std::vector<BpaHit>& hits)
 {
   if (p.n & 1) {
     p.x[p.n] = f.m[0];
@@ -129,6 +133,7 @@ bpaPivotHitsSse2(BpaPoints& p, const BpaPivotFrame& f, std::vector<BpaHit>& hits
   const __m128d two = _mm_set1_pd(2.0), three = _mm_set1_pd(3.0), one = _mm_set1_pd(1.0);
   const __m128d turn = _mm_set1_pd(kBpaFullTurn);
   const __m128d near_turn = _mm_set1_pd(kBpaFullTurn - kBpaAngleTie);
+  const __m128d keep_below = _mm_set1_pd(keep);
   const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7FFFFFFFFFFFFFFFLL));
   __m128d best = turn;
   for (std::size_t i = 0; i < p.n; i += 2) {
@@ -173,13 +178,16 @@ bpaPivotHitsSse2(BpaPoints& p, const BpaPivotFrame& f, std::vector<BpaHit>& hits
     // best = std::min(best, theta) on the kept lanes: theta < best ? theta : best.
     best
       = _mm_or_pd(_mm_and_pd(keep, _mm_min_pd(theta, best)), _mm_andnot_pd(keep, best));
+    const int stored = _mm_movemask_pd(_mm_and_pd(keep, _mm_cmple_pd(theta, keep_below)));
+    if (stored == 0)
+      continue;
     alignas(16) double t[2], a[2], b[2];
     _mm_store_pd(t, theta);
     _mm_store_pd(a, pu);
     _mm_store_pd(b, pw);
-    if (lanes & 1)
+    if (stored & 1)
       hits.push_back({t[0], p.k[i], a[0], b[0]});
-    if (lanes & 2)
+    if (stored & 2)
       hits.push_back({t[1], p.k[i + 1], a[1], b[1]});
   }
   alignas(16) double lane[2];
