@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -112,9 +113,9 @@ TEST(BallPivotingKernels, PivotHitsSse2EqualsScalar)
 {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> unit(-1.0, 1.0), frac(0.0, 1.0);
-  BpaPoints p, q;
-  std::vector<BpaHit> scalar, sse2;
-  std::size_t hits = 0, wrapped = 0;
+  BpaPoints p, q, one;
+  std::vector<BpaHit> scalar, sse2, all;
+  std::size_t hits = 0, wrapped = 0, tied_hits = 0;
   for (int trial = 0; trial < 3000; ++trial) {
     // Radii from tiny to huge, edges anywhere: scale 1e-6 … 1e6, offsets up to 1e4.
     const double scale = std::pow(10.0, 12.0 * frac(rng) - 6.0);
@@ -136,18 +137,57 @@ TEST(BallPivotingKernels, PivotHitsSse2EqualsScalar)
     const double best_scalar = bpaPivotHitsScalar(p, f, keep, scalar);
     const double best_sse2 = bpaPivotHitsSse2(q, f, keep, sse2);
     ASSERT_TRUE(sameBits(best_scalar, best_sse2)) << trial;
-    ASSERT_EQ(scalar.size(), sse2.size()) << trial;
-    for (std::size_t i = 0; i < scalar.size(); ++i) {
-      ASSERT_EQ(scalar[i].k, sse2[i].k) << trial;
-      ASSERT_TRUE(sameBits(scalar[i].theta, sse2[i].theta)) << trial;
-      ASSERT_TRUE(sameBits(scalar[i].pu, sse2[i].pu)) << trial;
-      ASSERT_TRUE(sameBits(scalar[i].pw, sse2[i].pw)) << trial;
-      wrapped += scalar[i].theta < 0.0;
-      ASSERT_LE(scalar[i].theta, keep);
+    // What the pivot uses: the hits within kAngleTie of the smallest angle (and at most
+    // keep), sorted by (angle, id) as pivot() sorts them; equal bit for bit.
+    auto tied = [&](std::vector<BpaHit> h) {
+      h.erase(std::remove_if(h.begin(), h.end(),
+                             [&](const BpaHit& x) {
+                               return !(x.theta <= best_scalar + kBpaAngleTie);
+                             }),
+              h.end());
+      std::sort(h.begin(), h.end(), [](const BpaHit& x, const BpaHit& y) {
+        return x.theta < y.theta || (x.theta == y.theta && x.k < y.k);
+      });
+      return h;
+    };
+    const std::vector<BpaHit> ts = tied(scalar), tv = tied(sse2);
+    ASSERT_EQ(ts.size(), tv.size()) << trial;
+    for (std::size_t i = 0; i < ts.size(); ++i) {
+      ASSERT_EQ(ts[i].k, tv[i].k) << trial;
+      ASSERT_TRUE(sameBits(ts[i].theta, tv[i].theta)) << trial;
+      ASSERT_TRUE(sameBits(ts[i].pu, tv[i].pu)) << trial;
+      ASSERT_TRUE(sameBits(ts[i].pw, tv[i].pw)) << trial;
     }
-    hits += scalar.size();
+    // Against every hit (each point alone, so nothing is dropped as a non-leader): the
+    // same tied hits.
+    all.clear();
+    for (std::size_t i = 0; i < p.n; ++i) {
+      one.resize(1);
+      one.x[0] = p.x[i];
+      one.y[0] = p.y[i];
+      one.z[0] = p.z[i];
+      one.k[0] = p.k[i];
+      bpaPivotHitsScalar(one, f, kBpaFullTurn + 1.0, all);
+    }
+    std::vector<BpaHit> plain;
+    for (const BpaHit& h : all)
+      if (h.theta <= keep)
+        plain.push_back(h);
+    const std::vector<BpaHit> tp = tied(plain);
+    if (best_scalar <= keep) {
+      ASSERT_EQ(tp.size(), ts.size()) << trial;
+      for (std::size_t i = 0; i < ts.size(); ++i)
+        ASSERT_TRUE(tp[i].k == ts[i].k && sameBits(tp[i].theta, ts[i].theta)) << trial;
+    }
+    for (const BpaHit& h : ts) {
+      wrapped += h.theta < 0.0;
+      ASSERT_LE(h.theta, keep);
+    }
+    tied_hits += ts.size();
+    hits += all.size();
   }
   EXPECT_GT(hits, 5000u);
+  EXPECT_GT(tied_hits, 1000u);
   EXPECT_GT(wrapped, 0u); // touching-at-the-start hits are exercised
 }
 

@@ -563,9 +563,10 @@ private:
   }
 
   /** Hits of the ball pivoting about \a axis through \a m (centre circle of squared
-   * radius \a rho2 in the (u, w) plane) on the points of nbrs_, those at pseudo-angles up
-   * to \a keep into hits_; returns the smallest pseudo-angle (kFullTurn when nothing is
-   * hit). O(|nbrs_|).
+   * radius \a rho2 in the (u, w) plane) on the points of nbrs_; returns the smallest
+   * pseudo-angle (kFullTurn when nothing is hit) and leaves in hits_ every hit within
+   * kAngleTie of it that comes at most at \a keep (plus a few earlier leaders, which
+   * the partition in pivot() drops). O(|nbrs_|).
    */
   double collectHits(const FrontEdge& e, const Vec3& m, const Vec3& axis, const Vec3& u,
                      const Vec3& w, double rho2, double keep)
@@ -575,20 +576,23 @@ private:
     // hit), then the hit arithmetic two points at a time (bpaPivotHitsSse2: the same
     // operations as the scalar loop, the same hits bit for bit).
     pts_.resize(nbrs_.size());
+    double *x = pts_.x.data(), *y = pts_.y.data(), *z = pts_.z.data();
+    std::uint32_t* id = pts_.k.data();
     std::size_t n = 0;
-    opp_read_ = false;
+    bool opp_read = false;
     for (std::uint32_t k : nbrs_) {
       if (k == e.a || k == e.b || k == e.opp) {
-        opp_read_ = opp_read_ || k == e.opp;
+        opp_read = opp_read || k == e.opp;
         continue;
       }
       const Eigen::Vector3f& p = idx_.point(k);
-      pts_.x[n] = p.x();
-      pts_.y[n] = p.y();
-      pts_.z[n] = p.z();
-      pts_.k[n] = k;
+      x[n] = p.x();
+      y[n] = p.y();
+      z[n] = p.z();
+      id[n] = k;
       ++n;
     }
+    opp_read_ = opp_read;
     pts_.n = n;
     const detail::BpaPivotFrame frame{{m.x(), m.y(), m.z()},
                                       {axis.x(), axis.y(), axis.z()},

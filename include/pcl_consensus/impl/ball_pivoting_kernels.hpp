@@ -68,9 +68,11 @@ constexpr double kBpaAngleTie = 1e-6;
 
 /** Scalar reference: for each point the ball touches, the pseudo-angle at which it
  * enters it first; returns the smallest (kFullTurn when none) and appends to \a hits
- * those at angles <= \a keep (the pivot needs only the hits up to the part of the turn
- * its query covers). The dot products are Eigen's order for a 3-vector of doubles,
- * (x0 y0 + x1 y1) + x2 y2. */
+ * the hits the pivot can use: at angles <= \a keep (the part of the turn its query
+ * covers) and within kAngleTie of the smallest angle seen so far. Every hit within
+ * kAngleTie of the final smallest angle (the pivot's tied first hits) is among them,
+ * since the smallest angle only decreases; the others are a few earlier leaders. The dot
+ * products are Eigen's order for a 3-vector of doubles, (x0 y0 + x1 y1) + x2 y2. */
 inline double
 bpaPivotHitsScalar(const BpaPoints& p, const BpaPivotFrame& f, double keep,
                    std::vector<BpaHit>& hits)
@@ -99,17 +101,19 @@ bpaPivotHitsScalar(const BpaPoints& p, const BpaPivotFrame& f, double keep,
     double theta = pw < 0.0 ? 3.0 + ps : 1.0 - ps;
     if (theta > kBpaFullTurn - kBpaAngleTie)
       theta -= kBpaFullTurn; // touching at the start: co-spherical with the old ball
-    if (theta <= keep)
-      hits.push_back({theta, p.k[i], pu, pw});
     best = std::min(best, theta);
+    if (theta <= keep && theta <= best + kBpaAngleTie)
+      hits.push_back({theta, p.k[i], pu, pw});
   }
   return best;
 }
 
-/** bpaPivotHitsScalar() two points at a time: the same hits (in the same order) and the
- * same smallest angle, bit for bit. The skip tests keep the scalar comparisons' NaN
- * behaviour (a lane is kept when `rq2 <= 0` and `dq2 <= ε` are false and `hh < 0` is
- * false). An odd last point is paired with a pad lane at m (dq2 = 0: never a hit). */
+/** bpaPivotHitsScalar() two points at a time: the same smallest angle and, bit for bit,
+ * the same values for every hit within kAngleTie of it (the running minimum is kept per
+ * lane, so a few other early leaders may differ). The skip tests keep the scalar
+ * comparisons' NaN behaviour (a lane is kept when `rq2 <= 0` and `dq2 <= ε` are false and
+ * `hh < 0` is false). An odd last point is paired with a pad lane at m (dq2 = 0: never a
+ * hit). */
 inline double
 bpaPivotHitsSse2(BpaPoints& p, const BpaPivotFrame& f, double keep,
                  std::vector<BpaHit>& hits)
@@ -133,7 +137,7 @@ bpaPivotHitsSse2(BpaPoints& p, const BpaPivotFrame& f, double keep,
   const __m128d two = _mm_set1_pd(2.0), three = _mm_set1_pd(3.0), one = _mm_set1_pd(1.0);
   const __m128d turn = _mm_set1_pd(kBpaFullTurn);
   const __m128d near_turn = _mm_set1_pd(kBpaFullTurn - kBpaAngleTie);
-  const __m128d keep_below = _mm_set1_pd(keep);
+  const __m128d keep_below = _mm_set1_pd(keep), tie = _mm_set1_pd(kBpaAngleTie);
   const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7FFFFFFFFFFFFFFFLL));
   __m128d best = turn;
   for (std::size_t i = 0; i < p.n; i += 2) {
@@ -178,7 +182,9 @@ bpaPivotHitsSse2(BpaPoints& p, const BpaPivotFrame& f, double keep,
     // best = std::min(best, theta) on the kept lanes: theta < best ? theta : best.
     best
       = _mm_or_pd(_mm_and_pd(keep, _mm_min_pd(theta, best)), _mm_andnot_pd(keep, best));
-    const int stored = _mm_movemask_pd(_mm_and_pd(keep, _mm_cmple_pd(theta, keep_below)));
+    const int stored
+      = _mm_movemask_pd(_mm_and_pd(_mm_and_pd(keep, _mm_cmple_pd(theta, keep_below)),
+                                   _mm_cmple_pd(theta, _mm_add_pd(best, tie))));
     if (stored == 0)
       continue;
     alignas(16) double t[2], a[2], b[2];
