@@ -26,9 +26,10 @@ namespace pcl_consensus {
  *
  * Points are stored in kd-tree leaf order (spatially coherent, so the pivot loop walks
  * memory that is close together); cloudIndex() maps a stored point back to the index of
- * the input cloud it came from. Building costs O(n log n) time and ~50 bytes per point
- * (~10 of them the kd cells and leaf map of the hinted radiusSearch()); every query is
- * read-only, so one index can serve many threads.
+ * the input cloud it came from. Building costs O(n log n) time and ~70 bytes per point
+ * (~10 of them the kd cells and leaf map of the hinted radiusSearch(), ~18 the
+ * coordinates again as three arrays and the subtree spans of the 4-wide SSE2 scan);
+ * every query is read-only, so one index can serve many threads.
  */
 class BallPivotingIndex
 {
