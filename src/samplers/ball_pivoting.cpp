@@ -4,6 +4,9 @@
  */
 #include <pcl_consensus/ball_pivoting.h>
 #include <pcl_consensus/geometry.h>
+#include <pcl_consensus/impl/ball_pivoting_kernels.hpp>
+
+#include <emmintrin.h>
 
 #include <algorithm>
 #include <array>
@@ -71,12 +74,9 @@ constexpr double kSeedSpacingRatio = 2.0;
 constexpr double kMinStartTurn = 1.0 / 32.0;
 
 /** A point the pivoting ball touches, at rotation angle theta from its start. */
-struct Hit
-{
-  double theta;
-  std::uint32_t k;
-  double pu, pw; ///< ball centre in the (u, w) frame of the pivot circle
-};
+using Hit = detail::BpaHit;
+static_assert(kFullTurn == detail::kBpaFullTurn && kAngleTie == detail::kBpaAngleTie,
+              "the kernels use the same angle constants");
 
 enum class PivotResult
 {
@@ -174,18 +174,19 @@ private:
            && unit_normal.dot(idx_.normal(c).cast<double>()) > cos_max_;
   }
 
-  /** True when no indexed point in \a nbrs other than a, b, c is inside the ball. */
-  bool ballEmpty(const Vec3& center, std::uint32_t a, std::uint32_t b,
-                 std::uint32_t c) const
+  /** True when no point of the last pivot query other than a, b, c is inside the ball.
+   * Reads pts_ (that query without a, b and the edge's opposite vertex, filled by
+   * collectHits()) two points at a time, and the opposite vertex on its own when the
+   * query held it: the same points the plain loop over nbrs_ tested. */
+  bool ballEmpty(const Vec3& center, std::uint32_t a, std::uint32_t b, std::uint32_t c,
+                 std::uint32_t opp) const
   {
     const double limit = r_ * r_ * kInsideScale;
-    for (std::uint32_t p : nbrs_) {
-      if (p == a || p == b || p == c)
-        continue;
-      if ((pos(p) - center).squaredNorm() < limit)
-        return false;
-    }
-    return true;
+    if (opp_read_ && opp != a && opp != b && opp != c
+        && (pos(opp) - center).squaredNorm() < limit)
+      return false;
+    const double cc[3] = {center.x(), center.y(), center.z()};
+    return detail::bpaBallEmptySse2(pts_, cc, limit, c);
   }
 
   /** ballEmpty() for a seed ball through v: reads seed_near_ (v's 2r neighbourhood,
@@ -230,14 +231,22 @@ private:
     const Vec3 c1 = idx_.point(seed_v_).cast<double>() + off + up;
     const Vec3 c2 = c1 - 2.0 * up;
     const double limit = r2 * kInsideScale - margin;
-    bool full1 = false, full2 = false;
-    const std::size_t n = std::min<std::size_t>(seed_near_.size(), kSeedPreTest);
-    for (std::size_t i = 0; i < n && !(full1 && full2); ++i) {
-      const Vec3 p = pos(seed_near_[i].k);
+    // Both balls at once, one per lane of an SSE2 register (each lane computes exactly
+    // what the scalar (p - c).squaredNorm() < limit would), over the nearest points
+    // converted once per seed attempt (seed_pre_).
+    const __m128d cx = _mm_setr_pd(c1.x(), c2.x()), cy = _mm_setr_pd(c1.y(), c2.y()),
+                  cz = _mm_setr_pd(c1.z(), c2.z()), lim = _mm_set1_pd(limit);
+    int full = 0;
+    for (std::size_t i = 0; i < seed_pre_n_ && full != 3; ++i) {
+      const __m128d dx = _mm_sub_pd(_mm_set1_pd(seed_pre_[i].x()), cx);
+      const __m128d dy = _mm_sub_pd(_mm_set1_pd(seed_pre_[i].y()), cy);
+      const __m128d dz = _mm_sub_pd(_mm_set1_pd(seed_pre_[i].z()), cz);
+      const __m128d d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)),
+                                    _mm_mul_pd(dz, dz));
       // A candidate of the pair itself is on both spheres, never clearly inside.
-      full1 = full1 || (p - c1).squaredNorm() < limit;
-      full2 = full2 || (p - c2).squaredNorm() < limit;
+      full |= _mm_movemask_pd(_mm_cmplt_pd(d2, lim));
     }
+    const bool full1 = full & 1, full2 = full & 2;
     return full1 && full2;
   }
 
@@ -468,6 +477,9 @@ private:
     std::sort(seed_near_.begin(), seed_near_.end(), [](const Hit& x, const Hit& y) {
       return x.theta < y.theta || (x.theta == y.theta && x.k < y.k);
     });
+    seed_pre_n_ = std::min<std::size_t>(seed_near_.size(), kSeedPreTest);
+    for (std::size_t i = 0; i < seed_pre_n_; ++i)
+      seed_pre_[i] = pos(seed_near_[i].k);
     // Pairs only among the kSeedCandidates nearest unused points. Exact duplicates of v
     // can never form a triangle with it (skipping them keeps a stack of duplicates from
     // filling the list).
@@ -551,44 +563,44 @@ private:
   }
 
   /** Hits of the ball pivoting about \a axis through \a m (centre circle of squared
-   * radius \a rho2 in the (u, w) plane) on the points of nbrs_, into hits_; returns the
-   * smallest pseudo-angle (kFullTurn when nothing is hit). O(|nbrs_|).
+   * radius \a rho2 in the (u, w) plane) on the points of nbrs_; returns the smallest
+   * pseudo-angle (kFullTurn when nothing is hit) and leaves in hits_ every hit within
+   * kAngleTie of it that comes at most at \a keep (plus a few earlier leaders, which
+   * the partition in pivot() drops). O(|nbrs_|).
    */
   double collectHits(const FrontEdge& e, const Vec3& m, const Vec3& axis, const Vec3& u,
-                     const Vec3& w, double rho2)
+                     const Vec3& w, double rho2, double keep)
   {
-    const double r2 = r_ * r_;
     hits_.clear();
-    double best = kFullTurn;
+    // The query's points as three arrays of doubles without a, b and opp (which never
+    // hit), then the hit arithmetic two points at a time (bpaPivotHitsSse2: the same
+    // operations as the scalar loop, the same hits bit for bit).
+    pts_.resize(nbrs_.size());
+    double *x = pts_.x.data(), *y = pts_.y.data(), *z = pts_.z.data();
+    std::uint32_t* id = pts_.k.data();
+    std::size_t n = 0;
+    bool opp_read = false;
     for (std::uint32_t k : nbrs_) {
-      if (k == e.a || k == e.b || k == e.opp)
+      if (k == e.a || k == e.b || k == e.opp) {
+        opp_read = opp_read || k == e.opp;
         continue;
-      const Vec3 d = pos(k) - m;
-      const double z = d.dot(axis);
-      const double rq2 = r2 - z * z; // squared radius of k's sphere cut by the plane
-      if (rq2 <= 0.0)
-        continue;
-      const double qu = d.dot(u), qw = d.dot(w);
-      const double dq2 = qu * qu + qw * qw;
-      if (dq2 <= 1e-18 * r2)
-        continue; // on the edge's line
-      const double dq = std::sqrt(dq2);
-      // Intersect the centre circle (0, rho) with k's circle (q, sqrt(rq2)); the ball
-      // enters k at the solution reached first, a·q̂ − h·q̂⊥.
-      const double along = (rho2 - rq2 + dq2) / (2.0 * dq);
-      const double hh = rho2 - along * along;
-      if (hh < 0.0)
-        continue; // the rolling ball never touches k
-      const double h = std::sqrt(hh);
-      const double pu = (along * qu + h * qw) / dq;
-      const double pw = (along * qw - h * qu) / dq;
-      double theta = pseudoAngle(pu, pw);
-      if (theta > kFullTurn - kAngleTie)
-        theta -= kFullTurn; // touching at the start: co-spherical with the old ball
-      hits_.push_back({theta, k, pu, pw});
-      best = std::min(best, theta);
+      }
+      const Eigen::Vector3f& p = idx_.point(k);
+      x[n] = p.x();
+      y[n] = p.y();
+      z[n] = p.z();
+      id[n] = k;
+      ++n;
     }
-    return best;
+    opp_read_ = opp_read;
+    pts_.n = n;
+    const detail::BpaPivotFrame frame{{m.x(), m.y(), m.z()},
+                                      {axis.x(), axis.y(), axis.z()},
+                                      {u.x(), u.y(), u.z()},
+                                      {w.x(), w.y(), w.z()},
+                                      r_ * r_,
+                                      rho2};
+    return detail::bpaPivotHitsSse2(pts_, frame, keep, hits_);
   }
 
   /** Rotate the r-ball resting on the triangle (a, b, opp) about the edge a->b, away from
@@ -663,7 +675,10 @@ private:
       idx_.radiusSearch(e.a, qc.cast<float>(), static_cast<float>(qr * (1.0 + 1e-5)),
                         nbrs_);
       read += nbrs_.size();
-      best = collectHits(e, m, axis, u, w, rho2);
+      // Only the hits up to limit can be used: the loop ends when the first hit comes
+      // before limit - kAngleTie, and the tied hits all come before best + kAngleTie;
+      // the full turn keeps all (limit = kFullTurn).
+      best = collectHits(e, m, axis, u, w, rho2, limit);
       if (full || best + kAngleTie <= limit)
         break;
       phi = std::min(2.0 * phi, M_PI);
@@ -692,7 +707,7 @@ private:
         continue;
       n /= len;
       if (n.dot(center - m) <= 0.0 || !normalsAgree(n, e.a, e.b, k)
-          || !ballEmpty(center, e.a, e.b, k))
+          || !ballEmpty(center, e.a, e.b, k, e.opp))
         continue;
       std::array<bool, 3> shared;
       if (!canAdd(e.b, e.a, k, shared)) {
@@ -734,11 +749,15 @@ private:
 
   // Scratch reused by every query.
   std::vector<std::uint32_t> nbrs_;
+  detail::BpaPoints pts_; ///< the last pivot query without a, b, opp (collectHits)
+  bool opp_read_ = false; ///< whether that query held the edge's opposite vertex
   std::vector<Hit> hits_;
   std::vector<Hit> seed_cands_;
   std::vector<Hit> seed_near_;
-  std::vector<Vec3> seed_pos_;   ///< positions of seed_cands_
-  std::vector<Vec3> seed_nrm_;   ///< normals of seed_cands_
+  std::vector<Vec3> seed_pos_;              ///< positions of seed_cands_
+  std::vector<Vec3> seed_nrm_;              ///< normals of seed_cands_
+  std::array<Vec3, kSeedPreTest> seed_pre_; ///< the first seed_pre_n_ of seed_near_
+  std::size_t seed_pre_n_ = 0;
   std::uint32_t seed_v_ = kNone; ///< the point trySeed() is working on
 };
 
