@@ -271,6 +271,14 @@ private:
   /** Clash type of t against the triangles of M in grid_ (all of M without a table, the
    * ones not from the table with one). */
   geometry::ClashType clashWithGrid(const Triangle& t);
+  /** First clash of t (box \a box) with tris[k], k in \a near unless skip(k), each
+   * after the exact box rejection; None if none. */
+  template <typename Skip>
+  geometry::ClashType firstClash(const Triangle& t, const TriangleBox& box,
+                                 const std::vector<std::uint32_t>& near,
+                                 const std::vector<TriangleBox>& boxes,
+                                 const std::vector<double>& extents,
+                                 const Triangles& tris, Skip skip);
   /** The clash table of reset(): every clashing pair among the candidates. */
   void buildTable(const std::vector<VotedTriangle>& candidates, double cell);
   /** Id of a table candidate equal to \a t (kNoId if none or no table). */

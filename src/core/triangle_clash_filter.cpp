@@ -485,26 +485,40 @@ TriangleClashFilter::tableId(const Triangle& t, std::uint32_t id) const
   return table_ && id < cands_.size() && cands_[id] == t ? id : kNoId;
 }
 
+template <typename Skip>
+geometry::ClashType
+TriangleClashFilter::firstClash(const Triangle& t, const TriangleBox& box,
+                                const std::vector<std::uint32_t>& near,
+                                const std::vector<TriangleBox>& boxes,
+                                const std::vector<double>& extents, const Triangles& tris,
+                                Skip skip)
+{
+  const double extent = clashBoxExtent(box);
+  for (const std::uint32_t k : near) {
+    if (skip(k))
+      continue;
+    ++pair_tests_;
+    // Most grid neighbours are rejected by their boxes (a cell holds every triangle
+    // near it): test that first, exactly as classifyClash() would.
+    if (clashBoxesApart(box, extent, boxes[k], extents[k]))
+      continue;
+    const geometry::ClashType c
+      = geometry::classifyClash(t, tris[k], positions_, fold_angle_);
+    if (c != geometry::ClashType::None)
+      return c;
+  }
+  return geometry::ClashType::None;
+}
+
 geometry::ClashType
 TriangleClashFilter::clashWithGrid(const Triangle& t)
 {
   if (table_ && foreign_ == 0)
     return geometry::ClashType::None;
   const TriangleBox box = TriangleBox::of(t, positions_);
-  const double extent = clashBoxExtent(box);
   grid_.query(box, near_);
-  for (const std::uint32_t id : near_) {
-    ++pair_tests_;
-    // Most grid neighbours are rejected by their boxes (a cell holds every triangle
-    // near it): test that first, exactly as classifyClash() would.
-    if (clashBoxesApart(box, extent, boxes_[id], extents_[id]))
-      continue;
-    const geometry::ClashType c
-      = geometry::classifyClash(t, mesh_[id], positions_, fold_angle_);
-    if (c != geometry::ClashType::None)
-      return c;
-  }
-  return geometry::ClashType::None;
+  return firstClash(t, box, near_, boxes_, extents_, mesh_,
+                    [](std::uint32_t) { return false; });
 }
 
 geometry::ClashType
@@ -520,19 +534,12 @@ TriangleClashFilter::clashWithMesh(const Triangle& t, std::uint32_t id)
   } else {
     // Not a table candidate (an ear): test the table's triangles in M near it.
     const TriangleBox box = TriangleBox::of(t, positions_);
-    const double extent = clashBoxExtent(box);
     cand_grid_.query(box, near_, cand_stamps_);
-    for (const std::uint32_t k : near_) {
-      if (!in_mesh_[cand_perm_[k]])
-        continue;
-      ++pair_tests_;
-      if (clashBoxesApart(box, extent, cand_boxes_[k], cand_extents_[k]))
-        continue;
-      const geometry::ClashType c
-        = geometry::classifyClash(t, cand_tris_[k], positions_, fold_angle_);
-      if (c != geometry::ClashType::None)
-        return c;
-    }
+    const geometry::ClashType c
+      = firstClash(t, box, near_, cand_boxes_, cand_extents_, cand_tris_,
+                   [this](std::uint32_t k) { return !in_mesh_[cand_perm_[k]]; });
+    if (c != geometry::ClashType::None)
+      return c;
   }
   return clashWithGrid(t);
 }
