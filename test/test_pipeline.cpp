@@ -13,9 +13,14 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
+
+#include <unistd.h>
 
 using namespace pcl_consensus;
 using pcl_consensus::test::Cloud;
@@ -379,6 +384,56 @@ TEST(MeshingPipelineData, RetilingRaisesTheQualityOfTheZipperedBunny)
   EXPECT_EQ(after.components, 1u);
   EXPECT_LE(after.boundary_loops, before.boundary_loops); // the base's holes may close
   EXPECT_EQ(after.faces_intersecting, 0u);
+}
+
+TEST(MeshingPipelineData, TiledKeepsTheUntiledQualityOnTheScans)
+{
+  // Issue 14's bounds for the tiled defaults on real multi-scan data: coverage within
+  // 0.1 points of the untiled defaults', at most 2 more pieces, at most 1.1 × the
+  // boundary loops + 5. (Measured: 99.95% both, 2 pieces both, 110 loops against 107.)
+  const std::string xz
+    = std::string(PCL_CONSENSUS_TEST_DATA_DIR) + "/bunny_scans_362272_normals.ply.xz";
+  if (!std::filesystem::exists(xz))
+    GTEST_SKIP() << "shared data not found: " << xz;
+  const std::string ply
+    = (std::filesystem::temp_directory_path()
+       / ("pcl_consensus_pipeline_" + std::to_string(::getpid()) + ".ply"))
+        .string();
+  if (std::system(("xz -dc " + xz + " > " + ply + " 2>/dev/null").c_str()) != 0) {
+    std::remove(ply.c_str());
+    GTEST_SKIP() << "xz is not available";
+  }
+  Cloud::Ptr cloud(new Cloud);
+  CloudReadInfo info;
+  const bool read = readCloud(ply, *cloud, info);
+  std::remove(ply.c_str());
+  ASSERT_TRUE(read) << info.error;
+  PipelineInput in = inputOf(cloud);
+  in.name = xz;
+  MeshReport mesh[2];
+  for (const bool tiled : {false, true}) {
+    PipelineOptions o; // the app's defaults: --denoise auto (MLS here), tangent Delaunay
+    o.method = tiled ? MeshingMethod::Tiled : MeshingMethod::Consensus;
+    MeshingPipeline pipeline(o);
+    pipeline.setReportLevel(ReportLevel::Summary);
+    PipelineResult r;
+    ASSERT_TRUE(pipeline.run(in, r)) << r.error;
+    expectValidMesh(r);
+    EXPECT_EQ(r.report.run.denoise, DenoiseMode::Mls);
+    mesh[tiled] = r.report.mesh;
+  }
+  const double coverage[2]
+    = {static_cast<double>(mesh[0].vertices_used) / static_cast<double>(mesh[0].points),
+       static_cast<double>(mesh[1].vertices_used) / static_cast<double>(mesh[1].points)};
+  std::cout << "[ NOTE     ] untiled " << coverage[0] << ", " << mesh[0].components
+            << " pieces, " << mesh[0].boundary_loops << " loops; tiled " << coverage[1]
+            << ", " << mesh[1].components << " pieces, " << mesh[1].boundary_loops
+            << " loops\n";
+  EXPECT_GE(coverage[0], 0.999);
+  EXPECT_GE(coverage[1], coverage[0] - 0.001);
+  EXPECT_LE(mesh[1].components, mesh[0].components + 2);
+  EXPECT_LE(static_cast<double>(mesh[1].boundary_loops),
+            1.1 * static_cast<double>(mesh[0].boundary_loops) + 5.0);
 }
 
 TEST(MeshingPipeline, OverfullBallPivotingIsCountedAndNotedOnce)

@@ -45,7 +45,7 @@ enum class NormalsPolicy
 enum class DenoiseMode
 {
   None, ///< mesh the given points
-  Mls,  ///< pcl::MovingLeastSquares projection (the points move)
+  Mls,  ///< MLS projection (MlsProjection, the points move)
   Auto  ///< Mls when the cloud is layered (detectLayers(), overlapping scans), else None
         ///< (default)
 };
