@@ -12,6 +12,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstddef>
+#include <exception>
 #include <limits>
 #include <memory>
 
@@ -117,6 +118,7 @@ forEachNearPair(const TriangleBoxGrid& grid, const std::vector<TriangleBox>& box
                 int nthreads, Skip skip, Visit visit)
 {
   const auto n = static_cast<std::ptrdiff_t>(boxes.size());
+  std::exception_ptr error; // no exception may leave the OpenMP region: keep the first
 #pragma omp parallel num_threads(nthreads)
   {
     TriangleBoxGrid::QueryStamps stamps;
@@ -127,13 +129,21 @@ forEachNearPair(const TriangleBoxGrid& grid, const std::vector<TriangleBox>& box
       const auto i = static_cast<std::uint32_t>(si);
       if (!ok[i])
         continue;
-      grid.query(boxes[i], near, stamps);
-      for (const std::uint32_t j : near)
-        if (j > i && !skip(i, j)
-            && !clashBoxesApart(boxes[i], extents[i], boxes[j], extents[j]))
-          visit(thread, i, j);
+      try { // the stamps, the query list and visit() may allocate
+        grid.query(boxes[i], near, stamps);
+        for (const std::uint32_t j : near)
+          if (j > i && !skip(i, j)
+              && !clashBoxesApart(boxes[i], extents[i], boxes[j], extents[j]))
+            visit(thread, i, j);
+      } catch (...) {
+#pragma omp critical(pcl_consensus_near_pairs_error)
+        if (!error)
+          error = std::current_exception();
+      }
     }
   }
+  if (error)
+    std::rethrow_exception(error);
 }
 
 /** Number of distinct in-range vertices of \a candidates. O(C + n). */
