@@ -12,17 +12,15 @@
 #include <pcl_consensus/layer_detection.h>
 
 #include <cloud_generators.h>
+#include <shared_data.h>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <random>
 #include <string>
-
-#include <unistd.h>
 
 using namespace pcl_consensus;
 using test::Cloud;
@@ -119,21 +117,12 @@ TEST(LayerDetection, SharedSingleLayerClouds)
 
 TEST(LayerDetection, SharedMultiLayerScans)
 {
-  const std::string xz = dataDir() + "/bunny_scans_362272_normals.ply.xz";
-  if (!std::filesystem::exists(xz))
-    GTEST_SKIP() << "shared data missing: " << xz;
-  const std::string ply
-    = (std::filesystem::temp_directory_path()
-       / ("pcl_consensus_layers_" + std::to_string(::getpid()) + ".ply"))
-        .string();
-  if (std::system(("xz -dc " + xz + " > " + ply + " 2>/dev/null").c_str()) != 0) {
-    std::remove(ply.c_str());
-    GTEST_SKIP() << "xz is not available";
-  }
   Cloud scans;
-  const bool read = readShared(ply, scans);
-  std::remove(ply.c_str());
-  ASSERT_TRUE(read);
+  const test::XzRead read
+    = test::readXzCloud(dataDir() + "/bunny_scans_362272_normals.ply.xz", scans);
+  if (!read.skip.empty())
+    GTEST_SKIP() << read.skip;
+  ASSERT_TRUE(read.ok) << read.error;
   ASSERT_EQ(scans.size(), 362272u);
   const LayerStats s = statsOf(scans);
   print("bunny_scans_362272_normals.ply", s);

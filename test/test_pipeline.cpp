@@ -10,17 +10,13 @@
 
 #include "cloud_generators.h"
 #include "mesh_checks.h"
+#include "shared_data.h"
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
-#include <cstdlib>
-#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
-
-#include <unistd.h>
 
 using namespace pcl_consensus;
 using pcl_consensus::test::Cloud;
@@ -393,21 +389,11 @@ TEST(MeshingPipelineData, TiledKeepsTheUntiledQualityOnTheScans)
   // boundary loops + 5. (Measured: 99.95% both, 2 pieces both, 110 loops against 107.)
   const std::string xz
     = std::string(PCL_CONSENSUS_TEST_DATA_DIR) + "/bunny_scans_362272_normals.ply.xz";
-  if (!std::filesystem::exists(xz))
-    GTEST_SKIP() << "shared data not found: " << xz;
-  const std::string ply
-    = (std::filesystem::temp_directory_path()
-       / ("pcl_consensus_pipeline_" + std::to_string(::getpid()) + ".ply"))
-        .string();
-  if (std::system(("xz -dc " + xz + " > " + ply + " 2>/dev/null").c_str()) != 0) {
-    std::remove(ply.c_str());
-    GTEST_SKIP() << "xz is not available";
-  }
   Cloud::Ptr cloud(new Cloud);
-  CloudReadInfo info;
-  const bool read = readCloud(ply, *cloud, info);
-  std::remove(ply.c_str());
-  ASSERT_TRUE(read) << info.error;
+  const test::XzRead read = test::readXzCloud(xz, *cloud);
+  if (!read.skip.empty())
+    GTEST_SKIP() << read.skip;
+  ASSERT_TRUE(read.ok) << read.error;
   PipelineInput in = inputOf(cloud);
   in.name = xz;
   MeshReport mesh[2];

@@ -9,18 +9,16 @@
 
 #include "cloud_generators.h"
 #include "mesh_checks.h"
+#include "shared_data.h"
 
 #include <pcl/point_types.h>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
-#include <filesystem>
 #include <iostream>
 #include <map>
 #include <random>
-#include <unistd.h>
 
 using namespace pcl_consensus;
 using pcl_consensus::test::countTopology;
@@ -269,21 +267,11 @@ TEST(TiledConsensusReconstruction, ClosersOfBandHolesNeverCrossTheMesh)
   // intersecting faces on the whole scans) before the closers passed the clash filter.
   const std::string xz
     = std::string(PCL_CONSENSUS_TEST_DATA_DIR) + "/bunny_scans_362272_normals.ply.xz";
-  if (!std::filesystem::exists(xz))
-    GTEST_SKIP() << "shared data missing: " << xz;
-  const std::string ply
-    = (std::filesystem::temp_directory_path()
-       / ("pcl_consensus_tiled_" + std::to_string(::getpid()) + ".ply"))
-        .string();
-  if (std::system(("xz -dc " + xz + " > " + ply + " 2>/dev/null").c_str()) != 0) {
-    std::remove(ply.c_str());
-    GTEST_SKIP() << "xz is not available";
-  }
   pcl::PointCloud<pcl::PointNormal> scans;
-  CloudReadInfo info;
-  const bool read = readCloud(ply, scans, info);
-  std::remove(ply.c_str());
-  ASSERT_TRUE(read) << info.error;
+  const pcl_consensus::test::XzRead read = pcl_consensus::test::readXzCloud(xz, scans);
+  if (!read.skip.empty())
+    GTEST_SKIP() << read.skip;
+  ASSERT_TRUE(read.ok) << read.error;
   // A 6 cm box of the back of the head, several scans deep (37k points), where the
   // closer crossed on the whole scans.
   const Eigen::Vector3f centre(-0.0247f, 0.0952f, 0.0444f);
