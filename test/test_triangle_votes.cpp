@@ -120,3 +120,47 @@ TEST(TriangleVotes, LargeIndicesAndGrowth)
   for (std::uint32_t i = 0; i < 100000; i += 997)
     EXPECT_EQ(votes.getVotes({i, big - 2 * i - 1, big - i}), 2u);
 }
+
+// Samples added after a merge, into a table that grows in the middle of a sample whose
+// repeats straddle the growth: each sample still counts a triangle once (the per-slot
+// sample stamps survive growth, and merged votes never look like the current sample's).
+TEST(TriangleVotes, SamplesAfterMergeAndAcrossGrowthCountOnce)
+{
+  std::mt19937 rng(11);
+  std::vector<Triangles> samples(12);
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    // Sample k: 3000 distinct triangles, then each of them again in another rotation
+    // (the second half of a table's first sample lands after its growth at 512 keys).
+    std::uniform_int_distribution<std::uint32_t> vert(
+      0, 60 + 40 * static_cast<std::uint32_t>(k));
+    Triangles& s = samples[k];
+    for (int i = 0; i < 3000; ++i)
+      s.emplace_back(vert(rng), vert(rng), vert(rng));
+    for (int i = 0; i < 3000; ++i)
+      s.emplace_back(s[i].v[1], s[i].v[2], s[i].v[0]);
+  }
+  TriangleVotes a, b;
+  for (std::size_t k = 0; k < 4; ++k)
+    a.addSample(samples[k]);
+  for (std::size_t k = 4; k < 8; ++k)
+    b.addSample(samples[k]);
+  TriangleVotes merged;
+  merged.addSample(samples[8]); // stamp 1 in merged, as a's and b's first samples
+  merged.merge(a);
+  merged.merge(b);
+  for (std::size_t k = 9; k < samples.size(); ++k)
+    merged.addSample(samples[k]);
+  std::vector<Triangles> order(samples.begin() + 8, samples.begin() + 9);
+  order.insert(order.end(), samples.begin(), samples.begin() + 8);
+  order.insert(order.end(), samples.begin() + 9, samples.end());
+  const auto ref = referenceCounts(order);
+  const auto c = merged.getCandidates();
+  ASSERT_EQ(c.size(), ref.size());
+  std::uint32_t max_votes = 0;
+  for (const VotedTriangle& v : c) {
+    EXPECT_EQ(ref.at(v.triangle), v.votes);
+    max_votes = std::max(max_votes, v.votes);
+  }
+  EXPECT_EQ(merged.getMaxVotes(), max_votes);
+  EXPECT_EQ(merged.getNumberOfSamples(), 12u);
+}

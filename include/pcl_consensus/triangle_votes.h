@@ -24,7 +24,8 @@ struct VotedTriangle
  * f(t) is the number of samples that contain the oriented triangle t; a sample counts a
  * triangle once however often it lists it, and degenerate triples are never counted.
  * Storage is a flat open-addressing hash table (linear probing, load ≤ 0.5) of canonical
- * keys: ~16 bytes per distinct triangle at rest, no node allocation.
+ * keys: 20 bytes per slot (key, count, and the last sample that voted, which makes a
+ * sample's repeats free to skip), 2–4 slots per distinct triangle, no node allocation.
  *
  * Thread use: the table is not internally synchronised. Build one table per thread and
  * merge() them; because the candidate order depends only on the counts and the keys,
@@ -38,8 +39,8 @@ public:
 
   TriangleVotes() = default;
 
-  /** \brief Count one sample mesh. Cost O(m log m) for m triangles (dedup), plus O(m)
-   * expected hash work.
+  /** \brief Count one sample mesh: O(m) expected hash work for m triangles (repeats
+   * within the sample are skipped through the slot's sample stamp, no sort).
    */
   void addSample(const Triangles& sample);
 
@@ -88,10 +89,13 @@ private:
 
   std::vector<Triangle> keys_;        ///< open-addressing slots; empty slots hold kEmpty
   std::vector<std::uint32_t> counts_; ///< parallel to keys_
+  /// parallel to keys_: the addSample() call (stamp_) that last voted for the slot; 0
+  /// for votes that came through merge(), which no later addSample() call matches
+  std::vector<std::uint32_t> stamps_;
+  std::uint32_t stamp_ = 0; ///< addSample() calls so far (the next one's stamp is +1)
   std::size_t size_ = 0;
   std::uint32_t samples_ = 0;
   std::uint32_t max_votes_ = 0;
-  Triangles scratch_; ///< per-sample dedup buffer, reused to avoid allocation per sample
 };
 
 } // namespace pcl_consensus

@@ -32,16 +32,25 @@ byCandidateOrder(const VotedTriangle& a, const VotedTriangle& b)
 void
 TriangleVotes::addSample(const Triangles& sample)
 {
-  // A sample counts a triangle once: canonicalise, sort, drop repeats. O(m log m).
-  scratch_.clear();
-  scratch_.reserve(sample.size());
-  for (const Triangle& t : sample)
-    if (!t.isDegenerate())
-      scratch_.push_back(t.canonical());
-  std::sort(scratch_.begin(), scratch_.end());
-  scratch_.erase(std::unique(scratch_.begin(), scratch_.end()), scratch_.end());
-  for (const Triangle& t : scratch_)
-    addVotes(t, 1);
+  // A sample counts a triangle once: its slot remembers the last sample that voted for
+  // it, so a repeat within this sample is skipped. O(m) expected, no sort (which was
+  // ~10% of a ball-pivoting sample's cost on 300k triangles).
+  const std::uint32_t stamp = ++stamp_;
+  for (const Triangle& t : sample) {
+    if (t.isDegenerate())
+      continue;
+    if (2 * (size_ + 1) > keys_.size())
+      grow();
+    const Triangle key = t.canonical();
+    const std::size_t s = findSlot(key);
+    if (isEmpty(keys_[s])) {
+      keys_[s] = key;
+      ++size_;
+    } else if (stamps_[s] == stamp)
+      continue;
+    stamps_[s] = stamp;
+    max_votes_ = std::max(max_votes_, ++counts_[s]);
+  }
   ++samples_;
 }
 
@@ -73,13 +82,16 @@ TriangleVotes::grow()
 {
   std::vector<Triangle> old_keys(keys_.empty() ? 1024 : keys_.size() * 2, kEmpty);
   std::vector<std::uint32_t> old_counts(old_keys.size(), 0);
+  std::vector<std::uint32_t> old_stamps(old_keys.size(), 0);
   old_keys.swap(keys_);
   old_counts.swap(counts_);
+  old_stamps.swap(stamps_);
   for (std::size_t i = 0; i < old_keys.size(); ++i)
     if (!isEmpty(old_keys[i])) {
       const std::size_t s = findSlot(old_keys[i]);
       keys_[s] = old_keys[i];
       counts_[s] = old_counts[i];
+      stamps_[s] = old_stamps[i];
     }
 }
 
@@ -147,6 +159,8 @@ TriangleVotes::clear()
 {
   keys_.clear();
   counts_.clear();
+  stamps_.clear();
+  stamp_ = 0;
   size_ = 0;
   samples_ = 0;
   max_votes_ = 0;
