@@ -439,6 +439,46 @@ TEST(BallPivotingIndex, RadiusSearchMatchesBruteForce)
   }
 }
 
+// The k-NN search starts at the point's own leaf and climbs; its distances must be
+// exactly those of a brute force (same float arithmetic), for k below, at and above the
+// leaf size, on a cloud with stacked duplicates and a 100:1 density jump.
+TEST(BallPivotingIndex, NearestDistancesEqualBruteForceExactly)
+{
+  Cloud::Ptr cloud(new Cloud);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  for (int i = 0; i < 3000; ++i) {
+    pcl::PointNormal p;
+    const bool dense = i % 2 == 0;
+    p.x = dense ? 0.1f * u(rng) : u(rng);
+    p.y = dense ? 0.1f * u(rng) : u(rng);
+    p.z = 0.01f * u(rng);
+    p.normal_x = p.normal_y = 0.f;
+    p.normal_z = 1.f;
+    cloud->push_back(p);
+    if (i % 97 == 0)
+      for (int d = 0; d < 20; ++d) // a stack of duplicates, larger than a leaf
+        cloud->push_back(p);
+  }
+  BallPivotingIndex index;
+  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+  ASSERT_EQ(index.size(), cloud->size());
+  std::vector<float> knn, all;
+  for (unsigned k : {1u, 6u, 12u, 13u, 40u}) {
+    for (std::uint32_t q = 0; q < index.size(); q += 7) {
+      index.nearestDistances(q, k, knn);
+      all.clear();
+      for (std::uint32_t j = 0; j < index.size(); ++j)
+        if (j != q)
+          all.push_back((index.point(j) - index.point(q)).squaredNorm());
+      std::sort(all.begin(), all.end());
+      ASSERT_EQ(knn.size(), k);
+      for (unsigned m = 0; m < k; ++m)
+        ASSERT_EQ(knn[m], std::sqrt(all[m])) << "k " << k << " point " << q;
+    }
+  }
+}
+
 } // namespace
 
 namespace {

@@ -137,6 +137,11 @@ private:
                           std::uint32_t end, const std::vector<Eigen::Vector3f>& points);
   /** Cells, parents and leaf_of_ from the built tree. O(nodes + n). */
   void buildCells();
+  /** The first node up from stored point \a hint's leaf whose kd cell holds the ball of
+   * \a radius about \a center (the root when none does, or \a hint is out of range):
+   * no point outside its subtree is within \a radius. O(depth) 4-wide compares. */
+  std::uint32_t climb(std::uint32_t hint, const Eigen::Vector3f& center,
+                      float radius) const;
   /** Depth-first search of the subtree at \a root (left first: ascending index). */
   void searchFrom(std::uint32_t root, const Eigen::Vector3f& center, float radius,
                   std::vector<std::uint32_t>& out) const;

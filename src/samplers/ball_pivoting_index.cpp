@@ -202,6 +202,13 @@ BallPivotingIndex::radiusSearch(std::uint32_t hint, const Eigen::Vector3f& cente
     out.clear();
     return;
   }
+  searchFrom(climb(hint, center, radius), center, radius, out);
+}
+
+std::uint32_t
+BallPivotingIndex::climb(std::uint32_t hint, const Eigen::Vector3f& center,
+                         float radius) const
+{
   std::uint32_t root = hint < leaf_of_.size() ? leaf_of_[hint] : 0;
   // The ball's extent in double with a relative margin far above the float rounding of
   // the distance test: a point outside a cell that holds it is then surely farther than
@@ -225,7 +232,7 @@ BallPivotingIndex::radiusSearch(std::uint32_t hint, const Eigen::Vector3f& cente
       break;
     root = cell.parent;
   }
-  searchFrom(root, center, radius, out);
+  return root;
 }
 
 void
@@ -390,6 +397,28 @@ BallPivotingIndex::nearestDistances(std::uint32_t i, unsigned k,
   // Sorted list of the k best squared distances; k is small (the sampler uses ~6).
   out.assign(k, std::numeric_limits<float>::infinity());
   const Eigen::Vector3f& q = points_[i];
+  const auto offer = [&](std::uint32_t j) {
+    const float d2 = (points_[j] - q).squaredNorm();
+    if (d2 < out[k - 1]) {
+      auto pos = std::upper_bound(out.begin(), out.end(), d2);
+      std::copy_backward(pos, out.end() - 1, out.end());
+      *pos = d2;
+    }
+  };
+  // Start near i, as the hinted radiusSearch() does: the points of i's own leaf bound
+  // the k-th distance, and the first cell up from that leaf that holds the ball of that
+  // bound holds every point that can be nearer, so the search descends only there (from
+  // the root when the leaf holds fewer than k others). The search offers the leaf's
+  // points again, so the list restarts: the same distances, computed the same way.
+  std::uint32_t root = 0;
+  const Node& own = nodes_[leaf_of_[i]];
+  for (std::uint32_t j = own.begin; j < own.end; ++j)
+    if (j != i)
+      offer(j);
+  const float bound2 = out[k - 1];
+  if (bound2 < std::numeric_limits<float>::infinity())
+    root = climb(i, q, std::sqrt(bound2));
+  out.assign(k, std::numeric_limits<float>::infinity());
   struct Entry
   {
     std::uint32_t node;
@@ -397,23 +426,16 @@ BallPivotingIndex::nearestDistances(std::uint32_t i, unsigned k,
   };
   std::array<Entry, kMaxStack> stack;
   int top = 0;
-  stack[top++] = {0, 0.f};
+  stack[top++] = {root, 0.f};
   while (top > 0) {
     const Entry e = stack[--top];
-    if (e.box_d2 > out[k - 1])
+    if (e.box_d2 > out[k - 1] || e.box_d2 > bound2)
       continue;
     const Node& node = nodes_[e.node];
     if (node.leaf) {
-      for (std::uint32_t j = node.begin; j < node.end; ++j) {
-        if (j == i)
-          continue;
-        const float d2 = (points_[j] - q).squaredNorm();
-        if (d2 < out[k - 1]) {
-          auto pos = std::upper_bound(out.begin(), out.end(), d2);
-          std::copy_backward(pos, out.end() - 1, out.end());
-          *pos = d2;
-        }
-      }
+      for (std::uint32_t j = node.begin; j < node.end; ++j)
+        if (j != i)
+          offer(j);
       continue;
     }
     const Node& l = nodes_[node.begin];
