@@ -5,6 +5,7 @@
 #include <pcl_consensus/ball_pivoting.h>
 #include <pcl_consensus/geometry.h>
 #include <pcl_consensus/impl/ball_pivoting_kernels.hpp>
+#include <pcl_consensus/impl/ball_pivoting_seed_kernels.hpp>
 
 #include <emmintrin.h>
 
@@ -57,9 +58,9 @@ struct Stopped
 // within 2r — on dense, noisy parts, where most attempts fail, that was the whole cost.
 constexpr std::size_t kSeedCandidates = 32;
 
-// seedBallSurelyFull() tests this many of v's nearest points: a seed ball through v that
-// is not empty nearly always holds one of them, and testing more would cost what it
-// saves (the exact test that follows reads all of them anyway).
+// The seed pair pre-test (bpaSeedPairsFailSse2) tests this many of v's nearest points: a
+// seed ball through v that is not empty nearly always holds one of them, and testing
+// more would cost what it saves (the exact test that follows reads all of them anyway).
 constexpr std::size_t kSeedPreTest = 8;
 
 // Under scale_with_spacing a point whose own spacing is below 1/this of the seed ball's
@@ -202,52 +203,6 @@ private:
         return false;
     }
     return true;
-  }
-
-  /** A conservative pre-test of a seed pair: true only when the exact tests of trySeed
-   * would reject the triangle (v, v + da, v + db) anyway, because its circumradius is
-   * clearly above r or a point of seed_near_ lies clearly inside each of its two balls.
-   * \a cross = da × db, \a cross2 its squared norm (> 0). It reuses the cross product
-   * for the circumcentre and tests only the few points nearest to v, where a ball through
-   * v that is not empty almost always has one; the margin (1e-6 r², far above the
-   * rounding of either computation) keeps it from rejecting anything the exact tests
-   * accept. On a noisy depth frame ~70 % of the pairs of the many failing seeds end
-   * here, which skips their normal tests, circumcentre and exact emptiness test. */
-  bool seedBallSurelyFull(const Vec3& da, const Vec3& db, const Vec3& cross,
-                          double cross2) const
-  {
-    const double r2 = r_ * r_;
-    const double margin = 1e-6 * r2;
-    const Vec3 off
-      = (da.squaredNorm() * db - db.squaredNorm() * da).cross(cross) / (2.0 * cross2);
-    const double h2 = r2 - off.squaredNorm();
-    if (h2 < -margin)
-      return true; // circumradius clearly > r
-    if (h2 < margin)
-      return false; // nearly diametral: leave it to the exact test
-    // Either orientation may be chosen later: the pair is surely rejected only when
-    // both balls (centre v + off ± h·n̂) hold a point clearly inside.
-    const Vec3 up = std::sqrt(h2 / cross2) * cross;
-    const Vec3 c1 = idx_.point(seed_v_).cast<double>() + off + up;
-    const Vec3 c2 = c1 - 2.0 * up;
-    const double limit = r2 * kInsideScale - margin;
-    // Both balls at once, one per lane of an SSE2 register (each lane computes exactly
-    // what the scalar (p - c).squaredNorm() < limit would), over the nearest points
-    // converted once per seed attempt (seed_pre_).
-    const __m128d cx = _mm_setr_pd(c1.x(), c2.x()), cy = _mm_setr_pd(c1.y(), c2.y()),
-                  cz = _mm_setr_pd(c1.z(), c2.z()), lim = _mm_set1_pd(limit);
-    int full = 0;
-    for (std::size_t i = 0; i < seed_pre_n_ && full != 3; ++i) {
-      const __m128d dx = _mm_sub_pd(_mm_set1_pd(seed_pre_[i].x()), cx);
-      const __m128d dy = _mm_sub_pd(_mm_set1_pd(seed_pre_[i].y()), cy);
-      const __m128d dz = _mm_sub_pd(_mm_set1_pd(seed_pre_[i].z()), cz);
-      const __m128d d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)),
-                                    _mm_mul_pd(dz, dz));
-      // A candidate of the pair itself is on both spheres, never clearly inside.
-      full |= _mm_movemask_pd(_mm_cmplt_pd(d2, lim));
-    }
-    const bool full1 = full & 1, full2 = full & 2;
-    return full1 && full2;
   }
 
   /** Number of faces on the undirected edge {u, v} (0, 1 or 2) and whether one of them
@@ -442,7 +397,6 @@ private:
   bool trySeed(std::uint32_t v)
   {
     const Vec3 pv = pos(v);
-    seed_v_ = v;
     r_ = localRadius(idx_.spacing(v), idx_.scale(v));
     if (scaled_ && idx_.spacing(v) > 0.f
         && r_ > kSeedSpacingRatio * static_cast<double>(idx_.spacing(v)))
@@ -477,9 +431,12 @@ private:
     std::sort(seed_near_.begin(), seed_near_.end(), [](const Hit& x, const Hit& y) {
       return x.theta < y.theta || (x.theta == y.theta && x.k < y.k);
     });
-    seed_pre_n_ = std::min<std::size_t>(seed_near_.size(), kSeedPreTest);
-    for (std::size_t i = 0; i < seed_pre_n_; ++i)
-      seed_pre_[i] = pos(seed_near_[i].k);
+    const std::size_t pre = std::min<std::size_t>(seed_near_.size(), kSeedPreTest);
+    seed_pre_.resize(pre);
+    for (std::size_t i = 0; i < pre; ++i) {
+      const Vec3 d = pos(seed_near_[i].k) - pv;
+      seed_pre_.set(i, d.x(), d.y(), d.z());
+    }
     // Pairs only among the kSeedCandidates nearest unused points. Exact duplicates of v
     // can never form a triangle with it (skipping them keeps a stack of duplicates from
     // filling the list).
@@ -491,24 +448,33 @@ private:
           break;
       }
     const Vec3 nv = idx_.normal(v).cast<double>();
-    // Positions and normals of the candidates, converted once instead of once per pair.
+    // Positions and normals of the candidates, converted once instead of once per pair,
+    // and their positions relative to v for the pair pre-test.
     seed_pos_.clear();
     seed_nrm_.clear();
-    for (const Hit& h : seed_cands_) {
+    seed_rel_.resize(seed_cands_.size());
+    for (std::size_t i = 0; i < seed_cands_.size(); ++i) {
+      const Hit& h = seed_cands_[i];
       seed_pos_.push_back(pos(h.k));
       seed_nrm_.push_back(idx_.normal(h.k).cast<double>());
+      const Vec3 d = seed_pos_.back() - pv;
+      seed_rel_.set(i, d.x(), d.y(), d.z());
     }
+    seed_fail_.resize(seed_cands_.size());
+    // The pre-test's margin (1e-6 r², far above the rounding of either computation)
+    // keeps it from rejecting a pair the exact tests below would accept.
+    const detail::BpaSeedTest pretest{r2, r2 * kInsideScale - 1e-6 * r2, 1e-6 * r2,
+                                      &seed_pre_};
     for (std::size_t i = 0; i < seed_cands_.size(); ++i) {
+      detail::bpaSeedPairsFailSse2(seed_rel_, i, pretest, seed_fail_.data());
       for (std::size_t j = i + 1; j < seed_cands_.size(); ++j) {
         std::uint32_t a = seed_cands_[i].k, b = seed_cands_[j].k;
         Vec3 pa = seed_pos_[i], pb = seed_pos_[j];
-        if ((pa - pb).squaredNorm() > 4.0 * r2)
+        if ((pa - pb).squaredNorm() > 4.0 * r2 || seed_fail_[j])
           continue;
         Vec3 n = (pa - pv).cross(pb - pv);
         const double len = n.norm();
         if (len == 0.0)
-          continue;
-        if (seedBallSurelyFull(pa - pv, pb - pv, n, len * len))
           continue;
         n /= len;
         if (n.dot(nv + seed_nrm_[i] + seed_nrm_[j]) < 0) {
@@ -754,11 +720,11 @@ private:
   std::vector<Hit> hits_;
   std::vector<Hit> seed_cands_;
   std::vector<Hit> seed_near_;
-  std::vector<Vec3> seed_pos_;              ///< positions of seed_cands_
-  std::vector<Vec3> seed_nrm_;              ///< normals of seed_cands_
-  std::array<Vec3, kSeedPreTest> seed_pre_; ///< the first seed_pre_n_ of seed_near_
-  std::size_t seed_pre_n_ = 0;
-  std::uint32_t seed_v_ = kNone; ///< the point trySeed() is working on
+  std::vector<Vec3> seed_pos_;          ///< positions of seed_cands_
+  std::vector<Vec3> seed_nrm_;          ///< normals of seed_cands_
+  detail::BpaSeedPoints seed_pre_;      ///< the first few of seed_near_, relative to v
+  detail::BpaSeedPoints seed_rel_;      ///< seed_cands_ relative to v
+  std::vector<std::uint8_t> seed_fail_; ///< per candidate j: pair (i, j) pre-rejected
 };
 
 } // namespace
