@@ -67,6 +67,13 @@ public:
   void radiusSearch(std::uint32_t hint, const Eigen::Vector3f& center, float radius,
                     std::vector<std::uint32_t>& out) const;
 
+  /** \brief The hinted radiusSearch() into a buffer that only grows: the result is
+   * buffer[0, n) for the returned n, the elements past it are scratch. A loop of queries
+   * into one buffer then never zero-fills a regrown vector (radiusSearch() shrinks \a out
+   * to each result, so the next larger one grows it again: ~7% of a small query). */
+  std::size_t radiusSearchInto(std::uint32_t hint, const Eigen::Vector3f& center,
+                               float radius, std::vector<std::uint32_t>& buffer) const;
+
   /** \brief Distances from point \a i to its \a k nearest other points, ascending, into
    * \a out (fewer when the index is smaller). O(log n + k) expected per call.
    */
@@ -142,9 +149,10 @@ private:
    * no point outside its subtree is within \a radius. O(depth) 4-wide compares. */
   std::uint32_t climb(std::uint32_t hint, const Eigen::Vector3f& center,
                       float radius) const;
-  /** Depth-first search of the subtree at \a root (left first: ascending index). */
-  void searchFrom(std::uint32_t root, const Eigen::Vector3f& center, float radius,
-                  std::vector<std::uint32_t>& out) const;
+  /** Depth-first search of the subtree at \a root (left first: ascending index) into
+   * out[0, n) for the returned n; \a out only grows. */
+  std::size_t searchFrom(std::uint32_t root, const Eigen::Vector3f& center, float radius,
+                         std::vector<std::uint32_t>& out) const;
 
   std::vector<Eigen::Vector3f> points_;
   std::vector<Eigen::Vector3f> normals_;

@@ -384,7 +384,7 @@ private:
    * points within \a radius. */
   bool nearInterior(std::uint32_t v, double radius)
   {
-    idx_.radiusSearch(v, idx_.point(v), static_cast<float>(radius), nbrs_);
+    query(v, idx_.point(v), static_cast<float>(radius));
     stats_.points_read += nbrs_.size();
     const Vec3 pv = pos(v);
     const double r2 = radius * radius;
@@ -408,7 +408,7 @@ private:
     // reading the whole 2r neighbourhood. Same result, the rule is only checked earlier.
     if (nearInterior(v, r_))
       return false;
-    idx_.radiusSearch(v, idx_.point(v), static_cast<float>(2.0 * r_), nbrs_);
+    query(v, idx_.point(v), static_cast<float>(2.0 * r_));
     stats_.points_read += nbrs_.size();
     stats_.overfull += nbrs_.size() > BallPivotingStats::kOverfullReads;
     // Neighbours by increasing distance (Bernardini): the closest pairs are the most
@@ -528,6 +528,12 @@ private:
     head_ = 0;
   }
 
+  /** nbrs_ = the hinted radius query (BallPivotingIndex::radiusSearchInto). */
+  void query(std::uint32_t hint, const Eigen::Vector3f& center, float radius)
+  {
+    nbrs_.n = idx_.radiusSearchInto(hint, center, radius, nbrs_.buffer);
+  }
+
   /** Hits of the ball pivoting about \a axis through \a m (centre circle of squared
    * radius \a rho2 in the (u, w) plane) on the points of nbrs_; returns the smallest
    * pseudo-angle (kFullTurn when nothing is hit) and leaves in hits_ every hit within
@@ -638,8 +644,7 @@ private:
         limit = pseudoAngle(c, sn);
       }
       // The margin absorbs the float query; extra points only cost a test.
-      idx_.radiusSearch(e.a, qc.cast<float>(), static_cast<float>(qr * (1.0 + 1e-5)),
-                        nbrs_);
+      query(e.a, qc.cast<float>(), static_cast<float>(qr * (1.0 + 1e-5)));
       read += nbrs_.size();
       // Only the hits up to limit can be used: the loop ends when the first hit comes
       // before limit - kAngleTie, and the tied hits all come before best + kAngleTie;
@@ -714,7 +719,15 @@ private:
   BallPivotingStats stats_;
 
   // Scratch reused by every query.
-  std::vector<std::uint32_t> nbrs_;
+  /** The last query's points: buffer[0, n) (the buffer only grows). */
+  struct Neighbours
+  {
+    std::vector<std::uint32_t> buffer;
+    std::size_t n = 0;
+    std::size_t size() const { return n; }
+    const std::uint32_t* begin() const { return buffer.data(); }
+    const std::uint32_t* end() const { return buffer.data() + n; }
+  } nbrs_;
   detail::BpaPoints pts_; ///< the last pivot query without a, b, opp (collectHits)
   bool opp_read_ = false; ///< whether that query held the edge's opposite vertex
   std::vector<Hit> hits_;

@@ -191,7 +191,7 @@ BallPivotingIndex::radiusSearch(const Eigen::Vector3f& center, float radius,
     out.clear();
     return;
   }
-  searchFrom(0, center, radius, out); // overwrites out
+  out.resize(searchFrom(0, center, radius, out)); // overwrites out
 }
 
 void
@@ -202,7 +202,16 @@ BallPivotingIndex::radiusSearch(std::uint32_t hint, const Eigen::Vector3f& cente
     out.clear();
     return;
   }
-  searchFrom(climb(hint, center, radius), center, radius, out);
+  out.resize(searchFrom(climb(hint, center, radius), center, radius, out));
+}
+
+std::size_t
+BallPivotingIndex::radiusSearchInto(std::uint32_t hint, const Eigen::Vector3f& center,
+                                    float radius,
+                                    std::vector<std::uint32_t>& buffer) const
+{
+  return nodes_.empty() ? 0
+                        : searchFrom(climb(hint, center, radius), center, radius, buffer);
 }
 
 std::uint32_t
@@ -235,7 +244,7 @@ BallPivotingIndex::climb(std::uint32_t hint, const Eigen::Vector3f& center,
   return root;
 }
 
-void
+std::size_t
 BallPivotingIndex::searchFrom(std::uint32_t root, const Eigen::Vector3f& center,
                               float radius, std::vector<std::uint32_t>& out) const
 {
@@ -246,8 +255,8 @@ BallPivotingIndex::searchFrom(std::uint32_t root, const Eigen::Vector3f& center,
   const float *xs = xs_.data(), *ys = ys_.data(), *zs = zs_.data();
   // out is a write buffer here: every 4-wide test stores all 4 indices and advances the
   // count by the number inside (no branch per point); out has room for a whole span
-  // before it is scanned and is cut to the count at the end. Its old elements are just
-  // overwritten, so growing it zero-fills only what it never held.
+  // before it is scanned, and the caller cuts it to the count (or keeps it as a buffer).
+  // Its old elements are just overwritten.
   std::size_t count = 0;
   if (out.size() < 64)
     out.resize(64);
@@ -295,7 +304,7 @@ BallPivotingIndex::searchFrom(std::uint32_t root, const Eigen::Vector3f& center,
       count += mask >> 3;
     }
   }
-  out.resize(count);
+  return count;
 }
 
 void
