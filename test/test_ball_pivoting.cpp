@@ -513,7 +513,7 @@ TEST(BallPivotingIndex, HintedSearchReturnsWhatTheFullSearchReturns)
         grid->push_back(p);
       }
   clouds.push_back(grid);
-  std::vector<std::uint32_t> full, hinted;
+  std::vector<std::uint32_t> full, hinted, buffer;
   std::size_t compared = 0, nonempty = 0;
   for (const auto& cloud : clouds) {
     BallPivotingIndex index;
@@ -527,6 +527,10 @@ TEST(BallPivotingIndex, HintedSearchReturnsWhatTheFullSearchReturns)
         for (std::uint32_t hint : {q, (q + 1) % n, (q + n / 2) % n, n + 5}) {
           index.radiusSearch(hint, c, radius, hinted);
           ASSERT_EQ(hinted, full) << "q " << q << " r " << radius << " hint " << hint;
+          // The same query into one buffer shared by every query (it only grows).
+          const std::size_t got = index.radiusSearchInto(hint, c, radius, buffer);
+          ASSERT_EQ(std::vector<std::uint32_t>(buffer.begin(), buffer.begin() + got),
+                    full);
           ++compared;
           nonempty += !full.empty();
         }
