@@ -292,6 +292,7 @@ private:
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
   double fallback_cell_ = 1.0;
   double fold_angle_ = geometry::kDefaultFoldAngle;
+  double tan_fold_; ///< of the pair tests (geometry::detail::foldTangent(fold_angle_))
   double cell_size_ = 0.0;
   double cell_size_factor_ = 2.0;
   TriangleBoxGrid grid_;

@@ -2,6 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "clash_kernel.h"
 #include <pcl_consensus/geometry.h>
 
 #include <Eigen/Geometry>
@@ -102,7 +103,8 @@ separates(const V& axis, const V (&p)[3], const V (&q)[3], double tol)
  * 21; the in-plane normals of the triangle's edges, which separate a fan's neighbours,
  * come first. */
 bool
-satIntersect(const V (&p)[3], int p_edges, const V (&q)[3], int q_edges, double tol)
+satIntersect(const V (&p)[3], int p_edges, const V (&q)[3], int q_edges, double tol,
+             const V* p_normal = nullptr, const V* q_normal = nullptr)
 {
   const V e[3] = {p[1] - p[0], p[2] - p[1], p[0] - p[2]};
   const V f[3] = {q[1] - q[0], q[2] - q[1], q[0] - q[2]};
@@ -118,9 +120,14 @@ satIntersect(const V (&p)[3], int p_edges, const V (&q)[3], int q_edges, double 
             return true;
         return false;
       };
-  if (q_edges == 3 && inPlaneSeparates(f[0].cross(q[2] - q[0]), f, e, p_edges))
+  // The normals (when the caller has them: the same value, f[0] being q[1] − q[0]).
+  if (q_edges == 3
+      && inPlaneSeparates(q_normal ? *q_normal : V(f[0].cross(q[2] - q[0])), f, e,
+                          p_edges))
     return false;
-  if (p_edges == 3 && inPlaneSeparates(e[0].cross(p[2] - p[0]), e, f, q_edges))
+  if (p_edges == 3
+      && inPlaneSeparates(p_normal ? *p_normal : V(e[0].cross(p[2] - p[0])), e, f,
+                          q_edges))
     return false;
   for (int i = 0; i < p_edges; ++i)
     for (int j = 0; j < q_edges; ++j)
@@ -175,8 +182,11 @@ bool
 closedSetsIntersect(const V (&p)[3], const V (&q)[3], double tol)
 {
   // The two plane axes first: sound for any shape, and they reject most pairs cheaply.
-  if (separates((p[1] - p[0]).cross(p[2] - p[0]), p, q, tol)
-      || separates((q[1] - q[0]).cross(q[2] - q[0]), p, q, tol))
+  const V np = (p[1] - p[0]).cross(p[2] - p[0]);
+  if (separates(np, p, q, tol))
+    return false;
+  const V nq = (q[1] - q[0]).cross(q[2] - q[0]);
+  if (separates(nq, p, q, tol))
     return false;
   V a0, a1, b0, b1;
   const Shape sp = classifyShape(p, tol, a0, a1);
@@ -188,7 +198,7 @@ closedSetsIntersect(const V (&p)[3], const V (&q)[3], double tol)
     const auto edges
       = [](Shape s) { return s == Shape::Triangle ? 3 : (s == Shape::Segment ? 1 : 0); };
     return satIntersect(sp == Shape::Triangle ? p : ps, edges(sp),
-                        sq == Shape::Triangle ? q : qs, edges(sq), tol);
+                        sq == Shape::Triangle ? q : qs, edges(sq), tol, &np, &nq);
   }
   return segmentSegmentDistance2(a0, a1, b0, b1) <= tol * tol;
 }
@@ -210,18 +220,13 @@ edgeMeetsTriangleAtOrigin(const V& a, const V& b, const V (&t)[3], const V& n, d
   const bool point = (b - a).squaredNorm() <= tol * tol;
   V t0, t1;
   if (classifyShape(t, tol, t0, t1) == Shape::Triangle) {
+    // t's normal is n bit for bit (c − 0 is c): passed, not recomputed.
     if (!point)
-      return satIntersect(ab, 1, t, 3, tol);
+      return satIntersect(ab, 1, t, 3, tol, nullptr, &n);
     const V aa[3] = {a, a, a};
-    return satIntersect(aa, 0, t, 3, tol);
+    return satIntersect(aa, 0, t, 3, tol, nullptr, &n);
   }
   return segmentSegmentDistance2(a, point ? a : b, t0, t1) <= tol * tol;
-}
-
-inline double
-maxExtent(const V& a, const V& b, const V& c)
-{
-  return (a.cwiseMax(b).cwiseMax(c) - a.cwiseMin(b).cwiseMin(c)).maxCoeff();
 }
 
 /** Is direction x inside the closed wedge from p to q (counter-clockwise about n, angle
@@ -240,7 +245,7 @@ inWedge(const V& x, const V& p, const V& q, const V& n, double tol)
  * so that the larger box extent is 1. */
 ClashType
 sharedVertexClash(const V& a, const V& b, const V& c, const V& d, double tol,
-                  double fold_angle)
+                  double tan_fold)
 {
   const V zero = V::Zero();
   const V n1 = a.cross(b), n2 = c.cross(d);
@@ -248,7 +253,7 @@ sharedVertexClash(const V& a, const V& b, const V& c, const V& d, double tol,
     // Angle between the (unoriented) planes ≤ fold angle (+ tol), without atan2:
     // |n1×n2| ≤ tan(angle)·|n1·n2|.
     const double cosine = n1.dot(n2);
-    const double t = cachedTan(fold_angle + tol);
+    const double t = tan_fold;
     if (n1.cross(n2).squaredNorm() <= t * t * cosine * cosine) {
       // Nearly coplanar: overlap of the two wedges at v seen along the mean normal.
       const double l1 = n1.norm(), l2 = n2.norm();
@@ -351,6 +356,42 @@ meanRatio(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vecto
   return clamp01(4.0 * std::sqrt(3.0) * triangleArea(a, b, c) / sum);
 }
 
+namespace {
+
+/** trianglesIntersect() after its finite check, on the boxes (lo, hi) and extents of the
+ * two triangles; \a boxes_near: the caller knows the box rejection passes. */
+bool
+intersectFinite(const V (&pp)[3], const V& lo_p, const V& hi_p, double extent_p,
+                const V (&pq)[3], const V& lo_q, const V& hi_q, double extent_q,
+                double rel, bool boxes_near)
+{
+  const double extent = std::max(extent_p, extent_q);
+  if (!boxes_near) {
+    const double tau = rel * extent;
+    for (int k = 0; k < 3; ++k)
+      if (lo_q[k] - hi_p[k] > tau || lo_p[k] - hi_q[k] > tau)
+        return false;
+  }
+  if (!(extent > 0.0)) // two coincident points
+    return true;
+  const double inv = 1.0 / extent;
+  const V o = lo_p.cwiseMin(lo_q);
+  const V p[3] = {(pp[0] - o) * inv, (pp[1] - o) * inv, (pp[2] - o) * inv};
+  const V q[3] = {(pq[0] - o) * inv, (pq[1] - o) * inv, (pq[2] - o) * inv};
+  return closedSetsIntersect(p, q, rel);
+}
+
+/** The box corners and extent of a triangle, as trianglesIntersect() computes them. */
+inline void
+boxOf(const V& a, const V& b, const V& c, V& lo, V& hi, double& extent)
+{
+  lo = a.cwiseMin(b).cwiseMin(c);
+  hi = a.cwiseMax(b).cwiseMax(c);
+  extent = (hi - lo).maxCoeff();
+}
+
+} // namespace
+
 bool
 trianglesIntersect(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
                    const Eigen::Vector3d& p2, const Eigen::Vector3d& q0,
@@ -361,21 +402,95 @@ trianglesIntersect(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
   if (!(p0.allFinite() && p1.allFinite() && p2.allFinite() && q0.allFinite()
         && q1.allFinite() && q2.allFinite()))
     return true; // non-finite input: conservatively a contact
-  const V lo_p = p0.cwiseMin(p1).cwiseMin(p2), hi_p = p0.cwiseMax(p1).cwiseMax(p2);
-  const V lo_q = q0.cwiseMin(q1).cwiseMin(q2), hi_q = q0.cwiseMax(q1).cwiseMax(q2);
-  const double extent = std::max((hi_p - lo_p).maxCoeff(), (hi_q - lo_q).maxCoeff());
-  const double tau = rel * extent;
-  for (int k = 0; k < 3; ++k)
-    if (lo_q[k] - hi_p[k] > tau || lo_p[k] - hi_q[k] > tau)
-      return false;
-  if (!(extent > 0.0)) // two coincident points
-    return true;
-  const double inv = 1.0 / extent;
-  const V o = lo_p.cwiseMin(lo_q);
-  const V p[3] = {(p0 - o) * inv, (p1 - o) * inv, (p2 - o) * inv};
-  const V q[3] = {(q0 - o) * inv, (q1 - o) * inv, (q2 - o) * inv};
-  return closedSetsIntersect(p, q, rel);
+  V lo_p, hi_p, lo_q, hi_q;
+  double extent_p, extent_q;
+  boxOf(p0, p1, p2, lo_p, hi_p, extent_p);
+  boxOf(q0, q1, q2, lo_q, hi_q, extent_q);
+  const V pp[3] = {p0, p1, p2}, pq[3] = {q0, q1, q2};
+  return intersectFinite(pp, lo_p, hi_p, extent_p, pq, lo_q, hi_q, extent_q, rel, false);
 }
+
+namespace detail {
+
+double
+foldTangent(double fold_angle)
+{
+  fold_angle = std::min(std::max(fold_angle, 0.0), 1.5707963267948966 /* π/2 */);
+  return std::tan(
+    std::min(fold_angle + kIntersectionTolerance, 1.5707963267948966 - 1e-12));
+}
+
+ClashType
+classifyOrdered(const ClashOperand& oa, const ClashOperand& ob, bool boxes_near,
+                double tan_fold)
+{
+  const Triangle& A = oa.t;
+  const Triangle& B = ob.t;
+  const V(&pa)[3] = oa.p;
+  const V(&pb)[3] = ob.p;
+  int in_b[3]; // for each vertex of A, its position in B or -1
+  int shared = 0;
+  for (int i = 0; i < 3; ++i) {
+    in_b[i] = -1;
+    for (int j = 0; j < 3; ++j)
+      if (A[i] == B[j])
+        in_b[i] = j;
+    shared += in_b[i] >= 0;
+  }
+  if (shared == 0)
+    return intersectFinite(pa, oa.lo, oa.hi, oa.extent, pb, ob.lo, ob.hi, ob.extent,
+                           kIntersectionTolerance, boxes_near)
+             ? ClashType::Intersection
+             : ClashType::None;
+  if (shared == 3)
+    return ClashType::Duplicate;
+
+  // Shared vertices: work relative to one of them (A's copy), scaled by the larger box
+  // extent so that the tolerance is relative as in trianglesIntersect().
+  const double extent = std::max(oa.extent, ob.extent);
+  if (!(extent > 0.0))
+    return ClashType::None; // every vertex at one position: they meet only there
+  const double inv = 1.0 / extent;
+  const double tol = kIntersectionTolerance;
+
+  if (shared == 1) {
+    int i = 0;
+    while (in_b[i] < 0)
+      ++i;
+    const int j = in_b[i];
+    const V& v = pa[i];
+    const V a = (pa[(i + 1) % 3] - v) * inv, b = (pa[(i + 2) % 3] - v) * inv;
+    const V c = (pb[(j + 1) % 3] - v) * inv, d = (pb[(j + 2) % 3] - v) * inv;
+    return sharedVertexClash(a, b, c, d, tol, tan_fold);
+  }
+
+  // shared == 2: A = (a, b, c) with edge a-b shared, B's third vertex d.
+  int k = 0;
+  while (in_b[k] >= 0)
+    ++k;
+  int m = 0;
+  while (B[m] == A[0] || B[m] == A[1] || B[m] == A[2])
+    ++m;
+  const V& a = pa[(k + 1) % 3];
+  const V e = (pa[(k + 2) % 3] - a) * inv;
+  const double len = e.norm();
+  if (len <= tol)
+    return ClashType::None; // zero-length shared edge: no fold direction
+  const V ehat = e / len;
+  V u = (pa[k] - a) * inv;
+  V w = (pb[m] - a) * inv;
+  u -= u.dot(ehat) * ehat;
+  w -= w.dot(ehat) * ehat;
+  if (u.squaredNorm() <= tol * tol || w.squaredNorm() <= tol * tol)
+    return ClashType::None; // a flat triangle on the edge line meets the other on ab only
+  // φ = angle(u, w) ≤ fold angle (+ tol) ⇔ u·w > 0 and |u×w| ≤ tan(fold)·(u·w).
+  const double dot = u.dot(w);
+  const double tf = tan_fold;
+  return dot > 0.0 && u.cross(w).squaredNorm() <= tf * tf * dot * dot ? ClashType::Fold
+                                                                      : ClashType::None;
+}
+
+} // namespace detail
 
 ClashType
 classifyClash(const Triangle& s, const Eigen::Vector3d& s0, const Eigen::Vector3d& s1,
@@ -387,75 +502,30 @@ classifyClash(const Triangle& s, const Eigen::Vector3d& s0, const Eigen::Vector3
   fold_angle = std::min(std::max(fold_angle, 0.0), 1.5707963267948966 /* π/2 */);
   // Order the pair by canonical key so that the result never depends on argument order.
   const bool swap = t.canonical() < s.canonical();
-  const Triangle& A = swap ? t : s;
-  const Triangle& B = swap ? s : t;
-  // References, not copies (this runs ~6 times per triangle the extraction adds).
-  const V* const pa[3] = {swap ? &t0 : &s0, swap ? &t1 : &s1, swap ? &t2 : &s2};
-  const V* const pb[3] = {swap ? &s0 : &t0, swap ? &s1 : &t1, swap ? &s2 : &t2};
-
-  int in_b[3]; // for each vertex of A, its position in B or -1
-  int shared = 0;
-  for (int i = 0; i < 3; ++i) {
-    in_b[i] = -1;
-    for (int j = 0; j < 3; ++j)
-      if (A[i] == B[j])
-        in_b[i] = j;
-    shared += in_b[i] >= 0;
-  }
-  if (shared == 0)
-    return trianglesIntersect(*pa[0], *pa[1], *pa[2], *pb[0], *pb[1], *pb[2])
+  detail::ClashOperand a, b;
+  a.t = swap ? t : s;
+  b.t = swap ? s : t;
+  a.p[0] = swap ? t0 : s0;
+  a.p[1] = swap ? t1 : s1;
+  a.p[2] = swap ? t2 : s2;
+  b.p[0] = swap ? s0 : t0;
+  b.p[1] = swap ? s1 : t1;
+  b.p[2] = swap ? s2 : t2;
+  if (!(s0.allFinite() && s1.allFinite() && s2.allFinite() && t0.allFinite()
+        && t1.allFinite() && t2.allFinite())) {
+    // Conservative: a duplicate is still one, any other pair a contact.
+    int shared = 0;
+    for (int i = 0; i < 3; ++i)
+      shared += b.t.contains(a.t[i]);
+    return shared == 0
              ? ClashType::Intersection
-             : ClashType::None;
-  if (shared == 3)
-    return ClashType::Duplicate;
-
-  // Shared vertices: work relative to one of them (A's copy), scaled by the larger box
-  // extent so that the tolerance is relative as in trianglesIntersect().
-  if (!(pa[0]->allFinite() && pa[1]->allFinite() && pa[2]->allFinite()
-        && pb[0]->allFinite() && pb[1]->allFinite() && pb[2]->allFinite()))
-    return shared == 1 ? ClashType::SharedVertexOverlap : ClashType::Fold; // conservative
-  const double extent
-    = std::max(maxExtent(*pa[0], *pa[1], *pa[2]), maxExtent(*pb[0], *pb[1], *pb[2]));
-  if (!(extent > 0.0))
-    return ClashType::None; // every vertex at one position: they meet only there
-  const double inv = 1.0 / extent;
-  const double tol = kIntersectionTolerance;
-
-  if (shared == 1) {
-    int i = 0;
-    while (in_b[i] < 0)
-      ++i;
-    const int j = in_b[i];
-    const V& v = *pa[i];
-    const V a = (*pa[(i + 1) % 3] - v) * inv, b = (*pa[(i + 2) % 3] - v) * inv;
-    const V c = (*pb[(j + 1) % 3] - v) * inv, d = (*pb[(j + 2) % 3] - v) * inv;
-    return sharedVertexClash(a, b, c, d, tol, fold_angle);
+             : (shared == 1 ? ClashType::SharedVertexOverlap
+                            : (shared == 2 ? ClashType::Fold : ClashType::Duplicate));
   }
-
-  // shared == 2: A = (a, b, c) with edge a-b shared, B's third vertex d.
-  int k = 0;
-  while (in_b[k] >= 0)
-    ++k;
-  int m = 0;
-  while (B[m] == A[0] || B[m] == A[1] || B[m] == A[2])
-    ++m;
-  const V& a = *pa[(k + 1) % 3];
-  const V e = (*pa[(k + 2) % 3] - a) * inv;
-  const double len = e.norm();
-  if (len <= tol)
-    return ClashType::None; // zero-length shared edge: no fold direction
-  const V ehat = e / len;
-  V u = (*pa[k] - a) * inv;
-  V w = (*pb[m] - a) * inv;
-  u -= u.dot(ehat) * ehat;
-  w -= w.dot(ehat) * ehat;
-  if (u.squaredNorm() <= tol * tol || w.squaredNorm() <= tol * tol)
-    return ClashType::None; // a flat triangle on the edge line meets the other on ab only
-  // φ = angle(u, w) ≤ fold angle (+ tol) ⇔ u·w > 0 and |u×w| ≤ tan(fold)·(u·w).
-  const double dot = u.dot(w);
-  const double tf = cachedTan(fold_angle + tol);
-  return dot > 0.0 && u.cross(w).squaredNorm() <= tf * tf * dot * dot ? ClashType::Fold
-                                                                      : ClashType::None;
+  boxOf(a.p[0], a.p[1], a.p[2], a.lo, a.hi, a.extent);
+  boxOf(b.p[0], b.p[1], b.p[2], b.lo, b.hi, b.extent);
+  return detail::classifyOrdered(a, b, false,
+                                 cachedTan(fold_angle + kIntersectionTolerance));
 }
 
 ClashType

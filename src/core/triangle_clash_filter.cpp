@@ -2,6 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "clash_kernel.h"
 #include <pcl_consensus/parallel.h>
 #include <pcl_consensus/triangle_clash_filter.h>
 
@@ -103,6 +104,38 @@ clashBoxesApart(const TriangleBox& a, double extent_a, const TriangleBox& b,
         || static_cast<double>(a.min[k]) - static_cast<double>(b.max[k]) > tau)
       return true;
   return false;
+}
+
+/** The operand of a pair test for \a t, from what the callers keep per triangle: its box
+ * (float, exact) and that box's double extent (clashBoxExtent()). */
+inline geometry::detail::ClashOperand
+clashOperand(const Triangle& t, const TriangleBox& box, double extent,
+             const std::vector<Eigen::Vector3f>& positions)
+{
+  geometry::detail::ClashOperand o;
+  o.t = t;
+  for (int i = 0; i < 3; ++i)
+    o.p[i] = positions[t[i]].cast<double>();
+  o.lo = Eigen::Vector3d(box.min[0], box.min[1], box.min[2]);
+  o.hi = Eigen::Vector3d(box.max[0], box.max[1], box.max[2]);
+  o.extent = extent;
+  return o;
+}
+
+/** geometry::classifyClash(a.t, b.t, positions, fold angle) for two operands with
+ * in-range indices and finite positions whose boxes are not apart (clashBoxesApart()),
+ * \a tan_fold = geometry::detail::foldTangent(fold angle): the same result, without
+ * the per-pair validation, conversions and box measures. */
+inline geometry::ClashType
+clashOfNear(const geometry::detail::ClashOperand& a, const Triangle& a_key,
+            const geometry::detail::ClashOperand& b, double tan_fold)
+{
+  if (a.t.isDegenerate() || b.t.isDegenerate())
+    return geometry::ClashType::None;
+  // classifyClash() orders the pair by canonical key.
+  return b.t.canonical() < a_key
+           ? geometry::detail::classifyOrdered(b, a, true, tan_fold)
+           : geometry::detail::classifyOrdered(a, b, true, tan_fold);
 }
 
 /** Calls visit(thread, i, j) for every pair i < j of \a grid's ids whose boxes share a
@@ -325,7 +358,7 @@ TriangleBoxGrid::query(const TriangleBox& box, std::vector<std::uint32_t>& out,
 // ---------------------------------------------------------------- TriangleClashFilter
 
 TriangleClashFilter::TriangleClashFilter(std::vector<Eigen::Vector3f> positions) :
-  positions_(std::move(positions))
+  positions_(std::move(positions)), tan_fold_(geometry::detail::foldTangent(fold_angle_))
 {
   finite_.resize(positions_.size());
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
@@ -355,6 +388,7 @@ TriangleClashFilter::setFoldAngle(double radians)
     radians = radians > 0.0 ? 1.5707963267948966 : 0.0;
   }
   fold_angle_ = radians;
+  tan_fold_ = geometry::detail::foldTangent(fold_angle_);
 }
 
 bool
@@ -462,7 +496,12 @@ TriangleClashFilter::buildTable(const std::vector<VotedTriangle>& candidates, do
     [](std::uint32_t, std::uint32_t) { return false; },
     [&](int thread, std::uint32_t a, std::uint32_t b) {
       ++tests[static_cast<std::size_t>(thread)];
-      if (geometry::classifyClash(cand_tris_[a], cand_tris_[b], positions_, fold_angle_)
+      const Triangle& ta = cand_tris_[a];
+      if (clashOfNear(
+            clashOperand(ta, cand_boxes_[a], cand_extents_[a], positions_),
+            ta.canonical(),
+            clashOperand(cand_tris_[b], cand_boxes_[b], cand_extents_[b], positions_),
+            tan_fold_)
           != geometry::ClashType::None) {
         found[static_cast<std::size_t>(thread)].push_back(cand_perm_[a]);
         found[static_cast<std::size_t>(thread)].push_back(cand_perm_[b]);
@@ -504,6 +543,9 @@ TriangleClashFilter::firstClash(const Triangle& t, const TriangleBox& box,
                                 Skip skip)
 {
   const double extent = clashBoxExtent(box);
+  // t's side of the pair tests, once (t is valid: in range, finite).
+  const geometry::detail::ClashOperand own = clashOperand(t, box, extent, positions_);
+  const Triangle key = t.canonical();
   for (const std::uint32_t k : near) {
     if (skip(k))
       continue;
@@ -512,8 +554,8 @@ TriangleClashFilter::firstClash(const Triangle& t, const TriangleBox& box,
     // near it): test that first, exactly as classifyClash() would.
     if (clashBoxesApart(box, extent, boxes[k], extents[k]))
       continue;
-    const geometry::ClashType c
-      = geometry::classifyClash(t, tris[k], positions_, fold_angle_);
+    const geometry::ClashType c = clashOfNear(
+      own, key, clashOperand(tris[k], boxes[k], extents[k], positions_), tan_fold_);
     if (c != geometry::ClashType::None)
       return c;
   }
