@@ -50,15 +50,6 @@ classifyShape(const V (&p)[3], double tol, V& s0, V& s1)
   return Shape::Triangle;
 }
 
-/** classifyShape() != Triangle for (0, a, b), whose area vector a×b is \a n. */
-inline bool
-isFlatAtOrigin(const V& a, const V& b, const V& n, double tol)
-{
-  const double l2
-    = std::max(a.squaredNorm(), std::max(b.squaredNorm(), (b - a).squaredNorm()));
-  return n.squaredNorm() <= tol * tol * l2;
-}
-
 /** tan of min(angle, just below π/2), cached per thread: the fold angle is a parameter
  * that rarely changes, and tan costs as much as the rest of a shared-edge test. */
 inline double
@@ -231,14 +222,16 @@ edgeMeetsTriangleAtOrigin(const V& a, const V& b, const V (&t)[3], const V& n, d
 
 /** Is direction x inside the closed wedge from p to q (counter-clockwise about n, angle
  * < π), with an angular tolerance tol (as a sine)? All in 3D: the 2D cross product in the
- * plane ⊥ n is the triple product with n; squared comparisons, no sqrt. */
+ * plane ⊥ n is the triple product with n; squared comparisons, no sqrt. Given as its
+ * parts, shared by the four tests of a pair: s1 = (p×x)·n, s2 = (x×q)·n, k = tol²·|n|²
+ * and the squared norms x2, p2, q2 (the expression tol·tol·|n|²·|x|²·|p|² evaluates left
+ * to right, so k·x2·p2 is that value bit for bit). */
 inline bool
-inWedge(const V& x, const V& p, const V& q, const V& n, double tol)
+inWedge(double s1, double s2, double k, double x2, double p2, double q2)
 {
-  const double tol2n2x2 = tol * tol * n.squaredNorm() * x.squaredNorm();
-  const double s1 = p.cross(x).dot(n), s2 = x.cross(q).dot(n);
-  return (s1 >= 0.0 || s1 * s1 <= tol2n2x2 * p.squaredNorm())
-         && (s2 >= 0.0 || s2 * s2 <= tol2n2x2 * q.squaredNorm());
+  const double tol2n2x2 = k * x2;
+  return (s1 >= 0.0 || s1 * s1 <= tol2n2x2 * p2)
+         && (s2 >= 0.0 || s2 * s2 <= tol2n2x2 * q2);
 }
 
 /** One shared vertex: A = (v,a,b), B = (v,c,d), offsets already relative to v and scaled
@@ -249,7 +242,15 @@ sharedVertexClash(const V& a, const V& b, const V& c, const V& d, double tol,
 {
   const V zero = V::Zero();
   const V n1 = a.cross(b), n2 = c.cross(d);
-  if (!isFlatAtOrigin(a, b, n1, tol) && !isFlatAtOrigin(c, d, n2, tol)) {
+  const double a2 = a.squaredNorm(), b2 = b.squaredNorm(), c2 = c.squaredNorm(),
+               d2 = d.squaredNorm();
+  // Is (0, x, y), of area vector n, flat (classifyShape() != Triangle)? On the squared
+  // norms just computed.
+  const auto flat = [tol](double x2, double y2, const V& x, const V& y, const V& n) {
+    const double l2 = std::max(x2, std::max(y2, (y - x).squaredNorm()));
+    return n.squaredNorm() <= tol * tol * l2;
+  };
+  if (!flat(a2, b2, a, b, n1) && !flat(c2, d2, c, d, n2)) {
     // Angle between the (unoriented) planes ≤ fold angle (+ tol), without atan2:
     // |n1×n2| ≤ tan(angle)·|n1·n2|.
     const double cosine = n1.dot(n2);
@@ -258,14 +259,25 @@ sharedVertexClash(const V& a, const V& b, const V& c, const V& d, double tol,
       // Nearly coplanar: overlap of the two wedges at v seen along the mean normal.
       const double l1 = n1.norm(), l2 = n2.norm();
       const V m = n1 * l2 + (cosine < 0.0 ? -l1 : l1) * n2;
-      V pa = a, pb = b, pc = c, pd = d;
-      if (n1.dot(m) < 0.0)
-        std::swap(pa, pb);
-      if (n2.dot(m) < 0.0)
-        std::swap(pc, pd);
-      // Two closed arcs shorter than π meet iff one contains an endpoint of the other.
-      const bool overlap = inWedge(pc, pa, pb, m, tol) || inWedge(pd, pa, pb, m, tol)
-                           || inWedge(pa, pc, pd, m, tol) || inWedge(pb, pc, pd, m, tol);
+      const bool swap_ab = n1.dot(m) < 0.0, swap_cd = n2.dot(m) < 0.0;
+      const V& pa = swap_ab ? b : a;
+      const V& pb = swap_ab ? a : b;
+      const V& pc = swap_cd ? d : c;
+      const V& pd = swap_cd ? c : d;
+      const double pa2 = swap_ab ? b2 : a2, pb2 = swap_ab ? a2 : b2;
+      const double pc2 = swap_cd ? d2 : c2, pd2 = swap_cd ? c2 : d2;
+      // Two closed arcs shorter than π meet iff one contains an endpoint of the other:
+      // inWedge(pc; pa, pb), (pd; pa, pb), (pa; pc, pd), (pb; pc, pd). Their eight
+      // triple products are four and their negations (x×y = −(y×x) and the dot of a
+      // negated vector are exact negations in floating point).
+      const double k = tol * tol * m.squaredNorm();
+      const double ac = pa.cross(pc).dot(m), cb = pc.cross(pb).dot(m);
+      if (inWedge(ac, cb, k, pc2, pa2, pb2))
+        return ClashType::SharedVertexOverlap;
+      const double ad = pa.cross(pd).dot(m), db = pd.cross(pb).dot(m);
+      const bool overlap = inWedge(ad, db, k, pd2, pa2, pb2)
+                           || inWedge(-ac, ad, k, pa2, pc2, pd2)
+                           || inWedge(cb, -db, k, pb2, pc2, pd2);
       return overlap ? ClashType::SharedVertexOverlap : ClashType::None;
     }
   }
