@@ -65,9 +65,12 @@ public:
   std::uint32_t getMaxVotes() const { return max_votes_; }
 
   /** \brief All distinct triangles in the deterministic candidate order of §4.2:
-   * descending f, ties by canonical key ascending. O(n log n).
+   * descending f, ties by canonical key ascending. O(n log n), sorted on up to
+   * \a threads threads (default 1, 0 = all; one inside a parallel region): chunks of at
+   * least 64 Ki candidates each, then merged. The order is strict (keys are unique), so
+   * the result does not depend on the thread count.
    */
-  std::vector<VotedTriangle> getCandidates() const;
+  std::vector<VotedTriangle> getCandidates(unsigned threads = 1) const;
 
   /** \brief Threshold mesh M_r = {t : f(t) > r} (r in votes), in candidate order. */
   Triangles getThresholdMesh(double r) const;

@@ -2,6 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include <pcl_consensus/parallel.h>
 #include <pcl_consensus/triangle_votes.h>
 
 #include <algorithm>
@@ -115,14 +116,61 @@ TriangleVotes::getFrequency(const Triangle& t) const
 }
 
 std::vector<VotedTriangle>
-TriangleVotes::getCandidates() const
+TriangleVotes::getCandidates(unsigned threads) const
 {
-  std::vector<VotedTriangle> out;
-  out.reserve(size_);
-  for (std::size_t i = 0; i < keys_.size(); ++i)
-    if (!isEmpty(keys_[i]))
-      out.push_back({keys_[i], counts_[i]});
-  std::sort(out.begin(), out.end(), byCandidateOrder);
+  // Keys are unique, so the candidate order is strict: sorting chunks on their own and
+  // merging them gives the one sorted sequence, for any team. Chunk c holds the keys of
+  // slot range c (≥ 64 Ki candidates per chunk on average).
+  const int team = omp_in_parallel() ? 1 : threadCount(threads, size_ >> 16);
+  if (team == 1) {
+    std::vector<VotedTriangle> out;
+    out.reserve(size_);
+    for (std::size_t i = 0; i < keys_.size(); ++i)
+      if (!isEmpty(keys_[i]))
+        out.push_back({keys_[i], counts_[i]});
+    std::sort(out.begin(), out.end(), byCandidateOrder);
+    return out;
+  }
+  const auto chunks = static_cast<std::size_t>(team);
+  const std::size_t slots = keys_.size();
+  std::vector<std::size_t> bound(chunks + 1, 0);
+#pragma omp parallel for num_threads(team) schedule(static, 1)
+  for (int c = 0; c < team; ++c) {
+    std::size_t count = 0;
+    for (std::size_t i = slots * c / chunks; i < slots * (c + 1) / chunks; ++i)
+      count += !isEmpty(keys_[i]);
+    bound[static_cast<std::size_t>(c) + 1] = count;
+  }
+  for (std::size_t c = 0; c < chunks; ++c)
+    bound[c + 1] += bound[c];
+  std::vector<VotedTriangle> out(bound[chunks]);
+  const auto at = [](std::vector<VotedTriangle>& v, std::size_t i) {
+    return v.begin() + static_cast<std::ptrdiff_t>(i);
+  };
+#pragma omp parallel for num_threads(team) schedule(static, 1)
+  for (int c = 0; c < team; ++c) {
+    std::size_t w = bound[static_cast<std::size_t>(c)];
+    for (std::size_t i = slots * c / chunks; i < slots * (c + 1) / chunks; ++i)
+      if (!isEmpty(keys_[i]))
+        out[w++] = {keys_[i], counts_[i]};
+    std::sort(at(out, bound[static_cast<std::size_t>(c)]),
+              at(out, bound[static_cast<std::size_t>(c) + 1]), byCandidateOrder);
+  }
+  // Pairwise merges, each level's merges in parallel, ping-ponging between two buffers.
+  std::vector<VotedTriangle> other(out.size());
+  for (std::size_t width = 1; width < chunks; width *= 2) {
+    const auto pairs = static_cast<int>((chunks + 2 * width - 1) / (2 * width));
+#pragma omp parallel for num_threads(std::min(team, pairs)) schedule(static, 1)
+    for (int p = 0; p < pairs; ++p) {
+      const auto q = static_cast<std::size_t>(p);
+      const std::size_t lo = bound[std::min(2 * width * q, chunks)];
+      const std::size_t mid = bound[std::min(2 * width * q + width, chunks)];
+      const std::size_t hi = bound[std::min(2 * width * (q + 1), chunks)];
+      std::merge(at(out, lo), at(out, mid), at(out, mid), at(out, hi), at(other, lo),
+                 byCandidateOrder);
+    }
+    out.swap(other);
+  }
   return out;
 }
 

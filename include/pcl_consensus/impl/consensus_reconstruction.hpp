@@ -96,7 +96,7 @@ ConsensusReconstruction<PointNT>::runStages()
   stage_seconds_.emplace_back("sampling", watch.getTimeSeconds());
 
   watch.reset();
-  std::vector<VotedTriangle> candidates = votes_.getCandidates();
+  std::vector<VotedTriangle> candidates = votes_.getCandidates(threads_);
   // A sampler must only index the input cloud; anything else is dropped, not trusted.
   const std::size_t n = input_->size();
   const auto out_of_range = [n](const VotedTriangle& c) {
