@@ -96,6 +96,7 @@ public:
     score_ = std::move(scores);
     const std::size_t n = tris_.size();
     state_.assign(n, kNotYet);
+    class_.assign(n, Classification{});
     pending_.reset(n);
     builder_.reset(nv);
     grow_ = cfg_.getSeedMode() == SeedMode::Grow;
@@ -154,9 +155,12 @@ public:
     for (std::size_t i = 0; i < n; ++i)
       if (builder_.size() > 0)
         markDirty(i);
-      else if (!grow_) {
-        state_[i] = kAddable;
-        pending_.insert(i);
+      else {
+        class_[i].status = AddStatus::Addable; // what classify() says against empty M
+        if (!grow_) {
+          state_[i] = kAddable;
+          pending_.insert(i);
+        }
       }
     std::size_t top = 0, seed = 0;
     for (;;) {
@@ -443,6 +447,7 @@ private:
   void update(std::size_t i)
   {
     const Classification c = builder_.classify(tris_[i]);
+    class_[i] = c;
     if (c.status == AddStatus::Incompatible) {
       ++stats_.discarded;
       discard(i);
@@ -453,6 +458,19 @@ private:
       state_[i] = kNotYet;
       pending_.erase(i);
     }
+  }
+
+  /** builder_.classify(tris_[i]) for a live candidate, from class_ when it is clean. A
+   * candidate's classification depends only on the fans of its three vertices, and every
+   * change of those marks it dirty (touch()), so a clean candidate's class_ entry (set by
+   * its last update(), or the empty-M value before any face) is the current one. Saves
+   * ~1.2 classifications per added face on a BPA sweep (pairs and closing pairs re-asked
+   * them). */
+  Classification classification(std::size_t i) const
+  {
+    if (state_[i] == kNotYet || state_[i] == kAddable)
+      return class_[i];
+    return builder_.classify(tris_[i]);
   }
 
   /** The smallest addable rank: classify dirty pending ranks in order until one is. */
@@ -515,7 +533,7 @@ private:
    */
   bool tryPair(std::size_t k)
   {
-    const Classification c = builder_.classify(tris_[k]);
+    const Classification c = classification(k);
     if (c.fan_failures != 1)
       return false;
     const std::size_t j = pairPartner(k, c.fan_failure_vertex, cfg_.getPairWindow());
@@ -613,7 +631,7 @@ private:
         update(k);
       if (!live(k))
         continue;
-      const Classification c = builder_.classify(tris_[k]);
+      const Classification c = classification(k);
       if (c.status != AddStatus::NotYet || c.fan_failures != 1)
         continue;
       const std::size_t j = pairPartner(k, c.fan_failure_vertex, 0.0f);
@@ -633,9 +651,10 @@ private:
   std::vector<Triangle> tris_;
   std::vector<float> score_;
   std::vector<std::uint8_t> state_;
-  RankBitmap pending_;   ///< ranks that are addable or dirty
-  bool closing_ = false; ///< closing pairs on
-  RankBitmap unknown_;   ///< closing: live ranks whose pair test may succeed now
+  std::vector<Classification> class_; ///< of each clean candidate (classification())
+  RankBitmap pending_;                ///< ranks that are addable or dirty
+  bool closing_ = false;              ///< closing pairs on
+  RankBitmap unknown_; ///< closing: live ranks whose pair test may succeed now
   std::vector<VertexIndex> touched_;       ///< closing: open vertices touched since
   std::vector<std::uint8_t> touched_flag_; ///< closing: in touched_
   ManifoldBuilder builder_;
