@@ -272,13 +272,12 @@ private:
    * ones not from the table with one). */
   geometry::ClashType clashWithGrid(const Triangle& t);
   /** First clash of t (box \a box) with tris[k], k in \a near unless skip(k), each
-   * after the exact box rejection; None if none. */
-  template <typename Skip>
+   * after the exact box rejection (box_of(k), extent_of(k): tris[k]'s box and its
+   * extent); None if none. */
+  template <typename BoxOf, typename ExtentOf, typename Skip>
   geometry::ClashType firstClash(const Triangle& t, const TriangleBox& box,
-                                 const std::vector<std::uint32_t>& near,
-                                 const std::vector<TriangleBox>& boxes,
-                                 const std::vector<double>& extents,
-                                 const Triangles& tris, Skip skip);
+                                 const std::vector<std::uint32_t>& near, BoxOf box_of,
+                                 ExtentOf extent_of, const Triangles& tris, Skip skip);
   /** The clash table of reset(): every clashing pair among the candidates. */
   void buildTable(const std::vector<VotedTriangle>& candidates, double cell);
   /** Id of a table candidate equal to \a t (kNoId if none or no table). */
@@ -297,8 +296,14 @@ private:
   double cell_size_factor_ = 2.0;
   TriangleBoxGrid grid_;
   Triangles mesh_;
-  std::vector<TriangleBox> boxes_;  ///< per triangle of M: its box (cheap rejection)
-  std::vector<double> extents_;     ///< per triangle of M: its box's longest side
+  /** A triangle of M's box (cheap rejection) and its longest side, side by side: the
+   * grid's neighbours of a query are read in no order, one cache miss each. */
+  struct MeshBox
+  {
+    TriangleBox box;
+    double extent;
+  };
+  std::vector<MeshBox> mesh_boxes_; ///< per triangle of M
   std::vector<std::uint32_t> near_; ///< query scratch, reused
   std::size_t pair_tests_ = 0;
   std::size_t rejections_ = 0;

@@ -414,8 +414,7 @@ void
 TriangleClashFilter::reset(const std::vector<VotedTriangle>& candidates)
 {
   mesh_.clear();
-  boxes_.clear();
-  extents_.clear();
+  mesh_boxes_.clear();
   pair_tests_ = 0;
   rejections_ = 0;
   last_clash_ = geometry::ClashType::None;
@@ -534,13 +533,11 @@ TriangleClashFilter::tableId(const Triangle& t, std::uint32_t id) const
   return table_ && id < cands_.size() && cands_[id] == t ? id : kNoId;
 }
 
-template <typename Skip>
+template <typename BoxOf, typename ExtentOf, typename Skip>
 geometry::ClashType
 TriangleClashFilter::firstClash(const Triangle& t, const TriangleBox& box,
-                                const std::vector<std::uint32_t>& near,
-                                const std::vector<TriangleBox>& boxes,
-                                const std::vector<double>& extents, const Triangles& tris,
-                                Skip skip)
+                                const std::vector<std::uint32_t>& near, BoxOf box_of,
+                                ExtentOf extent_of, const Triangles& tris, Skip skip)
 {
   const double extent = clashBoxExtent(box);
   // t's side of the pair tests, once (t is valid: in range, finite).
@@ -552,10 +549,10 @@ TriangleClashFilter::firstClash(const Triangle& t, const TriangleBox& box,
     ++pair_tests_;
     // Most grid neighbours are rejected by their boxes (a cell holds every triangle
     // near it): test that first, exactly as classifyClash() would.
-    if (clashBoxesApart(box, extent, boxes[k], extents[k]))
+    if (clashBoxesApart(box, extent, box_of(k), extent_of(k)))
       continue;
     const geometry::ClashType c = clashOfNear(
-      own, key, clashOperand(tris[k], boxes[k], extents[k], positions_), tan_fold_);
+      own, key, clashOperand(tris[k], box_of(k), extent_of(k), positions_), tan_fold_);
     if (c != geometry::ClashType::None)
       return c;
   }
@@ -569,8 +566,11 @@ TriangleClashFilter::clashWithGrid(const Triangle& t)
     return geometry::ClashType::None;
   const TriangleBox box = TriangleBox::of(t, positions_);
   grid_.query(box, near_);
-  return firstClash(t, box, near_, boxes_, extents_, mesh_,
-                    [](std::uint32_t) { return false; });
+  const MeshBox* boxes = mesh_boxes_.data();
+  return firstClash(
+    t, box, near_, [boxes](std::uint32_t k) -> const TriangleBox& { return boxes[k].box; },
+    [boxes](std::uint32_t k) { return boxes[k].extent; }, mesh_,
+    [](std::uint32_t) { return false; });
 }
 
 geometry::ClashType
@@ -587,9 +587,11 @@ TriangleClashFilter::clashWithMesh(const Triangle& t, std::uint32_t id)
     // Not a table candidate (an ear): test the table's triangles in M near it.
     const TriangleBox box = TriangleBox::of(t, positions_);
     cand_grid_.query(box, near_, cand_stamps_);
-    const geometry::ClashType c
-      = firstClash(t, box, near_, cand_boxes_, cand_extents_, cand_tris_,
-                   [this](std::uint32_t k) { return !in_mesh_[cand_perm_[k]]; });
+    const geometry::ClashType c = firstClash(
+      t, box, near_,
+      [this](std::uint32_t k) -> const TriangleBox& { return cand_boxes_[k]; },
+      [this](std::uint32_t k) { return cand_extents_[k]; }, cand_tris_,
+      [this](std::uint32_t k) { return !in_mesh_[cand_perm_[k]]; });
     if (c != geometry::ClashType::None)
       return c;
   }
@@ -660,8 +662,7 @@ TriangleClashFilter::insertCandidate(const Triangle& t, std::uint32_t id)
   const TriangleBox box = TriangleBox::of(t, positions_);
   const auto index = static_cast<std::uint32_t>(mesh_.size());
   mesh_.push_back(t);
-  boxes_.push_back(box);
-  extents_.push_back(clashBoxExtent(box));
+  mesh_boxes_.push_back({box, clashBoxExtent(box)});
   id = tableId(t, id);
   if (id != kNoId && !t.isDegenerate())
     in_mesh_[id] = 1;
