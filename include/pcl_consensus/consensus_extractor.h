@@ -120,6 +120,14 @@ public:
   void setPairWindow(float window) { pair_window_ = window; }
   float getPairWindow() const { return pair_window_; }
 
+  /** \brief Threads of extract()'s set-up; default 1, 0 = all. With more than one (and
+   * not inside a parallel region), the incidence lists and the repeated-key check are
+   * built on a second thread while the filter's reset() runs on the calling thread. The
+   * greedy loop itself is serial, and the mesh does not depend on this setting.
+   */
+  void setNumberOfThreads(unsigned threads) { threads_ = threads; }
+  unsigned getNumberOfThreads() const { return threads_; }
+
   /** \brief Candidates with fewer votes are ignored; default 1 (keep all). */
   void setMinVotes(std::uint32_t votes) { min_votes_ = votes; }
   std::uint32_t getMinVotes() const { return min_votes_; }
@@ -191,6 +199,7 @@ private:
   float pair_window_ = 0.9f;
   std::uint32_t min_votes_ = 1;
   ScoreMode score_mode_ = ScoreMode::Frequency;
+  unsigned threads_ = 1;
   QualityFunction quality_;
   Triangles constraints_;
   TriangleFilter::Ptr filter_;

@@ -6,10 +6,14 @@
 #include <pcl_consensus/consensus_extractor.h>
 #include <pcl_consensus/manifold_builder.h>
 
+#include <pcl_consensus/parallel.h>
+
 #include <pcl/console/print.h>
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
+#include <thread>
 #include <unordered_map>
 
 namespace pcl_consensus {
@@ -780,21 +784,57 @@ ConsensusExtractor::extract(const std::vector<VotedTriangle>& input, Triangles& 
   std::vector<float> rank_score;
   std::vector<std::uint32_t> rank_votes;
   rankCandidates(input, presorted, tris, rank_score, rank_votes);
+  // The filter gets the ranked candidates, so that the ids the run passes it are ranks.
+  std::vector<VotedTriangle> voted;
+  const auto rankedForFilter = [&](const std::vector<Triangle>& ranked) {
+    voted.resize(ranked.size());
+    for (std::size_t i = 0; i < ranked.size(); ++i)
+      voted[i] = {ranked[i], rank_votes[i]};
+  };
+  if (filter_)
+    rankedForFilter(tris);
   Run run(*this, stats_);
   std::size_t nv = std::max(vertexCount(tris), vertexCount(constraints_));
-  run.init(std::move(tris), std::move(rank_score), nv);
-  if (presorted && run.hasRepeatedKeys()) {
+  bool repeated = false;
+  const auto setUp = [&] {
+    run.init(std::move(tris), std::move(rank_score), nv);
+    repeated = presorted && run.hasRepeatedKeys();
+  };
+  // The run's set-up (incidence lists, repeated keys: ~40 ms per million candidates) and
+  // the filter's reset() (its grid, or the clash table on its own threads) touch
+  // disjoint data: with threads, the first runs on a second thread meanwhile. The filter
+  // stays on the calling thread (a caller's filter may not expect another one).
+  if (filter_ && !omp_in_parallel() && threadCount(threads_, 2) > 1) {
+    std::exception_ptr error;
+    std::thread helper([&] {
+      try {
+        setUp();
+      } catch (...) {
+        error = std::current_exception();
+      }
+    });
+    try {
+      filter_->reset(voted);
+    } catch (...) {
+      helper.join();
+      throw;
+    }
+    helper.join();
+    if (error)
+      std::rethrow_exception(error);
+  } else {
+    setUp();
+    if (filter_ && !repeated)
+      filter_->reset(voted);
+  }
+  if (repeated) { // not in candidate order after all: the general path, reset again
     rankCandidates(input, false, tris, rank_score, rank_votes);
     nv = std::max(vertexCount(tris), vertexCount(constraints_));
     run.init(std::move(tris), std::move(rank_score), nv);
-  }
-  if (filter_) {
-    // The filter gets the ranked candidates, so that the ids the run passes it are ranks.
-    const std::vector<Triangle>& ranked = run.candidates();
-    std::vector<VotedTriangle> voted(ranked.size());
-    for (std::size_t i = 0; i < ranked.size(); ++i)
-      voted[i] = {ranked[i], rank_votes[i]};
-    filter_->reset(voted);
+    if (filter_) {
+      rankedForFilter(run.candidates());
+      filter_->reset(voted);
+    }
   }
   std::vector<std::size_t> rejected;
   run.addConstraints(constraints_, rejected);

@@ -118,6 +118,8 @@ ConsensusReconstruction<PointNT>::runStages()
   }
   extractor_.setFilter(clash);
   extractor_.setRunControl(control_);
+  const unsigned extractor_threads = extractor_.getNumberOfThreads();
+  extractor_.setNumberOfThreads(threads_);
   // Hole filling (§4.9) takes the best-shaped ear first and none that faces against the
   // vertex normals or has an edge longer than kFillEdges × the candidates' mean edge (a
   // hole bounded by long edges is one of the data, however few its edges); unless the
@@ -156,6 +158,7 @@ ConsensusReconstruction<PointNT>::runStages()
     extractor_.setHoleFilling(0);
   const bool ok = extractor_.extract(candidates, triangles_, scores_);
   extractor_.setHoleFilling(hole_filling);
+  extractor_.setNumberOfThreads(extractor_threads);
   if (own_fill_quality)
     extractor_.setFillQualityFunction(ConsensusExtractor::QualityFunction());
   extractor_.setRunControl(RunControl::Ptr());
