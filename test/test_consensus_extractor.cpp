@@ -176,6 +176,8 @@ compareWithReference(unsigned seed, const Mode& mode)
   Triangles constraints;
   const std::vector<VotedTriangle> soup = randomSoup(seed, &constraints);
   ConsensusExtractor ex;
+  // Every other soup with the set-up on two threads (the filter's reset() beside it).
+  ex.setNumberOfThreads(seed % 2 == 0 ? 2 : 1);
   ex.setSeedMode(mode.seeds);
   ex.setPairExtraction(mode.pairs);
   ex.setPairWindow(mode.window);
@@ -510,6 +512,14 @@ TEST(ConsensusExtractor, RepeatedKeysAreSummedEvenInCandidateOrder)
   ASSERT_TRUE(ex.extract(unordered, out, s));
   EXPECT_EQ(out, Triangles({{0, 1, 2}, {1, 6, 2}, {3, 4, 5}}));
   EXPECT_EQ(s, std::vector<float>({6, 1, 4})); // grow mode: the neighbour before the seed
+  // With a filter and two threads the filter is reset beside the repeated-key check,
+  // then again for the re-ranked candidates: the same mesh.
+  ex.setNumberOfThreads(2);
+  ex.setFilter(std::make_shared<HistoryFilter>());
+  ASSERT_TRUE(ex.extract(presorted, out, s));
+  EXPECT_EQ(out, Triangles({{0, 1, 2}, {1, 6, 2}, {3, 4, 5}}));
+  EXPECT_EQ(s, std::vector<float>({6, 2, 4}));
+  EXPECT_EQ(ex.getStats().candidates, 3u);
 }
 
 // ------------------------------------------------------------------ closing pairs (§4.6)

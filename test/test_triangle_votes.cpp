@@ -107,6 +107,36 @@ TEST(TriangleVotes, MergedThreadTablesEqualOneTableAndTheReference)
   }
 }
 
+TEST(TriangleVotes, CandidatesOnThreadsEqualTheSerialOrder)
+{
+  // > 2 × 64 Ki distinct triangles, so that two or more threads really split the sort.
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<VertexIndex> vertex(0, 5000);
+  TriangleVotes votes;
+  for (int s = 0; s < 6; ++s) {
+    Triangles sample;
+    for (int i = 0; i < 60000; ++i)
+      sample.push_back({vertex(rng), vertex(rng), vertex(rng)});
+    votes.addSample(sample);
+  }
+  ASSERT_GT(votes.size(), 3u * 65536u);
+  const std::vector<VotedTriangle> serial = votes.getCandidates();
+  ASSERT_EQ(serial.size(), votes.size());
+  for (std::size_t i = 1; i < serial.size(); ++i)
+    ASSERT_TRUE(serial[i - 1].votes > serial[i].votes
+                || (serial[i - 1].votes == serial[i].votes
+                    && serial[i - 1].triangle < serial[i].triangle))
+      << i;
+  for (const unsigned threads : {2u, 3u, 0u}) {
+    const std::vector<VotedTriangle> parallel = votes.getCandidates(threads);
+    ASSERT_EQ(parallel.size(), serial.size()) << threads;
+    for (std::size_t i = 0; i < serial.size(); ++i) {
+      ASSERT_EQ(parallel[i].triangle, serial[i].triangle) << threads << " " << i;
+      ASSERT_EQ(parallel[i].votes, serial[i].votes) << threads << " " << i;
+    }
+  }
+}
+
 TEST(TriangleVotes, LargeIndicesAndGrowth)
 {
   TriangleVotes votes;
