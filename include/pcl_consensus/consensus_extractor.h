@@ -120,9 +120,10 @@ public:
   void setPairWindow(float window) { pair_window_ = window; }
   float getPairWindow() const { return pair_window_; }
 
-  /** \brief Threads of extract()'s set-up; default 1, 0 = all. With more than one (and
-   * not inside a parallel region), the incidence lists and the repeated-key check are
-   * built on a second thread while the filter's reset() runs on the calling thread. The
+  /** \brief Threads of extract()'s set-up and hole filling; default 1, 0 = all. With
+   * more than one (and not inside a parallel region), the incidence lists and the
+   * repeated-key check are built on a second thread while the filter's reset() runs on
+   * the calling thread, and hole filling finds M's boundary edges on the threads. The
    * greedy loop itself is serial, and the mesh does not depend on this setting.
    */
   void setNumberOfThreads(unsigned threads) { threads_ = threads; }

@@ -254,12 +254,26 @@ public:
     std::vector<VertexIndex> next(nv, kNone);
     const Triangles& faces = builder_.getTriangles();
     const std::size_t nf = faces.size();
+    // Which face edges have no twin: read-only tests of M (a cache miss or two each),
+    // split over the threads; the writes below stay in face order.
+    std::vector<std::uint8_t> open(nf, 0);
+    const int team
+      = omp_in_parallel() ? 1 : threadCount(cfg_.getNumberOfThreads(), nf / 16384);
+#pragma omp parallel for num_threads(team) schedule(static)
+    for (std::ptrdiff_t sf = 0; sf < static_cast<std::ptrdiff_t>(nf); ++sf) {
+      const auto f = static_cast<std::size_t>(sf);
+      std::uint8_t bits = 0;
+      for (int k = 0; k < 3; ++k)
+        if (!builder_.hasDirectedEdge(faces[f].v[(k + 1) % 3], faces[f].v[k]))
+          bits = static_cast<std::uint8_t>(bits | (1u << k));
+      open[f] = bits;
+    }
     for (std::size_t f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) {
-        const VertexIndex a = faces[f].v[k], b = faces[f].v[(k + 1) % 3];
-        if (!builder_.hasDirectedEdge(b, a))
+      for (int k = 0; k < 3; ++k)
+        if ((open[f] >> k) & 1u) {
+          const VertexIndex a = faces[f].v[k], b = faces[f].v[(k + 1) % 3];
           next[a] = next[a] == kNone ? b : kNone - 1; // kNone - 1: several (bow-tie)
-      }
+        }
     // Components over vertices (with one fan per vertex, vertex-connected faces share
     // edges) and their face counts.
     std::vector<VertexIndex> root(nv);
@@ -314,7 +328,10 @@ public:
   }
 
   /** Fills added by fillHoles(), after the order() additions. */
-  std::size_t fillCount() const { return fills_; }
+  std::size_t fillCount() const
+  {
+    return fills_;
+  }
 
   /** The unit of extraction progress: faces of a closed mesh over the vertices (≥ 2). */
   std::size_t expectedFaces() const
@@ -322,9 +339,15 @@ public:
     return std::max<std::size_t>(2, 2 * builder_.getNumberOfVertices());
   }
 
-  const ManifoldBuilder& builder() const { return builder_; }
+  const ManifoldBuilder& builder() const
+  {
+    return builder_;
+  }
 
-  float score(std::size_t rank) const { return score_[rank]; }
+  float score(std::size_t rank) const
+  {
+    return score_[rank];
+  }
 
   /** Scores of the first \a nc triangles of \a mesh (the constraints): the score of the
    * same oriented candidate, 0 when there is none. O(C) expected.
@@ -419,7 +442,10 @@ private:
   }
 
   /** Not added and not known to be incompatible (dirty candidates count as live). */
-  bool live(std::size_t i) const { return state_[i] <= kDirty; }
+  bool live(std::size_t i) const
+  {
+    return state_[i] <= kDirty;
+  }
 
   void discard(std::size_t i)
   {
