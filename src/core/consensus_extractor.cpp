@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <system_error>
 #include <thread>
 #include <unordered_map>
 
@@ -830,15 +831,22 @@ ConsensusExtractor::extract(const std::vector<VotedTriangle>& input, Triangles& 
   // the filter's reset() (its grid, or the clash table on its own threads) touch
   // disjoint data: with threads, the first runs on a second thread meanwhile. The filter
   // stays on the calling thread (a caller's filter may not expect another one).
+  std::thread helper;
+  std::exception_ptr error;
   if (filter_ && !omp_in_parallel() && threadCount(threads_, 2) > 1) {
-    std::exception_ptr error;
-    std::thread helper([&] {
-      try {
-        setUp();
-      } catch (...) {
-        error = std::current_exception();
-      }
-    });
+    try {
+      helper = std::thread([&] {
+        try {
+          setUp();
+        } catch (...) {
+          error = std::current_exception();
+        }
+      });
+    } catch (const std::system_error&) {
+      // No thread to be had: the serial path below.
+    }
+  }
+  if (helper.joinable()) {
     try {
       filter_->reset(voted);
     } catch (...) {
