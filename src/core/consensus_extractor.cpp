@@ -6,10 +6,15 @@
 #include <pcl_consensus/consensus_extractor.h>
 #include <pcl_consensus/manifold_builder.h>
 
+#include <pcl_consensus/parallel.h>
+
 #include <pcl/console/print.h>
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
+#include <system_error>
+#include <thread>
 #include <unordered_map>
 
 namespace pcl_consensus {
@@ -96,6 +101,7 @@ public:
     score_ = std::move(scores);
     const std::size_t n = tris_.size();
     state_.assign(n, kNotYet);
+    class_.assign(n, Classification{});
     pending_.reset(n);
     builder_.reset(nv);
     grow_ = cfg_.getSeedMode() == SeedMode::Grow;
@@ -154,9 +160,12 @@ public:
     for (std::size_t i = 0; i < n; ++i)
       if (builder_.size() > 0)
         markDirty(i);
-      else if (!grow_) {
-        state_[i] = kAddable;
-        pending_.insert(i);
+      else {
+        class_[i].status = AddStatus::Addable; // what classify() says against empty M
+        if (!grow_) {
+          state_[i] = kAddable;
+          pending_.insert(i);
+        }
       }
     std::size_t top = 0, seed = 0;
     for (;;) {
@@ -246,12 +255,26 @@ public:
     std::vector<VertexIndex> next(nv, kNone);
     const Triangles& faces = builder_.getTriangles();
     const std::size_t nf = faces.size();
+    // Which face edges have no twin: read-only tests of M (a cache miss or two each),
+    // split over the threads; the writes below stay in face order.
+    std::vector<std::uint8_t> open(nf, 0);
+    const int team
+      = omp_in_parallel() ? 1 : threadCount(cfg_.getNumberOfThreads(), nf / 16384);
+#pragma omp parallel for num_threads(team) schedule(static)
+    for (std::ptrdiff_t sf = 0; sf < static_cast<std::ptrdiff_t>(nf); ++sf) {
+      const auto f = static_cast<std::size_t>(sf);
+      std::uint8_t bits = 0;
+      for (int k = 0; k < 3; ++k)
+        if (!builder_.hasDirectedEdge(faces[f].v[(k + 1) % 3], faces[f].v[k]))
+          bits = static_cast<std::uint8_t>(bits | (1u << k));
+      open[f] = bits;
+    }
     for (std::size_t f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) {
-        const VertexIndex a = faces[f].v[k], b = faces[f].v[(k + 1) % 3];
-        if (!builder_.hasDirectedEdge(b, a))
+      for (int k = 0; k < 3; ++k)
+        if ((open[f] >> k) & 1u) {
+          const VertexIndex a = faces[f].v[k], b = faces[f].v[(k + 1) % 3];
           next[a] = next[a] == kNone ? b : kNone - 1; // kNone - 1: several (bow-tie)
-      }
+        }
     // Components over vertices (with one fan per vertex, vertex-connected faces share
     // edges) and their face counts.
     std::vector<VertexIndex> root(nv);
@@ -306,7 +329,10 @@ public:
   }
 
   /** Fills added by fillHoles(), after the order() additions. */
-  std::size_t fillCount() const { return fills_; }
+  std::size_t fillCount() const
+  {
+    return fills_;
+  }
 
   /** The unit of extraction progress: faces of a closed mesh over the vertices (≥ 2). */
   std::size_t expectedFaces() const
@@ -314,9 +340,15 @@ public:
     return std::max<std::size_t>(2, 2 * builder_.getNumberOfVertices());
   }
 
-  const ManifoldBuilder& builder() const { return builder_; }
+  const ManifoldBuilder& builder() const
+  {
+    return builder_;
+  }
 
-  float score(std::size_t rank) const { return score_[rank]; }
+  float score(std::size_t rank) const
+  {
+    return score_[rank];
+  }
 
   /** Scores of the first \a nc triangles of \a mesh (the constraints): the score of the
    * same oriented candidate, 0 when there is none. O(C) expected.
@@ -411,7 +443,10 @@ private:
   }
 
   /** Not added and not known to be incompatible (dirty candidates count as live). */
-  bool live(std::size_t i) const { return state_[i] <= kDirty; }
+  bool live(std::size_t i) const
+  {
+    return state_[i] <= kDirty;
+  }
 
   void discard(std::size_t i)
   {
@@ -443,6 +478,7 @@ private:
   void update(std::size_t i)
   {
     const Classification c = builder_.classify(tris_[i]);
+    class_[i] = c;
     if (c.status == AddStatus::Incompatible) {
       ++stats_.discarded;
       discard(i);
@@ -453,6 +489,19 @@ private:
       state_[i] = kNotYet;
       pending_.erase(i);
     }
+  }
+
+  /** builder_.classify(tris_[i]) for a live candidate, from class_ when it is clean. A
+   * candidate's classification depends only on the fans of its three vertices, and every
+   * change of those marks it dirty (touch()), so a clean candidate's class_ entry (set by
+   * its last update(), or the empty-M value before any face) is the current one. Saves
+   * ~1.2 classifications per added face on a BPA sweep (pairs and closing pairs re-asked
+   * them). */
+  Classification classification(std::size_t i) const
+  {
+    if (state_[i] == kNotYet || state_[i] == kAddable)
+      return class_[i];
+    return builder_.classify(tris_[i]);
   }
 
   /** The smallest addable rank: classify dirty pending ranks in order until one is. */
@@ -515,7 +564,7 @@ private:
    */
   bool tryPair(std::size_t k)
   {
-    const Classification c = builder_.classify(tris_[k]);
+    const Classification c = classification(k);
     if (c.fan_failures != 1)
       return false;
     const std::size_t j = pairPartner(k, c.fan_failure_vertex, cfg_.getPairWindow());
@@ -613,7 +662,7 @@ private:
         update(k);
       if (!live(k))
         continue;
-      const Classification c = builder_.classify(tris_[k]);
+      const Classification c = classification(k);
       if (c.status != AddStatus::NotYet || c.fan_failures != 1)
         continue;
       const std::size_t j = pairPartner(k, c.fan_failure_vertex, 0.0f);
@@ -633,9 +682,10 @@ private:
   std::vector<Triangle> tris_;
   std::vector<float> score_;
   std::vector<std::uint8_t> state_;
-  RankBitmap pending_;   ///< ranks that are addable or dirty
-  bool closing_ = false; ///< closing pairs on
-  RankBitmap unknown_;   ///< closing: live ranks whose pair test may succeed now
+  std::vector<Classification> class_; ///< of each clean candidate (classification())
+  RankBitmap pending_;                ///< ranks that are addable or dirty
+  bool closing_ = false;              ///< closing pairs on
+  RankBitmap unknown_; ///< closing: live ranks whose pair test may succeed now
   std::vector<VertexIndex> touched_;       ///< closing: open vertices touched since
   std::vector<std::uint8_t> touched_flag_; ///< closing: in touched_
   ManifoldBuilder builder_;
@@ -761,21 +811,64 @@ ConsensusExtractor::extract(const std::vector<VotedTriangle>& input, Triangles& 
   std::vector<float> rank_score;
   std::vector<std::uint32_t> rank_votes;
   rankCandidates(input, presorted, tris, rank_score, rank_votes);
+  // The filter gets the ranked candidates, so that the ids the run passes it are ranks.
+  std::vector<VotedTriangle> voted;
+  const auto rankedForFilter = [&](const std::vector<Triangle>& ranked) {
+    voted.resize(ranked.size());
+    for (std::size_t i = 0; i < ranked.size(); ++i)
+      voted[i] = {ranked[i], rank_votes[i]};
+  };
+  if (filter_)
+    rankedForFilter(tris);
   Run run(*this, stats_);
   std::size_t nv = std::max(vertexCount(tris), vertexCount(constraints_));
-  run.init(std::move(tris), std::move(rank_score), nv);
-  if (presorted && run.hasRepeatedKeys()) {
+  bool repeated = false;
+  const auto setUp = [&] {
+    run.init(std::move(tris), std::move(rank_score), nv);
+    repeated = presorted && run.hasRepeatedKeys();
+  };
+  // The run's set-up (incidence lists, repeated keys: ~40 ms per million candidates) and
+  // the filter's reset() (its grid, or the clash table on its own threads) touch
+  // disjoint data: with threads, the first runs on a second thread meanwhile. The filter
+  // stays on the calling thread (a caller's filter may not expect another one).
+  std::thread helper;
+  std::exception_ptr error;
+  if (filter_ && !omp_in_parallel() && threadCount(threads_, 2) > 1) {
+    try {
+      helper = std::thread([&] {
+        try {
+          setUp();
+        } catch (...) {
+          error = std::current_exception();
+        }
+      });
+    } catch (const std::system_error&) {
+      // No thread to be had: the serial path below.
+    }
+  }
+  if (helper.joinable()) {
+    try {
+      filter_->reset(voted);
+    } catch (...) {
+      helper.join();
+      throw;
+    }
+    helper.join();
+    if (error)
+      std::rethrow_exception(error);
+  } else {
+    setUp();
+    if (filter_ && !repeated)
+      filter_->reset(voted);
+  }
+  if (repeated) { // not in candidate order after all: the general path, reset again
     rankCandidates(input, false, tris, rank_score, rank_votes);
     nv = std::max(vertexCount(tris), vertexCount(constraints_));
     run.init(std::move(tris), std::move(rank_score), nv);
-  }
-  if (filter_) {
-    // The filter gets the ranked candidates, so that the ids the run passes it are ranks.
-    const std::vector<Triangle>& ranked = run.candidates();
-    std::vector<VotedTriangle> voted(ranked.size());
-    for (std::size_t i = 0; i < ranked.size(); ++i)
-      voted[i] = {ranked[i], rank_votes[i]};
-    filter_->reset(voted);
+    if (filter_) {
+      rankedForFilter(run.candidates());
+      filter_->reset(voted);
+    }
   }
   std::vector<std::size_t> rejected;
   run.addConstraints(constraints_, rejected);

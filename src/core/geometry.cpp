@@ -2,6 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "clash_kernel.h"
 #include <pcl_consensus/geometry.h>
 
 #include <Eigen/Geometry>
@@ -49,15 +50,6 @@ classifyShape(const V (&p)[3], double tol, V& s0, V& s1)
   return Shape::Triangle;
 }
 
-/** classifyShape() != Triangle for (0, a, b), whose area vector a×b is \a n. */
-inline bool
-isFlatAtOrigin(const V& a, const V& b, const V& n, double tol)
-{
-  const double l2
-    = std::max(a.squaredNorm(), std::max(b.squaredNorm(), (b - a).squaredNorm()));
-  return n.squaredNorm() <= tol * tol * l2;
-}
-
 /** tan of min(angle, just below π/2), cached per thread: the fold angle is a parameter
  * that rarely changes, and tan costs as much as the rest of a shared-edge test. */
 inline double
@@ -102,7 +94,8 @@ separates(const V& axis, const V (&p)[3], const V (&q)[3], double tol)
  * 21; the in-plane normals of the triangle's edges, which separate a fan's neighbours,
  * come first. */
 bool
-satIntersect(const V (&p)[3], int p_edges, const V (&q)[3], int q_edges, double tol)
+satIntersect(const V (&p)[3], int p_edges, const V (&q)[3], int q_edges, double tol,
+             const V* p_normal = nullptr, const V* q_normal = nullptr)
 {
   const V e[3] = {p[1] - p[0], p[2] - p[1], p[0] - p[2]};
   const V f[3] = {q[1] - q[0], q[2] - q[1], q[0] - q[2]};
@@ -118,9 +111,14 @@ satIntersect(const V (&p)[3], int p_edges, const V (&q)[3], int q_edges, double 
             return true;
         return false;
       };
-  if (q_edges == 3 && inPlaneSeparates(f[0].cross(q[2] - q[0]), f, e, p_edges))
+  // The normals (when the caller has them: the same value, f[0] being q[1] − q[0]).
+  if (q_edges == 3
+      && inPlaneSeparates(q_normal ? *q_normal : V(f[0].cross(q[2] - q[0])), f, e,
+                          p_edges))
     return false;
-  if (p_edges == 3 && inPlaneSeparates(e[0].cross(p[2] - p[0]), e, f, q_edges))
+  if (p_edges == 3
+      && inPlaneSeparates(p_normal ? *p_normal : V(e[0].cross(p[2] - p[0])), e, f,
+                          q_edges))
     return false;
   for (int i = 0; i < p_edges; ++i)
     for (int j = 0; j < q_edges; ++j)
@@ -175,8 +173,11 @@ bool
 closedSetsIntersect(const V (&p)[3], const V (&q)[3], double tol)
 {
   // The two plane axes first: sound for any shape, and they reject most pairs cheaply.
-  if (separates((p[1] - p[0]).cross(p[2] - p[0]), p, q, tol)
-      || separates((q[1] - q[0]).cross(q[2] - q[0]), p, q, tol))
+  const V np = (p[1] - p[0]).cross(p[2] - p[0]);
+  if (separates(np, p, q, tol))
+    return false;
+  const V nq = (q[1] - q[0]).cross(q[2] - q[0]);
+  if (separates(nq, p, q, tol))
     return false;
   V a0, a1, b0, b1;
   const Shape sp = classifyShape(p, tol, a0, a1);
@@ -188,7 +189,7 @@ closedSetsIntersect(const V (&p)[3], const V (&q)[3], double tol)
     const auto edges
       = [](Shape s) { return s == Shape::Triangle ? 3 : (s == Shape::Segment ? 1 : 0); };
     return satIntersect(sp == Shape::Triangle ? p : ps, edges(sp),
-                        sq == Shape::Triangle ? q : qs, edges(sq), tol);
+                        sq == Shape::Triangle ? q : qs, edges(sq), tol, &np, &nq);
   }
   return segmentSegmentDistance2(a0, a1, b0, b1) <= tol * tol;
 }
@@ -210,57 +211,73 @@ edgeMeetsTriangleAtOrigin(const V& a, const V& b, const V (&t)[3], const V& n, d
   const bool point = (b - a).squaredNorm() <= tol * tol;
   V t0, t1;
   if (classifyShape(t, tol, t0, t1) == Shape::Triangle) {
+    // t's normal is n bit for bit (c − 0 is c): passed, not recomputed.
     if (!point)
-      return satIntersect(ab, 1, t, 3, tol);
+      return satIntersect(ab, 1, t, 3, tol, nullptr, &n);
     const V aa[3] = {a, a, a};
-    return satIntersect(aa, 0, t, 3, tol);
+    return satIntersect(aa, 0, t, 3, tol, nullptr, &n);
   }
   return segmentSegmentDistance2(a, point ? a : b, t0, t1) <= tol * tol;
 }
 
-inline double
-maxExtent(const V& a, const V& b, const V& c)
-{
-  return (a.cwiseMax(b).cwiseMax(c) - a.cwiseMin(b).cwiseMin(c)).maxCoeff();
-}
-
 /** Is direction x inside the closed wedge from p to q (counter-clockwise about n, angle
  * < π), with an angular tolerance tol (as a sine)? All in 3D: the 2D cross product in the
- * plane ⊥ n is the triple product with n; squared comparisons, no sqrt. */
+ * plane ⊥ n is the triple product with n; squared comparisons, no sqrt. Given as its
+ * parts, shared by the four tests of a pair: s1 = (p×x)·n, s2 = (x×q)·n, k = tol²·|n|²
+ * and the squared norms x2, p2, q2 (the expression tol·tol·|n|²·|x|²·|p|² evaluates left
+ * to right, so k·x2·p2 is that value bit for bit). */
 inline bool
-inWedge(const V& x, const V& p, const V& q, const V& n, double tol)
+inWedge(double s1, double s2, double k, double x2, double p2, double q2)
 {
-  const double tol2n2x2 = tol * tol * n.squaredNorm() * x.squaredNorm();
-  const double s1 = p.cross(x).dot(n), s2 = x.cross(q).dot(n);
-  return (s1 >= 0.0 || s1 * s1 <= tol2n2x2 * p.squaredNorm())
-         && (s2 >= 0.0 || s2 * s2 <= tol2n2x2 * q.squaredNorm());
+  const double tol2n2x2 = k * x2;
+  return (s1 >= 0.0 || s1 * s1 <= tol2n2x2 * p2)
+         && (s2 >= 0.0 || s2 * s2 <= tol2n2x2 * q2);
 }
 
 /** One shared vertex: A = (v,a,b), B = (v,c,d), offsets already relative to v and scaled
  * so that the larger box extent is 1. */
 ClashType
 sharedVertexClash(const V& a, const V& b, const V& c, const V& d, double tol,
-                  double fold_angle)
+                  double tan_fold)
 {
   const V zero = V::Zero();
   const V n1 = a.cross(b), n2 = c.cross(d);
-  if (!isFlatAtOrigin(a, b, n1, tol) && !isFlatAtOrigin(c, d, n2, tol)) {
+  const double a2 = a.squaredNorm(), b2 = b.squaredNorm(), c2 = c.squaredNorm(),
+               d2 = d.squaredNorm();
+  // Is (0, x, y), of area vector n, flat (classifyShape() != Triangle)? On the squared
+  // norms just computed.
+  const auto flat = [tol](double x2, double y2, const V& x, const V& y, const V& n) {
+    const double l2 = std::max(x2, std::max(y2, (y - x).squaredNorm()));
+    return n.squaredNorm() <= tol * tol * l2;
+  };
+  if (!flat(a2, b2, a, b, n1) && !flat(c2, d2, c, d, n2)) {
     // Angle between the (unoriented) planes ≤ fold angle (+ tol), without atan2:
     // |n1×n2| ≤ tan(angle)·|n1·n2|.
     const double cosine = n1.dot(n2);
-    const double t = cachedTan(fold_angle + tol);
+    const double t = tan_fold;
     if (n1.cross(n2).squaredNorm() <= t * t * cosine * cosine) {
       // Nearly coplanar: overlap of the two wedges at v seen along the mean normal.
       const double l1 = n1.norm(), l2 = n2.norm();
       const V m = n1 * l2 + (cosine < 0.0 ? -l1 : l1) * n2;
-      V pa = a, pb = b, pc = c, pd = d;
-      if (n1.dot(m) < 0.0)
-        std::swap(pa, pb);
-      if (n2.dot(m) < 0.0)
-        std::swap(pc, pd);
-      // Two closed arcs shorter than π meet iff one contains an endpoint of the other.
-      const bool overlap = inWedge(pc, pa, pb, m, tol) || inWedge(pd, pa, pb, m, tol)
-                           || inWedge(pa, pc, pd, m, tol) || inWedge(pb, pc, pd, m, tol);
+      const bool swap_ab = n1.dot(m) < 0.0, swap_cd = n2.dot(m) < 0.0;
+      const V& pa = swap_ab ? b : a;
+      const V& pb = swap_ab ? a : b;
+      const V& pc = swap_cd ? d : c;
+      const V& pd = swap_cd ? c : d;
+      const double pa2 = swap_ab ? b2 : a2, pb2 = swap_ab ? a2 : b2;
+      const double pc2 = swap_cd ? d2 : c2, pd2 = swap_cd ? c2 : d2;
+      // Two closed arcs shorter than π meet iff one contains an endpoint of the other:
+      // inWedge(pc; pa, pb), (pd; pa, pb), (pa; pc, pd), (pb; pc, pd). Their eight
+      // triple products are four and their negations (x×y = −(y×x) and the dot of a
+      // negated vector are exact negations in floating point).
+      const double k = tol * tol * m.squaredNorm();
+      const double ac = pa.cross(pc).dot(m), cb = pc.cross(pb).dot(m);
+      if (inWedge(ac, cb, k, pc2, pa2, pb2))
+        return ClashType::SharedVertexOverlap;
+      const double ad = pa.cross(pd).dot(m), db = pd.cross(pb).dot(m);
+      const bool overlap = inWedge(ad, db, k, pd2, pa2, pb2)
+                           || inWedge(-ac, ad, k, pa2, pc2, pd2)
+                           || inWedge(cb, -db, k, pb2, pc2, pd2);
       return overlap ? ClashType::SharedVertexOverlap : ClashType::None;
     }
   }
@@ -351,6 +368,42 @@ meanRatio(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vecto
   return clamp01(4.0 * std::sqrt(3.0) * triangleArea(a, b, c) / sum);
 }
 
+namespace {
+
+/** trianglesIntersect() after its finite check, on the boxes (lo, hi) and extents of the
+ * two triangles; \a boxes_near: the caller knows the box rejection passes. */
+bool
+intersectFinite(const V (&pp)[3], const V& lo_p, const V& hi_p, double extent_p,
+                const V (&pq)[3], const V& lo_q, const V& hi_q, double extent_q,
+                double rel, bool boxes_near)
+{
+  const double extent = std::max(extent_p, extent_q);
+  if (!boxes_near) {
+    const double tau = rel * extent;
+    for (int k = 0; k < 3; ++k)
+      if (lo_q[k] - hi_p[k] > tau || lo_p[k] - hi_q[k] > tau)
+        return false;
+  }
+  if (!(extent > 0.0)) // two coincident points
+    return true;
+  const double inv = 1.0 / extent;
+  const V o = lo_p.cwiseMin(lo_q);
+  const V p[3] = {(pp[0] - o) * inv, (pp[1] - o) * inv, (pp[2] - o) * inv};
+  const V q[3] = {(pq[0] - o) * inv, (pq[1] - o) * inv, (pq[2] - o) * inv};
+  return closedSetsIntersect(p, q, rel);
+}
+
+/** The box corners and extent of a triangle, as trianglesIntersect() computes them. */
+inline void
+boxOf(const V& a, const V& b, const V& c, V& lo, V& hi, double& extent)
+{
+  lo = a.cwiseMin(b).cwiseMin(c);
+  hi = a.cwiseMax(b).cwiseMax(c);
+  extent = (hi - lo).maxCoeff();
+}
+
+} // namespace
+
 bool
 trianglesIntersect(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
                    const Eigen::Vector3d& p2, const Eigen::Vector3d& q0,
@@ -361,21 +414,95 @@ trianglesIntersect(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
   if (!(p0.allFinite() && p1.allFinite() && p2.allFinite() && q0.allFinite()
         && q1.allFinite() && q2.allFinite()))
     return true; // non-finite input: conservatively a contact
-  const V lo_p = p0.cwiseMin(p1).cwiseMin(p2), hi_p = p0.cwiseMax(p1).cwiseMax(p2);
-  const V lo_q = q0.cwiseMin(q1).cwiseMin(q2), hi_q = q0.cwiseMax(q1).cwiseMax(q2);
-  const double extent = std::max((hi_p - lo_p).maxCoeff(), (hi_q - lo_q).maxCoeff());
-  const double tau = rel * extent;
-  for (int k = 0; k < 3; ++k)
-    if (lo_q[k] - hi_p[k] > tau || lo_p[k] - hi_q[k] > tau)
-      return false;
-  if (!(extent > 0.0)) // two coincident points
-    return true;
-  const double inv = 1.0 / extent;
-  const V o = lo_p.cwiseMin(lo_q);
-  const V p[3] = {(p0 - o) * inv, (p1 - o) * inv, (p2 - o) * inv};
-  const V q[3] = {(q0 - o) * inv, (q1 - o) * inv, (q2 - o) * inv};
-  return closedSetsIntersect(p, q, rel);
+  V lo_p, hi_p, lo_q, hi_q;
+  double extent_p, extent_q;
+  boxOf(p0, p1, p2, lo_p, hi_p, extent_p);
+  boxOf(q0, q1, q2, lo_q, hi_q, extent_q);
+  const V pp[3] = {p0, p1, p2}, pq[3] = {q0, q1, q2};
+  return intersectFinite(pp, lo_p, hi_p, extent_p, pq, lo_q, hi_q, extent_q, rel, false);
 }
+
+namespace detail {
+
+double
+foldTangent(double fold_angle)
+{
+  fold_angle = std::min(std::max(fold_angle, 0.0), 1.5707963267948966 /* π/2 */);
+  return std::tan(
+    std::min(fold_angle + kIntersectionTolerance, 1.5707963267948966 - 1e-12));
+}
+
+ClashType
+classifyOrdered(const ClashOperand& oa, const ClashOperand& ob, bool boxes_near,
+                double tan_fold)
+{
+  const Triangle& A = oa.t;
+  const Triangle& B = ob.t;
+  const V(&pa)[3] = oa.p;
+  const V(&pb)[3] = ob.p;
+  int in_b[3]; // for each vertex of A, its position in B or -1
+  int shared = 0;
+  for (int i = 0; i < 3; ++i) {
+    in_b[i] = -1;
+    for (int j = 0; j < 3; ++j)
+      if (A[i] == B[j])
+        in_b[i] = j;
+    shared += in_b[i] >= 0;
+  }
+  if (shared == 0)
+    return intersectFinite(pa, oa.lo, oa.hi, oa.extent, pb, ob.lo, ob.hi, ob.extent,
+                           kIntersectionTolerance, boxes_near)
+             ? ClashType::Intersection
+             : ClashType::None;
+  if (shared == 3)
+    return ClashType::Duplicate;
+
+  // Shared vertices: work relative to one of them (A's copy), scaled by the larger box
+  // extent so that the tolerance is relative as in trianglesIntersect().
+  const double extent = std::max(oa.extent, ob.extent);
+  if (!(extent > 0.0))
+    return ClashType::None; // every vertex at one position: they meet only there
+  const double inv = 1.0 / extent;
+  const double tol = kIntersectionTolerance;
+
+  if (shared == 1) {
+    int i = 0;
+    while (in_b[i] < 0)
+      ++i;
+    const int j = in_b[i];
+    const V& v = pa[i];
+    const V a = (pa[(i + 1) % 3] - v) * inv, b = (pa[(i + 2) % 3] - v) * inv;
+    const V c = (pb[(j + 1) % 3] - v) * inv, d = (pb[(j + 2) % 3] - v) * inv;
+    return sharedVertexClash(a, b, c, d, tol, tan_fold);
+  }
+
+  // shared == 2: A = (a, b, c) with edge a-b shared, B's third vertex d.
+  int k = 0;
+  while (in_b[k] >= 0)
+    ++k;
+  int m = 0;
+  while (B[m] == A[0] || B[m] == A[1] || B[m] == A[2])
+    ++m;
+  const V& a = pa[(k + 1) % 3];
+  const V e = (pa[(k + 2) % 3] - a) * inv;
+  const double len = e.norm();
+  if (len <= tol)
+    return ClashType::None; // zero-length shared edge: no fold direction
+  const V ehat = e / len;
+  V u = (pa[k] - a) * inv;
+  V w = (pb[m] - a) * inv;
+  u -= u.dot(ehat) * ehat;
+  w -= w.dot(ehat) * ehat;
+  if (u.squaredNorm() <= tol * tol || w.squaredNorm() <= tol * tol)
+    return ClashType::None; // a flat triangle on the edge line meets the other on ab only
+  // φ = angle(u, w) ≤ fold angle (+ tol) ⇔ u·w > 0 and |u×w| ≤ tan(fold)·(u·w).
+  const double dot = u.dot(w);
+  const double tf = tan_fold;
+  return dot > 0.0 && u.cross(w).squaredNorm() <= tf * tf * dot * dot ? ClashType::Fold
+                                                                      : ClashType::None;
+}
+
+} // namespace detail
 
 ClashType
 classifyClash(const Triangle& s, const Eigen::Vector3d& s0, const Eigen::Vector3d& s1,
@@ -387,75 +514,30 @@ classifyClash(const Triangle& s, const Eigen::Vector3d& s0, const Eigen::Vector3
   fold_angle = std::min(std::max(fold_angle, 0.0), 1.5707963267948966 /* π/2 */);
   // Order the pair by canonical key so that the result never depends on argument order.
   const bool swap = t.canonical() < s.canonical();
-  const Triangle& A = swap ? t : s;
-  const Triangle& B = swap ? s : t;
-  // References, not copies (this runs ~6 times per triangle the extraction adds).
-  const V* const pa[3] = {swap ? &t0 : &s0, swap ? &t1 : &s1, swap ? &t2 : &s2};
-  const V* const pb[3] = {swap ? &s0 : &t0, swap ? &s1 : &t1, swap ? &s2 : &t2};
-
-  int in_b[3]; // for each vertex of A, its position in B or -1
-  int shared = 0;
-  for (int i = 0; i < 3; ++i) {
-    in_b[i] = -1;
-    for (int j = 0; j < 3; ++j)
-      if (A[i] == B[j])
-        in_b[i] = j;
-    shared += in_b[i] >= 0;
-  }
-  if (shared == 0)
-    return trianglesIntersect(*pa[0], *pa[1], *pa[2], *pb[0], *pb[1], *pb[2])
+  detail::ClashOperand a, b;
+  a.t = swap ? t : s;
+  b.t = swap ? s : t;
+  a.p[0] = swap ? t0 : s0;
+  a.p[1] = swap ? t1 : s1;
+  a.p[2] = swap ? t2 : s2;
+  b.p[0] = swap ? s0 : t0;
+  b.p[1] = swap ? s1 : t1;
+  b.p[2] = swap ? s2 : t2;
+  if (!(s0.allFinite() && s1.allFinite() && s2.allFinite() && t0.allFinite()
+        && t1.allFinite() && t2.allFinite())) {
+    // Conservative: a duplicate is still one, any other pair a contact.
+    int shared = 0;
+    for (int i = 0; i < 3; ++i)
+      shared += b.t.contains(a.t[i]);
+    return shared == 0
              ? ClashType::Intersection
-             : ClashType::None;
-  if (shared == 3)
-    return ClashType::Duplicate;
-
-  // Shared vertices: work relative to one of them (A's copy), scaled by the larger box
-  // extent so that the tolerance is relative as in trianglesIntersect().
-  if (!(pa[0]->allFinite() && pa[1]->allFinite() && pa[2]->allFinite()
-        && pb[0]->allFinite() && pb[1]->allFinite() && pb[2]->allFinite()))
-    return shared == 1 ? ClashType::SharedVertexOverlap : ClashType::Fold; // conservative
-  const double extent
-    = std::max(maxExtent(*pa[0], *pa[1], *pa[2]), maxExtent(*pb[0], *pb[1], *pb[2]));
-  if (!(extent > 0.0))
-    return ClashType::None; // every vertex at one position: they meet only there
-  const double inv = 1.0 / extent;
-  const double tol = kIntersectionTolerance;
-
-  if (shared == 1) {
-    int i = 0;
-    while (in_b[i] < 0)
-      ++i;
-    const int j = in_b[i];
-    const V& v = *pa[i];
-    const V a = (*pa[(i + 1) % 3] - v) * inv, b = (*pa[(i + 2) % 3] - v) * inv;
-    const V c = (*pb[(j + 1) % 3] - v) * inv, d = (*pb[(j + 2) % 3] - v) * inv;
-    return sharedVertexClash(a, b, c, d, tol, fold_angle);
+             : (shared == 1 ? ClashType::SharedVertexOverlap
+                            : (shared == 2 ? ClashType::Fold : ClashType::Duplicate));
   }
-
-  // shared == 2: A = (a, b, c) with edge a-b shared, B's third vertex d.
-  int k = 0;
-  while (in_b[k] >= 0)
-    ++k;
-  int m = 0;
-  while (B[m] == A[0] || B[m] == A[1] || B[m] == A[2])
-    ++m;
-  const V& a = *pa[(k + 1) % 3];
-  const V e = (*pa[(k + 2) % 3] - a) * inv;
-  const double len = e.norm();
-  if (len <= tol)
-    return ClashType::None; // zero-length shared edge: no fold direction
-  const V ehat = e / len;
-  V u = (*pa[k] - a) * inv;
-  V w = (*pb[m] - a) * inv;
-  u -= u.dot(ehat) * ehat;
-  w -= w.dot(ehat) * ehat;
-  if (u.squaredNorm() <= tol * tol || w.squaredNorm() <= tol * tol)
-    return ClashType::None; // a flat triangle on the edge line meets the other on ab only
-  // φ = angle(u, w) ≤ fold angle (+ tol) ⇔ u·w > 0 and |u×w| ≤ tan(fold)·(u·w).
-  const double dot = u.dot(w);
-  const double tf = cachedTan(fold_angle + tol);
-  return dot > 0.0 && u.cross(w).squaredNorm() <= tf * tf * dot * dot ? ClashType::Fold
-                                                                      : ClashType::None;
+  boxOf(a.p[0], a.p[1], a.p[2], a.lo, a.hi, a.extent);
+  boxOf(b.p[0], b.p[1], b.p[2], b.lo, b.hi, b.extent);
+  return detail::classifyOrdered(a, b, false,
+                                 cachedTan(fold_angle + kIntersectionTolerance));
 }
 
 ClashType

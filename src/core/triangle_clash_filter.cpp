@@ -2,6 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "clash_kernel.h"
 #include <pcl_consensus/parallel.h>
 #include <pcl_consensus/triangle_clash_filter.h>
 
@@ -103,6 +104,38 @@ clashBoxesApart(const TriangleBox& a, double extent_a, const TriangleBox& b,
         || static_cast<double>(a.min[k]) - static_cast<double>(b.max[k]) > tau)
       return true;
   return false;
+}
+
+/** The operand of a pair test for \a t, from what the callers keep per triangle: its box
+ * (float, exact) and that box's double extent (clashBoxExtent()). */
+inline geometry::detail::ClashOperand
+clashOperand(const Triangle& t, const TriangleBox& box, double extent,
+             const std::vector<Eigen::Vector3f>& positions)
+{
+  geometry::detail::ClashOperand o;
+  o.t = t;
+  for (int i = 0; i < 3; ++i)
+    o.p[i] = positions[t[i]].cast<double>();
+  o.lo = Eigen::Vector3d(box.min[0], box.min[1], box.min[2]);
+  o.hi = Eigen::Vector3d(box.max[0], box.max[1], box.max[2]);
+  o.extent = extent;
+  return o;
+}
+
+/** geometry::classifyClash(a.t, b.t, positions, fold angle) for two operands with
+ * in-range indices and finite positions whose boxes are not apart (clashBoxesApart()),
+ * \a tan_fold = geometry::detail::foldTangent(fold angle): the same result, without
+ * the per-pair validation, conversions and box measures. */
+inline geometry::ClashType
+clashOfNear(const geometry::detail::ClashOperand& a, const Triangle& a_key,
+            const geometry::detail::ClashOperand& b, double tan_fold)
+{
+  if (a.t.isDegenerate() || b.t.isDegenerate())
+    return geometry::ClashType::None;
+  // classifyClash() orders the pair by canonical key.
+  return b.t.canonical() < a_key
+           ? geometry::detail::classifyOrdered(b, a, true, tan_fold)
+           : geometry::detail::classifyOrdered(a, b, true, tan_fold);
 }
 
 /** Calls visit(thread, i, j) for every pair i < j of \a grid's ids whose boxes share a
@@ -325,7 +358,7 @@ TriangleBoxGrid::query(const TriangleBox& box, std::vector<std::uint32_t>& out,
 // ---------------------------------------------------------------- TriangleClashFilter
 
 TriangleClashFilter::TriangleClashFilter(std::vector<Eigen::Vector3f> positions) :
-  positions_(std::move(positions))
+  positions_(std::move(positions)), tan_fold_(geometry::detail::foldTangent(fold_angle_))
 {
   finite_.resize(positions_.size());
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
@@ -355,6 +388,7 @@ TriangleClashFilter::setFoldAngle(double radians)
     radians = radians > 0.0 ? 1.5707963267948966 : 0.0;
   }
   fold_angle_ = radians;
+  tan_fold_ = geometry::detail::foldTangent(fold_angle_);
 }
 
 bool
@@ -380,8 +414,7 @@ void
 TriangleClashFilter::reset(const std::vector<VotedTriangle>& candidates)
 {
   mesh_.clear();
-  boxes_.clear();
-  extents_.clear();
+  mesh_boxes_.clear();
   pair_tests_ = 0;
   rejections_ = 0;
   last_clash_ = geometry::ClashType::None;
@@ -462,7 +495,12 @@ TriangleClashFilter::buildTable(const std::vector<VotedTriangle>& candidates, do
     [](std::uint32_t, std::uint32_t) { return false; },
     [&](int thread, std::uint32_t a, std::uint32_t b) {
       ++tests[static_cast<std::size_t>(thread)];
-      if (geometry::classifyClash(cand_tris_[a], cand_tris_[b], positions_, fold_angle_)
+      const Triangle& ta = cand_tris_[a];
+      if (clashOfNear(
+            clashOperand(ta, cand_boxes_[a], cand_extents_[a], positions_),
+            ta.canonical(),
+            clashOperand(cand_tris_[b], cand_boxes_[b], cand_extents_[b], positions_),
+            tan_fold_)
           != geometry::ClashType::None) {
         found[static_cast<std::size_t>(thread)].push_back(cand_perm_[a]);
         found[static_cast<std::size_t>(thread)].push_back(cand_perm_[b]);
@@ -495,25 +533,26 @@ TriangleClashFilter::tableId(const Triangle& t, std::uint32_t id) const
   return table_ && id < cands_.size() && cands_[id] == t ? id : kNoId;
 }
 
-template <typename Skip>
+template <typename BoxOf, typename ExtentOf, typename Skip>
 geometry::ClashType
 TriangleClashFilter::firstClash(const Triangle& t, const TriangleBox& box,
-                                const std::vector<std::uint32_t>& near,
-                                const std::vector<TriangleBox>& boxes,
-                                const std::vector<double>& extents, const Triangles& tris,
-                                Skip skip)
+                                const std::vector<std::uint32_t>& near, BoxOf box_of,
+                                ExtentOf extent_of, const Triangles& tris, Skip skip)
 {
   const double extent = clashBoxExtent(box);
+  // t's side of the pair tests, once (t is valid: in range, finite).
+  const geometry::detail::ClashOperand own = clashOperand(t, box, extent, positions_);
+  const Triangle key = t.canonical();
   for (const std::uint32_t k : near) {
     if (skip(k))
       continue;
     ++pair_tests_;
     // Most grid neighbours are rejected by their boxes (a cell holds every triangle
     // near it): test that first, exactly as classifyClash() would.
-    if (clashBoxesApart(box, extent, boxes[k], extents[k]))
+    if (clashBoxesApart(box, extent, box_of(k), extent_of(k)))
       continue;
-    const geometry::ClashType c
-      = geometry::classifyClash(t, tris[k], positions_, fold_angle_);
+    const geometry::ClashType c = clashOfNear(
+      own, key, clashOperand(tris[k], box_of(k), extent_of(k), positions_), tan_fold_);
     if (c != geometry::ClashType::None)
       return c;
   }
@@ -527,8 +566,11 @@ TriangleClashFilter::clashWithGrid(const Triangle& t)
     return geometry::ClashType::None;
   const TriangleBox box = TriangleBox::of(t, positions_);
   grid_.query(box, near_);
-  return firstClash(t, box, near_, boxes_, extents_, mesh_,
-                    [](std::uint32_t) { return false; });
+  const MeshBox* boxes = mesh_boxes_.data();
+  return firstClash(
+    t, box, near_, [boxes](std::uint32_t k) -> const TriangleBox& { return boxes[k].box; },
+    [boxes](std::uint32_t k) { return boxes[k].extent; }, mesh_,
+    [](std::uint32_t) { return false; });
 }
 
 geometry::ClashType
@@ -545,9 +587,11 @@ TriangleClashFilter::clashWithMesh(const Triangle& t, std::uint32_t id)
     // Not a table candidate (an ear): test the table's triangles in M near it.
     const TriangleBox box = TriangleBox::of(t, positions_);
     cand_grid_.query(box, near_, cand_stamps_);
-    const geometry::ClashType c
-      = firstClash(t, box, near_, cand_boxes_, cand_extents_, cand_tris_,
-                   [this](std::uint32_t k) { return !in_mesh_[cand_perm_[k]]; });
+    const geometry::ClashType c = firstClash(
+      t, box, near_,
+      [this](std::uint32_t k) -> const TriangleBox& { return cand_boxes_[k]; },
+      [this](std::uint32_t k) { return cand_extents_[k]; }, cand_tris_,
+      [this](std::uint32_t k) { return !in_mesh_[cand_perm_[k]]; });
     if (c != geometry::ClashType::None)
       return c;
   }
@@ -618,8 +662,7 @@ TriangleClashFilter::insertCandidate(const Triangle& t, std::uint32_t id)
   const TriangleBox box = TriangleBox::of(t, positions_);
   const auto index = static_cast<std::uint32_t>(mesh_.size());
   mesh_.push_back(t);
-  boxes_.push_back(box);
-  extents_.push_back(clashBoxExtent(box));
+  mesh_boxes_.push_back({box, clashBoxExtent(box)});
   id = tableId(t, id);
   if (id != kNoId && !t.isDegenerate())
     in_mesh_[id] = 1;
