@@ -568,7 +568,8 @@ TriangleClashFilter::clashWithGrid(const Triangle& t)
   grid_.query(box, near_);
   const MeshBox* boxes = mesh_boxes_.data();
   return firstClash(
-    t, box, near_, [boxes](std::uint32_t k) -> const TriangleBox& { return boxes[k].box; },
+    t, box, near_,
+    [boxes](std::uint32_t k) -> const TriangleBox& { return boxes[k].box; },
     [boxes](std::uint32_t k) { return boxes[k].extent; }, mesh_,
     [](std::uint32_t) { return false; });
 }
