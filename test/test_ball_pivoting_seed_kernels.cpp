@@ -88,6 +88,16 @@ relative(const Attempt& at, const std::vector<Eigen::Vector3d>& pts, BpaSeedPoin
   }
 }
 
+/** The attempt's candidates and near points relative to v, and trySeed()'s test. */
+BpaSeedTest
+setUp(const Attempt& at, BpaSeedPoints& cands, BpaSeedPoints& near)
+{
+  relative(at, at.cands, cands);
+  relative(at, at.near, near);
+  const double r2 = at.r * at.r;
+  return {r2, r2 * kInsideScale - 1e-6 * r2, 1e-6 * r2, &near};
+}
+
 // The SSE2 kernel is the scalar reference, pair for pair (even and odd counts, lanes
 // past the end never written).
 TEST(BallPivotingSeedKernels, PairsFailSse2EqualsScalar)
@@ -97,10 +107,7 @@ TEST(BallPivotingSeedKernels, PairsFailSse2EqualsScalar)
   std::size_t fails = 0, total = 0;
   for (int trial = 0; trial < 4000; ++trial) {
     const Attempt at = makeAttempt(rng);
-    relative(at, at.cands, cands);
-    relative(at, at.near, near);
-    const double r2 = at.r * at.r;
-    const BpaSeedTest t{r2, r2 * kInsideScale - 1e-6 * r2, 1e-6 * r2, &near};
+    const BpaSeedTest t = setUp(at, cands, near);
     const std::size_t n = cands.size();
     std::vector<std::uint8_t> fail(n + 1, 7);
     for (std::size_t i = 0; i < n; ++i) {
@@ -130,16 +137,14 @@ TEST(BallPivotingSeedKernels, PreTestIsConservative)
   std::size_t checked = 0;
   for (int trial = 0; trial < 4000; ++trial) {
     const Attempt at = makeAttempt(rng);
-    relative(at, at.cands, cands);
-    relative(at, at.near, near);
-    const double r2 = at.r * at.r;
-    const BpaSeedTest t{r2, r2 * kInsideScale - 1e-6 * r2, 1e-6 * r2, &near};
+    const BpaSeedTest t = setUp(at, cands, near);
     for (std::size_t i = 0; i < cands.size(); ++i)
       for (std::size_t j = i + 1; j < cands.size(); ++j) {
         if (!bpaSeedPairFailsScalar(cands, i, j, t))
           continue;
         const Eigen::Vector3d& a = at.cands[i];
         const Eigen::Vector3d& b = at.cands[j];
+        const double r2 = t.r2;
         const Eigen::Vector3d cross = (a - at.v).cross(b - at.v);
         if (cross.norm() == 0.0)
           continue; // trySeed skips it too
