@@ -24,7 +24,9 @@ endfunction()
 pcl_consensus_add_fuzzer(fuzz_extractor ${PROJECT_SOURCE_DIR}/src/core/consensus_extractor.cpp
                          ${PROJECT_SOURCE_DIR}/src/core/manifold_builder.cpp
                          ${PROJECT_SOURCE_DIR}/src/core/triangle_votes.cpp)
-target_link_libraries(fuzz_extractor PRIVATE pcl_common)
+# The extractor and the vote table size their OpenMP teams (parallel.h) and split a few
+# read-only loops over them: the runtime must be linked (the fuzzer runs one thread).
+target_link_libraries(fuzz_extractor PRIVATE pcl_common OpenMP::OpenMP_CXX)
 
 # The loader and all its readers (src/io/), instrumented: no PCL or VTK reader is involved.
 pcl_consensus_add_fuzzer(fuzz_cloud_io ${PROJECT_SOURCE_DIR}/src/io/cloud_io.cpp
