@@ -191,6 +191,62 @@ TEST(BallPivotingKernels, PivotHitsSse2EqualsScalar)
   EXPECT_GT(wrapped, 0u); // touching-at-the-start hits are exercised
 }
 
+TEST(BallPivotingKernels, HitsAreWhereTheRollingBallFirstTouches)
+{
+  // The kernel finds each hit's centre from dq² times it (no division): check the
+  // geometry, not just scalar = SSE2. Every hit's centre is on the pivot circle at
+  // distance r from its point, and the point is outside the ball just before that angle
+  // and inside just after (the entry, not the exit, of the turn u -> w).
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0), frac(0.0, 1.0);
+  BpaPoints p;
+  std::vector<BpaHit> hits;
+  std::size_t checked = 0;
+  for (int trial = 0; trial < 5000; ++trial) {
+    const double scale = std::pow(10.0, 6.0 * frac(rng) - 3.0);
+    const Eigen::Vector3d origin = 1e2 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    const double r = scale * (0.5 + frac(rng));
+    const double half = r * (0.05 + 0.9 * frac(rng));
+    const Eigen::Vector3d dir
+      = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+    const double rho = std::sqrt(r * r - half * half);
+    const BpaPivotFrame f
+      = makeFrame(origin - half * dir, origin + half * dir,
+                  Eigen::Vector3d(unit(rng), unit(rng), unit(rng)), r, rho);
+    const Eigen::Vector3d m(f.m[0], f.m[1], f.m[2]), u(f.u[0], f.u[1], f.u[2]),
+      w(f.w[0], f.w[1], f.w[2]);
+    p.resize(1);
+    hits.clear();
+    // One point at a time, so that every hit is reported.
+    const Eigen::Vector3d q
+      = m + 2.0 * r * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    p.x[0] = q.x();
+    p.y[0] = q.y();
+    p.z[0] = q.z();
+    p.k[0] = 1;
+    bpaPivotHitsScalar(p, f, kBpaFullTurn + 1.0, hits);
+    if (hits.empty())
+      continue;
+    const BpaHit& h = hits.front();
+    const Eigen::Vector3d c = m + h.pu * u + h.pw * w;
+    ASSERT_NEAR(std::hypot(h.pu, h.pw), rho, 1e-9 * r) << trial;
+    ASSERT_NEAR((c - q).norm(), r, 1e-9 * r) << trial;
+    // Rotate the centre by ±1e-4 rad about the edge (positive: u towards w).
+    const double eps = 1e-4, cs = std::cos(eps), sn = std::sin(eps);
+    const double before_u = cs * h.pu + sn * h.pw, before_w = -sn * h.pu + cs * h.pw;
+    const double after_u = cs * h.pu - sn * h.pw, after_w = sn * h.pu + cs * h.pw;
+    const double d_before = (m + before_u * u + before_w * w - q).norm();
+    const double d_after = (m + after_u * u + after_w * w - q).norm();
+    // A grazing touch moves by O(eps²) only: check the crossings that move by O(eps).
+    if (std::abs(d_before - d_after) < 1e-6 * r)
+      continue;
+    EXPECT_GT(d_before, r) << trial;
+    EXPECT_LT(d_after, r) << trial;
+    ++checked;
+  }
+  EXPECT_GT(checked, 1000u);
+}
+
 TEST(BallPivotingKernels, BallEmptySse2EqualsScalar)
 {
   std::mt19937 rng(13);

@@ -468,9 +468,11 @@ private:
     for (std::size_t i = 0; i < seed_cands_.size(); ++i) {
       detail::bpaSeedPairsFailSse2(seed_rel_, i, pretest, seed_fail_.data());
       for (std::size_t j = i + 1; j < seed_cands_.size(); ++j) {
+        if (seed_fail_[j]) // ~90% of the pairs: read the flag before any position
+          continue;
         std::uint32_t a = seed_cands_[i].k, b = seed_cands_[j].k;
         Vec3 pa = seed_pos_[i], pb = seed_pos_[j];
-        if ((pa - pb).squaredNorm() > 4.0 * r2 || seed_fail_[j])
+        if ((pa - pb).squaredNorm() > 4.0 * r2)
           continue;
         Vec3 n = (pa - pv).cross(pb - pv);
         const double len = n.norm();

@@ -89,21 +89,23 @@ bpaPivotHitsScalar(const BpaPoints& p, const BpaPivotFrame& f, double keep,
     const double dq2 = qu * qu + qw * qw;
     if (dq2 <= 1e-18 * f.r2)
       continue; // on the edge's line
-    const double dq = std::sqrt(dq2);
-    const double along = (f.rho2 - rq2 + dq2) / (2.0 * dq);
-    const double hh = f.rho2 - along * along;
+    // The centre c on the circle |c| = rho at distance sqrt(rq2) from q = (qu, qw):
+    // c = (A q + H q⊥) / dq² with A = (rho² − rq2 + dq²) / 2 and H² = rho² dq² − A²
+    // (no hit when H² < 0). The angle needs only c's direction, so it is computed on
+    // dq² c: one square root and no division, against two and four for c itself.
+    const double a = ((f.rho2 - rq2) + dq2) * 0.5;
+    const double hh = f.rho2 * dq2 - a * a;
     if (hh < 0.0)
       continue; // the rolling ball never touches k
     const double h = std::sqrt(hh);
-    const double pu = (along * qu + h * qw) / dq;
-    const double pw = (along * qw - h * qu) / dq;
-    const double ps = pu / (std::abs(pu) + std::abs(pw));
-    double theta = pw < 0.0 ? 3.0 + ps : 1.0 - ps;
+    const double su = a * qu + h * qw, sw = a * qw - h * qu;
+    const double ps = su / (std::abs(su) + std::abs(sw));
+    double theta = sw < 0.0 ? 3.0 + ps : 1.0 - ps;
     if (theta > kBpaFullTurn - kBpaAngleTie)
       theta -= kBpaFullTurn; // touching at the start: co-spherical with the old ball
     best = std::min(best, theta);
     if (theta <= keep && theta <= best + kBpaAngleTie)
-      hits.push_back({theta, p.k[i], pu, pw});
+      hits.push_back({theta, p.k[i], su / dq2, sw / dq2});
   }
   return best;
 }
@@ -134,7 +136,7 @@ bpaPivotHitsSse2(BpaPoints& p, const BpaPivotFrame& f, double keep,
                 wz = _mm_set1_pd(f.w[2]);
   const __m128d r2 = _mm_set1_pd(f.r2), rho2 = _mm_set1_pd(f.rho2);
   const __m128d eps = _mm_set1_pd(1e-18 * f.r2), zero = _mm_setzero_pd();
-  const __m128d two = _mm_set1_pd(2.0), three = _mm_set1_pd(3.0), one = _mm_set1_pd(1.0);
+  const __m128d half = _mm_set1_pd(0.5), three = _mm_set1_pd(3.0), one = _mm_set1_pd(1.0);
   const __m128d turn = _mm_set1_pd(kBpaFullTurn);
   const __m128d near_turn = _mm_set1_pd(kBpaFullTurn - kBpaAngleTie);
   const __m128d keep_below = _mm_set1_pd(keep), tie = _mm_set1_pd(kBpaAngleTie);
@@ -158,22 +160,18 @@ bpaPivotHitsSse2(BpaPoints& p, const BpaPivotFrame& f, double keep,
     keep = _mm_and_pd(keep, _mm_cmpnle_pd(dq2, eps));
     if (_mm_movemask_pd(keep) == 0)
       continue;
-    const __m128d dq = _mm_sqrt_pd(dq2);
-    const __m128d along
-      = _mm_div_pd(_mm_add_pd(_mm_sub_pd(rho2, rq2), dq2), _mm_mul_pd(two, dq));
-    const __m128d hh = _mm_sub_pd(rho2, _mm_mul_pd(along, along));
+    const __m128d a = _mm_mul_pd(_mm_add_pd(_mm_sub_pd(rho2, rq2), dq2), half);
+    const __m128d hh = _mm_sub_pd(_mm_mul_pd(rho2, dq2), _mm_mul_pd(a, a));
     keep = _mm_and_pd(keep, _mm_cmpnlt_pd(hh, zero));
     const int lanes = _mm_movemask_pd(keep);
     if (lanes == 0)
       continue;
     const __m128d h = _mm_sqrt_pd(hh);
-    const __m128d pu
-      = _mm_div_pd(_mm_add_pd(_mm_mul_pd(along, qu), _mm_mul_pd(h, qw)), dq);
-    const __m128d pw
-      = _mm_div_pd(_mm_sub_pd(_mm_mul_pd(along, qw), _mm_mul_pd(h, qu)), dq);
+    const __m128d su = _mm_add_pd(_mm_mul_pd(a, qu), _mm_mul_pd(h, qw));
+    const __m128d sw = _mm_sub_pd(_mm_mul_pd(a, qw), _mm_mul_pd(h, qu));
     const __m128d ps
-      = _mm_div_pd(pu, _mm_add_pd(_mm_and_pd(pu, abs_mask), _mm_and_pd(pw, abs_mask)));
-    const __m128d neg = _mm_cmplt_pd(pw, zero);
+      = _mm_div_pd(su, _mm_add_pd(_mm_and_pd(su, abs_mask), _mm_and_pd(sw, abs_mask)));
+    const __m128d neg = _mm_cmplt_pd(sw, zero);
     __m128d theta = _mm_or_pd(_mm_and_pd(neg, _mm_add_pd(three, ps)),
                               _mm_andnot_pd(neg, _mm_sub_pd(one, ps)));
     const __m128d wrap = _mm_cmpgt_pd(theta, near_turn);
@@ -187,14 +185,15 @@ bpaPivotHitsSse2(BpaPoints& p, const BpaPivotFrame& f, double keep,
                                    _mm_cmple_pd(theta, _mm_add_pd(best, tie))));
     if (stored == 0)
       continue;
-    alignas(16) double t[2], a[2], b[2];
+    alignas(16) double t[2], cu[2], cw[2], d2[2];
     _mm_store_pd(t, theta);
-    _mm_store_pd(a, pu);
-    _mm_store_pd(b, pw);
+    _mm_store_pd(cu, su);
+    _mm_store_pd(cw, sw);
+    _mm_store_pd(d2, dq2);
     if (stored & 1)
-      hits.push_back({t[0], p.k[i], a[0], b[0]});
+      hits.push_back({t[0], p.k[i], cu[0] / d2[0], cw[0] / d2[0]});
     if (stored & 2)
-      hits.push_back({t[1], p.k[i + 1], a[1], b[1]});
+      hits.push_back({t[1], p.k[i + 1], cu[1] / d2[1], cw[1] / d2[1]});
   }
   alignas(16) double lane[2];
   _mm_store_pd(lane, best);

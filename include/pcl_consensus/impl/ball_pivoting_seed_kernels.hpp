@@ -98,7 +98,7 @@ bpaSeedPairFailsScalar(const BpaSeedPoints& c, std::size_t i, std::size_t j,
     return true;
   if (h2 < t.margin)
     return false;
-  const double s = std::sqrt(h2 / cross2);
+  const double s = std::sqrt((h2 + h2) * inv); // h2 / cross2, without a second division
   const double ux = s * nx, uy = s * ny, uz = s * nz;
   const double ax = ox + ux, ay = oy + uy, az = oz + uz; // ball 1
   const double bx = ox - ux, by = oy - uy, bz = oz - uz; // ball 2
@@ -151,12 +151,16 @@ bpaSeedPairsFailSse2(const BpaSeedPoints& c, std::size_t i, const BpaSeedTest& t
     const __m128d too_big = _mm_cmplt_pd(h2, neg_margin);
     const __m128d ball = _mm_cmpge_pd(h2, margin); // else diametral: exact tests decide
     // NaN lanes (flat pairs) give false comparisons below; their verdict is flat's.
-    const __m128d s = _mm_sqrt_pd(_mm_div_pd(h2, cross2));
+    const __m128d s = _mm_sqrt_pd(_mm_mul_pd(_mm_add_pd(h2, h2), inv));
     const __m128d ux = _mm_mul_pd(s, nx), uy = _mm_mul_pd(s, ny), uz = _mm_mul_pd(s, nz);
     const __m128d ax = _mm_add_pd(ox, ux), ay = _mm_add_pd(oy, uy),
                   az = _mm_add_pd(oz, uz);
     const __m128d bx = _mm_sub_pd(ox, ux), by = _mm_sub_pd(oy, uy),
                   bz = _mm_sub_pd(oz, uz);
+    // Lanes without a ball (flat, too big, diametral: !ball, NaN included) have their
+    // verdict already; they count as settled for the early exit below. Otherwise a pair
+    // beside such a lane read every near point, since that lane's balls never fill.
+    const __m128d settled = _mm_cmpnge_pd(h2, margin);
     __m128d full1 = zero, full2 = zero;
     for (std::size_t k = 0; k < q.size(); ++k) {
       const __m128d px = _mm_set1_pd(q.x[k]), py = _mm_set1_pd(q.y[k]),
@@ -169,7 +173,7 @@ bpaSeedPairsFailSse2(const BpaSeedPoints& c, std::size_t i, const BpaSeedTest& t
                                             inside));
       // Both balls of both pairs full (the usual case on a failing seed, most often by
       // the nearest point): the other points cannot change the verdict.
-      if (_mm_movemask_pd(_mm_and_pd(full1, full2)) == 3)
+      if (_mm_movemask_pd(_mm_or_pd(settled, _mm_and_pd(full1, full2))) == 3)
         break;
     }
     const __m128d verdict
