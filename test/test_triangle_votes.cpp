@@ -80,11 +80,39 @@ TEST(TriangleVotes, MergedThreadTablesEqualOneTableAndTheReference)
   std::vector<TriangleVotes> local(4);
   for (std::size_t i = 0; i < samples.size(); ++i)
     local[(i * 7) % 4].addSample(samples[i]);
-  TriangleVotes forward, backward;
+  TriangleVotes forward, backward, moved;
   for (int i = 0; i < 4; ++i)
     forward.merge(local[i]);
   for (int i = 3; i >= 0; --i)
     backward.merge(local[i]);
+  // As vote() merges: the first table taken over, the others merged; then one more
+  // sample, whose stamps must not collide with those the taken-over table kept.
+  std::vector<TriangleVotes> copies = local;
+  for (TriangleVotes& t : copies)
+    moved.merge(std::move(t));
+  Triangles last = samples.front();
+  last.insert(last.end(), samples.front().begin(), samples.front().end()); // repeats
+  moved.addSample(last);
+  TriangleVotes extra = forward;
+  extra.addSample(samples.front());
+  const auto ce = extra.getCandidates(), cmv = moved.getCandidates();
+  ASSERT_EQ(cmv.size(), ce.size());
+  for (std::size_t i = 0; i < ce.size(); ++i) {
+    ASSERT_EQ(cmv[i].triangle, ce[i].triangle);
+    ASSERT_EQ(cmv[i].votes, ce[i].votes);
+  }
+  EXPECT_EQ(moved.getNumberOfSamples(), extra.getNumberOfSamples());
+  EXPECT_EQ(moved.getMaxVotes(), extra.getMaxVotes());
+  // Into a table that already holds votes, the move is a plain merge.
+  TriangleVotes twice = forward, twice_moved = forward;
+  TriangleVotes other = local[1];
+  twice.merge(local[1]);
+  twice_moved.merge(std::move(other));
+  EXPECT_EQ(twice.getCandidates().size(), twice_moved.getCandidates().size());
+  EXPECT_EQ(twice.getNumberOfSamples(), twice_moved.getNumberOfSamples());
+  for (const Triangles& s : samples)
+    for (const Triangle& t : s)
+      ASSERT_EQ(twice.getVotes(t), twice_moved.getVotes(t));
 
   const auto ref = referenceCounts(samples);
   const auto c = one.getCandidates();

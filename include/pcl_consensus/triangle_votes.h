@@ -48,6 +48,11 @@ public:
    */
   void merge(const TriangleVotes& other);
 
+  /** \brief merge() that takes \a other over, without rehashing its keys, when this
+   * table is empty and has no samples (the first of the per-thread tables of a vote);
+   * otherwise merge(other). \a other is left valid and unspecified. */
+  void merge(TriangleVotes&& other);
+
   /** \brief f(t) for t in any rotation; 0 when unseen or degenerate. */
   std::uint32_t getVotes(const Triangle& t) const;
 

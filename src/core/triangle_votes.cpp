@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <utility>
 
 namespace pcl_consensus {
 
@@ -64,6 +65,19 @@ TriangleVotes::merge(const TriangleVotes& other)
     if (!isEmpty(other.keys_[i]))
       addVotes(other.keys_[i], other.counts_[i]);
   samples_ += other.samples_;
+}
+
+void
+TriangleVotes::merge(TriangleVotes&& other)
+{
+  if (&other == this)
+    return;
+  // Counts, keys and stamps move as they are; the slot layout differs from what a merge
+  // into an empty table builds, which nothing reads (the candidate order is strict).
+  if (size_ == 0 && samples_ == 0)
+    std::swap(*this, other);
+  else
+    merge(static_cast<const TriangleVotes&>(other));
 }
 
 std::size_t
