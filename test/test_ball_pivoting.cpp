@@ -638,6 +638,42 @@ TEST(BallPivotingIndex, RadiusSearchEqualsTheScalarFloatTest)
   EXPECT_GT(order_matters, 10u);
 }
 
+TEST(BallPivotingIndex, ParallelBuildIsTheSerialTree)
+{
+  // Above 2^15 points the halves of large nodes are built as tasks: the tree must be the
+  // serial one, which shows in the leaf order of the points and in the order every
+  // query returns them (the traversal order of the tree).
+  for (std::size_t n : {40000u, 70001u}) {
+    Cloud::Ptr cloud(new Cloud(
+      examples::variableDensityCloud(n, examples::DensityLayout::regions, 0.5)));
+    BallPivotingIndex one, two;
+    BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, one, nullptr, nullptr, 1);
+    BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, two, nullptr, nullptr, 2);
+    ASSERT_EQ(one.size(), two.size());
+    for (std::uint32_t i = 0; i < one.size(); ++i) {
+      ASSERT_EQ(one.cloudIndex(i), two.cloudIndex(i)) << i;
+      ASSERT_EQ(one.point(i), two.point(i)) << i;
+      ASSERT_EQ(one.normal(i), two.normal(i)) << i;
+    }
+    std::vector<std::uint32_t> a, b;
+    std::mt19937 rng(3);
+    std::uniform_int_distribution<std::uint32_t> pick(0, one.size() - 1);
+    std::size_t returned = 0;
+    for (int q = 0; q < 2000; ++q) {
+      const std::uint32_t i = pick(rng);
+      const float radius = 0.002f * static_cast<float>(q % 20 + 1);
+      one.radiusSearch(one.point(i), radius, a);
+      two.radiusSearch(two.point(i), radius, b);
+      ASSERT_EQ(a, b) << q;
+      one.radiusSearch(i, one.point(i), radius, a);
+      two.radiusSearch(i, two.point(i), radius, b);
+      ASSERT_EQ(a, b) << q;
+      returned += a.size();
+    }
+    EXPECT_GT(returned, 20000u);
+  }
+}
+
 TEST(BallPivotingIndex, SpacingAndScaleDoNotDependOnTheThreadCount)
 {
   Cloud::Ptr cloud(new Cloud(

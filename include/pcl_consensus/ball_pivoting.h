@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pcl_consensus {
@@ -39,10 +40,12 @@ public:
 
   /** \brief Build from parallel arrays. \a normals must be unit length, \a cloud_indices
    * gives each point's index in the input cloud. Replaces any previous content.
+   * \a threads (default 1) build the subtrees of large nodes side by side; the index is
+   * the same for any count.
    */
   void build(const std::vector<Eigen::Vector3f>& points,
              const std::vector<Eigen::Vector3f>& normals,
-             const std::vector<VertexIndex>& cloud_indices);
+             const std::vector<VertexIndex>& cloud_indices, unsigned threads = 1);
 
   std::size_t size() const { return points_.size(); }
   bool empty() const { return points_.empty(); }
@@ -140,8 +143,12 @@ private:
     std::uint32_t parent = 0; ///< parent node (the root's is itself)
   };
 
-  std::uint32_t buildNode(std::vector<std::uint32_t>& order, std::uint32_t begin,
-                          std::uint32_t end, const std::vector<Eigen::Vector3f>& points);
+  /** Node \a id over order[begin, end) and its subtree, whose ids follow it in preorder
+   * (\a sizes: nodes per subtree size, see build()); large subtrees as OpenMP tasks. */
+  void buildNode(std::vector<std::uint32_t>& order, std::uint32_t begin,
+                 std::uint32_t end, std::uint32_t id,
+                 const std::vector<Eigen::Vector3f>& points,
+                 const std::vector<std::pair<std::uint32_t, std::uint32_t>>& sizes);
   /** Cells, parents and leaf_of_ from the built tree. O(nodes + n). */
   void buildCells();
   /** The first node up from stored point \a hint's leaf whose kd cell holds the ball of
@@ -348,12 +355,12 @@ public:
   /** \brief Build the flat index over \a cloud (restricted to \a indices when not null).
    * The points are collectUsablePoints()'s (usable_points.h: the one rule of every
    * sampler); how many were skipped, and how many indices lay outside the cloud (the
-   * caller's error), through \a skipped and \a out_of_range when given. O(n log n).
-   * Usable once for many ballPivot() calls.
+   * caller's error), through \a skipped and \a out_of_range when given. O(n log n),
+   * on \a threads (BallPivotingIndex::build). Usable once for many ballPivot() calls.
    */
   static void buildIndex(const PointCloud& cloud, const pcl::Indices* indices,
                          BallPivotingIndex& index, std::size_t* skipped = nullptr,
-                         std::size_t* out_of_range = nullptr);
+                         std::size_t* out_of_range = nullptr, unsigned threads = 1);
 
   /** \brief Check radii: at least one, all finite and > 0. Returns them sorted, unique.
    */

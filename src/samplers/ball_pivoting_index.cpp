@@ -27,6 +27,10 @@ constexpr int kMaxStack = 96;
 // about what scanning the points it might prune costs.
 constexpr std::uint32_t kScanLimit = 48;
 
+// Subtrees above this many points are built as separate OpenMP tasks (below it a task
+// costs more than it saves).
+constexpr std::uint32_t kParallelBuild = 1u << 15;
+
 /** Squared distance from \a q to the box [lo, hi] (0 inside). */
 inline float
 boxDistance2(const Eigen::Vector3f& q, const Eigen::Vector3f& lo,
@@ -71,7 +75,7 @@ bpaFloatOutward(double x, double sign)
 void
 BallPivotingIndex::build(const std::vector<Eigen::Vector3f>& points,
                          const std::vector<Eigen::Vector3f>& normals,
-                         const std::vector<VertexIndex>& cloud_indices)
+                         const std::vector<VertexIndex>& cloud_indices, unsigned threads)
 {
   const std::size_t n = points.size();
   nodes_.clear();
@@ -79,24 +83,58 @@ BallPivotingIndex::build(const std::vector<Eigen::Vector3f>& points,
   scale_.clear();
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
+  const int team = static_cast<int>(std::max(1u, threads));
   if (n > 0) {
-    nodes_.reserve(2 * (n / kLeafSize + 1));
-    buildNode(order, 0, static_cast<std::uint32_t>(n), points);
+    // The tree's shape depends on the sizes alone (halves of floor and ceil size), and
+    // the sizes on one level differ by at most one, so the nodes of a subtree of each
+    // size are known before it is built: every node's id (preorder, as a serial build
+    // numbers them) is fixed up front and subtrees can be built side by side.
+    // (subtree size, its number of nodes), level by level from the root's.
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> sizes;
+    std::vector<std::uint32_t> level{static_cast<std::uint32_t>(n)}, next;
+    while (!level.empty()) {
+      next.clear();
+      for (std::uint32_t m : level) {
+        sizes.emplace_back(m, 0u);
+        if (m > kLeafSize) {
+          next.push_back(m / 2);
+          next.push_back(m - m / 2);
+        }
+      }
+      std::sort(next.begin(), next.end());
+      next.erase(std::unique(next.begin(), next.end()), next.end());
+      level.swap(next);
+    }
+    const auto nodesOf = [&sizes](std::uint32_t m) {
+      for (const auto& s : sizes)
+        if (s.first == m)
+          return s.second;
+      return 1u; // not reached: every child size is listed
+    };
+    for (std::size_t i = sizes.size(); i-- > 0;) {
+      const std::uint32_t m = sizes[i].first;
+      sizes[i].second = m <= kLeafSize ? 1u : 1u + nodesOf(m / 2) + nodesOf(m - m / 2);
+    }
+    nodes_.resize(nodesOf(static_cast<std::uint32_t>(n)));
+#pragma omp parallel num_threads(team) if (team > 1 && n > kParallelBuild)
+#pragma omp single
+    buildNode(order, 0, static_cast<std::uint32_t>(n), 0, points, sizes);
   }
-  // Store the points in leaf order so a query touches contiguous memory.
+  // Store the points in leaf order so a query touches contiguous memory; coordinates
+  // also as three arrays (the 4-wide distance test loads 4 x, 4 y, 4 z), with 3 floats
+  // of padding so the last 4-wide load stays inside the array.
   points_.resize(n);
   normals_.resize(n);
   cloud_indices_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
+  for (auto* soa : {&xs_, &ys_, &zs_})
+    soa->assign(n + 3, 0.f);
+  const auto count = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for num_threads(team)                                               \
+  schedule(static) if (team > 1 && n > kParallelBuild)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
     points_[i] = points[order[i]];
     normals_[i] = normals[order[i]];
     cloud_indices_[i] = cloud_indices[order[i]];
-  }
-  // Coordinates also as three arrays (the 4-wide distance test loads 4 x, 4 y, 4 z);
-  // 3 floats of padding so the last 4-wide load stays inside the array.
-  for (auto* soa : {&xs_, &ys_, &zs_})
-    soa->assign(n + 3, 0.f);
-  for (std::size_t i = 0; i < n; ++i) {
     xs_[i] = points_[i].x();
     ys_[i] = points_[i].y();
     zs_[i] = points_[i].z();
@@ -147,24 +185,25 @@ BallPivotingIndex::buildCells()
   }
 }
 
-std::uint32_t
-BallPivotingIndex::buildNode(std::vector<std::uint32_t>& order, std::uint32_t begin,
-                             std::uint32_t end,
-                             const std::vector<Eigen::Vector3f>& points)
+void
+BallPivotingIndex::buildNode(
+  std::vector<std::uint32_t>& order, std::uint32_t begin, std::uint32_t end,
+  std::uint32_t id, const std::vector<Eigen::Vector3f>& points,
+  const std::vector<std::pair<std::uint32_t, std::uint32_t>>& sizes)
 {
-  const auto id = static_cast<std::uint32_t>(nodes_.size());
-  nodes_.emplace_back();
+  Node& node = nodes_[id];
   Eigen::Vector3f lo = points[order[begin]], hi = lo;
   for (std::uint32_t i = begin + 1; i < end; ++i) {
     lo = lo.cwiseMin(points[order[i]]);
     hi = hi.cwiseMax(points[order[i]]);
   }
-  nodes_[id].lo = lo;
-  nodes_[id].hi = hi;
+  node.lo = lo;
+  node.hi = hi;
   if (end - begin <= kLeafSize) {
-    nodes_[id].begin = begin;
-    nodes_[id].end = end;
-    return id;
+    node.begin = begin;
+    node.end = end;
+    node.leaf = true;
+    return;
   }
   int axis = 0;
   (hi - lo).maxCoeff(&axis);
@@ -175,12 +214,20 @@ BallPivotingIndex::buildNode(std::vector<std::uint32_t>& order, std::uint32_t be
                      const float pa = points[a][axis], pb = points[b][axis];
                      return pa < pb || (pa == pb && a < b);
                    });
-  const std::uint32_t left = buildNode(order, begin, mid, points);
-  const std::uint32_t right = buildNode(order, mid, end, points);
-  nodes_[id].begin = left;
-  nodes_[id].end = right;
-  nodes_[id].leaf = false;
-  return id;
+  std::uint32_t left_nodes = 1;
+  for (const auto& s : sizes)
+    if (s.first == mid - begin)
+      left_nodes = s.second;
+  node.begin = id + 1;
+  node.end = id + 1 + left_nodes;
+  node.leaf = false;
+  // Disjoint ranges of order and nodes_: the halves of a large node are independent
+  // tasks (their writes are joined by the parallel region's end).
+  const std::uint32_t left = node.begin, right = node.end;
+#pragma omp task if (end - begin > kParallelBuild) default(shared)                       \
+  firstprivate(begin, mid, left)
+  buildNode(order, begin, mid, left, points, sizes);
+  buildNode(order, mid, end, right, points, sizes);
 }
 
 void

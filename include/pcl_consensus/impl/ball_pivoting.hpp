@@ -22,13 +22,13 @@ template <typename PointNT>
 void
 BallPivoting<PointNT>::buildIndex(const PointCloud& cloud, const pcl::Indices* indices,
                                   BallPivotingIndex& index, std::size_t* skipped,
-                                  std::size_t* out_of_range)
+                                  std::size_t* out_of_range, unsigned threads)
 {
   static_assert(pcl::traits::has_normal_v<PointNT>,
                 "BallPivoting needs a point type with normals");
   UsablePoints usable;
   collectUsablePoints(cloud, indices, usable);
-  index.build(usable.points, usable.normals, usable.ids);
+  index.build(usable.points, usable.normals, usable.ids, threads);
   if (skipped)
     *skipped = usable.skipped;
   if (out_of_range)

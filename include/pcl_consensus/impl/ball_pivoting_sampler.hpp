@@ -153,7 +153,7 @@ BallPivotingSampler<PointNT>::prepare()
   std::size_t skipped = 0, out_of_range = 0;
   try {
     BallPivoting<PointNT>::buildIndex(*input_, indices_.get(), run_->index, &skipped,
-                                      &out_of_range);
+                                      &out_of_range, this->prepare_threads_);
   } catch (const std::bad_alloc&) {
     PCL_ERROR("[pcl_consensus::%s::prepare] Out of memory building the index.\n",
               getClassName().c_str());
