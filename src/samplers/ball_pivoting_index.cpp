@@ -453,12 +453,37 @@ BallPivotingIndex::nearestDistances(std::uint32_t i, unsigned k,
   // Sorted list of the k best squared distances; k is small (the sampler uses ~6).
   out.assign(k, std::numeric_limits<float>::infinity());
   const Eigen::Vector3f& q = points_[i];
-  const auto offer = [&](std::uint32_t j) {
-    const float d2 = (points_[j] - q).squaredNorm();
+  const auto offerValue = [&](float d2) {
     if (d2 < out[k - 1]) {
       auto pos = std::upper_bound(out.begin(), out.end(), d2);
       std::copy_backward(pos, out.end() - 1, out.end());
       *pos = d2;
+    }
+  };
+  // Offers the points [first, last) but i, 4 per SSE2 instruction: dx² + (dy² + dz²) in
+  // float is Eigen's squaredNorm of a Vector3f bit for bit, so these are the values a
+  // plain loop would offer; lanes past last are masked off.
+  const __m128 qx = _mm_set1_ps(q.x()), qy = _mm_set1_ps(q.y()), qz = _mm_set1_ps(q.z());
+  const auto scan = [&](std::uint32_t first, std::uint32_t last) {
+    for (std::uint32_t j = first; j < last; j += 4) {
+      const __m128 dx = _mm_sub_ps(_mm_loadu_ps(xs_.data() + j), qx);
+      const __m128 dy = _mm_sub_ps(_mm_loadu_ps(ys_.data() + j), qy);
+      const __m128 dz = _mm_sub_ps(_mm_loadu_ps(zs_.data() + j), qz);
+      const __m128 d2 = _mm_add_ps(_mm_mul_ps(dx, dx),
+                                   _mm_add_ps(_mm_mul_ps(dy, dy), _mm_mul_ps(dz, dz)));
+      unsigned mask = static_cast<unsigned>(
+        _mm_movemask_ps(_mm_cmplt_ps(d2, _mm_set1_ps(out[k - 1]))));
+      if (last - j < 4)
+        mask &= (1u << (last - j)) - 1u;
+      if (mask == 0)
+        continue;
+      alignas(16) float lane[4];
+      _mm_store_ps(lane, d2);
+      for (; mask != 0; mask &= mask - 1) {
+        const unsigned b = static_cast<unsigned>(__builtin_ctz(mask));
+        if (j + b != i)
+          offerValue(lane[b]);
+      }
     }
   };
   // Start near i, as the hinted radiusSearch() does: the points of i's own leaf bound
@@ -468,9 +493,7 @@ BallPivotingIndex::nearestDistances(std::uint32_t i, unsigned k,
   // points again, so the list restarts: the same distances, computed the same way.
   std::uint32_t root = 0;
   const Node& own = nodes_[leaf_of_[i]];
-  for (std::uint32_t j = own.begin; j < own.end; ++j)
-    if (j != i)
-      offer(j);
+  scan(own.begin, own.end);
   const float bound2 = out[k - 1];
   if (bound2 < std::numeric_limits<float>::infinity())
     root = climb(i, q, std::sqrt(bound2));
@@ -488,10 +511,9 @@ BallPivotingIndex::nearestDistances(std::uint32_t i, unsigned k,
     if (e.box_d2 > out[k - 1] || e.box_d2 > bound2)
       continue;
     const Node& node = nodes_[e.node];
-    if (node.leaf) {
-      for (std::uint32_t j = node.begin; j < node.end; ++j)
-        if (j != i)
-          offer(j);
+    const std::uint32_t first = span_[e.node][0], last = span_[e.node][1];
+    if (node.leaf || last - first <= kScanLimit) { // scanned, as in searchFrom()
+      scan(first, last);
       continue;
     }
     const Node& l = nodes_[node.begin];
