@@ -121,7 +121,8 @@ public:
 private:
   // lo and hi are each followed by a 0 so that a 4-wide load of either reads a normal
   // float in its unused lane (an index read as a float is denormal: a slow SSE assist).
-  struct Node
+  // One cache line per node: a query's box test and the span it scans read one line.
+  struct alignas(64) Node
   {
     Eigen::Vector3f lo; ///< bounding box of the node's points (prunes queries)
     float pad_lo = 0.f;
@@ -129,6 +130,8 @@ private:
     float pad_hi = 0.f;
     std::uint32_t begin = 0; ///< first point (leaves) / left child (inner)
     std::uint32_t end = 0;   ///< one past the last point (leaves) / right child (inner)
+    /// the span [first, last) of the subtree's points (contiguous: leaf order)
+    std::uint32_t first = 0, last = 0;
     bool leaf = true;
   };
 
@@ -149,7 +152,7 @@ private:
                  std::uint32_t end, std::uint32_t id,
                  const std::vector<Eigen::Vector3f>& points,
                  const std::vector<std::pair<std::uint32_t, std::uint32_t>>& sizes);
-  /** Cells, parents and leaf_of_ from the built tree. O(nodes + n). */
+  /** Spans, cells, parents and leaf_of_ from the built tree. O(nodes + n). */
   void buildCells();
   /** The first node up from stored point \a hint's leaf whose kd cell holds the ball of
    * \a radius about \a center (the root when none does, or \a hint is out of range):
@@ -171,8 +174,6 @@ private:
   std::vector<Node> nodes_;
   std::vector<Cell> cells_;            ///< per node, for the hinted search
   std::vector<std::uint32_t> leaf_of_; ///< per point: its leaf node
-  /// per node: the span [first, end) of its subtree's points (contiguous: leaf order)
-  std::vector<std::array<std::uint32_t, 2>> span_;
   /// points_ as three arrays (+3 floats of padding) for the 4-wide distance test
   std::vector<float> xs_, ys_, zs_;
 };

@@ -147,17 +147,14 @@ BallPivotingIndex::buildCells()
 {
   cells_.assign(nodes_.size(), Cell());
   leaf_of_.assign(points_.size(), 0);
-  span_.assign(nodes_.size(), {{0, 0}});
   if (nodes_.empty())
     return;
   // Point span of every subtree: children come after their parent, so a pass in
   // reverse id order sees both children first.
   for (std::size_t id = nodes_.size(); id-- > 0;) {
-    const Node& node = nodes_[id];
-    span_[id]
-      = node.leaf
-          ? std::array<std::uint32_t, 2>{{node.begin, node.end}}
-          : std::array<std::uint32_t, 2>{{span_[node.begin][0], span_[node.end][1]}};
+    Node& node = nodes_[id];
+    node.first = node.leaf ? node.begin : nodes_[node.begin].first;
+    node.last = node.leaf ? node.end : nodes_[node.end].last;
   }
   const float inf = std::numeric_limits<float>::infinity();
   cells_[0].lo.setConstant(-inf);
@@ -317,7 +314,7 @@ BallPivotingIndex::searchFrom(std::uint32_t root, const Eigen::Vector3f& center,
     // Box pruning is much tighter than split planes for thin surface samples.
     if (bpaBoxOutside(q4, node.lo, node.hi, r2))
       continue;
-    const std::uint32_t begin = span_[id][0], end = span_[id][1];
+    const std::uint32_t begin = node.first, end = node.last;
     if (!node.leaf && end - begin > kScanLimit) {
       // Right pushed first so the left subtree is visited first: a fixed order.
       stack[top++] = node.end;
@@ -511,7 +508,7 @@ BallPivotingIndex::nearestDistances(std::uint32_t i, unsigned k,
     if (e.box_d2 > out[k - 1] || e.box_d2 > bound2)
       continue;
     const Node& node = nodes_[e.node];
-    const std::uint32_t first = span_[e.node][0], last = span_[e.node][1];
+    const std::uint32_t first = node.first, last = node.last;
     if (node.leaf || last - first <= kScanLimit) { // scanned, as in searchFrom()
       scan(first, last);
       continue;
