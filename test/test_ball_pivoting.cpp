@@ -654,6 +654,8 @@ TEST(BallPivotingIndex, ParallelBuildIsTheSerialTree)
       ASSERT_EQ(one.cloudIndex(i), two.cloudIndex(i)) << i;
       ASSERT_EQ(one.point(i), two.point(i)) << i;
       ASSERT_EQ(one.normal(i), two.normal(i)) << i;
+      for (int a = 0; a < 3; ++a) // the search arrays hold the same floats
+        ASSERT_EQ(two.coordinate(a, i), two.point(i)[a]) << i;
     }
     std::vector<std::uint32_t> a, b;
     std::mt19937 rng(3);

@@ -50,6 +50,12 @@ public:
   std::size_t size() const { return points_.size(); }
   bool empty() const { return points_.empty(); }
   const Eigen::Vector3f& point(std::uint32_t i) const { return points_[i]; }
+  /** \brief Coordinate \a axis (0–2) of stored point \a i from the three arrays the
+   * radius search scans: what a caller reads right after a query is then in cache. */
+  float coordinate(int axis, std::uint32_t i) const
+  {
+    return (axis == 0 ? xs_ : axis == 1 ? ys_ : zs_)[i];
+  }
   const Eigen::Vector3f& normal(std::uint32_t i) const { return normals_[i]; }
   VertexIndex cloudIndex(std::uint32_t i) const { return cloud_indices_[i]; }
 

@@ -559,10 +559,10 @@ private:
         opp_read = opp_read || k == e.opp;
         continue;
       }
-      const Eigen::Vector3f& p = idx_.point(k);
-      x[n] = p.x();
-      y[n] = p.y();
-      z[n] = p.z();
+      // From the arrays the query has just scanned (in cache), not from point(k).
+      x[n] = idx_.coordinate(0, k);
+      y[n] = idx_.coordinate(1, k);
+      z[n] = idx_.coordinate(2, k);
       id[n] = k;
       ++n;
     }
