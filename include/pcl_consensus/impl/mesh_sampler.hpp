@@ -63,8 +63,8 @@ MeshSampler<PointT>::vote(TriangleVotes& votes, unsigned threads,
     std::rethrow_exception(error);
   if (stopRequested(control))
     return false;
-  // The first table is taken over when votes is empty (no rehash: ~0.05 s for the ~600k
-  // keys of a thread's half of a depth frame's BPA sweep), the rest merged into it.
+  // The first table is taken over when votes is empty (no rehash of its keys: ~600k
+  // for a thread's half of a depth frame's BPA sweep), the rest merged into it.
   for (TriangleVotes& t : local)
     votes.merge(std::move(t));
   return true;
