@@ -31,6 +31,19 @@ constexpr std::uint32_t kScanLimit = 48;
 // costs more than it saves).
 constexpr std::uint32_t kParallelBuild = 1u << 15;
 
+/** Nodes of a subtree over \a m points, from build()'s (size, nodes) list; a leaf when
+ * \a m is not listed (only sizes up to kLeafSize can be missing: every split lists its
+ * halves). O(depth). */
+inline std::uint32_t
+subtreeNodes(const std::vector<std::pair<std::uint32_t, std::uint32_t>>& sizes,
+             std::uint32_t m)
+{
+  for (const auto& s : sizes)
+    if (s.first == m)
+      return s.second;
+  return 1u;
+}
+
 /** Squared distance from \a q to the box [lo, hi] (0 inside). */
 inline float
 boxDistance2(const Eigen::Vector3f& q, const Eigen::Vector3f& lo,
@@ -105,17 +118,13 @@ BallPivotingIndex::build(const std::vector<Eigen::Vector3f>& points,
       next.erase(std::unique(next.begin(), next.end()), next.end());
       level.swap(next);
     }
-    const auto nodesOf = [&sizes](std::uint32_t m) {
-      for (const auto& s : sizes)
-        if (s.first == m)
-          return s.second;
-      return 1u; // not reached: every child size is listed
-    };
     for (std::size_t i = sizes.size(); i-- > 0;) {
       const std::uint32_t m = sizes[i].first;
-      sizes[i].second = m <= kLeafSize ? 1u : 1u + nodesOf(m / 2) + nodesOf(m - m / 2);
+      sizes[i].second = m <= kLeafSize ? 1u
+                                       : 1u + subtreeNodes(sizes, m / 2)
+                                           + subtreeNodes(sizes, m - m / 2);
     }
-    nodes_.resize(nodesOf(static_cast<std::uint32_t>(n)));
+    nodes_.resize(subtreeNodes(sizes, static_cast<std::uint32_t>(n)));
 #pragma omp parallel num_threads(team) if (team > 1 && n > kParallelBuild)
 #pragma omp single
     buildNode(order, 0, static_cast<std::uint32_t>(n), 0, points, sizes);
@@ -211,12 +220,8 @@ BallPivotingIndex::buildNode(
                      const float pa = points[a][axis], pb = points[b][axis];
                      return pa < pb || (pa == pb && a < b);
                    });
-  std::uint32_t left_nodes = 1;
-  for (const auto& s : sizes)
-    if (s.first == mid - begin)
-      left_nodes = s.second;
   node.begin = id + 1;
-  node.end = id + 1 + left_nodes;
+  node.end = id + 1 + subtreeNodes(sizes, mid - begin);
   node.leaf = false;
   // Disjoint ranges of order and nodes_: the halves of a large node are independent
   // tasks (their writes are joined by the parallel region's end).
