@@ -31,6 +31,21 @@ constexpr std::uint32_t kScanLimit = 48;
 // costs more than it saves).
 constexpr std::uint32_t kParallelBuild = 1u << 15;
 
+/** Squared distances of points i..i+3 of the three coordinate arrays to (cx, cy, cz)
+ * (each broadcast): dx² + (dy² + dz²) in float, the order of Eigen's squaredNorm of a
+ * Vector3f, so the scalar test's values bit for bit. The radius and k-NN searches'
+ * 4-wide scans. */
+inline __m128
+bpaDistance2x4(const float* xs, const float* ys, const float* zs, std::uint32_t i,
+               __m128 cx, __m128 cy, __m128 cz)
+{
+  const __m128 dx = _mm_sub_ps(_mm_loadu_ps(xs + i), cx);
+  const __m128 dy = _mm_sub_ps(_mm_loadu_ps(ys + i), cy);
+  const __m128 dz = _mm_sub_ps(_mm_loadu_ps(zs + i), cz);
+  return _mm_add_ps(_mm_mul_ps(dx, dx),
+                    _mm_add_ps(_mm_mul_ps(dy, dy), _mm_mul_ps(dz, dz)));
+}
+
 /** Nodes of a subtree over \a m points, from build()'s (size, nodes) list; a leaf when
  * \a m is not listed (only sizes up to kLeafSize can be missing: every split lists its
  * halves). O(depth). */
@@ -335,11 +350,7 @@ BallPivotingIndex::searchFrom(std::uint32_t root, const Eigen::Vector3f& center,
     // so the same points, ascending. The padding of xs_/ys_/zs_ keeps the last load
     // inside the arrays; lanes past end are masked off.
     for (std::uint32_t i = begin; i < end; i += 4) {
-      const __m128 dx = _mm_sub_ps(_mm_loadu_ps(xs + i), cx);
-      const __m128 dy = _mm_sub_ps(_mm_loadu_ps(ys + i), cy);
-      const __m128 dz = _mm_sub_ps(_mm_loadu_ps(zs + i), cz);
-      const __m128 d2 = _mm_add_ps(_mm_mul_ps(dx, dx),
-                                   _mm_add_ps(_mm_mul_ps(dy, dy), _mm_mul_ps(dz, dz)));
+      const __m128 d2 = bpaDistance2x4(xs, ys, zs, i, cx, cy, cz);
       unsigned mask = static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(d2, lim)));
       if (end - i < 4)
         mask &= (1u << (end - i)) - 1u;
@@ -468,11 +479,7 @@ BallPivotingIndex::nearestDistances(std::uint32_t i, unsigned k,
   const __m128 qx = _mm_set1_ps(q.x()), qy = _mm_set1_ps(q.y()), qz = _mm_set1_ps(q.z());
   const auto scan = [&](std::uint32_t first, std::uint32_t last) {
     for (std::uint32_t j = first; j < last; j += 4) {
-      const __m128 dx = _mm_sub_ps(_mm_loadu_ps(xs_.data() + j), qx);
-      const __m128 dy = _mm_sub_ps(_mm_loadu_ps(ys_.data() + j), qy);
-      const __m128 dz = _mm_sub_ps(_mm_loadu_ps(zs_.data() + j), qz);
-      const __m128 d2 = _mm_add_ps(_mm_mul_ps(dx, dx),
-                                   _mm_add_ps(_mm_mul_ps(dy, dy), _mm_mul_ps(dz, dz)));
+      const __m128 d2 = bpaDistance2x4(xs_.data(), ys_.data(), zs_.data(), j, qx, qy, qz);
       unsigned mask = static_cast<unsigned>(
         _mm_movemask_ps(_mm_cmplt_ps(d2, _mm_set1_ps(out[k - 1]))));
       if (last - j < 4)
