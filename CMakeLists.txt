@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.16)
-# C is enabled on purpose: VTK's config (pulled in by PCL) looks for MPI::MPI_C (DESIGN §11).
-project(pcl_consensus VERSION 0.1.0 LANGUAGES C CXX)
+# C is enabled on purpose: VTK's config (pulled in by PCL) looks for MPI::MPI_C (docs/design.md §11).
+project(pcl_consensus VERSION 0.2.0 LANGUAGES C CXX)
 
 option(PCL_CONSENSUS_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PCL_CONSENSUS_BUILD_APPS "Build the command-line applications" ON)
@@ -24,6 +24,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(PclConsensusHelpers)
+include(PclConsensusPublicHeaders)
 pcl_consensus_enable_ccache()
 
 find_package(PCL 1.13 REQUIRED COMPONENTS common search kdtree octree features surface io)
@@ -42,6 +43,7 @@ set(PCL_CONSENSUS_SOURCES
     src/core/triangle_clash_filter.cpp
     src/core/manifold_builder.cpp
     src/core/consensus_extractor.cpp
+    src/samplers/mesh_sampler.cpp
     src/samplers/ball_pivoting_index.cpp
     src/samplers/ball_pivoting.cpp
     src/samplers/ball_pivoting_sampler.cpp
@@ -60,6 +62,7 @@ set(PCL_CONSENSUS_SOURCES
     src/tiling/tile_executor.cpp
     src/io/atomic_file.cpp
     src/io/cloud_io.cpp
+    src/io/packed_points.cpp
     src/io/read_pcd.cpp
     src/io/read_ply.cpp
     src/io/read_text_formats.cpp
@@ -73,13 +76,28 @@ set(PCL_CONSENSUS_SOURCES
     src/pipeline/pipeline.cpp
     src/report/mesh_report.cpp
     src/report/mesh_roughness.cpp
-    src/report/pipeline_report.cpp)
+    src/pipeline/pipeline_report.cpp)
 
 add_library(pcl_consensus ${PCL_CONSENSUS_SOURCES})
 add_library(pcl_consensus::pcl_consensus ALIAS pcl_consensus)
+# Generated public headers: the version (from project() above, the one place) and the
+# export macro PCL_CONSENSUS_EXPORTS.
+configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/pcl_consensus/version.h @ONLY)
+include(GenerateExportHeader)
+generate_export_header(pcl_consensus EXPORT_MACRO_NAME PCL_CONSENSUS_EXPORTS
+  EXPORT_FILE_NAME ${PROJECT_BINARY_DIR}/include/pcl_consensus/export.h)
+set(PCL_CONSENSUS_GENERATED_HEADERS ${PROJECT_BINARY_DIR}/include/pcl_consensus/version.h
+                                    ${PROJECT_BINARY_DIR}/include/pcl_consensus/export.h)
 target_include_directories(pcl_consensus PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:include>)
+# Internal headers (src/<layer>/x.h, included as "<layer>/x.h"): the library's own, and
+# the in-tree tests', benchmarks' and fuzzers' (pcl_consensus_internal); never installed.
+target_include_directories(pcl_consensus PRIVATE ${PROJECT_SOURCE_DIR}/src)
+add_library(pcl_consensus_internal INTERFACE)
+target_include_directories(pcl_consensus_internal INTERFACE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(pcl_consensus_internal INTERFACE pcl_consensus)
 target_include_directories(pcl_consensus SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_compile_definitions(pcl_consensus PUBLIC ${PCL_DEFINITIONS})
 target_link_libraries(pcl_consensus PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen OpenMP::OpenMP_CXX)
@@ -108,6 +126,8 @@ if(PCL_CONSENSUS_BUILD_MPI AND MPI_CXX_FOUND)
   set_target_properties(pcl_consensus_mpi PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
   install(TARGETS pcl_consensus_mpi LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(FILES ${PCL_CONSENSUS_MPI_PUBLIC_HEADERS}
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pcl_consensus)
 else()
   message(STATUS "MPI (C++) not found or PCL_CONSENSUS_BUILD_MPI off: pcl_consensus_mpi and "
                  "pcl_consensus_mesh_mpi are not built")
@@ -143,7 +163,8 @@ install(TARGETS pcl_consensus EXPORT pcl_consensusTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY include/pcl_consensus DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${PCL_CONSENSUS_PUBLIC_HEADERS} ${PCL_CONSENSUS_GENERATED_HEADERS}
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pcl_consensus)
 install(EXPORT pcl_consensusTargets NAMESPACE pcl_consensus:: DESTINATION ${PCL_CONSENSUS_CMAKE_DIR})
 configure_package_config_file(cmake/pcl_consensusConfig.cmake.in
   ${PROJECT_BINARY_DIR}/pcl_consensusConfig.cmake

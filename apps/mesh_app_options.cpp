@@ -283,6 +283,7 @@ input and output:
   --quiet                        no summary line, no notes, no progress
   --ascii                        ASCII PLY
   --help                         this text
+  --version                      print "pcl_consensus_mesh VERSION" and exit 0
 
 exit codes: 0 ok; 2 bad usage or parameter (including an OUTPUT or --report path that
 cannot be written); 3 unreadable or invalid input (INPUT or a --from-meshes file);

@@ -16,6 +16,7 @@
 #include "mesh_app_output.h"
 #include "progress_printer.h"
 #include "stop_signals.h"
+#include "version_option.h"
 
 #include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/pipeline.h>
@@ -278,6 +279,8 @@ runApp(const MeshAppOptions& o)
 int
 main(int argc, char** argv)
 {
+  if (pcl_consensus::apps::printVersionIfAsked(argc, argv, "pcl_consensus_mesh"))
+    return 0;
   // Library messages are silenced: every failure becomes one of our own one-line
   // messages (exit 2/3/4), and a library PCL_ERROR beside it would make it two (e.g. a
   // sampler that finds no usable point before "no mesh produced").

@@ -27,6 +27,7 @@
 #include "mesh_app_output.h"
 #include "progress_printer.h"
 #include "stop_signals.h"
+#include "version_option.h"
 
 #include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/mpi_tile_executor.h>
@@ -258,6 +259,9 @@ runRanks(const MeshAppOptions& o)
 int
 main(int argc, char** argv)
 {
+  // Before MPI_Init: a version query needs no MPI (and prints once per process).
+  if (pcl_consensus::apps::printVersionIfAsked(argc, argv, "pcl_consensus_mesh_mpi"))
+    return 0;
   int provided = 0;
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   MPI_Comm_rank(MPI_COMM_WORLD, &g_rank);

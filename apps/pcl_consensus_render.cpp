@@ -22,6 +22,7 @@
  *
  * Exit codes: 0 ok; 2 bad usage; 3 unreadable mesh.
  */
+#include "version_option.h"
 #include <vtkActor.h>
 #include <vtkCamera.h>
 #include <vtkCellData.h>
@@ -86,7 +87,7 @@ usage(const char* why)
   std::fprintf(stderr,
                "pcl_consensus_render: %s\nusage: pcl_consensus_render MESH.ply "
                "[MESH2.ply ...] OUT.png [--size WxH] [--view AZ,EL] [--focus X,Y,Z] "
-               "[--zoom Z] [--labels \"a;b\"] [--edges] [--plain]\n",
+               "[--zoom Z] [--labels \"a;b\"] [--edges] [--plain] [--version]\n",
                why);
   return 2;
 }
@@ -198,6 +199,8 @@ meshActor(vtkPolyData* mesh, bool edges, bool plain)
 int
 main(int argc, char** argv)
 {
+  if (pcl_consensus::apps::printVersionIfAsked(argc, argv, "pcl_consensus_render"))
+    return 0;
   RenderOptions o;
   std::string error;
   if (!parse(argc, argv, o, error))

@@ -12,6 +12,7 @@
  *
  * Exit codes: 0 ok; 2 bad usage; 3 unreadable or invalid mesh.
  */
+#include "version_option.h"
 #include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/mesh_report.h>
 
@@ -31,7 +32,9 @@ usage(const char* argv0, const char* problem)
   std::FILE* out = problem ? stderr : stdout;
   if (problem)
     std::fprintf(out, "%s: %s\n", argv0, problem);
-  std::fprintf(out, "usage: %s MESH.{ply,obj,off,vtk} [--no-intersections] [--summary]\n",
+  std::fprintf(out,
+               "usage: %s MESH.{ply,obj,off,vtk} [--no-intersections] [--summary] "
+               "[--version]\n",
                argv0);
   return problem ? 2 : 0;
 }
@@ -41,6 +44,8 @@ usage(const char* argv0, const char* problem)
 int
 main(int argc, char** argv)
 {
+  if (pcl_consensus::apps::printVersionIfAsked(argc, argv, "pcl_consensus_report"))
+    return 0;
   std::string path;
   bool summary = false;
   pcl_consensus::MeshReportOptions options;

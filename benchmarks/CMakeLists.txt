@@ -3,7 +3,7 @@ find_package(benchmark REQUIRED)
 
 function(pcl_consensus_add_benchmark name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE pcl_consensus benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE pcl_consensus_internal benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE
     PCL_CONSENSUS_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/test)
@@ -25,7 +25,7 @@ endif()
 # peers are optional and found only here: the library never depends on them.
 add_executable(bench_compare bench_compare.cpp bench_compare_open3d.cpp
                              bench_compare_cgal.cpp)
-target_link_libraries(bench_compare PRIVATE pcl_consensus)
+target_link_libraries(bench_compare PRIVATE pcl_consensus_internal)
 pcl_consensus_set_warnings(bench_compare)
 if(PCL_CONSENSUS_BENCH_PEERS)
   target_link_libraries(bench_compare PRIVATE Open3D::Open3D)
@@ -43,11 +43,11 @@ endif()
 
 # Organized depth frames: OrganizedGridSampler consensus beside pcl::OrganizedFastMesh.
 add_executable(bench_organized bench_organized.cpp)
-target_link_libraries(bench_organized PRIVATE pcl_consensus)
+target_link_libraries(bench_organized PRIVATE pcl_consensus_internal)
 pcl_consensus_set_warnings(bench_organized)
 
 # MlsProjection beside pcl::MovingLeastSquares: time (1 and 2 threads) and agreement.
 add_executable(bench_mls bench_mls.cpp)
-target_link_libraries(bench_mls PRIVATE pcl_consensus)
+target_link_libraries(bench_mls PRIVATE pcl_consensus_internal)
 target_include_directories(bench_mls PRIVATE ${PROJECT_SOURCE_DIR}/test)
 pcl_consensus_set_warnings(bench_mls)

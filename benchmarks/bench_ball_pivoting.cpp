@@ -25,11 +25,12 @@
  * faces, vertices used, non-manifold edges and vertices, same-direction half-edge pairs
  * and boundary edges of the mesh from the last iteration (computed outside the timing).
  */
+#include "pipeline/normal_orientation.h"
+#include "samplers/ball_pivoting_index.h"
 #include <pcl_consensus/ball_pivoting.h>
 #include <pcl_consensus/ball_pivoting_sampler.h>
 #include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/consensus_reconstruction.h>
-#include <pcl_consensus/normal_orientation.h>
 
 #include "../examples/variable_density_cloud.h"
 #include "mesh_checks.h"
@@ -132,7 +133,7 @@ void
 benchOursPrebuilt(benchmark::State& state, Cloud::ConstPtr cloud, double radius)
 {
   pcl_consensus::BallPivotingIndex index;
-  pcl_consensus::BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+  pcl_consensus::buildBallPivotingIndex(*cloud, nullptr, index);
   Triangles tris;
   pcl_consensus::BallPivotingStats stats;
   for (auto _ : state) {
@@ -143,10 +144,7 @@ benchOursPrebuilt(benchmark::State& state, Cloud::ConstPtr cloud, double radius)
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations())
                           * static_cast<std::int64_t>(cloud->size()));
   state.counters["faces"] = static_cast<double>(tris.size());
-  state.counters["pivots"] = static_cast<double>(stats.pivots);
-  state.counters["seed_attempts"] = static_cast<double>(stats.seed_attempts);
-  state.counters["points_read"] = static_cast<double>(stats.points_read);
-  state.counters["overfull"] = static_cast<double>(stats.overfull);
+  state.counters["overfull"] = static_cast<double>(sampler->getOverfullPivots());
 }
 
 /** The default sweep (10 derived radii): prepare() once + every sample, on one thread. */
@@ -179,22 +177,16 @@ benchSweepSample(
   std::size_t i)
 {
   Triangles tris;
-  pcl_consensus::BallPivotingStats stats;
   const double radius = sampler->getSampleRadii()[i];
-  pcl_consensus::BallPivotingOptions options = sampler->getOptions();
-  options.scale_with_spacing = sampler->getScalesWithSpacing(); // what the sample runs
   for (auto _ : state) {
-    pcl_consensus::ballPivot(sampler->getIndex(), {radius}, options, tris, &stats);
+    sampler->generateSample(i, tris); // one ballPivot() over the sampler's shared index
     benchmark::DoNotOptimize(tris.data());
   }
   state.counters["r"] = radius;
   state.counters["scaled"] = sampler->getScalesWithSpacing() ? 1.0 : 0.0;
   state.counters["spread"] = sampler->getScaleSpread();
   state.counters["faces"] = static_cast<double>(tris.size());
-  state.counters["pivots"] = static_cast<double>(stats.pivots);
-  state.counters["seed_attempts"] = static_cast<double>(stats.seed_attempts);
-  state.counters["points_read"] = static_cast<double>(stats.points_read);
-  state.counters["overfull"] = static_cast<double>(stats.overfull);
+  state.counters["overfull"] = static_cast<double>(sampler->getOverfullPivots());
 }
 
 /** The whole consensus meshing call with the default BPA sweep, on range(0) threads

@@ -33,9 +33,9 @@
  */
 #include "bench_compare_peers.h"
 
+#include "pipeline/normal_orientation.h"
 #include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/mesh_report.h>
-#include <pcl_consensus/normal_orientation.h>
 #include <pcl_consensus/pipeline.h>
 
 #include <pcl/console/print.h>

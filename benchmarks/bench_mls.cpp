@@ -18,9 +18,9 @@
  * byte-identical. --no-pcl: time ours only (the agreement rows then compare with the
  * input).
  */
+#include "pipeline/denoise.h"
+#include "pipeline/mls_projection.h"
 #include <pcl_consensus/cloud_io.h>
-#include <pcl_consensus/denoise.h>
-#include <pcl_consensus/mls_projection.h>
 
 #include <cloud_generators.h>
 

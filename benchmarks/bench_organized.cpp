@@ -25,10 +25,10 @@
  *                         (12.5° shadow angle, viewpoint at the origin)
  *   ofm_right             OrganizedFastMesh, TRIANGLE_RIGHT_CUT
  */
+#include "pipeline/normal_orientation.h"
 #include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/consensus_reconstruction.h>
 #include <pcl_consensus/mesh_report.h>
-#include <pcl_consensus/normal_orientation.h>
 #include <pcl_consensus/organized_grid_sampler.h>
 
 #include <pcl/common/io.h>

@@ -12,6 +12,8 @@ set(PCL_CONSENSUS_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-r
 function(pcl_consensus_add_fuzzer name)
   add_executable(${name} ${name}.cpp ${ARGN})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/include
+                                             ${PROJECT_BINARY_DIR}/include
+                                             ${PROJECT_SOURCE_DIR}/src
                                              ${PROJECT_SOURCE_DIR}/test)
   target_include_directories(${name} SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_compile_definitions(${name} PRIVATE ${PCL_DEFINITIONS})
@@ -35,5 +37,4 @@ pcl_consensus_add_fuzzer(fuzz_cloud_io ${PROJECT_SOURCE_DIR}/src/io/cloud_io.cpp
                          ${PROJECT_SOURCE_DIR}/src/io/read_ply.cpp
                          ${PROJECT_SOURCE_DIR}/src/io/read_text_formats.cpp
                          ${PROJECT_SOURCE_DIR}/src/io/read_vtk.cpp)
-target_include_directories(fuzz_cloud_io PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(fuzz_cloud_io PRIVATE pcl_common)

@@ -71,8 +71,6 @@ add_library(pcl_consensus_ros STATIC src/point_cloud2.cpp src/mesh_messages.cpp
             src/parameters.cpp src/latest_cloud_worker.cpp src/cloud_mesher.cpp
             src/mesh_node.cpp src/mesh_bag.cpp)
 target_include_directories(pcl_consensus_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# src/io/scalar.h: the module's binary-scalar reader (internal header, not installed)
-target_include_directories(pcl_consensus_ros PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(pcl_consensus_ros SYSTEM PUBLIC ${PCL_CONSENSUS_ROS_MSGS_DIR}
                            ${PCL_CONSENSUS_NODELET_INCLUDE} ${PCL_CONSENSUS_ROSBAG_INCLUDE}
                            ${PCL_CONSENSUS_ROS_NESTED_INCLUDES})

@@ -23,7 +23,7 @@ set(PCL_CONSENSUS_SKIP_REGEX "SKIPPED:")
 function(pcl_consensus_add_test name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "LABELS;SPLIT" ${ARGN})
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE pcl_consensus GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE pcl_consensus_internal GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     PCL_CONSENSUS_TEST_DATA_DIR="${PCL_CONSENSUS_TEST_DATA_DIR}")
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -111,9 +111,23 @@ pcl_consensus_add_test(test_concurrent_use) # two threads, shared samplers: sequ
 pcl_consensus_add_test(test_robustness TIMEOUT 300 LABELS robustness
                        SPLIT tiled RobustnessTiled.* data RobustnessClouds.OrganizedKinectFrame)
 
-# The installed package works from an outside project (find_package + imported target).
+# The installed package works from an outside project (find_package + imported target),
+# installs exactly the public headers, and each of them compiles alone with -Werror.
+set(expected_headers)
+foreach(h ${PCL_CONSENSUS_PUBLIC_HEADERS} ${PCL_CONSENSUS_GENERATED_HEADERS})
+  get_filename_component(name ${h} NAME)
+  list(APPEND expected_headers ${name})
+endforeach()
+if(TARGET pcl_consensus_mpi)
+  foreach(h ${PCL_CONSENSUS_MPI_PUBLIC_HEADERS})
+    get_filename_component(name ${h} NAME)
+    list(APPEND expected_headers ${name})
+  endforeach()
+endif()
+string(REPLACE ";" "," expected_headers "${expected_headers}") # ctest splits on ";"
 add_test(NAME install_consumer
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+          "-DEXPECTED_HEADERS=${expected_headers}"
           -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
           -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)

@@ -2,8 +2,9 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "core/geometry.h"
+#include "samplers/ball_pivoting_index.h"
 #include <pcl_consensus/ball_pivoting.h>
-#include <pcl_consensus/geometry.h>
 
 #include "../examples/variable_density_cloud.h"
 #include "cloud_generators.h"
@@ -327,7 +328,7 @@ TEST(BallPivoting, ErrorPathsGiveEmptyOutput)
   EXPECT_TRUE(tris.empty());
   // The plain function rejects bad radii too.
   BallPivotingIndex index;
-  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+  buildBallPivotingIndex(*cloud, nullptr, index);
   EXPECT_FALSE(ballPivot(index, {}, BallPivotingOptions(), tris));
   EXPECT_FALSE(
     ballPivot(index, {0.05, 0.02}, BallPivotingOptions(), tris)); // not ascending
@@ -369,7 +370,7 @@ TEST(BallPivoting, PlainFunctionIsThreadSafeOnASharedIndex)
 {
   auto cloud = test::torus(100, 40);
   BallPivotingIndex index;
-  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+  buildBallPivotingIndex(*cloud, nullptr, index);
   const std::vector<std::vector<double>> runs{{0.05}, {0.06}, {0.05, 0.08}, {0.07}};
   std::vector<Triangles> serial(runs.size()), parallel(runs.size());
   for (std::size_t i = 0; i < runs.size(); ++i)
@@ -412,7 +413,7 @@ TEST(BallPivotingIndex, RadiusSearchMatchesBruteForce)
 {
   auto cloud = test::torus(60, 20);
   BallPivotingIndex index;
-  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+  buildBallPivotingIndex(*cloud, nullptr, index);
   ASSERT_EQ(index.size(), cloud->size());
   std::vector<std::uint32_t> found;
   for (std::uint32_t q = 0; q < index.size(); q += 37) {
@@ -461,7 +462,7 @@ TEST(BallPivotingIndex, NearestDistancesEqualBruteForceExactly)
         cloud->push_back(p);
   }
   BallPivotingIndex index;
-  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+  buildBallPivotingIndex(*cloud, nullptr, index);
   ASSERT_EQ(index.size(), cloud->size());
   std::vector<float> knn, all;
   for (unsigned k : {1u, 6u, 12u, 13u, 40u}) {
@@ -517,7 +518,7 @@ TEST(BallPivotingIndex, HintedSearchReturnsWhatTheFullSearchReturns)
   std::size_t compared = 0, nonempty = 0;
   for (const auto& cloud : clouds) {
     BallPivotingIndex index;
-    BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+    buildBallPivotingIndex(*cloud, nullptr, index);
     ASSERT_EQ(index.size(), cloud->size());
     const auto n = static_cast<std::uint32_t>(index.size());
     for (std::uint32_t q = 0; q < n; q += 13) {
@@ -567,7 +568,7 @@ TEST(BallPivotingIndex, RadiusSearchEqualsTheScalarFloatTest)
             cloud.push_back(p);
           }
     BallPivotingIndex index;
-    BallPivoting<pcl::PointNormal>::buildIndex(cloud, nullptr, index);
+    buildBallPivotingIndex(cloud, nullptr, index);
     ASSERT_EQ(index.size(), cloud.size());
     const auto n = static_cast<std::uint32_t>(index.size());
     for (std::uint32_t q = 0; q < n; q += 7) {
@@ -607,7 +608,7 @@ TEST(BallPivotingIndex, RadiusSearchEqualsTheScalarFloatTest)
     cloud.push_back(p);
   }
   BallPivotingIndex index;
-  BallPivoting<pcl::PointNormal>::buildIndex(cloud, nullptr, index);
+  buildBallPivotingIndex(cloud, nullptr, index);
   const auto n = static_cast<std::uint32_t>(index.size());
   std::size_t order_matters = 0;
   for (int t = 0; t < 400; ++t) {
@@ -647,8 +648,8 @@ TEST(BallPivotingIndex, ParallelBuildIsTheSerialTree)
     Cloud::Ptr cloud(new Cloud(
       examples::variableDensityCloud(n, examples::DensityLayout::regions, 0.5)));
     BallPivotingIndex one, two;
-    BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, one, nullptr, nullptr, 1);
-    BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, two, nullptr, nullptr, 2);
+    buildBallPivotingIndex(*cloud, nullptr, one, nullptr, nullptr, 1);
+    buildBallPivotingIndex(*cloud, nullptr, two, nullptr, nullptr, 2);
     ASSERT_EQ(one.size(), two.size());
     for (std::uint32_t i = 0; i < one.size(); ++i) {
       ASSERT_EQ(one.cloudIndex(i), two.cloudIndex(i)) << i;
@@ -681,8 +682,8 @@ TEST(BallPivotingIndex, SpacingAndScaleDoNotDependOnTheThreadCount)
   Cloud::Ptr cloud(new Cloud(
     examples::variableDensityCloud(20000, examples::DensityLayout::regions, 0.5)));
   BallPivotingIndex one, two;
-  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, one);
-  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, two);
+  buildBallPivotingIndex(*cloud, nullptr, one);
+  buildBallPivotingIndex(*cloud, nullptr, two);
   one.computeSpacing(6, 1);
   two.computeSpacing(6, 2);
   one.computeScale(1);
@@ -756,7 +757,7 @@ TEST(BallPivoting, SpacingCapBoundsEveryTriangle)
   // dense end every circumradius stays within 2 · 2 × the triangle's own largest spacing
   // — far below r = 0.06, which the plain algorithm would use there.
   BallPivotingIndex index;
-  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+  buildBallPivotingIndex(*cloud, nullptr, index);
   index.computeSpacing(6);
   std::vector<float> sp(cloud->size(), 0.f);
   for (std::uint32_t i = 0; i < index.size(); ++i)
@@ -844,7 +845,7 @@ TEST(BallPivotingIndex, ScaleIsOneOnEvenInputAndFollowsTheDensity)
   // Even: every smoothed spacing is the median's, within the jitter.
   auto even = test::openPatch(0.6f, 0.01f, 0.f);
   BallPivotingIndex index;
-  BallPivoting<pcl::PointNormal>::buildIndex(*even, nullptr, index);
+  buildBallPivotingIndex(*even, nullptr, index);
   index.computeScale();
   EXPECT_FALSE(index.hasScale()); // needs the spacings first
   EXPECT_EQ(index.scale(0), 1.f);
@@ -859,7 +860,7 @@ TEST(BallPivotingIndex, ScaleIsOneOnEvenInputAndFollowsTheDensity)
   // Along a strip whose spacing grows 10× the scale grows with it, smoothly: between
   // x = 0.1 and x = 0.9 the spacing grows 10^0.8 = 6.3×.
   auto strip = test::variableDensityStrip(0.005f, 1.f, 0.2f);
-  BallPivoting<pcl::PointNormal>::buildIndex(*strip, nullptr, index);
+  buildBallPivotingIndex(*strip, nullptr, index);
   index.computeSpacing(6);
   index.computeScale();
   ASSERT_TRUE(index.hasScale());
@@ -883,7 +884,7 @@ TEST(BallPivotingIndex, ScaleIsOneOnEvenInputAndFollowsTheDensity)
   EXPECT_GT(ratio, 4.0);
   EXPECT_LT(ratio, 9.0);
   // Rebuilding drops the scales with the spacings.
-  BallPivoting<pcl::PointNormal>::buildIndex(*even, nullptr, index);
+  buildBallPivotingIndex(*even, nullptr, index);
   EXPECT_FALSE(index.hasScale());
 }
 
@@ -895,7 +896,7 @@ TEST(BallPivoting, BallsScaledWithTheSpacingMeshBothEndsOfAStrip)
   // guarantee (manifold, oriented, the same on every run).
   auto cloud = test::variableDensityStrip(0.005f, 1.f, 0.2f);
   BallPivotingIndex index;
-  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+  buildBallPivotingIndex(*cloud, nullptr, index);
   index.computeSpacing(6);
   index.computeScale();
   ASSERT_TRUE(index.hasScale());
@@ -917,7 +918,7 @@ TEST(BallPivoting, BallsScaledWithTheSpacingMeshBothEndsOfAStrip)
   EXPECT_GT(coverage(*cloud, scaled), coverage(*cloud, plain) + 0.05);
   EXPECT_EQ(stats.overfull, 0u);
   // Without scales in the index the option is ignored: the plain pass.
-  BallPivoting<pcl::PointNormal>::buildIndex(*cloud, nullptr, index);
+  buildBallPivotingIndex(*cloud, nullptr, index);
   ASSERT_TRUE(ballPivot(index, {r}, options, again));
   EXPECT_EQ(again, plain);
 }

@@ -2,7 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/geometry.h>
+#include "core/geometry.h"
 #include <pcl_consensus/impl/ball_pivoting_seed_kernels.hpp>
 
 #include <Eigen/Core>

@@ -2,8 +2,8 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/denoise.h>
-#include <pcl_consensus/mls_projection.h>
+#include "pipeline/denoise.h"
+#include "pipeline/mls_projection.h"
 
 #include "cloud_generators.h"
 

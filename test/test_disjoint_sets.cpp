@@ -2,7 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/disjoint_sets.h>
+#include "core/disjoint_sets.h"
 
 #include <gtest/gtest.h>
 

@@ -2,8 +2,8 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/exponential_map.h>
-#include <pcl_consensus/neighbour_graph.h>
+#include "samplers/exponential_map.h"
+#include "samplers/neighbour_graph.h"
 
 #include "cloud_generators.h"
 

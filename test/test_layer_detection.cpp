@@ -8,8 +8,8 @@
  * aerial-like terrain with trees and roofs; invariance to scale, threads and point type;
  * bad input.
  */
+#include "pipeline/layer_detection.h"
 #include <pcl_consensus/cloud_io.h>
-#include <pcl_consensus/layer_detection.h>
 
 #include <cloud_generators.h>
 #include <shared_data.h>

@@ -7,6 +7,7 @@
  * on hand-made, random and generated meshes and on the real bun_zipper.ply; the roughness
  * on planes, zig-zags and flipped meshes and against shared/tools/roughness.py.
  */
+#include "core/geometry.h"
 #include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/mesh_report.h>
 
@@ -395,6 +396,13 @@ expectAgreement(const Mesh& m)
 } // namespace
 
 // ==================================================================== hand-made counts
+
+// The public header spells the clash test's default fold angle out (geometry.h is
+// internal): the two must stay the same number.
+TEST(MeshReport, FoldAngleDefaultIsTheClashTests)
+{
+  EXPECT_EQ(MeshReportOptions().fold_angle, geometry::kDefaultFoldAngle);
+}
 
 TEST(MeshReport, TetrahedronIsClosed)
 {

@@ -6,7 +6,7 @@
  * its promises (sorted lists, symmetry, no self-loops, edge lengths, median), exact
  * duplicates, thread-count independence and the error paths.
  */
-#include <pcl_consensus/neighbour_graph.h>
+#include "samplers/neighbour_graph.h"
 
 #include <gtest/gtest.h>
 

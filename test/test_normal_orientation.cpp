@@ -6,7 +6,7 @@
  * with randomly flipped normals and on a torus, estimation from scratch, viewpoint and
  * reference orientation, several components, invalid normals, error paths.
  */
-#include <pcl_consensus/normal_orientation.h>
+#include "pipeline/normal_orientation.h"
 
 #include "cloud_generators.h"
 

@@ -8,11 +8,11 @@
  * conflict. Nothing may throw, crash or hang (ctest TIMEOUT); clouds are small so each
  * case runs in well under a second.
  */
+#include "pipeline/normal_orientation.h"
 #include <pcl_consensus/ball_pivoting.h>
 #include <pcl_consensus/ball_pivoting_sampler.h>
 #include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/consensus_reconstruction.h>
-#include <pcl_consensus/normal_orientation.h>
 #include <pcl_consensus/tangent_delaunay_sampler.h>
 #include <pcl_consensus/tiled_consensus_reconstruction.h>
 

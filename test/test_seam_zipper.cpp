@@ -6,7 +6,7 @@
  * one manifold, oriented sheet; holes inside one region stay open; nothing is added
  * outside the seam or across a gap wider than max_edge; bad arguments give nothing.
  */
-#include <pcl_consensus/seam_zipper.h>
+#include "tiling/seam_zipper.h"
 
 #include "mesh_checks.h"
 

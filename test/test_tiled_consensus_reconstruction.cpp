@@ -2,10 +2,10 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "core/triangle_clash_filter.h"
 #include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/tangent_delaunay_sampler.h>
 #include <pcl_consensus/tiled_consensus_reconstruction.h>
-#include <pcl_consensus/triangle_clash_filter.h>
 
 #include "cloud_generators.h"
 #include "mesh_checks.h"

@@ -2,8 +2,8 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "core/triangle_clash_filter.h"
 #include <pcl_consensus/consensus_extractor.h>
-#include <pcl_consensus/triangle_clash_filter.h>
 
 #include <pcl/point_types.h>
 

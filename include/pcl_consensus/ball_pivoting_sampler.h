@@ -13,6 +13,8 @@
 
 namespace pcl_consensus {
 
+class BallPivotingIndex; // internal: src/samplers/ball_pivoting_index.h
+
 /** \brief Radius sweep over ball pivoting: sample i is one single-radius BallPivoting run
  * with radius r_i (docs/design.md §5.1).
  *
@@ -47,6 +49,15 @@ template <typename PointNT> class BallPivotingSampler : public MeshSampler<Point
 public:
   using Ptr = std::shared_ptr<BallPivotingSampler<PointNT>>;
   using ConstPtr = std::shared_ptr<const BallPivotingSampler<PointNT>>;
+
+  /** \brief A sampler with the defaults below (10 geometric radii by the spacing rule).
+   */
+  BallPivotingSampler();
+  /** \brief A copy of \a other's settings (no run state, see MeshSampler). */
+  BallPivotingSampler(const BallPivotingSampler& other);
+  /** \brief Take \a other's settings (the run state is cleared, see MeshSampler). */
+  BallPivotingSampler& operator=(const BallPivotingSampler& other);
+  ~BallPivotingSampler() override;
 
   /** \brief How the N radii are spread over [r_min, r_max]. */
   enum class Spacing
@@ -156,12 +167,12 @@ public:
 
   /** \brief Whether the samples of the last prepare() scale their balls with the local
    * spacing (the choice RadiusScaling::automatic made). */
-  bool getScalesWithSpacing() const { return run_->scaled; }
+  bool getScalesWithSpacing() const;
 
   /** \brief The spread of the smoothed local spacing measured by the last prepare() (see
    * kAutomaticScaleSpread); 0 when it was not measured (absolute scaling, explicit
    * radii). */
-  double getScaleSpread() const { return run_->scale_spread; }
+  double getScaleSpread() const;
 
   /** \brief Options of every BallPivoting run (normal angle, retries, spacing cap). */
   void setOptions(const BallPivotingOptions& options) { options_ = options; }
@@ -171,7 +182,7 @@ public:
    * prepare(). Derived radii are stored largest first (the costliest sample is
    * dispatched first); explicit ones in the given order. When getScalesWithSpacing(),
    * each is the radius where the local scale is 1 (the median density). */
-  const std::vector<double>& getSampleRadii() const { return run_->radii; }
+  const std::vector<double>& getSampleRadii() const;
 
   /** \brief Pivots and seed attempts, summed over the samples generated since the last
    * prepare(), that read more than BallPivotingStats::kOverfullReads points (a ball far
@@ -179,14 +190,11 @@ public:
    * says so once in a PCL_WARN. Safe to read while samples run; the total does not
    * depend on the thread count.
    */
-  std::size_t getOverfullPivots() const { return run_->overfull.load(); }
-
-  /** \brief The shared index, valid after prepare(). */
-  const BallPivotingIndex& getIndex() const { return run_->index; }
+  std::size_t getOverfullPivots() const;
 
   bool prepare() override;
 
-  std::size_t getNumberOfSamples() const override { return run_->radii.size(); }
+  std::size_t getNumberOfSamples() const override;
 
   void generateSample(std::size_t i, Triangles& out) const override;
 
@@ -241,23 +249,10 @@ private:
     return o;
   }
 
-  /** What prepare() builds and the samples count (not copied: MeshSampler). */
-  struct Run
-  {
-    BallPivotingIndex index;
-    std::vector<double> radii;
-    bool scaled = false;       ///< samples run with scale_with_spacing
-    double scale_spread = 0.0; ///< see getScaleSpread()
-    // Written by concurrent generateSample() calls, hence atomic (and mutable: sampling
-    // is const).
-    mutable std::atomic<std::size_t> overfull{0};
-    mutable std::atomic<bool> warned{false};
-  };
+  /** What prepare() builds and the samples count (not copied: MeshSampler); defined
+   * with the template's members, so the index stays internal. */
+  struct Run;
   SamplerRunState<Run> run_;
 };
 
 } // namespace pcl_consensus
-
-#ifdef PCL_NO_PRECOMPILE
-#include <pcl_consensus/impl/ball_pivoting_sampler.hpp>
-#endif

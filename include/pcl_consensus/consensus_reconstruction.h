@@ -149,7 +149,3 @@ private:
 };
 
 } // namespace pcl_consensus
-
-#ifdef PCL_NO_PRECOMPILE
-#include <pcl_consensus/impl/consensus_reconstruction.hpp>
-#endif

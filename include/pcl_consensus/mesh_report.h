@@ -4,7 +4,6 @@
  */
 #pragma once
 
-#include <pcl_consensus/geometry.h>
 #include <pcl_consensus/triangle.h>
 
 #include <pcl/PolygonMesh.h>
@@ -129,8 +128,10 @@ struct MeshReportOptions
    * ~O(F) on meshes of local triangles, but by far the most expensive part of the report
    * (~0.2–0.5 s per 100k faces, one core). Default true. */
   bool compute_intersections = true;
-  /** Fold angle of the clash test in radians, see geometry::classifyClash(). */
-  double fold_angle = geometry::kDefaultFoldAngle;
+  /** Fold angle of the clash test in radians: two faces sharing an edge or a vertex
+   * clash when they fold onto each other closer than this. Default 1 degree (the
+   * extractor's clash filter uses the same; src/report/mesh_report.cpp checks it). */
+  double fold_angle = 0.017453292519943295;
   /** Measure the roughness (MeshReport::roughness). Default true; cost: one k-NN query
    * (k = 30) and a 3×3 eigen-solve per measured face, ~6 µs of CPU each (about as much
    * as the intersections), OpenMP-parallel (threads); see roughness_max_faces. */
@@ -221,8 +222,8 @@ bool computeMeshReport(const std::vector<Eigen::Vector3f>& positions,
  * are used when the type has them). Polygons with more than 3 vertices are fanned
  * (v0, vi, vi+1), as meshcheck does; polygons with fewer than 3 are ignored. An index
  * outside the cloud is an error (see the base overload). Precompiled for pcl::PointXYZ,
- * PointNormal, PointXYZRGBNormal and PointXYZINormal; define PCL_NO_PRECOMPILE for other
- * types. */
+ * PointNormal, PointXYZRGBNormal and PointXYZINormal (copy other point types into one of
+ * them, e.g. with pcl::copyPointCloud). */
 template <typename PointT>
 bool computeMeshReport(const pcl::PointCloud<PointT>& cloud,
                        const std::vector<pcl::Vertices>& polygons, MeshReport& report,
@@ -269,7 +270,3 @@ bool saveJson(const std::string& path, const MeshReport& report);
 std::string summaryLine(const MeshReport& report);
 
 } // namespace pcl_consensus
-
-#ifdef PCL_NO_PRECOMPILE
-#include <pcl_consensus/impl/mesh_report.hpp>
-#endif

@@ -154,5 +154,3 @@ private:
 };
 
 } // namespace pcl_consensus
-
-#include <pcl_consensus/impl/mesh_sampler.hpp>

@@ -303,7 +303,3 @@ finitePointsOfOrganizedCloud(const pcl::PointCloud<PointT>& organized,
 }
 
 } // namespace pcl_consensus
-
-#ifdef PCL_NO_PRECOMPILE
-#include <pcl_consensus/impl/organized_grid_sampler.hpp>
-#endif

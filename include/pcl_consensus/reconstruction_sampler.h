@@ -168,7 +168,3 @@ typename ReconstructionSampler<PointNT>::Ptr
 makeGreedyProjectionSweep(const GreedyProjectionSweepOptions& options = {});
 
 } // namespace pcl_consensus
-
-#ifdef PCL_NO_PRECOMPILE
-#include <pcl_consensus/impl/reconstruction_sampler.hpp>
-#endif

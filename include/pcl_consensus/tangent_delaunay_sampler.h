@@ -4,10 +4,7 @@
  */
 #pragma once
 
-#include <pcl_consensus/delaunay_2d.h>
-#include <pcl_consensus/exponential_map.h>
 #include <pcl_consensus/mesh_sampler.h>
-#include <pcl_consensus/neighbour_graph.h>
 
 #include <Eigen/Core>
 
@@ -56,68 +53,6 @@ struct TangentDelaunayOptions
    * to wrong ones). Default π/6 (30°); π: off. */
   double cover_normal_angle = 0.5235987755982988;
 };
-
-namespace detail {
-
-/** \brief The non-template part of TangentDelaunaySampler: the point set as flat arrays,
- * its graph, and the per-seed meshing. Thread-safe after build(): every call of
- * meshSeed() takes a scratch set (map + Delaunay + buffers) from a pool, so concurrent
- * seeds share nothing mutable and steady-state seeds allocate nothing.
- *
- * Internally the points are stored in Morton (Z-curve) order of their positions, so
- * that graph neighbours are close in memory: the Dijkstra state and positions a map
- * touches then sit in a few cache lines instead of one miss per neighbour (scan files
- * list points scan line by scan line, far from any spatial order). The interface speaks
- * only the caller's point numbers.
- */
-class TangentDelaunayCore
-{
-public:
-  /** \brief Take the point set (finite, unit normals; the template checks) and build
-   * the graph. False when the graph cannot be built. */
-  bool build(std::vector<Eigen::Vector3f>&& points,
-             std::vector<Eigen::Vector3f>&& normals,
-             const TangentDelaunayOptions& options);
-
-  /** \brief The local mesh of \a seed: triangles over point numbers (the order given to
-   * build()), counter-clockwise in the seed's tangent plane, i.e. facing n_s. */
-  void meshSeed(std::uint32_t seed, Triangles& out) const;
-
-  /** \brief The seed cover (TangentDelaunayOptions::seed_cover = m ≥ 1): point numbers
-   * of seeds such that every point is a seed or among the first cover_fraction · k
-   * points of the Dijkstra order of at least m seeds whose normal is within
-   * cover_normal_angle of its own. Greedy in Morton order,
-   * sequential, so the same for any thread count. Cost: one Dijkstra of β·k points per
-   * seed (~2.2·n·m/(β·k) seeds), a few percent of the sampling. */
-  void selectSeeds(std::vector<std::uint32_t>& seeds) const;
-
-  std::size_t size() const { return points_.size(); }
-  void clear();
-
-private:
-  struct Scratch
-  {
-    ExponentialMap map;
-    Delaunay2D delaunay;
-    std::vector<Eigen::Vector2d> u;     ///< coordinates of the points inside α·d_max
-    std::vector<std::uint32_t> point;   ///< their graph vertices
-    std::vector<std::uint32_t> near;    ///< location hints (compacted parents)
-    std::vector<std::uint32_t> compact; ///< map position -> compacted position
-  };
-  std::unique_ptr<Scratch> acquire() const;
-  void release(std::unique_ptr<Scratch> scratch) const;
-
-  TangentDelaunayOptions options_;
-  std::vector<Eigen::Vector3f> points_, normals_; ///< Morton order
-  std::vector<std::uint32_t> external_;           ///< Morton position -> point number
-  std::vector<std::uint32_t> internal_;           ///< point number -> Morton position
-  NeighbourGraph graph_;
-  double cos_max_normal_angle_ = 0.0;
-  mutable std::mutex pool_mutex_;
-  mutable std::vector<std::unique_ptr<Scratch>> pool_;
-};
-
-} // namespace detail
 
 /** \brief Local Delaunay meshes in discrete-exponential-map tangent spaces
  * (docs/design.md §5.2): the paper's second sampler, which makes consensus meshing
@@ -170,6 +105,14 @@ template <typename PointNT> class TangentDelaunaySampler : public MeshSampler<Po
 public:
   using Ptr = std::shared_ptr<TangentDelaunaySampler<PointNT>>;
   using ConstPtr = std::shared_ptr<const TangentDelaunaySampler<PointNT>>;
+
+  /** \brief A sampler with the default TangentDelaunayOptions. */
+  TangentDelaunaySampler();
+  /** \brief A copy of \a other's settings (no run state, see MeshSampler). */
+  TangentDelaunaySampler(const TangentDelaunaySampler& other);
+  /** \brief Take \a other's settings (the run state is cleared, see MeshSampler). */
+  TangentDelaunaySampler& operator=(const TangentDelaunaySampler& other);
+  ~TangentDelaunaySampler() override;
 
   /** \brief Points per neighbourhood (seed included). Default 200; ≥ 3. */
   void setK(std::size_t k) { options_.k = k; }
@@ -227,7 +170,7 @@ public:
 
   bool prepare() override;
 
-  std::size_t getNumberOfSamples() const override { return run_->seeds.size(); }
+  std::size_t getNumberOfSamples() const override;
 
   void generateSample(std::size_t i, Triangles& out) const override;
 
@@ -239,10 +182,10 @@ public:
   }
 
   /** \brief Input-cloud index of the seed of sample \a i (after prepare()). */
-  VertexIndex getSeed(std::size_t i) const { return run_->cloud_index[run_->seeds[i]]; }
+  VertexIndex getSeed(std::size_t i) const;
 
   /** \brief Number of points used (valid position and normal), after prepare(). */
-  std::size_t getNumberOfUsablePoints() const { return run_->core.size(); }
+  std::size_t getNumberOfUsablePoints() const;
 
 protected:
   using MeshSampler<PointNT>::input_;
@@ -253,17 +196,8 @@ private:
   std::size_t stride_ = 1;
 
   /** What prepare() builds (not copied: MeshSampler). */
-  struct Run
-  {
-    detail::TangentDelaunayCore core;
-    std::vector<VertexIndex> cloud_index; ///< point number -> input-cloud index
-    std::vector<std::uint32_t> seeds;     ///< point numbers of the seeds
-  };
+  struct Run; // defined with the template's members: the core stays internal
   SamplerRunState<Run> run_;
 };
 
 } // namespace pcl_consensus
-
-#ifdef PCL_NO_PRECOMPILE
-#include <pcl_consensus/impl/tangent_delaunay_sampler.hpp>
-#endif

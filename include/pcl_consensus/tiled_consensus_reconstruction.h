@@ -334,7 +334,3 @@ private:
 };
 
 } // namespace pcl_consensus
-
-#ifdef PCL_NO_PRECOMPILE
-#include <pcl_consensus/impl/tiled_consensus_reconstruction.hpp>
-#endif

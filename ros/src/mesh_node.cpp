@@ -2,6 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include <pcl_consensus/version.h>
 #include <pcl_consensus_ros/cloud_mesher.h>
 #include <pcl_consensus_ros/mesh_messages.h>
 #include <pcl_consensus_ros/mesh_node.h>
@@ -36,8 +37,11 @@ MeshNode::MeshNode(ros::NodeHandle nh, ros::NodeHandle private_nh) :
   // rare; the worker's slot is where staleness is decided (and counted).
   sub_ = private_nh_.subscribe("input", 2, &MeshNode::onCloud, this);
   topic_ = sub_.getTopic();
-  ROS_INFO("pcl_consensus: meshing %s (method %s, sampler %s), ~max_points %zu",
-           topic_.c_str(), pcl_consensus::toString(params_.options.method),
+  // The version the node runs, for launch files and bug reports: a log line and ~version.
+  private_nh_.setParam("version", std::string(PCL_CONSENSUS_VERSION_STRING));
+  ROS_INFO("pcl_consensus %s: meshing %s (method %s, sampler %s), ~max_points %zu",
+           PCL_CONSENSUS_VERSION_STRING, topic_.c_str(),
+           pcl_consensus::toString(params_.options.method),
            pcl_consensus::toString(params_.options.sampler), params_.max_points);
 }
 

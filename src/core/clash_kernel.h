@@ -4,7 +4,7 @@
  */
 #pragma once
 
-#include <pcl_consensus/geometry.h>
+#include "core/geometry.h"
 
 #include <Eigen/Core>
 

@@ -6,7 +6,7 @@
 #include <pcl_consensus/consensus_extractor.h>
 #include <pcl_consensus/manifold_builder.h>
 
-#include <pcl_consensus/parallel.h>
+#include "core/parallel.h"
 
 #include <pcl/console/print.h>
 

@@ -2,8 +2,8 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "core/geometry.h"
 #include "clash_kernel.h"
-#include <pcl_consensus/geometry.h>
 
 #include <Eigen/Geometry>
 

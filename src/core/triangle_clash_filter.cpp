@@ -2,9 +2,9 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "core/triangle_clash_filter.h"
 #include "clash_kernel.h"
-#include <pcl_consensus/parallel.h>
-#include <pcl_consensus/triangle_clash_filter.h>
+#include "core/parallel.h"
 
 #include <pcl/console/print.h>
 

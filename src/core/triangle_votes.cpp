@@ -2,7 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/parallel.h>
+#include "core/parallel.h"
 #include <pcl_consensus/triangle_votes.h>
 
 #include <algorithm>

@@ -2,9 +2,9 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/geometry.h>
-#include <pcl_consensus/layer_detection.h>
-#include <pcl_consensus/parallel.h>
+#include "pipeline/layer_detection.h"
+#include "core/geometry.h"
+#include "core/parallel.h"
 
 #include <pcl/console/print.h>
 #include <pcl/kdtree/kdtree_flann.h>
@@ -226,7 +226,7 @@ detectLayers(const std::vector<Eigen::Vector3f>& points, LayerStats& stats,
 } // namespace pcl_consensus
 
 #ifndef PCL_NO_PRECOMPILE
-#include <pcl_consensus/impl/layer_detection.hpp>
+#include "pipeline/impl/layer_detection.hpp"
 
 #include <pcl/impl/instantiate.hpp>
 #include <pcl/point_types.h>

@@ -2,7 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/mls_projection.h>
+#include "pipeline/mls_projection.h"
 
 #include "point_grid.h"
 

@@ -2,9 +2,9 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/neighbour_graph.h>
-#include <pcl_consensus/normal_orientation.h>
-#include <pcl_consensus/parallel.h>
+#include "pipeline/normal_orientation.h"
+#include "core/parallel.h"
+#include "samplers/neighbour_graph.h"
 
 #include <pcl/common/io.h>
 #include <pcl/common/point_tests.h>

@@ -5,14 +5,14 @@
  * MeshingPipeline::run, stage by stage (docs/design.md §12). Each stage is one method of
  * Run, which owns the timings, the progress events and the notes of one run.
  */
+#include "core/geometry.h"
+#include "pipeline/denoise.h"
+#include "pipeline/layer_detection.h"
+#include "pipeline/normal_orientation.h"
 #include <pcl_consensus/ball_pivoting.h>
 #include <pcl_consensus/ball_pivoting_sampler.h>
 #include <pcl_consensus/consensus_reconstruction.h>
-#include <pcl_consensus/denoise.h>
-#include <pcl_consensus/geometry.h>
-#include <pcl_consensus/layer_detection.h>
 #include <pcl_consensus/mesh_list_sampler.h>
-#include <pcl_consensus/normal_orientation.h>
 #include <pcl_consensus/organized_grid_sampler.h>
 #include <pcl_consensus/pipeline.h>
 #include <pcl_consensus/reconstruction_sampler.h>

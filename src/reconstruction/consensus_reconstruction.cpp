@@ -2,8 +2,8 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "reconstruction/impl/consensus_reconstruction.hpp"
 #include <pcl_consensus/consensus_reconstruction.h>
-#include <pcl_consensus/impl/consensus_reconstruction.hpp>
 
 #include <pcl/impl/instantiate.hpp>
 #include <pcl/point_types.h>

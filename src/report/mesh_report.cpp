@@ -2,10 +2,10 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "core/disjoint_sets.h"
+#include "core/triangle_clash_filter.h"
 #include <pcl_consensus/atomic_file.h>
-#include <pcl_consensus/disjoint_sets.h>
 #include <pcl_consensus/mesh_report.h>
-#include <pcl_consensus/triangle_clash_filter.h>
 
 #include "json_writer.h"
 
@@ -601,7 +601,7 @@ summaryLine(const MeshReport& r)
 } // namespace pcl_consensus
 
 #ifndef PCL_NO_PRECOMPILE
-#include <pcl_consensus/impl/mesh_report.hpp>
+#include "report/impl/mesh_report.hpp"
 
 #include <pcl/impl/instantiate.hpp>
 #include <pcl/point_types.h>

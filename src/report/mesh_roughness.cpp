@@ -5,9 +5,9 @@
  * Roughness of a mesh over a reference cloud (computeRoughness, declared in
  * mesh_report.h): the same measure as shared/tools/roughness.py, on every face.
  */
-#include <pcl_consensus/geometry.h>
+#include "core/geometry.h"
+#include "core/parallel.h"
 #include <pcl_consensus/mesh_report.h>
-#include <pcl_consensus/parallel.h>
 
 #include <pcl/console/print.h>
 #include <pcl/kdtree/kdtree_flann.h>

@@ -2,8 +2,8 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/ball_pivoting.h>
-#include <pcl_consensus/geometry.h>
+#include "core/geometry.h"
+#include "samplers/ball_pivoting_index.h"
 #include <pcl_consensus/impl/ball_pivoting_kernels.hpp>
 #include <pcl_consensus/impl/ball_pivoting_seed_kernels.hpp>
 
@@ -775,12 +775,16 @@ ballPivot(const BallPivotingIndex& index, const std::vector<double>& radii,
 } // namespace pcl_consensus
 
 #ifndef PCL_NO_PRECOMPILE
-#include <pcl_consensus/impl/ball_pivoting.hpp>
+#include "samplers/impl/ball_pivoting.hpp"
 
 #include <pcl/impl/instantiate.hpp>
 #include <pcl/point_types.h>
 
-#define PCL_INSTANTIATE_BallPivoting(T) template class pcl_consensus::BallPivoting<T>;
+#define PCL_INSTANTIATE_BallPivoting(T)                                                  \
+  template class pcl_consensus::BallPivoting<T>;                                         \
+  template void pcl_consensus::buildBallPivotingIndex<T>(                                \
+    const pcl::PointCloud<T>&, const pcl::Indices*, pcl_consensus::BallPivotingIndex&,   \
+    std::size_t*, std::size_t*, unsigned);
 PCL_INSTANTIATE(BallPivoting,
                 (pcl::PointNormal)(pcl::PointXYZRGBNormal)(pcl::PointXYZINormal))
 #endif

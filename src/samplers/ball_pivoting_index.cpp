@@ -2,7 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/ball_pivoting.h>
+#include "samplers/ball_pivoting_index.h"
 
 #include <emmintrin.h> // SSE2, the x86-64 baseline
 

@@ -5,7 +5,7 @@
 #include <pcl_consensus/ball_pivoting_sampler.h>
 
 #ifndef PCL_NO_PRECOMPILE
-#include <pcl_consensus/impl/ball_pivoting_sampler.hpp>
+#include "samplers/impl/ball_pivoting_sampler.hpp"
 
 #include <pcl/impl/instantiate.hpp>
 #include <pcl/point_types.h>

@@ -2,7 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/delaunay_2d.h>
+#include "samplers/delaunay_2d.h"
 
 #include <algorithm>
 #include <cmath>

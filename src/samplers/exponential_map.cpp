@@ -2,7 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/exponential_map.h>
+#include "samplers/exponential_map.h"
 
 #include <algorithm>
 #include <cmath>

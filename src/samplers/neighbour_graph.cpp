@@ -2,8 +2,8 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/neighbour_graph.h>
-#include <pcl_consensus/parallel.h>
+#include "samplers/neighbour_graph.h"
+#include "core/parallel.h"
 
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>

@@ -265,7 +265,7 @@ OrganizedGridCore::generateCoarse(unsigned s, float tau, bool alternate,
 } // namespace pcl_consensus
 
 #ifndef PCL_NO_PRECOMPILE
-#include <pcl_consensus/impl/organized_grid_sampler.hpp>
+#include "samplers/impl/organized_grid_sampler.hpp"
 
 #include <pcl/impl/instantiate.hpp>
 #include <pcl/point_types.h>

@@ -5,7 +5,7 @@
 #include <pcl_consensus/reconstruction_sampler.h>
 
 #ifndef PCL_NO_PRECOMPILE
-#include <pcl_consensus/impl/reconstruction_sampler.hpp>
+#include "samplers/impl/reconstruction_sampler.hpp"
 
 #include <pcl/impl/instantiate.hpp>
 #include <pcl/point_types.h>

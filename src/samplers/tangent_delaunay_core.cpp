@@ -2,8 +2,8 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/geometry.h>
-#include <pcl_consensus/tangent_delaunay_sampler.h>
+#include "samplers/tangent_delaunay_core.h"
+#include "core/geometry.h"
 
 #include <algorithm>
 #include <cmath>

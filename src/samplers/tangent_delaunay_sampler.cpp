@@ -5,7 +5,7 @@
 #include <pcl_consensus/tangent_delaunay_sampler.h>
 
 #ifndef PCL_NO_PRECOMPILE
-#include <pcl_consensus/impl/tangent_delaunay_sampler.hpp>
+#include "samplers/impl/tangent_delaunay_sampler.hpp"
 
 #include <pcl/impl/instantiate.hpp>
 #include <pcl/point_types.h>

@@ -2,10 +2,10 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/geometry.h>
+#include "tiling/seam_zipper.h"
+#include "core/geometry.h"
+#include "core/triangle_clash_filter.h"
 #include <pcl_consensus/manifold_builder.h>
-#include <pcl_consensus/seam_zipper.h>
-#include <pcl_consensus/triangle_clash_filter.h>
 
 #include <algorithm>
 #include <cmath>

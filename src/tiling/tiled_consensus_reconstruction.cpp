@@ -2,7 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/impl/tiled_consensus_reconstruction.hpp>
+#include "tiling/impl/tiled_consensus_reconstruction.hpp"
 #include <pcl_consensus/tiled_consensus_reconstruction.h>
 
 #include <pcl/impl/instantiate.hpp>

@@ -4,7 +4,7 @@
  */
 #pragma once
 
-#include <pcl_consensus/layer_detection.h>
+#include "pipeline/layer_detection.h"
 
 #include <pcl/console/print.h>
 

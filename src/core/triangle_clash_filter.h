@@ -4,7 +4,7 @@
  */
 #pragma once
 
-#include <pcl_consensus/geometry.h>
+#include "core/geometry.h"
 #include <pcl_consensus/triangle.h>
 #include <pcl_consensus/triangle_filter.h>
 #include <pcl_consensus/triangle_votes.h>

@@ -4,6 +4,7 @@
  */
 #pragma once
 
+#include <pcl_consensus/export.h>
 #include <pcl_consensus/organized_grid_sampler.h>
 
 #include <pcl/console/print.h>
@@ -141,4 +142,4 @@ OrganizedGridSampler<PointT>::generateSample(std::size_t i, Triangles& out) cons
 } // namespace pcl_consensus
 
 #define PCL_INSTANTIATE_OrganizedGridSampler(T)                                          \
-  template class PCL_EXPORTS pcl_consensus::OrganizedGridSampler<T>;
+  template class PCL_CONSENSUS_EXPORTS pcl_consensus::OrganizedGridSampler<T>;

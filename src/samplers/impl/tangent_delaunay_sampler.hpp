@@ -4,8 +4,9 @@
  */
 #pragma once
 
+#include "samplers/tangent_delaunay_core.h"
+#include "samplers/usable_points.h"
 #include <pcl_consensus/tangent_delaunay_sampler.h>
-#include <pcl_consensus/usable_points.h>
 
 #include <pcl/console/print.h>
 
@@ -14,6 +15,47 @@
 #include <new>
 
 namespace pcl_consensus {
+
+template <typename PointNT> struct TangentDelaunaySampler<PointNT>::Run
+{
+  detail::TangentDelaunayCore core;
+  std::vector<VertexIndex> cloud_index; ///< point number -> input-cloud index
+  std::vector<std::uint32_t> seeds;     ///< point numbers of the seeds
+};
+
+// The special members live here, where Run is complete.
+template <typename PointNT>
+TangentDelaunaySampler<PointNT>::TangentDelaunaySampler() = default;
+template <typename PointNT>
+TangentDelaunaySampler<PointNT>::TangentDelaunaySampler(const TangentDelaunaySampler&)
+  = default;
+template <typename PointNT>
+TangentDelaunaySampler<PointNT>&
+TangentDelaunaySampler<PointNT>::operator=(const TangentDelaunaySampler&)
+  = default;
+template <typename PointNT>
+TangentDelaunaySampler<PointNT>::~TangentDelaunaySampler() = default;
+
+template <typename PointNT>
+std::size_t
+TangentDelaunaySampler<PointNT>::getNumberOfSamples() const
+{
+  return run_->seeds.size();
+}
+
+template <typename PointNT>
+VertexIndex
+TangentDelaunaySampler<PointNT>::getSeed(std::size_t i) const
+{
+  return run_->cloud_index[run_->seeds[i]];
+}
+
+template <typename PointNT>
+std::size_t
+TangentDelaunaySampler<PointNT>::getNumberOfUsablePoints() const
+{
+  return run_->core.size();
+}
 
 template <typename PointNT>
 bool

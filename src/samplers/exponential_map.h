@@ -4,7 +4,7 @@
  */
 #pragma once
 
-#include <pcl_consensus/neighbour_graph.h>
+#include "samplers/neighbour_graph.h"
 
 #include <Eigen/Core>
 

@@ -4,10 +4,11 @@
  */
 #pragma once
 
+#include "core/geometry.h"
+#include "core/triangle_clash_filter.h"
 #include <pcl_consensus/consensus_reconstruction.h>
-#include <pcl_consensus/geometry.h>
+#include <pcl_consensus/export.h>
 #include <pcl_consensus/tangent_delaunay_sampler.h>
-#include <pcl_consensus/triangle_clash_filter.h>
 
 #include <pcl/common/time.h>
 #include <pcl/console/print.h>
@@ -191,4 +192,4 @@ ConsensusReconstruction<PointNT>::performReconstruction(
 } // namespace pcl_consensus
 
 #define PCL_INSTANTIATE_ConsensusReconstruction(T)                                       \
-  template class PCL_EXPORTS pcl_consensus::ConsensusReconstruction<T>;
+  template class PCL_CONSENSUS_EXPORTS pcl_consensus::ConsensusReconstruction<T>;

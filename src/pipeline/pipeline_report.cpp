@@ -7,7 +7,7 @@
 #include <pcl_consensus/atomic_file.h>
 #include <pcl_consensus/pipeline.h>
 
-#include "json_writer.h"
+#include "report/json_writer.h"
 
 #include <sstream>
 

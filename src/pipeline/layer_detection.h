@@ -104,5 +104,5 @@ bool detectLayers(const pcl::PointCloud<PointT>& cloud, LayerStats& stats,
 } // namespace pcl_consensus
 
 #ifdef PCL_NO_PRECOMPILE
-#include <pcl_consensus/impl/layer_detection.hpp>
+#include "pipeline/impl/layer_detection.hpp"
 #endif

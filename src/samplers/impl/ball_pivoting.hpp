@@ -4,8 +4,9 @@
  */
 #pragma once
 
+#include "samplers/ball_pivoting_index.h"
+#include "samplers/usable_points.h"
 #include <pcl_consensus/ball_pivoting.h>
-#include <pcl_consensus/usable_points.h>
 
 #include <pcl/common/io.h>
 #include <pcl/console/print.h>
@@ -20,9 +21,9 @@ namespace pcl_consensus {
 
 template <typename PointNT>
 void
-BallPivoting<PointNT>::buildIndex(const PointCloud& cloud, const pcl::Indices* indices,
-                                  BallPivotingIndex& index, std::size_t* skipped,
-                                  std::size_t* out_of_range, unsigned threads)
+buildBallPivotingIndex(const pcl::PointCloud<PointNT>& cloud, const pcl::Indices* indices,
+                       BallPivotingIndex& index, std::size_t* skipped,
+                       std::size_t* out_of_range, unsigned threads)
 {
   static_assert(pcl::traits::has_normal_v<PointNT>,
                 "BallPivoting needs a point type with normals");
@@ -90,7 +91,7 @@ BallPivoting<PointNT>::reconstructTriangles(Triangles& triangles)
   BallPivotingIndex index;
   std::size_t skipped = 0, out_of_range = 0;
   try {
-    buildIndex(*input_, indices_.get(), index, &skipped, &out_of_range);
+    buildBallPivotingIndex(*input_, indices_.get(), index, &skipped, &out_of_range);
     if (options_.max_spacing_ratio > 0.0)
       index.computeSpacing(6);
   } catch (const std::bad_alloc&) {

@@ -4,8 +4,8 @@
  */
 #pragma once
 
+#include "core/parallel.h"
 #include <pcl_consensus/mesh_sampler.h>
-#include <pcl_consensus/parallel.h>
 
 #include <omp.h>
 

@@ -4,14 +4,15 @@
  */
 #pragma once
 
-#include <pcl_consensus/disjoint_sets.h>
-#include <pcl_consensus/impl/consensus_reconstruction.hpp>
+#include "core/disjoint_sets.h"
+#include "core/parallel.h"
+#include "core/triangle_clash_filter.h"
+#include "reconstruction/impl/consensus_reconstruction.hpp"
+#include "tiling/seam_zipper.h"
+#include <pcl_consensus/export.h>
 #include <pcl_consensus/manifold_builder.h>
 #include <pcl_consensus/mesh_list_sampler.h>
-#include <pcl_consensus/parallel.h>
-#include <pcl_consensus/seam_zipper.h>
 #include <pcl_consensus/tiled_consensus_reconstruction.h>
-#include <pcl_consensus/triangle_clash_filter.h>
 
 #include <pcl/common/time.h>
 #include <pcl/console/print.h>
@@ -1052,4 +1053,4 @@ TiledConsensusReconstruction<PointNT>::performReconstruction(
 } // namespace pcl_consensus
 
 #define PCL_INSTANTIATE_TiledConsensusReconstruction(T)                                  \
-  template class PCL_EXPORTS pcl_consensus::TiledConsensusReconstruction<T>;
+  template class PCL_CONSENSUS_EXPORTS pcl_consensus::TiledConsensusReconstruction<T>;

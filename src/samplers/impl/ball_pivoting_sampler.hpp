@@ -4,16 +4,77 @@
  */
 #pragma once
 
+#include "samplers/impl/ball_pivoting.hpp"
 #include <pcl_consensus/ball_pivoting_sampler.h>
-#include <pcl_consensus/impl/ball_pivoting.hpp>
 
 #include <pcl/console/print.h>
+
+#include <atomic>
 
 #include <algorithm>
 #include <cmath>
 #include <new>
 
 namespace pcl_consensus {
+
+template <typename PointNT> struct BallPivotingSampler<PointNT>::Run
+{
+  BallPivotingIndex index;
+  std::vector<double> radii;
+  bool scaled = false;       ///< samples run with scale_with_spacing
+  double scale_spread = 0.0; ///< see getScaleSpread()
+  // Written by concurrent generateSample() calls, hence atomic (and mutable: sampling
+  // is const).
+  mutable std::atomic<std::size_t> overfull{0};
+  mutable std::atomic<bool> warned{false};
+};
+
+// The special members live here, where Run is complete (the public header only
+// declares it).
+template <typename PointNT> BallPivotingSampler<PointNT>::BallPivotingSampler() = default;
+template <typename PointNT>
+BallPivotingSampler<PointNT>::BallPivotingSampler(const BallPivotingSampler&) = default;
+template <typename PointNT>
+BallPivotingSampler<PointNT>&
+BallPivotingSampler<PointNT>::operator=(const BallPivotingSampler&)
+  = default;
+template <typename PointNT>
+BallPivotingSampler<PointNT>::~BallPivotingSampler() = default;
+
+template <typename PointNT>
+const std::vector<double>&
+BallPivotingSampler<PointNT>::getSampleRadii() const
+{
+  return run_->radii;
+}
+
+template <typename PointNT>
+std::size_t
+BallPivotingSampler<PointNT>::getOverfullPivots() const
+{
+  return run_->overfull.load();
+}
+
+template <typename PointNT>
+std::size_t
+BallPivotingSampler<PointNT>::getNumberOfSamples() const
+{
+  return run_->radii.size();
+}
+
+template <typename PointNT>
+bool
+BallPivotingSampler<PointNT>::getScalesWithSpacing() const
+{
+  return run_->scaled;
+}
+
+template <typename PointNT>
+double
+BallPivotingSampler<PointNT>::getScaleSpread() const
+{
+  return run_->scale_spread;
+}
 
 template <typename PointNT>
 std::vector<double>
@@ -152,8 +213,8 @@ BallPivotingSampler<PointNT>::prepare()
   }
   std::size_t skipped = 0, out_of_range = 0;
   try {
-    BallPivoting<PointNT>::buildIndex(*input_, indices_.get(), run_->index, &skipped,
-                                      &out_of_range, this->prepare_threads_);
+    buildBallPivotingIndex(*input_, indices_.get(), run_->index, &skipped, &out_of_range,
+                           this->prepare_threads_);
   } catch (const std::bad_alloc&) {
     PCL_ERROR("[pcl_consensus::%s::prepare] Out of memory building the index.\n",
               getClassName().c_str());
