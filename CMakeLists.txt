@@ -134,6 +134,9 @@ if(PCL_CONSENSUS_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
 
+# ---------------------------------------------------------------- API reference (optional)
+include(PclConsensusDoc) # the `doc` target: Doxygen over the public headers, warnings fail it
+
 # ---------------------------------------------------------------- install
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
