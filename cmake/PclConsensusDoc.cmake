@@ -16,7 +16,8 @@ if(NOT DEFINED PCL_CONSENSUS_GENERATED_HEADERS)
 endif()
 
 # Doxygen's INPUT: space-separated, each path quoted.
-set(PCL_CONSENSUS_DOC_INPUT "\"${PROJECT_SOURCE_DIR}/docs/api-mainpage.md\"")
+set(PCL_CONSENSUS_DOC_INPUT "\"${PROJECT_SOURCE_DIR}/docs/api-mainpage.md\" \\
+                         \"${PROJECT_SOURCE_DIR}/docs/api-namespace.dox\"")
 foreach(header IN LISTS PCL_CONSENSUS_PUBLIC_HEADERS)
   string(APPEND PCL_CONSENSUS_DOC_INPUT " \\\n                         \"${PROJECT_SOURCE_DIR}/${header}\"")
 endforeach()
@@ -27,7 +28,8 @@ endforeach()
 set(PCL_CONSENSUS_DOC_OUTPUT_DIR ${PROJECT_BINARY_DIR}/doc)
 configure_file(${PROJECT_SOURCE_DIR}/docs/Doxyfile.in ${PCL_CONSENSUS_DOC_OUTPUT_DIR}/Doxyfile @ONLY)
 
-set(PCL_CONSENSUS_DOC_DEPENDS ${PROJECT_SOURCE_DIR}/docs/api-mainpage.md ${PCL_CONSENSUS_GENERATED_HEADERS})
+set(PCL_CONSENSUS_DOC_DEPENDS ${PROJECT_SOURCE_DIR}/docs/api-mainpage.md
+    ${PROJECT_SOURCE_DIR}/docs/api-namespace.dox ${PCL_CONSENSUS_GENERATED_HEADERS})
 foreach(header IN LISTS PCL_CONSENSUS_PUBLIC_HEADERS)
   list(APPEND PCL_CONSENSUS_DOC_DEPENDS ${PROJECT_SOURCE_DIR}/${header})
 endforeach()

@@ -35,33 +35,55 @@ namespace pcl_consensus {
 class BallPivotingIndex
 {
 public:
-  using Ptr = std::shared_ptr<BallPivotingIndex>;
-  using ConstPtr = std::shared_ptr<const BallPivotingIndex>;
+  using Ptr = std::shared_ptr<BallPivotingIndex>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const BallPivotingIndex>; ///< shared pointer to const
 
   /** \brief Build from parallel arrays. \a normals must be unit length, \a cloud_indices
    * gives each point's index in the input cloud. Replaces any previous content.
    * \a threads (default 1) build the subtrees of large nodes side by side; the index is
    * the same for any count.
+   * \param[in] points the positions (cloud units)
+   * \param[in] normals one unit normal per point
+   * \param[in] cloud_indices one input-cloud index per point
+   * \param[in] threads build threads, default 1 (the result does not depend on it)
    */
   void build(const std::vector<Eigen::Vector3f>& points,
              const std::vector<Eigen::Vector3f>& normals,
              const std::vector<VertexIndex>& cloud_indices, unsigned threads = 1);
 
+  /** \brief Number of stored points. \return the point count of the last build() */
   std::size_t size() const { return points_.size(); }
+  /** \brief Whether the index holds no point. \return true before build() or after an
+   * empty one */
   bool empty() const { return points_.empty(); }
+  /** \brief Position of a stored point.
+   * \param[in] i stored index, < size() (not checked)
+   * \return the position in cloud units */
   const Eigen::Vector3f& point(std::uint32_t i) const { return points_[i]; }
   /** \brief Coordinate \a axis (0–2) of stored point \a i from the three arrays the
-   * radius search scans: what a caller reads right after a query is then in cache. */
+   * radius search scans: what a caller reads right after a query is then in cache.
+   * \param[in] axis 0 = x, 1 = y, 2 = z
+   * \param[in] i stored index, < size() (not checked)
+   * \return the coordinate in cloud units */
   float coordinate(int axis, std::uint32_t i) const
   {
     return (axis == 0 ? xs_ : axis == 1 ? ys_ : zs_)[i];
   }
+  /** \brief Unit normal of a stored point.
+   * \param[in] i stored index, < size() (not checked)
+   * \return the normal given to build() */
   const Eigen::Vector3f& normal(std::uint32_t i) const { return normals_[i]; }
+  /** \brief The input-cloud index a stored point came from.
+   * \param[in] i stored index, < size() (not checked)
+   * \return the index given to build() for it */
   VertexIndex cloudIndex(std::uint32_t i) const { return cloud_indices_[i]; }
 
   /** \brief Indices (into this index) of every point within \a radius of \a center, in a
    * deterministic order. \a out is cleared first; it only allocates when it must grow, so
    * a reused buffer makes the query allocation-free.
+   * \param[in] center the query centre (cloud units)
+   * \param[in] radius the query radius (cloud units); points at exactly it are included
+   * \param[out] out the stored indices found, ascending
    */
   void radiusSearch(const Eigen::Vector3f& center, float radius,
                     std::vector<std::uint32_t>& out) const;
@@ -72,35 +94,54 @@ public:
    * Same points in the same order (ascending index) as radiusSearch(); a hint far from
    * \a center only climbs to the root. For the small queries of ball pivoting, centred
    * next to a known point, this skips most of the ~50 node tests (and their mispredicted
-   * branches) of a descent from the root. */
+   * branches) of a descent from the root.
+   * \param[in] hint a stored point near \a center (any value is safe)
+   * \param[in] center the query centre (cloud units)
+   * \param[in] radius the query radius (cloud units)
+   * \param[out] out the stored indices found, ascending */
   void radiusSearch(std::uint32_t hint, const Eigen::Vector3f& center, float radius,
                     std::vector<std::uint32_t>& out) const;
 
   /** \brief The hinted radiusSearch() into a buffer that only grows: the result is
    * buffer[0, n) for the returned n, the elements past it are scratch. A loop of queries
    * into one buffer then never zero-fills a regrown vector (radiusSearch() shrinks \a out
-   * to each result, so the next larger one grows it again: ~7% of a small query). */
+   * to each result, so the next larger one grows it again: ~7% of a small query).
+   * \param[in] hint a stored point near \a center (any value is safe)
+   * \param[in] center the query centre (cloud units)
+   * \param[in] radius the query radius (cloud units)
+   * \param[in,out] buffer receives the result in [0, n); grows, never shrinks
+   * \return n, the number of points found */
   std::size_t radiusSearchInto(std::uint32_t hint, const Eigen::Vector3f& center,
                                float radius, std::vector<std::uint32_t>& buffer) const;
 
   /** \brief Distances from point \a i to its \a k nearest other points, ascending, into
    * \a out (fewer when the index is smaller). O(log n + k) expected per call.
+   * \param[in] i stored index of the query point, < size()
+   * \param[in] k how many neighbours
+   * \param[out] out the distances (cloud units), ascending
    */
   void nearestDistances(std::uint32_t i, unsigned k, std::vector<float>& out) const;
 
   /** \brief Store each point's local spacing: its distance to its \a k-th nearest other
    * point (k ≥ 1). O(n k log n) once, on \a threads threads (default 1; the result does
    * not depend on it); used by BallPivotingOptions::max_spacing_ratio.
+   * \param[in] k which neighbour's distance is the spacing, >= 1
+   * \param[in] threads worker threads, default 1
    */
   void computeSpacing(unsigned k, unsigned threads = 1);
 
-  /** \brief Whether computeSpacing() has run since the last build(). */
+  /** \brief Whether computeSpacing() has run since the last build().
+   * \return true when spacing() holds real values */
   bool hasSpacing() const { return !spacing_.empty() && spacing_.size() == size(); }
 
-  /** \brief Local spacing of point \a i (0 without computeSpacing()). */
+  /** \brief Local spacing of point \a i.
+   * \param[in] i stored index, < size()
+   * \return the distance to its k-th nearest point (cloud units); 0 without
+   * computeSpacing() */
   float spacing(std::uint32_t i) const { return hasSpacing() ? spacing_[i] : 0.f; }
 
-  /** \brief The k of the stored spacings (0 without computeSpacing()). */
+  /** \brief The k of the stored spacings.
+   * \return the k given to computeSpacing(), 0 without it */
   unsigned spacingK() const { return hasSpacing() ? spacing_k_ : 0; }
 
   /** \brief Store each point's local scale: the median spacing of the points within
@@ -111,17 +152,23 @@ public:
    * computeSpacing() first (else does nothing); a point whose neighbourhood holds only
    * duplicates gets scale 1. O(n k) for the ~30 points k read per point, once; used by
    * BallPivotingOptions::scale_with_spacing. On \a threads threads (default 1; the
-   * result does not depend on it). */
+   * result does not depend on it).
+   * \param[in] threads worker threads, default 1 */
   void computeScale(unsigned threads = 1);
 
-  /** \brief Whether computeScale() has run since the last build() / computeSpacing(). */
+  /** \brief Whether computeScale() has run since the last build() / computeSpacing().
+   * \return true when scale() holds real values */
   bool hasScale() const { return !scale_.empty() && scale_.size() == size(); }
 
-  /** \brief Local scale of point \a i (1 without computeScale()). */
+  /** \brief Local scale of point \a i.
+   * \param[in] i stored index, < size()
+   * \return its smoothed spacing over referenceSpacing() (dimensionless); 1 without
+   * computeScale() */
   float scale(std::uint32_t i) const { return hasScale() ? scale_[i] : 1.f; }
 
   /** \brief The spacing a scale of 1 stands for: the median of the points' smoothed
-   * spacings (cloud units; 0 without computeScale()). */
+   * spacings.
+   * \return that spacing in cloud units; 0 without computeScale() */
   float referenceSpacing() const { return hasScale() ? reference_spacing_ : 0.f; }
 
 private:
@@ -232,7 +279,9 @@ struct BallPivotingOptions
  */
 struct BallPivotingStats
 {
+  /// Points a 2r query holds on a surface sampled at spacing r (the planning figure).
   static constexpr std::size_t kExpectedNeighbours = 16;
+  /// How many times kExpectedNeighbours a query may read before it counts as overfull.
   static constexpr std::size_t kOverfullMultiple = 64;
   /// Points read above which a pivot or seed attempt is overfull (1024).
   static constexpr std::size_t kOverfullReads = kExpectedNeighbours * kOverfullMultiple;
@@ -274,6 +323,13 @@ struct BallPivotingStats
  * \a out is cleared first; \a stats (when given) is overwritten. Returns false (with \a
  * out empty) when \a radii is empty or holds a value that is not finite and positive;
  * never throws.
+ * \param[in] index the points, normals and kd-tree (BallPivotingIndex::build)
+ * \param[in] radii ball radii in cloud units, ascending
+ * \param[in] options the run's other parameters
+ * \param[out] out the triangles, indexing the input cloud
+ * \param[out] stats the run's counts; may be null (default)
+ * \return true on success (also when no triangle was found); false on invalid radii
+ * or a stop through BallPivotingOptions::control
  */
 bool ballPivot(const BallPivotingIndex& index, const std::vector<double>& radii,
                const BallPivotingOptions& options, Triangles& out,
@@ -300,63 +356,80 @@ bool ballPivot(const BallPivotingIndex& index, const std::vector<double>& radii,
 template <typename PointNT> class BallPivoting : public GuardedReconstruction<PointNT>
 {
 public:
-  using Ptr = std::shared_ptr<BallPivoting<PointNT>>;
-  using ConstPtr = std::shared_ptr<const BallPivoting<PointNT>>;
-  using PointCloud = pcl::PointCloud<PointNT>;
+  using Ptr = std::shared_ptr<BallPivoting<PointNT>>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const BallPivoting<PointNT>>; ///< shared pointer to const
+  using PointCloud = pcl::PointCloud<PointNT>;                   ///< the input cloud type
   using GuardedReconstruction<PointNT>::reconstruct;
 
+  /** \brief No radius set; PCL's search tree is not needed (the class builds its own
+   * index). */
   BallPivoting() { this->check_tree_ = false; } // our own index replaces PCL's tree_
 
   /** \brief One ball radius, in the cloud's units. Replaces any list. Default: none set;
    * reconstruct() fails with a PCL_ERROR until a radius is given.
+   * \param[in] radius the ball radius, finite and > 0 (checked by reconstruct())
    */
   void setRadius(double radius) { radii_.assign(1, radius); }
 
   /** \brief Several radii (cloud units) for the multi-radius passes; they are used in
    * ascending order whatever the order given, duplicates are ignored.
+   * \param[in] radii the ball radii, each finite and > 0 (checked by reconstruct())
    */
   void setRadii(const std::vector<double>& radii) { radii_ = radii; }
 
   /** \brief Stop request polled during the run (BallPivotingOptions::control); default
-   * none. A stopped run returns no triangle after a PCL_ERROR "... cancelled". */
+   * none. A stopped run returns no triangle after a PCL_ERROR "... cancelled".
+   * \param[in] control the stop request; null for none */
   void setRunControl(const RunControl::Ptr& control) { control_ = control; }
 
-  /** \brief The radii as given. */
+  /** \brief The radii as given.
+   * \return the radii of the last setRadius() / setRadii(), unsorted; empty by default */
   const std::vector<double>& getRadii() const { return radii_; }
 
   /** \brief Largest angle in radians between a triangle normal and each of its vertex
    * normals; in (0, π]. Default π/2.
+   * \param[in] radians the angle in radians
    */
   void setMaxNormalAngle(double radians) { options_.max_normal_angle = radians; }
+  /** \brief The normal-angle limit. \return the angle in radians (default π/2) */
   double getMaxNormalAngle() const { return options_.max_normal_angle; }
 
   /** \brief Retry edges that failed for topological reasons once per radius. Default on.
+   * \param[in] retry true to retry (BallPivotingOptions::retry_topological_failures)
    */
   void setRetryTopologicalFailures(bool retry)
   {
     options_.retry_topological_failures = retry;
   }
+  /** \brief Whether topological failures are retried. \return the setting, default true */
   bool getRetryTopologicalFailures() const { return options_.retry_topological_failures; }
 
   /** \brief Cap each ball at \a ratio × the local spacing (distance to the 6th nearest
    * neighbour) of the points it rests on (BallPivotingOptions::max_spacing_ratio). 0
    * (default) = off: the plain algorithm, every ball of a pass has its radius. When on,
    * reconstruct costs one more k-NN pass, O(n log n).
+   * \param[in] ratio the cap as a multiple of the local spacing, >= 0; 0 = off
    */
   void setMaxSpacingRatio(double ratio) { options_.max_spacing_ratio = ratio; }
+  /** \brief The spacing cap. \return the ratio, 0 (off) by default */
   double getMaxSpacingRatio() const { return options_.max_spacing_ratio; }
 
   /** \brief Run on the input (and indices) and return the triangles indexing the input
-   * cloud, without building a PolygonMesh. Returns false after a PCL_ERROR on bad input.
+   * cloud, without building a PolygonMesh.
+   * \param[out] triangles the mesh, indices into the input cloud (empty on failure)
+   * \return true on success; false after a PCL_ERROR on bad input (no cloud, no or
+   * invalid radii, no usable point) or a stop
    */
   bool reconstructTriangles(Triangles& triangles);
 
   /** \brief Pivots and seed attempts of the last run that read more than
    * BallPivotingStats::kOverfullReads points (balls far larger than the local spacing);
-   * a run with any says so once in a PCL_WARN. 0 before the first run. */
+   * a run with any says so once in a PCL_WARN.
+   * \return the count of the last run; 0 before the first run */
   std::size_t getOverfullPivots() const { return stats_.overfull; }
 
-  /** \brief All counts of the last run. */
+  /** \brief All counts of the last run.
+   * \return the statistics, all 0 before the first run */
   const BallPivotingStats& getStats() const { return stats_; }
 
   /** \brief Build the flat index over \a cloud (restricted to \a indices when not null).
@@ -364,20 +437,35 @@ public:
    * sampler); how many were skipped, and how many indices lay outside the cloud (the
    * caller's error), through \a skipped and \a out_of_range when given. O(n log n),
    * on \a threads (BallPivotingIndex::build). Usable once for many ballPivot() calls.
+   * \param[in] cloud the input cloud
+   * \param[in] indices the points to use; null for the whole cloud
+   * \param[out] index the index built (replaced)
+   * \param[out] skipped points left out as unusable; may be null (default)
+   * \param[out] out_of_range indices that lay outside the cloud; may be null (default)
+   * \param[in] threads build threads, default 1
    */
   static void buildIndex(const PointCloud& cloud, const pcl::Indices* indices,
                          BallPivotingIndex& index, std::size_t* skipped = nullptr,
                          std::size_t* out_of_range = nullptr, unsigned threads = 1);
 
-  /** \brief Check radii: at least one, all finite and > 0. Returns them sorted, unique.
+  /** \brief Check radii: at least one, all finite and > 0.
+   * \param[in] in the radii as given
+   * \param[out] out the radii sorted ascending, duplicates removed
+   * \return true when \a in is valid; false otherwise (no message)
    */
   static bool normaliseRadii(const std::vector<double>& in, std::vector<double>& out);
 
 protected:
+  /** \brief Class name for PCL's messages. \return "BallPivoting" */
   std::string getClassName() const override { return "BallPivoting"; }
 
+  /** \brief The mesh form of reconstruct() (PCL's hook; input checked by the guard).
+   * \param[out] output the mesh, the input cloud as its vertices; empty on failure */
   void performReconstruction(pcl::PolygonMesh& output) override;
 
+  /** \brief The (points, polygons) form of reconstruct() (PCL's hook).
+   * \param[out] points the input points, unchanged
+   * \param[out] polygons the triangles, indices into \a points; empty on failure */
   void performReconstruction(PointCloud& points,
                              std::vector<pcl::Vertices>& polygons) override;
 
