@@ -45,8 +45,8 @@ namespace pcl_consensus {
 template <typename PointNT> class BallPivotingSampler : public MeshSampler<PointNT>
 {
 public:
-  using Ptr = std::shared_ptr<BallPivotingSampler<PointNT>>;
-  using ConstPtr = std::shared_ptr<const BallPivotingSampler<PointNT>>;
+  using Ptr = std::shared_ptr<BallPivotingSampler<PointNT>>; ///< shared pointer
+  using ConstPtr = std::shared_ptr<const BallPivotingSampler<PointNT>>; ///< shared pointer to const
 
   /** \brief How the N radii are spread over [r_min, r_max]. */
   enum class Spacing
@@ -61,40 +61,56 @@ public:
   static constexpr std::size_t kMaxNumberOfRadii = 100000;
 
   /** \brief Number of radii (= samples) when they are derived. Default 10; in [1,
-   * kMaxNumberOfRadii], prepare() fails otherwise. */
+   * kMaxNumberOfRadii], prepare() fails otherwise.
+   * \param[in] n the number of derived radii */
   void setNumberOfRadii(std::size_t n) { num_radii_ = n; }
+  /** \brief Number of derived radii. \return the count, default 10 */
   std::size_t getNumberOfRadii() const { return num_radii_; }
 
-  /** \brief Spacing of the derived radii. Default Spacing::geometric. */
+  /** \brief Spacing of the derived radii. Default Spacing::geometric.
+   * \param[in] spacing how the radii are spread over [r_min, r_max] */
   void setSpacing(Spacing spacing) { spacing_ = spacing; }
+  /** \brief Spacing of the derived radii. \return the spacing, Spacing::geometric by default */
   Spacing getSpacing() const { return spacing_; }
 
-  /** \brief k of the k-th nearest neighbour distance. Default 6; ≥ 1. */
+  /** \brief k of the k-th nearest neighbour distance. Default 6; ≥ 1.
+   * \param[in] k the neighbour whose distance is a point's neighbourhood radius */
   void setNeighbourCount(unsigned k) { k_ = k; }
+  /** \brief The k of the neighbourhood radius. \return k, default 6 */
   unsigned getNeighbourCount() const { return k_; }
 
   /** \brief Percentiles (in [0, 1], lo <= hi) of the neighbourhood radii that give r_min
    * and r_max. Default 0.01 and 0.99.
+   * \param[in] lo the percentile giving r_min, in [0, 1]
+   * \param[in] hi the percentile giving r_max, in [lo, 1]
    */
   void setPercentiles(double lo, double hi)
   {
     percentile_lo_ = lo;
     percentile_hi_ = hi;
   }
+  /** \brief The percentile giving r_min. \return it, in [0, 1]; default 0.01 */
   double getLowerPercentile() const { return percentile_lo_; }
+  /** \brief The percentile giving r_max. \return it, in [0, 1]; default 0.99 */
   double getUpperPercentile() const { return percentile_hi_; }
 
-  /** \brief Factors applied to the two percentiles (> 0). Default 0.75 and 1. */
+  /** \brief Factors applied to the two percentiles (> 0). Default 0.75 and 1.
+   * \param[in] min_scale factor of the lower percentile, giving r_min
+   * \param[in] max_scale factor of the upper percentile, giving r_max */
   void setRadiusScales(double min_scale, double max_scale)
   {
     min_scale_ = min_scale;
     max_scale_ = max_scale;
   }
+  /** \brief Factor of the lower percentile. \return it, default 0.75 */
   double getMinRadiusScale() const { return min_scale_; }
+  /** \brief Factor of the upper percentile. \return it, default 1 */
   double getMaxRadiusScale() const { return max_scale_; }
 
   /** \brief Use [r_min, r_max] (cloud units, 0 < r_min ≤ r_max) instead of deriving it.
    * Pass (0, 0) to derive again (the default).
+   * \param[in] r_min the smallest radius (cloud units)
+   * \param[in] r_max the largest radius (cloud units)
    */
   void setRadiusRange(double r_min, double r_max)
   {
@@ -104,6 +120,7 @@ public:
 
   /** \brief Explicit radii (cloud units), one sample each, in the given order; overrides
    * the range and the rule. An empty list (default) means: derive them.
+   * \param[in] radii the radii, each finite and > 0; empty to derive them
    */
   void setRadii(const std::vector<double>& radii) { explicit_radii_ = radii; }
 
@@ -116,10 +133,13 @@ public:
    * spacings wide over the dense parts: those cost O((r/s)²) per query, rarely find an
    * empty seed on noisy data, and the smaller radii of the sweep mesh those parts
    * anyway. Same as setOptions() with BallPivotingOptions::max_spacing_ratio.
+   * \param[in] ratio the cap as a multiple of the local spacing, >= 0; 0 = off
    */
   void setMaxSpacingRatio(double ratio) { options_.max_spacing_ratio = ratio; }
+  /** \brief The spacing cap of the balls. \return the ratio, default 3; 0 = off */
   double getMaxSpacingRatio() const { return options_.max_spacing_ratio; }
 
+  /** \brief Default of setMaxSpacingRatio(): balls at most 3 local spacings wide. */
   static constexpr double kDefaultMaxSpacingRatio = 3.0;
 
   /** \brief Whether the balls of a sample keep its radius everywhere or scale with the
@@ -142,8 +162,10 @@ public:
    * ~9× with depth): each query reads O((r/s)²) points and the large balls rarely seed
    * on the dense, noisy parts. With local scaling every pass meshes every part of the
    * cloud at the same ratio r/s as the sweep of an even sampling, and costs about the
-   * same. */
+   * same.
+   * \param[in] scaling absolute, local or automatic */
   void setRadiusScaling(RadiusScaling scaling) { scaling_ = scaling; }
+  /** \brief Radius scaling. \return the mode, RadiusScaling::automatic by default */
   RadiusScaling getRadiusScaling() const { return scaling_; }
 
   /** \brief Spread (ratio of the upper to the lower percentile of setPercentiles()) of
@@ -155,22 +177,29 @@ public:
   static constexpr double kAutomaticScaleSpread = 2.5;
 
   /** \brief Whether the samples of the last prepare() scale their balls with the local
-   * spacing (the choice RadiusScaling::automatic made). */
+   * spacing (the choice RadiusScaling::automatic made).
+   * \return true when the balls scale; false before prepare() */
   bool getScalesWithSpacing() const { return run_->scaled; }
 
   /** \brief The spread of the smoothed local spacing measured by the last prepare() (see
    * kAutomaticScaleSpread); 0 when it was not measured (absolute scaling, explicit
-   * radii). */
+   * radii).
+   * \return the spread (dimensionless ratio, >= 1), or 0 */
   double getScaleSpread() const { return run_->scale_spread; }
 
-  /** \brief Options of every BallPivoting run (normal angle, retries, spacing cap). */
+  /** \brief Options of every BallPivoting run (normal angle, retries, spacing cap).
+   * \param[in] options the options, copied; their BallPivotingOptions::control is
+   * replaced by each sample's stop request */
   void setOptions(const BallPivotingOptions& options) { options_ = options; }
+  /** \brief Options of every run. \return them; by default BallPivotingOptions with
+   * max_spacing_ratio = kDefaultMaxSpacingRatio */
   const BallPivotingOptions& getOptions() const { return options_; }
 
   /** \brief The radii of the samples (cloud units; sample i has radius [i]), valid after
    * prepare(). Derived radii are stored largest first (the costliest sample is
    * dispatched first); explicit ones in the given order. When getScalesWithSpacing(),
-   * each is the radius where the local scale is 1 (the median density). */
+   * each is the radius where the local scale is 1 (the median density).
+   * \return one radius per sample; empty before prepare() */
   const std::vector<double>& getSampleRadii() const { return run_->radii; }
 
   /** \brief Pivots and seed attempts, summed over the samples generated since the last
@@ -178,10 +207,12 @@ public:
    * larger than the local spacing: see BallPivotingStats). The first sample with any
    * says so once in a PCL_WARN. Safe to read while samples run; the total does not
    * depend on the thread count.
+   * \return the count since the last prepare()
    */
   std::size_t getOverfullPivots() const { return run_->overfull.load(); }
 
-  /** \brief The shared index, valid after prepare(). */
+  /** \brief The shared index, valid after prepare().
+   * \return the index; empty before prepare() */
   const BallPivotingIndex& getIndex() const { return run_->index; }
 
   bool prepare() override;
@@ -190,7 +221,10 @@ public:
 
   void generateSample(std::size_t i, Triangles& out) const override;
 
-  /** \brief Same, the ball pivoting polling \a control (may be null). */
+  /** \brief Same, the ball pivoting polling \a control (may be null).
+   * \param[in] i the sample, 0 <= i < getNumberOfSamples()
+   * \param[out] out the sample's triangles, indices into the input cloud
+   * \param[in] control the stop request polled by the pivoting; may be null */
   void generateSample(std::size_t i, Triangles& out,
                       const RunControl* control) const override;
 
@@ -205,11 +239,21 @@ public:
    * With \a scaled (the index must hold scales) the rule reads each point's spacing
    * divided by its local scale, so the range is that of the density-normalised cloud.
    * Returns false when the index has fewer than two points.
+   * \param[in] index the built index
+   * \param[out] r_min the smallest radius (cloud units)
+   * \param[out] r_max the largest radius (cloud units)
+   * \param[in] scaled read the density-normalised spacings (default false)
+   * \return true on success; false when the index has fewer than two points
    */
   bool deriveRadiusRange(const BallPivotingIndex& index, double& r_min, double& r_max,
                          bool scaled = false) const;
 
-  /** \brief N values spread over [r_min, r_max] by \a spacing (N = 1 gives r_min). */
+  /** \brief N values spread over [r_min, r_max] by \a spacing (N = 1 gives r_min).
+   * \param[in] r_min the first radius
+   * \param[in] r_max the last radius
+   * \param[in] n how many values
+   * \param[in] spacing linear, geometric or quadratic
+   * \return n ascending values from r_min to r_max (empty for n = 0) */
   static std::vector<double> spreadRadii(double r_min, double r_max, std::size_t n,
                                          Spacing spacing);
 
