@@ -36,7 +36,7 @@ struct PipelineInput
   /** The sensor position, when known (an organized frame, a PCD viewpoint, a ROS frame
    * origin): estimated normals are then oriented toward it. */
   bool has_sensor_origin = false;
-  Eigen::Vector3f sensor_origin = Eigen::Vector3f::Zero();
+  Eigen::Vector3f sensor_origin = Eigen::Vector3f::Zero(); ///< that position (cloud frame), used when has_sensor_origin
   /** How messages name the input (a file name, a topic). */
   std::string name = "the input";
   /** The input's own faces when it is a mesh (indices into \a cloud): without normals
@@ -63,8 +63,8 @@ struct PipelineRunInfo
   bool layers_measured = false; ///< auto: the layer test ran (layers below)
   double layer_ratio = 0.0;     ///< LayerStats::ratio (thickness / spacing)
   double layer_thickness = 0.0; ///< LayerStats::thickness, cloud units
-  double mls_radius = 0.0;
-  std::size_t mls_points_moved = 0;
+  double mls_radius = 0.0; ///< mls: the projection radius used, cloud units
+  std::size_t mls_points_moved = 0; ///< mls: points the projection moved
   std::size_t meshes = 0; ///< given meshes (from-meshes)
   MatchedMeshes matched;  ///< their matching counts (meshes cleared after the run)
   std::size_t cells = 0;  ///< tiled: cells
@@ -73,15 +73,15 @@ struct PipelineRunInfo
   /// Pivots and seed attempts that read more than BallPivotingStats::kOverfullReads
   /// points (balls far larger than the local spacing: the slow case, issue 19).
   std::size_t overfull_pivots = 0;
-  std::uint64_t seed = 0;
+  std::uint64_t seed = 0; ///< PipelineOptions::seed, recorded as given
 };
 
 /** \brief The whole report of a run: the mesh measures (docs/design.md §9) and the run.
  */
 struct PipelineReport
 {
-  MeshReport mesh;
-  PipelineRunInfo run;
+  MeshReport mesh; ///< the mesh measures (docs/design.md §9)
+  PipelineRunInfo run; ///< what the pipeline did
 };
 
 /** \brief Writes \a report as one JSON object: the MeshReport keys (writeJson of
@@ -89,14 +89,24 @@ struct PipelineReport
  * dropped_non_finite, normals, denoise_requested, denoise, [layer_ratio,
  * layer_thickness], [mls_radius, mls_points_moved], [meshes,
  * mesh_triangles, dropped_unmatched, dropped_degenerate, flipped_meshes], [cells],
- * [overfull_pivots], seed}. */
+ * [overfull_pivots], seed}.
+ * \param[out] out the stream written to
+ * \param[in] report the report
+ * \param[in] indent spaces per nesting level (default 2); 0 writes one line */
 void writeJson(std::ostream& out, const PipelineReport& report, int indent = 2);
 
-/** \brief writeJson() into a string. */
+/** \brief writeJson() into a string.
+ * \param[in] report the report
+ * \param[in] indent spaces per nesting level (default 2)
+ * \return the JSON text */
 std::string toJson(const PipelineReport& report, int indent = 2);
 
 /** \brief writeJson() into the file \a path, atomically (AtomicFile: complete or not at
- * all, an earlier file kept on failure); false with \a error set (one line). */
+ * all, an earlier file kept on failure); false with \a error set (one line).
+ * \param[in] path the file written
+ * \param[in] report the report
+ * \param[out] error the reason on failure
+ * \return true when the file is complete */
 bool saveJson(const std::string& path, const PipelineReport& report, std::string& error);
 
 /** \brief Estimated peak resident memory in bytes of MeshingPipeline::run on \a points
@@ -104,13 +114,16 @@ bool saveJson(const std::string& path, const PipelineReport& report, std::string
  * to peaks measured with the app's --report peak_memory_bytes
  * (docs/measurements/h-faults.md); tiled runs add, per thread, the per-point cost of a
  * cell of tile_points. Meant for a refusal before the work (pcl_consensus_mesh
- * --max-memory), so it errs high. O(1). */
+ * --max-memory), so it errs high. O(1).
+ * \param[in] options the run's options (method, sampler, tile_points, threads)
+ * \param[in] points the input's point count
+ * \return the estimate in bytes */
 std::uint64_t estimatePeakMemoryBytes(const PipelineOptions& options, std::size_t points);
 
 /** \brief How a run ended; the values are pcl_consensus_mesh's exit codes. */
 enum class PipelineStatus
 {
-  Ok = 0,
+  Ok = 0, ///< a mesh was made
   InvalidOptions = 2, ///< validatePipelineOptions() failed
   InvalidInput = 3,   ///< too few finite points, no usable normals, a bad given mesh
   NoMesh = 4,         ///< the method produced no triangle (or ran out of memory)
@@ -128,17 +141,17 @@ enum class ReportLevel
 /** \brief What a run produced. */
 struct PipelineResult
 {
-  PipelineStatus status = PipelineStatus::Ok;
+  PipelineStatus status = PipelineStatus::Ok; ///< how the run ended
   std::string error; ///< one line when status != Ok
   /** The finite input points in input order, as meshed: their normals as used, their
    * positions moved when denoised. Vertex i of the mesh is point kept_indices[i] of the
    * input cloud. */
   pcl::PointCloud<pcl::PointNormal>::Ptr cloud;
-  std::vector<std::uint32_t> kept_indices;
+  std::vector<std::uint32_t> kept_indices; ///< input index of each point of cloud
   Triangles triangles;                ///< the mesh, indexing cloud
   std::vector<float> scores;          ///< consensus score per face (empty for bpa)
   std::vector<std::uint32_t> origins; ///< tiled: the cell (or stitch) of each face
-  PipelineReport report;
+  PipelineReport report; ///< the report, as far as the report level computes it
 };
 
 /** \brief The whole job from a cloud in memory to a mesh with its report
@@ -162,19 +175,27 @@ struct PipelineResult
 class MeshingPipeline
 {
 public:
-  using Ptr = std::shared_ptr<MeshingPipeline>;
-  using ConstPtr = std::shared_ptr<const MeshingPipeline>;
+  using Ptr = std::shared_ptr<MeshingPipeline>; ///< shared pointer
+  using ConstPtr = std::shared_ptr<const MeshingPipeline>; ///< shared pointer to const
+  /** \brief Receives one note line (no newline). */
   using NoteCallback = std::function<void(const std::string&)>;
 
+  /** \brief A pipeline with the default options (PipelineOptions{}). */
   MeshingPipeline() = default;
+  /** \brief A pipeline with \a options.
+   * \param[in] options the options, copied; checked by run() (validatePipelineOptions) */
   explicit MeshingPipeline(const PipelineOptions& options) : options_(options) {}
 
-  /** \brief The options (default: PipelineOptions{}). */
+  /** \brief The options (default: PipelineOptions{}).
+   * \param[in] options the options, copied; checked by run() */
   void setOptions(const PipelineOptions& options) { options_ = options; }
+  /** \brief The options. \return the options of the next run() */
   const PipelineOptions& getOptions() const { return options_; }
 
-  /** \brief How much report to compute (default ReportLevel::Full). */
+  /** \brief How much report to compute (default ReportLevel::Full).
+   * \param[in] level none, summary or full */
   void setReportLevel(ReportLevel level) { report_level_ = level; }
+  /** \brief How much report to compute. \return the level, ReportLevel::Full by default */
   ReportLevel getReportLevel() const { return report_level_; }
 
   /** \brief Progress of the stages (default none). Every stage sends a first event
@@ -183,7 +204,8 @@ public:
    * grows once), "extraction" faces added of 2 × points (a closed mesh's faces; the
    * last event jumps to the total), "cells" cells meshed, "stitching"
    * face classes stitched, "ball_pivoting" radii. Called from the worker threads too,
-   * serialised, never concurrently. */
+   * serialised, never concurrently.
+   * \param[in] callback the receiver of progress events; empty for none */
   void setProgressCallback(ProgressCallback callback) { progress_ = std::move(callback); }
 
   /** \brief The stop request of the runs: requestStop() (any thread, async-signal-safe)
@@ -191,16 +213,20 @@ public:
    * PipelineStatus::Cancelled, no mesh and error "cancelled"; it stays set until
    * getRunControl()->reset(). setRunControl() shares one with other objects (its
    * progress callback is not used: setProgressCallback() is). Default: a control of
-   * the pipeline's own. */
+   * the pipeline's own.
+   * \param[in] control the shared control; null restores a control of the pipeline's own */
   void setRunControl(const RunControl::Ptr& control)
   {
     control_ = control ? control : std::make_shared<RunControl>();
   }
+  /** \brief The stop request of the runs. \return the control, never null */
   const RunControl::Ptr& getRunControl() const { return control_; }
+  /** \brief Asks the running (or next) run() to stop; any thread, async-signal-safe. */
   void requestStop() const noexcept { control_->requestStop(); }
 
   /** \brief Notes for the user, one line each, e.g. "estimating normals (k = 16)"
-   * (default none). */
+   * (default none).
+   * \param[in] callback the receiver of note lines; empty for none */
   void setNoteCallback(NoteCallback callback) { note_ = std::move(callback); }
 
   /** \brief Where a tiled run's cells and stitches execute
@@ -208,17 +234,25 @@ public:
    * executor whose finishesRun() is false, run() ends after the stitches with status Ok
    * and no mesh (the finishing process has it; give such processes ReportLevel::None).
    * With one that servesJobs(), run() skips every stage but the tiled one, whose jobs
-   * arrive from the finishing process: \a input may be an empty cloud. */
+   * arrive from the finishing process: \a input may be an empty cloud.
+   * \param[in] executor the executor; null for this process (LocalTileExecutor) */
   void setTileExecutor(const TileExecutor::Ptr& executor) { executor_ = executor; }
+  /** \brief The tiled runs' executor. \return it, null by default */
   const TileExecutor::Ptr& getTileExecutor() const { return executor_; }
 
-  /** \brief The number of stages run() will report for \a input (for progress bars). */
+  /** \brief The number of stages run() will report for \a input (for progress bars).
+   * \param[in] input the input of the run
+   * \return the number of stages with progress events */
   std::size_t stageCount(const PipelineInput& input) const;
 
   /** \brief Runs the pipeline; false (and result.status, result.error) on failure, with
-   * no mesh. */
+   * no mesh.
+   * \param[in] input the cloud and what is known about it
+   * \param[out] result the mesh, its report and the status (overwritten)
+   * \return true when result.status is PipelineStatus::Ok */
   bool run(const PipelineInput& input, PipelineResult& result) const;
 
+  /** \brief Class name for messages. \return "MeshingPipeline" */
   std::string getClassName() const { return "MeshingPipeline"; }
 
 private:
