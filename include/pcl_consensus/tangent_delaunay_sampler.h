@@ -38,7 +38,7 @@ struct TangentDelaunayOptions
    * false. */
   bool star = false;
   /** Distortion guard of the map, see ExponentialMap::setDistortionBounds(). */
-  double distortion_lo = 0.5, distortion_hi = 1.3;
+  double distortion_lo = 0.5, distortion_hi = 1.3; ///< lower (0.5) and upper (1.3) bound
   /** Seed cover m: seeds are chosen so that every point is among the first
    * cover_fraction · k points (along the surface) of at least m seeds whose normal is
    * within cover_normal_angle of its own, or is a seed. 0: every point is a seed (the
@@ -168,61 +168,83 @@ private:
 template <typename PointNT> class TangentDelaunaySampler : public MeshSampler<PointNT>
 {
 public:
-  using Ptr = std::shared_ptr<TangentDelaunaySampler<PointNT>>;
-  using ConstPtr = std::shared_ptr<const TangentDelaunaySampler<PointNT>>;
+  using Ptr = std::shared_ptr<TangentDelaunaySampler<PointNT>>; ///< shared pointer
+  using ConstPtr = std::shared_ptr<const TangentDelaunaySampler<PointNT>>; ///< shared pointer to const
 
-  /** \brief Points per neighbourhood (seed included). Default 200; ≥ 3. */
+  /** \brief Points per neighbourhood (seed included). Default 200; ≥ 3.
+   * \param[in] k points per neighbourhood */
   void setK(std::size_t k) { options_.k = k; }
+  /** \brief Points per neighbourhood. \return k, default 200 */
   std::size_t getK() const { return options_.k; }
 
   /** \brief Seed cover m: every point is among the first cover fraction · k points
    * (along the surface) of at least m seeds of about its normal, or is a seed. Default 2
    * (~10× fewer seeds and ~4× less time than every point); 0 = every stride-th point is
-   * a seed (the paper's setting). */
+   * a seed (the paper's setting).
+   * \param[in] m how many seeds must cover each point; 0 for the strided seeds */
   void setSeedCover(std::size_t m) { options_.seed_cover = m; }
+  /** \brief Seed cover m. \return m, default 2 (0: strided seeds) */
   std::size_t getSeedCover() const { return options_.seed_cover; }
 
   /** \brief β of the seed cover, as a fraction of k (dimensionless). Default 0.25; in
-   * (0, disk fraction²]. */
+   * (0, disk fraction²].
+   * \param[in] beta the fraction of k */
   void setCoverFraction(double beta) { options_.cover_fraction = beta; }
+  /** \brief β of the seed cover. \return β, default 0.25 */
   double getCoverFraction() const { return options_.cover_fraction; }
 
   /** \brief Normal guard of the seed cover in radians (see
-   * TangentDelaunayOptions::cover_normal_angle). Default π/6; in (0, π], π: off. */
+   * TangentDelaunayOptions::cover_normal_angle). Default π/6; in (0, π], π: off.
+   * \param[in] radians the angle in radians */
   void setCoverNormalAngle(double radians) { options_.cover_normal_angle = radians; }
+  /** \brief Normal guard of the seed cover. \return the angle in radians, default π/6 */
   double getCoverNormalAngle() const { return options_.cover_normal_angle; }
 
   /** \brief With seed cover 0: seed every stride-th usable point (index order). Default
-   * 1 (every point); ≥ 1. */
+   * 1 (every point); ≥ 1.
+   * \param[in] stride seed every stride-th usable point */
   void setSeedStride(std::size_t stride) { stride_ = stride; }
+  /** \brief Seed stride (seed cover 0 only). \return the stride, default 1 */
   std::size_t getSeedStride() const { return stride_; }
 
-  /** \brief Neighbours per point of the Dijkstra graph. Default 10; ≥ 2. */
+  /** \brief Neighbours per point of the Dijkstra graph. Default 10; ≥ 2.
+   * \param[in] k neighbours per point */
   void setGraphNeighbours(unsigned k) { options_.graph_neighbours = k; }
+  /** \brief Neighbours per point of the Dijkstra graph. \return the count, default 10 */
   unsigned getGraphNeighbours() const { return options_.graph_neighbours; }
 
-  /** \brief α of the circumdisk test (dimensionless). Default 0.8; in (0, 1]. */
+  /** \brief α of the circumdisk test (dimensionless). Default 0.8; in (0, 1].
+   * \param[in] alpha the fraction of d_max */
   void setDiskFraction(double alpha) { options_.disk_fraction = alpha; }
+  /** \brief α of the circumdisk test. \return α, default 0.8 */
   double getDiskFraction() const { return options_.disk_fraction; }
 
-  /** \brief Largest triangle/vertex normal angle in radians. Default π/2; in (0, π]. */
+  /** \brief Largest triangle/vertex normal angle in radians. Default π/2; in (0, π].
+   * \param[in] radians the angle in radians */
   void setMaxNormalAngle(double radians) { options_.max_normal_angle = radians; }
+  /** \brief Largest triangle/vertex normal angle. \return the angle in radians, default π/2 */
   double getMaxNormalAngle() const { return options_.max_normal_angle; }
 
-  /** \brief Star mode: keep only the triangles incident to the seed. Default false. */
+  /** \brief Star mode: keep only the triangles incident to the seed. Default false.
+   * \param[in] star true for star mode */
   void setStarMode(bool star) { options_.star = star; }
+  /** \brief Whether star mode is on. \return the setting, default false */
   bool getStarMode() const { return options_.star; }
 
   /** \brief Distortion guard of the map (fractions of the graph distance). Defaults 0.5
-   * and 1.3; 0 < lo ≤ 1 ≤ hi. */
+   * and 1.3; 0 < lo ≤ 1 ≤ hi.
+   * \param[in] lo the lower bound, default 0.5
+   * \param[in] hi the upper bound, default 1.3 */
   void setDistortionBounds(double lo, double hi)
   {
     options_.distortion_lo = lo;
     options_.distortion_hi = hi;
   }
 
-  /** \brief All settings at once. */
+  /** \brief All settings at once.
+   * \param[in] options every setting, copied (the seed stride is separate); checked by prepare() */
   void setOptions(const TangentDelaunayOptions& options) { options_ = options; }
+  /** \brief All settings. \return the options (defaults: TangentDelaunayOptions{}) */
   const TangentDelaunayOptions& getOptions() const { return options_; }
 
   bool prepare() override;
@@ -238,10 +260,13 @@ public:
     return MeshSampler<PointNT>::copySettings(*this);
   }
 
-  /** \brief Input-cloud index of the seed of sample \a i (after prepare()). */
+  /** \brief Input-cloud index of the seed of sample \a i (after prepare()).
+   * \param[in] i the sample, < getNumberOfSamples() (not checked)
+   * \return the seed's index into the input cloud */
   VertexIndex getSeed(std::size_t i) const { return run_->cloud_index[run_->seeds[i]]; }
 
-  /** \brief Number of points used (valid position and normal), after prepare(). */
+  /** \brief Number of points used (valid position and normal), after prepare().
+   * \return the count; 0 before prepare() */
   std::size_t getNumberOfUsablePoints() const { return run_->core.size(); }
 
 protected:
