@@ -40,14 +40,15 @@ template <typename PointNT>
 class ConsensusReconstruction : public GuardedReconstruction<PointNT>
 {
 public:
-  using Ptr = std::shared_ptr<ConsensusReconstruction<PointNT>>;
-  using ConstPtr = std::shared_ptr<const ConsensusReconstruction<PointNT>>;
-  using Sampler = MeshSampler<PointNT>;
-  using SamplerPtr = typename Sampler::Ptr;
-  using PointCloud = pcl::PointCloud<PointNT>;
+  using Ptr = std::shared_ptr<ConsensusReconstruction<PointNT>>; ///< shared pointer
+  using ConstPtr = std::shared_ptr<const ConsensusReconstruction<PointNT>>; ///< shared pointer to const
+  using Sampler = MeshSampler<PointNT>; ///< the sampler interface
+  using SamplerPtr = typename Sampler::Ptr; ///< shared pointer to a sampler
+  using PointCloud = pcl::PointCloud<PointNT>; ///< the input cloud type
 
   using GuardedReconstruction<PointNT>::reconstruct;
 
+  /** \brief No sampler set (the default sampler is used), clash rejection on, all threads. */
   ConsensusReconstruction();
 
   /** \brief Add a source of sample meshes; all samplers vote into one table. Default:
@@ -55,21 +56,29 @@ public:
    * it covers, joins and smooths best of the samplers on real scans). The samplers run
    * through MeshSampler::voteOn(): one object may serve several reconstructions
    * running at once (a run finding it in use meshes with a copy of its settings).
+   * \param[in] sampler the sampler, shared (not copied); null is rejected by reconstruct()
    */
   void addSampler(const SamplerPtr& sampler) { samplers_.push_back(sampler); }
+  /** \brief Replace the samplers (see addSampler()).
+   * \param[in] samplers the samplers; empty for the default one */
   void setSamplers(const std::vector<SamplerPtr>& samplers) { samplers_ = samplers; }
 
   /** \brief A new sampler of the default kind (TangentDelaunaySampler, its defaults):
-   * what a run with no sampler set uses. */
+   * what a run with no sampler set uses.
+   * \return the new sampler, without input */
   static SamplerPtr makeDefaultSampler();
+  /** \brief The samplers added. \return them, empty by default (the default sampler is not listed) */
   const std::vector<SamplerPtr>& getSamplers() const { return samplers_; }
 
-  /** \brief The extraction settings (seed mode, pairs, min votes, score, constraints). */
+  /** \brief The extraction settings (seed mode, pairs, min votes, score, constraints).
+   * \return the extractor, to read or change its settings */
   ConsensusExtractor& getExtractor() { return extractor_; }
+  /** \brief The extraction settings, read-only. \return the extractor */
   const ConsensusExtractor& getExtractor() const { return extractor_; }
 
   /** \brief Constraint triangles (input-cloud indices), added first and kept exactly
    * (docs/design.md §4.7). Default none.
+   * \param[in] constraints the triangles, copied; empty for none
    */
   void setConstraints(const Triangles& constraints)
   {
@@ -78,34 +87,45 @@ public:
 
   /** \brief Reject candidates that intersect the mesh built so far (docs/design.md §4.3,
    * last point). Default true: real multi-scan data otherwise stacks intersecting sheets.
+   * \param[in] enabled true to reject intersecting candidates
    */
   void setClashRejection(bool enabled) { clash_rejection_ = enabled; }
+  /** \brief Whether clashing candidates are rejected. \return the setting, default true */
   bool getClashRejection() const { return clash_rejection_; }
 
-  /** \brief Threads for the samplers (0 = all, the default). */
+  /** \brief Threads for the samplers (0 = all, the default).
+   * \param[in] threads the thread count, 0 = all hardware threads */
   void setNumberOfThreads(unsigned threads) { threads_ = threads; }
+  /** \brief Threads for the samplers. \return the count, default 0 (all) */
   unsigned getNumberOfThreads() const { return threads_; }
 
   /** \brief Progress ("sampling": samples per sampler, "extraction": candidates) and
    * the stop request, polled before every sample, inside BPA samples and every 4096
    * extraction steps; default none. A stopped run gives no polygon after a PCL_ERROR
-   * "... cancelled". The samplers get it per vote() call. */
+   * "... cancelled". The samplers get it per vote() call.
+   * \param[in] control the progress sink and stop request; null for none */
   void setRunControl(const RunControl::Ptr& control) { control_ = control; }
+  /** \brief The run control. \return it, null by default */
   const RunControl::Ptr& getRunControl() const { return control_; }
 
-  /** \brief The vote table of the last run. */
+  /** \brief The vote table of the last run.
+   * \return the votes of every sampler; empty before the first run */
   const TriangleVotes& getVotes() const { return votes_; }
 
-  /** \brief One consensus score per output polygon of the last run (votes by default). */
+  /** \brief One consensus score per output polygon of the last run (votes by default).
+   * \return the scores, parallel to the polygons; empty before the first run */
   const std::vector<float>& getFaceScores() const { return scores_; }
 
-  /** \brief The triangles of the last run (same order as the polygons). */
+  /** \brief The triangles of the last run (same order as the polygons).
+   * \return the triangles, indices into the input cloud */
   const Triangles& getTriangles() const { return triangles_; }
 
-  /** \brief Statistics of the last extraction. */
+  /** \brief Statistics of the last extraction.
+   * \return the extractor's counts, all 0 before the first run */
   const ExtractionStats& getExtractionStats() const { return extractor_.getStats(); }
 
   /** \brief Wall-clock seconds of each stage of the last run ("sampling", "extraction").
+   * \return (stage name, seconds) pairs in stage order
    */
   const std::vector<std::pair<std::string, double>>& getStageSeconds() const
   {
@@ -113,10 +133,16 @@ public:
   }
 
 protected:
+  /** \brief Class name for PCL's messages. \return "ConsensusReconstruction" */
   std::string getClassName() const override { return "ConsensusReconstruction"; }
 
+  /** \brief The mesh form of reconstruct() (PCL's hook; input checked by the guard).
+   * \param[out] output the mesh, the input cloud as its vertices; empty on failure */
   void performReconstruction(pcl::PolygonMesh& output) override;
 
+  /** \brief The (points, polygons) form of reconstruct() (PCL's hook).
+   * \param[out] points the input points, unchanged
+   * \param[out] polygons the triangles, indices into \a points; empty on failure */
   void performReconstruction(PointCloud& points,
                              std::vector<pcl::Vertices>& polygons) override;
 

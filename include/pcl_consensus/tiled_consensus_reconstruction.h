@@ -50,46 +50,58 @@ template <typename PointNT>
 class TiledConsensusReconstruction : public GuardedReconstruction<PointNT>
 {
 public:
-  using Ptr = std::shared_ptr<TiledConsensusReconstruction<PointNT>>;
-  using ConstPtr = std::shared_ptr<const TiledConsensusReconstruction<PointNT>>;
-  using PointCloud = pcl::PointCloud<PointNT>;
-  using CellReconstruction = ConsensusReconstruction<PointNT>;
+  using Ptr = std::shared_ptr<TiledConsensusReconstruction<PointNT>>; ///< shared pointer
+  using ConstPtr = std::shared_ptr<const TiledConsensusReconstruction<PointNT>>; ///< shared pointer to const
+  using PointCloud = pcl::PointCloud<PointNT>; ///< the input cloud type
+  using CellReconstruction = ConsensusReconstruction<PointNT>; ///< what meshes one cell or band
   /** \brief Makes the reconstruction of one cell or band (called once per cell/band). */
   using Factory = std::function<typename CellReconstruction::Ptr()>;
 
+  /** \brief Octree cells of 50,000 points, band 0.075, seam zipping on, all threads. */
   TiledConsensusReconstruction();
 
-  /** \brief How cells are made; default TilingMode::Octree. */
+  /** \brief How cells are made; default TilingMode::Octree.
+   * \param[in] mode octree, grid or slabs */
   void setTilingMode(TilingMode mode) { mode_ = mode; }
+  /** \brief How cells are made. \return the mode, TilingMode::Octree by default */
   TilingMode getTilingMode() const { return mode_; }
 
-  /** \brief Target points per cell (octree leaves, slab size); default 50,000. */
+  /** \brief Target points per cell (octree leaves, slab size); default 50,000.
+   * \param[in] points the target count, >= 1 */
   void setTargetPointsPerCell(std::size_t points) { target_points_ = points; }
+  /** \brief Target points per cell. \return the count, default 50,000 */
   std::size_t getTargetPointsPerCell() const { return target_points_; }
 
-  /** \brief Divisions per axis for TilingMode::Grid; default 2×2×2. */
+  /** \brief Divisions per axis for TilingMode::Grid; default 2×2×2.
+   * \param[in] divisions cells along x, y and z, each >= 1 */
   void setGridDivisions(const Eigen::Vector3i& divisions) { grid_ = divisions; }
 
   /** \brief Band width as a fraction of the cell size across the face; default 0.075
    * (the paper's 5–10%). Must be in (0, 0.5].
+   * \param[in] fraction the width as a fraction of the cell size
    */
   void setBandWidth(double fraction) { band_ = fraction; }
+  /** \brief Band width. \return the fraction of the cell size, default 0.075 */
   double getBandWidth() const { return band_; }
 
   /** \brief Zip the cracks the stitches leave between two cells' meshes with short
    * triangles of the crack's own boundary points (zipSeams(), score 0, their own
    * origin); default true. Off, a band on noisy data can stay a crack along its whole
    * length (the extraction joins two sheets only through a pair of candidates).
+   * \param[in] enabled true to zip the seams
    */
   void setSeamZipping(bool enabled) { zip_seams_ = enabled; }
+  /** \brief Whether seams are zipped. \return the setting, default true */
   bool getSeamZipping() const { return zip_seams_; }
 
   /** \brief Reconstruction used per cell; default a ConsensusReconstruction with its
    * defaults. Its thread count is set to 1 (cells run in parallel).
+   * \param[in] f makes one cell's reconstruction; empty for the default
    */
   void setCellFactory(Factory f) { cell_factory_ = std::move(f); }
 
-  /** \brief Reconstruction used per band; default: the cell factory. */
+  /** \brief Reconstruction used per band; default: the cell factory.
+   * \param[in] f makes one band's reconstruction; empty to use the cell factory */
   void setStitchFactory(Factory f) { stitch_factory_ = std::move(f); }
 
   /** \brief Where cells and stitches run: LocalTileExecutor (this process, the default
@@ -97,35 +109,45 @@ public:
    * reconstruct(); the mesh, the same as a local run's, is on the rank whose executor
    * finishesRun(), the others get no polygon). On a process whose executor
    * servesJobs(), reconstruct() ignores the input (any cloud, even empty) and meshes the
-   * cells and stitches shipped to it (TileJob) until the finishing process ends them. */
+   * cells and stitches shipped to it (TileJob) until the finishing process ends them.
+   * \param[in] executor the executor; null for LocalTileExecutor */
   void setExecutor(const TileExecutor::Ptr& executor) { executor_ = executor; }
+  /** \brief Where cells and stitches run. \return the executor, null by default (this process) */
   const TileExecutor::Ptr& getExecutor() const { return executor_; }
 
-  /** \brief Threads over cells (0 = all, the default). */
+  /** \brief Threads over cells (0 = all, the default).
+   * \param[in] threads the thread count, 0 = all hardware threads */
   void setNumberOfThreads(unsigned threads) { threads_ = threads; }
+  /** \brief Threads over cells. \return the count, default 0 (all) */
   unsigned getNumberOfThreads() const { return threads_; }
 
-  /** \brief Cells of the last run (boxes and point counts; points are cleared). */
+  /** \brief Cells of the last run (boxes and point counts; points are cleared).
+   * \return the cells; empty before the first run */
   const std::vector<TileCell>& getCells() const { return cells_; }
 
-  /** \brief Faces between cells of the last run, in stitching order. */
+  /** \brief Faces between cells of the last run, in stitching order.
+   * \return the faces; empty before the first run */
   const std::vector<TileFace>& getFaces() const { return faces_; }
 
-  /** \brief Triangles of the last run (input-cloud indices), polygon order. */
+  /** \brief Triangles of the last run (input-cloud indices), polygon order.
+   * \return the triangles; empty before the first run or after a failed one */
   const Triangles& getTriangles() const { return triangles_; }
 
-  /** \brief Consensus score of every output triangle. */
+  /** \brief Consensus score of every output triangle.
+   * \return the scores, parallel to getTriangles() */
   const std::vector<float>& getFaceScores() const { return scores_; }
 
   /** \brief Cell index of every output triangle; cells().size() + face index for the
    * triangles a stitch added, cells + faces + pass for those of a repair pass, and cells
    * + faces + kRepairPasses for the triangles that zipped a seam (zipSeams()). For
    * colouring and diagnostics.
+   * \return the origins, parallel to getTriangles()
    */
   const std::vector<std::uint32_t>& getTriangleOrigins() const { return origins_; }
 
   /** \brief Wall-clock seconds of "cells", "stitching" (drop and bands) and "repair"
-   * (cracks and the final fan cleanup) in the last run. */
+   * (cracks and the final fan cleanup) in the last run.
+   * \return (stage name, seconds) pairs in stage order */
   const std::vector<std::pair<std::string, double>>& getStageSeconds() const
   {
     return stage_seconds_;
@@ -133,6 +155,7 @@ public:
 
   /** \brief Progress callback: (cells done, cells total), called from the thread that
    * finished a cell; default none. With an executor: this process's cells.
+   * \param[in] f receives (cells done, cells total); empty for none
    */
   void setProgressCallback(std::function<void(std::size_t, std::size_t)> f)
   {
@@ -142,15 +165,23 @@ public:
   /** \brief Progress ("cells": cells done, "stitching": face classes done) and the stop
    * request, shared (without progress) by every cell and stitch reconstruction; polled
    * before every cell, class and repair pass and inside them. Default none. A stopped
-   * run gives no polygon after a PCL_ERROR "... cancelled". */
+   * run gives no polygon after a PCL_ERROR "... cancelled".
+   * \param[in] control the progress sink and stop request; null for none */
   void setRunControl(const RunControl::Ptr& control) { control_ = control; }
+  /** \brief The run control. \return it, null by default */
   const RunControl::Ptr& getRunControl() const { return control_; }
 
 protected:
+  /** \brief Class name for PCL's messages. \return "TiledConsensusReconstruction" */
   std::string getClassName() const override { return "TiledConsensusReconstruction"; }
 
+  /** \brief The mesh form of reconstruct() (PCL's hook; input checked by the guard).
+   * \param[out] output the mesh, the input cloud as its vertices; empty on failure */
   void performReconstruction(pcl::PolygonMesh& output) override;
 
+  /** \brief The (points, polygons) form of reconstruct() (PCL's hook).
+   * \param[out] points the input points, unchanged
+   * \param[out] polygons the triangles, indices into \a points; empty on failure */
   void performReconstruction(PointCloud& points,
                              std::vector<pcl::Vertices>& polygons) override;
 
