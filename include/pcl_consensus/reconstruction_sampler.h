@@ -47,10 +47,10 @@ namespace pcl_consensus {
 template <typename PointNT> class ReconstructionSampler : public MeshSampler<PointNT>
 {
 public:
-  using Ptr = std::shared_ptr<ReconstructionSampler<PointNT>>;
-  using ConstPtr = std::shared_ptr<const ReconstructionSampler<PointNT>>;
-  using Mesher = pcl::PCLSurfaceBase<PointNT>;
-  using MesherPtr = std::shared_ptr<Mesher>;
+  using Ptr = std::shared_ptr<ReconstructionSampler<PointNT>>; ///< shared pointer
+  using ConstPtr = std::shared_ptr<const ReconstructionSampler<PointNT>>; ///< shared pointer to const
+  using Mesher = pcl::PCLSurfaceBase<PointNT>; ///< the PCL mesher interface run per sample
+  using MesherPtr = std::shared_ptr<Mesher>; ///< shared pointer to a mesher
 
   /** \brief What the parameter setter knows about the sample it configures. */
   struct SampleContext
@@ -64,14 +64,17 @@ public:
   /** \brief Sets the parameters of sample ctx.index on a fresh mesher. */
   using ParameterSetter = std::function<void(Mesher&, const SampleContext&)>;
 
-  /** \brief The mesher factory (required). Must be safe to call from several threads. */
+  /** \brief The mesher factory (required). Must be safe to call from several threads.
+   * \param[in] factory makes one fresh mesher per sample */
   void setMesherFactory(const MesherFactory& factory) { factory_ = factory; }
 
   /** \brief The per-sample parameter setter (default none: every sample uses the
-   * factory's settings). Must be safe to call from several threads. */
+   * factory's settings). Must be safe to call from several threads.
+   * \param[in] setter configures the mesher of one sample; empty for none */
   void setParameterSetter(const ParameterSetter& setter) { setter_ = setter; }
 
-  /** \brief Number of samples. Default 1; ≥ 1. */
+  /** \brief Number of samples. Default 1; ≥ 1.
+   * \param[in] n the number of samples */
   void setNumberOfSamples(std::size_t n) { samples_ = n; }
   std::size_t getNumberOfSamples() const override
   {
@@ -80,19 +83,25 @@ public:
 
   /** \brief Largest distance between an output vertex and the input point it is mapped
    * to, relative to the cloud's bounding-box diagonal. Default 1e-6 (float rounding of
-   * a copied point is ~6e-8). */
+   * a copied point is ~6e-8).
+   * \param[in] relative the tolerance as a fraction of the bounding-box diagonal */
   void setPositionTolerance(double relative) { tolerance_ = relative; }
+  /** \brief Vertex mapping tolerance. \return the fraction of the diagonal, default 1e-6 */
   double getPositionTolerance() const { return tolerance_; }
 
   /** \brief Orient every triangle along the input normals. Default true (the consensus
-   * needs consistently oriented samples; many PCL meshers do not orient). */
+   * needs consistently oriented samples; many PCL meshers do not orient).
+   * \param[in] orient true to orient the triangles along the normals */
   void setOrientAlongNormals(bool orient) { orient_ = orient; }
+  /** \brief Whether triangles are oriented along the normals. \return the setting, default true */
   bool getOrientAlongNormals() const { return orient_; }
 
-  /** \brief Median nearest-neighbour distance of the points, after prepare(). */
+  /** \brief Median nearest-neighbour distance of the points, after prepare().
+   * \return the spacing in cloud units; 0 before prepare() */
   double getSpacing() const { return run_->spacing; }
 
   /** \brief Samples rejected so far (a vertex not an input point, or the mesher threw).
+   * \return the count since the last prepare()
    */
   std::size_t getNumberOfRejectedSamples() const { return run_->rejected.load(); }
 
@@ -142,27 +151,30 @@ struct GreedyProjectionSweepOptions
 {
   /** mu values (multiplier of the nearest-neighbour distance, GP3 setMu), spread
    * linearly over [mu_min, mu_max]. Defaults 2.5, 3.5 and 2 steps. */
-  double mu_min = 2.5, mu_max = 3.5;
-  std::size_t mu_steps = 2;
+  double mu_min = 2.5, mu_max = 3.5; ///< lower (2.5) and upper (3.5) end of the mu range
+  std::size_t mu_steps = 2; ///< number of mu values (default 2), >= 1
   /** Search radii (GP3 setSearchRadius: the longest edge) spread geometrically over
    * [radius_min, radius_max] in cloud units; 0 (default) derives them as 3 and 8 times
    * the median nearest-neighbour spacing. Default 4 steps. */
-  double radius_min = 0.0, radius_max = 0.0;
-  std::size_t radius_steps = 4;
+  double radius_min = 0.0, radius_max = 0.0; ///< lower and upper end of the radius range (0: derived)
+  std::size_t radius_steps = 4; ///< number of search radii (default 4), >= 1
   /** GP3 neighbourhood size (setMaximumNearestNeighbors). Default 100. */
   int max_nearest_neighbours = 100;
   /** GP3 angles in radians: max surface angle (default π/4), min and max triangle angle
    * (defaults π/18 and 2π/3), as in PCL's tutorial. */
   double max_surface_angle = 0.7853981633974483;
-  double min_angle = 0.17453292519943295;
-  double max_angle = 2.0943951023931953;
+  double min_angle = 0.17453292519943295; ///< GP3 setMinimumAngle, radians (default π/18)
+  double max_angle = 2.0943951023931953; ///< GP3 setMaximumAngle, radians (default 2π/3)
   /** GP3 setNormalConsistency: true when the normals are oriented (default). */
   bool normal_consistency = true;
 };
 
 /** \brief A ReconstructionSampler running pcl::GreedyProjectionTriangulation over a grid
  * of mu × search radius (mu_steps · radius_steps samples; sample i has mu index
- * i % mu_steps and radius index i / mu_steps). */
+ * i % mu_steps and radius index i / mu_steps).
+ * \tparam PointNT a point type with xyz and normal fields
+ * \param[in] options the sweep's settings (default GreedyProjectionSweepOptions{})
+ * \return the sampler, without input */
 template <typename PointNT>
 typename ReconstructionSampler<PointNT>::Ptr
 makeGreedyProjectionSweep(const GreedyProjectionSweepOptions& options = {});
