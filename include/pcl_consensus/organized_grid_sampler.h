@@ -148,12 +148,15 @@ private:
 template <typename PointT> class OrganizedGridSampler : public MeshSampler<PointT>
 {
 public:
-  using Ptr = std::shared_ptr<OrganizedGridSampler<PointT>>;
-  using ConstPtr = std::shared_ptr<const OrganizedGridSampler<PointT>>;
+  using Ptr = std::shared_ptr<OrganizedGridSampler<PointT>>; ///< shared pointer
+  using ConstPtr = std::shared_ptr<const OrganizedGridSampler<PointT>>; ///< shared pointer to const
 
   /** \brief The image lattice: \a pixel_of_point[i] = row·width + col of input point i
    * (one entry per input point, distinct, < width·height). Default: none (prepare()
-   * fails). */
+   * fails).
+   * \param[in] width the lattice's columns
+   * \param[in] height the lattice's rows
+   * \param[in] pixel_of_point the pixel of every input point (moved in) */
   void setLattice(std::uint32_t width, std::uint32_t height,
                   std::vector<std::uint32_t> pixel_of_point)
   {
@@ -161,12 +164,17 @@ public:
     height_ = height;
     pixel_of_point_ = std::move(pixel_of_point);
   }
+  /** \brief Lattice columns. \return the width given, 0 by default */
   std::uint32_t getLatticeWidth() const { return width_; }
+  /** \brief Lattice rows. \return the height given, 0 by default */
   std::uint32_t getLatticeHeight() const { return height_; }
+  /** \brief The pixel of every input point. \return the list given, empty by default */
   const std::vector<std::uint32_t>& getPixelOfPoint() const { return pixel_of_point_; }
 
-  /** \brief Pixel steps of the grids (each ≥ 1, at most 16). Default {1, 2, 3}. */
+  /** \brief Pixel steps of the grids (each ≥ 1, at most 16). Default {1, 2, 3}.
+   * \param[in] steps the pixel steps, one set of samples each */
   void setSteps(const std::vector<unsigned>& steps) { steps_ = steps; }
+  /** \brief Pixel steps of the grids. \return the steps, {1, 2, 3} by default */
   const std::vector<unsigned>& getSteps() const { return steps_; }
 
   /** \brief Depth-jump ratios τ of the sweep (dimensionless, edge length over the pixel
@@ -177,18 +185,23 @@ public:
    * sensor (one depth step is ≈ 1.6·z footprints at z metres on a Kinect) out to its
    * ~5 m range, and still cuts every jump of more than 12 footprints (2.3% of the range
    * at a Kinect's 1/525 rad pixels: 4.6 cm at 2 m), so separate objects stay separate.
-   * Each further ratio costs one more full-frame sample. */
+   * Each further ratio costs one more full-frame sample.
+   * \param[in] ratios the thresholds τ, one sample per step each */
   void setDepthJumpRatios(const std::vector<float>& ratios) { ratios_ = ratios; }
+  /** \brief Depth-jump ratios τ. \return the ratios, {4, 12} by default */
   const std::vector<float>& getDepthJumpRatios() const { return ratios_; }
 
   /** \brief The sensor position triangles face. Default: the input cloud's
-   * sensor_origin_ (a PCD's VIEWPOINT; the origin for a Kinect frame). */
+   * sensor_origin_ (a PCD's VIEWPOINT; the origin for a Kinect frame).
+   * \param[in] viewpoint the sensor position (cloud units, cloud frame) */
   void setViewpoint(const Eigen::Vector3f& viewpoint)
   {
     viewpoint_ = viewpoint;
     has_viewpoint_ = true;
   }
-  /** \brief The viewpoint used (after prepare() when none was set). */
+  /** \brief The viewpoint used (after prepare() when none was set).
+   * \return the viewpoint set, else the one prepare() took from the cloud (the origin
+   * before prepare()) */
   Eigen::Vector3f getViewpoint() const
   {
     return has_viewpoint_ ? viewpoint_ : run_->viewpoint;
@@ -199,8 +212,10 @@ public:
    * choice changes with the ratio) against the chosen diagonal's one per ratio, so they
    * only fill where the chosen ones cannot be added (a bow-tie at a vertex). On the
    * shared Kinect frame they double the candidates (496k → 989k) for +1,800 faces and
-   * +0.01% coverage, at ~30% more CPU time. */
+   * +0.01% coverage, at ~30% more CPU time.
+   * \param[in] enabled true to add the other-diagonal samples */
   void setAlternateDiagonals(bool enabled) { alternate_ = enabled; }
+  /** \brief Whether other-diagonal samples are added. \return the setting, default false */
   bool getAlternateDiagonals() const { return alternate_; }
 
   bool prepare() override;
@@ -219,10 +234,12 @@ public:
     return MeshSampler<PointT>::copySettings(*this);
   }
 
-  /** \brief Angular pixel spacing ω in radians per pixel, after prepare(). */
+  /** \brief Angular pixel spacing ω in radians per pixel, after prepare().
+   * \return ω; 0 before prepare() */
   double getPixelAngle() const { return run_->core.getPixelAngle(); }
 
-  /** \brief Points on the lattice (finite, in the indices), after prepare(). */
+  /** \brief Points on the lattice (finite, in the indices), after prepare().
+   * \return the count; 0 before prepare() */
   std::size_t getNumberOfUsablePoints() const { return run_->usable; }
 
 protected:
@@ -255,6 +272,10 @@ private:
  * row·width + col of the i-th finite point (the cloud's points are stored row by row).
  * Returns false (PCL_ERROR, empty output) when the cloud is not organized (height ≤ 1 or
  * size ≠ width·height). Header-only: works for any point type with x, y, z. O(W·H).
+ * \tparam PointT any point type with x, y, z
+ * \param[in] organized the organized cloud, NaN points included
+ * \param[out] pixel_of_point the pixel of each finite point
+ * \return true on success; false when the cloud is not organized
  */
 template <typename PointT>
 bool
@@ -280,6 +301,11 @@ latticeOfOrganizedCloud(const pcl::PointCloud<PointT>& organized,
  * 1, sensor origin and orientation kept) into \a finite, and their pixels (see
  * latticeOfOrganizedCloud()). Returns false (PCL_ERROR, empty outputs) when the cloud is
  * not organized. Header-only, any point type; \a finite may not alias \a organized.
+ * \tparam PointT any point type with x, y, z
+ * \param[in] organized the organized cloud, NaN points included
+ * \param[out] finite its finite points, in order
+ * \param[out] pixel_of_point the pixel of each point of \a finite
+ * \return true on success; false when the cloud is not organized
  */
 template <typename PointT>
 bool
