@@ -59,8 +59,11 @@ template <typename PointT>
 class GuardedReconstruction : public pcl::SurfaceReconstruction<PointT>
 {
 public:
-  using PointCloud = pcl::PointCloud<PointT>;
+  using PointCloud = pcl::PointCloud<PointT>; ///< the input cloud type
 
+  /** \brief Mesh the input (PCL's reconstruct()), or, without an input, a PCL_ERROR
+   * and an empty \a output.
+   * \param[out] output the mesh; empty on failure */
   void reconstruct(pcl::PolygonMesh& output) override
   {
     if (detail::missingInput(this->input_, this->getClassName(), output)) {
@@ -70,6 +73,10 @@ public:
     pcl::SurfaceReconstruction<PointT>::reconstruct(output);
   }
 
+  /** \brief Mesh the input into points and polygons (PCL's reconstruct()), or, without
+   * an input, a PCL_ERROR and both outputs emptied.
+   * \param[out] points the mesh's vertices
+   * \param[out] polygons the triangles, indices into \a points; empty on failure */
   void reconstruct(PointCloud& points, std::vector<pcl::Vertices>& polygons) override
   {
     if (detail::missingInput(this->input_, this->getClassName(), points, polygons)) {

@@ -25,7 +25,7 @@ enum class AddStatus : std::uint8_t
 /** \brief Detailed outcome of ManifoldBuilder::classify(). */
 struct Classification
 {
-  AddStatus status = AddStatus::Incompatible;
+  AddStatus status = AddStatus::Incompatible; ///< the three-way verdict
   /** Some edge of t is already in M (then necessarily with the opposite direction). */
   bool shares_edge = false;
   /** Number of t's vertices whose fan t cannot extend (bow-tie vertices), 0..3. */
@@ -53,37 +53,49 @@ struct Classification
 class ManifoldBuilder
 {
 public:
-  using Ptr = std::shared_ptr<ManifoldBuilder>;
+  using Ptr = std::shared_ptr<ManifoldBuilder>; ///< shared pointer
 
   /** \brief Fan state of a vertex. */
   enum class Fan : std::uint8_t
   {
-    Empty,
-    Open,
-    Closed
+    Empty, ///< no face uses the vertex
+    Open,  ///< a chain of faces from a first to a last neighbour (a border vertex)
+    Closed ///< the faces go all the way round (an interior vertex)
   };
 
+  /** \brief Empty mesh over \a num_vertices vertices (see reset()).
+   * \param[in] num_vertices the vertex count, default 0 */
   explicit ManifoldBuilder(std::size_t num_vertices = 0) { reset(num_vertices); }
 
-  /** \brief Empty mesh over \a num_vertices vertices. */
+  /** \brief Empty mesh over \a num_vertices vertices.
+   * \param[in] num_vertices the vertex count; every vertex index must be below it */
   void reset(std::size_t num_vertices);
 
+  /** \brief The vertex count. \return the count given to reset() */
   std::size_t getNumberOfVertices() const { return fans_.size(); }
 
   /** \brief The three-way test of §4.3, without the grow-mode edge requirement (the
    * caller combines status with shares_edge). Vertices must be < getNumberOfVertices().
+   * \param[in] t the candidate
+   * \return the verdict and its details
    */
   Classification classify(const Triangle& t) const;
 
   /** \brief Can \a t1 and \a t2 be added together (both compatible with M and with each
    * other, every vertex ending with one fan)? Either alone may be NotYet.
+   * \param[in] t1 the first triangle
+   * \param[in] t2 the second triangle
+   * \return true when both can be added together
    */
   bool canAddPair(const Triangle& t1, const Triangle& t2) const;
 
-  /** \brief Add a triangle; precondition classify(t).status == AddStatus::Addable. */
+  /** \brief Add a triangle; precondition classify(t).status == AddStatus::Addable.
+   * \param[in] t the triangle, added as given */
   void add(const Triangle& t);
 
-  /** \brief Add two triangles at once; precondition canAddPair(t1, t2). */
+  /** \brief Add two triangles at once; precondition canAddPair(t1, t2).
+   * \param[in] t1 the first triangle
+   * \param[in] t2 the second triangle */
   void addPair(const Triangle& t1, const Triangle& t2);
 
   /** \brief Add a constraint triangle (docs/design.md §4.7) if it is compatible with M:
@@ -92,33 +104,53 @@ public:
    * filled). Later faces may extend or join those fans; a fan may close only when it is
    * the vertex's only one. Returns false, changing nothing, when incompatible, when it
    * would close one of several fans, or beyond 16 fans at a vertex.
+   * \param[in] t the constraint triangle
+   * \return true when it was added
    */
   bool addConstraint(const Triangle& t);
 
-  /** \brief Number of separate fans at \a v (0, 1, or more after constraints). */
+  /** \brief Number of separate fans at \a v (0, 1, or more after constraints).
+   * \param[in] v a vertex, < getNumberOfVertices()
+   * \return the fan count */
   int getNumberOfFans(VertexIndex v) const;
 
-  /** \brief Triangles of M in insertion order, as given. */
+  /** \brief Triangles of M in insertion order, as given.
+   * \return the faces of M */
   const Triangles& getTriangles() const { return triangles_; }
 
+  /** \brief Number of faces of M. \return the face count */
   std::size_t size() const { return triangles_.size(); }
 
+  /** \brief Fan state of a vertex.
+   * \param[in] v a vertex, < getNumberOfVertices() (not checked)
+   * \return empty, open or closed */
   Fan getFan(VertexIndex v) const { return fans_[v].state; }
 
-  /** \brief True when some face of M uses \a v. */
+  /** \brief True when some face of M uses \a v.
+   * \param[in] v a vertex, < getNumberOfVertices() (not checked)
+   * \return true when \a v has a face */
   bool isUsed(VertexIndex v) const { return fans_[v].state != Fan::Empty; }
 
-  /** \brief True when \a v's fan is closed. */
+  /** \brief True when \a v's fan is closed.
+   * \param[in] v a vertex, < getNumberOfVertices() (not checked)
+   * \return true when \a v is interior */
   bool isInterior(VertexIndex v) const { return fans_[v].state == Fan::Closed; }
 
-  /** \brief True when the directed edge a->b belongs to a face of M. O(deg(a)). */
+  /** \brief True when the directed edge a->b belongs to a face of M. O(deg(a)).
+   * \param[in] a the edge's start
+   * \param[in] b the edge's end
+   * \return true when a face of M has a->b */
   bool hasDirectedEdge(VertexIndex a, VertexIndex b) const;
 
-  /** \brief True when M contains t with this orientation (any rotation). O(deg). */
+  /** \brief True when M contains t with this orientation (any rotation). O(deg).
+   * \param[in] t the triangle
+   * \return true when it is a face of M */
   bool contains(const Triangle& t) const;
 
   /** \brief Neighbours of \a v around its fan, in order (first .. last); O(deg²). For
    * tests and diagnostics, not for inner loops.
+   * \param[in] v a vertex, < getNumberOfVertices()
+   * \return the neighbours; empty for an unused vertex
    */
   std::vector<VertexIndex> getFanNeighbors(VertexIndex v) const;
 
