@@ -56,8 +56,8 @@ enum class DenoiseMode
  * names, validation and defaults are the same everywhere. */
 struct PipelineOptions
 {
-  MeshingMethod method = MeshingMethod::Consensus;
-  SamplerKind sampler = SamplerKind::TangentDelaunay;
+  MeshingMethod method = MeshingMethod::Consensus; ///< how to mesh (default consensus)
+  SamplerKind sampler = SamplerKind::TangentDelaunay; ///< the consensus sampler (default tangent Delaunay)
   bool sampler_given = false;         ///< sampler was set explicitly
   std::optional<std::size_t> samples; ///< BPA radii in the sweep (passes for Bpa)
   std::vector<double> radii;          ///< explicit radii, cloud units
@@ -66,24 +66,34 @@ struct PipelineOptions
   std::optional<bool> pairs;          ///< extractor gap-crossing pairs
   std::optional<bool> clash;          ///< clash filter
   std::optional<bool> islands;        ///< islands seeding (true) or grow (false)
-  std::optional<std::uint32_t> min_votes;
+  std::optional<std::uint32_t> min_votes; ///< extractor vote threshold (default 1)
   /** Candidate order (docs/design.md §4.8); the quality modes use the radius ratio. */
   std::optional<ScoreMode> score;
   unsigned threads = 0; ///< 0 = all cores
-  std::optional<std::size_t> tile_points;
-  NormalsPolicy normals = NormalsPolicy::Auto;
+  std::optional<std::size_t> tile_points; ///< tiled: target points per cell (default 50,000)
+  NormalsPolicy normals = NormalsPolicy::Auto; ///< where the normals come from (default auto)
   unsigned normal_k = 16; ///< neighbours for estimation and orientation
-  bool normal_k_given = false;
-  DenoiseMode denoise = DenoiseMode::Auto;
+  bool normal_k_given = false; ///< normal_k was set explicitly
+  DenoiseMode denoise = DenoiseMode::Auto; ///< smoothing before meshing (default auto)
   std::optional<double> mls_radius; ///< cloud units; default 2.5 × median spacing
   std::uint64_t seed = 0;           ///< recorded in the report
 };
 
-/** \brief Names used on command lines and in reports ("consensus", "tsd", …). */
+/** \brief Names used on command lines and in reports ("consensus", "tsd", …).
+ * \param[in] method the method
+ * \return its option value, e.g. "consensus", "bpa", "tiled"; a static string */
 const char* toString(MeshingMethod method);
+/** \brief The option value of a sampler. \param[in] sampler the sampler kind
+ * \return e.g. "tsd", "bpa", "both", "gp3", "grid"; a static string */
 const char* toString(SamplerKind sampler);
+/** \brief The option value of a normals policy. \param[in] normals the policy
+ * \return "auto", "keep" or "estimate"; a static string */
 const char* toString(NormalsPolicy normals);
+/** \brief The option value of a denoise mode. \param[in] denoise the mode
+ * \return "none", "mls" or "auto"; a static string */
 const char* toString(DenoiseMode denoise);
+/** \brief The option value of a score mode. \param[in] score the mode
+ * \return "votes", "quality" or "votes-quality"; a static string */
 const char* toString(ScoreMode score);
 
 /** \brief One named option of PipelineOptions: the table every front end parses from.
@@ -99,26 +109,40 @@ struct PipelineOptionSpec
               const std::string& value, std::string& error);
 };
 
-/** \brief The option table, in --help order. */
+/** \brief The option table, in --help order.
+ * \return the table (static, built once) */
 const std::vector<PipelineOptionSpec>& pipelineOptionSpecs();
 
-/** \brief The spec called \a name ('_' and '-' are the same), nullptr when none. */
+/** \brief The spec called \a name ('_' and '-' are the same).
+ * \param[in] name the option's name without dashes, e.g. "tile-points" or "tile_points"
+ * \return the spec, nullptr when none has that name */
 const PipelineOptionSpec* findPipelineOption(const std::string& name);
 
 /** \brief Sets option \a name from its text \a value; false with a one-line \a error
  * (unknown option, malformed or out-of-range value). \a shown is how messages spell
- * the option; empty means "--name". */
+ * the option; empty means "--name".
+ * \param[in,out] options the options changed
+ * \param[in] name the option's name ('_' and '-' are the same)
+ * \param[in] value the option's text value
+ * \param[out] error the reason on failure
+ * \param[in] shown how messages spell the option (default: "--name")
+ * \return true when the option was set */
 bool setPipelineOption(PipelineOptions& options, const std::string& name,
                        const std::string& value, std::string& error,
                        const std::string& shown = {});
 
 /** \brief Checks the combination of options before any work: false with one line in
  * \a error (e.g. "--tile-points needs --method tiled"). \a given_meshes: the run meshes
- * given meshes (--from-meshes) instead of running samplers. */
+ * given meshes (--from-meshes) instead of running samplers.
+ * \param[in] options the options checked
+ * \param[in] given_meshes true when the run meshes given meshes
+ * \param[out] error the reason on failure
+ * \return true when the combination is valid */
 bool validatePipelineOptions(const PipelineOptions& options, bool given_meshes,
                              std::string& error);
 
-/** \brief The table as --help text: one option per paragraph, values aligned. */
+/** \brief The table as --help text: one option per paragraph, values aligned.
+ * \return the text, one line per option and help line */
 std::string pipelineOptionsUsage();
 
 } // namespace pcl_consensus
