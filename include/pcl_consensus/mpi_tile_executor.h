@@ -29,8 +29,8 @@ namespace pcl_consensus {
  * are what crosses the network). */
 struct MpiTraffic
 {
-  std::uint64_t sent = 0;
-  std::uint64_t received = 0;
+  std::uint64_t sent = 0; ///< bytes sent
+  std::uint64_t received = 0; ///< bytes received
 };
 
 /** \brief Per rank: the jobs it meshed and their weights (what assign() balances: a
@@ -38,10 +38,10 @@ struct MpiTraffic
  * spent meshing them. */
 struct MpiJobCounts
 {
-  std::size_t cells = 0;
-  std::size_t cell_points = 0;
-  std::size_t stitches = 0;
-  std::size_t stitch_points = 0;
+  std::size_t cells = 0; ///< cells meshed
+  std::size_t cell_points = 0; ///< their points
+  std::size_t stitches = 0; ///< stitches meshed
+  std::size_t stitch_points = 0; ///< their weights (the points of each face's two cells)
   double busy_seconds = 0.0; ///< serving ranks: in the solver; the root: not counted
 };
 
@@ -71,21 +71,29 @@ struct MpiJobCounts
 class MpiTileExecutor : public TileExecutor
 {
 public:
-  using Ptr = std::shared_ptr<MpiTileExecutor>;
-  using ConstPtr = std::shared_ptr<const MpiTileExecutor>;
+  using Ptr = std::shared_ptr<MpiTileExecutor>; ///< shared pointer
+  using ConstPtr = std::shared_ptr<const MpiTileExecutor>; ///< shared pointer to const
 
   /** \brief Works on a duplicate of \a comm (MPI_Comm_dup, collective), so its messages
-   * never meet the caller's; \a root finishes the run. */
+   * never meet the caller's; \a root finishes the run.
+   * \param[in] comm the ranks of the run (default MPI_COMM_WORLD)
+   * \param[in] root the rank that holds the input and gets the mesh (default 0) */
   explicit MpiTileExecutor(MPI_Comm comm = MPI_COMM_WORLD, int root = 0);
+  /** \brief On the root, ends the jobs (endJobs()); frees the duplicate communicator. */
   ~MpiTileExecutor() override;
   MpiTileExecutor(const MpiTileExecutor&) = delete;
   MpiTileExecutor& operator=(const MpiTileExecutor&) = delete;
 
-  /** \brief Root: its own jobs (the others' are sent by dispatch()). */
+  /** \brief Root: its own jobs (the others' are sent by dispatch()).
+   * \param[in] weights the cost of every job of the stage (points)
+   * \return the jobs this rank runs, in running order */
   std::vector<std::uint32_t> assign(const std::vector<std::size_t>& weights) override;
   void dispatch(TileJobKind kind, const std::vector<std::uint32_t>& slots,
                 const TileJobMaker& make) override;
-  /** \brief Root: the other ranks' triangles of this stage, in input indices. */
+  /** \brief Root: the other ranks' triangles of this stage, in input indices.
+   * \param[in] mine the jobs this rank ran
+   * \param[in,out] tris one mesh per job; the other ranks' slots are filled
+   * \param[in,out] scores one score list per job, parallel to \a tris */
   void share(const std::vector<std::uint32_t>& mine, std::vector<Triangles>& tris,
              std::vector<std::vector<float>>& scores) override;
   bool finishesRun() const override { return rank_ == root_; }
@@ -95,32 +103,42 @@ public:
 
   /** \brief Prints one line "<prefix>: rank R of N: <reason>" on stderr, then
    * MPI_Abort(comm, abort code): the other ranks wait for this rank's jobs, and plain
-   * MPI cannot tell them, so the whole job ends (mpirun exits non-zero). */
+   * MPI cannot tell them, so the whole job ends (mpirun exits non-zero).
+   * \param[in] reason the failure, printed in the line */
   void fail(const std::string& reason) override;
 
   std::string getClassName() const override { return "MpiTileExecutor"; }
 
+  /** \brief This process's rank. \return the rank in the communicator */
   int getRank() const { return rank_; }
+  /** \brief The number of ranks. \return the communicator's size */
   int getSize() const { return size_; }
+  /** \brief The executor's own communicator. \return the duplicate of the one given */
   MPI_Comm getCommunicator() const { return comm_; }
 
   /** \brief Exit code given to MPI_Abort by fail(); default 4 (pcl_consensus_mesh's "no
-   * mesh"). */
+   * mesh").
+   * \param[in] code the exit code */
   void setAbortCode(int code) { abort_code_ = code; }
-  /** \brief What fail()'s line starts with; default "pcl_consensus". */
+  /** \brief What fail()'s line starts with; default "pcl_consensus".
+   * \param[in] prefix the line's first word, e.g. the program name */
   void setMessagePrefix(const std::string& prefix) { prefix_ = prefix; }
 
-  /** \brief Bytes this rank sent and received in jobs and results so far. */
+  /** \brief Bytes this rank sent and received in jobs and results so far.
+   * \return the counts since construction */
   const MpiTraffic& getTraffic() const { return traffic_; }
 
-  /** \brief The jobs this rank meshed so far. */
+  /** \brief The jobs this rank meshed so far.
+   * \return the counts since construction */
   const MpiJobCounts& getJobCounts() const { return counts_; }
 
-  /** \brief A serving rank: the code endJobs() sent (0 until then). */
+  /** \brief A serving rank: the code endJobs() sent (0 until then).
+   * \return the code, 0 until endJobs() arrives */
   int getEndCode() const { return end_code_; }
 
   /** \brief Whether any job was dealt out yet (the root: assign() was called; the
-   * others: a batch arrived). */
+   * others: a batch arrived).
+   * \return true once jobs were dealt out */
   bool started() const { return started_; }
 
 private:
@@ -146,17 +164,28 @@ private:
 };
 
 /** \brief MPI_Ibarrier polled with short sleeps: the ranks that wait leave the cores to
- * those still working (Open MPI's blocking calls spin). Collective. */
+ * those still working (Open MPI's blocking calls spin). Collective.
+ * \param[in] comm the communicator */
 void quietBarrier(MPI_Comm comm);
 
 /** \brief MPI_Bcast of \a size bytes of any size, in pieces of at most 1 GiB (MPI counts
- * are int). Collective; adds to \a traffic when given. */
+ * are int). Collective; adds to \a traffic when given.
+ * \param[in,out] data the bytes: sent at \a root, received elsewhere
+ * \param[in] size their count
+ * \param[in] root the sending rank
+ * \param[in] comm the communicator
+ * \param[in,out] traffic the counts to add to; may be null (default) */
 void broadcastBytes(void* data, std::uint64_t size, int root, MPI_Comm comm,
                     MpiTraffic* traffic = nullptr);
 
 /** \brief Broadcasts \a cloud (points, width, height, is_dense) from \a root: the
  * others' clouds are replaced. The points are sent as their bytes (PCL point types are
- * trivially copyable), so every rank holds the same bits. Collective. O(n) bytes. */
+ * trivially copyable), so every rank holds the same bits. Collective. O(n) bytes.
+ * \tparam PointT a trivially copyable point type
+ * \param[in,out] cloud sent at \a root, replaced elsewhere
+ * \param[in] root the sending rank
+ * \param[in] comm the communicator
+ * \param[in,out] traffic the counts to add to; may be null (default) */
 template <typename PointT>
 void
 broadcastCloud(pcl::PointCloud<PointT>& cloud, int root, MPI_Comm comm,
