@@ -26,7 +26,7 @@ namespace pcl_consensus {
  */
 struct QualityStats
 {
-  double mean = 0.0;
+  double mean = 0.0; ///< mean over the faces
   double median = 0.0; ///< middle value; mean of the two middle ones for even counts
   double stddev = 0.0; ///< population standard deviation (divides by n)
   std::size_t below_0_1 = 0; ///< faces whose value is < 0.1 (slivers and needles)
@@ -81,14 +81,14 @@ struct MeshReport
   /** Orientation conflicts: distinct directed edges used by more than one face (two faces
    * meeting along an edge with the same direction, or a duplicate face). */
   std::size_t same_direction_halfedge_pairs = 0;
-  std::size_t boundary_loops = 0;
+  std::size_t boundary_loops = 0; ///< closed loops of boundary half-edges (the checker's walk)
   std::size_t components = 0; ///< edge-connected components of faces
   long long euler = 0;        ///< vertices_used − edges + faces
   /** Faces that clash with another face (countClashingFaces(): intersections, overlaps at
    * a shared vertex, folds at a shared edge, duplicates). Meaningful only when
    * faces_intersecting_computed. */
   std::size_t faces_intersecting = 0;
-  bool faces_intersecting_computed = false;
+  bool faces_intersecting_computed = false; ///< faces_intersecting was computed
   QualityStats radius_ratio; ///< 2·r_in / r_circ per face; 1 = equilateral, 0 = flat
   QualityStats mean_ratio;   ///< 4√3·A / Σl² per face; 1 = equilateral, 0 = flat
   double area = 0.0;         ///< total surface area, in squared cloud units
@@ -96,12 +96,12 @@ struct MeshReport
   /** Fraction of faces whose normal (v1−v0)×(v2−v0) has a positive dot product with the
    * sum of its three vertex normals; meaningful only when has_normal_agreement. */
   double faces_agree_with_normals = 0.0;
-  bool has_normal_agreement = false;
+  bool has_normal_agreement = false; ///< faces_agree_with_normals was computed (normals given)
   /** Angle of each face to the local surface of the reference cloud (computeRoughness();
    * by default the mesh's own points and normals); meaningful only when
    * roughness_computed. */
   RoughnessStats roughness;
-  bool roughness_computed = false;
+  bool roughness_computed = false; ///< roughness was computed
 
   // ------------------------------------------------------------ pipeline (caller fills)
   std::size_t candidates = 0; ///< distinct candidate triangles voted for
@@ -118,7 +118,8 @@ struct MeshReport
    * range", as meshcheck says) and only points and faces are filled. */
   std::string error;
 
-  /** \brief Sum of stage_seconds, in seconds. */
+  /** \brief Sum of stage_seconds, in seconds.
+   * \return the total; 0 without stages */
   double totalSeconds() const;
 };
 
@@ -188,6 +189,13 @@ struct RoughnessOptions
  * fewer than 3 finite reference points, normals not one per reference point, or
  * bad_alloc. Cost: a kd-tree over the reference, O(F k log n) queries; parallel over
  * faces with OpenMP, deterministic (each face's angle is written to its own slot).
+ * \param[in] positions the mesh's points; faces index them
+ * \param[in] faces the triangles
+ * \param[in] reference the cloud whose local PCA gives the surface normal
+ * \param[in] reference_normals one normal per reference point, orienting the PCA; may
+ *            be null (unoriented angles)
+ * \param[out] stats the result
+ * \param[in] options neighbours, face sample and threads (default RoughnessOptions{})
  */
 bool computeRoughness(const std::vector<Eigen::Vector3f>& positions,
                       const Triangles& faces,
@@ -203,6 +211,7 @@ bool computeRoughness(const std::vector<Eigen::Vector3f>& positions,
  * \param[in] faces the triangles
  * \param[out] report filled; pipeline fields are left at their defaults except
  *             peak_memory_bytes (the process peak so far)
+ * \param[in] options what to compute (default MeshReportOptions{})
  * \return false, with PCL_ERROR and report.error set, when a face index is out of range
  *         or the input is too large for 32-bit indices; report then holds only points
  *         and faces.
@@ -222,7 +231,13 @@ bool computeMeshReport(const std::vector<Eigen::Vector3f>& positions,
  * (v0, vi, vi+1), as meshcheck does; polygons with fewer than 3 are ignored. An index
  * outside the cloud is an error (see the base overload). Precompiled for pcl::PointXYZ,
  * PointNormal, PointXYZRGBNormal and PointXYZINormal; define PCL_NO_PRECOMPILE for other
- * types. */
+ * types.
+ * \tparam PointT a point type with x, y, z (and optionally normals)
+ * \param[in] cloud the points the polygons index
+ * \param[in] polygons the faces
+ * \param[out] report filled as by the base overload
+ * \param[in] options what to compute (default MeshReportOptions{})
+ * \return true on success; false (PCL_ERROR, report.error set) for an index out of range */
 template <typename PointT>
 bool computeMeshReport(const pcl::PointCloud<PointT>& cloud,
                        const std::vector<pcl::Vertices>& polygons, MeshReport& report,
@@ -230,13 +245,17 @@ bool computeMeshReport(const pcl::PointCloud<PointT>& cloud,
 
 /** \brief Report of a pcl::PolygonMesh: positions from its x, y, z fields, normals from
  * normal_x/y/z when all three are present; polygons fanned as in the template overload.
- * Returns false (PCL_ERROR) when the cloud has no x, y, z fields or an index is out of
- * range. */
+ * \param[in] mesh the mesh
+ * \param[out] report filled as by the base overload
+ * \param[in] options what to compute (default MeshReportOptions{})
+ * \return true on success; false (PCL_ERROR) when the cloud has no x, y, z fields or an
+ * index is out of range */
 bool computeMeshReport(const pcl::PolygonMesh& mesh, MeshReport& report,
                        const MeshReportOptions& options = {});
 
 /** \brief Peak resident set size of this process in bytes (VmHWM of /proc/self/status),
- * 0 when unknown (not Linux, no /proc). Cost: one small file read. */
+ * 0 when unknown (not Linux, no /proc). Cost: one small file read.
+ * \return the peak in bytes, or 0 */
 std::size_t peakMemoryBytes();
 
 /** \brief Writes \a report as one JSON object, keys in a fixed order:
@@ -251,21 +270,31 @@ std::size_t peakMemoryBytes();
  * total_seconds, peak_memory_bytes, points_moved, and "error" only for an invalid report.
  *
  * Names shared with meshcheck.py mean the same thing. Reals are written with 10
- * significant digits, non-finite ones as null. \param[in] indent spaces per level; 0
- * writes a single line.
+ * significant digits, non-finite ones as null.
+ * \param[out] out the stream written to
+ * \param[in] report the report
+ * \param[in] indent spaces per level (default 2); 0 writes a single line
  */
 void writeJson(std::ostream& out, const MeshReport& report, int indent = 2);
 
-/** \brief writeJson() into a string. */
+/** \brief writeJson() into a string.
+ * \param[in] report the report
+ * \param[in] indent spaces per level (default 2); 0 writes a single line
+ * \return the JSON text */
 std::string toJson(const MeshReport& report, int indent = 2);
 
 /** \brief Writes the JSON report to the file \a path, atomically (AtomicFile: a
- * failure leaves an earlier file as it was); PCL_ERROR and false on failure. */
+ * failure leaves an earlier file as it was); PCL_ERROR and false on failure.
+ * \param[in] path the file written
+ * \param[in] report the report
+ * \return true when the file is complete */
 bool saveJson(const std::string& path, const MeshReport& report);
 
 /** \brief One line for a terminal, e.g.
  * `points 35947, faces 69451, coverage 96.90%, non-manifold 0 (0 edges, 0 vertices),
- * 1.25 s` — seconds are totalSeconds(). */
+ * 1.25 s` — seconds are totalSeconds().
+ * \param[in] report the report
+ * \return the line, without a newline */
 std::string summaryLine(const MeshReport& report);
 
 } // namespace pcl_consensus
