@@ -51,9 +51,10 @@ using ProgressCallback = std::function<void(const ProgressEvent&)>;
 class RunControl
 {
 public:
-  using Ptr = std::shared_ptr<RunControl>;
-  using ConstPtr = std::shared_ptr<const RunControl>;
+  using Ptr = std::shared_ptr<RunControl>; ///< shared pointer
+  using ConstPtr = std::shared_ptr<const RunControl>; ///< shared pointer to const
 
+  /** \brief No stop requested, no flag, no progress callback. */
   RunControl() : stop_(std::make_shared<std::atomic<bool>>(false)) {}
 
   /** \brief Ask the run to stop (any thread, async-signal-safe). */
@@ -63,22 +64,30 @@ public:
   void reset() const noexcept { stop_->store(false, std::memory_order_relaxed); }
 
   /** \brief Also stop when \a *flag is true (e.g. set by a SIGINT handler); the flag must
-   * outlive the runs. Default none. */
+   * outlive the runs. Default none.
+   * \param[in] flag the external flag; null for none */
   void setStopFlag(const std::atomic<bool>* flag) { external_ = flag; }
 
-  /** \brief True once a stop was requested (here, through a child, or by the flag). */
+  /** \brief True once a stop was requested (here, through a child, or by the flag).
+   * \return true when the run should stop */
   bool stopRequested() const noexcept
   {
     return stop_->load(std::memory_order_relaxed)
            || (external_ && external_->load(std::memory_order_relaxed));
   }
 
-  /** \brief Receives the progress() reports; default none. */
+  /** \brief Receives the progress() reports; default none.
+   * \param[in] callback the receiver; empty for none */
   void setProgressCallback(ProgressCallback callback) { progress_ = std::move(callback); }
+  /** \brief Whether progress is received. \return true when a callback is set */
   bool hasProgressCallback() const { return static_cast<bool>(progress_); }
 
   /** \brief Report \a done of \a total units of \a stage (stage_index 0, stage_count 1:
-   * the pipeline renumbers). Serialised; a no-op without a callback. */
+   * the pipeline renumbers). Serialised; a no-op without a callback.
+   * \param[in] stage the stage name
+   * \param[in] done units done
+   * \param[in] total units of the stage (0 counts as 1, done at once)
+   * \param[in] detail human-readable detail (default empty) */
   void progress(const char* stage, std::size_t done, std::size_t total,
                 const std::string& detail = {}) const
   {
@@ -94,7 +103,8 @@ public:
   }
 
   /** \brief A control that shares this one's stop request (both ways) but reports no
-   * progress: for nested runs (the cells of a tiled run, the pipeline's stages). */
+   * progress: for nested runs (the cells of a tiled run, the pipeline's stages).
+   * \return the new control */
   Ptr child() const
   {
     Ptr c = std::make_shared<RunControl>();
@@ -110,7 +120,9 @@ private:
   mutable std::mutex mutex_;
 };
 
-/** \brief True when \a control (may be null) asks to stop. */
+/** \brief True when \a control (may be null) asks to stop.
+ * \param[in] control the control; may be null
+ * \return true when it asks to stop; false for null */
 inline bool
 stopRequested(const RunControl* control) noexcept
 {

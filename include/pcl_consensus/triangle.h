@@ -26,20 +26,30 @@ using VertexIndex = std::uint32_t;
  */
 struct Triangle
 {
-  std::array<VertexIndex, 3> v{{0, 0, 0}};
+  std::array<VertexIndex, 3> v{{0, 0, 0}}; ///< the vertex indices, in orientation order
 
+  /** \brief The degenerate triangle (0, 0, 0). */
   Triangle() = default;
+  /** \brief The oriented triangle a -> b -> c.
+   * \param[in] a first vertex
+   * \param[in] b second vertex
+   * \param[in] c third vertex */
   constexpr Triangle(VertexIndex a, VertexIndex b, VertexIndex c) : v{{a, b, c}} {}
 
+  /** \brief Vertex \a i.
+   * \param[in] i 0, 1 or 2 (not checked)
+   * \return the vertex index */
   constexpr VertexIndex operator[](std::size_t i) const { return v[i]; }
 
-  /** \brief True when two of the three indices are equal. */
+  /** \brief True when two of the three indices are equal.
+   * \return true for a degenerate triangle */
   constexpr bool isDegenerate() const
   {
     return v[0] == v[1] || v[1] == v[2] || v[0] == v[2];
   }
 
-  /** \brief The same oriented triangle rotated so that its smallest index comes first. */
+  /** \brief The same oriented triangle rotated so that its smallest index comes first.
+   * \return the canonical form */
   constexpr Triangle canonical() const
   {
     if (v[1] < v[0] && v[1] < v[2])
@@ -49,38 +59,56 @@ struct Triangle
     return *this;
   }
 
-  /** \brief The opposite orientation (a,c,b), not canonicalised. */
+  /** \brief The opposite orientation (a,c,b), not canonicalised.
+   * \return (v[0], v[2], v[1]) */
   constexpr Triangle flipped() const { return {v[0], v[2], v[1]}; }
 
-  /** \brief True when the triangle uses vertex \a x. */
+  /** \brief True when the triangle uses vertex \a x.
+   * \param[in] x a vertex index
+   * \return true when \a x is one of the three */
   constexpr bool contains(VertexIndex x) const
   {
     return v[0] == x || v[1] == x || v[2] == x;
   }
 
-  /** \brief True when the directed edge a->b is one of the triangle's three edges. */
+  /** \brief True when the directed edge a->b is one of the triangle's three edges.
+   * \param[in] a the edge's start
+   * \param[in] b the edge's end
+   * \return true when a->b is an edge */
   constexpr bool hasDirectedEdge(VertexIndex a, VertexIndex b) const
   {
     return (v[0] == a && v[1] == b) || (v[1] == a && v[2] == b)
            || (v[2] == a && v[0] == b);
   }
 
-  /** \brief Same oriented triangle (any rotation). */
+  /** \brief Same oriented triangle (any rotation).
+   * \param[in] o the other triangle
+   * \return true when both are the same oriented triangle */
   constexpr bool sameOriented(const Triangle& o) const
   {
     return canonical() == o.canonical();
   }
 
-  /** \brief Component-wise equality (NOT rotation-invariant: compare canonical forms). */
+  /** \brief Component-wise equality (NOT rotation-invariant: compare canonical forms).
+   * \param[in] a a triangle
+   * \param[in] b a triangle
+   * \return true when a.v == b.v */
   friend constexpr bool operator==(const Triangle& a, const Triangle& b)
   {
     return a.v[0] == b.v[0] && a.v[1] == b.v[1] && a.v[2] == b.v[2];
   }
+  /** \brief Component-wise inequality.
+   * \param[in] a a triangle
+   * \param[in] b a triangle
+   * \return !(a == b) */
   friend constexpr bool operator!=(const Triangle& a, const Triangle& b)
   {
     return !(a == b);
   }
   /** \brief Lexicographic order; on canonical forms this is the tie-break order of §4.2.
+   * \param[in] a a triangle
+   * \param[in] b a triangle
+   * \return true when a.v precedes b.v lexicographically
    */
   friend constexpr bool operator<(const Triangle& a, const Triangle& b)
   {
@@ -102,6 +130,9 @@ using Triangles = std::vector<Triangle>;
  */
 struct TriangleHash
 {
+  /** \brief The hash of \a t as given.
+   * \param[in] t the triangle
+   * \return the mixed 64-bit value */
   std::size_t operator()(const Triangle& t) const noexcept
   {
     std::uint64_t h = (static_cast<std::uint64_t>(t.v[0]) << 32) ^ t.v[1];
@@ -117,6 +148,8 @@ struct TriangleHash
 
 /** \brief One pcl::Vertices of three indices per triangle, in order (the inverse of
  * polygonsToTriangles for triangle meshes). O(F).
+ * \param[in] triangles the triangles
+ * \param[out] polygons one polygon per triangle (replaced)
  */
 void trianglesToPolygons(const Triangles& triangles,
                          std::vector<pcl::Vertices>& polygons);
@@ -124,6 +157,8 @@ void trianglesToPolygons(const Triangles& triangles,
 /** \brief Fans \a polygons into \a triangles (v0, vi, vi+1), skipping polygons with fewer
  * than 3 vertices. Negative indices map to 0xFFFFFFFF so that they fail any range check.
  * O(total polygon size).
+ * \param[in] polygons the polygons
+ * \param[out] triangles the fanned triangles (replaced)
  */
 void polygonsToTriangles(const std::vector<pcl::Vertices>& polygons,
                          Triangles& triangles);

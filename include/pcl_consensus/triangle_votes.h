@@ -16,7 +16,7 @@ namespace pcl_consensus {
 struct VotedTriangle
 {
   Triangle triangle; ///< canonical form
-  std::uint32_t votes = 0;
+  std::uint32_t votes = 0; ///< f, the number of samples that contain it
 };
 
 /** \brief The vote table of consensus meshing (docs/design.md §4.2).
@@ -34,40 +34,52 @@ struct VotedTriangle
 class TriangleVotes
 {
 public:
-  using Ptr = std::shared_ptr<TriangleVotes>;
-  using ConstPtr = std::shared_ptr<const TriangleVotes>;
+  using Ptr = std::shared_ptr<TriangleVotes>; ///< shared pointer
+  using ConstPtr = std::shared_ptr<const TriangleVotes>; ///< shared pointer to const
 
+  /** \brief An empty table, no samples. */
   TriangleVotes() = default;
 
   /** \brief Count one sample mesh: O(m) expected hash work for m triangles (repeats
    * within the sample are skipped through the slot's sample stamp, no sort).
+   * \param[in] sample the sample's triangles, any rotation; degenerate ones are skipped
    */
   void addSample(const Triangles& sample);
 
   /** \brief Add every count of \a other to this table (and its sample count). O(|other|).
+   * \param[in] other the table to add
    */
   void merge(const TriangleVotes& other);
 
   /** \brief merge() that takes \a other over, without rehashing its keys, when this
    * table is empty and has no samples (the first of the per-thread tables of a vote);
-   * otherwise merge(other). \a other is left valid and unspecified. */
+   * otherwise merge(other). \a other is left valid and unspecified.
+   * \param[in,out] other the table to add (taken over when possible) */
   void merge(TriangleVotes&& other);
 
-  /** \brief f(t) for t in any rotation; 0 when unseen or degenerate. */
+  /** \brief f(t) for t in any rotation; 0 when unseen or degenerate.
+   * \param[in] t the triangle
+   * \return f(t) */
   std::uint32_t getVotes(const Triangle& t) const;
 
-  /** \brief f̄(t) = f(t) / max f, in [0, 1]; 0 for an empty table. */
+  /** \brief f̄(t) = f(t) / max f, in [0, 1]; 0 for an empty table.
+   * \param[in] t the triangle
+   * \return f̄(t) */
   float getFrequency(const Triangle& t) const;
 
-  /** \brief Number of distinct oriented triangles seen. */
+  /** \brief Number of distinct oriented triangles seen.
+   * \return the count of distinct triangles */
   std::size_t size() const { return size_; }
 
+  /** \brief Whether no triangle was seen. \return true for an empty table */
   bool empty() const { return size_ == 0; }
 
-  /** \brief Number of samples added (directly or through merge). */
+  /** \brief Number of samples added (directly or through merge).
+   * \return the sample count */
   std::uint32_t getNumberOfSamples() const { return samples_; }
 
-  /** \brief max f over the table; 0 when empty. */
+  /** \brief max f over the table; 0 when empty.
+   * \return the largest vote count */
   std::uint32_t getMaxVotes() const { return max_votes_; }
 
   /** \brief All distinct triangles in the deterministic candidate order of §4.2:
@@ -75,13 +87,19 @@ public:
    * \a threads threads (default 1, 0 = all; one inside a parallel region): chunks of at
    * least 64 Ki candidates each, then merged. The order is strict (keys are unique), so
    * the result does not depend on the thread count.
+   * \param[in] threads sort threads (default 1, 0 = all)
+   * \return the candidates, canonical, in candidate order
    */
   std::vector<VotedTriangle> getCandidates(unsigned threads = 1) const;
 
-  /** \brief Threshold mesh M_r = {t : f(t) > r} (r in votes), in candidate order. */
+  /** \brief Threshold mesh M_r = {t : f(t) > r} (r in votes), in candidate order.
+   * \param[in] r the vote threshold
+   * \return the triangles with more than \a r votes */
   Triangles getThresholdMesh(double r) const;
 
-  /** \brief Threshold mesh on the normalised frequency: {t : f̄(t) > r}, r in [0, 1]. */
+  /** \brief Threshold mesh on the normalised frequency: {t : f̄(t) > r}, r in [0, 1].
+   * \param[in] r the frequency threshold, in [0, 1]
+   * \return the triangles whose f̄ exceeds \a r */
   Triangles getThresholdMeshNormalized(double r) const;
 
   /** \brief Remove every vote and sample. */
