@@ -26,31 +26,40 @@ namespace pcl_consensus {
 class AtomicFile
 {
 public:
-  /** \brief Creates the temporary for \a path; check isOpen(). */
+  /** \brief Creates the temporary for \a path; check isOpen().
+   * \param[in] path the target file; its directory must exist and be writable */
   explicit AtomicFile(const std::string& path);
   /** \brief An uncommitted file is discarded (the temporary removed). */
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
 
-  /** \brief The temporary exists and no write has failed yet. */
+  /** \brief The temporary exists and no write has failed yet.
+   * \return true while writing can go on */
   bool isOpen() const { return fd_ >= 0 && error_.empty(); }
 
   /** \brief Appends \a size bytes (retrying partial writes and EINTR); false, with
-   * error() set and everything later ignored, on the first failure. */
+   * error() set and everything later ignored, on the first failure.
+   * \param[in] data the bytes
+   * \param[in] size their count
+   * \return true when every byte was written */
   bool write(const void* data, std::size_t size);
 
   /** \brief Makes the file the target: false (error() set, temporary removed, target
-   * untouched) when anything failed or \a *cancel (may be null) is true. */
+   * untouched) when anything failed or \a *cancel (may be null) is true.
+   * \param[in] cancel a stop flag checked before the rename; may be null (default)
+   * \return true when the target now holds the complete file */
   bool commit(const std::atomic<bool>* cancel = nullptr);
 
   /** \brief Removes the temporary without touching the target. */
   void discard();
 
-  /** \brief One line saying what failed ("cannot write out.ply: File too large"). */
+  /** \brief One line saying what failed ("cannot write out.ply: File too large").
+   * \return the error, empty while nothing failed */
   const std::string& error() const { return error_; }
 
-  /** \brief The temporary's path (empty when it could not be created). */
+  /** \brief The temporary's path (empty when it could not be created).
+   * \return the path, or empty */
   const std::string& temporaryPath() const { return tmp_; }
 
 private:
@@ -63,11 +72,17 @@ private:
 };
 
 /** \brief The directory of \a path ("." for a bare name, "/" at the root): where an
- * AtomicFile for it puts its temporary. */
+ * AtomicFile for it puts its temporary.
+ * \param[in] path a file path
+ * \return its directory */
 std::string directoryOf(const std::string& path);
 
 /** \brief Writes \a contents to \a path through an AtomicFile; false with \a error set
- * (and \a path as it was) on failure. */
+ * (and \a path as it was) on failure.
+ * \param[in] path the target file
+ * \param[in] contents the bytes written
+ * \param[out] error the reason on failure
+ * \return true when \a path holds \a contents */
 bool writeFileAtomically(const std::string& path, const std::string& contents,
                          std::string& error);
 

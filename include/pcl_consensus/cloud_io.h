@@ -24,7 +24,7 @@ namespace pcl_consensus {
  * name's extension (case-insensitive). */
 enum class FileFormat
 {
-  Unknown,
+  Unknown, ///< an extension none of the others has
   Pcd, ///< .pcd (PCL; read only)
   Ply, ///< .ply (read and write)
   Xyz, ///< .xyz or .pwn: one point per line, `x y z [nx ny nz]` (read only)
@@ -33,13 +33,15 @@ enum class FileFormat
   Vtk  ///< .vtk, legacy POLYDATA (read and write)
 };
 
-/** \brief The format named by \a path's extension, FileFormat::Unknown otherwise. */
+/** \brief The format named by \a path's extension, FileFormat::Unknown otherwise.
+ * \param[in] path a file name
+ * \return the format of its extension (case-insensitive) */
 FileFormat fileFormatFromPath(const std::string& path);
 
 /** \brief What readCloud() found. */
 struct CloudReadInfo
 {
-  FileFormat format = FileFormat::Unknown;
+  FileFormat format = FileFormat::Unknown; ///< the format read (from the extension)
   std::size_t points_in_file = 0; ///< points (or mesh vertices) the file holds
   /** Points dropped because a coordinate is NaN or infinite (e.g. an organized Kinect
    * frame's invalid pixels). The cloud keeps the others in file order. */
@@ -51,7 +53,7 @@ struct CloudReadInfo
   /** The sensor position when the file has one: a PCD whose VIEWPOINT origin is not zero,
    * or any organized cloud (a depth image, seen from its origin). */
   bool has_sensor_origin = false;
-  Eigen::Vector3f sensor_origin = Eigen::Vector3f::Zero();
+  Eigen::Vector3f sensor_origin = Eigen::Vector3f::Zero(); ///< that position, when has_sensor_origin
   std::string error; ///< why reading failed; empty on success
 };
 
@@ -72,8 +74,13 @@ struct CloudReadInfo
  * lines starting with
  * `#` are skipped; every other line must have the column count of the first (3 or 6).
  *
- * \return false, with info.error set (one line naming the file and the problem) and \a
- * cloud empty, when the file cannot be read, has an unknown extension or holds no point.
+ * \param[in] path the file read
+ * \param[out] cloud the points (replaced)
+ * \param[out] info what the file held, and the error on failure
+ * \param[in] keep_non_finite keep every point and the organization (default false)
+ * \param[out] polygons a mesh file's faces; may be null (default)
+ * \return true on success; false, with info.error set (one line naming the file and the
+ * problem) and \a cloud empty, when the file cannot be read, has an unknown extension or holds no point.
  * Never throws. Cost: the file is read into memory once and parsed in one pass.
  *
  * The readers are this module's own (src/io/), not PCL's or VTK's: every count a header
@@ -90,14 +97,24 @@ bool readCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud
 /** \brief Reads a triangle mesh (PLY, OBJ, OFF, VTK): vertex positions and polygons (any
  * size; the caller fans them; VTK triangle strips come as triangles). Vertex normals are
  * not read.
- * \return false with \a error set (one line) and both outputs empty when the file cannot
+ * \param[in] path the file read
+ * \param[out] positions the vertex positions
+ * \param[out] polygons the faces, indices into \a positions
+ * \param[out] error the reason on failure
+ * \return true on success; false with \a error set (one line) and both outputs empty when the file cannot
  * be read or a face index is out of range. Never throws. Same readers as readCloud().
  */
 bool readMeshFile(const std::string& path, std::vector<Eigen::Vector3f>& positions,
                   std::vector<pcl::Vertices>& polygons, std::string& error);
 
 /** \brief readMeshFile() that also returns the vertex normals: one per position when the
- * file has them (PLY nx ny nz / normal_x.., NOFF, VTK POINT_DATA NORMALS), else empty. */
+ * file has them (PLY nx ny nz / normal_x.., NOFF, VTK POINT_DATA NORMALS), else empty.
+ * \param[in] path the file read
+ * \param[out] positions the vertex positions
+ * \param[out] normals one normal per position, or empty
+ * \param[out] polygons the faces, indices into \a positions
+ * \param[out] error the reason on failure
+ * \return true on success; false with \a error set and the outputs empty */
 bool readMeshFile(const std::string& path, std::vector<Eigen::Vector3f>& positions,
                   std::vector<Eigen::Vector3f>& normals,
                   std::vector<pcl::Vertices>& polygons, std::string& error);
@@ -112,7 +129,7 @@ struct MeshWriteOptions
   /** One value per face, or nullptr (default). PLY: `property float <face_value_name>`;
    * VTK: a CELL_DATA scalar; OBJ and OFF cannot store it. */
   const std::vector<float>* face_values = nullptr;
-  std::string face_value_name = "quality";
+  std::string face_value_name = "quality"; ///< PLY property name of face_values (default "quality")
   /** With face_values: also write per-face colours from the values, red = 0 → blue = 1
    * (valueToColor()). PLY `red green blue` face properties, OFF per-face RGB, VTK
    * COLOR_SCALARS; OBJ has no face colours. Default false. */
@@ -127,7 +144,12 @@ struct MeshWriteOptions
  * the format of its extension: PLY (own writer, since PCL's has no face properties),
  * OBJ, OFF or legacy ASCII VTK. Every point is written, used or not, so vertex i of the
  * file is point i of \a cloud.
- * \return false with \a error set (file and problem) on an unknown extension, a face
+ * \param[in] path the file written (replaced only when complete)
+ * \param[in] cloud the vertices and their normals
+ * \param[in] triangles the faces, indices into \a cloud
+ * \param[in] options format details, face values and cancellation
+ * \param[out] error the reason on failure
+ * \return true on success; false with \a error set (file and problem) on an unknown extension, a face
  * index out of range, a face_values size mismatch or an I/O failure. Never throws. Cost:
  * one buffered pass, ~50 MB/s ASCII and disk speed binary. Text formats write 0 for a
  * non-finite normal component (binary PLY keeps NaN).
@@ -137,7 +159,9 @@ bool writeMesh(const std::string& path, const pcl::PointCloud<pcl::PointNormal>&
                std::string& error);
 
 /** \brief The colour of \a value in [0, 1] (clamped; NaN gives grey): hue from red (0)
- * through yellow, green and cyan to blue (1), full saturation. */
+ * through yellow, green and cyan to blue (1), full saturation.
+ * \param[in] value the value, in [0, 1]
+ * \param[out] rgb red, green and blue, 0–255 */
 void valueToColor(float value, unsigned char rgb[3]);
 
 } // namespace pcl_consensus

@@ -25,21 +25,26 @@ namespace pcl_consensus {
 template <typename PointT> class MeshListSampler : public MeshSampler<PointT>
 {
 public:
-  using Ptr = std::shared_ptr<MeshListSampler<PointT>>;
-  using ConstPtr = std::shared_ptr<const MeshListSampler<PointT>>;
+  using Ptr = std::shared_ptr<MeshListSampler<PointT>>; ///< shared pointer
+  using ConstPtr = std::shared_ptr<const MeshListSampler<PointT>>; ///< shared pointer to const
 
+  /** \brief No meshes (no samples). */
   MeshListSampler() = default;
+  /** \brief The sampler of \a meshes (see setMeshes()).
+   * \param[in] meshes the sample meshes, indices into the input cloud (moved in) */
   explicit MeshListSampler(std::vector<Triangles> meshes)
   {
     setMeshes(std::move(meshes));
   }
 
   /** \brief The sample meshes; default none. Held immutable, so that cloneSettings()
-   * shares them. */
+   * shares them.
+   * \param[in] meshes the sample meshes, indices into the input cloud (moved in) */
   void setMeshes(std::vector<Triangles> meshes)
   {
     meshes_ = std::make_shared<const std::vector<Triangles>>(std::move(meshes));
   }
+  /** \brief The sample meshes. \return them, empty by default */
   const std::vector<Triangles>& getMeshes() const { return *meshes_; }
 
   bool prepare() override

@@ -22,7 +22,7 @@ namespace pcl_consensus {
 struct MeshGeometry
 {
   std::string name; ///< for messages, e.g. the file it was read from
-  std::vector<Eigen::Vector3f> positions;
+  std::vector<Eigen::Vector3f> positions; ///< its vertices (cloud units)
   std::vector<pcl::Vertices> polygons; ///< any size; fanned (v0, vi, vi+1)
 };
 
@@ -47,6 +47,10 @@ struct MatchedMeshes
  * \return false with a one-line \a error naming the mesh when a face indexes a vertex
  * the mesh does not have (\a matched is then empty). Cost: O(n log n) tree, O(V log n)
  * per mesh.
+ * \param[in] meshes the meshes
+ * \param[in] cloud the points they are matched onto
+ * \param[out] matched the re-indexed meshes and the counts
+ * \param[out] error the reason on failure
  */
 bool matchMeshesToCloud(const std::vector<MeshGeometry>& meshes,
                         const pcl::PointCloud<pcl::PointNormal>& cloud,
@@ -54,7 +58,9 @@ bool matchMeshesToCloud(const std::vector<MeshGeometry>& meshes,
 
 /** \brief Reverses every mesh whose faces mostly disagree with the cloud's normals (a
  * tool that orients the other way would otherwise vote for the opposite triangles);
- * counts them in matched.flipped_meshes. Needs valid normals; O(F). */
+ * counts them in matched.flipped_meshes. Needs valid normals; O(F).
+ * \param[in] cloud the points and their normals
+ * \param[in,out] matched the meshes, reversed in place where they disagree */
 void orientMeshesLikeNormals(const pcl::PointCloud<pcl::PointNormal>& cloud,
                              MatchedMeshes& matched);
 
