@@ -356,9 +356,10 @@ bool ballPivot(const BallPivotingIndex& index, const std::vector<double>& radii,
 template <typename PointNT> class BallPivoting : public GuardedReconstruction<PointNT>
 {
 public:
-  using Ptr = std::shared_ptr<BallPivoting<PointNT>>;            ///< shared pointer
-  using ConstPtr = std::shared_ptr<const BallPivoting<PointNT>>; ///< shared pointer to const
-  using PointCloud = pcl::PointCloud<PointNT>;                   ///< the input cloud type
+  using Ptr = std::shared_ptr<BallPivoting<PointNT>>; ///< shared pointer
+  using ConstPtr
+    = std::shared_ptr<const BallPivoting<PointNT>>; ///< shared pointer to const
+  using PointCloud = pcl::PointCloud<PointNT>;      ///< the input cloud type
   using GuardedReconstruction<PointNT>::reconstruct;
 
   /** \brief No radius set; PCL's search tree is not needed (the class builds its own
@@ -401,7 +402,8 @@ public:
   {
     options_.retry_topological_failures = retry;
   }
-  /** \brief Whether topological failures are retried. \return the setting, default true */
+  /** \brief Whether topological failures are retried. \return the setting, default true
+   */
   bool getRetryTopologicalFailures() const { return options_.retry_topological_failures; }
 
   /** \brief Cap each ball at \a ratio × the local spacing (distance to the 6th nearest

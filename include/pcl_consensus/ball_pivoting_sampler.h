@@ -46,7 +46,8 @@ template <typename PointNT> class BallPivotingSampler : public MeshSampler<Point
 {
 public:
   using Ptr = std::shared_ptr<BallPivotingSampler<PointNT>>; ///< shared pointer
-  using ConstPtr = std::shared_ptr<const BallPivotingSampler<PointNT>>; ///< shared pointer to const
+  using ConstPtr
+    = std::shared_ptr<const BallPivotingSampler<PointNT>>; ///< shared pointer to const
 
   /** \brief How the N radii are spread over [r_min, r_max]. */
   enum class Spacing
@@ -70,7 +71,8 @@ public:
   /** \brief Spacing of the derived radii. Default Spacing::geometric.
    * \param[in] spacing how the radii are spread over [r_min, r_max] */
   void setSpacing(Spacing spacing) { spacing_ = spacing; }
-  /** \brief Spacing of the derived radii. \return the spacing, Spacing::geometric by default */
+  /** \brief Spacing of the derived radii. \return the spacing, Spacing::geometric by
+   * default */
   Spacing getSpacing() const { return spacing_; }
 
   /** \brief k of the k-th nearest neighbour distance. Default 6; ≥ 1.

@@ -25,12 +25,12 @@ namespace pcl_consensus {
 enum class FileFormat
 {
   Unknown, ///< an extension none of the others has
-  Pcd, ///< .pcd (PCL; read only)
-  Ply, ///< .ply (read and write)
-  Xyz, ///< .xyz or .pwn: one point per line, `x y z [nx ny nz]` (read only)
-  Obj, ///< .obj (read and write)
-  Off, ///< .off (read and write; also COFF/NOFF/CNOFF headers)
-  Vtk  ///< .vtk, legacy POLYDATA (read and write)
+  Pcd,     ///< .pcd (PCL; read only)
+  Ply,     ///< .ply (read and write)
+  Xyz,     ///< .xyz or .pwn: one point per line, `x y z [nx ny nz]` (read only)
+  Obj,     ///< .obj (read and write)
+  Off,     ///< .off (read and write; also COFF/NOFF/CNOFF headers)
+  Vtk      ///< .vtk, legacy POLYDATA (read and write)
 };
 
 /** \brief The format named by \a path's extension, FileFormat::Unknown otherwise.
@@ -42,7 +42,7 @@ FileFormat fileFormatFromPath(const std::string& path);
 struct CloudReadInfo
 {
   FileFormat format = FileFormat::Unknown; ///< the format read (from the extension)
-  std::size_t points_in_file = 0; ///< points (or mesh vertices) the file holds
+  std::size_t points_in_file = 0;          ///< points (or mesh vertices) the file holds
   /** Points dropped because a coordinate is NaN or infinite (e.g. an organized Kinect
    * frame's invalid pixels). The cloud keeps the others in file order. */
   std::size_t dropped_non_finite = 0;
@@ -53,8 +53,9 @@ struct CloudReadInfo
   /** The sensor position when the file has one: a PCD whose VIEWPOINT origin is not zero,
    * or any organized cloud (a depth image, seen from its origin). */
   bool has_sensor_origin = false;
-  Eigen::Vector3f sensor_origin = Eigen::Vector3f::Zero(); ///< that position, when has_sensor_origin
-  std::string error; ///< why reading failed; empty on success
+  Eigen::Vector3f sensor_origin
+    = Eigen::Vector3f::Zero(); ///< that position, when has_sensor_origin
+  std::string error;           ///< why reading failed; empty on success
 };
 
 /** \brief Reads a point cloud from \a path: PCD, PLY, XYZ/PWN, or the vertices of an
@@ -80,8 +81,9 @@ struct CloudReadInfo
  * \param[in] keep_non_finite keep every point and the organization (default false)
  * \param[out] polygons a mesh file's faces; may be null (default)
  * \return true on success; false, with info.error set (one line naming the file and the
- * problem) and \a cloud empty, when the file cannot be read, has an unknown extension or holds no point.
- * Never throws. Cost: the file is read into memory once and parsed in one pass.
+ * problem) and \a cloud empty, when the file cannot be read, has an unknown extension or
+ * holds no point. Never throws. Cost: the file is read into memory once and parsed in one
+ * pass.
  *
  * The readers are this module's own (src/io/), not PCL's or VTK's: every count a header
  * claims is checked against the bytes really there before anything is allocated, and
@@ -101,8 +103,9 @@ bool readCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud
  * \param[out] positions the vertex positions
  * \param[out] polygons the faces, indices into \a positions
  * \param[out] error the reason on failure
- * \return true on success; false with \a error set (one line) and both outputs empty when the file cannot
- * be read or a face index is out of range. Never throws. Same readers as readCloud().
+ * \return true on success; false with \a error set (one line) and both outputs empty when
+ * the file cannot be read or a face index is out of range. Never throws. Same readers as
+ * readCloud().
  */
 bool readMeshFile(const std::string& path, std::vector<Eigen::Vector3f>& positions,
                   std::vector<pcl::Vertices>& polygons, std::string& error);
@@ -129,7 +132,8 @@ struct MeshWriteOptions
   /** One value per face, or nullptr (default). PLY: `property float <face_value_name>`;
    * VTK: a CELL_DATA scalar; OBJ and OFF cannot store it. */
   const std::vector<float>* face_values = nullptr;
-  std::string face_value_name = "quality"; ///< PLY property name of face_values (default "quality")
+  std::string face_value_name
+    = "quality"; ///< PLY property name of face_values (default "quality")
   /** With face_values: also write per-face colours from the values, red = 0 → blue = 1
    * (valueToColor()). PLY `red green blue` face properties, OFF per-face RGB, VTK
    * COLOR_SCALARS; OBJ has no face colours. Default false. */
@@ -149,10 +153,10 @@ struct MeshWriteOptions
  * \param[in] triangles the faces, indices into \a cloud
  * \param[in] options format details, face values and cancellation
  * \param[out] error the reason on failure
- * \return true on success; false with \a error set (file and problem) on an unknown extension, a face
- * index out of range, a face_values size mismatch or an I/O failure. Never throws. Cost:
- * one buffered pass, ~50 MB/s ASCII and disk speed binary. Text formats write 0 for a
- * non-finite normal component (binary PLY keeps NaN).
+ * \return true on success; false with \a error set (file and problem) on an unknown
+ * extension, a face index out of range, a face_values size mismatch or an I/O failure.
+ * Never throws. Cost: one buffered pass, ~50 MB/s ASCII and disk speed binary. Text
+ * formats write 0 for a non-finite normal component (binary PLY keeps NaN).
  */
 bool writeMesh(const std::string& path, const pcl::PointCloud<pcl::PointNormal>& cloud,
                const Triangles& triangles, const MeshWriteOptions& options,

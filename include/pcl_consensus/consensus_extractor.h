@@ -41,18 +41,19 @@ enum class ScoreMode
 struct ExtractionStats
 {
   std::size_t candidates = 0; ///< candidates considered (after min votes, constraints)
-  std::size_t below_min_votes = 0; ///< candidates dropped by setMinVotes()
-  std::size_t added = 0;           ///< candidates added to M (seeds and pairs included)
-  std::size_t seeds = 0;           ///< of those, component seeds (grow mode)
-  std::size_t pairs = 0;           ///< gap-crossing pairs added (two triangles each)
-  std::size_t closing_pairs = 0;   ///< closing pairs added (two triangles each, §4.6)
-  std::size_t holes_filled = 0;    ///< boundary loops closed by hole filling (§4.9)
-  std::size_t fill_triangles = 0;  ///< triangles hole filling added (score 0)
-  std::size_t discarded = 0;       ///< found incompatible with M (topology)
-  std::size_t filtered = 0;        ///< vetoed by the TriangleFilter
-  std::size_t skipped = 0;         ///< left at the end, never addable
+  std::size_t below_min_votes = 0;   ///< candidates dropped by setMinVotes()
+  std::size_t added = 0;             ///< candidates added to M (seeds and pairs included)
+  std::size_t seeds = 0;             ///< of those, component seeds (grow mode)
+  std::size_t pairs = 0;             ///< gap-crossing pairs added (two triangles each)
+  std::size_t closing_pairs = 0;     ///< closing pairs added (two triangles each, §4.6)
+  std::size_t holes_filled = 0;      ///< boundary loops closed by hole filling (§4.9)
+  std::size_t fill_triangles = 0;    ///< triangles hole filling added (score 0)
+  std::size_t discarded = 0;         ///< found incompatible with M (topology)
+  std::size_t filtered = 0;          ///< vetoed by the TriangleFilter
+  std::size_t skipped = 0;           ///< left at the end, never addable
   std::size_t constraints_added = 0; ///< constraints accepted into M (§4.7)
-  std::size_t constraints_rejected = 0; ///< constraints degenerate or incompatible, skipped
+  std::size_t constraints_rejected
+    = 0; ///< constraints degenerate or incompatible, skipped
 };
 
 /** \brief Greedy consensus extraction (docs/design.md §4.3–§4.8): from voted candidate
@@ -69,7 +70,7 @@ struct ExtractionStats
 class ConsensusExtractor
 {
 public:
-  using Ptr = std::shared_ptr<ConsensusExtractor>; ///< shared pointer
+  using Ptr = std::shared_ptr<ConsensusExtractor>;            ///< shared pointer
   using ConstPtr = std::shared_ptr<const ConsensusExtractor>; ///< shared pointer to const
   /** \brief Quality of a triangle in [0, 1] (needs positions, so it is supplied). */
   using QualityFunction = std::function<float(const Triangle&)>;
@@ -112,7 +113,8 @@ public:
    * \param[in] max_edges the largest loop closed, in edges; <= 2 turns it off
    */
   void setHoleFilling(std::size_t max_edges) { hole_filling_ = max_edges; }
-  /** \brief The hole-filling limit. \return the largest loop closed, in edges (default 16; <= 2: off) */
+  /** \brief The hole-filling limit. \return the largest loop closed, in edges (default
+   * 16; <= 2: off) */
   std::size_t getHoleFilling() const { return hole_filling_; }
 
   /** \brief Quality in [0, 1] ranking the ears of hole filling (e.g. the radius ratio;
@@ -141,7 +143,8 @@ public:
    * \param[in] threads the thread count, 0 = all hardware threads
    */
   void setNumberOfThreads(unsigned threads) { threads_ = threads; }
-  /** \brief Threads of the set-up and hole filling. \return the count, default 1 (0 = all) */
+  /** \brief Threads of the set-up and hole filling. \return the count, default 1 (0 =
+   * all) */
   unsigned getNumberOfThreads() const { return threads_; }
 
   /** \brief Candidates with fewer votes are ignored; default 1 (keep all).
@@ -204,7 +207,8 @@ public:
    * \param[in] votes the vote table whose triangles are the candidates
    * \param[out] triangles the mesh, as for the candidate form
    * \param[out] scores one score per output triangle
-   * \return false, after a PCL_ERROR and with empty outputs, on invalid settings or a stop */
+   * \return false, after a PCL_ERROR and with empty outputs, on invalid settings or a
+   * stop */
   bool extract(const TriangleVotes& votes, Triangles& triangles,
                std::vector<float>& scores);
 

@@ -41,14 +41,17 @@ class ConsensusReconstruction : public GuardedReconstruction<PointNT>
 {
 public:
   using Ptr = std::shared_ptr<ConsensusReconstruction<PointNT>>; ///< shared pointer
-  using ConstPtr = std::shared_ptr<const ConsensusReconstruction<PointNT>>; ///< shared pointer to const
-  using Sampler = MeshSampler<PointNT>; ///< the sampler interface
-  using SamplerPtr = typename Sampler::Ptr; ///< shared pointer to a sampler
+  using ConstPtr
+    = std::shared_ptr<const ConsensusReconstruction<PointNT>>; ///< shared pointer to
+                                                               ///< const
+  using Sampler = MeshSampler<PointNT>;                        ///< the sampler interface
+  using SamplerPtr = typename Sampler::Ptr;    ///< shared pointer to a sampler
   using PointCloud = pcl::PointCloud<PointNT>; ///< the input cloud type
 
   using GuardedReconstruction<PointNT>::reconstruct;
 
-  /** \brief No sampler set (the default sampler is used), clash rejection on, all threads. */
+  /** \brief No sampler set (the default sampler is used), clash rejection on, all
+   * threads. */
   ConsensusReconstruction();
 
   /** \brief Add a source of sample meshes; all samplers vote into one table. Default:
@@ -56,7 +59,8 @@ public:
    * it covers, joins and smooths best of the samplers on real scans). The samplers run
    * through MeshSampler::voteOn(): one object may serve several reconstructions
    * running at once (a run finding it in use meshes with a copy of its settings).
-   * \param[in] sampler the sampler, shared (not copied); null is rejected by reconstruct()
+   * \param[in] sampler the sampler, shared (not copied); null is rejected by
+   * reconstruct()
    */
   void addSampler(const SamplerPtr& sampler) { samplers_.push_back(sampler); }
   /** \brief Replace the samplers (see addSampler()).
@@ -67,7 +71,8 @@ public:
    * what a run with no sampler set uses.
    * \return the new sampler, without input */
   static SamplerPtr makeDefaultSampler();
-  /** \brief The samplers added. \return them, empty by default (the default sampler is not listed) */
+  /** \brief The samplers added. \return them, empty by default (the default sampler is
+   * not listed) */
   const std::vector<SamplerPtr>& getSamplers() const { return samplers_; }
 
   /** \brief The extraction settings (seed mode, pairs, min votes, score, constraints).
@@ -90,7 +95,8 @@ public:
    * \param[in] enabled true to reject intersecting candidates
    */
   void setClashRejection(bool enabled) { clash_rejection_ = enabled; }
-  /** \brief Whether clashing candidates are rejected. \return the setting, default true */
+  /** \brief Whether clashing candidates are rejected. \return the setting, default true
+   */
   bool getClashRejection() const { return clash_rejection_; }
 
   /** \brief Threads for the samplers (0 = all, the default).

@@ -23,7 +23,7 @@ struct MeshGeometry
 {
   std::string name; ///< for messages, e.g. the file it was read from
   std::vector<Eigen::Vector3f> positions; ///< its vertices (cloud units)
-  std::vector<pcl::Vertices> polygons; ///< any size; fanned (v0, vi, vi+1)
+  std::vector<pcl::Vertices> polygons;    ///< any size; fanned (v0, vi, vi+1)
 };
 
 /** \brief Given meshes re-indexed onto a cloud's points: the samples of a

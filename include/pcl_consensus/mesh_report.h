@@ -26,7 +26,7 @@ namespace pcl_consensus {
  */
 struct QualityStats
 {
-  double mean = 0.0; ///< mean over the faces
+  double mean = 0.0;   ///< mean over the faces
   double median = 0.0; ///< middle value; mean of the two middle ones for even counts
   double stddev = 0.0; ///< population standard deviation (divides by n)
   std::size_t below_0_1 = 0; ///< faces whose value is < 0.1 (slivers and needles)
@@ -81,7 +81,8 @@ struct MeshReport
   /** Orientation conflicts: distinct directed edges used by more than one face (two faces
    * meeting along an edge with the same direction, or a duplicate face). */
   std::size_t same_direction_halfedge_pairs = 0;
-  std::size_t boundary_loops = 0; ///< closed loops of boundary half-edges (the checker's walk)
+  std::size_t boundary_loops
+    = 0; ///< closed loops of boundary half-edges (the checker's walk)
   std::size_t components = 0; ///< edge-connected components of faces
   long long euler = 0;        ///< vertices_used − edges + faces
   /** Faces that clash with another face (countClashingFaces(): intersections, overlaps at
@@ -96,7 +97,8 @@ struct MeshReport
   /** Fraction of faces whose normal (v1−v0)×(v2−v0) has a positive dot product with the
    * sum of its three vertex normals; meaningful only when has_normal_agreement. */
   double faces_agree_with_normals = 0.0;
-  bool has_normal_agreement = false; ///< faces_agree_with_normals was computed (normals given)
+  bool has_normal_agreement
+    = false; ///< faces_agree_with_normals was computed (normals given)
   /** Angle of each face to the local surface of the reference cloud (computeRoughness();
    * by default the mesh's own points and normals); meaningful only when
    * roughness_computed. */
@@ -237,7 +239,8 @@ bool computeMeshReport(const std::vector<Eigen::Vector3f>& positions,
  * \param[in] polygons the faces
  * \param[out] report filled as by the base overload
  * \param[in] options what to compute (default MeshReportOptions{})
- * \return true on success; false (PCL_ERROR, report.error set) for an index out of range */
+ * \return true on success; false (PCL_ERROR, report.error set) for an index out of range
+ */
 template <typename PointT>
 bool computeMeshReport(const pcl::PointCloud<PointT>& cloud,
                        const std::vector<pcl::Vertices>& polygons, MeshReport& report,

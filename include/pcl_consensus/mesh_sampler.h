@@ -99,7 +99,8 @@ public:
   /** \brief Restrict the samples to these points (default: the whole cloud).
    * \param[in] indices indices into the input cloud; null means every point */
   virtual void setIndices(const pcl::IndicesConstPtr& indices) { indices_ = indices; }
-  /** \brief The point restriction. \return the indices set last, null for the whole cloud */
+  /** \brief The point restriction. \return the indices set last, null for the whole cloud
+   */
   pcl::IndicesConstPtr getIndices() const { return indices_; }
 
   /** \brief Build whatever the samples share (search structures, radii).
@@ -184,8 +185,9 @@ protected:
     return std::make_shared<Derived>(self);
   }
 
-  PointCloudConstPtr input_;      ///< the cloud of the current run (null: none set)
-  pcl::IndicesConstPtr indices_;  ///< the points of the current run (null: the whole cloud)
+  PointCloudConstPtr input_; ///< the cloud of the current run (null: none set)
+  pcl::IndicesConstPtr
+    indices_; ///< the points of the current run (null: the whole cloud)
   /** \brief Threads a prepare() may use: set by vote() from its request (threadCount())
    * just before it calls prepare(); 1 until then. A prepare() whose result does not
    * depend on it may run its per-point passes on that many threads. */

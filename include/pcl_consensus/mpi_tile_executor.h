@@ -29,7 +29,7 @@ namespace pcl_consensus {
  * are what crosses the network). */
 struct MpiTraffic
 {
-  std::uint64_t sent = 0; ///< bytes sent
+  std::uint64_t sent = 0;     ///< bytes sent
   std::uint64_t received = 0; ///< bytes received
 };
 
@@ -38,11 +38,11 @@ struct MpiTraffic
  * spent meshing them. */
 struct MpiJobCounts
 {
-  std::size_t cells = 0; ///< cells meshed
-  std::size_t cell_points = 0; ///< their points
-  std::size_t stitches = 0; ///< stitches meshed
+  std::size_t cells = 0;         ///< cells meshed
+  std::size_t cell_points = 0;   ///< their points
+  std::size_t stitches = 0;      ///< stitches meshed
   std::size_t stitch_points = 0; ///< their weights (the points of each face's two cells)
-  double busy_seconds = 0.0; ///< serving ranks: in the solver; the root: not counted
+  double busy_seconds = 0.0;     ///< serving ranks: in the solver; the root: not counted
 };
 
 /** \brief TileExecutor over the ranks of an MPI communicator that ships the jobs: only
@@ -71,7 +71,7 @@ struct MpiJobCounts
 class MpiTileExecutor : public TileExecutor
 {
 public:
-  using Ptr = std::shared_ptr<MpiTileExecutor>; ///< shared pointer
+  using Ptr = std::shared_ptr<MpiTileExecutor>;            ///< shared pointer
   using ConstPtr = std::shared_ptr<const MpiTileExecutor>; ///< shared pointer to const
 
   /** \brief Works on a duplicate of \a comm (MPI_Comm_dup, collective), so its messages

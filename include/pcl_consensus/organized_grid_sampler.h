@@ -149,7 +149,8 @@ template <typename PointT> class OrganizedGridSampler : public MeshSampler<Point
 {
 public:
   using Ptr = std::shared_ptr<OrganizedGridSampler<PointT>>; ///< shared pointer
-  using ConstPtr = std::shared_ptr<const OrganizedGridSampler<PointT>>; ///< shared pointer to const
+  using ConstPtr
+    = std::shared_ptr<const OrganizedGridSampler<PointT>>; ///< shared pointer to const
 
   /** \brief The image lattice: \a pixel_of_point[i] = row·width + col of input point i
    * (one entry per input point, distinct, < width·height). Default: none (prepare()
@@ -215,7 +216,8 @@ public:
    * +0.01% coverage, at ~30% more CPU time.
    * \param[in] enabled true to add the other-diagonal samples */
   void setAlternateDiagonals(bool enabled) { alternate_ = enabled; }
-  /** \brief Whether other-diagonal samples are added. \return the setting, default false */
+  /** \brief Whether other-diagonal samples are added. \return the setting, default false
+   */
   bool getAlternateDiagonals() const { return alternate_; }
 
   bool prepare() override;

@@ -36,7 +36,9 @@ struct PipelineInput
   /** The sensor position, when known (an organized frame, a PCD viewpoint, a ROS frame
    * origin): estimated normals are then oriented toward it. */
   bool has_sensor_origin = false;
-  Eigen::Vector3f sensor_origin = Eigen::Vector3f::Zero(); ///< that position (cloud frame), used when has_sensor_origin
+  Eigen::Vector3f sensor_origin
+    = Eigen::Vector3f::Zero(); ///< that position (cloud frame), used when
+                               ///< has_sensor_origin
   /** How messages name the input (a file name, a topic). */
   std::string name = "the input";
   /** The input's own faces when it is a mesh (indices into \a cloud): without normals
@@ -60,14 +62,14 @@ struct PipelineRunInfo
   std::string normals;                ///< how the normals were obtained
   DenoiseMode denoise_requested = DenoiseMode::None; ///< as asked (auto, none, mls)
   DenoiseMode denoise = DenoiseMode::None;           ///< what ran (none or mls)
-  bool layers_measured = false; ///< auto: the layer test ran (layers below)
-  double layer_ratio = 0.0;     ///< LayerStats::ratio (thickness / spacing)
-  double layer_thickness = 0.0; ///< LayerStats::thickness, cloud units
-  double mls_radius = 0.0; ///< mls: the projection radius used, cloud units
+  bool layers_measured = false;     ///< auto: the layer test ran (layers below)
+  double layer_ratio = 0.0;         ///< LayerStats::ratio (thickness / spacing)
+  double layer_thickness = 0.0;     ///< LayerStats::thickness, cloud units
+  double mls_radius = 0.0;          ///< mls: the projection radius used, cloud units
   std::size_t mls_points_moved = 0; ///< mls: points the projection moved
-  std::size_t meshes = 0; ///< given meshes (from-meshes)
-  MatchedMeshes matched;  ///< their matching counts (meshes cleared after the run)
-  std::size_t cells = 0;  ///< tiled: cells
+  std::size_t meshes = 0;           ///< given meshes (from-meshes)
+  MatchedMeshes matched; ///< their matching counts (meshes cleared after the run)
+  std::size_t cells = 0; ///< tiled: cells
   /// Ball pivoting ran (sweep or --method bpa): overfull_pivots below is reported.
   bool ball_pivoting = false;
   /// Pivots and seed attempts that read more than BallPivotingStats::kOverfullReads
@@ -80,7 +82,7 @@ struct PipelineRunInfo
  */
 struct PipelineReport
 {
-  MeshReport mesh; ///< the mesh measures (docs/design.md §9)
+  MeshReport mesh;     ///< the mesh measures (docs/design.md §9)
   PipelineRunInfo run; ///< what the pipeline did
 };
 
@@ -123,7 +125,7 @@ std::uint64_t estimatePeakMemoryBytes(const PipelineOptions& options, std::size_
 /** \brief How a run ended; the values are pcl_consensus_mesh's exit codes. */
 enum class PipelineStatus
 {
-  Ok = 0, ///< a mesh was made
+  Ok = 0,             ///< a mesh was made
   InvalidOptions = 2, ///< validatePipelineOptions() failed
   InvalidInput = 3,   ///< too few finite points, no usable normals, a bad given mesh
   NoMesh = 4,         ///< the method produced no triangle (or ran out of memory)
@@ -142,15 +144,15 @@ enum class ReportLevel
 struct PipelineResult
 {
   PipelineStatus status = PipelineStatus::Ok; ///< how the run ended
-  std::string error; ///< one line when status != Ok
+  std::string error;                          ///< one line when status != Ok
   /** The finite input points in input order, as meshed: their normals as used, their
    * positions moved when denoised. Vertex i of the mesh is point kept_indices[i] of the
    * input cloud. */
   pcl::PointCloud<pcl::PointNormal>::Ptr cloud;
   std::vector<std::uint32_t> kept_indices; ///< input index of each point of cloud
-  Triangles triangles;                ///< the mesh, indexing cloud
-  std::vector<float> scores;          ///< consensus score per face (empty for bpa)
-  std::vector<std::uint32_t> origins; ///< tiled: the cell (or stitch) of each face
+  Triangles triangles;                     ///< the mesh, indexing cloud
+  std::vector<float> scores;               ///< consensus score per face (empty for bpa)
+  std::vector<std::uint32_t> origins;      ///< tiled: the cell (or stitch) of each face
   PipelineReport report; ///< the report, as far as the report level computes it
 };
 
@@ -175,7 +177,7 @@ struct PipelineResult
 class MeshingPipeline
 {
 public:
-  using Ptr = std::shared_ptr<MeshingPipeline>; ///< shared pointer
+  using Ptr = std::shared_ptr<MeshingPipeline>;            ///< shared pointer
   using ConstPtr = std::shared_ptr<const MeshingPipeline>; ///< shared pointer to const
   /** \brief Receives one note line (no newline). */
   using NoteCallback = std::function<void(const std::string&)>;
@@ -195,7 +197,8 @@ public:
   /** \brief How much report to compute (default ReportLevel::Full).
    * \param[in] level none, summary or full */
   void setReportLevel(ReportLevel level) { report_level_ = level; }
-  /** \brief How much report to compute. \return the level, ReportLevel::Full by default */
+  /** \brief How much report to compute. \return the level, ReportLevel::Full by default
+   */
   ReportLevel getReportLevel() const { return report_level_; }
 
   /** \brief Progress of the stages (default none). Every stage sends a first event
@@ -214,7 +217,8 @@ public:
    * getRunControl()->reset(). setRunControl() shares one with other objects (its
    * progress callback is not used: setProgressCallback() is). Default: a control of
    * the pipeline's own.
-   * \param[in] control the shared control; null restores a control of the pipeline's own */
+   * \param[in] control the shared control; null restores a control of the pipeline's own
+   */
   void setRunControl(const RunControl::Ptr& control)
   {
     control_ = control ? control : std::make_shared<RunControl>();

@@ -51,7 +51,7 @@ using ProgressCallback = std::function<void(const ProgressEvent&)>;
 class RunControl
 {
 public:
-  using Ptr = std::shared_ptr<RunControl>; ///< shared pointer
+  using Ptr = std::shared_ptr<RunControl>;            ///< shared pointer
   using ConstPtr = std::shared_ptr<const RunControl>; ///< shared pointer to const
 
   /** \brief No stop requested, no flag, no progress callback. */

@@ -48,8 +48,10 @@ template <typename PointNT> class ReconstructionSampler : public MeshSampler<Poi
 {
 public:
   using Ptr = std::shared_ptr<ReconstructionSampler<PointNT>>; ///< shared pointer
-  using ConstPtr = std::shared_ptr<const ReconstructionSampler<PointNT>>; ///< shared pointer to const
-  using Mesher = pcl::PCLSurfaceBase<PointNT>; ///< the PCL mesher interface run per sample
+  using ConstPtr
+    = std::shared_ptr<const ReconstructionSampler<PointNT>>; ///< shared pointer to const
+  using Mesher
+    = pcl::PCLSurfaceBase<PointNT>;          ///< the PCL mesher interface run per sample
   using MesherPtr = std::shared_ptr<Mesher>; ///< shared pointer to a mesher
 
   /** \brief What the parameter setter knows about the sample it configures. */
@@ -86,14 +88,16 @@ public:
    * a copied point is ~6e-8).
    * \param[in] relative the tolerance as a fraction of the bounding-box diagonal */
   void setPositionTolerance(double relative) { tolerance_ = relative; }
-  /** \brief Vertex mapping tolerance. \return the fraction of the diagonal, default 1e-6 */
+  /** \brief Vertex mapping tolerance. \return the fraction of the diagonal, default 1e-6
+   */
   double getPositionTolerance() const { return tolerance_; }
 
   /** \brief Orient every triangle along the input normals. Default true (the consensus
    * needs consistently oriented samples; many PCL meshers do not orient).
    * \param[in] orient true to orient the triangles along the normals */
   void setOrientAlongNormals(bool orient) { orient_ = orient; }
-  /** \brief Whether triangles are oriented along the normals. \return the setting, default true */
+  /** \brief Whether triangles are oriented along the normals. \return the setting,
+   * default true */
   bool getOrientAlongNormals() const { return orient_; }
 
   /** \brief Median nearest-neighbour distance of the points, after prepare().
@@ -152,11 +156,12 @@ struct GreedyProjectionSweepOptions
   /** mu values (multiplier of the nearest-neighbour distance, GP3 setMu), spread
    * linearly over [mu_min, mu_max]. Defaults 2.5, 3.5 and 2 steps. */
   double mu_min = 2.5, mu_max = 3.5; ///< lower (2.5) and upper (3.5) end of the mu range
-  std::size_t mu_steps = 2; ///< number of mu values (default 2), >= 1
+  std::size_t mu_steps = 2;          ///< number of mu values (default 2), >= 1
   /** Search radii (GP3 setSearchRadius: the longest edge) spread geometrically over
    * [radius_min, radius_max] in cloud units; 0 (default) derives them as 3 and 8 times
    * the median nearest-neighbour spacing. Default 4 steps. */
-  double radius_min = 0.0, radius_max = 0.0; ///< lower and upper end of the radius range (0: derived)
+  double radius_min = 0.0,
+         radius_max = 0.0;      ///< lower and upper end of the radius range (0: derived)
   std::size_t radius_steps = 4; ///< number of search radii (default 4), >= 1
   /** GP3 neighbourhood size (setMaximumNearestNeighbors). Default 100. */
   int max_nearest_neighbours = 100;

@@ -169,7 +169,8 @@ template <typename PointNT> class TangentDelaunaySampler : public MeshSampler<Po
 {
 public:
   using Ptr = std::shared_ptr<TangentDelaunaySampler<PointNT>>; ///< shared pointer
-  using ConstPtr = std::shared_ptr<const TangentDelaunaySampler<PointNT>>; ///< shared pointer to const
+  using ConstPtr
+    = std::shared_ptr<const TangentDelaunaySampler<PointNT>>; ///< shared pointer to const
 
   /** \brief Points per neighbourhood (seed included). Default 200; ≥ 3.
    * \param[in] k points per neighbourhood */
@@ -222,7 +223,8 @@ public:
   /** \brief Largest triangle/vertex normal angle in radians. Default π/2; in (0, π].
    * \param[in] radians the angle in radians */
   void setMaxNormalAngle(double radians) { options_.max_normal_angle = radians; }
-  /** \brief Largest triangle/vertex normal angle. \return the angle in radians, default π/2 */
+  /** \brief Largest triangle/vertex normal angle. \return the angle in radians, default
+   * π/2 */
   double getMaxNormalAngle() const { return options_.max_normal_angle; }
 
   /** \brief Star mode: keep only the triangles incident to the seed. Default false.
@@ -242,7 +244,8 @@ public:
   }
 
   /** \brief All settings at once.
-   * \param[in] options every setting, copied (the seed stride is separate); checked by prepare() */
+   * \param[in] options every setting, copied (the seed stride is separate); checked by
+   * prepare() */
   void setOptions(const TangentDelaunayOptions& options) { options_ = options; }
   /** \brief All settings. \return the options (defaults: TangentDelaunayOptions{}) */
   const TangentDelaunayOptions& getOptions() const { return options_; }

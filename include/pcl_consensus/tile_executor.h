@@ -41,7 +41,7 @@ struct TileJob
 /** \brief What a job made, in the job's local indices. */
 struct TileJobResult
 {
-  Triangles tris;           ///< the job's mesh, local indices
+  Triangles tris;            ///< the job's mesh, local indices
   std::vector<float> scores; ///< the consensus score of each of \a tris, same order
 };
 

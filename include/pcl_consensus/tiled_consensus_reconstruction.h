@@ -51,9 +51,12 @@ class TiledConsensusReconstruction : public GuardedReconstruction<PointNT>
 {
 public:
   using Ptr = std::shared_ptr<TiledConsensusReconstruction<PointNT>>; ///< shared pointer
-  using ConstPtr = std::shared_ptr<const TiledConsensusReconstruction<PointNT>>; ///< shared pointer to const
+  using ConstPtr
+    = std::shared_ptr<const TiledConsensusReconstruction<PointNT>>; ///< shared pointer to
+                                                                    ///< const
   using PointCloud = pcl::PointCloud<PointNT>; ///< the input cloud type
-  using CellReconstruction = ConsensusReconstruction<PointNT>; ///< what meshes one cell or band
+  using CellReconstruction
+    = ConsensusReconstruction<PointNT>; ///< what meshes one cell or band
   /** \brief Makes the reconstruction of one cell or band (called once per cell/band). */
   using Factory = std::function<typename CellReconstruction::Ptr()>;
 
@@ -112,7 +115,8 @@ public:
    * cells and stitches shipped to it (TileJob) until the finishing process ends them.
    * \param[in] executor the executor; null for LocalTileExecutor */
   void setExecutor(const TileExecutor::Ptr& executor) { executor_ = executor; }
-  /** \brief Where cells and stitches run. \return the executor, null by default (this process) */
+  /** \brief Where cells and stitches run. \return the executor, null by default (this
+   * process) */
   const TileExecutor::Ptr& getExecutor() const { return executor_; }
 
   /** \brief Threads over cells (0 = all, the default).

@@ -15,7 +15,7 @@ namespace pcl_consensus {
 /** \brief One distinct oriented triangle and its vote count f (docs/design.md §4.2). */
 struct VotedTriangle
 {
-  Triangle triangle; ///< canonical form
+  Triangle triangle;       ///< canonical form
   std::uint32_t votes = 0; ///< f, the number of samples that contain it
 };
 
@@ -34,7 +34,7 @@ struct VotedTriangle
 class TriangleVotes
 {
 public:
-  using Ptr = std::shared_ptr<TriangleVotes>; ///< shared pointer
+  using Ptr = std::shared_ptr<TriangleVotes>;            ///< shared pointer
   using ConstPtr = std::shared_ptr<const TriangleVotes>; ///< shared pointer to const
 
   /** \brief An empty table, no samples. */
