@@ -357,9 +357,9 @@ template <typename PointNT> class BallPivoting : public GuardedReconstruction<Po
 {
 public:
   using Ptr = std::shared_ptr<BallPivoting<PointNT>>; ///< shared pointer
-  using ConstPtr
-    = std::shared_ptr<const BallPivoting<PointNT>>; ///< shared pointer to const
-  using PointCloud = pcl::PointCloud<PointNT>;      ///< the input cloud type
+  /// Shared pointer to const
+  using ConstPtr = std::shared_ptr<const BallPivoting<PointNT>>;
+  using PointCloud = pcl::PointCloud<PointNT>; ///< the input cloud type
   using GuardedReconstruction<PointNT>::reconstruct;
 
   /** \brief No radius set; PCL's search tree is not needed (the class builds its own

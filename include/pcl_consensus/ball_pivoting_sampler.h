@@ -46,8 +46,8 @@ template <typename PointNT> class BallPivotingSampler : public MeshSampler<Point
 {
 public:
   using Ptr = std::shared_ptr<BallPivotingSampler<PointNT>>; ///< shared pointer
-  using ConstPtr
-    = std::shared_ptr<const BallPivotingSampler<PointNT>>; ///< shared pointer to const
+  /// Shared pointer to const
+  using ConstPtr = std::shared_ptr<const BallPivotingSampler<PointNT>>;
 
   /** \brief How the N radii are spread over [r_min, r_max]. */
   enum class Spacing

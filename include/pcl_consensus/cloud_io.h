@@ -53,9 +53,9 @@ struct CloudReadInfo
   /** The sensor position when the file has one: a PCD whose VIEWPOINT origin is not zero,
    * or any organized cloud (a depth image, seen from its origin). */
   bool has_sensor_origin = false;
-  Eigen::Vector3f sensor_origin
-    = Eigen::Vector3f::Zero(); ///< that position, when has_sensor_origin
-  std::string error;           ///< why reading failed; empty on success
+  /// That position, when has_sensor_origin
+  Eigen::Vector3f sensor_origin = Eigen::Vector3f::Zero();
+  std::string error; ///< why reading failed; empty on success
 };
 
 /** \brief Reads a point cloud from \a path: PCD, PLY, XYZ/PWN, or the vertices of an
@@ -132,8 +132,8 @@ struct MeshWriteOptions
   /** One value per face, or nullptr (default). PLY: `property float <face_value_name>`;
    * VTK: a CELL_DATA scalar; OBJ and OFF cannot store it. */
   const std::vector<float>* face_values = nullptr;
-  std::string face_value_name
-    = "quality"; ///< PLY property name of face_values (default "quality")
+  /// PLY property name of face_values (default "quality")
+  std::string face_value_name = "quality";
   /** With face_values: also write per-face colours from the values, red = 0 → blue = 1
    * (valueToColor()). PLY `red green blue` face properties, OFF per-face RGB, VTK
    * COLOR_SCALARS; OBJ has no face colours. Default false. */

@@ -52,8 +52,8 @@ struct ExtractionStats
   std::size_t filtered = 0;          ///< vetoed by the TriangleFilter
   std::size_t skipped = 0;           ///< left at the end, never addable
   std::size_t constraints_added = 0; ///< constraints accepted into M (§4.7)
-  std::size_t constraints_rejected
-    = 0; ///< constraints degenerate or incompatible, skipped
+  /// Constraints degenerate or incompatible, skipped
+  std::size_t constraints_rejected = 0;
 };
 
 /** \brief Greedy consensus extraction (docs/design.md §4.3–§4.8): from voted candidate

@@ -41,10 +41,9 @@ class ConsensusReconstruction : public GuardedReconstruction<PointNT>
 {
 public:
   using Ptr = std::shared_ptr<ConsensusReconstruction<PointNT>>; ///< shared pointer
-  using ConstPtr
-    = std::shared_ptr<const ConsensusReconstruction<PointNT>>; ///< shared pointer to
-                                                               ///< const
-  using Sampler = MeshSampler<PointNT>;                        ///< the sampler interface
+  /// Shared pointer to const
+  using ConstPtr = std::shared_ptr<const ConsensusReconstruction<PointNT>>;
+  using Sampler = MeshSampler<PointNT>;        ///< the sampler interface
   using SamplerPtr = typename Sampler::Ptr;    ///< shared pointer to a sampler
   using PointCloud = pcl::PointCloud<PointNT>; ///< the input cloud type
 

@@ -26,8 +26,8 @@ template <typename PointT> class MeshListSampler : public MeshSampler<PointT>
 {
 public:
   using Ptr = std::shared_ptr<MeshListSampler<PointT>>; ///< shared pointer
-  using ConstPtr
-    = std::shared_ptr<const MeshListSampler<PointT>>; ///< shared pointer to const
+  /// Shared pointer to const
+  using ConstPtr = std::shared_ptr<const MeshListSampler<PointT>>;
 
   /** \brief No meshes (no samples). */
   MeshListSampler() = default;

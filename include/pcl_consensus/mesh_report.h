@@ -81,8 +81,8 @@ struct MeshReport
   /** Orientation conflicts: distinct directed edges used by more than one face (two faces
    * meeting along an edge with the same direction, or a duplicate face). */
   std::size_t same_direction_halfedge_pairs = 0;
-  std::size_t boundary_loops
-    = 0; ///< closed loops of boundary half-edges (the checker's walk)
+  /// Closed loops of boundary half-edges (the checker's walk)
+  std::size_t boundary_loops = 0;
   std::size_t components = 0; ///< edge-connected components of faces
   long long euler = 0;        ///< vertices_used − edges + faces
   /** Faces that clash with another face (countClashingFaces(): intersections, overlaps at
@@ -97,8 +97,8 @@ struct MeshReport
   /** Fraction of faces whose normal (v1−v0)×(v2−v0) has a positive dot product with the
    * sum of its three vertex normals; meaningful only when has_normal_agreement. */
   double faces_agree_with_normals = 0.0;
-  bool has_normal_agreement
-    = false; ///< faces_agree_with_normals was computed (normals given)
+  /// Faces_agree_with_normals was computed (normals given)
+  bool has_normal_agreement = false;
   /** Angle of each face to the local surface of the reference cloud (computeRoughness();
    * by default the mesh's own points and normals); meaningful only when
    * roughness_computed. */

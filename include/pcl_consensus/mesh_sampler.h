@@ -186,8 +186,8 @@ protected:
   }
 
   PointCloudConstPtr input_; ///< the cloud of the current run (null: none set)
-  pcl::IndicesConstPtr
-    indices_; ///< the points of the current run (null: the whole cloud)
+  /// The points of the current run (null: the whole cloud)
+  pcl::IndicesConstPtr indices_;
   /** \brief Threads a prepare() may use: set by vote() from its request (threadCount())
    * just before it calls prepare(); 1 until then. A prepare() whose result does not
    * depend on it may run its per-point passes on that many threads. */

@@ -149,8 +149,8 @@ template <typename PointT> class OrganizedGridSampler : public MeshSampler<Point
 {
 public:
   using Ptr = std::shared_ptr<OrganizedGridSampler<PointT>>; ///< shared pointer
-  using ConstPtr
-    = std::shared_ptr<const OrganizedGridSampler<PointT>>; ///< shared pointer to const
+  /// Shared pointer to const
+  using ConstPtr = std::shared_ptr<const OrganizedGridSampler<PointT>>;
 
   /** \brief The image lattice: \a pixel_of_point[i] = row·width + col of input point i
    * (one entry per input point, distinct, < width·height). Default: none (prepare()

@@ -36,9 +36,8 @@ struct PipelineInput
   /** The sensor position, when known (an organized frame, a PCD viewpoint, a ROS frame
    * origin): estimated normals are then oriented toward it. */
   bool has_sensor_origin = false;
-  Eigen::Vector3f sensor_origin
-    = Eigen::Vector3f::Zero(); ///< that position (cloud frame), used when
-                               ///< has_sensor_origin
+  /// That position (cloud frame), used when has_sensor_origin
+  Eigen::Vector3f sensor_origin = Eigen::Vector3f::Zero();
   /** How messages name the input (a file name, a topic). */
   std::string name = "the input";
   /** The input's own faces when it is a mesh (indices into \a cloud): without normals

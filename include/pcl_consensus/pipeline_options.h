@@ -57,9 +57,9 @@ enum class DenoiseMode
 struct PipelineOptions
 {
   MeshingMethod method = MeshingMethod::Consensus; ///< how to mesh (default consensus)
-  SamplerKind sampler
-    = SamplerKind::TangentDelaunay; ///< the consensus sampler (default tangent Delaunay)
-  bool sampler_given = false;       ///< sampler was set explicitly
+  /// The consensus sampler (default tangent Delaunay)
+  SamplerKind sampler = SamplerKind::TangentDelaunay;
+  bool sampler_given = false;         ///< sampler was set explicitly
   std::optional<std::size_t> samples; ///< BPA radii in the sweep (passes for Bpa)
   std::vector<double> radii;          ///< explicit radii, cloud units
   std::optional<unsigned> k;          ///< tangent-Delaunay neighbourhood size
@@ -71,10 +71,10 @@ struct PipelineOptions
   /** Candidate order (docs/design.md §4.8); the quality modes use the radius ratio. */
   std::optional<ScoreMode> score;
   unsigned threads = 0; ///< 0 = all cores
-  std::optional<std::size_t>
-    tile_points; ///< tiled: target points per cell (default 50,000)
-  NormalsPolicy normals
-    = NormalsPolicy::Auto;                 ///< where the normals come from (default auto)
+  /// Tiled: target points per cell (default 50,000)
+  std::optional<std::size_t> tile_points;
+  /// Where the normals come from (default auto)
+  NormalsPolicy normals = NormalsPolicy::Auto;
   unsigned normal_k = 16;                  ///< neighbours for estimation and orientation
   bool normal_k_given = false;             ///< normal_k was set explicitly
   DenoiseMode denoise = DenoiseMode::Auto; ///< smoothing before meshing (default auto)

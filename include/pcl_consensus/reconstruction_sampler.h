@@ -48,10 +48,10 @@ template <typename PointNT> class ReconstructionSampler : public MeshSampler<Poi
 {
 public:
   using Ptr = std::shared_ptr<ReconstructionSampler<PointNT>>; ///< shared pointer
-  using ConstPtr
-    = std::shared_ptr<const ReconstructionSampler<PointNT>>; ///< shared pointer to const
-  using Mesher
-    = pcl::PCLSurfaceBase<PointNT>;          ///< the PCL mesher interface run per sample
+  /// Shared pointer to const
+  using ConstPtr = std::shared_ptr<const ReconstructionSampler<PointNT>>;
+  /// The PCL mesher interface run per sample
+  using Mesher = pcl::PCLSurfaceBase<PointNT>;
   using MesherPtr = std::shared_ptr<Mesher>; ///< shared pointer to a mesher
 
   /** \brief What the parameter setter knows about the sample it configures. */
@@ -160,8 +160,8 @@ struct GreedyProjectionSweepOptions
   /** Search radii (GP3 setSearchRadius: the longest edge) spread geometrically over
    * [radius_min, radius_max] in cloud units; 0 (default) derives them as 3 and 8 times
    * the median nearest-neighbour spacing. Default 4 steps. */
-  double radius_min = 0.0,
-         radius_max = 0.0;      ///< lower and upper end of the radius range (0: derived)
+  /// Lower and upper end of the radius range (0: derived)
+  double radius_min = 0.0, radius_max = 0.0;
   std::size_t radius_steps = 4; ///< number of search radii (default 4), >= 1
   /** GP3 neighbourhood size (setMaximumNearestNeighbors). Default 100. */
   int max_nearest_neighbours = 100;

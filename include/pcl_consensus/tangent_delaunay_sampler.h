@@ -169,8 +169,8 @@ template <typename PointNT> class TangentDelaunaySampler : public MeshSampler<Po
 {
 public:
   using Ptr = std::shared_ptr<TangentDelaunaySampler<PointNT>>; ///< shared pointer
-  using ConstPtr
-    = std::shared_ptr<const TangentDelaunaySampler<PointNT>>; ///< shared pointer to const
+  /// Shared pointer to const
+  using ConstPtr = std::shared_ptr<const TangentDelaunaySampler<PointNT>>;
 
   /** \brief Points per neighbourhood (seed included). Default 200; ≥ 3.
    * \param[in] k points per neighbourhood */

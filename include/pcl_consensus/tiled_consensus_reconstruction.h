@@ -51,12 +51,11 @@ class TiledConsensusReconstruction : public GuardedReconstruction<PointNT>
 {
 public:
   using Ptr = std::shared_ptr<TiledConsensusReconstruction<PointNT>>; ///< shared pointer
-  using ConstPtr
-    = std::shared_ptr<const TiledConsensusReconstruction<PointNT>>; ///< shared pointer to
-                                                                    ///< const
+  /// Shared pointer to const
+  using ConstPtr = std::shared_ptr<const TiledConsensusReconstruction<PointNT>>;
   using PointCloud = pcl::PointCloud<PointNT>; ///< the input cloud type
-  using CellReconstruction
-    = ConsensusReconstruction<PointNT>; ///< what meshes one cell or band
+  /// What meshes one cell or band
+  using CellReconstruction = ConsensusReconstruction<PointNT>;
   /** \brief Makes the reconstruction of one cell or band (called once per cell/band). */
   using Factory = std::function<typename CellReconstruction::Ptr()>;
 
