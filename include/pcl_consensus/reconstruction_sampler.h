@@ -160,9 +160,8 @@ struct GreedyProjectionSweepOptions
   /** Search radii (GP3 setSearchRadius: the longest edge) spread geometrically over
    * [radius_min, radius_max] in cloud units; 0 (default) derives them as 3 and 8 times
    * the median nearest-neighbour spacing. Default 4 steps. */
-  /// Lower and upper end of the radius range (0: derived)
-  double radius_min = 0.0, radius_max = 0.0;
-  std::size_t radius_steps = 4; ///< number of search radii (default 4), >= 1
+  double radius_min = 0.0, radius_max = 0.0; ///< lower and upper end (0: derived)
+  std::size_t radius_steps = 4;              ///< number of search radii (default 4), >= 1
   /** GP3 neighbourhood size (setMaximumNearestNeighbors). Default 100. */
   int max_nearest_neighbours = 100;
   /** GP3 angles in radians: max surface angle (default π/4), min and max triangle angle
