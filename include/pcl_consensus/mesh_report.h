@@ -97,7 +97,7 @@ struct MeshReport
   /** Fraction of faces whose normal (v1−v0)×(v2−v0) has a positive dot product with the
    * sum of its three vertex normals; meaningful only when has_normal_agreement. */
   double faces_agree_with_normals = 0.0;
-  /// Faces_agree_with_normals was computed (normals given)
+  /// Whether faces_agree_with_normals was computed (normals given)
   bool has_normal_agreement = false;
   /** Angle of each face to the local surface of the reference cloud (computeRoughness();
    * by default the mesh's own points and normals); meaningful only when
