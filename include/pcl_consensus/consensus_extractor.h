@@ -148,7 +148,7 @@ public:
   unsigned getNumberOfThreads() const { return threads_; }
 
   /** \brief Candidates with fewer votes are ignored; default 1 (keep all).
-   * \param[in] votes the least vote count a candidate needs, >= 1 */
+   * \param[in] votes the least vote count a candidate needs (0 and 1 keep all) */
   void setMinVotes(std::uint32_t votes) { min_votes_ = votes; }
   /** \brief The vote threshold. \return the least vote count kept, default 1 */
   std::uint32_t getMinVotes() const { return min_votes_; }

@@ -126,7 +126,7 @@ public:
    * returns the code given there (0: the jobs are done), 130 when \a stop says so.
    * Default: 0 at once.
    * \param[in] solve meshes one batch of jobs
-   * \param[in] stop polled between batches; true ends serving with 130
+   * \param[in] stop polled while waiting for a batch; true ends serving with 130
    * \return the finishing process's endJobs() code, or 130 on a stop */
   virtual int serve(const TileJobSolver& solve, const std::function<bool()>& stop)
   {

@@ -69,13 +69,13 @@ public:
   TilingMode getTilingMode() const { return mode_; }
 
   /** \brief Target points per cell (octree leaves, slab size); default 50,000.
-   * \param[in] points the target count, >= 1 */
+   * \param[in] points the target count, >= 16 (reconstruct() fails below) */
   void setTargetPointsPerCell(std::size_t points) { target_points_ = points; }
   /** \brief Target points per cell. \return the count, default 50,000 */
   std::size_t getTargetPointsPerCell() const { return target_points_; }
 
   /** \brief Divisions per axis for TilingMode::Grid; default 2×2×2.
-   * \param[in] divisions cells along x, y and z, each >= 1 */
+   * \param[in] divisions cells along x, y and z */
   void setGridDivisions(const Eigen::Vector3i& divisions) { grid_ = divisions; }
 
   /** \brief Band width as a fraction of the cell size across the face; default 0.075
