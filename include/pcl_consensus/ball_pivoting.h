@@ -439,7 +439,7 @@ public:
    * sampler); how many were skipped, and how many indices lay outside the cloud (the
    * caller's error), through \a skipped and \a out_of_range when given. O(n log n),
    * on \a threads (BallPivotingIndex::build). Usable once for many ballPivot() calls.
-   * \param[in] cloud the input cloud
+   * \param[in] cloud the points and normals to index
    * \param[in] indices the points to use; null for the whole cloud
    * \param[out] index the index built (replaced)
    * \param[out] skipped points left out as unusable; may be null (default)

@@ -75,7 +75,7 @@ struct CloudReadInfo
  * lines starting with
  * `#` are skipped; every other line must have the column count of the first (3 or 6).
  *
- * \param[in] path the file read
+ * \param[in] path the file; its extension picks the reader
  * \param[out] cloud the points (replaced)
  * \param[out] info what the file held, and the error on failure
  * \param[in] keep_non_finite keep every point and the organization (default false)
@@ -99,8 +99,8 @@ bool readCloud(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud
 /** \brief Reads a triangle mesh (PLY, OBJ, OFF, VTK): vertex positions and polygons (any
  * size; the caller fans them; VTK triangle strips come as triangles). Vertex normals are
  * not read.
- * \param[in] path the file read
- * \param[out] positions the vertex positions
+ * \param[in] path the mesh file; its extension picks the reader
+ * \param[out] positions the vertex positions, in file order (replaced)
  * \param[out] polygons the faces, indices into \a positions
  * \param[out] error the reason on failure
  * \return true on success; false with \a error set (one line) and both outputs empty when
@@ -112,8 +112,8 @@ bool readMeshFile(const std::string& path, std::vector<Eigen::Vector3f>& positio
 
 /** \brief readMeshFile() that also returns the vertex normals: one per position when the
  * file has them (PLY nx ny nz / normal_x.., NOFF, VTK POINT_DATA NORMALS), else empty.
- * \param[in] path the file read
- * \param[out] positions the vertex positions
+ * \param[in] path the mesh file; its extension picks the reader
+ * \param[out] positions the vertex positions, in file order (replaced)
  * \param[out] normals one normal per position, or empty
  * \param[out] polygons the faces, indices into \a positions
  * \param[out] error the reason on failure

@@ -76,7 +76,7 @@ public:
 
   /** \brief The three-way test of §4.3, without the grow-mode edge requirement (the
    * caller combines status with shares_edge). Vertices must be < getNumberOfVertices().
-   * \param[in] t the candidate
+   * \param[in] t the candidate, vertices < getNumberOfVertices()
    * \return the verdict and its details
    */
   Classification classify(const Triangle& t) const;
@@ -90,7 +90,7 @@ public:
   bool canAddPair(const Triangle& t1, const Triangle& t2) const;
 
   /** \brief Add a triangle; precondition classify(t).status == AddStatus::Addable.
-   * \param[in] t the triangle, added as given */
+   * \param[in] t the triangle, stored as given (not canonicalised) */
   void add(const Triangle& t);
 
   /** \brief Add two triangles at once; precondition canAddPair(t1, t2).
@@ -143,7 +143,7 @@ public:
   bool hasDirectedEdge(VertexIndex a, VertexIndex b) const;
 
   /** \brief True when M contains t with this orientation (any rotation). O(deg).
-   * \param[in] t the triangle
+   * \param[in] t the oriented triangle looked for
    * \return true when it is a face of M */
   bool contains(const Triangle& t) const;
 

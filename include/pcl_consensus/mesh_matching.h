@@ -47,7 +47,7 @@ struct MatchedMeshes
  * \return false with a one-line \a error naming the mesh when a face indexes a vertex
  * the mesh does not have (\a matched is then empty). Cost: O(n log n) tree, O(V log n)
  * per mesh.
- * \param[in] meshes the meshes
+ * \param[in] meshes the given meshes, their own vertices and polygons
  * \param[in] cloud the points they are matched onto
  * \param[out] matched the re-indexed meshes and the counts
  * \param[out] error the reason on failure

@@ -192,11 +192,11 @@ struct RoughnessOptions
  * bad_alloc. Cost: a kd-tree over the reference, O(F k log n) queries; parallel over
  * faces with OpenMP, deterministic (each face's angle is written to its own slot).
  * \param[in] positions the mesh's points; faces index them
- * \param[in] faces the triangles
+ * \param[in] faces the triangles measured, indices into \a positions
  * \param[in] reference the cloud whose local PCA gives the surface normal
  * \param[in] reference_normals one normal per reference point, orienting the PCA; may
  *            be null (unoriented angles)
- * \param[out] stats the result
+ * \param[out] stats the angle statistics (zeroed on failure)
  * \param[in] options neighbours, face sample and threads (default RoughnessOptions{})
  */
 bool computeRoughness(const std::vector<Eigen::Vector3f>& positions,
@@ -210,7 +210,7 @@ bool computeRoughness(const std::vector<Eigen::Vector3f>& positions,
  * \param[in] positions the cloud's points; faces index them
  * \param[in] normals one normal per point (summed as given, as meshcheck does) or
  *            nullptr; faces_agree_with_normals is computed only when the sizes match
- * \param[in] faces the triangles
+ * \param[in] faces the triangles, indices into \a positions
  * \param[out] report filled; pipeline fields are left at their defaults except
  *             peak_memory_bytes (the process peak so far)
  * \param[in] options what to compute (default MeshReportOptions{})
@@ -236,7 +236,7 @@ bool computeMeshReport(const std::vector<Eigen::Vector3f>& positions,
  * types.
  * \tparam PointT a point type with x, y, z (and optionally normals)
  * \param[in] cloud the points the polygons index
- * \param[in] polygons the faces
+ * \param[in] polygons the faces, indices into \a cloud
  * \param[out] report filled as by the base overload
  * \param[in] options what to compute (default MeshReportOptions{})
  * \return true on success; false (PCL_ERROR, report.error set) for an index out of range
@@ -248,7 +248,7 @@ bool computeMeshReport(const pcl::PointCloud<PointT>& cloud,
 
 /** \brief Report of a pcl::PolygonMesh: positions from its x, y, z fields, normals from
  * normal_x/y/z when all three are present; polygons fanned as in the template overload.
- * \param[in] mesh the mesh
+ * \param[in] mesh the mesh; its cloud must have x, y, z fields
  * \param[out] report filled as by the base overload
  * \param[in] options what to compute (default MeshReportOptions{})
  * \return true on success; false (PCL_ERROR) when the cloud has no x, y, z fields or an
@@ -275,13 +275,13 @@ std::size_t peakMemoryBytes();
  * Names shared with meshcheck.py mean the same thing. Reals are written with 10
  * significant digits, non-finite ones as null.
  * \param[out] out the stream written to
- * \param[in] report the report
+ * \param[in] report the report written (an invalid one adds "error")
  * \param[in] indent spaces per level (default 2); 0 writes a single line
  */
 void writeJson(std::ostream& out, const MeshReport& report, int indent = 2);
 
 /** \brief writeJson() into a string.
- * \param[in] report the report
+ * \param[in] report the report written
  * \param[in] indent spaces per level (default 2); 0 writes a single line
  * \return the JSON text */
 std::string toJson(const MeshReport& report, int indent = 2);
@@ -289,14 +289,14 @@ std::string toJson(const MeshReport& report, int indent = 2);
 /** \brief Writes the JSON report to the file \a path, atomically (AtomicFile: a
  * failure leaves an earlier file as it was); PCL_ERROR and false on failure.
  * \param[in] path the file written
- * \param[in] report the report
+ * \param[in] report the report written
  * \return true when the file is complete */
 bool saveJson(const std::string& path, const MeshReport& report);
 
 /** \brief One line for a terminal, e.g.
  * `points 35947, faces 69451, coverage 96.90%, non-manifold 0 (0 edges, 0 vertices),
  * 1.25 s` — seconds are totalSeconds().
- * \param[in] report the report
+ * \param[in] report the report whose counts and total time are printed
  * \return the line, without a newline */
 std::string summaryLine(const MeshReport& report);
 

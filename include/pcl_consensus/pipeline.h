@@ -92,12 +92,12 @@ struct PipelineReport
  * mesh_triangles, dropped_unmatched, dropped_degenerate, flipped_meshes], [cells],
  * [overfull_pivots], seed}.
  * \param[out] out the stream written to
- * \param[in] report the report
+ * \param[in] report the mesh measures and the run section written
  * \param[in] indent spaces per nesting level (default 2); 0 writes one line */
 void writeJson(std::ostream& out, const PipelineReport& report, int indent = 2);
 
 /** \brief writeJson() into a string.
- * \param[in] report the report
+ * \param[in] report the mesh measures and the run section written
  * \param[in] indent spaces per nesting level (default 2)
  * \return the JSON text */
 std::string toJson(const PipelineReport& report, int indent = 2);
@@ -105,7 +105,7 @@ std::string toJson(const PipelineReport& report, int indent = 2);
 /** \brief writeJson() into the file \a path, atomically (AtomicFile: complete or not at
  * all, an earlier file kept on failure); false with \a error set (one line).
  * \param[in] path the file written
- * \param[in] report the report
+ * \param[in] report the mesh measures and the run section written
  * \param[out] error the reason on failure
  * \return true when the file is complete */
 bool saveJson(const std::string& path, const PipelineReport& report, std::string& error);
@@ -244,8 +244,8 @@ public:
   const TileExecutor::Ptr& getTileExecutor() const { return executor_; }
 
   /** \brief The number of stages run() will report for \a input (for progress bars).
-   * \param[in] input the input of the run
-   * \return the number of stages with progress events */
+   * \param[in] input the input run() would get (its normals and organization decide the
+   * stages) \return the number of stages with progress events */
   std::size_t stageCount(const PipelineInput& input) const;
 
   /** \brief Runs the pipeline; false (and result.status, result.error) on failure, with

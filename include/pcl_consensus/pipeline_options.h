@@ -83,19 +83,19 @@ struct PipelineOptions
 };
 
 /** \brief Names used on command lines and in reports ("consensus", "tsd", …).
- * \param[in] method the method
+ * \param[in] method the meshing method
  * \return its option value, e.g. "consensus", "bpa", "tiled"; a static string */
 const char* toString(MeshingMethod method);
-/** \brief The option value of a sampler. \param[in] sampler the sampler kind
+/** \brief The option value of a sampler. \param[in] sampler the consensus sampler
  * \return e.g. "tsd", "bpa", "both", "gp3", "grid"; a static string */
 const char* toString(SamplerKind sampler);
-/** \brief The option value of a normals policy. \param[in] normals the policy
- * \return "auto", "keep" or "estimate"; a static string */
+/** \brief The option value of a normals policy. \param[in] normals where the normals come
+ * from \return "auto", "keep" or "estimate"; a static string */
 const char* toString(NormalsPolicy normals);
-/** \brief The option value of a denoise mode. \param[in] denoise the mode
+/** \brief The option value of a denoise mode. \param[in] denoise the smoothing mode
  * \return "none", "mls" or "auto"; a static string */
 const char* toString(DenoiseMode denoise);
-/** \brief The option value of a score mode. \param[in] score the mode
+/** \brief The option value of a score mode. \param[in] score the candidate order
  * \return "votes", "quality" or "votes-quality"; a static string */
 const char* toString(ScoreMode score);
 

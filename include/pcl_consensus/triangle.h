@@ -82,7 +82,7 @@ struct Triangle
   }
 
   /** \brief Same oriented triangle (any rotation).
-   * \param[in] o the other triangle
+   * \param[in] o the triangle compared with
    * \return true when both are the same oriented triangle */
   constexpr bool sameOriented(const Triangle& o) const
   {
@@ -131,7 +131,7 @@ using Triangles = std::vector<Triangle>;
 struct TriangleHash
 {
   /** \brief The hash of \a t as given.
-   * \param[in] t the triangle
+   * \param[in] t the triangle, hashed as given (hash canonical() for keys)
    * \return the mixed 64-bit value */
   std::size_t operator()(const Triangle& t) const noexcept
   {
@@ -148,7 +148,7 @@ struct TriangleHash
 
 /** \brief One pcl::Vertices of three indices per triangle, in order (the inverse of
  * polygonsToTriangles for triangle meshes). O(F).
- * \param[in] triangles the triangles
+ * \param[in] triangles the triangles to convert
  * \param[out] polygons one polygon per triangle (replaced)
  */
 void trianglesToPolygons(const Triangles& triangles,
@@ -157,7 +157,7 @@ void trianglesToPolygons(const Triangles& triangles,
 /** \brief Fans \a polygons into \a triangles (v0, vi, vi+1), skipping polygons with fewer
  * than 3 vertices. Negative indices map to 0xFFFFFFFF so that they fail any range check.
  * O(total polygon size).
- * \param[in] polygons the polygons
+ * \param[in] polygons the polygons to fan; any size
  * \param[out] triangles the fanned triangles (replaced)
  */
 void polygonsToTriangles(const std::vector<pcl::Vertices>& polygons,

@@ -41,20 +41,20 @@ public:
 
   /** \brief May triangles \a tris[0..n) (n is 1 or 2) be added to M together? Tests them
    * against M and, when n = 2, against each other.
-   * \param[in] tris the triangles (input indices)
+   * \param[in] tris the triangles about to be added (input indices)
    * \param[in] n their count, 1 or 2
    * \return true to allow the addition; false vetoes it for good
    */
   virtual bool accept(const Triangle* tris, std::size_t n) = 0;
 
   /** \brief Triangle \a t has entered M.
-   * \param[in] t the triangle added */
+   * \param[in] t the triangle now in M */
   virtual void insert(const Triangle& t) = 0;
 
   /** \brief accept() for triangles that are candidates of the last reset():
    * \a tris[i] is candidates[ids[i]] of that list. A filter may use the ids to answer
    * from work done in reset(); the answer must be that of accept(). Default: accept().
-   * \param[in] tris the triangles
+   * \param[in] tris the candidates about to be added (input indices)
    * \param[in] ids their candidate ids, one per triangle
    * \param[in] n their count, 1 or 2
    * \return what accept(tris, n) returns
@@ -67,7 +67,7 @@ public:
   }
 
   /** \brief insert() of candidates[id] of the last reset(). Default: insert().
-   * \param[in] t the triangle added
+   * \param[in] t the candidate now in M
    * \param[in] id its candidate id */
   virtual void insertCandidate(const Triangle& t, std::uint32_t id)
   {

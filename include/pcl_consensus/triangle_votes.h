@@ -58,12 +58,12 @@ public:
   void merge(TriangleVotes&& other);
 
   /** \brief f(t) for t in any rotation; 0 when unseen or degenerate.
-   * \param[in] t the triangle
+   * \param[in] t the triangle, any rotation
    * \return f(t) */
   std::uint32_t getVotes(const Triangle& t) const;
 
   /** \brief f̄(t) = f(t) / max f, in [0, 1]; 0 for an empty table.
-   * \param[in] t the triangle
+   * \param[in] t the triangle, any rotation
    * \return f̄(t) */
   float getFrequency(const Triangle& t) const;
 
