@@ -85,7 +85,8 @@ public:
    * thread's voteOn() may be setting them while cloneSettings() copies). */
   MeshSampler(const MeshSampler&) {}
   /** \brief Assignment keeps this sampler's own input and indices (see the copy
-   * constructor). \return *this */
+   * constructor).
+   * \return *this */
   MeshSampler& operator=(const MeshSampler&) { return *this; }
   /** \brief Virtual: samplers are held through MeshSampler::Ptr. */
   virtual ~MeshSampler() = default;

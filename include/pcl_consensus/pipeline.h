@@ -244,8 +244,9 @@ public:
   const TileExecutor::Ptr& getTileExecutor() const { return executor_; }
 
   /** \brief The number of stages run() will report for \a input (for progress bars).
-   * \param[in] input the input run() would get (its normals and organization decide the
-   * stages) \return the number of stages with progress events */
+   * \param[in] input the input run() would get (given meshes and polygons add or skip
+   *            stages)
+   * \return the number of stages with progress events */
   std::size_t stageCount(const PipelineInput& input) const;
 
   /** \brief Runs the pipeline; false (and result.status, result.error) on failure, with

@@ -86,16 +86,20 @@ struct PipelineOptions
  * \param[in] method the meshing method
  * \return its option value, e.g. "consensus", "bpa", "tiled"; a static string */
 const char* toString(MeshingMethod method);
-/** \brief The option value of a sampler. \param[in] sampler the consensus sampler
+/** \brief The option value of a sampler.
+ * \param[in] sampler the consensus sampler
  * \return e.g. "tsd", "bpa", "both", "gp3", "grid"; a static string */
 const char* toString(SamplerKind sampler);
-/** \brief The option value of a normals policy. \param[in] normals where the normals come
- * from \return "auto", "keep" or "estimate"; a static string */
+/** \brief The option value of a normals policy.
+ * \param[in] normals where the normals come from
+ * \return "auto", "keep" or "estimate"; a static string */
 const char* toString(NormalsPolicy normals);
-/** \brief The option value of a denoise mode. \param[in] denoise the smoothing mode
+/** \brief The option value of a denoise mode.
+ * \param[in] denoise the smoothing mode
  * \return "none", "mls" or "auto"; a static string */
 const char* toString(DenoiseMode denoise);
-/** \brief The option value of a score mode. \param[in] score the candidate order
+/** \brief The option value of a score mode.
+ * \param[in] score the candidate order
  * \return "votes", "quality" or "votes-quality"; a static string */
 const char* toString(ScoreMode score);
 
