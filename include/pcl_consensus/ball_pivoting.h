@@ -70,7 +70,9 @@ struct BallPivotingOptions
  */
 struct BallPivotingStats
 {
+  /// Points a 2r query holds on a surface sampled at spacing r (the planning figure).
   static constexpr std::size_t kExpectedNeighbours = 16;
+  /// How many times kExpectedNeighbours a query may read before it counts as overfull.
   static constexpr std::size_t kOverfullMultiple = 64;
   /// Points read above which a pivot or seed attempt is overfull (1024).
   static constexpr std::size_t kOverfullReads = kExpectedNeighbours * kOverfullMultiple;
@@ -102,74 +104,102 @@ struct BallPivotingStats
 template <typename PointNT> class BallPivoting : public GuardedReconstruction<PointNT>
 {
 public:
-  using Ptr = std::shared_ptr<BallPivoting<PointNT>>;
+  using Ptr = std::shared_ptr<BallPivoting<PointNT>>; ///< shared pointer
+  /// Shared pointer to const
   using ConstPtr = std::shared_ptr<const BallPivoting<PointNT>>;
-  using PointCloud = pcl::PointCloud<PointNT>;
+  using PointCloud = pcl::PointCloud<PointNT>; ///< the input cloud type
   using GuardedReconstruction<PointNT>::reconstruct;
 
+  /** \brief No radius set; PCL's search tree is not needed (the class builds its own
+   * index). */
   BallPivoting() { this->check_tree_ = false; } // our own index replaces PCL's tree_
 
   /** \brief One ball radius, in the cloud's units. Replaces any list. Default: none set;
    * reconstruct() fails with a PCL_ERROR until a radius is given.
+   * \param[in] radius the ball radius, finite and > 0 (checked by reconstruct())
    */
   void setRadius(double radius) { radii_.assign(1, radius); }
 
   /** \brief Several radii (cloud units) for the multi-radius passes; they are used in
    * ascending order whatever the order given, duplicates are ignored.
+   * \param[in] radii the ball radii, each finite and > 0 (checked by reconstruct())
    */
   void setRadii(const std::vector<double>& radii) { radii_ = radii; }
 
   /** \brief Stop request polled during the run (BallPivotingOptions::control); default
-   * none. A stopped run returns no triangle after a PCL_ERROR "... cancelled". */
+   * none. A stopped run returns no triangle after a PCL_ERROR "... cancelled".
+   * \param[in] control the stop request; null for none */
   void setRunControl(const RunControl::Ptr& control) { control_ = control; }
 
-  /** \brief The radii as given. */
+  /** \brief The radii as given.
+   * \return the radii of the last setRadius() / setRadii(), unsorted; empty by default */
   const std::vector<double>& getRadii() const { return radii_; }
 
   /** \brief Largest angle in radians between a triangle normal and each of its vertex
    * normals; in (0, π]. Default π/2.
+   * \param[in] radians the angle in radians
    */
   void setMaxNormalAngle(double radians) { options_.max_normal_angle = radians; }
+  /** \brief The normal-angle limit. \return the angle in radians (default π/2) */
   double getMaxNormalAngle() const { return options_.max_normal_angle; }
 
   /** \brief Retry edges that failed for topological reasons once per radius. Default on.
+   * \param[in] retry true to retry (BallPivotingOptions::retry_topological_failures)
    */
   void setRetryTopologicalFailures(bool retry)
   {
     options_.retry_topological_failures = retry;
   }
+  /** \brief Whether topological failures are retried. \return the setting, default true
+   */
   bool getRetryTopologicalFailures() const { return options_.retry_topological_failures; }
 
   /** \brief Cap each ball at \a ratio × the local spacing (distance to the 6th nearest
    * neighbour) of the points it rests on (BallPivotingOptions::max_spacing_ratio). 0
    * (default) = off: the plain algorithm, every ball of a pass has its radius. When on,
    * reconstruct costs one more k-NN pass, O(n log n).
+   * \param[in] ratio the cap as a multiple of the local spacing, >= 0; 0 = off
    */
   void setMaxSpacingRatio(double ratio) { options_.max_spacing_ratio = ratio; }
+  /** \brief The spacing cap. \return the ratio, 0 (off) by default */
   double getMaxSpacingRatio() const { return options_.max_spacing_ratio; }
 
   /** \brief Run on the input (and indices) and return the triangles indexing the input
-   * cloud, without building a PolygonMesh. Returns false after a PCL_ERROR on bad input.
+   * cloud, without building a PolygonMesh.
+   * \param[out] triangles the mesh, indices into the input cloud (empty on failure)
+   * \return true on success; false after a PCL_ERROR on bad input (no cloud, no or
+   * invalid radii, no usable point) or a stop
    */
   bool reconstructTriangles(Triangles& triangles);
 
   /** \brief Pivots and seed attempts of the last run that read more than
    * BallPivotingStats::kOverfullReads points (balls far larger than the local spacing);
-   * a run with any says so once in a PCL_WARN. 0 before the first run. */
+   * a run with any says so once in a PCL_WARN.
+   * \return the count of the last run; 0 before the first run */
   std::size_t getOverfullPivots() const { return stats_.overfull; }
 
-  /** \brief All counts of the last run. */
+  /** \brief All counts of the last run.
+   * \return the statistics, all 0 before the first run */
   const BallPivotingStats& getStats() const { return stats_; }
 
-  /** \brief Check radii: at least one, all finite and > 0. Returns them sorted, unique.
+  /** \brief Check radii: at least one, all finite and > 0.
+   * \param[in] in the radii as given
+   * \param[out] out the radii sorted ascending, duplicates removed
+   * \return true when \a in is valid; false otherwise (no message)
    */
   static bool normaliseRadii(const std::vector<double>& in, std::vector<double>& out);
 
 protected:
+  /** \brief Class name for PCL's messages. \return "BallPivoting" */
   std::string getClassName() const override { return "BallPivoting"; }
 
+  /** \brief The mesh form of reconstruct() (PCL's hook; input checked by the guard).
+   * \param[out] output the mesh, the input cloud as its vertices; empty on failure */
   void performReconstruction(pcl::PolygonMesh& output) override;
 
+  /** \brief The (points, polygons) form of reconstruct() (PCL's hook).
+   * \param[out] points the input points, unchanged
+   * \param[out] polygons the triangles, indices into \a points; empty on failure */
   void performReconstruction(PointCloud& points,
                              std::vector<pcl::Vertices>& polygons) override;
 

@@ -29,6 +29,13 @@ enum class FaceValue
  * Cell: neighbouring cells have consecutive indices, so the golden-ratio sequence spreads
  * them over the hue range (adjacent cells get distinct colours); a face whose origin is
  * ≥ \a cells (stitching) gets NaN. Missing scores or origins give 0. O(F).
+ * \param[in] by what the values show
+ * \param[in] cloud the mesh's points (for Quality)
+ * \param[in] triangles the faces, indices into \a cloud
+ * \param[in] scores one consensus score per face (for Score; may be empty)
+ * \param[in] origins one cell index per face (for Cell; may be empty)
+ * \param[in] cells the number of cells of a tiled run (for Cell)
+ * \return one value per face of \a triangles, in [0, 1] or NaN
  */
 std::vector<float>
 computeFaceValues(FaceValue by, const pcl::PointCloud<pcl::PointNormal>& cloud,
