@@ -20,6 +20,8 @@ if(VTK_FOUND)
   add_executable(pcl_consensus_render pcl_consensus_render.cpp)
   target_link_libraries(pcl_consensus_render PRIVATE VTK::RenderingCore
                         VTK::RenderingOpenGL2 VTK::RenderingFreeType VTK::IOPLY VTK::IOImage)
+  # The renderer links VTK only; it reads the generated version.h for --version.
+  target_include_directories(pcl_consensus_render PRIVATE ${PROJECT_BINARY_DIR}/include)
   vtk_module_autoinit(TARGETS pcl_consensus_render MODULES VTK::RenderingOpenGL2
                       VTK::RenderingFreeType)
   pcl_consensus_set_warnings(pcl_consensus_render)

@@ -4,7 +4,7 @@
  *
  * mpirun -np N pcl_consensus_mesh_mpi INPUT OUTPUT [options]
  *
- * pcl_consensus_mesh --method tiled over MPI ranks (docs/measurements/h-mpi.md): the same
+ * pcl_consensus_mesh --method tiled over MPI ranks (docs/notes/mpi-tiles.md): the same
  * command line (mesh_app_options.h; --method defaults to tiled, and only tiled runs
  * here), the same MeshingPipeline, the same OUTPUT bytes for any N.
  *

@@ -106,4 +106,5 @@ for method in ("consensus", "consensus_bpa", "tiled", "bpa"):
     bad += bool(diff)
 sys.exit(1 if bad else 0)
 PY
-echo "tables: $OUT/compare.md, checkers: $OUT/checks.md"
+python3 "$(dirname "$0")/headline.py" "$OUT/compare.md" > "$OUT/headline.md"
+echo "tables: $OUT/compare.md, $OUT/headline.md (the README table), checkers: $OUT/checks.md"

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Writes N offset copies of a binary PLY cloud of x y z nx ny nz floats (a bigger cloud
-with the same local structure, for the tiled scale runs; docs/measurements/h-tiled2.md).
+with the same local structure, for the tiled scale runs; docs/notes/tiled-default.md).
 
 usage: tile_copies.py IN.ply OUT.ply [COPIES=3]
 Copies are shifted along x by 1.5 x the cloud's x extent, so they do not touch.

@@ -1,4 +1,4 @@
-# pcl_consensus_ros: the ROS 1 node, nodelet and bag converter (docs/measurements/h-ros.md).
+# pcl_consensus_ros: the ROS 1 node, nodelet and bag converter (docs/notes/ros-node.md).
 # Debian 12 ships ROS 1 as plain libraries: roscpp's pkg-config file resolves, but
 # nodelet's and rosbag_storage's name a pluginlib.pc that Debian does not ship, so those
 # are found as plain libraries. The caller (top CMakeLists.txt) sets
@@ -43,7 +43,7 @@ if(NOT PCL_CONSENSUS_ROSCPP_FOUND OR NOT PCL_CONSENSUS_ROS_MSGS_DIR
    OR NOT PCL_CONSENSUS_NODELET_LIB OR NOT PCL_CONSENSUS_ROSBAG_STORAGE_LIB
    OR PCL_CONSENSUS_ROS_MISSING)
   message(STATUS "ROS 1 (roscpp, nodelet, rosbag_storage, sensor/shape/visualization/pcl "
-                 "msgs) not found: the ROS node is not built (docs/measurements/h-ros.md) "
+                 "msgs) not found: the ROS node is not built (docs/notes/ros-node.md) "
                  "${PCL_CONSENSUS_ROS_MISSING}")
   return()
 endif()

@@ -133,6 +133,18 @@ add_test(NAME install_consumer
           -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 900 LABELS install)
 
+# The user documentation: README length and no history, links, the quick-start line as
+# printed, every app option documented (test/check_docs.py).
+if(TARGET pcl_consensus_mesh)
+  find_package(Python3 COMPONENTS Interpreter QUIET)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME docs_check
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py
+              ${PROJECT_SOURCE_DIR} $<TARGET_FILE:pcl_consensus_mesh>)
+    set_tests_properties(docs_check PROPERTIES TIMEOUT 120 LABELS docs)
+  endif()
+endif()
+
 # The thin apps, end to end.
 if(TARGET pcl_consensus_report)
   add_test(NAME app_report_bunny

@@ -113,7 +113,7 @@ bool saveJson(const std::string& path, const PipelineReport& report, std::string
 /** \brief Estimated peak resident memory in bytes of MeshingPipeline::run on \a points
  * points with \a options: a linear fit, base + bytes per point by method and sampler,
  * to peaks measured with the app's --report peak_memory_bytes
- * (docs/measurements/h-faults.md); tiled runs add, per thread, the per-point cost of a
+ * (docs/notes/run-faults-and-progress.md); tiled runs add, per thread, the per-point cost of a
  * cell of tile_points. Meant for a refusal before the work (pcl_consensus_mesh
  * --max-memory), so it errs high. O(1).
  * \param[in] options the run's options (method, sampler, tile_points, threads)

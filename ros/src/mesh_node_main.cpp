@@ -3,7 +3,7 @@
  * SPDX-License-Identifier: BSD-3-Clause
  *
  * pcl_consensus_mesh_node: `rosrun pcl_consensus pcl_consensus_mesh_node
- * input:=/camera/depth/points _method:=bpa` (docs/measurements/h-ros.md). Exit code 2 on
+ * input:=/camera/depth/points _method:=bpa` (docs/notes/ros-node.md). Exit code 2 on
  * a bad parameter.
  */
 #include <pcl_consensus_ros/mesh_node.h>

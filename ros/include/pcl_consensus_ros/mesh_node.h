@@ -17,7 +17,7 @@
 namespace pcl_consensus_ros {
 
 /** \brief The meshing node's whole behaviour, shared by pcl_consensus_mesh_node and the
- * pcl_consensus/MeshNodelet (docs/measurements/h-ros.md): subscribes ~input
+ * pcl_consensus/MeshNodelet (docs/notes/ros-node.md): subscribes ~input
  * (sensor_msgs/PointCloud2), meshes on a LatestCloudWorker thread (queue of one, latest
  * wins, stale clouds counted), publishes ~mesh (pcl_msgs/PolygonMesh), ~shape
  * (shape_msgs/Mesh), ~marker (visualization_msgs/Marker) on the input's header, and

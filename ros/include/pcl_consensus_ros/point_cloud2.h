@@ -14,7 +14,7 @@
 namespace pcl_consensus_ros {
 
 /** \brief Translates a sensor_msgs/PointCloud2 into a pipeline input
- * (docs/measurements/h-ros.md).
+ * (docs/notes/ros-node.md).
  *
  * Every field layout is read: x, y, z (required) and normal_x/y/z (used when all three
  * are there) of any of the eight PointField datatypes, at any offset, with any padding
