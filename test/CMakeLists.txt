@@ -81,7 +81,7 @@ pcl_consensus_add_test(test_consensus_reconstruction)
 pcl_consensus_add_test(test_mesh_report SPLIT data MeshReportVsMeshcheck.*)
 pcl_consensus_add_test(test_tiled_consensus_reconstruction)
 pcl_consensus_add_test(test_tile_executor) # the executor contract, threads as processes
-pcl_consensus_add_test(test_organized_grid_sampler)
+pcl_consensus_add_test(test_organized_grid_sampler SPLIT data OrganizedGridSampler.Kinect*)
 pcl_consensus_add_test(test_cloud_io)
 # The internal readers behind cloud_io.h (src/io/readers.h), against PCL's and VTK's.
 # VTK's reader cannot run under ASan (see the test): its own entry, so the sanitizer

@@ -467,3 +467,109 @@ TEST(OrganizedGridSampler, KinectFrame)
 }
 
 } // namespace
+
+namespace {
+
+/** getCandidates() against the vote table of the samples (the generic path): the same
+ * triangles, votes and order, for \a organized under the given settings. */
+void
+expectCandidatesLikeTheVoteTable(const Cloud& organized,
+                                 const std::vector<unsigned>& steps,
+                                 const std::vector<float>& ratios, bool alternate,
+                                 const std::vector<std::uint32_t>* permutation = nullptr)
+{
+  Cloud::Ptr cloud(new Cloud);
+  std::vector<std::uint32_t> pixel_of_point;
+  ASSERT_TRUE(finitePointsOfOrganizedCloud(organized, *cloud, pixel_of_point));
+  if (permutation) { // points stored in another order than the pixels
+    Cloud::Ptr shuffled(new Cloud(*cloud));
+    std::vector<std::uint32_t> pixels(pixel_of_point.size());
+    for (std::size_t i = 0; i < permutation->size(); ++i) {
+      (*shuffled)[(*permutation)[i]] = (*cloud)[i];
+      pixels[(*permutation)[i]] = pixel_of_point[i];
+    }
+    cloud = shuffled;
+    pixel_of_point = pixels;
+  }
+  OrganizedGridSampler<pcl::PointNormal> grid;
+  grid.setLattice(organized.width, organized.height, pixel_of_point);
+  if (!steps.empty())
+    grid.setSteps(steps);
+  if (!ratios.empty())
+    grid.setDepthJumpRatios(ratios);
+  grid.setAlternateDiagonals(alternate);
+  TriangleVotes votes;
+  ASSERT_TRUE(grid.voteOn(cloud, nullptr, votes, 2));
+  const std::vector<VotedTriangle> expected = votes.getCandidates(2);
+  ASSERT_FALSE(expected.empty());
+  std::vector<VotedTriangle> got{{Triangle(0, 1, 2), 9}}; // overwritten
+  grid.setInputCloud(cloud);
+  ASSERT_TRUE(grid.prepare());
+  ASSERT_TRUE(grid.getCandidates(got));
+  ASSERT_EQ(got.size(), expected.size());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < got.size(); ++i)
+    differ
+      += !(got[i].triangle == expected[i].triangle && got[i].votes == expected[i].votes);
+  EXPECT_EQ(differ, 0u);
+  // Called again (buffers reused): the same list.
+  std::vector<VotedTriangle> again;
+  ASSERT_TRUE(grid.getCandidates(again));
+  EXPECT_EQ(again.size(), got.size());
+  EXPECT_TRUE(std::equal(again.begin(), again.end(), got.begin(),
+                         [](const VotedTriangle& a, const VotedTriangle& b) {
+                           return a.triangle == b.triangle && a.votes == b.votes;
+                         }));
+}
+
+} // namespace
+
+TEST(OrganizedGridSampler, LatticeCandidatesEqualTheVoteTable)
+{
+  for (const std::uint32_t seed : {7u, 11u, 23u}) {
+    SCOPED_TRACE(seed);
+    const Frame fr = makeFrame(seed, 0.03f * static_cast<float>(seed % 5));
+    expectCandidatesLikeTheVoteTable(fr.organized, {}, {}, false);
+    expectCandidatesLikeTheVoteTable(fr.organized, {}, {}, true);
+    // Repeated steps and ratios vote twice; unsorted ratios, one step only.
+    expectCandidatesLikeTheVoteTable(fr.organized, {2, 1, 2, 4},
+                                     {12.0f, 2.0f, 4.0f, 4.0f}, true);
+    expectCandidatesLikeTheVoteTable(fr.organized, {1}, {6.0f}, false);
+    // A sparse lattice (coarse steps do the work).
+    const Frame sparse = makeFrame(seed, 0.6f);
+    expectCandidatesLikeTheVoteTable(sparse.organized, {}, {}, false);
+    // Points not in pixel order: the key order is over vertex indices, not pixels.
+    std::vector<std::uint32_t> perm;
+    for (const auto& p : fr.organized)
+      if (pcl::isXYZFinite(p))
+        perm.push_back(static_cast<std::uint32_t>(perm.size()));
+    std::shuffle(perm.begin(), perm.end(), std::mt19937(seed));
+    expectCandidatesLikeTheVoteTable(fr.organized, {}, {}, false, &perm);
+  }
+  // The mirrored frame (flipped winding).
+  Frame fr = makeFrame();
+  for (auto& p : fr.organized)
+    p.x = -p.x;
+  expectCandidatesLikeTheVoteTable(fr.organized, {}, {}, true);
+}
+
+TEST(OrganizedGridSampler, GetCandidatesNeedsPrepare)
+{
+  OrganizedGridSampler<pcl::PointNormal> grid;
+  std::vector<VotedTriangle> out{{Triangle(0, 1, 2), 1}};
+  EXPECT_FALSE(grid.getCandidates(out));
+  EXPECT_TRUE(out.empty());
+}
+
+TEST(OrganizedGridSampler, KinectFrameLatticeCandidatesEqualTheVoteTable)
+{
+  const std::string path = kData + "/office1_kinect_organized.pcd";
+  if (!std::filesystem::exists(path))
+    GTEST_SKIP() << "shared data not found at " << kData;
+  pcl::PointCloud<pcl::PointXYZ> organized_xyz;
+  ASSERT_EQ(pcl::io::loadPCDFile(path, organized_xyz), 0);
+  Cloud organized;
+  pcl::copyPointCloud(organized_xyz, organized);
+  expectCandidatesLikeTheVoteTable(organized, {}, {}, false);
+  expectCandidatesLikeTheVoteTable(organized, {}, {}, true);
+}

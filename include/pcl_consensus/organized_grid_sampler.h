@@ -5,8 +5,10 @@
 #pragma once
 
 #include <pcl_consensus/mesh_sampler.h>
+#include <pcl_consensus/triangle_votes.h>
 
 #include <pcl/common/point_tests.h>
+#include <pcl/console/print.h>
 #include <pcl/point_cloud.h>
 
 #include <Eigen/Core>
@@ -44,6 +46,26 @@ public:
    * \a alternate, every quad split along the diagonal it would not choose. */
   void generate(unsigned step, float max_ratio, bool alternate, Triangles& out) const;
 
+  /** \brief Buffers of vote() kept between calls (no allocation in steady state). */
+  struct VoteScratch
+  {
+    std::vector<VotedTriangle> found;  ///< candidates in lattice order
+    std::vector<std::uint32_t> bucket; ///< counting sort over the smallest vertex
+    std::vector<std::uint8_t> counts;  ///< per quad of one step: votes of T1..T4
+  };
+
+  /** \brief The candidates of the samples (step, ratio) for every step of \a steps and
+   * ratio of \a ratios (plus, with \a alternate, one alternate-diagonal sample per step
+   * at the largest ratio) straight from the lattice, into \a out: exactly the table
+   * TriangleVotes would hold after voting those samples, in its candidate order
+   * (TriangleVotes::getCandidates(): votes descending, canonical key ascending). No
+   * hashing: a lattice triangle is determined by its step, quad and type, so votes are
+   * counted per quad, and the key order is a counting sort over the smallest vertex
+   * (vertex indices follow the pixel order) with a few keys per vertex to order.
+   * O(W·H·samples + C), ~2 triangles per valid pixel. */
+  void vote(const std::vector<unsigned>& steps, const std::vector<float>& ratios,
+            bool alternate, std::vector<VotedTriangle>& out, VoteScratch& scratch) const;
+
   /** \brief Angular pixel spacing (radians per pixel, median over neighbours). */
   double getPixelAngle() const { return pixel_angle_; }
 
@@ -57,17 +79,18 @@ private:
    * lattice distance \a lattice_length; infinity when either is missing. */
   float edgeRatio(std::uint32_t p, std::uint32_t q, float lattice_length) const;
 
-  /** \brief Step > 1: uniform step-s lattice, only triangles whose image footprint holds
-   * no valid pixel but their corners (so they never overlap a finer triangle). */
-  void generateCoarse(unsigned step, float max_ratio, bool alternate,
-                      Triangles& out) const;
+  /** \brief Calls \a f(q, t, anti, main) for every quad of the step-\a step lattice
+   * that may keep a triangle, in row-major order: q = (a, b, c, d) (corners (r, c),
+   * (r, c+s), (r+s, c), (r+s, c+s)) whose triangles T1 = (a, b, c), T2 = (b, d, c)
+   * (anti-diagonal b-c) and T3 = (a, b, d), T4 = (a, d, c) (main diagonal) have worst
+   * edge ratios t (infinite for a coarse triangle over a finer valid pixel); anti,
+   * main: the diagonals' own ratios. Defined in the .cpp (its only user). */
+  template <typename F> void forEachQuad(unsigned step, F&& f) const;
 
-  /** \brief The kept triangles of quad \a q = (a, b, c, d) (corners (r, c), (r, c+s),
-   * (r+s, c), (r+s, c+s)) whose triangles T1 = (a, b, c), T2 = (b, d, c) (anti-diagonal
-   * b-c) and T3 = (a, b, d), T4 = (a, d, c) (main diagonal) have worst edge ratios
-   * \a t; \a anti, \a main: the diagonals' own ratios. */
-  void emitQuad(const std::array<std::uint32_t, 4>& q, const std::array<float, 4>& t,
-                float anti, float main, float tau, bool alternate, Triangles& out) const;
+  /** \brief Emits the triangles of quad \a q whose bits (T1..T4 = bits 0..3) are in
+   * \a mask. */
+  void emitQuad(const std::array<std::uint32_t, 4>& q, unsigned mask,
+                Triangles& out) const;
 
   /** \brief Emits (a, b, c) in the winding facing the viewpoint. */
   void emit(std::uint32_t a, std::uint32_t b, std::uint32_t c, Triangles& out) const;
@@ -212,6 +235,25 @@ public:
 
   void generateSample(std::size_t i, Triangles& out) const override;
 
+  /** \brief The candidates of all samples, straight from the lattice (after prepare()):
+   * the same triangles, votes and order as voting every sample into a TriangleVotes
+   * and calling TriangleVotes::getCandidates(), at a fraction of the cost (no hashing,
+   * no sort of arbitrary keys; ~10 ms instead of ~150 ms for a 640 × 480 frame).
+   * \a out is overwritten (its capacity reused, as are the sampler's own buffers:
+   * no allocation in steady state for frames of one size). Not safe to call on one
+   * object from two threads at once. \return false (PCL_ERROR) before prepare(). */
+  bool getCandidates(std::vector<VotedTriangle>& out) const
+  {
+    out.clear();
+    if (!run_->prepared) {
+      PCL_ERROR(
+        "[pcl_consensus::OrganizedGridSampler::getCandidates] prepare() first.\n");
+      return false;
+    }
+    run_->core.vote(steps_, ratios_, alternate_, out, run_->scratch);
+    return true;
+  }
+
   std::string getClassName() const override { return "OrganizedGridSampler"; }
 
   typename MeshSampler<PointT>::Ptr cloneSettings() const override
@@ -246,7 +288,8 @@ private:
     detail::OrganizedGridCore core;
     bool prepared = false;
     std::size_t usable = 0;
-    Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero(); ///< the one used
+    Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero();    ///< the one used
+    mutable detail::OrganizedGridCore::VoteScratch scratch; ///< getCandidates()' buffers
   };
   SamplerRunState<Run> run_;
 };

@@ -35,6 +35,18 @@ chooseAnti(float t1, float t2, float t3, float t4, float anti, float main, float
     return wa < wm;
   return anti <= main;
 }
+
+/** \brief The triangles quad (t, anti, main) keeps at ratio \a tau: bits 0..3 for
+ * T1..T4 (see OrganizedGridCore::forEachQuad). */
+inline unsigned
+quadMask(const std::array<float, 4>& t, float anti, float main, float tau, bool alternate)
+{
+  if (!(t[0] <= tau || t[1] <= tau || t[2] <= tau || t[3] <= tau))
+    return 0;
+  if (chooseAnti(t[0], t[1], t[2], t[3], anti, main, tau) != alternate)
+    return (t[0] <= tau ? 1u : 0u) | (t[1] <= tau ? 2u : 0u);
+  return (t[2] <= tau ? 4u : 0u) | (t[3] <= tau ? 8u : 0u);
+}
 } // namespace
 
 void
@@ -174,57 +186,42 @@ OrganizedGridCore::emit(std::uint32_t a, std::uint32_t b, std::uint32_t c,
 }
 
 void
-OrganizedGridCore::emitQuad(const std::array<std::uint32_t, 4>& q,
-                            const std::array<float, 4>& t, float anti, float main,
-                            float tau, bool alternate, Triangles& out) const
-{
-  if (!(t[0] <= tau || t[1] <= tau || t[2] <= tau || t[3] <= tau))
-    return;
-  if (chooseAnti(t[0], t[1], t[2], t[3], anti, main, tau) != alternate) {
-    if (t[0] <= tau)
-      emit(q[0], q[1], q[2], out);
-    if (t[1] <= tau)
-      emit(q[1], q[3], q[2], out);
-  } else {
-    if (t[2] <= tau)
-      emit(q[0], q[1], q[3], out);
-    if (t[3] <= tau)
-      emit(q[0], q[3], q[2], out);
-  }
-}
-
-void
-OrganizedGridCore::generate(unsigned step, float tau, bool alternate,
+OrganizedGridCore::emitQuad(const std::array<std::uint32_t, 4>& q, unsigned mask,
                             Triangles& out) const
 {
-  if (vertex_.empty() || step == 0)
-    return;
-  if (step > 1) {
-    generateCoarse(step, tau, alternate, out);
-    return;
-  }
-  out.reserve(out.size() + 2 * static_cast<std::size_t>(width_) * height_);
-  // Quad (r, c): a = (r, c), b = (r, c+1), c = (r+1, c), d = (r+1, c+1). Anti-diagonal
-  // b-c gives T1 = (a, b, c), T2 = (b, d, c); the main diagonal a-d gives T3 = (a, b, d),
-  // T4 = (a, d, c). All four are wound the same way in the image. A missing corner makes
-  // its edges infinite, so its triangles fail every test.
-  for (std::uint32_t r = 0; r + 1 < height_; ++r) {
-    const std::uint32_t row = r * width_;
-    for (std::uint32_t c = 0; c + 1 < width_; ++c) {
-      const std::uint32_t a = row + c, b = a + 1, cc = a + width_, d = cc + 1;
-      const float t1 = std::max({right_[a], down_[a], anti_[a]});
-      const float t2 = std::max({down_[b], right_[cc], anti_[a]});
-      const float t3 = std::max({right_[a], down_[b], main_[a]});
-      const float t4 = std::max({main_[a], right_[cc], down_[a]});
-      emitQuad({a, b, cc, d}, {t1, t2, t3, t4}, anti_[a], main_[a], tau, alternate, out);
-    }
-  }
+  if (mask & 1u)
+    emit(q[0], q[1], q[2], out);
+  if (mask & 2u)
+    emit(q[1], q[3], q[2], out);
+  if (mask & 4u)
+    emit(q[0], q[1], q[3], out);
+  if (mask & 8u)
+    emit(q[0], q[3], q[2], out);
 }
 
+template <typename F>
 void
-OrganizedGridCore::generateCoarse(unsigned s, float tau, bool alternate,
-                                  Triangles& out) const
+OrganizedGridCore::forEachQuad(unsigned s, F&& f) const
 {
+  if (s == 1) {
+    // Quad (r, c): a = (r, c), b = (r, c+1), c = (r+1, c), d = (r+1, c+1). Anti-diagonal
+    // b-c gives T1 = (a, b, c), T2 = (b, d, c); the main diagonal a-d gives T3 = (a, b,
+    // d), T4 = (a, d, c). All four are wound the same way in the image. A missing corner
+    // makes its edges infinite, so its triangles fail every test.
+    for (std::uint32_t r = 0; r + 1 < height_; ++r) {
+      const std::uint32_t row = r * width_;
+      for (std::uint32_t c = 0; c + 1 < width_; ++c) {
+        const std::uint32_t a = row + c, b = a + 1, cc = a + width_, d = cc + 1;
+        const float t1 = std::max({right_[a], down_[a], anti_[a]});
+        const float t2 = std::max({down_[b], right_[cc], anti_[a]});
+        const float t3 = std::max({right_[a], down_[b], main_[a]});
+        const float t4 = std::max({main_[a], right_[cc], down_[a]});
+        f(std::array<std::uint32_t, 4>{a, b, cc, d}, std::array<float, 4>{t1, t2, t3, t4},
+          anti_[a], main_[a]);
+      }
+    }
+    return;
+  }
   const float ls = static_cast<float>(s), ld = ls * kSqrt2;
   for (std::uint32_t r = 0; r + s < height_; r += s) {
     for (std::uint32_t c = 0; c + s < width_; c += s) {
@@ -256,8 +253,105 @@ OrganizedGridCore::generateCoarse(unsigned s, float tau, bool alternate,
       const float t2 = e2 ? std::max({bd, cd, bc}) : kInf;
       const float t3 = e3 ? std::max({ab, bd, ad}) : kInf;
       const float t4 = e4 ? std::max({ad, cd, ac}) : kInf;
-      emitQuad({a, b, cc, d}, {t1, t2, t3, t4}, bc, ad, tau, alternate, out);
+      f(std::array<std::uint32_t, 4>{a, b, cc, d}, std::array<float, 4>{t1, t2, t3, t4},
+        bc, ad);
     }
+  }
+}
+
+void
+OrganizedGridCore::generate(unsigned step, float tau, bool alternate,
+                            Triangles& out) const
+{
+  if (vertex_.empty() || step == 0)
+    return;
+  if (step == 1)
+    out.reserve(out.size() + 2 * static_cast<std::size_t>(width_) * height_);
+  forEachQuad(step, [&](const std::array<std::uint32_t, 4>& q,
+                        const std::array<float, 4>& t, float anti, float main) {
+    emitQuad(q, quadMask(t, anti, main, tau, alternate), out);
+  });
+}
+
+void
+OrganizedGridCore::vote(const std::vector<unsigned>& steps,
+                        const std::vector<float>& ratios, bool alternate,
+                        std::vector<VotedTriangle>& out, VoteScratch& scratch) const
+{
+  out.clear();
+  std::vector<VotedTriangle>& found = scratch.found;
+  found.clear();
+  if (vertex_.empty() || ratios.empty())
+    return;
+  const float largest = *std::max_element(ratios.begin(), ratios.end());
+  // The samples of one step value (a repeated step votes its samples again).
+  std::vector<unsigned> distinct(steps.begin(), steps.end());
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  std::uint32_t max_votes = 0;
+  for (const unsigned s : distinct) {
+    if (s == 0)
+      continue;
+    const auto repeats
+      = static_cast<std::uint32_t>(std::count(steps.begin(), steps.end(), s));
+    forEachQuad(s, [&](const std::array<std::uint32_t, 4>& q,
+                       const std::array<float, 4>& t, float anti, float main) {
+      std::uint32_t votes[4] = {0, 0, 0, 0};
+      const auto count = [&](unsigned mask) {
+        for (int k = 0; k < 4; ++k)
+          votes[k] += (mask >> k) & 1u;
+      };
+      for (const float tau : ratios)
+        count(quadMask(t, anti, main, tau, false));
+      if (alternate)
+        count(quadMask(t, anti, main, largest, true));
+      static constexpr int corners[4][3] = {{0, 1, 2}, {1, 3, 2}, {0, 1, 3}, {0, 3, 2}};
+      for (int k = 0; k < 4; ++k) {
+        if (votes[k] == 0)
+          continue;
+        const std::uint32_t a = vertex_[q[corners[k][0]]], b = vertex_[q[corners[k][1]]],
+                            c = vertex_[q[corners[k][2]]];
+        const Triangle tri = flipped_ ? Triangle(a, c, b) : Triangle(a, b, c);
+        const std::uint32_t v = votes[k] * repeats;
+        max_votes = std::max(max_votes, v);
+        found.push_back({tri.canonical(), v});
+      }
+    });
+  }
+  // Key order: a counting sort over the smallest vertex, then the few keys of each
+  // vertex (≤ ~12) by insertion; then votes descending, stably. O(V + C · max votes).
+  std::uint32_t nv = 0;
+  for (const VotedTriangle& c : found)
+    nv = std::max(nv, c.triangle.v[0] + 1);
+  std::vector<std::uint32_t>& bucket = scratch.bucket;
+  bucket.assign(static_cast<std::size_t>(nv) + 1, 0);
+  for (const VotedTriangle& c : found)
+    ++bucket[c.triangle.v[0] + 1];
+  for (std::uint32_t v = 0; v < nv; ++v)
+    bucket[v + 1] += bucket[v];
+  out.resize(found.size());
+  for (const VotedTriangle& c : found)
+    out[bucket[c.triangle.v[0]]++] = c;
+  // bucket[v] is now the end of vertex v's keys (the start of v + 1's).
+  std::uint32_t begin = 0;
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    const std::uint32_t end = bucket[v];
+    for (std::uint32_t i = begin + 1; i < end; ++i) {
+      const VotedTriangle x = out[i];
+      std::uint32_t j = i;
+      for (; j > begin && x.triangle < out[j - 1].triangle; --j)
+        out[j] = out[j - 1];
+      out[j] = x;
+    }
+    begin = end;
+  }
+  if (max_votes > 1) {
+    found.swap(out);
+    out.clear();
+    for (std::uint32_t v = max_votes; v >= 1; --v)
+      for (const VotedTriangle& c : found)
+        if (c.votes == v)
+          out.push_back(c);
   }
 }
 
