@@ -66,6 +66,8 @@ set(PCL_CONSENSUS_SOURCES
     src/io/read_vtk.cpp
     src/pipeline/normal_orientation.cpp
     src/pipeline/denoise.cpp
+    src/pipeline/depth_denoise.cpp
+    src/pipeline/lattice_normals.cpp
     src/pipeline/mls_projection.cpp
     src/pipeline/face_values.cpp
     src/pipeline/layer_detection.cpp

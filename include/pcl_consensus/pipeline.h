@@ -59,15 +59,18 @@ struct PipelineRunInfo
   std::size_t dropped_non_finite = 0; ///< of those, dropped for a NaN/Inf coordinate
   std::string normals;                ///< how the normals were obtained
   DenoiseMode denoise_requested = DenoiseMode::None; ///< as asked (auto, none, mls)
-  DenoiseMode denoise = DenoiseMode::None;           ///< what ran (none or mls)
+  DenoiseMode denoise = DenoiseMode::None;           ///< what ran (none, mls or depth)
   bool layers_measured = false; ///< auto: the layer test ran (layers below)
   double layer_ratio = 0.0;     ///< LayerStats::ratio (thickness / spacing)
   double layer_thickness = 0.0; ///< LayerStats::thickness, cloud units
   double mls_radius = 0.0;
   std::size_t mls_points_moved = 0;
-  std::size_t meshes = 0; ///< given meshes (from-meshes)
-  MatchedMeshes matched;  ///< their matching counts (meshes cleared after the run)
-  std::size_t cells = 0;  ///< tiled: cells
+  double depth_step = 0.0;            ///< depth: the quantisation coefficient k, 1/m
+  std::size_t depth_points_moved = 0; ///< depth: points moved along their rays
+  double depth_mean_shift = 0.0;      ///< depth: their mean move, cloud units
+  std::size_t meshes = 0;             ///< given meshes (from-meshes)
+  MatchedMeshes matched; ///< their matching counts (meshes cleared after the run)
+  std::size_t cells = 0; ///< tiled: cells
   /// Ball pivoting ran (sweep or --method bpa): overfull_pivots below is reported.
   bool ball_pivoting = false;
   /// Pivots and seed attempts that read more than BallPivotingStats::kOverfullReads
@@ -87,7 +90,8 @@ struct PipelineReport
 /** \brief Writes \a report as one JSON object: the MeshReport keys (writeJson of
  * mesh_report.h), then "run": {input, output, method, points_in_file,
  * dropped_non_finite, normals, denoise_requested, denoise, [layer_ratio,
- * layer_thickness], [mls_radius, mls_points_moved], [meshes,
+ * layer_thickness], [mls_radius, mls_points_moved], [depth_step, depth_points_moved,
+ * depth_mean_shift], [meshes,
  * mesh_triangles, dropped_unmatched, dropped_degenerate, flipped_meshes], [cells],
  * [overfull_pivots], seed}. */
 void writeJson(std::ostream& out, const PipelineReport& report, int indent = 2);

@@ -46,8 +46,10 @@ enum class DenoiseMode
 {
   None, ///< mesh the given points
   Mls,  ///< MLS projection (MlsProjection, the points move)
-  Auto  ///< Mls when the cloud is layered (detectLayers(), overlapping scans), else None
-        ///< (default)
+  Auto, ///< Depth for a depth frame (the grid sampler's input), else Mls when the cloud
+        ///< is layered (detectLayers(), overlapping scans), else None (default)
+  Depth ///< each point of a depth frame moves along its viewing ray onto an
+        ///< edge-preserving fit of the depth image (organized input only)
 };
 
 /** \brief Everything that decides a pipeline run; unset optionals keep the library
@@ -76,7 +78,10 @@ struct PipelineOptions
   bool normal_k_given = false;
   DenoiseMode denoise = DenoiseMode::Auto;
   std::optional<double> mls_radius; ///< cloud units; default 2.5 × median spacing
-  std::uint64_t seed = 0;           ///< recorded in the report
+  /** Depth quantisation coefficient k (1/m, steps of k·z²) of --denoise depth; default
+   * DepthDenoiseOptions' (a Kinect v1's 2.85e-3). */
+  std::optional<double> depth_step;
+  std::uint64_t seed = 0; ///< recorded in the report
 };
 
 /** \brief Names used on command lines and in reports ("consensus", "tsd", …). */

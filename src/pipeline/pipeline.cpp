@@ -19,6 +19,9 @@
 #include <pcl_consensus/tangent_delaunay_sampler.h>
 #include <pcl_consensus/tiled_consensus_reconstruction.h>
 
+#include "depth_denoise.h"
+#include "lattice_normals.h"
+
 #include <pcl/common/time.h>
 
 #include <algorithm>
@@ -317,6 +320,13 @@ private:
       end();
       return;
     }
+    if (o_.normals == NormalsPolicy::Auto && samplerKind() == SamplerKind::Grid) {
+      begin("normals", "from the pixel lattice");
+      latticeNormalsOfFrame();
+      how = "from the pixel lattice, oriented toward the sensor origin";
+      end();
+      return;
+    }
     if (o_.normals == NormalsPolicy::Auto && in_.has_normals)
       note("%zu of %zu input normals are NaN or zero: estimating all (k = %u)", invalid,
            cloud.size(), o_.normal_k);
@@ -352,6 +362,12 @@ private:
   {
     PipelineRunInfo& run = r_.report.run;
     run.denoise_requested = o_.denoise;
+    if (o_.denoise == DenoiseMode::Depth
+        || (o_.denoise == DenoiseMode::Auto && in_.meshes.empty() && faces_.empty()
+            && samplerKind() == SamplerKind::Grid)) {
+      denoiseDepth();
+      return;
+    }
     if (o_.denoise == DenoiseMode::Auto) {
       if (!faces_.empty() || !in_.meshes.empty())
         return;
@@ -393,6 +409,61 @@ private:
          r_.cloud->size());
   }
 
+  /** The lattice of the frame (kept points' input indices are their pixels). */
+  const PointLattice& lattice()
+  {
+    if (lattice_.width == 0
+        && !lattice_.build(in_.cloud->width, in_.cloud->height, r_.kept_indices))
+      fail(PipelineStatus::InvalidInput,
+           in_.name + ": the pixel lattice is inconsistent");
+    return lattice_;
+  }
+  Eigen::Vector3f viewpoint() const
+  {
+    return in_.has_sensor_origin ? in_.sensor_origin : Eigen::Vector3f::Zero();
+  }
+  void latticeNormalsOfFrame()
+  {
+    latticeNormals(*r_.cloud, lattice(), r_.kept_indices, viewpoint(), o_.threads);
+  }
+
+  /** Denoise "depth" (asked, or auto on a depth frame): every point along its ray onto
+   * an edge-preserving fit of the depth image (depth_denoise.h); the lattice normals
+   * are then taken again over the smoothed points. */
+  void denoiseDepth()
+  {
+    if (!imageLattice())
+      fail(PipelineStatus::InvalidInput,
+           in_.name + ": --denoise depth needs an organized cloud (a depth image)");
+    PipelineRunInfo& run = r_.report.run;
+    raw_positions_.resize(r_.cloud->size());
+    raw_normals_.resize(r_.cloud->size());
+    for (std::size_t i = 0; i < r_.cloud->size(); ++i) {
+      raw_positions_[i] = (*r_.cloud)[i].getVector3fMap();
+      raw_normals_[i] = (*r_.cloud)[i].getNormalVector3fMap();
+    }
+    begin("denoise", "along the viewing rays");
+    DepthDenoiseOptions dopt;
+    if (o_.depth_step)
+      dopt.depth_step = *o_.depth_step;
+    dopt.threads = o_.threads;
+    DepthDenoiseStats stats;
+    std::vector<float> scratch;
+    denoiseDepthAlongRays(*r_.cloud, lattice(), r_.kept_indices, viewpoint(), dopt, stats,
+                          scratch);
+    if (r_.report.run.normals.rfind("from the pixel lattice", 0) == 0)
+      latticeNormalsOfFrame();
+    end();
+    run.denoise = DenoiseMode::Depth;
+    run.depth_step = dopt.depth_step;
+    run.depth_points_moved = stats.moved;
+    run.depth_mean_shift = stats.mean_shift;
+    r_.report.mesh.points_moved = stats.moved > 0;
+    note("depth denoise (steps %.3g z^2) moved %zu of %zu points along their rays, by "
+         "%.3g on average",
+         dopt.depth_step, stats.moved, r_.cloud->size(), stats.mean_shift);
+  }
+
   /** After the normals (and MLS): given meshes agree with them. */
   void orientMeshes()
   {
@@ -423,6 +494,12 @@ private:
    * image (points merely stored in rows) gets tangent Delaunay. O(n + m log n). */
   bool imageLattice() const
   {
+    if (!image_lattice_)
+      image_lattice_ = measureImageLattice();
+    return *image_lattice_;
+  }
+  bool measureImageLattice() const
+  {
     const Cloud& in = *in_.cloud;
     if (!(in.height > 1 && std::size_t{in.width} * in.height == in.size()))
       return false;
@@ -449,7 +526,7 @@ private:
    * asked for. Closing pairs are off: the lattice already offers every connection a
    * frame has, so a gap the extraction leaves is a depth jump, and a closing pair can
    * only bridge it (Kinect frame: +24k faces, +6 m² of risers, 40 → 780 holes). */
-  void addGridSampler(ConsensusReconstruction<pcl::PointNormal>& cr) const
+  void addGridSampler(ConsensusReconstruction<pcl::PointNormal>& cr)
   {
     const Cloud& in = *in_.cloud;
     if (!imageLattice())
@@ -464,6 +541,37 @@ private:
     cr.addSampler(grid);
     cr.setClashRejection(false);
     cr.getExtractor().setClosingPairs(false);
+    grid_ = grid;
+  }
+
+  /** The grid sampler's consensus without the vote table: its candidates straight from
+   * the lattice (OrganizedGridSampler::getCandidates(), the same list as the table's),
+   * then the extractor configured as ConsensusReconstruction would run it without the
+   * clash filter (no hole filling: a filled ear is checked by that filter only). The
+   * same mesh as reconstruct(cr) (test_pipeline), at a fraction of the sampling time. */
+  void meshLattice(ConsensusReconstruction<pcl::PointNormal>& cr)
+  {
+    begin("sampling", "lattice votes");
+    grid_->setInputCloud(r_.cloud);
+    std::vector<VotedTriangle> candidates;
+    if (!grid_->prepare() || !grid_->getCandidates(candidates))
+      fail(PipelineStatus::InvalidInput, in_.name
+                                           + ": the pixel lattice has nothing to "
+                                             "triangulate");
+    end();
+    begin("extraction");
+    ConsensusExtractor& ex = cr.getExtractor();
+    ex.setHoleFilling(0);
+    ex.setNumberOfThreads(o_.threads);
+    ex.setRunControl(nested_);
+    const bool ok = ex.extract(candidates, r_.triangles, r_.scores);
+    ex.setRunControl(RunControl::Ptr());
+    checkStop();
+    if (!ok)
+      r_.triangles.clear();
+    end();
+    r_.report.mesh.candidates = candidates.size();
+    r_.report.mesh.samples = grid_->getNumberOfSamples();
   }
 
   /** Stage 5: the method. */
@@ -612,6 +720,10 @@ private:
         sweep = configureConsensus(o_, kind, cr);
     }
     configureExtraction(o_, scoreMode(), r_.cloud, cr);
+    if (grid_ && !cr.getClashRejection()) {
+      meshLattice(cr);
+      return;
+    }
     reconstruct(cr);
     if (sweep)
       reportOverfull(sweep->getOverfullPivots());
@@ -659,6 +771,9 @@ private:
   std::string name_, detail_;
   pcl::StopWatch watch_;
   Triangles faces_; ///< the input's own faces over the kept points (a mesh input)
+  mutable std::optional<bool> image_lattice_; ///< imageLattice(), once measured
+  PointLattice lattice_;                      ///< lattice(), once built
+  std::shared_ptr<OrganizedGridSampler<pcl::PointNormal>> grid_; ///< the grid run's
   /** The finite points and normals before denoising (empty when not denoised). */
   std::vector<Eigen::Vector3f> raw_positions_, raw_normals_;
   static constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
@@ -700,7 +815,8 @@ MeshingPipeline::stageCount(const PipelineInput& input) const
   std::size_t n = 2; // normals, mesh
   n += given ? 1 : 0;
   // Auto: the layer test, and MLS when it says so (counted: the bar is an estimate).
-  n += options_.denoise == DenoiseMode::Mls ? 1 : 0;
+  n += options_.denoise == DenoiseMode::Mls || options_.denoise == DenoiseMode::Depth ? 1
+                                                                                      : 0;
   n += options_.denoise == DenoiseMode::Auto && input.polygons.empty() && !given ? 1 : 0;
   n += options_.method == MeshingMethod::Bpa && options_.radii.empty() ? 1 : 0; // radii
   // consensus: sampling, extraction; tiled: cells, stitching; bpa: ball_pivoting.

@@ -97,7 +97,7 @@ using S = const std::string&;
 const char* const kMethods[] = {"consensus", "bpa", "tiled"};
 const char* const kSamplers[] = {"bpa", "tsd", "both", "gp3", "grid"};
 const char* const kNormals[] = {"auto", "keep", "estimate"};
-const char* const kDenoise[] = {"none", "mls", "auto"};
+const char* const kDenoise[] = {"none", "mls", "auto", "depth"};
 const char* const kScores[] = {"votes", "quality", "votes-quality"};
 
 const std::vector<PipelineOptionSpec> kSpecs = {
@@ -246,9 +246,11 @@ const std::vector<PipelineOptionSpec> kSpecs = {
      o.normal_k_given = true;
      return true;
    }},
-  {"denoise", "auto|none|mls",
-   "MLS projection before meshing (points move); auto\n(default): only when the cloud "
-   "is layered (overlapping\nscans), none: mesh the given points",
+  {"denoise", "auto|none|mls|depth",
+   "smoothing before meshing (points move). mls: MLS\nprojection; depth: a depth "
+   "frame's points along their\nviewing rays, sized from the sensor's depth steps;\n"
+   "auto (default): depth for a depth frame (organized,\ngrid sampler), else mls when "
+   "the cloud is layered\n(overlapping scans); none: mesh the given points",
    [](PipelineOptions& o, S shown, S v, std::string& e) {
      std::size_t i = 0;
      if (!choice(shown, v, kDenoise, i, e))
@@ -266,6 +268,18 @@ const std::vector<PipelineOptionSpec> kSpecs = {
        return false;
      }
      o.mls_radius = r;
+     return true;
+   }},
+  {"depth-step", "K",
+   "depth quantisation of --denoise depth: steps of K z^2\nat range z, K in 1/m "
+   "(default 2.85e-3, Kinect v1 /\nPrimeSense; 0 smooths nothing)",
+   [](PipelineOptions& o, S shown, S v, std::string& e) {
+     double k = 0.0;
+     if (v != "0" && !parsePositiveReal(v, k)) {
+       e = bad(shown, v, "a coefficient >= 0 in 1/m");
+       return false;
+     }
+     o.depth_step = k;
      return true;
    }},
   {"seed", "S",
@@ -377,8 +391,10 @@ validatePipelineOptions(const PipelineOptions& o, bool given_meshes, std::string
     return fail("--k applies to --sampler tsd or both");
   if (o.seed_cover && !tsd)
     return fail("--seed-cover applies to --sampler tsd or both");
-  if (o.mls_radius && o.denoise == DenoiseMode::None)
+  if (o.mls_radius && (o.denoise == DenoiseMode::None || o.denoise == DenoiseMode::Depth))
     return fail("--mls-radius needs --denoise mls or auto");
+  if (o.depth_step && o.denoise != DenoiseMode::Depth && o.denoise != DenoiseMode::Auto)
+    return fail("--depth-step needs --denoise depth or auto");
   if (o.normal_k_given && o.normals == NormalsPolicy::Keep)
     return fail("--normal-k has no effect with --normals keep");
   return true;

@@ -41,6 +41,11 @@ writeJson(std::ostream& out, const PipelineReport& report, int indent)
     w.field("mls_radius", run.mls_radius);
     w.field("mls_points_moved", run.mls_points_moved);
   }
+  if (run.denoise == DenoiseMode::Depth) {
+    w.field("depth_step", run.depth_step);
+    w.field("depth_points_moved", run.depth_points_moved);
+    w.field("depth_mean_shift", run.depth_mean_shift);
+  }
   if (run.meshes > 0) {
     w.field("meshes", run.meshes);
     w.field("mesh_triangles", run.matched.triangles_in);
