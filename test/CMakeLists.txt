@@ -92,6 +92,8 @@ target_include_directories(test_io_readers PRIVATE ${PROJECT_SOURCE_DIR}/src)
 pcl_consensus_add_test(test_normal_orientation)
 pcl_consensus_add_test(test_layer_detection)
 pcl_consensus_add_test(test_denoise)
+pcl_consensus_add_test(test_depth_denoise)
+target_include_directories(test_depth_denoise PRIVATE ${PROJECT_SOURCE_DIR}/src)
 pcl_consensus_add_test(test_mls_projection)
 pcl_consensus_add_test(test_point_grid) # internal header src/pipeline/point_grid.h
 target_include_directories(test_point_grid PRIVATE ${PROJECT_SOURCE_DIR}/src/pipeline)

@@ -16,6 +16,9 @@ namespace pcl_consensus {
 
 namespace {
 
+constexpr float kTerraces = 1.0f; ///< window half-width in 45° terraces
+constexpr int kMaxRadius = 6;     ///< pixels
+
 /** Median angle between the unit rays of row and column neighbours (strided sample). */
 double
 pixelAngle(const std::vector<float>& range,
@@ -85,7 +88,11 @@ denoiseDepthAlongRays(pcl::PointCloud<pcl::PointNormal>& cloud,
       continue;
     const float q = k * rho * rho;
     step_sum += q;
-    const int radius = std::clamp(static_cast<int>(std::lround(q / (om * rho))), 2, 6);
+    // The window spans two terraces each way on a 45° surface (a terrace is q / (ω ρ)
+    // pixels wide there); wide windows are read at a stride (at most 9 × 9 samples).
+    const int radius
+      = std::clamp(static_cast<int>(std::lround(kTerraces * q / (om * rho))), 2, kMaxRadius);
+    const int stride = std::max(1, radius / 4);
     const auto r0 = static_cast<int>(p / w), c0 = static_cast<int>(p % w);
     const float slope = 4.0f * om * rho, base = 2.0f * q;
     // Two weighted plane fits ρ = a + b·dc + c·dr; the second drops residuals > 1.5 q.
@@ -95,12 +102,12 @@ denoiseDepthAlongRays(pcl::PointCloud<pcl::PointNormal>& cloud,
       double s[6] = {0, 0, 0, 0, 0, 0}; // Σ1, Σx, Σy, Σxx, Σxy, Σyy
       double t[3] = {0, 0, 0};          // Σρ', Σxρ', Σyρ' (ρ' = ρ − rho)
       int count = 0;
-      for (int dr = -radius; dr <= radius; ++dr) {
+      for (int dr = -radius; dr <= radius; dr += stride) {
         const int r = r0 + dr;
         if (r < 0 || r >= static_cast<int>(h))
           continue;
         const float* row = range.data() + static_cast<std::size_t>(r) * w;
-        for (int dc = -radius; dc <= radius; ++dc) {
+        for (int dc = -radius; dc <= radius; dc += stride) {
           const int cc = c0 + dc;
           if (cc < 0 || cc >= static_cast<int>(w))
             continue;
