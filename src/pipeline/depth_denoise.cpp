@@ -6,8 +6,6 @@
 
 #include <pcl_consensus/parallel.h>
 
-#include <Eigen/Dense>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -89,24 +87,27 @@ denoiseDepthAlongRays(pcl::PointCloud<pcl::PointNormal>& cloud,
     const float q = k * rho * rho;
     step_sum += q;
     // The window spans two terraces each way on a 45° surface (a terrace is q / (ω ρ)
-    // pixels wide there); wide windows are read at a stride (at most 9 × 9 samples).
-    const int radius
-      = std::clamp(static_cast<int>(std::lround(kTerraces * q / (om * rho))), 2, kMaxRadius);
-    const int stride = std::max(1, radius / 4);
+    // pixels wide there); wide windows are read at a stride (at most 7 × 7 samples).
+    const int radius = std::clamp(
+      static_cast<int>(std::lround(kTerraces * q / (om * rho))), 2, kMaxRadius);
+    const int stride = 1;
     const auto r0 = static_cast<int>(p / w), c0 = static_cast<int>(p % w);
     const float slope = 4.0f * om * rho, base = 2.0f * q;
     // Two weighted plane fits ρ = a + b·dc + c·dr; the second drops residuals > 1.5 q.
     float a = rho, b = 0.0f, c = 0.0f;
     bool ok = false;
     for (int pass = 0; pass < 2; ++pass) {
-      double s[6] = {0, 0, 0, 0, 0, 0}; // Σ1, Σx, Σy, Σxx, Σxy, Σyy
-      double t[3] = {0, 0, 0};          // Σρ', Σxρ', Σyρ' (ρ' = ρ − rho)
+      // Sums in float about the centre pixel (offsets ≤ 6, ranges relative to rho:
+      // well within float precision); the 3 × 3 normal equations by Cramer's rule.
+      float s0 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, t0 = 0, tx = 0, ty = 0;
       int count = 0;
+      bool dropped = false;
       for (int dr = -radius; dr <= radius; dr += stride) {
         const int r = r0 + dr;
         if (r < 0 || r >= static_cast<int>(h))
           continue;
         const float* row = range.data() + static_cast<std::size_t>(r) * w;
+        const auto y = static_cast<float>(dr);
         for (int dc = -radius; dc <= radius; dc += stride) {
           const int cc = c0 + dc;
           if (cc < 0 || cc >= static_cast<int>(w))
@@ -115,38 +116,45 @@ denoiseDepthAlongRays(pcl::PointCloud<pcl::PointNormal>& cloud,
           if (!(v > 0.0f))
             continue;
           const float d = v - rho;
-          const float dist = static_cast<float>(std::abs(dr) + std::abs(dc));
-          if (std::abs(d) > base + slope * dist)
+          const auto x = static_cast<float>(dc);
+          if (std::abs(d) > base + slope * (std::abs(x) + std::abs(y)))
             continue;
-          if (pass == 1 && std::abs(d - (a - rho + b * dc + c * dr)) > 1.5f * q)
+          if (pass == 1 && std::abs(d - (a - rho + b * x + c * y)) > 1.5f * q) {
+            dropped = true;
             continue;
-          const double x = dc, y = dr;
-          s[0] += 1;
-          s[1] += x;
-          s[2] += y;
-          s[3] += x * x;
-          s[4] += x * y;
-          s[5] += y * y;
-          t[0] += d;
-          t[1] += x * d;
-          t[2] += y * d;
+          }
+          s0 += 1.0f;
+          sx += x;
+          sy += y;
+          sxx += x * x;
+          sxy += x * y;
+          syy += y * y;
+          t0 += d;
+          tx += x * d;
+          ty += y * d;
           ++count;
         }
       }
-      if (count < 6)
+      if (count < 6 || (pass == 1 && !dropped))
+        break; // too few, or the refit would be the fit
+      const float m00 = sxx * syy - sxy * sxy, m01 = sxy * sy - sx * syy,
+                  m02 = sx * sxy - sxx * sy;
+      const float det = s0 * m00 + sx * m01 + sy * m02;
+      if (!(std::abs(det) > 1e-6f * s0 * s0 * s0))
         break;
-      Eigen::Matrix3d m;
-      m << s[0], s[1], s[2], s[1], s[3], s[4], s[2], s[4], s[5];
-      const Eigen::Vector3d rhs(t[0], t[1], t[2]);
-      const Eigen::LDLT<Eigen::Matrix3d> ldlt(m);
-      if (ldlt.info() != Eigen::Success || !(std::abs(m.determinant()) > 1e-9))
+      const float inv = 1.0f / det;
+      const float a0 = (t0 * m00 + tx * m01 + ty * m02) * inv;
+      const float b0 = (s0 * (tx * syy - sxy * ty) - sx * (t0 * syy - sy * ty)
+                        + sy * (t0 * sxy - sy * tx))
+                       * inv;
+      const float c0f = (s0 * (sxx * ty - tx * sxy) - sx * (sx * ty - tx * sy)
+                         + t0 * (sx * sxy - sxx * sy))
+                        * inv;
+      if (!std::isfinite(a0) || !std::isfinite(b0) || !std::isfinite(c0f))
         break;
-      const Eigen::Vector3d sol = ldlt.solve(rhs);
-      if (!sol.allFinite())
-        break;
-      a = rho + static_cast<float>(sol[0]);
-      b = static_cast<float>(sol[1]);
-      c = static_cast<float>(sol[2]);
+      a = rho + a0;
+      b = b0;
+      c = c0f;
       ok = true;
     }
     if (!ok)
