@@ -183,7 +183,7 @@ TEST(DepthDenoise, SmoothsQuantisationAlongTheRaysAndKeepsJumps)
   o.depth_step = step;
   o.threads = 2;
   DepthDenoiseStats stats;
-  std::vector<float> scratch;
+  DepthDenoiseScratch scratch;
   ASSERT_TRUE(denoiseDepthAlongRays(f.cloud, f.lattice, f.pixel_of_point,
                                     Eigen::Vector3f::Zero(), o, stats, scratch));
   // The median angle between neighbouring rays: 1/f at the centre, less off it.
@@ -226,7 +226,7 @@ TEST(DepthDenoise, ZeroStepMovesNothing)
   DepthDenoiseOptions o;
   o.depth_step = 0.0;
   DepthDenoiseStats stats;
-  std::vector<float> scratch;
+  DepthDenoiseScratch scratch;
   EXPECT_FALSE(denoiseDepthAlongRays(f.cloud, f.lattice, f.pixel_of_point,
                                      Eigen::Vector3f::Zero(), o, stats, scratch));
   EXPECT_EQ(stats.moved, 0u);

@@ -56,8 +56,9 @@ denoiseDepthAlongRays(pcl::PointCloud<pcl::PointNormal>& cloud,
                       const std::vector<std::uint32_t>& pixel_of_point,
                       const Eigen::Vector3f& viewpoint,
                       const DepthDenoiseOptions& options, DepthDenoiseStats& stats,
-                      std::vector<float>& range)
+                      DepthDenoiseScratch& scratch)
 {
+  std::vector<float>& range = scratch.range;
   stats = DepthDenoiseStats();
   const std::uint32_t w = lattice.width, h = lattice.height;
   const std::size_t pixels = static_cast<std::size_t>(w) * h;
@@ -71,107 +72,90 @@ denoiseDepthAlongRays(pcl::PointCloud<pcl::PointNormal>& cloud,
     return false;
   const auto k = static_cast<float>(options.depth_step);
   const auto om = static_cast<float>(omega);
-  std::vector<float> fitted(n);
+  // Separable: a robust line fit along each row, then one along each column of the
+  // row-fitted ranges (exact for a plane, as the 2-D fit; 4R + 2 reads per pixel
+  // instead of (2R + 1)²). Pixel order, so the result does not depend on the threads.
+  std::vector<float>& across = scratch.across;
+  across.assign(pixels, 0.0f);
+  const int team = threadCount(options.threads, n / 16384);
+  const auto pass = [&](const float* in, float* out, bool rows) {
+    const std::size_t lines = rows ? h : w, length = rows ? w : h;
+    const std::size_t step = rows ? 1 : w;
+#pragma omp parallel for num_threads(team) schedule(dynamic, 8)
+    for (std::ptrdiff_t sl = 0; sl < static_cast<std::ptrdiff_t>(lines); ++sl) {
+      const auto l = static_cast<std::size_t>(sl);
+      const float* line = in + (rows ? l * w : l);
+      float* dst = out + (rows ? l * w : l);
+      for (std::size_t j = 0; j < length; ++j) {
+        const float rho = line[j * step];
+        dst[j * step] = rho;
+        if (!(rho > 0.0f))
+          continue;
+        const float q = k * rho * rho;
+        // The window spans a terrace each way on a 45° surface (a terrace is q / (ω ρ)
+        // pixels wide there).
+        const int radius = std::clamp(
+          static_cast<int>(std::lround(kTerraces * q / (om * rho))), 2, kMaxRadius);
+        const float slope = 4.0f * om * rho, base = 2.0f * q;
+        const int lo = -std::min<int>(radius, static_cast<int>(j));
+        const int hi = std::min<int>(radius, static_cast<int>(length - 1 - j));
+        float a = 0.0f, b = 0.0f;
+        bool ok = false;
+        for (int fit = 0; fit < 2; ++fit) {
+          float s0 = 0, sx = 0, sxx = 0, t0 = 0, tx = 0;
+          bool dropped = false;
+          for (int o = lo; o <= hi; ++o) {
+            const float v = line[(static_cast<std::ptrdiff_t>(j) + o)
+                                 * static_cast<std::ptrdiff_t>(step)];
+            if (!(v > 0.0f))
+              continue;
+            const float d = v - rho, x = static_cast<float>(o);
+            if (std::abs(d) > base + slope * std::abs(x))
+              continue;
+            if (fit == 1 && std::abs(d - a - b * x) > 1.5f * q) {
+              dropped = true;
+              continue;
+            }
+            s0 += 1.0f;
+            sx += x;
+            sxx += x * x;
+            t0 += d;
+            tx += x * d;
+          }
+          if (s0 < 3.0f || (fit == 1 && !dropped))
+            break; // too few, or the refit would be the fit
+          const float det = s0 * sxx - sx * sx;
+          if (!(det > 1e-6f * s0 * s0))
+            break;
+          a = (t0 * sxx - sx * tx) / det;
+          b = (s0 * tx - sx * t0) / det;
+          ok = true;
+        }
+        if (ok && std::isfinite(a))
+          dst[j * step] = rho + a;
+      }
+    }
+  };
+  pass(range.data(), across.data(), true);
+  std::vector<float>& fitted = scratch.fitted;
+  fitted.assign(pixels, 0.0f);
+  pass(across.data(), fitted.data(), false);
   double shift_sum = 0.0, step_sum = 0.0;
   std::size_t moved = 0;
-  const int team = threadCount(options.threads, n / 16384);
-#pragma omp parallel for num_threads(team) schedule(dynamic, 1024)                      \
-  reduction(+ : shift_sum, step_sum, moved)
-  for (std::ptrdiff_t si = 0; si < static_cast<std::ptrdiff_t>(n); ++si) {
-    const auto i = static_cast<std::size_t>(si);
+  for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t p = pixel_of_point[i];
     const float rho = range[p];
-    fitted[i] = rho;
     if (!(rho > 0.0f))
       continue;
     const float q = k * rho * rho;
     step_sum += q;
-    // The window spans two terraces each way on a 45° surface (a terrace is q / (ω ρ)
-    // pixels wide there); wide windows are read at a stride (at most 7 × 7 samples).
-    const int radius = std::clamp(
-      static_cast<int>(std::lround(kTerraces * q / (om * rho))), 2, kMaxRadius);
-    const int stride = 1;
-    const auto r0 = static_cast<int>(p / w), c0 = static_cast<int>(p % w);
-    const float slope = 4.0f * om * rho, base = 2.0f * q;
-    // Two weighted plane fits ρ = a + b·dc + c·dr; the second drops residuals > 1.5 q.
-    float a = rho, b = 0.0f, c = 0.0f;
-    bool ok = false;
-    for (int pass = 0; pass < 2; ++pass) {
-      // Sums in float about the centre pixel (offsets ≤ 6, ranges relative to rho:
-      // well within float precision); the 3 × 3 normal equations by Cramer's rule.
-      float s0 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, t0 = 0, tx = 0, ty = 0;
-      int count = 0;
-      bool dropped = false;
-      for (int dr = -radius; dr <= radius; dr += stride) {
-        const int r = r0 + dr;
-        if (r < 0 || r >= static_cast<int>(h))
-          continue;
-        const float* row = range.data() + static_cast<std::size_t>(r) * w;
-        const auto y = static_cast<float>(dr);
-        for (int dc = -radius; dc <= radius; dc += stride) {
-          const int cc = c0 + dc;
-          if (cc < 0 || cc >= static_cast<int>(w))
-            continue;
-          const float v = row[cc];
-          if (!(v > 0.0f))
-            continue;
-          const float d = v - rho;
-          const auto x = static_cast<float>(dc);
-          if (std::abs(d) > base + slope * (std::abs(x) + std::abs(y)))
-            continue;
-          if (pass == 1 && std::abs(d - (a - rho + b * x + c * y)) > 1.5f * q) {
-            dropped = true;
-            continue;
-          }
-          s0 += 1.0f;
-          sx += x;
-          sy += y;
-          sxx += x * x;
-          sxy += x * y;
-          syy += y * y;
-          t0 += d;
-          tx += x * d;
-          ty += y * d;
-          ++count;
-        }
-      }
-      if (count < 6 || (pass == 1 && !dropped))
-        break; // too few, or the refit would be the fit
-      const float m00 = sxx * syy - sxy * sxy, m01 = sxy * sy - sx * syy,
-                  m02 = sx * sxy - sxx * sy;
-      const float det = s0 * m00 + sx * m01 + sy * m02;
-      if (!(std::abs(det) > 1e-6f * s0 * s0 * s0))
-        break;
-      const float inv = 1.0f / det;
-      const float a0 = (t0 * m00 + tx * m01 + ty * m02) * inv;
-      const float b0 = (s0 * (tx * syy - sxy * ty) - sx * (t0 * syy - sy * ty)
-                        + sy * (t0 * sxy - sy * tx))
-                       * inv;
-      const float c0f = (s0 * (sxx * ty - tx * sxy) - sx * (sx * ty - tx * sy)
-                         + t0 * (sx * sxy - sxx * sy))
-                        * inv;
-      if (!std::isfinite(a0) || !std::isfinite(b0) || !std::isfinite(c0f))
-        break;
-      a = rho + a0;
-      b = b0;
-      c = c0f;
-      ok = true;
-    }
-    if (!ok)
+    const float next = std::clamp(fitted[p], rho - q, rho + q);
+    if (next == rho)
       continue;
-    const float next = std::clamp(a, rho - q, rho + q);
-    fitted[i] = next;
-    if (next != rho) {
-      ++moved;
-      shift_sum += std::abs(next - rho);
-    }
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    const float rho = range[pixel_of_point[i]];
-    if (!(rho > 0.0f) || fitted[i] == rho)
-      continue;
+    ++moved;
+    shift_sum += std::abs(next - rho);
     const Eigen::Vector3f x = cloud[i].getVector3fMap();
-    cloud[i].getVector3fMap() = viewpoint + (x - viewpoint) * (fitted[i] / rho);
+    cloud[i].getVector3fMap() = viewpoint + (x - viewpoint) * (next / rho);
   }
   stats.moved = moved;
   stats.mean_shift = moved > 0 ? shift_sum / static_cast<double>(moved) : 0.0;

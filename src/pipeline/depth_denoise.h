@@ -38,6 +38,12 @@ struct DepthDenoiseStats
   double mean_step = 0.0;   ///< mean quantisation step k·z² over the points
 };
 
+/** \brief Buffers of denoiseDepthAlongRays(), kept between frames (W·H floats each). */
+struct DepthDenoiseScratch
+{
+  std::vector<float> range, across, fitted;
+};
+
 /** \brief Moves every point of a depth frame along its viewing ray (from \a viewpoint)
  * onto a local fit of the depth image, so that the terraces and speckle of depth
  * quantisation become the surface they sample, and keeps depth jumps.
@@ -61,7 +67,7 @@ struct DepthDenoiseStats
  * \param[in] viewpoint the sensor position (rays start here)
  * \param[in] options the depth step and threads
  * \param[out] stats what moved
- * \param[in,out] range_scratch a buffer kept between frames (W·H floats)
+ * \param[in,out] scratch buffers kept between frames
  * \return false when the lattice has no two neighbouring points (nothing moved).
  * Cost: O(n · R²) on the threads, with a fast path.
  */
@@ -70,6 +76,6 @@ bool denoiseDepthAlongRays(pcl::PointCloud<pcl::PointNormal>& cloud,
                            const std::vector<std::uint32_t>& pixel_of_point,
                            const Eigen::Vector3f& viewpoint,
                            const DepthDenoiseOptions& options, DepthDenoiseStats& stats,
-                           std::vector<float>& range_scratch);
+                           DepthDenoiseScratch& scratch);
 
 } // namespace pcl_consensus

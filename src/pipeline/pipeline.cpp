@@ -448,7 +448,7 @@ private:
       dopt.depth_step = *o_.depth_step;
     dopt.threads = o_.threads;
     DepthDenoiseStats stats;
-    std::vector<float> scratch;
+    DepthDenoiseScratch scratch;
     denoiseDepthAlongRays(*r_.cloud, lattice(), r_.kept_indices, viewpoint(), dopt, stats,
                           scratch);
     if (r_.report.run.normals.rfind("from the pixel lattice", 0) == 0)
