@@ -7,6 +7,8 @@
 #include "pipeline/depth_denoise.h"
 #include "pipeline/lattice_normals.h"
 
+#include <pcl_consensus/consensus_reconstruction.h>
+#include <pcl_consensus/mesh_report.h>
 #include <pcl_consensus/organized_grid_sampler.h>
 
 #include <gtest/gtest.h>
@@ -55,11 +57,11 @@ makeDepthFrame(std::uint32_t W, std::uint32_t H, float f, double step, std::uint
   };
   const float a35 = 35.0f * static_cast<float>(M_PI) / 180.0f,
               a60 = 60.0f * static_cast<float>(M_PI) / 180.0f;
-  const Plane planes[3] = {
-    {Eigen::Vector3f(0, -1, 0), -1.2f},                               // floor
-    {Eigen::Vector3f(std::sin(a35), 0, -std::cos(a35)), -4.0f},       // back wall
-    {Eigen::Vector3f(-std::sin(a60), 0, -std::cos(a60)).normalized(), // side wall
-     -1.6f}};
+  const Plane planes[3]
+    = {{Eigen::Vector3f(0, -1, 0), -1.2f},                               // floor
+       {Eigen::Vector3f(std::sin(a35), 0, -std::cos(a35)), -4.0f},       // back wall
+       {Eigen::Vector3f(-std::sin(a60), 0, -std::cos(a60)).normalized(), // side wall
+        -1.6f}};
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (std::uint32_t r = 0; r < H; ++r)
     for (std::uint32_t c = 0; c < W; ++c) {
@@ -123,8 +125,7 @@ finiteOf(const DepthFrame& fr)
 {
   Finite f;
   EXPECT_TRUE(finitePointsOfOrganizedCloud(fr.organized, f.cloud, f.pixel_of_point));
-  EXPECT_TRUE(
-    f.lattice.build(fr.organized.width, fr.organized.height, f.pixel_of_point));
+  EXPECT_TRUE(f.lattice.build(fr.organized.width, fr.organized.height, f.pixel_of_point));
   return f;
 }
 
@@ -133,8 +134,8 @@ TEST(LatticeNormals, FaceTheSensorAndFollowTheSurfaces)
   // Unquantised (a tiny step): the lattice normals are the surfaces' normals.
   const DepthFrame fr = makeDepthFrame(320, 240, 290.0f, 1e-6, 3);
   Finite f = finiteOf(fr);
-  const std::size_t from_tangents = latticeNormals(
-    f.cloud, f.lattice, f.pixel_of_point, Eigen::Vector3f::Zero(), 2);
+  const std::size_t from_tangents
+    = latticeNormals(f.cloud, f.lattice, f.pixel_of_point, Eigen::Vector3f::Zero(), 2);
   EXPECT_GT(from_tangents, f.cloud.size() * 99 / 100);
   std::size_t close = 0, facing = 0;
   for (std::size_t i = 0; i < f.cloud.size(); ++i) {
@@ -232,6 +233,88 @@ TEST(DepthDenoise, ZeroStepMovesNothing)
   EXPECT_EQ(stats.moved, 0u);
   for (std::size_t i = 0; i < f.cloud.size(); ++i)
     EXPECT_EQ(raw[i].getVector3fMap(), f.cloud[i].getVector3fMap());
+}
+
+/** The grid consensus of a frame's finite points (the pipeline's settings). */
+Triangles
+gridMesh(const Cloud& finite, const std::vector<std::uint32_t>& pixel_of_point,
+         std::uint32_t W, std::uint32_t H)
+{
+  auto grid = std::make_shared<OrganizedGridSampler<pcl::PointNormal>>();
+  grid->setLattice(W, H, pixel_of_point);
+  ConsensusReconstruction<pcl::PointNormal> cr;
+  cr.addSampler(grid);
+  cr.setClashRejection(false);
+  cr.getExtractor().setClosingPairs(false);
+  cr.setInputCloud(Cloud::Ptr(new Cloud(finite)));
+  std::vector<pcl::Vertices> polygons;
+  Cloud points;
+  cr.reconstruct(points, polygons);
+  return cr.getTriangles();
+}
+
+double
+over45(const Cloud& mesh_points, const Triangles& faces, const Cloud& reference)
+{
+  std::vector<Eigen::Vector3f> pos, ref, nrm;
+  for (const auto& p : mesh_points)
+    pos.push_back(p.getVector3fMap());
+  for (const auto& p : reference) {
+    ref.push_back(p.getVector3fMap());
+    nrm.push_back(p.getNormalVector3fMap());
+  }
+  RoughnessStats stats;
+  EXPECT_TRUE(computeRoughness(pos, faces, ref, &nrm, stats));
+  return stats.frac_over_45;
+}
+
+TEST(DepthDenoise, MeshRoughnessOfAQuantisedFrame)
+{
+  // The mesh of the raw frame, of the denoised frame and of the exact (unquantised)
+  // surface, each measured against the raw points (as shared/tools/roughness.py is
+  // asked to) and against the exact surface's points.
+  const double step = 3.0e-3;
+  const std::uint32_t W = 320, H = 240;
+  const DepthFrame fr = makeDepthFrame(W, H, 290.0f, step, 9);
+  Finite raw = finiteOf(fr);
+  latticeNormals(raw.cloud, raw.lattice, raw.pixel_of_point, Eigen::Vector3f::Zero(), 2);
+  Finite smooth = raw;
+  DepthDenoiseOptions o;
+  o.depth_step = step;
+  DepthDenoiseStats stats;
+  DepthDenoiseScratch scratch;
+  ASSERT_TRUE(denoiseDepthAlongRays(smooth.cloud, smooth.lattice, smooth.pixel_of_point,
+                                    Eigen::Vector3f::Zero(), o, stats, scratch));
+  Finite exact = raw;
+  for (std::size_t i = 0; i < exact.cloud.size(); ++i) {
+    const Eigen::Vector3f x = raw.cloud[i].getVector3fMap();
+    exact.cloud[i].getVector3fMap()
+      = x.normalized() * fr.exact_range[raw.pixel_of_point[i]];
+  }
+  const Triangles m_raw = gridMesh(raw.cloud, raw.pixel_of_point, W, H);
+  const Triangles m_smooth = gridMesh(smooth.cloud, smooth.pixel_of_point, W, H);
+  const Triangles m_exact = gridMesh(exact.cloud, exact.pixel_of_point, W, H);
+  const double raw_vs_raw = over45(raw.cloud, m_raw, raw.cloud);
+  const double smooth_vs_raw = over45(smooth.cloud, m_smooth, raw.cloud);
+  const double exact_vs_raw = over45(exact.cloud, m_exact, raw.cloud);
+  const double raw_vs_exact = over45(raw.cloud, m_raw, exact.cloud);
+  const double smooth_vs_exact = over45(smooth.cloud, m_smooth, exact.cloud);
+  std::printf("faces > 45 deg off, against the raw points: raw mesh %.2f%%, denoised "
+              "%.2f%%, exact surface %.2f%%; against the exact surface: raw %.2f%%, "
+              "denoised %.2f%%\n",
+              100 * raw_vs_raw, 100 * smooth_vs_raw, 100 * exact_vs_raw,
+              100 * raw_vs_exact, 100 * smooth_vs_exact);
+  EXPECT_LT(smooth_vs_exact, 0.25 * raw_vs_exact);
+  EXPECT_LT(smooth_vs_raw, raw_vs_raw);
+  // The denoised mesh keeps the jumps: no face joins the box to what lies behind it.
+  std::size_t across = 0;
+  for (const Triangle& t : m_smooth) {
+    const int s0 = fr.surface[smooth.pixel_of_point[t[0]]];
+    across += (s0 == 3) != (fr.surface[smooth.pixel_of_point[t[1]]] == 3)
+              || (s0 == 3) != (fr.surface[smooth.pixel_of_point[t[2]]] == 3);
+  }
+  EXPECT_EQ(across, 0u);
+  EXPECT_GE(m_smooth.size(), m_raw.size() * 99 / 100);
 }
 
 } // namespace
