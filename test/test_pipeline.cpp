@@ -6,6 +6,8 @@
  * map, given meshes, MLS, progress events and the report against computeMeshReport.
  */
 #include <pcl_consensus/cloud_io.h>
+#include <pcl_consensus/consensus_reconstruction.h>
+#include <pcl_consensus/organized_grid_sampler.h>
 #include <pcl_consensus/pipeline.h>
 
 #include "cloud_generators.h"
@@ -14,8 +16,10 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <limits>
+#include <random>
 #include <sstream>
 
 using namespace pcl_consensus;
@@ -457,4 +461,135 @@ TEST(MeshingPipeline, OverfullBallPivotingIsCountedAndNotedOnce)
   EXPECT_EQ(r.report.run.overfull_pivots, 0u);
   for (const std::string& n : notes)
     EXPECT_NE(n.rfind("ball pivoting: ", 0), 0u) << n;
+}
+
+// ---------------------------------------------------------------- depth frames
+
+namespace {
+
+/** A 160 × 120 depth frame from the origin: a tilted wall at ~3 m, a box at 1.5 m
+ * (depth jumps), 4% NaN pixels, depth quantised in steps of 3e-3·z². */
+Cloud::Ptr
+depthFrame(std::uint32_t seed)
+{
+  const std::uint32_t W = 160, H = 120;
+  Cloud::Ptr cloud(new Cloud);
+  cloud->width = W;
+  cloud->height = H;
+  cloud->resize(static_cast<std::size_t>(W) * H);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  for (std::uint32_t r = 0; r < H; ++r)
+    for (std::uint32_t c = 0; c < W; ++c) {
+      pcl::PointNormal& p = (*cloud)[static_cast<std::size_t>(r) * W + c];
+      p.normal_x = p.normal_y = p.normal_z = kNaN;
+      const Eigen::Vector3f u((c - 79.5f) / 145.0f, (r - 59.5f) / 145.0f, 1.0f);
+      if (uni(rng) < 0.04f) {
+        p.x = p.y = p.z = kNaN;
+        continue;
+      }
+      double z = 3.0 + 0.8 * u.x();
+      if (c > 40 && c < 90 && r > 30 && r < 80)
+        z = 1.5;
+      const double d = std::round(1.0 / (3e-3 * z));
+      p.getVector3fMap() = static_cast<float>(1.0 / (3e-3 * d)) * u;
+    }
+  return cloud;
+}
+
+/** The generic path: the finite points, the grid sampler voted into the table, the
+ * extractor as the pipeline configures it (clash filter and closing pairs off). */
+Triangles
+genericGridMesh(const PipelineResult& r, std::uint32_t W, std::uint32_t H)
+{
+  auto grid = std::make_shared<OrganizedGridSampler<pcl::PointNormal>>();
+  grid->setLattice(W, H, r.kept_indices);
+  ConsensusReconstruction<pcl::PointNormal> cr;
+  cr.addSampler(grid);
+  cr.setClashRejection(false);
+  cr.getExtractor().setClosingPairs(false);
+  cr.setNumberOfThreads(2);
+  cr.setInputCloud(r.cloud);
+  Cloud points;
+  std::vector<pcl::Vertices> polygons;
+  cr.reconstruct(points, polygons);
+  return cr.getTriangles();
+}
+
+void
+expectLatticePathEqualsGeneric(const Cloud::Ptr& frame, DenoiseMode denoise)
+{
+  PipelineOptions o;
+  o.denoise = denoise;
+  o.threads = 2;
+  PipelineInput in = inputOf(frame, false);
+  in.has_sensor_origin = true;
+  MeshingPipeline pipeline(o);
+  pipeline.setReportLevel(ReportLevel::None);
+  PipelineResult r;
+  ASSERT_TRUE(pipeline.run(in, r)) << r.error;
+  expectValidMesh(r);
+  EXPECT_EQ(r.report.run.sampler, "grid");
+  EXPECT_EQ(r.report.run.normals.rfind("from the pixel lattice", 0), 0u);
+  const Triangles generic = genericGridMesh(r, frame->width, frame->height);
+  ASSERT_EQ(r.triangles.size(), generic.size());
+  EXPECT_TRUE(r.triangles == generic); // the same triangles in the same order
+}
+
+} // namespace
+
+TEST(MeshingPipeline, DepthFrameLatticePathEqualsTheVoteTablePath)
+{
+  for (const std::uint32_t seed : {1u, 2u}) {
+    expectLatticePathEqualsGeneric(depthFrame(seed), DenoiseMode::None);
+    expectLatticePathEqualsGeneric(depthFrame(seed), DenoiseMode::Auto);
+  }
+}
+
+TEST(MeshingPipeline, DepthFrameAutoDenoisesAlongTheRays)
+{
+  const Cloud::Ptr frame = depthFrame(3);
+  PipelineOptions o;
+  PipelineInput in = inputOf(frame, false);
+  in.has_sensor_origin = true;
+  PipelineResult r;
+  ASSERT_TRUE(MeshingPipeline(o).run(in, r)) << r.error;
+  EXPECT_EQ(r.report.run.denoise, DenoiseMode::Depth);
+  EXPECT_GT(r.report.run.depth_points_moved, r.cloud->size() / 2);
+  EXPECT_TRUE(r.report.mesh.points_moved);
+  for (std::size_t i = 0; i < r.cloud->size(); ++i) {
+    const Eigen::Vector3f a = (*frame)[r.kept_indices[i]].getVector3fMap();
+    const Eigen::Vector3f b = (*r.cloud)[i].getVector3fMap();
+    ASSERT_LT(a.normalized().cross(b.normalized()).norm(), 1e-5f);
+  }
+  // Explicitly, and refused on a cloud that is no depth image.
+  o.denoise = DenoiseMode::Depth;
+  ASSERT_TRUE(MeshingPipeline(o).run(in, r)) << r.error;
+  EXPECT_EQ(r.report.run.denoise, DenoiseMode::Depth);
+  PipelineResult s;
+  EXPECT_FALSE(MeshingPipeline(o).run(inputOf(test::evenSphere(500)), s));
+  EXPECT_EQ(s.status, PipelineStatus::InvalidInput);
+  // The option table: depth and depth-step.
+  PipelineOptions p;
+  std::string error;
+  EXPECT_TRUE(setPipelineOption(p, "denoise", "depth", error)) << error;
+  EXPECT_EQ(p.denoise, DenoiseMode::Depth);
+  EXPECT_TRUE(setPipelineOption(p, "depth-step", "3.1e-3", error)) << error;
+  EXPECT_FALSE(setPipelineOption(p, "depth-step", "-1", error));
+  p.denoise = DenoiseMode::Mls;
+  EXPECT_FALSE(validatePipelineOptions(p, false, error));
+}
+
+TEST(MeshingPipelineData, KinectFrameLatticePathEqualsTheVoteTablePath)
+{
+  const std::string path
+    = std::string(PCL_CONSENSUS_TEST_DATA_DIR) + "/office1_kinect_organized.pcd";
+  if (!std::filesystem::exists(path))
+    GTEST_SKIP() << "shared data not found: " << path;
+  Cloud::Ptr frame(new Cloud);
+  CloudReadInfo info;
+  ASSERT_TRUE(readCloud(path, *frame, info, true)) << info.error;
+  ASSERT_GT(frame->height, 1u);
+  expectLatticePathEqualsGeneric(frame, DenoiseMode::None);
+  expectLatticePathEqualsGeneric(frame, DenoiseMode::Auto);
 }
