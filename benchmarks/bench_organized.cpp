@@ -7,8 +7,13 @@
  *
  *   bench_organized [--repeat N] [--threads T] [--steps 1,2,3] [--ratios 2,4,8,16]
  *                   [--alternate-diagonals] [--no-pairs] [--closing-pairs]
- *                   [--no-clash-row]
- *                   [--write-meshes DIR] FRAME.pcd
+ *                   [--no-clash-row] [--write-meshes DIR]
+ *                   (FRAME.pcd | --generate WxH [--seed S])
+ *
+ * --generate meshes a generated structured-light frame instead of a file: a floor, two
+ * walls (35° and 60°) and a box in front at 1.6 m (depth jumps), 3% NaN pixels, depth
+ * quantised like a Kinect's (disparity 1 / (3e-3 z) rounded: steps of 3e-3·z²), focal
+ * length 580 · W / 640.
  *
  * The frame is read with pcl::io::loadPCDFile (NaN pixels kept); our methods mesh its
  * finite points (finitePointsOfOrganizedCloud), OrganizedFastMesh the organized cloud
@@ -16,11 +21,22 @@
  * meshing call is timed N times (default 5) and the fastest and median wall-clock times
  * are printed; every mesh is scored by computeMeshReport() over the finite points with
  * normals estimated (k = 16) and oriented toward the sensor, which only the
- * "agree with normals" column uses. Rows:
+ * "agree with normals" column and the roughness's orientation use; the roughness
+ * (faces more than 45° off the local PCA plane of the 30 nearest RAW points, as
+ * shared/tools/roughness.py, 200k faces sampled) is always against the raw points, also
+ * for the denoised rows. Rows:
  *   consensus_grid        ConsensusReconstruction + OrganizedGridSampler defaults,
  *                         clash rejection off (see the sampler: disjoint image
  *                         footprints cannot intersect)
  *   consensus_grid_clash  the same with the default clash rejection on
+ *   lattice               the same consensus without the vote table (the pipeline's
+ *                         path): OrganizedGridSampler::prepare + getCandidates +
+ *                         ConsensusExtractor::extract, objects reused across runs;
+ *                         checked to give the same triangles as consensus_grid
+ *   pipeline              MeshingPipeline on the organized cloud, no normals given,
+ *                         --denoise none: finite filter, lattice normals, lattice
+ *                         consensus (what the ROS node runs per frame, minus messages)
+ *   pipeline_depth        the same with the default --denoise auto (depth denoise)
  *   ofm_adaptive          OrganizedFastMesh, TRIANGLE_ADAPTIVE_CUT, its defaults
  *                         (12.5° shadow angle, viewpoint at the origin)
  *   ofm_right             OrganizedFastMesh, TRIANGLE_RIGHT_CUT
@@ -30,6 +46,7 @@
 #include <pcl_consensus/mesh_report.h>
 #include <pcl_consensus/normal_orientation.h>
 #include <pcl_consensus/organized_grid_sampler.h>
+#include <pcl_consensus/pipeline.h>
 
 #include <pcl/common/io.h>
 #include <pcl/io/pcd_io.h>
@@ -38,10 +55,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <functional>
+#include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -98,11 +118,54 @@ printRow(const std::string& name, const Timing& t, const MeshReport& r)
 {
   std::printf(
     "| %s | %.3f | %.3f | %.3f | %zu | %.2f%% | %zu / %zu | %zu | %zu | %zu | %zu | "
-    "%.4f | %.3f | %.2f |\n",
+    "%.4f | %.3f | %.2f | %.1f%% | %.1f |\n",
     name.c_str(), t.fastest, t.median, t.cpu, r.faces, 100.0 * r.vertex_coverage,
     r.nonmanifold_edges, r.nonmanifold_vertices, r.same_direction_halfedge_pairs,
     r.faces_intersecting, r.components, r.boundary_loops, r.faces_agree_with_normals,
-    r.radius_ratio.mean, r.area);
+    r.radius_ratio.mean, r.area, 100.0 * r.roughness.frac_over_45,
+    r.roughness.median_deg);
+}
+
+/** The generated frame of --generate (see the header comment). */
+void
+generateFrame(std::uint32_t W, std::uint32_t H, std::uint32_t seed, Organized& frame)
+{
+  frame.width = W;
+  frame.height = H;
+  frame.resize(static_cast<std::size_t>(W) * H);
+  frame.is_dense = false;
+  frame.sensor_origin_.setZero();
+  const float f = 580.0f * static_cast<float>(W) / 640.0f;
+  const float cx = 0.5f * (W - 1), cy = 0.5f * (H - 1);
+  const float a35 = 35.0f * static_cast<float>(M_PI) / 180.0f,
+              a60 = 60.0f * static_cast<float>(M_PI) / 180.0f;
+  const Eigen::Vector3f n[3]
+    = {Eigen::Vector3f(0, -1, 0), Eigen::Vector3f(std::sin(a35), 0, -std::cos(a35)),
+       Eigen::Vector3f(-std::sin(a60), 0, -std::cos(a60))};
+  const float d[3] = {-1.2f, -4.0f, -1.6f};
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (std::uint32_t r = 0; r < H; ++r)
+    for (std::uint32_t c = 0; c < W; ++c) {
+      pcl::PointXYZRGB& p = frame[static_cast<std::size_t>(r) * W + c];
+      p.r = p.g = p.b = 128;
+      const Eigen::Vector3f u((c - cx) / f, (r - cy) / f, 1.0f);
+      float best = std::numeric_limits<float>::infinity();
+      for (int k = 0; k < 3; ++k) {
+        const float t = d[k] / n[k].dot(u);
+        if (t > 0.0f && t < best && t < 6.0f)
+          best = t;
+      }
+      if (c > W / 5 && c < 2 * W / 5 && r > H / 3 && r < 2 * H / 3)
+        best = std::min(best, 1.6f);
+      if (!std::isfinite(best) || uni(rng) < 0.03f) {
+        p.x = p.y = p.z = nan;
+        continue;
+      }
+      const double disparity = std::round(1.0 / (3e-3 * best) + 0.15 * (uni(rng) - 0.5));
+      p.getVector3fMap() = static_cast<float>(1.0 / (3e-3 * disparity)) * u;
+    }
 }
 
 } // namespace
@@ -113,6 +176,7 @@ main(int argc, char** argv)
   int repeat = 5;
   unsigned threads = 2;
   std::string path, write_dir;
+  std::uint32_t gen_w = 0, gen_h = 0, seed = 1;
   std::vector<unsigned> steps;
   std::vector<float> ratios;
   // closing pairs off as in the pipeline's grid runs (organized_grid_sampler.h says why)
@@ -135,19 +199,29 @@ main(int argc, char** argv)
       pairs = false;
     else if (a == "--closing-pairs")
       closing_pairs = true;
+    else if (a == "--generate" && i + 1 < argc) {
+      const std::string g = argv[++i];
+      gen_w = static_cast<std::uint32_t>(std::atoi(g.c_str()));
+      gen_h = static_cast<std::uint32_t>(std::atoi(g.c_str() + g.find('x') + 1));
+    } else if (a == "--seed" && i + 1 < argc)
+      seed = static_cast<std::uint32_t>(std::atoi(argv[++i]));
     else if (a == "--write-meshes" && i + 1 < argc)
       write_dir = argv[++i];
     else
       path = a;
   }
-  if (path.empty()) {
+  if (path.empty() && gen_w == 0) {
     std::fprintf(stderr,
                  "usage: bench_organized [--repeat N] [--threads T] [--write-meshes DIR] "
-                 "FRAME.pcd\n");
+                 "(FRAME.pcd | --generate WxH [--seed S])\n");
     return 2;
   }
   Organized::Ptr organized(new Organized);
-  if (pcl::io::loadPCDFile(path, *organized) != 0 || organized->height <= 1) {
+  if (gen_w > 0) {
+    generateFrame(gen_w, gen_h, seed, *organized);
+    path = "generated " + std::to_string(gen_w) + "x" + std::to_string(gen_h) + " (seed "
+           + std::to_string(seed) + ")";
+  } else if (pcl::io::loadPCDFile(path, *organized) != 0 || organized->height <= 1) {
     std::fprintf(stderr, "cannot read an organized cloud from %s\n", path.c_str());
     return 1;
   }
@@ -179,11 +253,20 @@ main(int argc, char** argv)
   std::printf(
     "| method | fastest s | median s | CPU s | faces | coverage | non-manifold e / v | "
     "conflicts | intersecting | components | boundary loops | agree normals | "
-    "radius ratio | area |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    "radius ratio | area | > 45° off | median ° |\n"
+    "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
 
-  const auto score = [&](const std::string& name, const Timing& t, const Triangles& f) {
+  const auto score = [&](const std::string& name, const Timing& t, const Triangles& f,
+                         const Cloud* moved = nullptr) {
     MeshReport r;
-    computeMeshReport(positions, &normals, f, r);
+    MeshReportOptions ro;
+    ro.roughness_positions = &positions; // the raw points, also for denoised meshes
+    ro.roughness_normals = &normals;
+    std::vector<Eigen::Vector3f> at = positions;
+    if (moved)
+      for (std::size_t i = 0; i < at.size(); ++i)
+        at[i] = (*moved)[i].getVector3fMap();
+    computeMeshReport(at, &normals, f, r, ro);
     printRow(name, t, r);
     if (!write_dir.empty()) {
       std::string error;
@@ -193,6 +276,7 @@ main(int argc, char** argv)
     }
   };
 
+  Triangles generic;
   for (const bool clash : {false, true}) {
     if (clash && !clash_row)
       continue;
@@ -226,6 +310,73 @@ main(int argc, char** argv)
                        s.first.c_str(), s.second, cr.getVotes().size());
     });
     score(clash ? "consensus_grid_clash" : "consensus_grid", t, tris);
+    if (!clash)
+      generic = tris;
+  }
+
+  {
+    // The lattice path, objects reused across frames as the pipeline's would be.
+    auto grid = std::make_shared<OrganizedGridSampler<pcl::PointNormal>>();
+    grid->setLattice(organized->width, organized->height, pixel_of_point);
+    if (!steps.empty())
+      grid->setSteps(steps);
+    if (!ratios.empty())
+      grid->setDepthJumpRatios(ratios);
+    grid->setAlternateDiagonals(alternate);
+    ConsensusExtractor ex;
+    ex.setPairExtraction(pairs);
+    ex.setClosingPairs(closing_pairs);
+    ex.setHoleFilling(0);
+    ex.setNumberOfThreads(threads);
+    std::vector<VotedTriangle> candidates;
+    Triangles tris;
+    std::vector<float> scores;
+    double t_prepare = 0, t_candidates = 0, t_extract = 0;
+    const auto now = [] { return std::chrono::steady_clock::now(); };
+    const auto secs
+      = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+    const Timing t = timeIt(repeat, [&] {
+      const auto t0 = now();
+      grid->setInputCloud(cloud);
+      grid->prepare();
+      const auto t1 = now();
+      grid->getCandidates(candidates);
+      const auto t2 = now();
+      ex.extract(candidates, tris, scores);
+      const auto t3 = now();
+      t_prepare = secs(t0, t1);
+      t_candidates = secs(t1, t2);
+      t_extract = secs(t2, t3);
+      std::fprintf(stderr,
+                   "  lattice: prepare %.3f s, candidates %.3f s, extract %.3f s\n",
+                   t_prepare, t_candidates, t_extract);
+    });
+    score("lattice", t, tris);
+    std::printf(
+      "\nlattice == consensus_grid (vote table): %s (%zu and %zu triangles)\n\n",
+      tris == generic ? "identical, same order" : "DIFFERENT", tris.size(),
+      generic.size());
+  }
+  for (const DenoiseMode denoise : {DenoiseMode::None, DenoiseMode::Auto}) {
+    pcl::PointCloud<pcl::PointNormal>::Ptr as_normal(
+      new pcl::PointCloud<pcl::PointNormal>);
+    pcl::copyPointCloud(*organized, *as_normal);
+    PipelineInput in;
+    in.cloud = as_normal;
+    in.has_sensor_origin = true;
+    in.sensor_origin = organized->sensor_origin_.head<3>();
+    PipelineOptions o;
+    o.threads = threads;
+    o.denoise = denoise;
+    MeshingPipeline pipeline(o);
+    pipeline.setReportLevel(ReportLevel::None);
+    PipelineResult result;
+    const Timing t = timeIt(repeat, [&] { pipeline.run(in, result); });
+    for (const auto& st : result.report.mesh.stage_seconds)
+      std::fprintf(stderr, "  pipeline (%s): %s %.3f s\n", toString(denoise),
+                   st.first.c_str(), st.second);
+    score(denoise == DenoiseMode::None ? "pipeline" : "pipeline_depth", t,
+          result.triangles, result.cloud.get());
   }
 
   // OrganizedFastMesh indexes the organized cloud: map its vertices to the finite points.
