@@ -41,6 +41,7 @@ meshPointCloud2(const sensor_msgs::PointCloud2& msg, const NodeParameters& param
   try {
     pcl_consensus::MeshingPipeline pipeline(params.options);
     pipeline.setProgressCallback(progress);
+    pipeline.setReportLevel(params.report);
     if (!pipeline.run(input, out.result)) {
       switch (out.result.status) {
         case pcl_consensus::PipelineStatus::InvalidOptions:

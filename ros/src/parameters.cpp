@@ -105,6 +105,20 @@ readNodeParameters(const ros::NodeHandle& private_nh, NodeParameters& params,
     }
     params.sensor_origin = Eigen::Vector3f(float(xyz[0]), float(xyz[1]), float(xyz[2]));
   }
+  if (private_nh.getParam("report", value)) {
+    const std::string level
+      = value.getType() == XmlRpc::XmlRpcValue::TypeString ? std::string(value) : "";
+    if (level == "none")
+      params.report = pcl_consensus::ReportLevel::None;
+    else if (level == "summary")
+      params.report = pcl_consensus::ReportLevel::Summary;
+    else if (level == "full")
+      params.report = pcl_consensus::ReportLevel::Full;
+    else {
+      error = "~report: expected none, summary or full";
+      return false;
+    }
+  }
   return true;
 }
 

@@ -12,6 +12,11 @@ target_compile_definitions(test_ros_live PRIVATE
   PCL_CONSENSUS_TEST_DATA_DIR="${PCL_CONSENSUS_TEST_DATA_DIR}")
 pcl_consensus_set_warnings(test_ros_live)
 
+# The node's rate on a played stream (benchmark, no ctest entry): node_rate.py runs it.
+add_executable(bench_node_stream bench_node_stream.cpp)
+target_link_libraries(bench_node_stream PRIVATE pcl_consensus_ros)
+pcl_consensus_set_warnings(bench_node_stream)
+
 if(PCL_CONSENSUS_PYTHON3)
   set(mesh_app_arg "")
   if(TARGET pcl_consensus_mesh) # its --bag hook (../CMakeLists.txt)
