@@ -113,28 +113,33 @@ timeIt(int repeat, const std::function<void()>& f)
   return {s.front().first, s[s.size() / 2].first, s.front().second};
 }
 
+double exact_over45 = -1.0; ///< the row's roughness against the exact surface, or -1
+
 void
 printRow(const std::string& name, const Timing& t, const MeshReport& r)
 {
   std::printf(
     "| %s | %.3f | %.3f | %.3f | %zu | %.2f%% | %zu / %zu | %zu | %zu | %zu | %zu | "
-    "%.4f | %.3f | %.2f | %.1f%% | %.1f |\n",
+    "%.4f | %.3f | %.2f | %.1f%% | %.1f | %s |\n",
     name.c_str(), t.fastest, t.median, t.cpu, r.faces, 100.0 * r.vertex_coverage,
     r.nonmanifold_edges, r.nonmanifold_vertices, r.same_direction_halfedge_pairs,
     r.faces_intersecting, r.components, r.boundary_loops, r.faces_agree_with_normals,
-    r.radius_ratio.mean, r.area, 100.0 * r.roughness.frac_over_45,
-    r.roughness.median_deg);
+    r.radius_ratio.mean, r.area, 100.0 * r.roughness.frac_over_45, r.roughness.median_deg,
+    exact_over45 < 0 ? "-"
+                     : (std::to_string(100.0 * exact_over45).substr(0, 4) + "%").c_str());
 }
 
 /** The generated frame of --generate (see the header comment). */
 void
-generateFrame(std::uint32_t W, std::uint32_t H, std::uint32_t seed, Organized& frame)
+generateFrame(std::uint32_t W, std::uint32_t H, std::uint32_t seed, Organized& frame,
+              Organized& exact)
 {
   frame.width = W;
   frame.height = H;
   frame.resize(static_cast<std::size_t>(W) * H);
   frame.is_dense = false;
   frame.sensor_origin_.setZero();
+  exact = frame;
   const float f = 580.0f * static_cast<float>(W) / 640.0f;
   const float cx = 0.5f * (W - 1), cy = 0.5f * (H - 1);
   const float a35 = 35.0f * static_cast<float>(M_PI) / 180.0f,
@@ -165,6 +170,7 @@ generateFrame(std::uint32_t W, std::uint32_t H, std::uint32_t seed, Organized& f
       }
       const double disparity = std::round(1.0 / (3e-3 * best) + 0.15 * (uni(rng) - 0.5));
       p.getVector3fMap() = static_cast<float>(1.0 / (3e-3 * disparity)) * u;
+      exact[static_cast<std::size_t>(r) * W + c].getVector3fMap() = best * u;
     }
 }
 
@@ -217,8 +223,9 @@ main(int argc, char** argv)
     return 2;
   }
   Organized::Ptr organized(new Organized);
+  Organized exact_frame;
   if (gen_w > 0) {
-    generateFrame(gen_w, gen_h, seed, *organized);
+    generateFrame(gen_w, gen_h, seed, *organized, exact_frame);
     path = "generated " + std::to_string(gen_w) + "x" + std::to_string(gen_h) + " (seed "
            + std::to_string(seed) + ")";
   } else if (pcl::io::loadPCDFile(path, *organized) != 0 || organized->height <= 1) {
@@ -239,6 +246,11 @@ main(int argc, char** argv)
     positions[i] = (*cloud)[i].getVector3fMap();
     normals[i] = (*cloud)[i].getNormalVector3fMap();
   }
+  // Generated frames: the exact surface's points, a second roughness reference.
+  std::vector<Eigen::Vector3f> exact;
+  if (gen_w > 0)
+    for (const std::uint32_t p : pixel_of_point)
+      exact.push_back(exact_frame[p].getVector3fMap());
   {
     OrganizedGridSampler<pcl::PointNormal> probe;
     probe.setInputCloud(cloud);
@@ -253,8 +265,8 @@ main(int argc, char** argv)
   std::printf(
     "| method | fastest s | median s | CPU s | faces | coverage | non-manifold e / v | "
     "conflicts | intersecting | components | boundary loops | agree normals | "
-    "radius ratio | area | > 45° off | median ° |\n"
-    "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    "radius ratio | area | > 45° off | median ° | > 45° off exact |\n"
+    "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
 
   const auto score = [&](const std::string& name, const Timing& t, const Triangles& f,
                          const Cloud* moved = nullptr) {
@@ -267,6 +279,13 @@ main(int argc, char** argv)
       for (std::size_t i = 0; i < at.size(); ++i)
         at[i] = (*moved)[i].getVector3fMap();
     computeMeshReport(at, &normals, f, r, ro);
+    if (!exact.empty()) { // against the exact surface: one more column
+      RoughnessStats rs;
+      RoughnessOptions rso;
+      rso.max_faces = 200000;
+      computeRoughness(at, f, exact, &normals, rs, rso);
+      exact_over45 = rs.frac_over_45;
+    }
     printRow(name, t, r);
     if (!write_dir.empty()) {
       std::string error;

@@ -166,7 +166,10 @@ private:
  * sample O(W·H) with no allocation beyond its output (~2 triangles per valid pixel at
  * step 1, a few at coarser steps). The sampler itself is ~1% of a consensus run; the
  * vote table and the extraction of the ~500k candidates of a 640×480 frame are the rest
- * (bench_organized). Normals are not used (a depth frame's orientation is the sensor's).
+ * (bench_organized). getCandidates() gives the vote table's candidates without the
+ * table (~20 ms instead of ~200 ms for the sampling and the candidate sort of a
+ * 640×480 frame), which MeshingPipeline uses for depth frames. Normals are not used (a
+ * depth frame's orientation is the sensor's).
  */
 template <typename PointT> class OrganizedGridSampler : public MeshSampler<PointT>
 {
