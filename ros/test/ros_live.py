@@ -78,6 +78,10 @@ def main():
                              capture_output=True, text=True, timeout=60)
         if bad.returncode != 2 or "~sensor_origin" not in bad.stderr:
             sys.exit("FAIL: bad ~sensor_origin: exit %d, %r" % (bad.returncode, bad.stderr))
+        bad = subprocess.run([a.node, "__name:=bad3", "_report:=sometimes"], env=env,
+                             capture_output=True, text=True, timeout=60)
+        if bad.returncode != 2 or "~report" not in bad.stderr:
+            sys.exit("FAIL: bad ~report: exit %d, %r" % (bad.returncode, bad.stderr))
 
         node_log = open(os.path.join(a.work, "node.log"), "w")
         params = ["_method:=bpa", "_threads:=2", "_max_points:=400000"]
