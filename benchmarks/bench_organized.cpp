@@ -33,6 +33,8 @@
  *                         path): OrganizedGridSampler::prepare + getCandidates +
  *                         ConsensusExtractor::extract, objects reused across runs;
  *                         checked to give the same triangles as consensus_grid
+ *   lattice_exact_surface (generated frames) the lattice path over the exact,
+ *                         unquantised points: the roughness floor (not timed)
  *   pipeline              MeshingPipeline on the organized cloud, no normals given,
  *                         --denoise none: finite filter, lattice normals, lattice
  *                         consensus (what the ROS node runs per frame, minus messages)
@@ -371,6 +373,18 @@ main(int argc, char** argv)
                    t_prepare, t_candidates, t_extract);
     });
     score("lattice", t, tris);
+    if (!exact.empty()) {
+      // The exact surface's points meshed the same way: what the roughness measures
+      // when nothing is left of the quantisation (its floor against the raw points).
+      Cloud::Ptr at_exact(new Cloud(*cloud));
+      for (std::size_t i = 0; i < exact.size(); ++i)
+        (*at_exact)[i].getVector3fMap() = exact[i];
+      grid->setInputCloud(at_exact);
+      Triangles exact_tris;
+      if (grid->prepare() && grid->getCandidates(candidates))
+        ex.extract(candidates, exact_tris, scores);
+      score("lattice_exact_surface", Timing{}, exact_tris, at_exact.get());
+    }
     std::printf(
       "\nlattice == consensus_grid (vote table): %s (%zu and %zu triangles)\n\n",
       tris == generic ? "identical, same order" : "DIFFERENT", tris.size(),
