@@ -79,7 +79,7 @@ struct PipelineOptions
   DenoiseMode denoise = DenoiseMode::Auto;
   std::optional<double> mls_radius; ///< cloud units; default 2.5 × median spacing
   /** Depth quantisation coefficient k (1/m, steps of k·z²) of --denoise depth; default
-   * DepthDenoiseOptions' (a Kinect v1's 2.85e-3). */
+   * 2.85e-3, a Kinect v1's (src/pipeline/depth_denoise.h). */
   std::optional<double> depth_step;
   std::uint64_t seed = 0; ///< recorded in the report
 };
