@@ -71,7 +71,7 @@ struct DepthDenoiseScratch
  * \param[out] stats what moved
  * \param[in,out] scratch buffers kept between frames
  * \return false when the lattice has no two neighbouring points (nothing moved).
- * Cost: O(n · R) on the threads: ~25–60 ms CPU for a 640 × 480 frame.
+ * Cost: O(n · R) on the threads: ~20 ms of CPU for a 640 × 480 frame (bench_organized).
  */
 bool denoiseDepthAlongRays(pcl::PointCloud<pcl::PointNormal>& cloud,
                            const PointLattice& lattice,
