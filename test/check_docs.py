@@ -9,6 +9,7 @@
 - The README's quick-start line runs as written and prints the summary the README shows
   (the same line but for the seconds).
 - docs/app.md documents every option that `pcl_consensus_mesh --help` lists.
+- .ci/run runs the README's test command as written.
 
 Usage: check_docs.py REPO APP
 """
@@ -66,6 +67,12 @@ def main() -> int:
             if got.returncode != 0 or strip_time(printed) != strip_time(shown):
                 fail(problems, f"README.md quick start prints {printed!r} (exit "
                                f"{got.returncode}), the README shows {shown!r}")
+
+    # CI runs the README's test command as written (.ci/run holds it verbatim).
+    m = re.search(r"whole test suite.*?```sh\n(.*?)\n```", readme, re.S)
+    ci = (repo / ".ci" / "run").read_text(encoding="utf-8")
+    if not m or m.group(1) not in ci.splitlines():
+        fail(problems, "README.md: the test command is not a line of .ci/run")
 
     help_text = subprocess.run([app, "--help"], capture_output=True, text=True).stdout
     app_doc = (repo / "docs" / "app.md").read_text(encoding="utf-8")
