@@ -65,6 +65,7 @@ set(PCL_CONSENSUS_SOURCES
     src/io/read_text_formats.cpp
     src/io/read_vtk.cpp
     src/pipeline/normal_orientation.cpp
+    src/pipeline/global_orientation.cpp
     src/pipeline/denoise.cpp
     src/pipeline/mls_projection.cpp
     src/pipeline/face_values.cpp

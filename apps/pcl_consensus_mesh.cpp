@@ -269,7 +269,7 @@ runApp(const MeshAppOptions& o)
     throw Failure{2, error};
   progress.finish();
   if (!o.quiet)
-    std::printf("%s\n", summaryLine(report.mesh).c_str());
+    std::printf("%s\n", summaryLine(report).c_str());
   return 0;
 }
 

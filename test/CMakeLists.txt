@@ -90,6 +90,7 @@ pcl_consensus_add_test(test_io_readers SPLIT data IoReaders.*OnSharedData
                        vtk IoReaders.VtkMatchesVtkOnWhatPclWrites)
 target_include_directories(test_io_readers PRIVATE ${PROJECT_SOURCE_DIR}/src)
 pcl_consensus_add_test(test_normal_orientation)
+pcl_consensus_add_test(test_orientation_scenes SPLIT data OrientationScenesData.*)
 pcl_consensus_add_test(test_layer_detection)
 pcl_consensus_add_test(test_denoise)
 pcl_consensus_add_test(test_mls_projection)

@@ -58,6 +58,13 @@ struct PipelineRunInfo
   std::size_t points_in_file = 0; ///< points of the input cloud
   std::size_t dropped_non_finite = 0; ///< of those, dropped for a NaN/Inf coordinate
   std::string normals;                ///< how the normals were obtained
+  /** How the normals' sides were chosen (docs/orientation.md): "input" (kept),
+   * "mesh-faces", "sensor" (the input's origin), "viewpoint", "viewpoints", "global"
+   * (orientNormalsGlobally). */
+  std::string orientation;
+  std::string orientation_scene;       ///< global: "2.5-d", "inside" or "outside"
+  std::size_t orientation_regions = 0; ///< global: smooth regions
+  std::size_t orientation_flipped = 0; ///< global: regions turned against the seed rule
   DenoiseMode denoise_requested = DenoiseMode::None; ///< as asked (auto, none, mls)
   DenoiseMode denoise = DenoiseMode::None;           ///< what ran (none or mls)
   bool layers_measured = false; ///< auto: the layer test ran (layers below)
@@ -86,11 +93,18 @@ struct PipelineReport
 
 /** \brief Writes \a report as one JSON object: the MeshReport keys (writeJson of
  * mesh_report.h), then "run": {input, output, method, points_in_file,
- * dropped_non_finite, normals, denoise_requested, denoise, [layer_ratio,
+ * dropped_non_finite, normals, orientation, [orientation_scene, orientation_regions,
+ * orientation_regions_flipped], denoise_requested, denoise, [layer_ratio,
  * layer_thickness], [mls_radius, mls_points_moved], [meshes,
  * mesh_triangles, dropped_unmatched, dropped_degenerate, flipped_meshes], [cells],
  * [overfull_pivots], seed}. */
 void writeJson(std::ostream& out, const PipelineReport& report, int indent = 2);
+
+/** \brief summaryLine() of the mesh (mesh_report.h) with the orientation before the
+ * time: `..., non-manifold 0 (0 edges, 0 vertices), orientation global 2.5-d (3 of 120
+ * regions flipped), 1.23 s`; "orientation" is left out when the input's normals were
+ * kept. */
+std::string summaryLine(const PipelineReport& report);
 
 /** \brief writeJson() into a string. */
 std::string toJson(const PipelineReport& report, int indent = 2);

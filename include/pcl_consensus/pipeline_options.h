@@ -5,6 +5,9 @@
 #pragma once
 
 #include <pcl_consensus/consensus_extractor.h>
+#include <pcl_consensus/normal_orientation.h>
+
+#include <Eigen/Core>
 
 #include <cstddef>
 #include <cstdint>
@@ -77,6 +80,12 @@ struct PipelineOptions
   DenoiseMode denoise = DenoiseMode::Auto;
   std::optional<double> mls_radius; ///< cloud units; default 2.5 × median spacing
   std::uint64_t seed = 0;           ///< recorded in the report
+  /** The sensor position (--viewpoint): estimated normals face it; overrides the
+   * input's sensor origin (docs/orientation.md). */
+  std::optional<Eigen::Vector3f> viewpoint;
+  /** Scan positions (--viewpoints FILE, readScanPositions()): each estimated normal
+   * faces the position that sees it (orientNormalsTowardViewpoints()). */
+  std::vector<ScanPosition> viewpoints;
 };
 
 /** \brief Names used on command lines and in reports ("consensus", "tsd", …). */

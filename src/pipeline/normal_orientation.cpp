@@ -19,8 +19,11 @@
 #include <cmath>
 #include <cstdint>
 #include <exception>
+#include <fstream>
 #include <limits>
+#include <locale>
 #include <new>
+#include <sstream>
 #include <utility>
 #include <vector>
 
@@ -246,6 +249,96 @@ orientNormalsTowardViewpoint(pcl::PointCloud<pcl::PointNormal>& cloud,
     if (to_view.dot(p.getNormalVector3fMap()) < 0.f)
       flip(p);
   }
+}
+
+std::size_t
+orientNormalsTowardViewpoints(pcl::PointCloud<pcl::PointNormal>& cloud,
+                              const std::vector<ScanPosition>& positions,
+                              const std::vector<std::uint32_t>* input_indices)
+{
+  std::size_t oriented = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    pcl::PointNormal& p = cloud[i];
+    if (!validNormal(p))
+      continue;
+    const std::uint64_t index = input_indices && i < input_indices->size()
+                                  ? std::uint64_t{(*input_indices)[i]}
+                                  : std::uint64_t{i};
+    bool ranged = false; // a range holding the point restricts the candidates to ranges
+    for (const ScanPosition& s : positions)
+      ranged = ranged || (s.has_range && index >= s.first && index <= s.last);
+    float best = -1.f, side = 0.f;
+    for (const ScanPosition& s : positions) {
+      if (ranged ? !(s.has_range && index >= s.first && index <= s.last) : s.has_range)
+        continue;
+      const Eigen::Vector3f v = s.position - p.getVector3fMap();
+      const float r2 = v.squaredNorm();
+      const float c = v.dot(p.getNormalVector3fMap());
+      // Sampling density of a scanner at v: |cos| / r², i.e. |n·v| / r³.
+      const float density = r2 > 0.f ? std::abs(c) / (r2 * std::sqrt(r2)) : 0.f;
+      if (density > best) {
+        best = density;
+        side = c;
+      }
+    }
+    if (best < 0.f)
+      continue;
+    if (side < 0.f)
+      flip(p);
+    ++oriented;
+  }
+  return oriented;
+}
+
+bool
+readScanPositions(const std::string& path, std::vector<ScanPosition>& positions,
+                  std::string& error)
+{
+  std::ifstream in(path);
+  if (!in) {
+    error = path + ": cannot open the scan positions file";
+    return false;
+  }
+  std::vector<ScanPosition> read;
+  std::string line;
+  for (std::size_t number = 1; std::getline(in, line); ++number) {
+    const std::size_t start = line.find_first_not_of(" \t\r");
+    if (start == std::string::npos || line[start] == '#')
+      continue;
+    std::istringstream fields(line);
+    fields.imbue(std::locale::classic());
+    ScanPosition s;
+    double x = 0, y = 0, z = 0;
+    if (!(fields >> x >> y >> z) || !std::isfinite(x) || !std::isfinite(y)
+        || !std::isfinite(z)) {
+      error = path + ":" + std::to_string(number) + ": expected 'x y z [first last]'";
+      return false;
+    }
+    s.position = Eigen::Vector3f(float(x), float(y), float(z));
+    long long first = 0, last = 0;
+    if (fields >> first) {
+      if (!(fields >> last) || first < 0 || last < first) {
+        error = path + ":" + std::to_string(number)
+                + ": expected a point range 'first last' with 0 <= first <= last";
+        return false;
+      }
+      s.has_range = true;
+      s.first = static_cast<std::uint64_t>(first);
+      s.last = static_cast<std::uint64_t>(last);
+    }
+    std::string rest;
+    if (fields >> rest) {
+      error = path + ":" + std::to_string(number) + ": expected 'x y z [first last]'";
+      return false;
+    }
+    read.push_back(s);
+  }
+  if (read.empty()) {
+    error = path + ": no scan position in the file";
+    return false;
+  }
+  positions.swap(read);
+  return true;
 }
 
 bool

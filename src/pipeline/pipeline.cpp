@@ -303,6 +303,7 @@ private:
       normalizeNormals(cloud);
       end();
       how = "kept";
+      r_.report.run.orientation = "input";
       return;
     }
     if (o_.normals == NormalsPolicy::Auto && !faces_.empty()) {
@@ -311,6 +312,7 @@ private:
       begin("normals", "from the mesh's faces");
       const std::size_t given = normalsFromFaces(cloud, faces_);
       how = "from the input mesh's faces (area-weighted)";
+      r_.report.run.orientation = "mesh-faces";
       if (given < cloud.size())
         note("%zu of %zu vertices are on no face of the input mesh: they are not meshed",
              cloud.size() - given, cloud.size());
@@ -326,22 +328,57 @@ private:
     if (!estimateNormals(cloud, o_.normal_k, o_.threads))
       fail(PipelineStatus::InvalidInput, in_.name + ": normal estimation failed ("
                                            + std::to_string(cloud.size()) + " points)");
-    if (in_.has_sensor_origin) {
-      orientNormalsTowardViewpoint(cloud, in_.sensor_origin);
-      how = "estimated, oriented toward the sensor origin";
-    } else {
-      OrientationStats stats;
-      if (!orientNormalsByPropagation(cloud, o_.normal_k, &stats))
-        fail(PipelineStatus::InvalidInput, in_.name + ": normal orientation failed");
-      how = "estimated, oriented by MST propagation (" + std::to_string(stats.components)
-            + " components)";
-    }
+    orient();
     const std::size_t bad = countInvalidNormals(cloud);
     if (bad > 0)
       note("%zu points have no estimable normal (too few distinct neighbours); they are "
            "not meshed",
            bad);
     end();
+  }
+
+  /** The sides of estimated normals (docs/orientation.md): toward --viewpoint, the
+   * --viewpoints, the input's sensor origin, else decided globally. */
+  void orient()
+  {
+    Cloud& cloud = *r_.cloud;
+    PipelineRunInfo& run = r_.report.run;
+    std::string& how = run.normals;
+    if (o_.viewpoint) {
+      orientNormalsTowardViewpoint(cloud, *o_.viewpoint);
+      how = "estimated, oriented toward --viewpoint";
+      run.orientation = "viewpoint";
+    } else if (!o_.viewpoints.empty()) {
+      const std::size_t oriented
+        = orientNormalsTowardViewpoints(cloud, o_.viewpoints, &r_.kept_indices);
+      how = "estimated, oriented toward the --viewpoints";
+      run.orientation = "viewpoints";
+      if (oriented < cloud.size() - countInvalidNormals(cloud))
+        note("--viewpoints: %zu points are in no scan's range; their normals keep PCA's "
+             "sign",
+             cloud.size() - countInvalidNormals(cloud) - oriented);
+    } else if (in_.has_sensor_origin) {
+      orientNormalsTowardViewpoint(cloud, in_.sensor_origin);
+      how = "estimated, oriented toward the sensor origin";
+      run.orientation = "sensor";
+    } else {
+      GlobalOrientationOptions go;
+      go.k = std::min(o_.normal_k, 10u);
+      go.threads = o_.threads;
+      GlobalOrientationStats stats;
+      pcl::StopWatch watch;
+      if (!orientNormalsGlobally(cloud, go, &stats))
+        fail(PipelineStatus::InvalidInput, in_.name + ": normal orientation failed");
+      how = "estimated, oriented globally";
+      run.orientation = "global";
+      run.orientation_scene = stats.scene;
+      run.orientation_regions = stats.regions;
+      run.orientation_flipped = stats.regions_flipped;
+      note("orientation: global, scene %s, %zu regions, %zu flipped against the seed "
+           "rule (%.2f s)",
+           stats.scene.c_str(), stats.regions, stats.regions_flipped,
+           watch.getTimeSeconds());
+    }
   }
 
   /** Stage 4: the MLS projection moves the points onto one surface — asked for, or
@@ -459,8 +496,9 @@ private:
                "are neighbours (a depth image)");
     auto grid = std::make_shared<OrganizedGridSampler<pcl::PointNormal>>();
     grid->setLattice(in.width, in.height, r_.kept_indices);
-    grid->setViewpoint(in_.has_sensor_origin ? in_.sensor_origin
-                                             : Eigen::Vector3f::Zero());
+    grid->setViewpoint(o_.viewpoint            ? *o_.viewpoint
+                       : in_.has_sensor_origin ? in_.sensor_origin
+                                               : Eigen::Vector3f::Zero());
     cr.addSampler(grid);
     cr.setClashRejection(false);
     cr.getExtractor().setClosingPairs(false);

@@ -246,6 +246,39 @@ const std::vector<PipelineOptionSpec> kSpecs = {
      o.normal_k_given = true;
      return true;
    }},
+  {"viewpoint", "X,Y,Z",
+   "the sensor position: estimated normals face it (default:\nthe input's sensor, "
+   "else a global orientation)",
+   [](PipelineOptions& o, S shown, S v, std::string& e) {
+     float xyz[3];
+     std::size_t start = 0;
+     for (int a = 0; a < 3; ++a) {
+       const std::size_t comma = a < 2 ? v.find(',', start) : v.size();
+       double c = 0.0;
+       const std::string part
+         = comma == std::string::npos ? "" : v.substr(start, comma - start);
+       const auto r = std::from_chars(part.data(), part.data() + part.size(), c);
+       if (part.empty() || r.ec != std::errc() || r.ptr != part.data() + part.size()
+           || !std::isfinite(c)) {
+         e = bad(shown, v, "three comma-separated numbers X,Y,Z");
+         return false;
+       }
+       xyz[a] = static_cast<float>(c);
+       start = comma + 1;
+     }
+     o.viewpoint = Eigen::Vector3f(xyz[0], xyz[1], xyz[2]);
+     return true;
+   }},
+  {"viewpoints", "FILE",
+   "scan positions, one 'x y z [first last]' per line (point\nindex ranges): each "
+   "estimated normal faces its scanner",
+   [](PipelineOptions& o, S shown, S v, std::string& e) {
+     if (!readScanPositions(v, o.viewpoints, e)) {
+       e = shown + ": " + e;
+       return false;
+     }
+     return true;
+   }},
   {"denoise", "auto|none|mls",
    "MLS projection before meshing (points move); auto\n(default): only when the cloud "
    "is layered (overlapping\nscans), none: mesh the given points",
@@ -379,6 +412,10 @@ validatePipelineOptions(const PipelineOptions& o, bool given_meshes, std::string
     return fail("--seed-cover applies to --sampler tsd or both");
   if (o.mls_radius && o.denoise == DenoiseMode::None)
     return fail("--mls-radius needs --denoise mls or auto");
+  if (o.viewpoint && !o.viewpoints.empty())
+    return fail("give --viewpoint or --viewpoints, not both");
+  if ((o.viewpoint || !o.viewpoints.empty()) && o.normals == NormalsPolicy::Keep)
+    return fail("--viewpoint(s) orient estimated normals: no effect with --normals keep");
   if (o.normal_k_given && o.normals == NormalsPolicy::Keep)
     return fail("--normal-k has no effect with --normals keep");
   return true;

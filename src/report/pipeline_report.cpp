@@ -31,6 +31,12 @@ writeJson(std::ostream& out, const PipelineReport& report, int indent)
   w.field("points_in_file", run.points_in_file);
   w.field("dropped_non_finite", run.dropped_non_finite);
   w.field("normals", run.normals);
+  w.field("orientation", run.orientation);
+  if (run.orientation == "global") {
+    w.field("orientation_scene", run.orientation_scene);
+    w.field("orientation_regions", run.orientation_regions);
+    w.field("orientation_regions_flipped", run.orientation_flipped);
+  }
   w.field("denoise_requested", std::string(toString(run.denoise_requested)));
   w.field("denoise", std::string(toString(run.denoise)));
   if (run.layers_measured) {
@@ -57,6 +63,22 @@ writeJson(std::ostream& out, const PipelineReport& report, int indent)
   w.end();
   if (indent > 0)
     out << '\n';
+}
+
+std::string
+summaryLine(const PipelineReport& report)
+{
+  std::string line = summaryLine(report.mesh);
+  const PipelineRunInfo& run = report.run;
+  const std::size_t time = line.rfind(", ");
+  if (!report.mesh.error.empty() || run.orientation.empty() || run.orientation == "input"
+      || time == std::string::npos)
+    return line;
+  std::string what = ", orientation " + run.orientation;
+  if (run.orientation == "global")
+    what += " " + run.orientation_scene + " (" + std::to_string(run.orientation_flipped)
+            + " of " + std::to_string(run.orientation_regions) + " regions flipped)";
+  return line.insert(time, what);
 }
 
 std::string

@@ -1,0 +1,151 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ *
+ * The orientation scenes of examples/orientation_scenes.h (issue 28) through
+ * MeshingPipeline without normals: at least 99.5% of the mesh area must face the true
+ * side, and the mesh must have no more pieces than with the true normals + 10%.
+ */
+#include "../examples/orientation_scenes.h"
+
+#include <pcl_consensus/cloud_io.h>
+#include <pcl_consensus/pipeline.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <string>
+
+namespace pcl_consensus {
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointNormal>;
+
+struct Outcome
+{
+  double true_side = 0.0; ///< share of the mesh area whose faces face the true side
+  std::size_t pieces = 0; ///< edge-connected components
+  std::size_t faces = 0;
+  std::string orientation;
+  PipelineResult result;
+};
+
+/** Meshes \a truth with its normals (\a with_normals) or without, as a user would. */
+Outcome
+meshScene(const Cloud& truth, bool with_normals,
+          std::optional<Eigen::Vector3f> viewpoint = std::nullopt)
+{
+  auto input = std::make_shared<Cloud>(truth);
+  if (!with_normals)
+    for (pcl::PointNormal& p : *input)
+      p.normal_x = p.normal_y = p.normal_z = std::numeric_limits<float>::quiet_NaN();
+  PipelineInput in;
+  in.cloud = input;
+  in.has_normals = with_normals;
+  in.name = "scene";
+  PipelineOptions options;
+  options.viewpoint = viewpoint;
+  MeshingPipeline pipeline(options);
+  pipeline.setReportLevel(ReportLevel::Summary);
+  Outcome out;
+  EXPECT_TRUE(pipeline.run(in, out.result)) << out.result.error;
+  const PipelineResult& r = out.result;
+  double facing = 0.0, total = 0.0;
+  for (const Triangle& t : r.triangles) {
+    const Eigen::Vector3f a = (*r.cloud)[t.v[0]].getVector3fMap();
+    const Eigen::Vector3f n = ((*r.cloud)[t.v[1]].getVector3fMap() - a)
+                                .cross((*r.cloud)[t.v[2]].getVector3fMap() - a);
+    Eigen::Vector3f truth_n = Eigen::Vector3f::Zero();
+    for (const VertexIndex v : t.v)
+      truth_n += truth[r.kept_indices[v]].getNormalVector3fMap();
+    const double area = 0.5 * n.norm();
+    total += area;
+    facing += n.dot(truth_n) > 0.f ? area : 0.0;
+  }
+  out.true_side = total > 0.0 ? facing / total : 0.0;
+  out.pieces = r.report.mesh.components;
+  out.faces = r.triangles.size();
+  out.orientation = r.report.run.orientation + " " + r.report.run.orientation_scene;
+  return out;
+}
+
+/** The issue's goal on one scene; prints the numbers for docs/orientation.md. */
+void
+expectRightSideOut(const char* name, const Cloud& truth,
+                   std::optional<Eigen::Vector3f> viewpoint = std::nullopt)
+{
+  const Outcome given = meshScene(truth, true);
+  const Outcome estimated = meshScene(truth, false, viewpoint);
+  std::printf("[scene] %-8s points %zu | true normals: %.4f%% true side, %zu pieces | "
+              "estimated (%s): %.4f%% true side, %zu pieces, %zu faces\n",
+              name, truth.size(), 100.0 * given.true_side, given.pieces,
+              estimated.orientation.c_str(), 100.0 * estimated.true_side,
+              estimated.pieces, estimated.faces);
+  EXPECT_GE(estimated.true_side, 0.995) << name;
+  EXPECT_LE(static_cast<double>(estimated.pieces), 1.1 * given.pieces + 0.5) << name;
+  EXPECT_GT(estimated.faces, truth.size() / 4) << name; // a mesh, not a few islands
+}
+
+TEST(OrientationScenes, AerialTownFacesUp)
+{
+  const Cloud town = examples::aerialTown(0.7, 28);
+  expectRightSideOut("town", town);
+}
+
+TEST(OrientationScenes, RoomScannedFromInsideFacesIn)
+{
+  const Cloud room = examples::roomScan(0.02, 400, 28);
+  expectRightSideOut("room", room);
+}
+
+TEST(OrientationScenes, RoomWithViewpointFacesTheSensor)
+{
+  const Cloud room = examples::roomScan(0.02, 400, 28);
+  expectRightSideOut("room-vp", room, examples::roomSensor());
+}
+
+TEST(OrientationScenes, TorusFacesOut)
+{
+  expectRightSideOut("torus", examples::orientationTorus(20000, 1.0, 0.35, 28));
+}
+
+TEST(OrientationScenes, TwoSpheresFaceOut)
+{
+  expectRightSideOut("spheres", examples::twoSpheres(8000, 28));
+}
+
+TEST(OrientationScenes, ThinPlateFacesOut)
+{
+  expectRightSideOut("plate", examples::thinPlate(0.02, 28));
+}
+
+/** The shared clouds with their normals stripped. */
+void
+expectSharedRightSideOut(const char* file)
+{
+  const std::string path = std::string(PCL_CONSENSUS_TEST_DATA_DIR) + "/" + file;
+  if (!std::filesystem::exists(path))
+    GTEST_SKIP() << "shared data not found: " << path;
+  Cloud cloud;
+  CloudReadInfo info;
+  ASSERT_TRUE(readCloud(path, cloud, info)) << info.error;
+  ASSERT_TRUE(info.has_normals);
+  expectRightSideOut(file, cloud);
+}
+
+TEST(OrientationScenesData, BunnyFacesOut)
+{
+  expectSharedRightSideOut("bunny_34834_normals.ply");
+}
+
+TEST(OrientationScenesData, KittenFacesOut)
+{
+  expectSharedRightSideOut("kitten.xyz");
+}
+
+} // namespace
+} // namespace pcl_consensus
