@@ -185,7 +185,8 @@ public:
   /** Walks the cells from \a o + t0·d along the unit direction \a d (Amanatides–Woo)
    * up to length \a t1: 1 when it leaves the grid without meeting an occupied cell, 0
    * when it meets one, 2 when it reaches t1 first. */
-  int march(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t0, float t1) const
+  int march(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t0, float t1,
+            std::size_t* hit = nullptr) const
   {
     const Eigen::Vector3f s = (o + t0 * d - lo_) / cell_;
     int c[3], step[3];
@@ -209,8 +210,11 @@ public:
     }
     const float limit = (t1 - t0) / cell_;
     for (;;) {
-      if (get(occupied_, index(c[0], c[1], c[2])))
+      if (get(occupied_, index(c[0], c[1], c[2]))) {
+        if (hit)
+          *hit = index(c[0], c[1], c[2]);
         return 0;
+      }
       const int a = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2)
                                         : (t_max[1] < t_max[2] ? 1 : 2);
       if (t_max[a] > limit)
@@ -220,6 +224,23 @@ public:
         return 1;
       t_max[a] += t_delta[a];
     }
+  }
+
+  /** The cell of \a p (inside the grid: every point is). */
+  std::size_t cellOf(const Eigen::Vector3f& p) const
+  {
+    return index(coord(p, 0), coord(p, 1), coord(p, 2));
+  }
+  /** The cell \a cell moved by one along axis \a a (sign \a s); false outside. */
+  bool neighbour(std::size_t cell, int a, int s, std::size_t& out) const
+  {
+    int c[3] = {int(cell % dims_[0]), int((cell / dims_[0]) % dims_[1]),
+                int(cell / (std::size_t(dims_[0]) * dims_[1]))};
+    c[a] += s;
+    if (!inside(c[0], c[1], c[2]))
+      return false;
+    out = index(c[0], c[1], c[2]);
+    return true;
   }
 
 private:
@@ -462,8 +483,80 @@ orientGlobally(pcl::PointCloud<pcl::PointNormal>& cloud,
   const auto fraction = [](const SideVote& v, int side) {
     return v.rays[side] > 0 ? v.escaped[side] / v.rays[side] : 0.0;
   };
-  // Inside: the centroid is enclosed and surfaces hidden from outside on both sides
-  // (furniture) hold at least 5% of the sampled points.
+  // 3. The regions' signs: strongest evidence first, to the viewer node `regions`.
+  struct Link
+  {
+    std::uint32_t a, b;
+    std::uint8_t rel;
+    double weight;
+  };
+  std::vector<Link> border_links;
+  border_links.reserve(border.size());
+  for (const auto& kv : border)
+    if (kv.second != 0.0)
+      border_links.push_back({static_cast<std::uint32_t>(kv.first >> 32),
+                              static_cast<std::uint32_t>(kv.first & 0xffffffffu),
+                              std::uint8_t(kv.second < 0.0), std::abs(kv.second)});
+  const auto byWeight = [](const Link& x, const Link& y) {
+    return x.weight > y.weight
+           || (x.weight == y.weight && (x.a < y.a || (x.a == y.a && x.b < y.b)));
+  };
+  // Components no evidence reaches: the highest point faces up (the seed rule).
+  const auto seed = [&](SignedSets& s) {
+    std::vector<std::uint32_t> top(regions + 1,
+                                   std::numeric_limits<std::uint32_t>::max());
+    for (std::uint32_t i = 0; i < n; ++i) {
+      std::uint8_t p = 0;
+      const std::uint32_t root = s.find(region[i], p);
+      if (top[root] == std::numeric_limits<std::uint32_t>::max()
+          || pts[i].z() > pts[top[root]].z())
+        top[root] = i;
+    }
+    std::uint8_t pv = 0;
+    const std::uint32_t viewer_root = s.find(regions, pv);
+    for (std::uint32_t root = 0; root <= regions; ++root) {
+      const std::uint32_t i = top[root];
+      if (i == std::numeric_limits<std::uint32_t>::max() || root == viewer_root)
+        continue;
+      s.unite(region[i], regions, std::uint8_t(nrm[i].z() < 0.f));
+    }
+  };
+  /** The flips of the regions from the border links and these votes' margins. */
+  const auto solve = [&](const std::vector<double>& margin, std::size_t* voted) {
+    std::vector<Link> links = border_links;
+    for (std::uint32_t r = 0; r < regions; ++r) {
+      // Weak margins are ambiguity (a sheet seen from both sides), not evidence.
+      const double weight = (first[r + 1] - first[r]) * (std::abs(margin[r]) - 0.1);
+      if (weight > 0.0)
+        links.push_back({r, regions, std::uint8_t(margin[r] < 0.0), weight});
+    }
+    std::sort(links.begin(), links.end(), byWeight);
+    SignedSets chosen(regions + 1);
+    for (const Link& l : links)
+      if (chosen.unite(l.a, l.b, l.rel) && l.b == regions && voted)
+        ++*voted;
+    seed(chosen);
+    std::vector<std::uint8_t> flip(regions, 0);
+    std::uint8_t pv = 0;
+    chosen.find(regions, pv);
+    for (std::uint32_t r = 0; r < regions; ++r) {
+      std::uint8_t p = 0;
+      chosen.find(r, p);
+      flip[r] = p ^ pv;
+    }
+    return flip;
+  };
+  std::vector<double> outside_margin(regions, 0.0);
+  for (std::uint32_t r = 0; r < regions; ++r)
+    outside_margin[r] = fraction(votes[r], 0) - fraction(votes[r], 1);
+  std::size_t voted = 0;
+  std::vector<std::uint8_t> flip = solve(outside_margin, &voted);
+
+  // Seen from inside? The centroid is enclosed (≥ 85% of its rays blocked) and at
+  // least 2% of the scene's samples lie inside the volume the outside-oriented surface
+  // encloses: their rays meet decisively oriented regions from behind (furniture in a
+  // room; a closed object holds no surface in its own volume). Then a region faces the
+  // centroid where the sight line to it is free.
   bool inside = false;
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
   if (!above) {
@@ -475,18 +568,54 @@ orientGlobally(pcl::PointCloud<pcl::PointNormal>& cloud,
     for (const Eigen::Vector3f& d : dirs)
       blocked
         += grid.march(centroid, d, 0.f, std::numeric_limits<float>::infinity()) == 0;
-    std::size_t hidden = 0;
-    for (std::size_t s = per_region; s < samples.size(); ++s) {
-      const float c0 = cast[2 * s], c1 = cast[2 * s + 1];
-      const float f0 = c0 > 0.f ? esc[2 * s] / c0 : 0.f;
-      const float f1 = c1 > 0.f ? esc[2 * s + 1] / c1 : 0.f;
-      hidden += std::max(f0, f1) < 0.2f ? 1 : 0;
+    if (blocked >= 0.85 * dirs.size()) {
+      std::vector<std::pair<std::size_t, std::uint32_t>> cells(n);
+      for (std::uint32_t i = 0; i < n; ++i)
+        cells[i] = {grid.cellOf(pts[i]), i};
+      std::sort(cells.begin(), cells.end());
+      const auto pointIn = [&cells](std::size_t cell) {
+        const auto it = std::lower_bound(cells.begin(), cells.end(),
+                                         std::make_pair(cell, std::uint32_t{0}));
+        return it != cells.end() && it->first == cell
+                 ? it->second
+                 : std::numeric_limits<std::uint32_t>::max();
+      };
+      std::vector<std::uint8_t> decisive(regions);
+      for (std::uint32_t r = 0; r < regions; ++r)
+        decisive[r]
+          = first[r + 1] - first[r] >= kMinRegion && std::abs(outside_margin[r]) >= 0.5;
+      std::vector<std::uint8_t> enclosed(samples.size(), 0);
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
+      for (std::int64_t s = static_cast<std::int64_t>(per_region); s < m; ++s) {
+        const std::uint32_t i = samples[s];
+        std::size_t back = 0, front = 0;
+        for (const Eigen::Vector3f& d : dirs) {
+          std::size_t cell = 0;
+          if (grid.march(pts[i], d, skip, std::numeric_limits<float>::infinity(), &cell)
+              != 0)
+            continue;
+          std::uint32_t j = pointIn(cell);
+          for (int a = 0; a < 6 && j == std::numeric_limits<std::uint32_t>::max(); ++a) {
+            std::size_t next = 0;
+            if (grid.neighbour(cell, a / 2, a % 2 ? 1 : -1, next))
+              j = pointIn(next);
+          }
+          if (j == std::numeric_limits<std::uint32_t>::max() || region[j] == region[i]
+              || !decisive[region[j]])
+            continue;
+          const float side = d.dot(nrm[j]) * (flip[region[j]] ? -1.f : 1.f);
+          (side > 0.f ? back : front) += 1;
+        }
+        enclosed[s] = back + front >= dirs.size() / 4 && back >= 0.8 * (back + front);
+      }
+      std::size_t count = 0;
+      for (std::size_t s = per_region; s < samples.size(); ++s)
+        count += enclosed[s];
+      inside = count >= 0.02 * static_cast<double>(samples.size() - per_region);
+      if (std::getenv("PCLC_DEBUG_ORIENT"))
+        std::fprintf(stderr, "blocked %zu of %zu, enclosed %zu of %zu\n", blocked,
+                     dirs.size(), count, samples.size() - per_region);
     }
-    inside = blocked >= 0.85 * dirs.size()
-             && hidden >= 0.05 * static_cast<double>(samples.size() - per_region);
-    if (std::getenv("PCLC_DEBUG_ORIENT"))
-      std::fprintf(stderr, "blocked %zu of %zu, hidden %zu of %zu\n", blocked,
-                   dirs.size(), hidden, samples.size() - per_region);
   }
   if (inside) {
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
@@ -508,93 +637,25 @@ orientGlobally(pcl::PointCloud<pcl::PointNormal>& cloud,
       votes[sample_region[s]].toward += esc[2 * s];
       votes[sample_region[s]].away += esc[2 * s + 1];
     }
+    std::vector<double> inside_margin(regions, 0.0);
+    for (std::uint32_t r = 0; r < regions; ++r) {
+      const double seen = votes[r].toward + votes[r].away;
+      inside_margin[r]
+        = seen > 0 ? (votes[r].toward - votes[r].away) / std::max(seen, 2.0) : 0.0;
+    }
+    voted = 0;
+    flip = solve(inside_margin, &voted);
   }
   stats.scene = above ? "2.5-d" : inside ? "inside" : "outside";
-
-  // 3. The regions' signs: strongest evidence first, to the viewer node `regions`.
-  struct Link
-  {
-    std::uint32_t a, b;
-    std::uint8_t rel;
-    double weight;
-  };
-  std::vector<Link> links;
-  links.reserve(border.size() + regions);
-  for (const auto& kv : border)
-    if (kv.second != 0.0)
-      links.push_back({static_cast<std::uint32_t>(kv.first >> 32),
-                       static_cast<std::uint32_t>(kv.first & 0xffffffffu),
-                       std::uint8_t(kv.second < 0.0), std::abs(kv.second)});
-  for (std::uint32_t r = 0; r < regions; ++r) {
-    const SideVote& v = votes[r];
-    const double size = first[r + 1] - first[r];
-    double margin = 0.0;
-    if (inside) {
-      const double seen = v.toward + v.away;
-      margin = seen > 0 ? (v.toward - v.away) / std::max(seen, 2.0) : 0.0;
-    } else
-      margin = fraction(v, 0) - fraction(v, 1);
-    // Weak margins are ambiguity (a sheet seen from both sides), not evidence.
-    const double weight = size * (std::abs(margin) - 0.1);
-    if (std::getenv("PCLC_DEBUG_ORIENT"))
-      std::fprintf(stderr,
-                   "region %u size %.0f f+ %.3f (%.0f) f- %.3f (%.0f) toward %.0f away "
-                   "%.0f margin %.3f\n",
-                   r, size, fraction(v, 0), v.rays[0], fraction(v, 1), v.rays[1],
-                   v.toward, v.away, margin);
-    if (weight > 0.0)
-      links.push_back({r, regions, std::uint8_t(margin < 0.0), weight});
-  }
-  std::sort(links.begin(), links.end(), [](const Link& x, const Link& y) {
-    return x.weight > y.weight
-           || (x.weight == y.weight && (x.a < y.a || (x.a == y.a && x.b < y.b)));
-  });
-  // Components no evidence reaches: the highest point faces up (the seed rule).
-  const auto seed = [&](SignedSets& s) {
-    std::vector<std::uint32_t> top(regions + 1,
-                                   std::numeric_limits<std::uint32_t>::max());
-    for (std::uint32_t i = 0; i < n; ++i) {
-      std::uint8_t p = 0;
-      const std::uint32_t root = s.find(region[i], p);
-      if (top[root] == std::numeric_limits<std::uint32_t>::max()
-          || pts[i].z() > pts[top[root]].z())
-        top[root] = i;
-    }
-    std::uint8_t pv = 0;
-    const std::uint32_t viewer_root = s.find(regions, pv);
-    for (std::uint32_t root = 0; root < regions; ++root) {
-      const std::uint32_t i = top[root];
-      if (i == std::numeric_limits<std::uint32_t>::max() || root == viewer_root)
-        continue;
-      s.unite(region[i], regions, std::uint8_t(nrm[i].z() < 0.f));
-    }
-  };
-  SignedSets chosen(regions + 1);
-  for (const Link& l : links)
-    if (chosen.unite(l.a, l.b, l.rel) && l.b == regions)
-      ++stats.by_visibility;
-  seed(chosen);
+  stats.by_visibility = voted;
   // The seed rule alone (borders, then highest points): what propagation would give.
-  SignedSets legacy(regions + 1);
-  for (const Link& l : links)
-    if (l.b != regions)
-      legacy.unite(l.a, l.b, l.rel);
-  seed(legacy);
-
-  std::vector<std::uint8_t> flip(regions, 0);
-  std::uint8_t pv = 0, lv = 0;
-  chosen.find(regions, pv);
-  legacy.find(regions, lv);
-  for (std::uint32_t r = 0; r < regions; ++r) {
-    std::uint8_t p = 0, q = 0;
-    chosen.find(r, p);
-    legacy.find(r, q);
-    flip[r] = p ^ pv;
-    if ((p ^ pv) != (q ^ lv)) {
+  const std::vector<std::uint8_t> legacy
+    = solve(std::vector<double>(regions, 0.0), nullptr);
+  for (std::uint32_t r = 0; r < regions; ++r)
+    if (flip[r] != legacy[r]) {
       ++stats.regions_flipped;
       stats.points_flipped += first[r + 1] - first[r];
     }
-  }
   for (std::uint32_t i = 0; i < n; ++i)
     cloud[ids[i]].getNormalVector3fMap() = flip[region[i]] ? -nrm[i] : nrm[i];
   return true;
