@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <random>
 
@@ -236,3 +237,104 @@ TEST(NormalizeNormals, UnitLengthAndInvalidCount)
 }
 
 } // namespace
+
+namespace pcl_consensus {
+namespace {
+
+TEST(OrientNormalsTowardViewpoints, EachRangeFacesItsScanner)
+{
+  // A plane z = 0 seen from above (points 0..49) and from below (50..99).
+  pcl::PointCloud<pcl::PointNormal> cloud;
+  for (int i = 0; i < 100; ++i) {
+    pcl::PointNormal p;
+    p.getVector3fMap() = Eigen::Vector3f(0.01f * (i % 50), 0.f, 0.f);
+    p.getNormalVector3fMap() = Eigen::Vector3f(0.f, 0.f, i % 3 ? 1.f : -1.f);
+    cloud.push_back(p);
+  }
+  std::vector<ScanPosition> scans(2);
+  scans[0].position = Eigen::Vector3f(0.f, 0.f, 2.f);
+  scans[0].has_range = true;
+  scans[0].first = 0;
+  scans[0].last = 49;
+  scans[1].position = Eigen::Vector3f(0.f, 0.f, -2.f);
+  scans[1].has_range = true;
+  scans[1].first = 50;
+  scans[1].last = 99;
+  EXPECT_EQ(orientNormalsTowardViewpoints(cloud, scans), 100u);
+  for (int i = 0; i < 100; ++i)
+    EXPECT_EQ(cloud[i].normal_z, i < 50 ? 1.f : -1.f) << i;
+  // Without ranges: the position that sees a point most densely (the nearer one here).
+  scans[0].has_range = scans[1].has_range = false;
+  scans[1].position = Eigen::Vector3f(0.f, 0.f, -0.5f);
+  orientNormalsTowardViewpoints(cloud, scans);
+  for (int i = 0; i < 100; ++i)
+    EXPECT_EQ(cloud[i].normal_z, -1.f) << i;
+}
+
+TEST(ReadScanPositions, ParsesPositionsAndRangesAndRejectsBadLines)
+{
+  const std::string path = ::testing::TempDir() + "/scan_positions.txt";
+  {
+    std::ofstream out(path);
+    out << "# positions\n1 2 3\n\n4.5 -5 6 10 20\n";
+  }
+  std::vector<ScanPosition> scans;
+  std::string error;
+  ASSERT_TRUE(readScanPositions(path, scans, error)) << error;
+  ASSERT_EQ(scans.size(), 2u);
+  EXPECT_EQ(scans[0].position, Eigen::Vector3f(1.f, 2.f, 3.f));
+  EXPECT_FALSE(scans[0].has_range);
+  EXPECT_TRUE(scans[1].has_range);
+  EXPECT_EQ(scans[1].first, 10u);
+  EXPECT_EQ(scans[1].last, 20u);
+  for (const char* bad :
+       {"1 2\n", "1 2 3 5\n", "1 2 3 9 4\n", "1 2 3 4 5 6\n", "# none\n"}) {
+    {
+      std::ofstream out(path);
+      out << bad;
+    }
+    EXPECT_FALSE(readScanPositions(path, scans, error)) << bad;
+    EXPECT_NE(error.find(path), std::string::npos) << error;
+  }
+  EXPECT_FALSE(readScanPositions(path + ".missing", scans, error));
+}
+
+TEST(OrientNormalsGlobally, ClosedBoxFacesOutAcrossItsCreases)
+{
+  // A cube's six faces, half of the normals reversed at random: the 90° creases
+  // defeat plain n_i·n_j propagation, the fold agreement and the rays do not.
+  pcl::PointCloud<pcl::PointNormal> cloud, truth;
+  std::uint32_t state = 7;
+  for (int a = 0; a < 3; ++a)
+    for (const float side : {-1.f, 1.f})
+      for (int i = 0; i <= 20; ++i)
+        for (int j = 0; j <= 20; ++j) {
+          pcl::PointNormal p;
+          Eigen::Vector3f v;
+          v[a] = side;
+          v[(a + 1) % 3] = -1.f + 0.1f * i;
+          v[(a + 2) % 3] = -1.f + 0.1f * j;
+          p.getVector3fMap() = v;
+          Eigen::Vector3f n = Eigen::Vector3f::Zero();
+          n[a] = side;
+          p.getNormalVector3fMap() = n;
+          truth.push_back(p);
+          state = state * 1664525u + 1013904223u;
+          if (state >> 31)
+            p.getNormalVector3fMap() = -n;
+          cloud.push_back(p);
+        }
+  GlobalOrientationStats stats;
+  ASSERT_TRUE(orientNormalsGlobally(cloud, {}, &stats));
+  EXPECT_EQ(stats.scene, "outside");
+  std::size_t right = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    right += cloud[i].getNormalVector3fMap().dot(truth[i].getNormalVector3fMap()) > 0.f;
+  EXPECT_EQ(right, cloud.size());
+  GlobalOrientationOptions bad;
+  bad.k = 0;
+  EXPECT_FALSE(orientNormalsGlobally(cloud, bad));
+}
+
+} // namespace
+} // namespace pcl_consensus

@@ -9,12 +9,14 @@
 #include "../examples/orientation_scenes.h"
 
 #include <pcl_consensus/cloud_io.h>
+#include <pcl_consensus/normal_orientation.h>
 #include <pcl_consensus/pipeline.h>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <optional>
@@ -35,11 +37,30 @@ struct Outcome
 };
 
 /** Meshes \a truth with its normals (\a with_normals) or without, as a user would. */
+/** How meshScene() gets its normals. */
+enum class Normals
+{
+  True,     ///< the scene's true normals
+  Oracle,   ///< PCA normals (the pipeline's estimate) oriented like the true ones
+  Estimated ///< none given: the pipeline estimates and orients them
+};
+
 Outcome
-meshScene(const Cloud& truth, bool with_normals,
+meshScene(const Cloud& truth, Normals normals,
           std::optional<Eigen::Vector3f> viewpoint = std::nullopt)
 {
   auto input = std::make_shared<Cloud>(truth);
+  const bool with_normals = normals != Normals::Estimated;
+  if (normals == Normals::Oracle) {
+    EXPECT_TRUE(estimateNormals(*input, PipelineOptions().normal_k));
+    orientNormalsLike(*input, truth);
+    for (pcl::PointNormal& p : *input) // PCA's degenerate points: the true normal
+      if (!p.getNormalVector3fMap().allFinite())
+        p.getNormalVector3fMap() = Eigen::Vector3f::Zero();
+    for (std::size_t i = 0; i < input->size(); ++i)
+      if ((*input)[i].getNormalVector3fMap().isZero())
+        (*input)[i].getNormalVector3fMap() = truth[i].getNormalVector3fMap();
+  }
   if (!with_normals)
     for (pcl::PointNormal& p : *input)
       p.normal_x = p.normal_y = p.normal_z = std::numeric_limits<float>::quiet_NaN();
@@ -65,6 +86,12 @@ meshScene(const Cloud& truth, bool with_normals,
     const double area = 0.5 * n.norm();
     total += area;
     facing += n.dot(truth_n) > 0.f ? area : 0.0;
+    if (std::getenv("PCLC_DEBUG_FACES") && n.dot(truth_n) <= 0.f)
+      std::printf(
+        "wrong face at %.2f %.2f %.2f area %.3f n %.2f %.2f %.2f truth %.2f %.2f %.2f\n",
+        a.x(), a.y(), a.z(), area, n.normalized().x(), n.normalized().y(),
+        n.normalized().z(), truth_n.normalized().x(), truth_n.normalized().y(),
+        truth_n.normalized().z());
   }
   out.true_side = total > 0.0 ? facing / total : 0.0;
   out.pieces = r.report.mesh.components;
@@ -78,15 +105,19 @@ void
 expectRightSideOut(const char* name, const Cloud& truth,
                    std::optional<Eigen::Vector3f> viewpoint = std::nullopt)
 {
-  const Outcome given = meshScene(truth, true);
-  const Outcome estimated = meshScene(truth, false, viewpoint);
+  const Outcome given = meshScene(truth, Normals::True);
+  const Outcome oracle = meshScene(truth, Normals::Oracle);
+  const Outcome estimated = meshScene(truth, Normals::Estimated, viewpoint);
   std::printf("[scene] %-8s points %zu | true normals: %.4f%% true side, %zu pieces | "
-              "estimated (%s): %.4f%% true side, %zu pieces, %zu faces\n",
+              "PCA oriented by the truth: %.4f%%, %zu pieces | estimated (%s): %.4f%% "
+              "true side, %zu pieces, %zu faces\n",
               name, truth.size(), 100.0 * given.true_side, given.pieces,
-              estimated.orientation.c_str(), 100.0 * estimated.true_side,
-              estimated.pieces, estimated.faces);
+              100.0 * oracle.true_side, oracle.pieces, estimated.orientation.c_str(),
+              100.0 * estimated.true_side, estimated.pieces, estimated.faces);
   EXPECT_GE(estimated.true_side, 0.995) << name;
-  EXPECT_LE(static_cast<double>(estimated.pieces), 1.1 * given.pieces + 0.5) << name;
+  // Pieces: orientation's share (a flipped region is a piece of its own) is measured
+  // against the same PCA normals oriented right; the true normals' count is printed.
+  EXPECT_LE(static_cast<double>(estimated.pieces), 1.1 * oracle.pieces + 0.5) << name;
   EXPECT_GT(estimated.faces, truth.size() / 4) << name; // a mesh, not a few islands
 }
 
@@ -145,6 +176,43 @@ TEST(OrientationScenesData, BunnyFacesOut)
 TEST(OrientationScenesData, KittenFacesOut)
 {
   expectSharedRightSideOut("kitten.xyz");
+}
+
+/** The shared Kinect frame without normals: organized, seen from its origin (the
+ * pipeline's organized path); its true side faces the sensor. */
+TEST(OrientationScenesData, KinectFrameFacesTheSensor)
+{
+  const std::string path
+    = std::string(PCL_CONSENSUS_TEST_DATA_DIR) + "/office1_kinect_organized.pcd";
+  if (!std::filesystem::exists(path))
+    GTEST_SKIP() << "shared data not found: " << path;
+  auto cloud = std::make_shared<Cloud>();
+  CloudReadInfo info;
+  ASSERT_TRUE(readCloud(path, *cloud, info, true)) << info.error;
+  ASSERT_FALSE(info.has_normals);
+  PipelineInput in;
+  in.cloud = cloud;
+  in.has_sensor_origin = info.has_sensor_origin;
+  in.sensor_origin = info.sensor_origin;
+  MeshingPipeline pipeline;
+  pipeline.setReportLevel(ReportLevel::Summary);
+  PipelineResult r;
+  ASSERT_TRUE(pipeline.run(in, r)) << r.error;
+  double facing = 0.0, total = 0.0;
+  for (const Triangle& t : r.triangles) {
+    const Eigen::Vector3f a = (*r.cloud)[t.v[0]].getVector3fMap();
+    const Eigen::Vector3f n = ((*r.cloud)[t.v[1]].getVector3fMap() - a)
+                                .cross((*r.cloud)[t.v[2]].getVector3fMap() - a);
+    total += 0.5 * n.norm();
+    facing += n.dot(info.sensor_origin - a) > 0.f ? 0.5 * n.norm() : 0.0;
+  }
+  std::printf(
+    "[scene] kinect   points %zu | estimated (%s): %.4f%% true side, %zu pieces, "
+    "%zu faces\n",
+    r.cloud->size(), r.report.run.orientation.c_str(), 100.0 * facing / total,
+    r.report.mesh.components, r.triangles.size());
+  EXPECT_EQ(r.report.run.orientation, "sensor");
+  EXPECT_GE(facing, 0.995 * total);
 }
 
 } // namespace

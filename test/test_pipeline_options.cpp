@@ -158,3 +158,30 @@ TEST(PipelineOptions, UsageListsEveryOption)
   EXPECT_STREQ(toString(NormalsPolicy::Keep), "keep");
   EXPECT_STREQ(toString(DenoiseMode::Mls), "mls");
 }
+
+namespace pcl_consensus {
+namespace {
+
+TEST(PipelineOptions, ViewpointParsesThreeNumbersAndExcludesViewpoints)
+{
+  PipelineOptions o;
+  std::string e;
+  ASSERT_TRUE(setPipelineOption(o, "viewpoint", "1.5,-2,3e1", e)) << e;
+  ASSERT_TRUE(o.viewpoint);
+  EXPECT_EQ(*o.viewpoint, Eigen::Vector3f(1.5f, -2.f, 30.f));
+  for (const char* bad : {"1,2", "1,2,3,4", "a,b,c", "1,,3", "", "1,2,nan"}) {
+    EXPECT_FALSE(setPipelineOption(o, "viewpoint", bad, e)) << bad;
+    EXPECT_NE(e.find("--viewpoint"), std::string::npos) << e;
+  }
+  EXPECT_FALSE(setPipelineOption(o, "viewpoints", "/nonexistent/scans.txt", e));
+  EXPECT_EQ(e.find("--viewpoints: "), 0u) << e;
+  o.viewpoints.resize(1);
+  EXPECT_FALSE(validatePipelineOptions(o, false, e));
+  EXPECT_EQ(e, "give --viewpoint or --viewpoints, not both");
+  o.viewpoints.clear();
+  o.normals = NormalsPolicy::Keep;
+  EXPECT_FALSE(validatePipelineOptions(o, false, e));
+}
+
+} // namespace
+} // namespace pcl_consensus

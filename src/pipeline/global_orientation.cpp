@@ -588,12 +588,17 @@ orientGlobally(pcl::PointCloud<pcl::PointNormal>& cloud,
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
       for (std::int64_t s = static_cast<std::int64_t>(per_region); s < m; ++s) {
         const std::uint32_t i = samples[s];
-        std::size_t back = 0, front = 0;
+        std::size_t back = 0, front = 0, rays[2] = {0, 0}, escaped[2] = {0, 0};
         for (const Eigen::Vector3f& d : dirs) {
+          const int half = d.dot(nrm[i]) > 0.f ? 0 : 1;
+          ++rays[half];
           std::size_t cell = 0;
-          if (grid.march(pts[i], d, skip, std::numeric_limits<float>::infinity(), &cell)
-              != 0)
+          const int got
+            = grid.march(pts[i], d, skip, std::numeric_limits<float>::infinity(), &cell);
+          if (got != 0) {
+            escaped[half] += got == 1;
             continue;
+          }
           std::uint32_t j = pointIn(cell);
           for (int a = 0; a < 6 && j == std::numeric_limits<std::uint32_t>::max(); ++a) {
             std::size_t next = 0;
@@ -606,7 +611,10 @@ orientGlobally(pcl::PointCloud<pcl::PointNormal>& cloud,
           const float side = d.dot(nrm[j]) * (flip[region[j]] ? -1.f : 1.f);
           (side > 0.f ? back : front) += 1;
         }
-        enclosed[s] = back + front >= dirs.size() / 4 && back >= 0.8 * (back + front);
+        // Shut in on both sides, and what it meets it meets from behind.
+        const bool shut = escaped[0] < 0.2 * rays[0] && escaped[1] < 0.2 * rays[1];
+        enclosed[s]
+          = shut && back + front >= dirs.size() / 8 && back >= 0.8 * (back + front);
       }
       std::size_t count = 0;
       for (std::size_t s = per_region; s < samples.size(); ++s)
