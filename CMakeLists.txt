@@ -66,6 +66,7 @@ set(PCL_CONSENSUS_SOURCES
     src/io/read_vtk.cpp
     src/pipeline/normal_orientation.cpp
     src/pipeline/global_orientation.cpp
+    src/pipeline/duplicate_points.cpp
     src/pipeline/denoise.cpp
     src/pipeline/mls_projection.cpp
     src/pipeline/face_values.cpp
@@ -82,6 +83,7 @@ target_include_directories(pcl_consensus PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_include_directories(pcl_consensus SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
+target_include_directories(pcl_consensus PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(pcl_consensus PUBLIC ${PCL_DEFINITIONS})
 target_link_libraries(pcl_consensus PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen OpenMP::OpenMP_CXX)
 pcl_consensus_set_warnings(pcl_consensus)

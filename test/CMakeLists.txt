@@ -91,6 +91,8 @@ pcl_consensus_add_test(test_io_readers SPLIT data IoReaders.*OnSharedData
 target_include_directories(test_io_readers PRIVATE ${PROJECT_SOURCE_DIR}/src)
 pcl_consensus_add_test(test_normal_orientation)
 pcl_consensus_add_test(test_orientation_scenes SPLIT data OrientationScenesData.*)
+pcl_consensus_add_test(test_duplicate_points)
+target_include_directories(test_duplicate_points PRIVATE ${PROJECT_SOURCE_DIR}/src)
 pcl_consensus_add_test(test_layer_detection)
 pcl_consensus_add_test(test_denoise)
 pcl_consensus_add_test(test_mls_projection)

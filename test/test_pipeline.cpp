@@ -181,19 +181,25 @@ TEST(MeshingPipeline, NormalsPolicies)
   EXPECT_FALSE(MeshingPipeline(keep).run(inputOf(half), r));
   EXPECT_EQ(r.error, "sphere: 750 of 1500 normals are NaN or zero (--normals keep)");
 
-  // Auto: invalid normals are estimated and oriented (MST without a sensor).
+  // Auto: invalid normals are estimated and oriented (globally without a sensor).
   std::vector<std::string> notes;
   MeshingPipeline automatic;
   automatic.setNoteCallback([&notes](const std::string& n) { notes.push_back(n); });
   ASSERT_TRUE(automatic.run(inputOf(half), r)) << r.error;
   expectValidMesh(r);
-  EXPECT_EQ(r.report.run.normals.rfind("estimated, oriented by MST propagation", 0), 0u);
+  EXPECT_EQ(r.report.run.normals, "estimated, oriented globally");
+  EXPECT_EQ(r.report.run.orientation, "global");
+  EXPECT_EQ(r.report.run.orientation_scene, "outside");
   ASSERT_FALSE(notes.empty());
   EXPECT_EQ(notes[0],
             "750 of 1500 input normals are NaN or zero: estimating all (k = 16)");
-  // Estimated normals of a closed sphere, propagated, point all out or all in; the mesh
+  // Estimated normals of a closed sphere, decided from outside, point out; the mesh
   // then agrees with them.
   EXPECT_GT(r.report.mesh.faces_agree_with_normals, 0.99);
+  std::size_t outward = 0;
+  for (const auto& p : *r.cloud)
+    outward += p.getVector3fMap().dot(p.getNormalVector3fMap()) > 0.f;
+  EXPECT_EQ(outward, r.cloud->size());
 
   // Estimate with a sensor: oriented toward it (the centre: all normals point inward).
   PipelineInput in = inputOf(sphere);

@@ -67,9 +67,15 @@ struct RoughnessStats
 struct MeshReport
 {
   // ------------------------------------------------------------ mesh measures
-  std::size_t points = 0;           ///< points of the cloud the faces index
-  std::size_t vertices_used = 0;    ///< distinct points referenced by some face
-  double vertex_coverage = 0.0;     ///< vertices_used / max(points, 1)
+  std::size_t points = 0;        ///< points of the cloud the faces index
+  std::size_t vertices_used = 0; ///< distinct points referenced by some face
+  /** vertices_used / max(points − duplicate_points, 1): the share of the distinct
+   * positions the mesh uses (equal to raw_vertex_coverage without duplicates). */
+  double vertex_coverage = 0.0;
+  double raw_vertex_coverage = 0.0; ///< vertices_used / max(points, 1)
+  /** Points repeating an earlier point within 1e-6 of the spacing (MeshingPipeline
+   * meshes one of each group; 0 from computeMeshReport alone). */
+  std::size_t duplicate_points = 0;
   std::size_t faces = 0;            ///< triangles (polygons are fanned into triangles)
   std::size_t degenerate_faces = 0; ///< faces with a repeated vertex index
   /** Faces beyond the first with the same vertex set (either orientation). */
@@ -241,7 +247,8 @@ std::size_t peakMemoryBytes();
 
 /** \brief Writes \a report as one JSON object, keys in a fixed order:
  *
- * points, vertices_used, vertex_coverage, faces, degenerate_faces, duplicate_faces,
+ * points, vertices_used, vertex_coverage, raw_vertex_coverage, duplicate_points, faces,
+ * degenerate_faces, duplicate_faces,
  * edges, boundary_edges, nonmanifold_edges, nonmanifold_vertices,
  * same_direction_halfedge_pairs, boundary_loops, components, euler, faces_intersecting
  * (null when not computed), quality {radius_ratio {mean, median, std, below_0_1},
@@ -265,7 +272,8 @@ bool saveJson(const std::string& path, const MeshReport& report);
 
 /** \brief One line for a terminal, e.g.
  * `points 35947, faces 69451, coverage 96.90%, non-manifold 0 (0 edges, 0 vertices),
- * 1.25 s` — seconds are totalSeconds(). */
+ * 1.25 s` — seconds are totalSeconds(). With duplicate points the coverage (of the
+ * distinct positions) is followed by ` (raw 48.10%, 31093 duplicate points)`. */
 std::string summaryLine(const MeshReport& report);
 
 } // namespace pcl_consensus

@@ -19,6 +19,8 @@
 #include <pcl_consensus/tangent_delaunay_sampler.h>
 #include <pcl_consensus/tiled_consensus_reconstruction.h>
 
+#include "pipeline/duplicate_points.h"
+
 #include <pcl/common/time.h>
 
 #include <algorithm>
@@ -131,7 +133,10 @@ public:
       denoise();
     if (!in_.meshes.empty())
       orientMeshes();
+    if (in_.meshes.empty() && faces_.empty())
+      setDuplicatesAside();
     mesh();
+    restoreDuplicates();
     if (p_.report_level_ != ReportLevel::None)
       report();
     checkStop(); // a stop during the report still gives no mesh
@@ -657,6 +662,37 @@ private:
     r_.report.mesh.samples = cr.getVotes().getNumberOfSamples();
   }
 
+  /** Points repeating an earlier one (within 1e-6 of the median 6th-neighbour
+   * distance): one of each group is meshed, the others are unusable to the samplers
+   * (NaN normal) until restoreDuplicates(). Vertex i stays point i. O(n). */
+  void setDuplicatesAside()
+  {
+    Cloud& cloud = *r_.cloud;
+    std::vector<Eigen::Vector3f> positions(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      positions[i] = cloud[i].getVector3fMap();
+    const double spacing = medianNeighbourSpacing(cloud);
+    std::vector<std::uint32_t> representative;
+    duplicates_ = findDuplicatePoints(positions, 1e-6 * spacing, representative);
+    if (duplicates_ == 0)
+      return;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (std::uint32_t i = 0; i < cloud.size(); ++i)
+      if (representative[i] != i) {
+        set_aside_.emplace_back(i, cloud[i].getNormalVector3fMap());
+        cloud[i].normal_x = cloud[i].normal_y = cloud[i].normal_z = nan;
+      }
+    note("%zu of %zu points repeat an earlier point: one of each is meshed", duplicates_,
+         cloud.size());
+  }
+
+  /** The set-aside duplicates get their normals back (the output keeps every point). */
+  void restoreDuplicates()
+  {
+    for (const auto& kept : set_aside_)
+      (*r_.cloud)[kept.first].getNormalVector3fMap() = kept.second;
+  }
+
   /** Stage 6: the report of the mesh over the points it was made of. */
   void report()
   {
@@ -682,6 +718,10 @@ private:
     measured.candidates = m.candidates;
     measured.samples = m.samples;
     measured.points_moved = m.points_moved;
+    measured.duplicate_points = duplicates_;
+    measured.vertex_coverage
+      = static_cast<double>(measured.vertices_used)
+        / static_cast<double>(std::max<std::size_t>(cloud.size() - duplicates_, 1));
     measured.stage_seconds = std::move(m.stage_seconds);
     m = std::move(measured);
     end();
@@ -699,6 +739,9 @@ private:
   Triangles faces_; ///< the input's own faces over the kept points (a mesh input)
   /** The finite points and normals before denoising (empty when not denoised). */
   std::vector<Eigen::Vector3f> raw_positions_, raw_normals_;
+  std::size_t duplicates_ = 0; ///< points repeating an earlier one (setDuplicatesAside)
+  std::vector<std::pair<std::uint32_t, Eigen::Vector3f>>
+    set_aside_; ///< and their normals
   static constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
   RunControl::Ptr nested_;     ///< shares the pipeline's stop request, reports here
   bool open_ = false;          ///< a class's stage is open (substage())

@@ -342,6 +342,7 @@ computeMeshReport(const std::vector<Eigen::Vector3f>& positions,
     report.vertex_coverage
       = static_cast<double>(report.vertices_used)
         / static_cast<double>(std::max<std::size_t>(positions.size(), 1));
+    report.raw_vertex_coverage = report.vertex_coverage;
     report.euler = static_cast<long long>(report.vertices_used)
                    - static_cast<long long>(report.edges)
                    + static_cast<long long>(report.faces);
@@ -499,6 +500,8 @@ writeMeshReportMembers(JsonWriter& w, const MeshReport& r)
   w.field("points", r.points);
   w.field("vertices_used", r.vertices_used);
   w.field("vertex_coverage", r.vertex_coverage);
+  w.field("raw_vertex_coverage", r.raw_vertex_coverage);
+  w.field("duplicate_points", r.duplicate_points);
   w.field("faces", r.faces);
   w.field("degenerate_faces", r.degenerate_faces);
   w.field("duplicate_faces", r.duplicate_faces);
@@ -588,11 +591,15 @@ summaryLine(const MeshReport& r)
                   r.faces, r.error.c_str());
     return buf;
   }
+  char raw[96] = "";
+  if (r.duplicate_points > 0)
+    std::snprintf(raw, sizeof(raw), " (raw %.2f%%, %zu duplicate points)",
+                  100.0 * r.raw_vertex_coverage, r.duplicate_points);
   std::snprintf(
     buf, sizeof(buf),
-    "points %zu, faces %zu, coverage %.2f%%, non-manifold %zu (%zu edges, %zu "
+    "points %zu, faces %zu, coverage %.2f%%%s, non-manifold %zu (%zu edges, %zu "
     "vertices), %.2f s",
-    r.points, r.faces, 100.0 * r.vertex_coverage,
+    r.points, r.faces, 100.0 * r.vertex_coverage, raw,
     r.nonmanifold_edges + r.nonmanifold_vertices, r.nonmanifold_edges,
     r.nonmanifold_vertices, r.totalSeconds());
   return buf;

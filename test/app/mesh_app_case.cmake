@@ -80,7 +80,7 @@ macro(need_data)
   endif()
 endmacro()
 
-set(SUMMARY "^points [0-9]+, faces [0-9]+, coverage [0-9.]+%, non-manifold 0 \\(0 edges, 0 vertices\\), [0-9.]+ s\n$")
+set(SUMMARY "^points [0-9]+, faces [0-9]+, coverage [0-9.]+%( \\(raw [0-9.]+%, [0-9]+ duplicate points\\))?, non-manifold 0 \\(0 edges, 0 vertices\\)(, orientation [^,]+)?, [0-9.]+ s\n$")
 
 # ---------------------------------------------------------------- successful runs
 if(CASE STREQUAL "example")
@@ -223,14 +223,17 @@ elseif(CASE STREQUAL "kinect_nan")
 
 elseif(CASE STREQUAL "estimated_normals")
   need_data()
-  # Unorganized cloud, its normals thrown away: estimated, MST-oriented. Meshing the file's
+  # Unorganized cloud, its normals thrown away: estimated, oriented globally. Meshing the file's
   # own normals with that mesh as the only sample shows the orientation agrees with them
   # (the mesh is not reversed and its faces agree with the file's normals).
   run(0 "" "${DATA}/kitten.xyz" "${W}/k.ply" --normals estimate --report "${W}/k.json")
   check_report("${W}/k.json" 0.99 0.99)
   json_get(normals "${W}/k.json" run normals)
-  if(NOT normals MATCHES "MST propagation \\(1 components\\)")
-    message(FATAL_ERROR "kitten: normals ${normals}")
+  json_get(orientation "${W}/k.json" run orientation)
+  json_get(scene "${W}/k.json" run orientation_scene)
+  if(NOT normals STREQUAL "estimated, oriented globally" OR NOT orientation STREQUAL "global"
+     OR NOT scene STREQUAL "outside")
+    message(FATAL_ERROR "kitten: normals ${normals}, orientation ${orientation} ${scene}")
   endif()
   run(0 "" "${DATA}/kitten.xyz" "${W}/again.ply" --from-meshes "${W}/k.ply" --report
       "${W}/again.json")
