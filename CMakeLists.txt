@@ -67,6 +67,7 @@ set(PCL_CONSENSUS_SOURCES
     src/pipeline/normal_orientation.cpp
     src/pipeline/global_orientation.cpp
     src/pipeline/duplicate_points.cpp
+    src/pipeline/outlier_points.cpp
     src/pipeline/denoise.cpp
     src/pipeline/mls_projection.cpp
     src/pipeline/face_values.cpp

@@ -188,7 +188,10 @@ parseMeshAppOptions(int argc, const char* const* argv, MeshAppOptions& o,
       error = arg + " takes no value";
       return false;
     }
-    if ((library || own->takes_value) && !has_inline) {
+    // A library flag (a spec without a value, e.g. --keep-outliers) takes no argument
+    // (--keep-outliers=off still parses).
+    const bool flag = library && !*findPipelineOption(arg.substr(2))->value;
+    if (((library && !flag) || (own && own->takes_value)) && !has_inline) {
       if (i + 1 >= argc) {
         error = "missing value for " + arg;
         return false;

@@ -65,6 +65,9 @@ struct PipelineRunInfo
   std::string orientation_scene;       ///< global: "2.5-d", "inside" or "outside"
   std::size_t orientation_regions = 0; ///< global: smooth regions
   std::size_t orientation_flipped = 0; ///< global: regions turned against the seed rule
+  /** Points left out as not surface (findNonSurfacePoints, docs/orientation.md): only
+   * for estimated normals of unorganized clouds, unless keep_outliers. */
+  std::size_t outliers_left_out = 0;
   DenoiseMode denoise_requested = DenoiseMode::None; ///< as asked (auto, none, mls)
   DenoiseMode denoise = DenoiseMode::None;           ///< what ran (none or mls)
   bool layers_measured = false; ///< auto: the layer test ran (layers below)
@@ -94,8 +97,8 @@ struct PipelineReport
 /** \brief Writes \a report as one JSON object: the MeshReport keys (writeJson of
  * mesh_report.h), then "run": {input, output, method, points_in_file,
  * dropped_non_finite, normals, orientation, [orientation_scene, orientation_regions,
- * orientation_regions_flipped], denoise_requested, denoise, [layer_ratio,
- * layer_thickness], [mls_radius, mls_points_moved], [meshes,
+ * orientation_regions_flipped], outliers_left_out, denoise_requested, denoise,
+ * [layer_ratio, layer_thickness], [mls_radius, mls_points_moved], [meshes,
  * mesh_triangles, dropped_unmatched, dropped_degenerate, flipped_meshes], [cells],
  * [overfull_pivots], seed}. */
 void writeJson(std::ostream& out, const PipelineReport& report, int indent = 2);
@@ -103,7 +106,7 @@ void writeJson(std::ostream& out, const PipelineReport& report, int indent = 2);
 /** \brief summaryLine() of the mesh (mesh_report.h) with the orientation before the
  * time: `..., non-manifold 0 (0 edges, 0 vertices), orientation global 2.5-d (3 of 120
  * regions flipped), 1.23 s`; "orientation" is left out when the input's normals were
- * kept. */
+ * kept; `, 400 outliers left out` follows when points were left out. */
 std::string summaryLine(const PipelineReport& report);
 
 /** \brief writeJson() into a string. */

@@ -86,6 +86,9 @@ struct PipelineOptions
   /** Scan positions (--viewpoints FILE, readScanPositions()): each estimated normal
    * faces the position that sees it (orientNormalsTowardViewpoints()). */
   std::vector<ScanPosition> viewpoints;
+  /** Mesh points that are not surface too (--keep-outliers; default: left out when the
+   * normals are estimated for an unorganized cloud). */
+  bool keep_outliers = false;
 };
 
 /** \brief Names used on command lines and in reports ("consensus", "tsd", …). */
@@ -100,7 +103,7 @@ const char* toString(ScoreMode score);
 struct PipelineOptionSpec
 {
   const char* name;  ///< e.g. "tile-points" (ROS spells it tile_points; both are found)
-  const char* value; ///< e.g. "N", "on|off"; empty for none
+  const char* value; ///< e.g. "N", "on|off"; empty for a flag (value "" or on|off)
   const char* help;  ///< one or more lines, '\n' separated
   /** Parses \a value into \a options; on failure sets \a error to one line naming
    * \a shown (how the caller spells the option, e.g. "--k" or "~k"). */

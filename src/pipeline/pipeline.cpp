@@ -20,6 +20,7 @@
 #include <pcl_consensus/tiled_consensus_reconstruction.h>
 
 #include "pipeline/duplicate_points.h"
+#include "pipeline/outlier_points.h"
 
 #include <pcl/common/time.h>
 
@@ -135,6 +136,10 @@ public:
       orientMeshes();
     if (in_.meshes.empty() && faces_.empty())
       setDuplicatesAside();
+    const std::string& how = r_.report.run.orientation;
+    if (!o_.keep_outliers && in_.cloud->height <= 1 && how != "input"
+        && how != "mesh-faces")
+      setOutliersAside();
     mesh();
     restoreDuplicates();
     if (p_.report_level_ != ReportLevel::None)
@@ -684,6 +689,37 @@ private:
       }
     note("%zu of %zu points repeat an earlier point: one of each is meshed", duplicates_,
          cloud.size());
+  }
+
+  /** Estimated normals of an unorganized cloud: points that are not surface
+   * (findNonSurfacePoints: curve-like or isolated neighbourhoods, e.g. a ring of returns
+   * from the scanner's body) are left out of the mesh like duplicates. */
+  void setOutliersAside()
+  {
+    Cloud& cloud = *r_.cloud;
+    std::vector<Eigen::Vector3f> positions;
+    std::vector<std::uint32_t> ids;
+    for (std::uint32_t i = 0; i < cloud.size(); ++i)
+      if (cloud[i].getNormalVector3fMap().allFinite()) {
+        positions.push_back(cloud[i].getVector3fMap());
+        ids.push_back(i);
+      }
+    std::vector<std::uint8_t> outlier;
+    const std::size_t count
+      = findNonSurfacePoints(positions, o_.normal_k, o_.threads, outlier);
+    r_.report.run.outliers_left_out = count;
+    if (count == 0)
+      return;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (std::size_t j = 0; j < ids.size(); ++j)
+      if (outlier[j]) {
+        pcl::PointNormal& p = cloud[ids[j]];
+        set_aside_.emplace_back(ids[j], p.getNormalVector3fMap());
+        p.normal_x = p.normal_y = p.normal_z = nan;
+      }
+    note("%zu points are not surface (curve-like or isolated neighbourhoods): left out "
+         "(--keep-outliers meshes them)",
+         count);
   }
 
   /** The set-aside duplicates get their normals back (the output keeps every point). */

@@ -279,6 +279,16 @@ const std::vector<PipelineOptionSpec> kSpecs = {
      }
      return true;
    }},
+  {"keep-outliers", "",
+   "mesh points that are not surface too (default: left out\nwhen normals are "
+   "estimated for an unorganized cloud)",
+   [](PipelineOptions& o, S shown, S v, std::string& e) {
+     std::optional<bool> on = true;
+     if (!v.empty() && !onOff(shown, v, on, e))
+       return false;
+     o.keep_outliers = *on;
+     return true;
+   }},
   {"denoise", "auto|none|mls",
    "MLS projection before meshing (points move); auto\n(default): only when the cloud "
    "is layered (overlapping\nscans), none: mesh the given points",

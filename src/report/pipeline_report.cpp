@@ -37,6 +37,7 @@ writeJson(std::ostream& out, const PipelineReport& report, int indent)
     w.field("orientation_regions", run.orientation_regions);
     w.field("orientation_regions_flipped", run.orientation_flipped);
   }
+  w.field("outliers_left_out", run.outliers_left_out);
   w.field("denoise_requested", std::string(toString(run.denoise_requested)));
   w.field("denoise", std::string(toString(run.denoise)));
   if (run.layers_measured) {
@@ -71,13 +72,16 @@ summaryLine(const PipelineReport& report)
   std::string line = summaryLine(report.mesh);
   const PipelineRunInfo& run = report.run;
   const std::size_t time = line.rfind(", ");
-  if (!report.mesh.error.empty() || run.orientation.empty() || run.orientation == "input"
-      || time == std::string::npos)
+  if (!report.mesh.error.empty() || time == std::string::npos)
     return line;
-  std::string what = ", orientation " + run.orientation;
+  std::string what;
+  if (!run.orientation.empty() && run.orientation != "input")
+    what = ", orientation " + run.orientation;
   if (run.orientation == "global")
     what += " " + run.orientation_scene + " (" + std::to_string(run.orientation_flipped)
             + " of " + std::to_string(run.orientation_regions) + " regions flipped)";
+  if (run.outliers_left_out > 0)
+    what += ", " + std::to_string(run.outliers_left_out) + " outliers left out";
   return line.insert(time, what);
 }
 

@@ -80,7 +80,7 @@ macro(need_data)
   endif()
 endmacro()
 
-set(SUMMARY "^points [0-9]+, faces [0-9]+, coverage [0-9.]+%( \\(raw [0-9.]+%, [0-9]+ duplicate points\\))?, non-manifold 0 \\(0 edges, 0 vertices\\)(, orientation [^,]+)?, [0-9.]+ s\n$")
+set(SUMMARY "^points [0-9]+, faces [0-9]+, coverage [0-9.]+%( \\(raw [0-9.]+%, [0-9]+ duplicate points\\))?, non-manifold 0 \\(0 edges, 0 vertices\\)(, orientation [^,]+)?(, [0-9]+ outliers left out)?, [0-9.]+ s\n$")
 
 # ---------------------------------------------------------------- successful runs
 if(CASE STREQUAL "example")
