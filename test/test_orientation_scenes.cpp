@@ -131,6 +131,17 @@ TEST(OrientationScenes, RoomScannedFromInsideFacesIn)
 {
   const Cloud room = examples::roomScan(0.02, 400, 28);
   expectRightSideOut("room", room);
+  // Every return is stored twice and 400 come from the scanner's body: the coverage is
+  // over distinct positions and the ring is left out, not meshed.
+  const Outcome o = meshScene(room, Normals::Estimated);
+  const MeshReport& m = o.result.report.mesh;
+  EXPECT_EQ(m.duplicate_points, (room.size() - 400) / 2);
+  EXPECT_EQ(o.result.report.run.outliers_left_out, 400u);
+  EXPECT_GE(m.vertex_coverage, 0.97);
+  EXPECT_LT(m.raw_vertex_coverage, 0.5);
+  for (const Triangle& t : o.result.triangles)
+    for (const VertexIndex v : t.v)
+      EXPECT_LT(o.result.kept_indices[v], room.size() - 400); // no face on the ring
 }
 
 TEST(OrientationScenes, RoomWithViewpointFacesTheSensor)

@@ -181,6 +181,12 @@ TEST(PipelineOptions, ViewpointParsesThreeNumbersAndExcludesViewpoints)
   o.viewpoints.clear();
   o.normals = NormalsPolicy::Keep;
   EXPECT_FALSE(validatePipelineOptions(o, false, e));
+  // --keep-outliers is a flag: no value, or on|off.
+  ASSERT_TRUE(setPipelineOption(o, "keep-outliers", "", e)) << e;
+  EXPECT_TRUE(o.keep_outliers);
+  ASSERT_TRUE(setPipelineOption(o, "keep_outliers", "off", e)) << e;
+  EXPECT_FALSE(o.keep_outliers);
+  EXPECT_FALSE(setPipelineOption(o, "keep-outliers", "maybe", e));
 }
 
 } // namespace

@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <vector>
 
 namespace pcl_consensus {
 
@@ -26,32 +27,44 @@ findNonSurfacePoints(const std::vector<Eigen::Vector3f>& points, unsigned k,
   const auto n = static_cast<std::int64_t>(points.size());
   std::vector<float> spread(points.size(), 0.f);
   const int nt = threadCount(threads, points.size());
-#pragma omp parallel for schedule(static) num_threads(nt)
-  for (std::int64_t i = 0; i < n; ++i) {
-    const auto u = static_cast<std::uint32_t>(i);
-    const std::size_t degree = graph.degree(u);
-    if (degree == 0) {
-      outlier[i] = 1;
-      continue;
+#pragma omp parallel num_threads(nt)
+  {
+    std::vector<float> lengths; // one buffer per thread
+#pragma omp for schedule(static)
+    for (std::int64_t i = 0; i < n; ++i) {
+      const auto u = static_cast<std::uint32_t>(i);
+      const std::size_t degree = graph.degree(u);
+      if (degree == 0) {
+        outlier[i] = 1;
+        continue;
+      }
+      // Robust to the long edges symmetrisation adds toward stray points: the point's
+      // own median edge is its spread, and only edges within 3x it shape the covariance.
+      lengths.assign(graph.lengths(u), graph.lengths(u) + degree);
+      std::nth_element(lengths.begin(), lengths.begin() + degree / 2, lengths.end());
+      const float median = lengths[degree / 2];
+      spread[i] = median;
+      Eigen::Vector3d mean = points[i].cast<double>();
+      std::size_t used = 1;
+      for (std::size_t e = 0; e < degree; ++e)
+        if (graph.lengths(u)[e] <= 3.f * median) {
+          mean += points[*(graph.begin(u) + e)].cast<double>();
+          ++used;
+        }
+      mean /= static_cast<double>(used);
+      Eigen::Matrix3d cov = (points[i].cast<double>() - mean)
+                            * (points[i].cast<double>() - mean).transpose();
+      for (std::size_t e = 0; e < degree; ++e)
+        if (graph.lengths(u)[e] <= 3.f * median) {
+          const Eigen::Vector3d d = points[*(graph.begin(u) + e)].cast<double>() - mean;
+          cov += d * d.transpose();
+        }
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+      eig.computeDirect(cov, Eigen::EigenvaluesOnly);
+      const Eigen::Vector3d l = eig.eigenvalues(); // ascending
+      if (l[2] > 0.0 && l[1] < 0.005 * l[2])
+        outlier[i] = 1;
     }
-    Eigen::Vector3d mean = points[i].cast<double>();
-    for (const std::uint32_t* j = graph.begin(u); j != graph.end(u); ++j)
-      mean += points[*j].cast<double>();
-    mean /= static_cast<double>(degree + 1);
-    Eigen::Matrix3d cov
-      = (points[i].cast<double>() - mean) * (points[i].cast<double>() - mean).transpose();
-    double sum = 0.0;
-    for (std::size_t e = 0; e < degree; ++e) {
-      const Eigen::Vector3d d = points[*(graph.begin(u) + e)].cast<double>() - mean;
-      cov += d * d.transpose();
-      sum += graph.lengths(u)[e];
-    }
-    spread[i] = static_cast<float>(sum / static_cast<double>(degree));
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-    eig.computeDirect(cov, Eigen::EigenvaluesOnly);
-    const Eigen::Vector3d l = eig.eigenvalues(); // ascending
-    if (l[2] > 0.0 && l[1] < 0.005 * l[2])
-      outlier[i] = 1;
   }
   std::vector<float> sorted(spread);
   const auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);

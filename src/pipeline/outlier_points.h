@@ -19,10 +19,11 @@ namespace pcl_consensus {
  * nearest neighbours (the symmetric k-NN graph, NeighbourGraph): a point is left out
  * when
  * - its neighbourhood is a curve, not a surface: the middle eigenvalue of the
- *   neighbourhood's covariance is below 0.005 of the largest (a ring of returns from the
- *   scanner's body, a wire; a strip two points wide has ~0.016), or
- * - it is isolated: the mean distance to its neighbours exceeds 10 × the median of that
- *   over all points (a stray return).
+ *   covariance of its neighbours within 3 × its median edge is below 0.005 of the
+ *   largest (a ring of returns from the scanner's body, a wire; a strip two points wide
+ *   has ~0.05), or
+ * - it is isolated: its median neighbour distance exceeds 10 × the median of that over
+ *   all points (a stray return).
  * \a outlier gets 1 for them. Returns their number; 0 (nothing marked) for fewer than
  * k + 1 points. Cost: the graph (n k-NN queries) and one 3×3 eigen-solve per point,
  * parallel. */
