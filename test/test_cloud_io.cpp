@@ -220,6 +220,19 @@ TEST_F(CloudIo, OrganizedPcdWithNaNAndViewpoint)
   EXPECT_FLOAT_EQ(info.sensor_origin.z(), 5.f);
   ASSERT_EQ(cloud.size(), 2u);
   EXPECT_FLOAT_EQ(cloud[1].normal_x, 1.f);
+
+  // A VIEWPOINT at the origin with a rotation is a recorded sensor pose (the sensor at
+  // the origin); PCL's default 0 0 0 1 0 0 0 says nothing.
+  with_normals.sensor_origin_ = Eigen::Vector4f::Zero();
+  with_normals.sensor_orientation_ = Eigen::Quaternionf(0.f, 1.f, 0.f, 0.f);
+  ASSERT_EQ(pcl::io::savePCDFileASCII(path("r.pcd"), with_normals), 0);
+  ASSERT_TRUE(pcl_consensus::readCloud(path("r.pcd"), cloud, info)) << info.error;
+  EXPECT_TRUE(info.has_sensor_origin);
+  EXPECT_EQ(info.sensor_origin, Eigen::Vector3f::Zero());
+  with_normals.sensor_orientation_ = Eigen::Quaternionf::Identity();
+  ASSERT_EQ(pcl::io::savePCDFileASCII(path("d.pcd"), with_normals), 0);
+  ASSERT_TRUE(pcl_consensus::readCloud(path("d.pcd"), cloud, info)) << info.error;
+  EXPECT_FALSE(info.has_sensor_origin);
 }
 
 TEST_F(CloudIo, PlyFromPclWithNormalsAndDoubles)

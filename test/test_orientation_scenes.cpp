@@ -16,7 +16,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <optional>
@@ -86,12 +85,6 @@ meshScene(const Cloud& truth, Normals normals,
     const double area = 0.5 * n.norm();
     total += area;
     facing += n.dot(truth_n) > 0.f ? area : 0.0;
-    if (std::getenv("PCLC_DEBUG_FACES") && n.dot(truth_n) <= 0.f)
-      std::printf(
-        "wrong face at %.2f %.2f %.2f area %.3f n %.2f %.2f %.2f truth %.2f %.2f %.2f\n",
-        a.x(), a.y(), a.z(), area, n.normalized().x(), n.normalized().y(),
-        n.normalized().z(), truth_n.normalized().x(), truth_n.normalized().y(),
-        truth_n.normalized().z());
   }
   out.true_side = total > 0.0 ? facing / total : 0.0;
   out.pieces = r.report.mesh.components;

@@ -48,8 +48,9 @@ struct CloudReadInfo
   /** Of the kept points, those whose normal is non-finite or zero (0 without normals). */
   std::size_t invalid_normals = 0;
   bool organized = false; ///< the file's cloud was organized (height > 1)
-  /** The sensor position when the file has one: a PCD whose VIEWPOINT origin is not zero,
-   * or any organized cloud (a depth image, seen from its origin). */
+  /** The sensor position when the file has one: a PCD whose VIEWPOINT is not PCL's
+   * default 0 0 0 1 0 0 0 (a rotation alone: the sensor at the origin), or any organized
+   * cloud (a depth image, seen from its origin). */
   bool has_sensor_origin = false;
   Eigen::Vector3f sensor_origin = Eigen::Vector3f::Zero();
   std::string error; ///< why reading failed; empty on success

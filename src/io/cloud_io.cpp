@@ -104,7 +104,7 @@ readCloudImpl(const std::string& path, pcl::PointCloud<pcl::PointNormal>& cloud,
   info.organized = raw.height > 1;
   if (info.format == FileFormat::Pcd) {
     info.sensor_origin = raw.origin;
-    info.has_sensor_origin = info.organized || !raw.origin.isZero();
+    info.has_sensor_origin = info.organized || raw.viewpoint_given;
   }
   info.points_in_file = pos.size();
   info.has_normals = has_normals;

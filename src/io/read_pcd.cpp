@@ -8,6 +8,7 @@
 #include "scalar.h"
 #include "text_cursor.h"
 
+#include <algorithm>
 #include <cstring>
 #include <limits>
 
@@ -105,7 +106,7 @@ struct PcdHeader
   std::vector<Field> fields;
   unsigned long long width = 0, height = 1, points = 0;
   bool have_width = false, have_points = false;
-  float viewpoint[3] = {0, 0, 0};
+  float viewpoint[7] = {0, 0, 0, 1, 0, 0, 0}; // translation, then the quaternion w x y z
   std::string data;
   std::size_t point_step = 0;
   std::size_t line = 1;       // of the first data line (ascii)
@@ -158,9 +159,12 @@ parsePcdHeader(const std::string& path, const std::string& bytes, PcdHeader& h,
       h.have_width = h.have_width || key == "WIDTH";
       h.have_points = h.have_points || key == "POINTS";
     } else if (key == "VIEWPOINT") {
-      for (float& v : h.viewpoint)
-        if (!c.readFloat(v))
+      for (int k = 0; k < 7; ++k) // the quaternion may be missing (PCL writes it)
+        if ((k >= 3 && c.atLineEnd()) || !c.readFloat(h.viewpoint[k])) {
+          if (k >= 3 && c.atLineEnd())
+            break;
           return bad("bad VIEWPOINT");
+        }
     } else if (key == "DATA") {
       h.data = c.readWord();
       if (h.data != "ascii" && h.data != "binary" && h.data != "binary_compressed")
@@ -339,6 +343,8 @@ readPcd(const std::string& path, const std::string& bytes, RawCloud& out,
   }
   out.height = static_cast<std::uint32_t>(h.height);
   out.origin = Eigen::Vector3f(h.viewpoint[0], h.viewpoint[1], h.viewpoint[2]);
+  const float pcl_default[7] = {0, 0, 0, 1, 0, 0, 0};
+  out.viewpoint_given = !std::equal(h.viewpoint, h.viewpoint + 7, pcl_default);
   out.positions.reserve(n);
   if (roles.normals())
     out.normals.reserve(n);

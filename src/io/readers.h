@@ -36,6 +36,9 @@ struct RawCloud
   std::uint32_t height = 1;
   /** A PCD's VIEWPOINT translation (zero otherwise). */
   Eigen::Vector3f origin = Eigen::Vector3f::Zero();
+  /** A PCD's VIEWPOINT differs from PCL's default 0 0 0 1 0 0 0: a sensor pose was
+   * recorded (at the origin when only the rotation differs). */
+  bool viewpoint_given = false;
 
   /** Appends the point v[0..2] and, when \a with_normal, its normal v[3..5]. */
   void add(const float v[6], bool with_normal)

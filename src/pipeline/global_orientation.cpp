@@ -16,8 +16,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <exception>
 #include <limits>
 #include <new>
@@ -620,9 +618,6 @@ orientGlobally(pcl::PointCloud<pcl::PointNormal>& cloud,
       for (std::size_t s = per_region; s < samples.size(); ++s)
         count += enclosed[s];
       inside = count >= 0.02 * static_cast<double>(samples.size() - per_region);
-      if (std::getenv("PCLC_DEBUG_ORIENT"))
-        std::fprintf(stderr, "blocked %zu of %zu, enclosed %zu of %zu\n", blocked,
-                     dirs.size(), count, samples.size() - per_region);
     }
   }
   if (inside) {
