@@ -124,7 +124,7 @@ writeResults(const MeshAppOptions& o, PipelineResult& r, double read_seconds)
     return 2;
   }
   if (!o.quiet)
-    std::printf("%s\n", summaryLine(r.report.mesh).c_str());
+    std::printf("%s\n", summaryLine(r.report).c_str());
   return 0;
 }
 
