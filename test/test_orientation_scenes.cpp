@@ -108,9 +108,9 @@ expectRightSideOut(const char* name, const Cloud& truth,
               100.0 * oracle.true_side, oracle.pieces, estimated.orientation.c_str(),
               100.0 * estimated.true_side, estimated.pieces, estimated.faces);
   EXPECT_GE(estimated.true_side, 0.995) << name;
-  // What is left is the mesh's geometry, not the orientation: the same PCA normals
-  // oriented by the truth do (almost) no better.
-  EXPECT_GE(estimated.true_side, oracle.true_side - 0.001) << name;
+  // And within the goal's 0.5% of what the same PCA normals oriented by the truth give
+  // (so that a lucky mesh geometry cannot hide orientation errors).
+  EXPECT_GE(estimated.true_side, oracle.true_side - 0.005) << name;
   // Pieces: orientation's share (a flipped region is a piece of its own) is measured
   // against the same PCA normals oriented right; the true normals' count is printed.
   EXPECT_LE(static_cast<double>(estimated.pieces), 1.1 * oracle.pieces + 0.5) << name;
