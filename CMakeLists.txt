@@ -68,6 +68,9 @@ set(PCL_CONSENSUS_SOURCES
     src/io/read_text_formats.cpp
     src/io/read_vtk.cpp
     src/pipeline/normal_orientation.cpp
+    src/pipeline/global_orientation.cpp
+    src/pipeline/duplicate_points.cpp
+    src/pipeline/outlier_points.cpp
     src/pipeline/denoise.cpp
     src/pipeline/depth_denoise.cpp
     src/pipeline/lattice_normals.cpp
@@ -101,6 +104,7 @@ add_library(pcl_consensus_internal INTERFACE)
 target_include_directories(pcl_consensus_internal INTERFACE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(pcl_consensus_internal INTERFACE pcl_consensus)
 target_include_directories(pcl_consensus SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
+target_include_directories(pcl_consensus PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(pcl_consensus PUBLIC ${PCL_DEFINITIONS})
 target_link_libraries(pcl_consensus PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen OpenMP::OpenMP_CXX)
 pcl_consensus_set_warnings(pcl_consensus)

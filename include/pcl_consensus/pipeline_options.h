@@ -6,6 +6,8 @@
 
 #include <pcl_consensus/consensus_extractor.h>
 
+#include <Eigen/Core>
+
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -52,6 +54,17 @@ enum class DenoiseMode
         ///< edge-preserving fit of the depth image (organized input only)
 };
 
+/** \brief One scan position of a registered multi-scan cloud (`--viewpoints FILE`).
+ * Points whose input index is in [first, last] were scanned from \a position; without a
+ * range (has_range false) the position may have seen any point. */
+struct ScanPosition
+{
+  Eigen::Vector3f position = Eigen::Vector3f::Zero(); ///< where the scanner stood
+  bool has_range = false;  ///< first and last below are set
+  std::uint64_t first = 0; ///< first input point index of this scan (inclusive)
+  std::uint64_t last = 0;  ///< last input point index of this scan (inclusive)
+};
+
 /** \brief Everything that decides a pipeline run; unset optionals keep the library
  * classes' own defaults. The same struct is filled by every front end (the
  * pcl_consensus_mesh app, the ROS node, the MPI driver) through setPipelineOption(), so
@@ -85,6 +98,15 @@ struct PipelineOptions
    * 2.85e-3, a Kinect v1's (src/pipeline/depth_denoise.h). */
   std::optional<double> depth_step;
   std::uint64_t seed = 0; ///< recorded in the report
+  /** The sensor position (--viewpoint): estimated normals face it; overrides the
+   * input's sensor origin (docs/orientation.md). */
+  std::optional<Eigen::Vector3f> viewpoint;
+  /** Scan positions (--viewpoints FILE): each estimated normal
+   * faces the position that sees it (orientNormalsTowardViewpoints()). */
+  std::vector<ScanPosition> viewpoints;
+  /** Mesh points that are not surface too (--keep-outliers; default: left out when the
+   * normals are estimated for an unorganized cloud). */
+  bool keep_outliers = false;
 };
 
 /** \brief Names used on command lines and in reports ("consensus", "tsd", …).
@@ -113,7 +135,7 @@ const char* toString(ScoreMode score);
 struct PipelineOptionSpec
 {
   const char* name;  ///< e.g. "tile-points" (ROS spells it tile_points; both are found)
-  const char* value; ///< e.g. "N", "on|off"; empty for none
+  const char* value; ///< e.g. "N", "on|off"; empty for a flag (value "" or on|off)
   const char* help;  ///< one or more lines, '\n' separated
   /** Parses \a value into \a options; on failure sets \a error to one line naming
    * \a shown (how the caller spells the option, e.g. "--k" or "~k"). */

@@ -21,6 +21,8 @@
 
 #include "pipeline/depth_denoise.h"
 #include "pipeline/lattice_normals.h"
+#include "pipeline/duplicate_points.h"
+#include "pipeline/outlier_points.h"
 
 #include <pcl/common/time.h>
 
@@ -134,7 +136,14 @@ public:
       denoise();
     if (!in_.meshes.empty())
       orientMeshes();
+    if (in_.meshes.empty() && faces_.empty())
+      setDuplicatesAside();
+    const std::string& how = r_.report.run.orientation;
+    if (!o_.keep_outliers && in_.cloud->height <= 1 && how != "input"
+        && how != "mesh-faces")
+      setOutliersAside();
     mesh();
+    restoreDuplicates();
     if (p_.report_level_ != ReportLevel::None)
       report();
     checkStop(); // a stop during the report still gives no mesh
@@ -306,6 +315,7 @@ private:
       normalizeNormals(cloud);
       end();
       how = "kept";
+      r_.report.run.orientation = "input";
       return;
     }
     if (o_.normals == NormalsPolicy::Auto && !faces_.empty()) {
@@ -314,6 +324,7 @@ private:
       begin("normals", "from the mesh's faces");
       const std::size_t given = normalsFromFaces(cloud, faces_);
       how = "from the input mesh's faces (area-weighted)";
+      r_.report.run.orientation = "mesh-faces";
       if (given < cloud.size())
         note("%zu of %zu vertices are on no face of the input mesh: they are not meshed",
              cloud.size() - given, cloud.size());
@@ -336,22 +347,57 @@ private:
     if (!estimateNormals(cloud, o_.normal_k, o_.threads))
       fail(PipelineStatus::InvalidInput, in_.name + ": normal estimation failed ("
                                            + std::to_string(cloud.size()) + " points)");
-    if (in_.has_sensor_origin) {
-      orientNormalsTowardViewpoint(cloud, in_.sensor_origin);
-      how = "estimated, oriented toward the sensor origin";
-    } else {
-      OrientationStats stats;
-      if (!orientNormalsByPropagation(cloud, o_.normal_k, &stats))
-        fail(PipelineStatus::InvalidInput, in_.name + ": normal orientation failed");
-      how = "estimated, oriented by MST propagation (" + std::to_string(stats.components)
-            + " components)";
-    }
+    orient();
     const std::size_t bad = countInvalidNormals(cloud);
     if (bad > 0)
       note("%zu points have no estimable normal (too few distinct neighbours); they are "
            "not meshed",
            bad);
     end();
+  }
+
+  /** The sides of estimated normals (docs/orientation.md): toward --viewpoint, the
+   * --viewpoints, the input's sensor origin, else decided globally. */
+  void orient()
+  {
+    Cloud& cloud = *r_.cloud;
+    PipelineRunInfo& run = r_.report.run;
+    std::string& how = run.normals;
+    if (o_.viewpoint) {
+      orientNormalsTowardViewpoint(cloud, *o_.viewpoint);
+      how = "estimated, oriented toward --viewpoint";
+      run.orientation = "viewpoint";
+    } else if (!o_.viewpoints.empty()) {
+      const std::size_t oriented
+        = orientNormalsTowardViewpoints(cloud, o_.viewpoints, &r_.kept_indices);
+      how = "estimated, oriented toward the --viewpoints";
+      run.orientation = "viewpoints";
+      if (oriented < cloud.size() - countInvalidNormals(cloud))
+        note("--viewpoints: %zu points are in no scan's range; their normals keep PCA's "
+             "sign",
+             cloud.size() - countInvalidNormals(cloud) - oriented);
+    } else if (in_.has_sensor_origin) {
+      orientNormalsTowardViewpoint(cloud, in_.sensor_origin);
+      how = "estimated, oriented toward the sensor origin";
+      run.orientation = "sensor";
+    } else {
+      GlobalOrientationOptions go;
+      go.k = std::min(o_.normal_k, 10u);
+      go.threads = o_.threads;
+      GlobalOrientationStats stats;
+      pcl::StopWatch watch;
+      if (!orientNormalsGlobally(cloud, go, &stats))
+        fail(PipelineStatus::InvalidInput, in_.name + ": normal orientation failed");
+      how = "estimated, oriented globally";
+      run.orientation = "global";
+      run.orientation_scene = stats.scene;
+      run.orientation_regions = stats.regions;
+      run.orientation_flipped = stats.regions_flipped;
+      note("orientation: global, scene %s, %zu regions, %zu flipped against the seed "
+           "rule (%.2f s)",
+           stats.scene.c_str(), stats.regions, stats.regions_flipped,
+           watch.getTimeSeconds());
+    }
   }
 
   /** Stage 4: the MLS projection moves the points onto one surface — asked for, or
@@ -536,8 +582,9 @@ private:
                "are neighbours (a depth image)");
     auto grid = std::make_shared<OrganizedGridSampler<pcl::PointNormal>>();
     grid->setLattice(in.width, in.height, r_.kept_indices);
-    grid->setViewpoint(in_.has_sensor_origin ? in_.sensor_origin
-                                             : Eigen::Vector3f::Zero());
+    grid->setViewpoint(o_.viewpoint            ? *o_.viewpoint
+                       : in_.has_sensor_origin ? in_.sensor_origin
+                                               : Eigen::Vector3f::Zero());
     cr.addSampler(grid);
     cr.setClashRejection(false);
     cr.getExtractor().setClosingPairs(false);
@@ -731,6 +778,68 @@ private:
     r_.report.mesh.samples = cr.getVotes().getNumberOfSamples();
   }
 
+  /** Points repeating an earlier one (within 1e-6 of the median 6th-neighbour
+   * distance): one of each group is meshed, the others are unusable to the samplers
+   * (NaN normal) until restoreDuplicates(). Vertex i stays point i. O(n). */
+  void setDuplicatesAside()
+  {
+    Cloud& cloud = *r_.cloud;
+    std::vector<Eigen::Vector3f> positions(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      positions[i] = cloud[i].getVector3fMap();
+    const double spacing = medianNeighbourSpacing(cloud);
+    std::vector<std::uint32_t> representative;
+    duplicates_ = findDuplicatePoints(positions, 1e-6 * spacing, representative);
+    if (duplicates_ == 0)
+      return;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (std::uint32_t i = 0; i < cloud.size(); ++i)
+      if (representative[i] != i) {
+        set_aside_.emplace_back(i, cloud[i].getNormalVector3fMap());
+        cloud[i].normal_x = cloud[i].normal_y = cloud[i].normal_z = nan;
+      }
+    note("%zu of %zu points repeat an earlier point: one of each is meshed", duplicates_,
+         cloud.size());
+  }
+
+  /** Estimated normals of an unorganized cloud: points that are not surface
+   * (findNonSurfacePoints: curve-like or isolated neighbourhoods, e.g. a ring of returns
+   * from the scanner's body) are left out of the mesh like duplicates. */
+  void setOutliersAside()
+  {
+    Cloud& cloud = *r_.cloud;
+    std::vector<Eigen::Vector3f> positions;
+    std::vector<std::uint32_t> ids;
+    for (std::uint32_t i = 0; i < cloud.size(); ++i)
+      if (cloud[i].getNormalVector3fMap().allFinite()) {
+        positions.push_back(cloud[i].getVector3fMap());
+        ids.push_back(i);
+      }
+    std::vector<std::uint8_t> outlier;
+    const std::size_t count
+      = findNonSurfacePoints(positions, o_.normal_k, o_.threads, outlier);
+    r_.report.run.outliers_left_out = count;
+    if (count == 0)
+      return;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (std::size_t j = 0; j < ids.size(); ++j)
+      if (outlier[j]) {
+        pcl::PointNormal& p = cloud[ids[j]];
+        set_aside_.emplace_back(ids[j], p.getNormalVector3fMap());
+        p.normal_x = p.normal_y = p.normal_z = nan;
+      }
+    note("%zu points are not surface (curve-like or isolated neighbourhoods): left out "
+         "(--keep-outliers meshes them)",
+         count);
+  }
+
+  /** The set-aside duplicates get their normals back (the output keeps every point). */
+  void restoreDuplicates()
+  {
+    for (const auto& kept : set_aside_)
+      (*r_.cloud)[kept.first].getNormalVector3fMap() = kept.second;
+  }
+
   /** Stage 6: the report of the mesh over the points it was made of. */
   void report()
   {
@@ -756,6 +865,10 @@ private:
     measured.candidates = m.candidates;
     measured.samples = m.samples;
     measured.points_moved = m.points_moved;
+    measured.duplicate_points = duplicates_;
+    measured.vertex_coverage
+      = static_cast<double>(measured.vertices_used)
+        / static_cast<double>(std::max<std::size_t>(cloud.size() - duplicates_, 1));
     measured.stage_seconds = std::move(m.stage_seconds);
     m = std::move(measured);
     end();
@@ -776,6 +889,9 @@ private:
   std::shared_ptr<OrganizedGridSampler<pcl::PointNormal>> grid_; ///< the grid run's
   /** The finite points and normals before denoising (empty when not denoised). */
   std::vector<Eigen::Vector3f> raw_positions_, raw_normals_;
+  std::size_t duplicates_ = 0; ///< points repeating an earlier one (setDuplicatesAside)
+  std::vector<std::pair<std::uint32_t, Eigen::Vector3f>>
+    set_aside_; ///< and their normals
   static constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
   RunControl::Ptr nested_;     ///< shares the pipeline's stop request, reports here
   bool open_ = false;          ///< a class's stage is open (substage())

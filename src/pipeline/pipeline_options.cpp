@@ -7,6 +7,7 @@
  * the same values with the same messages.
  */
 #include <pcl_consensus/pipeline_options.h>
+#include "pipeline/normal_orientation.h"
 
 #include <algorithm>
 #include <charconv>
@@ -246,6 +247,49 @@ const std::vector<PipelineOptionSpec> kSpecs = {
      o.normal_k_given = true;
      return true;
    }},
+  {"viewpoint", "X,Y,Z",
+   "the sensor position: estimated normals face it (default:\nthe input's sensor, "
+   "else a global orientation)",
+   [](PipelineOptions& o, S shown, S v, std::string& e) {
+     float xyz[3];
+     std::size_t start = 0;
+     for (int a = 0; a < 3; ++a) {
+       const std::size_t comma = a < 2 ? v.find(',', start) : v.size();
+       double c = 0.0;
+       const std::string part
+         = comma == std::string::npos ? "" : v.substr(start, comma - start);
+       const auto r = std::from_chars(part.data(), part.data() + part.size(), c);
+       if (part.empty() || r.ec != std::errc() || r.ptr != part.data() + part.size()
+           || !std::isfinite(c)) {
+         e = bad(shown, v, "three comma-separated numbers X,Y,Z");
+         return false;
+       }
+       xyz[a] = static_cast<float>(c);
+       start = comma + 1;
+     }
+     o.viewpoint = Eigen::Vector3f(xyz[0], xyz[1], xyz[2]);
+     return true;
+   }},
+  {"viewpoints", "FILE",
+   "scan positions, one 'x y z [first last]' per line (point\nindex ranges): each "
+   "estimated normal faces its scanner",
+   [](PipelineOptions& o, S shown, S v, std::string& e) {
+     if (!readScanPositions(v, o.viewpoints, e)) {
+       e = shown + ": " + e;
+       return false;
+     }
+     return true;
+   }},
+  {"keep-outliers", "",
+   "mesh points that are not surface too (default: left out\nwhen normals are "
+   "estimated for an unorganized cloud)",
+   [](PipelineOptions& o, S shown, S v, std::string& e) {
+     std::optional<bool> on = true;
+     if (!v.empty() && !onOff(shown, v, on, e))
+       return false;
+     o.keep_outliers = *on;
+     return true;
+   }},
   {"denoise", "auto|none|mls|depth",
    "smoothing before meshing (points move). mls: MLS\nprojection; depth: a depth "
    "frame's points along their\nviewing rays, sized from the sensor's depth steps;\n"
@@ -395,6 +439,10 @@ validatePipelineOptions(const PipelineOptions& o, bool given_meshes, std::string
     return fail("--mls-radius needs --denoise mls or auto");
   if (o.depth_step && o.denoise != DenoiseMode::Depth && o.denoise != DenoiseMode::Auto)
     return fail("--depth-step needs --denoise depth or auto");
+  if (o.viewpoint && !o.viewpoints.empty())
+    return fail("give --viewpoint or --viewpoints, not both");
+  if ((o.viewpoint || !o.viewpoints.empty()) && o.normals == NormalsPolicy::Keep)
+    return fail("--viewpoint(s) orient estimated normals: no effect with --normals keep");
   if (o.normal_k_given && o.normals == NormalsPolicy::Keep)
     return fail("--normal-k has no effect with --normals keep");
   return true;
