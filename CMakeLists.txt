@@ -12,6 +12,9 @@ option(PCL_CONSENSUS_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" O
 option(PCL_CONSENSUS_UNITY_BUILD
        "Compile the library as a few large translation units (a cold build about 40% faster, an edit-rebuild slower; CI uses it)"
        OFF)
+option(PCL_CONSENSUS_SIMD
+       "Use the SSE2 kernels where the target has SSE2 (OFF: the scalar kernels everywhere; the same meshes byte for byte)"
+       ON)
 set(PCL_CONSENSUS_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -21,6 +24,28 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+# Results must not depend on the platform: no floating-point contraction anywhere in the
+# project (GCC in GNU mode fuses a*b+c into one FMA by default where the target has FMA:
+# aarch64, x86-64 with -march=haswell; the fused result rounds once, so the meshes would
+# differ from those of the x86-64 baseline). On baseline x86-64 this changes no code.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-ffp-contract=off)
+endif()
+# SIMD kernels (src/samplers/simd_config.h, docs/platforms.md): PCL_CONSENSUS_SIMD=OFF keeps
+# the SSE2 kernels compiled (the kernel tests compare them) but the library calls the
+# scalar ones. Project-wide so that the tests see what the library sees.
+if(NOT PCL_CONSENSUS_SIMD)
+  add_compile_definitions(PCL_CONSENSUS_NO_SIMD)
+endif()
+if(NOT PCL_CONSENSUS_SIMD)
+  set(_pcl_consensus_simd "off (PCL_CONSENSUS_SIMD=OFF): scalar kernels")
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86|x86)$")
+  set(_pcl_consensus_simd "SSE2 kernels (where the compiler targets SSE2)")
+else()
+  set(_pcl_consensus_simd "scalar kernels (no SIMD kernels for ${CMAKE_SYSTEM_PROCESSOR})")
+endif()
+message(STATUS "pcl_consensus SIMD: ${_pcl_consensus_simd}")
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(PclConsensusHelpers)
@@ -80,6 +105,8 @@ add_library(pcl_consensus::pcl_consensus ALIAS pcl_consensus)
 target_include_directories(pcl_consensus PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
+# Internal headers (src/<layer>/x.h), included as "<layer>/x.h"; not installed.
+target_include_directories(pcl_consensus PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(pcl_consensus SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_compile_definitions(pcl_consensus PUBLIC ${PCL_DEFINITIONS})
 target_link_libraries(pcl_consensus PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen OpenMP::OpenMP_CXX)

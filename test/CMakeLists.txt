@@ -68,8 +68,12 @@ pcl_consensus_add_test(test_geometry)
 pcl_consensus_add_test(test_triangle_clash_filter)
 pcl_consensus_add_test(test_ball_pivoting SPLIT data BallPivoting.Bunny)
 pcl_consensus_add_test(test_ball_pivoting_sampler)
-pcl_consensus_add_test(test_ball_pivoting_kernels) # internal header impl/ball_pivoting_kernels.hpp
-pcl_consensus_add_test(test_ball_pivoting_seed_kernels) # internal header impl/ball_pivoting_seed_kernels.hpp
+pcl_consensus_add_test(test_ball_pivoting_kernels) # internal header src/samplers/ball_pivoting_kernels.h
+target_include_directories(test_ball_pivoting_kernels PRIVATE ${PROJECT_SOURCE_DIR}/src)
+pcl_consensus_add_test(test_ball_pivoting_seed_kernels) # internal header src/samplers/ball_pivoting_seed_kernels.h
+target_include_directories(test_ball_pivoting_seed_kernels PRIVATE ${PROJECT_SOURCE_DIR}/src)
+pcl_consensus_add_test(test_ball_pivoting_index_kernels) # internal header src/samplers/ball_pivoting_index_kernels.h
+target_include_directories(test_ball_pivoting_index_kernels PRIVATE ${PROJECT_SOURCE_DIR}/src)
 pcl_consensus_add_test(test_rank_bitmap) # internal header src/core/rank_bitmap.h
 target_include_directories(test_rank_bitmap PRIVATE ${PROJECT_SOURCE_DIR}/src)
 pcl_consensus_add_test(test_manifold_builder)

@@ -2,7 +2,7 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl_consensus/impl/ball_pivoting_kernels.hpp>
+#include "samplers/ball_pivoting_kernels.h"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -109,86 +109,108 @@ TEST(BallPivotingKernels, EigenDotOrderIsTheKernelOrder)
   EXPECT_GT(other_order_differs, 1000u); // the order matters, so this test can fail
 }
 
-TEST(BallPivotingKernels, PivotHitsSse2EqualsScalar)
+/** A pivot-hit kernel with the dispatcher's signature. */
+using PivotHitsKernel
+  = double (*)(BpaPoints&, const BpaPivotFrame&, double, std::vector<BpaHit>&);
+
+/** The kernels compared with the scalar reference: the one the library calls
+ * (bpaPivotHits: SSE2 or scalar, as simd_config.h selects) and, wherever it is compiled
+ * (every x86-64 build, PCL_CONSENSUS_SIMD on or off), the SSE2 kernel itself. */
+std::vector<std::pair<const char*, PivotHitsKernel>>
+pivotHitsKernels()
 {
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0), frac(0.0, 1.0);
-  BpaPoints p, q, one;
-  std::vector<BpaHit> scalar, sse2, all;
-  std::size_t hits = 0, wrapped = 0, tied_hits = 0;
-  for (int trial = 0; trial < 3000; ++trial) {
-    // Radii from tiny to huge, edges anywhere: scale 1e-6 … 1e6, offsets up to 1e4.
-    const double scale = std::pow(10.0, 12.0 * frac(rng) - 6.0);
-    const Eigen::Vector3d origin = 1e4 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
-    const double r = scale * (0.5 + frac(rng));
-    const double half = r * (trial % 10 == 0 ? 1.0 : frac(rng)); // half edge; = r: rho 0
-    const Eigen::Vector3d dir = Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
-    const Eigen::Vector3d a = origin - half * dir.normalized(),
-                          b = origin + half * dir.normalized();
-    const double rho = std::sqrt(std::max(0.0, r * r - half * half));
-    const BpaPivotFrame f
-      = makeFrame(a, b, Eigen::Vector3d(unit(rng), unit(rng), unit(rng)), r, rho);
-    fillPoints(rng, f, r, static_cast<std::size_t>(trial % 61), p);
-    q = p;
-    scalar.clear();
-    sse2.clear();
-    // Keep every hit, or only those up to an angle (what a partial turn needs).
-    const double keep = trial % 3 == 0 ? kBpaFullTurn : 4.0 * frac(rng);
-    const double best_scalar = bpaPivotHitsScalar(p, f, keep, scalar);
-    const double best_sse2 = bpaPivotHitsSse2(q, f, keep, sse2);
-    ASSERT_TRUE(sameBits(best_scalar, best_sse2)) << trial;
-    // What the pivot uses: the hits within kAngleTie of the smallest angle (and at most
-    // keep), sorted by (angle, id) as pivot() sorts them; equal bit for bit.
-    auto tied = [&](std::vector<BpaHit> h) {
-      h.erase(std::remove_if(h.begin(), h.end(),
-                             [&](const BpaHit& x) {
-                               return !(x.theta <= best_scalar + kBpaAngleTie);
-                             }),
-              h.end());
-      std::sort(h.begin(), h.end(), [](const BpaHit& x, const BpaHit& y) {
-        return x.theta < y.theta || (x.theta == y.theta && x.k < y.k);
-      });
-      return h;
-    };
-    const std::vector<BpaHit> ts = tied(scalar), tv = tied(sse2);
-    ASSERT_EQ(ts.size(), tv.size()) << trial;
-    for (std::size_t i = 0; i < ts.size(); ++i) {
-      ASSERT_EQ(ts[i].k, tv[i].k) << trial;
-      ASSERT_TRUE(sameBits(ts[i].theta, tv[i].theta)) << trial;
-      ASSERT_TRUE(sameBits(ts[i].pu, tv[i].pu)) << trial;
-      ASSERT_TRUE(sameBits(ts[i].pw, tv[i].pw)) << trial;
+  std::vector<std::pair<const char*, PivotHitsKernel>> k{{"bpaPivotHits", &bpaPivotHits}};
+#if PCL_CONSENSUS_HAVE_SSE2
+  k.emplace_back("bpaPivotHitsSse2", &bpaPivotHitsSse2);
+#endif
+  return k;
+}
+
+TEST(BallPivotingKernels, PivotHitsKernelsEqualScalar)
+{
+  for (const auto& [name, kernel] : pivotHitsKernels()) {
+    SCOPED_TRACE(name);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0), frac(0.0, 1.0);
+    BpaPoints p, q, one;
+    std::vector<BpaHit> scalar, sse2, all;
+    std::size_t hits = 0, wrapped = 0, tied_hits = 0;
+    for (int trial = 0; trial < 3000; ++trial) {
+      // Radii from tiny to huge, edges anywhere: scale 1e-6 … 1e6, offsets up to 1e4.
+      const double scale = std::pow(10.0, 12.0 * frac(rng) - 6.0);
+      const Eigen::Vector3d origin
+        = 1e4 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+      const double r = scale * (0.5 + frac(rng));
+      const double half
+        = r * (trial % 10 == 0 ? 1.0 : frac(rng)); // half edge; = r: rho 0
+      const Eigen::Vector3d dir = Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+      const Eigen::Vector3d a = origin - half * dir.normalized(),
+                            b = origin + half * dir.normalized();
+      const double rho = std::sqrt(std::max(0.0, r * r - half * half));
+      const BpaPivotFrame f
+        = makeFrame(a, b, Eigen::Vector3d(unit(rng), unit(rng), unit(rng)), r, rho);
+      fillPoints(rng, f, r, static_cast<std::size_t>(trial % 61), p);
+      q = p;
+      scalar.clear();
+      sse2.clear();
+      // Keep every hit, or only those up to an angle (what a partial turn needs).
+      const double keep = trial % 3 == 0 ? kBpaFullTurn : 4.0 * frac(rng);
+      const double best_scalar = bpaPivotHitsScalar(p, f, keep, scalar);
+      const double best_sse2 = kernel(q, f, keep, sse2);
+      ASSERT_TRUE(sameBits(best_scalar, best_sse2)) << trial;
+      // What the pivot uses: the hits within kAngleTie of the smallest angle (and at most
+      // keep), sorted by (angle, id) as pivot() sorts them; equal bit for bit.
+      auto tied = [&](std::vector<BpaHit> h) {
+        h.erase(std::remove_if(h.begin(), h.end(),
+                               [&](const BpaHit& x) {
+                                 return !(x.theta <= best_scalar + kBpaAngleTie);
+                               }),
+                h.end());
+        std::sort(h.begin(), h.end(), [](const BpaHit& x, const BpaHit& y) {
+          return x.theta < y.theta || (x.theta == y.theta && x.k < y.k);
+        });
+        return h;
+      };
+      const std::vector<BpaHit> ts = tied(scalar), tv = tied(sse2);
+      ASSERT_EQ(ts.size(), tv.size()) << trial;
+      for (std::size_t i = 0; i < ts.size(); ++i) {
+        ASSERT_EQ(ts[i].k, tv[i].k) << trial;
+        ASSERT_TRUE(sameBits(ts[i].theta, tv[i].theta)) << trial;
+        ASSERT_TRUE(sameBits(ts[i].pu, tv[i].pu)) << trial;
+        ASSERT_TRUE(sameBits(ts[i].pw, tv[i].pw)) << trial;
+      }
+      // Against every hit (each point alone, so nothing is dropped as a non-leader): the
+      // same tied hits.
+      all.clear();
+      for (std::size_t i = 0; i < p.n; ++i) {
+        one.resize(1);
+        one.x[0] = p.x[i];
+        one.y[0] = p.y[i];
+        one.z[0] = p.z[i];
+        one.k[0] = p.k[i];
+        bpaPivotHitsScalar(one, f, kBpaFullTurn + 1.0, all);
+      }
+      std::vector<BpaHit> plain;
+      for (const BpaHit& h : all)
+        if (h.theta <= keep)
+          plain.push_back(h);
+      const std::vector<BpaHit> tp = tied(plain);
+      if (best_scalar <= keep) {
+        ASSERT_EQ(tp.size(), ts.size()) << trial;
+        for (std::size_t i = 0; i < ts.size(); ++i)
+          ASSERT_TRUE(tp[i].k == ts[i].k && sameBits(tp[i].theta, ts[i].theta)) << trial;
+      }
+      for (const BpaHit& h : ts) {
+        wrapped += h.theta < 0.0;
+        ASSERT_LE(h.theta, keep);
+      }
+      tied_hits += ts.size();
+      hits += all.size();
     }
-    // Against every hit (each point alone, so nothing is dropped as a non-leader): the
-    // same tied hits.
-    all.clear();
-    for (std::size_t i = 0; i < p.n; ++i) {
-      one.resize(1);
-      one.x[0] = p.x[i];
-      one.y[0] = p.y[i];
-      one.z[0] = p.z[i];
-      one.k[0] = p.k[i];
-      bpaPivotHitsScalar(one, f, kBpaFullTurn + 1.0, all);
-    }
-    std::vector<BpaHit> plain;
-    for (const BpaHit& h : all)
-      if (h.theta <= keep)
-        plain.push_back(h);
-    const std::vector<BpaHit> tp = tied(plain);
-    if (best_scalar <= keep) {
-      ASSERT_EQ(tp.size(), ts.size()) << trial;
-      for (std::size_t i = 0; i < ts.size(); ++i)
-        ASSERT_TRUE(tp[i].k == ts[i].k && sameBits(tp[i].theta, ts[i].theta)) << trial;
-    }
-    for (const BpaHit& h : ts) {
-      wrapped += h.theta < 0.0;
-      ASSERT_LE(h.theta, keep);
-    }
-    tied_hits += ts.size();
-    hits += all.size();
+    EXPECT_GT(hits, 5000u);
+    EXPECT_GT(tied_hits, 1000u);
+    EXPECT_GT(wrapped, 0u); // touching-at-the-start hits are exercised
   }
-  EXPECT_GT(hits, 5000u);
-  EXPECT_GT(tied_hits, 1000u);
-  EXPECT_GT(wrapped, 0u); // touching-at-the-start hits are exercised
 }
 
 TEST(BallPivotingKernels, HitsAreWhereTheRollingBallFirstTouches)
@@ -247,37 +269,54 @@ TEST(BallPivotingKernels, HitsAreWhereTheRollingBallFirstTouches)
   EXPECT_GT(checked, 1000u);
 }
 
-TEST(BallPivotingKernels, BallEmptySse2EqualsScalar)
+/** An empty-ball kernel with the dispatcher's signature. */
+using BallEmptyKernel = bool (*)(const BpaPoints&, const double*, double, std::uint32_t);
+
+/** As pivotHitsKernels(): the dispatcher and, where compiled, the SSE2 kernel. */
+std::vector<std::pair<const char*, BallEmptyKernel>>
+ballEmptyKernels()
 {
-  std::mt19937 rng(13);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  BpaPoints p;
-  std::size_t empty = 0, full = 0, boundary = 0;
-  for (int trial = 0; trial < 20000; ++trial) {
-    const std::size_t n = static_cast<std::size_t>(trial % 23);
-    p.resize(n);
-    const double c[3] = {0.25, -0.5, 1.0};
-    for (std::size_t i = 0; i < n; ++i) {
-      // Small integers (and halves): squared distances are exact, so points land exactly
-      // on the limit; the skipped id is sometimes the only point inside.
-      p.x[i] = c[0] + 0.5 * std::round(6.0 * unit(rng));
-      p.y[i] = c[1] + 0.5 * std::round(6.0 * unit(rng));
-      p.z[i] = c[2] + 0.5 * std::round(6.0 * unit(rng));
-      p.k[i] = static_cast<std::uint32_t>(i % 5);
+  std::vector<std::pair<const char*, BallEmptyKernel>> k{{"bpaBallEmpty", &bpaBallEmpty}};
+#if PCL_CONSENSUS_HAVE_SSE2
+  k.emplace_back("bpaBallEmptySse2", &bpaBallEmptySse2);
+#endif
+  return k;
+}
+
+TEST(BallPivotingKernels, BallEmptyKernelsEqualScalar)
+{
+  for (const auto& [name, kernel] : ballEmptyKernels()) {
+    SCOPED_TRACE(name);
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    BpaPoints p;
+    std::size_t empty = 0, full = 0, boundary = 0;
+    for (int trial = 0; trial < 20000; ++trial) {
+      const std::size_t n = static_cast<std::size_t>(trial % 23);
+      p.resize(n);
+      const double c[3] = {0.25, -0.5, 1.0};
+      for (std::size_t i = 0; i < n; ++i) {
+        // Small integers (and halves): squared distances are exact, so points land
+        // exactly on the limit; the skipped id is sometimes the only point inside.
+        p.x[i] = c[0] + 0.5 * std::round(6.0 * unit(rng));
+        p.y[i] = c[1] + 0.5 * std::round(6.0 * unit(rng));
+        p.z[i] = c[2] + 0.5 * std::round(6.0 * unit(rng));
+        p.k[i] = static_cast<std::uint32_t>(i % 5);
+      }
+      const double limit = 0.25 * static_cast<double>(1 + trial % 12);
+      const std::uint32_t skip = static_cast<std::uint32_t>(trial % 6);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double dx = p.x[i] - c[0], dy = p.y[i] - c[1], dz = p.z[i] - c[2];
+        boundary += (dx * dx + dy * dy) + dz * dz == limit;
+      }
+      const bool scalar = bpaBallEmptyScalar(p, c, limit, skip);
+      ASSERT_EQ(scalar, kernel(p, c, limit, skip)) << trial;
+      (scalar ? empty : full) += 1;
     }
-    const double limit = 0.25 * static_cast<double>(1 + trial % 12);
-    const std::uint32_t skip = static_cast<std::uint32_t>(trial % 6);
-    for (std::size_t i = 0; i < n; ++i) {
-      const double dx = p.x[i] - c[0], dy = p.y[i] - c[1], dz = p.z[i] - c[2];
-      boundary += (dx * dx + dy * dy) + dz * dz == limit;
-    }
-    const bool scalar = bpaBallEmptyScalar(p, c, limit, skip);
-    ASSERT_EQ(scalar, bpaBallEmptySse2(p, c, limit, skip)) << trial;
-    (scalar ? empty : full) += 1;
+    EXPECT_GT(empty, 1000u);
+    EXPECT_GT(full, 1000u);
+    EXPECT_GT(boundary, 1000u);
   }
-  EXPECT_GT(empty, 1000u);
-  EXPECT_GT(full, 1000u);
-  EXPECT_GT(boundary, 1000u);
 }
 
 } // namespace

@@ -2,8 +2,8 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "samplers/ball_pivoting_seed_kernels.h"
 #include <pcl_consensus/geometry.h>
-#include <pcl_consensus/impl/ball_pivoting_seed_kernels.hpp>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -98,32 +98,53 @@ setUp(const Attempt& at, BpaSeedPoints& cands, BpaSeedPoints& near)
   return {r2, r2 * kInsideScale - 1e-6 * r2, 1e-6 * r2, &near};
 }
 
-// The SSE2 kernel is the scalar reference, pair for pair (even and odd counts, lanes
-// past the end never written).
-TEST(BallPivotingSeedKernels, PairsFailSse2EqualsScalar)
+/** A pairs kernel with the dispatcher's signature. */
+using PairsFailKernel
+  = void (*)(const BpaSeedPoints&, std::size_t, const BpaSeedTest&, std::uint8_t*);
+
+/** The kernels compared with the scalar reference: the one the library calls
+ * (bpaSeedPairsFail: SSE2 or scalar, as simd_config.h selects) and, wherever it is
+ * compiled (every x86-64 build, PCL_CONSENSUS_SIMD on or off), the SSE2 kernel. */
+std::vector<std::pair<const char*, PairsFailKernel>>
+pairsFailKernels()
 {
-  std::mt19937 rng(31);
-  BpaSeedPoints cands, near;
-  std::size_t fails = 0, total = 0;
-  for (int trial = 0; trial < 4000; ++trial) {
-    const Attempt at = makeAttempt(rng);
-    const BpaSeedTest t = setUp(at, cands, near);
-    const std::size_t n = cands.size();
-    std::vector<std::uint8_t> fail(n + 1, 7);
-    for (std::size_t i = 0; i < n; ++i) {
-      bpaSeedPairsFailSse2(cands, i, t, fail.data());
-      for (std::size_t j = i + 1; j < n; ++j) {
-        ASSERT_EQ(fail[j] != 0, bpaSeedPairFailsScalar(cands, i, j, t))
-          << "trial " << trial << " pair " << i << "," << j;
-        fails += fail[j];
-        ++total;
+  std::vector<std::pair<const char*, PairsFailKernel>> k{
+    {"bpaSeedPairsFail", &bpaSeedPairsFail}};
+#if PCL_CONSENSUS_HAVE_SSE2
+  k.emplace_back("bpaSeedPairsFailSse2", &bpaSeedPairsFailSse2);
+#endif
+  return k;
+}
+
+// Each kernel is the scalar reference, pair for pair (even and odd counts, lanes past
+// the end never written).
+TEST(BallPivotingSeedKernels, PairsFailKernelsEqualScalar)
+{
+  for (const auto& [name, kernel] : pairsFailKernels()) {
+    SCOPED_TRACE(name);
+    std::mt19937 rng(31);
+    BpaSeedPoints cands, near;
+    std::size_t fails = 0, total = 0;
+    for (int trial = 0; trial < 4000; ++trial) {
+      const Attempt at = makeAttempt(rng);
+      const BpaSeedTest t = setUp(at, cands, near);
+      const std::size_t n = cands.size();
+      std::vector<std::uint8_t> fail(n + 1, 7);
+      for (std::size_t i = 0; i < n; ++i) {
+        kernel(cands, i, t, fail.data());
+        for (std::size_t j = i + 1; j < n; ++j) {
+          ASSERT_EQ(fail[j] != 0, bpaSeedPairFailsScalar(cands, i, j, t))
+            << "trial " << trial << " pair " << i << "," << j;
+          fails += fail[j];
+          ++total;
+        }
       }
+      ASSERT_EQ(fail[n], 7) << "wrote past the end";
     }
-    ASSERT_EQ(fail[n], 7) << "wrote past the end";
+    // Both verdicts occur often, so the comparison above can fail.
+    EXPECT_GT(fails, total / 50);
+    EXPECT_LT(fails, total - total / 50);
   }
-  // Both verdicts occur often, so the comparison above can fail.
-  EXPECT_GT(fails, total / 50);
-  EXPECT_LT(fails, total - total / 50);
 }
 
 // The pre-test only rejects pairs the exact seed tests reject: collinear ones, those

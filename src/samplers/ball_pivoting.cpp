@@ -4,10 +4,9 @@
  */
 #include <pcl_consensus/ball_pivoting.h>
 #include <pcl_consensus/geometry.h>
-#include <pcl_consensus/impl/ball_pivoting_kernels.hpp>
-#include <pcl_consensus/impl/ball_pivoting_seed_kernels.hpp>
 
-#include <emmintrin.h>
+#include "samplers/ball_pivoting_kernels.h"
+#include "samplers/ball_pivoting_seed_kernels.h"
 
 #include <algorithm>
 #include <array>
@@ -58,7 +57,7 @@ struct Stopped
 // within 2r — on dense, noisy parts, where most attempts fail, that was the whole cost.
 constexpr std::size_t kSeedCandidates = 32;
 
-// The seed pair pre-test (bpaSeedPairsFailSse2) tests this many of v's nearest points: a
+// The seed pair pre-test (bpaSeedPairsFail) tests this many of v's nearest points: a
 // seed ball through v that is not empty nearly always holds one of them, and testing
 // more would cost what it saves (the exact test that follows reads all of them anyway).
 constexpr std::size_t kSeedPreTest = 8;
@@ -187,7 +186,7 @@ private:
         && (pos(opp) - center).squaredNorm() < limit)
       return false;
     const double cc[3] = {center.x(), center.y(), center.z()};
-    return detail::bpaBallEmptySse2(pts_, cc, limit, c);
+    return detail::bpaBallEmpty(pts_, cc, limit, c);
   }
 
   /** ballEmpty() for a seed ball through v: reads seed_near_ (v's 2r neighbourhood,
@@ -466,7 +465,7 @@ private:
     const detail::BpaSeedTest pretest{r2, r2 * kInsideScale - 1e-6 * r2, 1e-6 * r2,
                                       &seed_pre_};
     for (std::size_t i = 0; i < seed_cands_.size(); ++i) {
-      detail::bpaSeedPairsFailSse2(seed_rel_, i, pretest, seed_fail_.data());
+      detail::bpaSeedPairsFail(seed_rel_, i, pretest, seed_fail_.data());
       for (std::size_t j = i + 1; j < seed_cands_.size(); ++j) {
         if (seed_fail_[j]) // ~90% of the pairs: read the flag before any position
           continue;
@@ -547,7 +546,7 @@ private:
   {
     hits_.clear();
     // The query's points as three arrays of doubles without a, b and opp (which never
-    // hit), then the hit arithmetic two points at a time (bpaPivotHitsSse2: the same
+    // hit), then the hit arithmetic two points at a time (bpaPivotHits: the same
     // operations as the scalar loop, the same hits bit for bit).
     pts_.resize(nbrs_.size());
     double *x = pts_.x.data(), *y = pts_.y.data(), *z = pts_.z.data();
@@ -574,7 +573,7 @@ private:
                                       {w.x(), w.y(), w.z()},
                                       r_ * r_,
                                       rho2};
-    return detail::bpaPivotHitsSse2(pts_, frame, keep, hits_);
+    return detail::bpaPivotHits(pts_, frame, keep, hits_);
   }
 
   /** Rotate the r-ball resting on the triangle (a, b, opp) about the edge a->b, away from

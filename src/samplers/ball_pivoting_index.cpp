@@ -4,7 +4,7 @@
  */
 #include <pcl_consensus/ball_pivoting.h>
 
-#include <emmintrin.h> // SSE2, the x86-64 baseline
+#include "samplers/ball_pivoting_index_kernels.h"
 
 #include <algorithm>
 #include <array>
@@ -31,21 +31,6 @@ constexpr std::uint32_t kScanLimit = 48;
 // costs more than it saves).
 constexpr std::uint32_t kParallelBuild = 1u << 15;
 
-/** Squared distances of points i..i+3 of the three coordinate arrays to (cx, cy, cz)
- * (each broadcast): dx² + (dy² + dz²) in float, the order of Eigen's squaredNorm of a
- * Vector3f, so the scalar test's values bit for bit. The radius and k-NN searches'
- * 4-wide scans. */
-inline __m128
-bpaDistance2x4(const float* xs, const float* ys, const float* zs, std::uint32_t i,
-               __m128 cx, __m128 cy, __m128 cz)
-{
-  const __m128 dx = _mm_sub_ps(_mm_loadu_ps(xs + i), cx);
-  const __m128 dy = _mm_sub_ps(_mm_loadu_ps(ys + i), cy);
-  const __m128 dz = _mm_sub_ps(_mm_loadu_ps(zs + i), cz);
-  return _mm_add_ps(_mm_mul_ps(dx, dx),
-                    _mm_add_ps(_mm_mul_ps(dy, dy), _mm_mul_ps(dz, dz)));
-}
-
 /** Nodes of a subtree over \a m points, from build()'s (size, nodes) list; a leaf when
  * \a m is not listed (only sizes up to kLeafSize can be missing: every split lists its
  * halves). O(depth). */
@@ -67,26 +52,18 @@ boxDistance2(const Eigen::Vector3f& q, const Eigen::Vector3f& lo,
   return (lo - q).cwiseMax(q - hi).cwiseMax(0.f).squaredNorm();
 }
 
-/** The three floats at \a p in lanes 0-2 (lane 3: the next float in memory, unused). */
-inline __m128
-bpaLoad3(const float* p)
+/** Index of the lowest set bit of \a mask (not 0). */
+inline unsigned
+lowestBit(unsigned mask)
 {
-  return _mm_loadu_ps(p);
-}
-
-/** boxDistance2(q, lo, hi) > r2 with SSE2 (\a q4 = q in lanes 0-2). Same float
- * operations in the same order as Eigen's squaredNorm of a 3-vector, x² + (y² + z²), so
- * the same decision; lane 3 is never read. */
-inline bool
-bpaBoxOutside(__m128 q4, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, float r2)
-{
-  const __m128 t = _mm_max_ps(
-    _mm_max_ps(_mm_sub_ps(bpaLoad3(lo.data()), q4), _mm_sub_ps(q4, bpaLoad3(hi.data()))),
-    _mm_setzero_ps());
-  const __m128 s = _mm_mul_ps(t, t);
-  const __m128 yz = _mm_add_ss(_mm_shuffle_ps(s, s, _MM_SHUFFLE(1, 1, 1, 1)),
-                               _mm_shuffle_ps(s, s, _MM_SHUFFLE(2, 2, 2, 2)));
-  return _mm_comigt_ss(_mm_add_ss(s, yz), _mm_set_ss(r2)) != 0;
+#if defined(__GNUC__)
+  return static_cast<unsigned>(__builtin_ctz(mask));
+#else
+  unsigned b = 0;
+  while (!(mask >> b & 1u))
+    ++b;
+  return b;
+#endif
 }
 
 /** A float <= \a x (\a sign -1) or >= \a x (\a sign +1), within a few float ulps of
@@ -291,17 +268,15 @@ BallPivotingIndex::climb(std::uint32_t hint, const Eigen::Vector3f& center,
   // < hi likewise); a cell bound equal to the rounded extent only climbs one level more,
   // which returns the same points.
   const double reach = static_cast<double>(radius) * (1.0 + 1e-4);
-  const __m128 lo_q = _mm_setr_ps(bpaFloatOutward(center[0] - reach, -1.0),
-                                  bpaFloatOutward(center[1] - reach, -1.0),
-                                  bpaFloatOutward(center[2] - reach, -1.0), 0.f);
-  const __m128 hi_q = _mm_setr_ps(bpaFloatOutward(center[0] + reach, 1.0),
-                                  bpaFloatOutward(center[1] + reach, 1.0),
-                                  bpaFloatOutward(center[2] + reach, 1.0), 0.f);
+  const float lo_q[3]
+    = {bpaFloatOutward(center[0] - reach, -1.0), bpaFloatOutward(center[1] - reach, -1.0),
+       bpaFloatOutward(center[2] - reach, -1.0)};
+  const float hi_q[3]
+    = {bpaFloatOutward(center[0] + reach, 1.0), bpaFloatOutward(center[1] + reach, 1.0),
+       bpaFloatOutward(center[2] + reach, 1.0)};
   while (root != 0) {
     const Cell& cell = cells_[root];
-    const __m128 in = _mm_and_ps(_mm_cmpgt_ps(lo_q, bpaLoad3(cell.lo.data())),
-                                 _mm_cmplt_ps(hi_q, bpaLoad3(cell.hi.data())));
-    if ((_mm_movemask_ps(in) & 7) == 7)
+    if (detail::bpaBoxHolds(lo_q, hi_q, cell.lo.data(), cell.hi.data()))
       break;
     root = cell.parent;
   }
@@ -313,9 +288,7 @@ BallPivotingIndex::searchFrom(std::uint32_t root, const Eigen::Vector3f& center,
                               float radius, std::vector<std::uint32_t>& out) const
 {
   const float r2 = radius * radius;
-  const __m128 q4 = _mm_setr_ps(center.x(), center.y(), center.z(), 0.f);
-  const __m128 cx = _mm_set1_ps(center.x()), cy = _mm_set1_ps(center.y()),
-               cz = _mm_set1_ps(center.z()), lim = _mm_set1_ps(r2);
+  const detail::BpaQuery4 q(center.x(), center.y(), center.z());
   const float *xs = xs_.data(), *ys = ys_.data(), *zs = zs_.data();
   // out is a write buffer here: every 4-wide test stores all 4 indices and advances the
   // count by the number inside (no branch per point); out has room for a whole span
@@ -332,7 +305,7 @@ BallPivotingIndex::searchFrom(std::uint32_t root, const Eigen::Vector3f& center,
     const std::uint32_t id = stack[--top];
     const Node& node = nodes_[id];
     // Box pruning is much tighter than split planes for thin surface samples.
-    if (bpaBoxOutside(q4, node.lo, node.hi, r2))
+    if (detail::bpaBoxOutside(q, node.lo.data(), node.hi.data(), r2))
       continue;
     const std::uint32_t begin = node.first, end = node.last;
     if (!node.leaf && end - begin > kScanLimit) {
@@ -350,8 +323,7 @@ BallPivotingIndex::searchFrom(std::uint32_t root, const Eigen::Vector3f& center,
     // so the same points, ascending. The padding of xs_/ys_/zs_ keeps the last load
     // inside the arrays; lanes past end are masked off.
     for (std::uint32_t i = begin; i < end; i += 4) {
-      const __m128 d2 = bpaDistance2x4(xs, ys, zs, i, cx, cy, cz);
-      unsigned mask = static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(d2, lim)));
+      unsigned mask = detail::bpaInside4(xs, ys, zs, i, q, r2);
       if (end - i < 4)
         mask &= (1u << (end - i)) - 1u;
       dst[count] = i;
@@ -473,23 +445,21 @@ BallPivotingIndex::nearestDistances(std::uint32_t i, unsigned k,
       *pos = d2;
     }
   };
-  // Offers the points [first, last) but i, 4 per SSE2 instruction: dx² + (dy² + dz²) in
-  // float is Eigen's squaredNorm of a Vector3f bit for bit, so these are the values a
+  // Offers the points [first, last) but i, 4 at a time (bpaCloser4): dx² + (dy² + dz²)
+  // in float is Eigen's squaredNorm of a Vector3f bit for bit, so these are the values a
   // plain loop would offer; lanes past last are masked off.
-  const __m128 qx = _mm_set1_ps(q.x()), qy = _mm_set1_ps(q.y()), qz = _mm_set1_ps(q.z());
+  const detail::BpaQuery4 q4(q.x(), q.y(), q.z());
   const auto scan = [&](std::uint32_t first, std::uint32_t last) {
     for (std::uint32_t j = first; j < last; j += 4) {
-      const __m128 d2 = bpaDistance2x4(xs_.data(), ys_.data(), zs_.data(), j, qx, qy, qz);
-      unsigned mask = static_cast<unsigned>(
-        _mm_movemask_ps(_mm_cmplt_ps(d2, _mm_set1_ps(out[k - 1]))));
+      float lane[4];
+      unsigned mask
+        = detail::bpaCloser4(xs_.data(), ys_.data(), zs_.data(), j, q4, out[k - 1], lane);
       if (last - j < 4)
         mask &= (1u << (last - j)) - 1u;
       if (mask == 0)
         continue;
-      alignas(16) float lane[4];
-      _mm_store_ps(lane, d2);
       for (; mask != 0; mask &= mask - 1) {
-        const unsigned b = static_cast<unsigned>(__builtin_ctz(mask));
+        const unsigned b = lowestBit(mask);
         if (j + b != i)
           offerValue(lane[b]);
       }

@@ -7,12 +7,15 @@
 /* The per-point arithmetic of a ball-pivoting step (ball_pivoting.cpp), over points held
  * as three arrays of doubles: the hit of the rolling ball on each point and the
  * empty-ball test. Each kernel exists twice, a scalar reference and an SSE2 version (the
- * x86-64 baseline, two doubles per instruction) that performs the same IEEE operations
- * in the same order on each lane, so both give bit-identical results (test_ball_pivoting
- * checks this on adversarial input). Internal: not part of the API.
+ * x86-64 baseline, two doubles per instruction, compiled where the target has SSE2) that
+ * performs the same IEEE operations in the same order on each lane, so both give
+ * bit-identical results (test_ball_pivoting_kernels checks this on adversarial input).
+ * bpaPivotHits() and bpaBallEmpty() are what the library calls: the SSE2 kernel when
+ * PCL_CONSENSUS_USE_SSE2 (simd_config.h), else the scalar one. Internal: not part of the
+ * API.
  */
 
-#include <emmintrin.h>
+#include "samplers/simd_config.h"
 
 #include <cmath>
 #include <cstddef>
@@ -110,6 +113,7 @@ bpaPivotHitsScalar(const BpaPoints& p, const BpaPivotFrame& f, double keep,
   return best;
 }
 
+#if PCL_CONSENSUS_HAVE_SSE2
 /** bpaPivotHitsScalar() two points at a time: the same smallest angle and, bit for bit,
  * the same values for every hit within kAngleTie of it (the running minimum is kept per
  * lane, so a few other early leaders may differ). The skip tests keep the scalar
@@ -201,6 +205,20 @@ bpaPivotHitsSse2(BpaPoints& p, const BpaPivotFrame& f, double keep,
   // which lane held which point.
   return std::min(lane[0], lane[1]);
 }
+#endif // PCL_CONSENSUS_HAVE_SSE2
+
+/** The pivot's hit kernel: bpaPivotHitsSse2() or bpaPivotHitsScalar() (simd_config.h).
+ * Either gives the same smallest angle and the same hits within kAngleTie of it, which
+ * is all the pivot uses (it sorts them by angle and id). \a p may get a pad entry. */
+inline double
+bpaPivotHits(BpaPoints& p, const BpaPivotFrame& f, double keep, std::vector<BpaHit>& hits)
+{
+#if PCL_CONSENSUS_USE_SSE2
+  return bpaPivotHitsSse2(p, f, keep, hits);
+#else
+  return bpaPivotHitsScalar(p, f, keep, hits);
+#endif
+}
 
 /** Scalar reference: true when no point other than \a skip is closer to \a c than
  * sqrt(limit): (p - c).squaredNorm() < limit in Eigen's order, (dx² + dy²) + dz². */
@@ -218,6 +236,7 @@ bpaBallEmptyScalar(const BpaPoints& p, const double c[3], double limit,
   return true;
 }
 
+#if PCL_CONSENSUS_HAVE_SSE2
 /** bpaBallEmptyScalar() two points at a time: the same answer. */
 inline bool
 bpaBallEmptySse2(const BpaPoints& p, const double c[3], double limit, std::uint32_t skip)
@@ -247,6 +266,18 @@ bpaBallEmptySse2(const BpaPoints& p, const double c[3], double limit, std::uint3
       return false;
   }
   return true;
+}
+#endif // PCL_CONSENSUS_HAVE_SSE2
+
+/** The empty-ball kernel: bpaBallEmptySse2() or bpaBallEmptyScalar() (simd_config.h). */
+inline bool
+bpaBallEmpty(const BpaPoints& p, const double c[3], double limit, std::uint32_t skip)
+{
+#if PCL_CONSENSUS_USE_SSE2
+  return bpaBallEmptySse2(p, c, limit, skip);
+#else
+  return bpaBallEmptyScalar(p, c, limit, skip);
+#endif
 }
 
 } // namespace detail

@@ -10,12 +10,14 @@
  * On a noisy depth frame ~90% of the ~400 pairs of a seed attempt end here, and most
  * attempts there fail, so this is most of the cost of seeding.
  *
- * A scalar reference and an SSE2 version (two pairs per instruction) that performs the
- * same IEEE operations in the same order on each lane, so both give the same verdicts
- * (test_ball_pivoting_seed_kernels checks this). Internal: not part of the API.
+ * A scalar reference and an SSE2 version (two pairs per instruction, compiled where the
+ * target has SSE2) that performs the same IEEE operations in the same order on each
+ * lane, so both give the same verdicts (test_ball_pivoting_seed_kernels checks this);
+ * bpaSeedPairsFail() is what the library calls (simd_config.h). Internal: not part of
+ * the API.
  */
 
-#include <emmintrin.h>
+#include "samplers/simd_config.h"
 
 #include <cmath>
 #include <cstddef>
@@ -113,6 +115,7 @@ bpaSeedPairFailsScalar(const BpaSeedPoints& c, std::size_t i, std::size_t j,
   return full1 && full2;
 }
 
+#if PCL_CONSENSUS_HAVE_SSE2
 /** bpaSeedPairFailsScalar(c, i, j, t) for every j in [i + 1, c.size()) into fail[j],
  * two pairs per instruction. ~3x fewer instructions and no data-dependent branch per
  * pair. */
@@ -183,6 +186,21 @@ bpaSeedPairsFailSse2(const BpaSeedPoints& c, std::size_t i, const BpaSeedTest& t
     if (j + 1 < n)
       fail[j + 1] = static_cast<std::uint8_t>((mask >> 1) & 1);
   }
+}
+#endif // PCL_CONSENSUS_HAVE_SSE2
+
+/** bpaSeedPairFailsScalar(c, i, j, t) for every j in [i + 1, c.size()) into fail[j]:
+ * bpaSeedPairsFailSse2() or one pair at a time (simd_config.h); the same verdicts. */
+inline void
+bpaSeedPairsFail(const BpaSeedPoints& c, std::size_t i, const BpaSeedTest& t,
+                 std::uint8_t* fail)
+{
+#if PCL_CONSENSUS_USE_SSE2
+  bpaSeedPairsFailSse2(c, i, t, fail);
+#else
+  for (std::size_t j = i + 1; j < c.size(); ++j)
+    fail[j] = static_cast<std::uint8_t>(bpaSeedPairFailsScalar(c, i, j, t));
+#endif
 }
 
 } // namespace detail
