@@ -27,6 +27,16 @@ namespace {
 using namespace pcl_consensus;
 using pcl_consensus::test::Cloud;
 
+/** |a − b|² as BallPivotingIndex's searches compute it in float, dx² + (dy² + dz²):
+ * Eigen's squaredNorm of a Vector3f on x86-64; Eigen with NEON sums (dx² + dy²) + dz², so
+ * the brute-force references spell the order out (docs/platforms.md). */
+float
+indexDistance2(const Eigen::Vector3f& a, const Eigen::Vector3f& b)
+{
+  const Eigen::Vector3f d = a - b;
+  return d.x() * d.x() + (d.y() * d.y() + d.z() * d.z());
+}
+
 Triangles
 runBpa(const Cloud::ConstPtr& cloud, const std::vector<double>& radii)
 {
@@ -470,7 +480,7 @@ TEST(BallPivotingIndex, NearestDistancesEqualBruteForceExactly)
       all.clear();
       for (std::uint32_t j = 0; j < index.size(); ++j)
         if (j != q)
-          all.push_back((index.point(j) - index.point(q)).squaredNorm());
+          all.push_back(indexDistance2(index.point(j), index.point(q)));
       std::sort(all.begin(), all.end());
       ASSERT_EQ(knn.size(), k);
       for (unsigned m = 0; m < k; ++m)
@@ -579,7 +589,7 @@ TEST(BallPivotingIndex, RadiusSearchEqualsTheScalarFloatTest)
           const float r2 = radius * radius;
           want.clear();
           for (std::uint32_t i = 0; i < n; ++i) {
-            const float d2 = (index.point(i) - c).squaredNorm();
+            const float d2 = indexDistance2(index.point(i), c);
             if (d2 <= r2)
               want.push_back(i);
             on_sphere += d2 == r2 && r2 > 0.f;
@@ -613,7 +623,7 @@ TEST(BallPivotingIndex, RadiusSearchEqualsTheScalarFloatTest)
   for (int t = 0; t < 400; ++t) {
     const Eigen::Vector3f c(0.5f * unit(rng), 0.5f * unit(rng), 0.1f * unit(rng));
     const std::uint32_t j = static_cast<std::uint32_t>(t * 7) % n;
-    float radius = std::sqrt((index.point(j) - c).squaredNorm());
+    float radius = std::sqrt(indexDistance2(index.point(j), c));
     for (int step = -3; step <= 3; ++step) {
       const float rs = step < 0 ? std::nextafter(radius, 0.f) : radius;
       radius = rs;
@@ -621,7 +631,7 @@ TEST(BallPivotingIndex, RadiusSearchEqualsTheScalarFloatTest)
       want.clear();
       for (std::uint32_t i = 0; i < n; ++i) {
         const Eigen::Vector3f d = index.point(i) - c;
-        const float d2 = d.squaredNorm();
+        const float d2 = indexDistance2(index.point(i), c);
         if (d2 <= r2)
           want.push_back(i);
         order_matters

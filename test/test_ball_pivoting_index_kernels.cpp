@@ -36,9 +36,28 @@ coordinate(std::mt19937& rng, float centre, float scale)
   return centre + 0.25f * static_cast<float>(step(rng));
 }
 
+/** The kernels' order for a squared distance, dx² + (dy² + dz²): Eigen's squaredNorm of
+ * a Vector3f on x86-64 (no 2-float packet there), so the values the searches returned
+ * before they were vectorised. Eigen with NEON reduces a Vector3f as (dx² + dy²) + dz²
+ * (its 2-float half packet); the kernels keep their own order on every platform, which
+ * is what makes the platforms agree. */
+float
+kernelOrderDistance2(const Eigen::Vector3f& p, const Eigen::Vector3f& c)
+{
+  const float dx = p.x() - c.x(), dy = p.y() - c.y(), dz = p.z() - c.z();
+  return dx * dx + (dy * dy + dz * dz);
+}
+
+/** True when Eigen's squaredNorm of a Vector3f is known to sum in the kernels' order. */
+#if defined(EIGEN_VECTORIZE_NEON)
+constexpr bool kEigenVector3fOrderIsKernelOrder = false;
+#else
+constexpr bool kEigenVector3fOrderIsKernelOrder = true;
+#endif
+
 // The 4-wide distance tests the index calls (SSE2 or scalar, simd_config.h) select the
-// points, and give the distances, of the plain loop over Eigen's squaredNorm: the values
-// the searches returned before they were vectorised.
+// points, and give the distances, of the plain loop in the kernels' order (Eigen's
+// squaredNorm where it sums in that order).
 TEST(BallPivotingIndexKernels, DistanceTestsEqualEigen)
 {
   std::mt19937 rng(41);
@@ -65,9 +84,12 @@ TEST(BallPivotingIndexKernels, DistanceTestsEqualEigen)
     float ref[4];
     bpaDistance2x4Scalar(xs.data(), ys.data(), zs.data(), i, q.c, ref);
     for (unsigned l = 0; l < 4; ++l) {
-      const float e
-        = (Eigen::Vector3f(xs[i + l], ys[i + l], zs[i + l]) - c).squaredNorm();
+      const Eigen::Vector3f p(xs[i + l], ys[i + l], zs[i + l]);
+      const float e = kernelOrderDistance2(p, c);
       ASSERT_TRUE(sameBits(e, ref[l])) << trial;
+      if (kEigenVector3fOrderIsKernelOrder) {
+        ASSERT_TRUE(sameBits((p - c).squaredNorm(), e)) << trial;
+      }
       ASSERT_EQ((le >> l) & 1u, e <= limit ? 1u : 0u) << trial;
       ASSERT_EQ((lt >> l) & 1u, e < limit ? 1u : 0u) << trial;
       if (lt != 0) {
@@ -92,8 +114,9 @@ TEST(BallPivotingIndexKernels, DistanceTestsEqualEigen)
   EXPECT_GT(on_limit, 80u);
 }
 
-// The box tests are Eigen's boxDistance2(q, lo, hi) > r2 (the index's reference) and the
-// plain strict containment, for queries inside, outside and on the faces of boxes.
+// The box tests are boxDistance2(q, lo, hi) > r2 in the kernels' order (Eigen's
+// (lo - q).cwiseMax(q - hi).cwiseMax(0).squaredNorm() where it sums in that order) and
+// the plain strict containment, for queries inside, outside and on the faces of boxes.
 TEST(BallPivotingIndexKernels, BoxTestsEqualEigen)
 {
   std::mt19937 rng(43);
@@ -122,7 +145,11 @@ TEST(BallPivotingIndexKernels, BoxTestsEqualEigen)
                                : scale * scale * (0.5f + unit(rng));
     const Eigen::Vector3f q(qc[0], qc[1], qc[2]), elo(lo[0], lo[1], lo[2]),
       ehi(hi[0], hi[1], hi[2]);
-    const float d2 = (elo - q).cwiseMax(q - ehi).cwiseMax(0.f).squaredNorm();
+    const Eigen::Vector3f t = (elo - q).cwiseMax(q - ehi).cwiseMax(0.f);
+    const float d2 = t.x() * t.x() + (t.y() * t.y() + t.z() * t.z());
+    if (kEigenVector3fOrderIsKernelOrder) {
+      ASSERT_TRUE(sameBits(t.squaredNorm(), d2)) << trial;
+    }
     const bool outside = d2 > r2;
     const bool holds = lo_q[0] > lo[0] && lo_q[1] > lo[1] && lo_q[2] > lo[2]
                        && hi_q[0] < hi[0] && hi_q[1] < hi[1] && hi_q[2] < hi[2];

@@ -44,12 +44,15 @@ subtreeNodes(const std::vector<std::pair<std::uint32_t, std::uint32_t>>& sizes,
   return 1u;
 }
 
-/** Squared distance from \a q to the box [lo, hi] (0 inside). */
+/** Squared distance from \a q to the box [lo, hi] (0 inside), summed x² + (y² + z²):
+ * Eigen's order for a Vector3f on x86-64, spelled out because Eigen with NEON sums
+ * (x² + y²) + z², and the searches must prune alike on every platform. */
 inline float
 boxDistance2(const Eigen::Vector3f& q, const Eigen::Vector3f& lo,
              const Eigen::Vector3f& hi)
 {
-  return (lo - q).cwiseMax(q - hi).cwiseMax(0.f).squaredNorm();
+  const Eigen::Vector3f t = (lo - q).cwiseMax(q - hi).cwiseMax(0.f);
+  return t.x() * t.x() + (t.y() * t.y() + t.z() * t.z());
 }
 
 /** Index of the lowest set bit of \a mask (not 0). */
