@@ -121,7 +121,8 @@ TEST(BallPivotingIndexKernels, BoxTestsEqualEigen)
 {
   std::mt19937 rng(43);
   std::uniform_real_distribution<float> unit(-1.f, 1.f);
-  std::size_t pruned = 0, kept = 0, held = 0, not_held = 0, on_limit = 0;
+  std::size_t pruned = 0, kept = 0, held = 0, not_held = 0, on_limit = 0,
+              order_matters = 0;
   for (int trial = 0; trial < 50000; ++trial) {
     const float scale = std::pow(10.f, 3.f * unit(rng));
     const Eigen::Vector3f centre(std::round(1e3f * unit(rng)),
@@ -170,12 +171,27 @@ TEST(BallPivotingIndexKernels, BoxTestsEqualEigen)
     (outside ? pruned : kept) += 1;
     (holds ? held : not_held) += 1;
     on_limit += d2 == r2;
+    // Limits one float step around the distance itself: there the order of the sum
+    // decides (the test fails for (x² + y²) + z²).
+    for (const float limit :
+         {std::nextafter(d2, 0.f), d2, std::nextafter(d2, 2.f * d2)}) {
+      const bool beyond = d2 > limit;
+      ASSERT_EQ(bpaBoxOutside(query, lo, hi, limit), beyond) << trial;
+#if PCL_CONSENSUS_HAVE_SSE2
+      ASSERT_EQ(bpaBoxOutsideSse2(_mm_setr_ps(qc[0], qc[1], qc[2], 0.f), lo, hi, limit),
+                beyond)
+        << trial;
+#endif
+      order_matters
+        += beyond != ((t.x() * t.x() + t.y() * t.y()) + t.z() * t.z() > limit);
+    }
   }
   EXPECT_GT(pruned, 5000u);
   EXPECT_GT(kept, 5000u);
   EXPECT_GT(held, 150u);
   EXPECT_GT(not_held, 5000u);
   EXPECT_GT(on_limit, 40u);
+  EXPECT_GT(order_matters, 100u);
 }
 
 } // namespace
