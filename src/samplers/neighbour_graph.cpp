@@ -5,6 +5,8 @@
 #include <pcl_consensus/neighbour_graph.h>
 #include <pcl_consensus/parallel.h>
 
+#include "samplers/float_order.h"
+
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 
@@ -114,7 +116,7 @@ NeighbourGraph::build(const std::vector<Eigen::Vector3f>& points, unsigned k,
         const std::uint32_t j = both[start[i] + d];
         const std::size_t e = offsets_[i] + d;
         adjacency_[e] = j;
-        lengths_[e] = (points[j] - points[i]).norm();
+        lengths_[e] = detail::norm3f(points[j] - points[i]);
         if (j > i)
           lengths.push_back(lengths_[e]);
       }

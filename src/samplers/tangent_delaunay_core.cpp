@@ -5,6 +5,8 @@
 #include <pcl_consensus/geometry.h>
 #include <pcl_consensus/tangent_delaunay_sampler.h>
 
+#include "samplers/float_order.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -122,7 +124,7 @@ TangentDelaunayCore::selectSeeds(std::vector<std::uint32_t>& seeds) const
     }
     const Eigen::Vector3f np = normals_[p];
     for (const std::uint32_t q : map.getIndices()) // the seed first
-      if (np.dot(normals_[q]) >= normal_cos)
+      if (detail::dot3f(np, normals_[q]) >= normal_cos)
         ++count[q];
   }
   map.setMaxPoints(options_.k);
@@ -204,12 +206,13 @@ TangentDelaunayCore::meshSeed(std::uint32_t seed, Triangles& out) const
       // vertex normals within the max angle.
       const Eigen::Vector3f& p0 = points_[idx[f[0]]];
       const Eigen::Vector3f n = (points_[idx[f[1]]] - p0).cross(points_[idx[f[2]]] - p0);
-      const float len = n.norm();
-      if (!(len > 0.f) || !(n.dot(ns) > 0.f))
+      const float len = detail::norm3f(n);
+      if (!(len > 0.f) || !(detail::dot3f(n, ns) > 0.f))
         continue;
       const float min_dot = static_cast<float>(cos_max_normal_angle_) * len;
-      if (n.dot(normals_[idx[f[0]]]) < min_dot || n.dot(normals_[idx[f[1]]]) < min_dot
-          || n.dot(normals_[idx[f[2]]]) < min_dot)
+      if (detail::dot3f(n, normals_[idx[f[0]]]) < min_dot
+          || detail::dot3f(n, normals_[idx[f[1]]]) < min_dot
+          || detail::dot3f(n, normals_[idx[f[2]]]) < min_dot)
         continue;
       out.push_back({external_[idx[f[0]]], external_[idx[f[1]]], external_[idx[f[2]]]});
     }
