@@ -16,6 +16,12 @@ if [ $# -lt 2 ]; then
   exit 2
 fi
 SRC=$(cd "$(dirname "$0")/.." && pwd)
+for dir in "$1" "$2"; do
+  if [ ! -d "$dir" ]; then
+    echo "check_simd_identity: FAIL: no folder $dir" >&2
+    exit 1
+  fi
+done
 DATA=$(cd "$1" && pwd)
 SIMD_APP=$(cd "$2" && pwd)/apps/pcl_consensus_mesh
 SCALAR_BUILD=${3:-$SRC/build-nosimd}
