@@ -8,6 +8,7 @@ option(PCL_CONSENSUS_BUILD_EXAMPLES "Build the example programs" ON)
 option(PCL_CONSENSUS_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 option(PCL_CONSENSUS_BUILD_MPI "Build pcl_consensus_mpi and pcl_consensus_mesh_mpi when MPI is found" ON)
 option(PCL_CONSENSUS_BUILD_ROS "Build the ROS 1 node, nodelet and bag converter when ROS is found" ON)
+option(PCL_CONSENSUS_BUILD_PYTHON "Build the Python module pcl_consensus when pybind11 and the Python headers are found" ON)
 option(PCL_CONSENSUS_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 option(PCL_CONSENSUS_UNITY_BUILD
        "Compile the library as a few large translation units (a cold build about 40% faster, an edit-rebuild slower; CI uses it)"
@@ -126,6 +127,9 @@ if(PCL_CONSENSUS_BUILD_TESTS)
 endif()
 if(PCL_CONSENSUS_BUILD_ROS)
   add_subdirectory(ros) # optional: a STATUS message and nothing built without ROS 1
+endif()
+if(PCL_CONSENSUS_BUILD_PYTHON)
+  add_subdirectory(python) # optional: a STATUS message and nothing built without pybind11
 endif()
 if(PCL_CONSENSUS_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
