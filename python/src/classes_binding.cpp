@@ -138,6 +138,7 @@ reconstructWith(Rec& rec, const py::object& points_object,
   const PointArray normals = checkPointArray(normals_object, "normals");
   if (normals.rows != points.rows || normals.organized)
     throw py::value_error("normals must have the shape of points");
+  QuietConsole quiet;
   RunControl::Ptr control = rec.getRunControl();
   if (!control) {
     control = std::make_shared<RunControl>();
@@ -162,9 +163,10 @@ reconstructWith(Rec& rec, const py::object& points_object,
   if (control->stopRequested())
     raiseCancelled(std::string(cls) + ": cancelled (request_stop())");
   if (rec.getTriangles().empty())
-    raiseNoMesh(std::string(cls)
-                + ": no mesh produced (too few usable points or "
-                  "normals; set_verbosity('error') shows the library's message)");
+    raiseNoMesh(
+      std::string(cls)
+      + ": no mesh produced (too few usable points or "
+        "normals; after set_verbosity('error') runs print the library's message)");
   ClassMesh mesh;
   std::vector<std::int32_t> faces = faceIndices(rec.getTriangles(), nullptr);
   const auto f = static_cast<py::ssize_t>(faces.size() / 3);

@@ -8,6 +8,7 @@
  * decision is the library's.
  */
 #include "bindings.h"
+#include "run_watcher.h"
 
 #include <pcl_consensus/progress.h>
 
@@ -82,6 +83,7 @@ units of work, never per item of an inner loop.)doc")
       for (const auto& l : levels)
         if (level == l.first) {
           pcl::console::setVerbosityLevel(l.second);
+          setQuietRuns(false);
           return;
         }
       throw py::value_error("invalid verbosity '" + level
@@ -89,9 +91,9 @@ units of work, never per item of an inner loop.)doc")
     },
     py::arg("level"), R"doc(
 Sets what the library prints on stderr (PCL's console level, process-wide): "always"
-(nothing but explicit prints), "error" (the default after import), "warn", "info",
-"debug" or "verbose". MeshingPipeline runs and mesh() print nothing either way: their
-failures are exceptions carrying the library's message.)doc");
+(nothing but explicit prints), "error", "warn", "info", "debug" or "verbose". Until it is
+called, runs print nothing (as the apps: a failure is one exception carrying the
+library's message); after it, runs print the library's messages of that level.)doc");
 }
 
 } // namespace python

@@ -73,6 +73,14 @@ optionText(const py::handle& value, const std::string& name)
                        + " (expected a str, bool, number or list of numbers)");
 }
 
+/** The table's name of \a name: normals_policy is "normals" (mesh(points, normals)
+ * takes the normals array by that name, so the policy needs another). */
+std::string
+tableName(const std::string& name)
+{
+  return name == "normals_policy" || name == "normals-policy" ? "normals" : name;
+}
+
 /** PipelineOptions with what was given (the Python values, in order), so that
  * attributes read back what was set and None for a library default. */
 struct Options
@@ -84,7 +92,7 @@ struct Options
    * table's message) for a bad value. None unsets (the library default again). */
   void set(const std::string& name, const py::object& value)
   {
-    const PipelineOptionSpec* spec = findPipelineOption(name);
+    const PipelineOptionSpec* spec = findPipelineOption(tableName(name));
     const std::string shown = pythonName(name);
     if (!spec)
       throw py::type_error("unknown option " + shown);
@@ -108,7 +116,7 @@ struct Options
 
   py::object get(const std::string& name) const
   {
-    const PipelineOptionSpec* spec = findPipelineOption(name);
+    const PipelineOptionSpec* spec = findPipelineOption(tableName(name));
     if (!spec)
       throw py::attribute_error("unknown option " + pythonName(name));
     const std::string key = pythonName(spec->name);
@@ -316,7 +324,10 @@ optionsDoc()
   return "The options of MeshingPipeline: the library's option table, the same names "
          "and\nvalues as pcl_consensus_mesh (--tile-points N is tile_points=N; "
          "True/False "
-         "are on/off,\nlists are comma-joined). Set them as keyword arguments, "
+         "are on/off,\nlists are comma-joined; --normals is normals_policy= in mesh() "
+         "and run(), whose\n"
+         "normals argument is the array, and either name here). Set them as keyword "
+         "arguments, "
          "attributes or set(name, value);\nan attribute reads back what was set, None "
          "for the library default. A bad value\nraises ValueError with the table's "
          "message, an unknown name TypeError.\n\n"
@@ -365,7 +376,7 @@ bindPipeline(py::module_& m)
     .def_static(
       "help",
       [](const std::string& name) {
-        const PipelineOptionSpec* s = findPipelineOption(name);
+        const PipelineOptionSpec* s = findPipelineOption(tableName(name));
         if (!s)
           throw py::type_error("unknown option " + pythonName(name));
         return std::string(s->value) + ": " + s->help;

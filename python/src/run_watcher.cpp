@@ -69,8 +69,16 @@ RunWatcher::run(const std::function<void()>& job)
         // Python's own handler for SIGINT raises KeyboardInterrupt here (main thread).
         if (PyErr_CheckSignals() != 0)
           throw py::error_already_set();
-        for (const ProgressEvent& e : events)
-          progress_(e);
+        for (std::size_t i = 0; i < events.size(); ++i) {
+          // Coalesced: a stage's first and last events, and the latest of each batch.
+          const ProgressEvent& e = events[i];
+          const bool first = e.done == 0, last = e.done >= e.total;
+          const bool latest = i + 1 == events.size()
+                              || events[i + 1].stage_index != e.stage_index
+                              || events[i + 1].stage != e.stage;
+          if (first || last || latest)
+            progress_(e);
+        }
       } catch (py::error_already_set& e) {
         raised.emplace(std::move(e));
         interrupted_ = true;
@@ -91,13 +99,20 @@ RunWatcher::run(const std::function<void()>& job)
 }
 
 namespace {
-int g_quiet_depth = 0; // guarded by the GIL
+int g_quiet_depth = 0;    // guarded by the GIL
+bool g_quiet_runs = true; // until setQuietRuns(false)
 pcl::console::VERBOSITY_LEVEL g_saved_level = pcl::console::L_INFO;
 } // namespace
 
+void
+setQuietRuns(bool quiet)
+{
+  g_quiet_runs = quiet;
+}
+
 QuietConsole::QuietConsole()
 {
-  if (g_quiet_depth++ == 0) {
+  if (g_quiet_depth++ == 0 && g_quiet_runs) {
     g_saved_level = pcl::console::getVerbosityLevel();
     pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   }
@@ -105,7 +120,7 @@ QuietConsole::QuietConsole()
 
 QuietConsole::~QuietConsole()
 {
-  if (--g_quiet_depth == 0)
+  if (--g_quiet_depth == 0 && g_quiet_runs)
     pcl::console::setVerbosityLevel(g_saved_level);
 }
 

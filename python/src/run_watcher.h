@@ -40,7 +40,8 @@ public:
 
   /** \brief The callback to give the library: queues the event for the calling thread
    * (cheap; called serialised from any thread, without the GIL). Empty when there is no
-   * Python callback. */
+   * Python callback. The Python callback gets every stage's first and last event and
+   * the latest one of each poll (a sampling stage sends one per sample: thousands). */
   ProgressCallback callback();
 
   /** \brief Runs \a job (which must not touch Python objects) on a new thread with the
@@ -61,6 +62,10 @@ private:
   bool done_ = false;
   bool interrupted_ = false;
 };
+
+/** \brief Whether QuietConsole silences runs (default true; set_verbosity() turns it
+ * off: the user asked for the library's messages). */
+void setQuietRuns(bool quiet);
 
 /** \brief The PCL console verbosity set to "always" (nothing but explicit prints) while
  * alive, as the apps do: a failed run becomes one Python exception with the library's
