@@ -11,8 +11,9 @@
 # GoogleTest skipped a case ("[  SKIPPED ] Suite.Name" lines) is "SKIPPED:" added: a
 # failing run is never turned into a skip (ctest's skip regex wins over the exit code,
 # hence the check here and not a bare "[  SKIPPED ]" regex on the test's own output).
-# A GoogleTest run whose filter selected no test fails: a renamed data test must not
-# turn its entry into one that cannot fail.
+# The same for pytest (run with -rs): its "SKIPPED [n] ..." summary lines. A GoogleTest
+# run whose filter selected no test fails (pytest exits 5 by itself): a renamed data test
+# must not turn its entry into one that cannot fail.
 while [ "$1" = "--needs" ]; do
   if [ ! -e "$2" ]; then
     echo "SKIPPED: $2 not found (shared data, see shared/data/README.md)"
@@ -36,6 +37,10 @@ if [ $rc -eq 0 ]; then
   elif grep -q '^\[  SKIPPED \] [A-Za-z_]' "$log"; then
     echo "SKIPPED: $(grep -c '^\[  SKIPPED \] .* ([0-9]* ms)$' "$log") GoogleTest" \
       "case(s) did not run (their reasons above)"
+  elif grep -q '^SKIPPED \[[0-9]*\] ' "$log"; then
+    # pytest -rs: "SKIPPED [1] file:line: reason" in its short summary.
+    echo "SKIPPED: pytest skipped $(grep -c '^SKIPPED \[[0-9]*\] ' "$log") case(s)" \
+      "(their reasons above)"
   fi
 fi
 rm -f "$log"

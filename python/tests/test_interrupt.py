@@ -18,6 +18,16 @@ from conftest import fibonacci_sphere
 HANG_GUARD_SECONDS = 15.0
 
 
+@pytest.fixture(autouse=True)
+def sigint_raises_keyboard_interrupt():
+    # Python's own SIGINT handler, as in an interactive session. A process started in
+    # the background by a non-interactive shell (ctest's run_reporting_skips.sh)
+    # inherits SIGINT ignored, and Python then leaves it ignored.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 @pytest.fixture(scope="module")
 def large():
     # ~30 s of meshing on one core: far longer than any interrupt takes.
