@@ -8,7 +8,8 @@
 # built for the interpreter that runs it, and its ABI is that interpreter's).
 #
 # Build tree: build/python/pcl_consensus/ is the importable package
-# (PYTHONPATH=build/python). Install: PCL_CONSENSUS_PYTHON_INSTALL_DIR, relative to the
+# (PYTHONPATH=build/python). Install (component "python": cmake --install build
+# --component python installs only it): PCL_CONSENSUS_PYTHON_INSTALL_DIR, relative to the
 # install prefix unless absolute; default the interpreter's own platlib relative to the
 # prefix it lives under (Debian: lib/python3.11/dist-packages under /usr/local, where
 # /usr/bin/python3 looks), else lib/python3.X/site-packages.
@@ -59,8 +60,11 @@ target_include_directories(pcl_consensus_python PRIVATE ${CMAKE_CURRENT_SOURCE_D
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/pcl_consensus)
 set_target_properties(pcl_consensus_python PROPERTIES
   OUTPUT_NAME _core
-  LIBRARY_OUTPUT_DIRECTORY ${package_dir}
-  INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}") # only used with BUILD_SHARED_LIBS
+  LIBRARY_OUTPUT_DIRECTORY ${package_dir})
+if(BUILD_SHARED_LIBS) # the module then loads libpcl_consensus.so from the prefix
+  set_target_properties(pcl_consensus_python PROPERTIES
+    INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
+endif()
 pcl_consensus_set_warnings(pcl_consensus_python)
 
 # The pure-Python part, copied beside _core so that build/python is importable.
@@ -85,10 +89,10 @@ if(NOT PCL_CONSENSUS_PYTHON_INSTALL_DIR)
       "Where cmake --install puts the package pcl_consensus (relative: to the prefix)")
 endif()
 install(TARGETS pcl_consensus_python
-        LIBRARY DESTINATION ${PCL_CONSENSUS_PYTHON_INSTALL_DIR}/pcl_consensus)
+        LIBRARY DESTINATION ${PCL_CONSENSUS_PYTHON_INSTALL_DIR}/pcl_consensus COMPONENT python)
 foreach(file ${PCL_CONSENSUS_PYTHON_FILES})
   install(FILES pcl_consensus/${file}
-          DESTINATION ${PCL_CONSENSUS_PYTHON_INSTALL_DIR}/pcl_consensus)
+          DESTINATION ${PCL_CONSENSUS_PYTHON_INSTALL_DIR}/pcl_consensus COMPONENT python)
 endforeach()
 
 # Tests: pytest under the interpreter the module is for, from the build tree.
