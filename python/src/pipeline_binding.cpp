@@ -19,6 +19,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -334,11 +335,51 @@ optionsDoc()
          + pipelineOptionsUsage();
 }
 
+/** The benchmark hook of python/benchmarks/overhead.py: MeshingPipeline::run alone on
+ * the cloud already converted, in this thread without the GIL, as a C++ caller would
+ * run it; returns (seconds, faces). Not a user API. */
+py::tuple
+timePipeline(const py::object& points_object, const py::object& normals_object,
+             const Options& options, const std::string& report)
+{
+  const PointArray points = checkPointArray(points_object, "points");
+  std::optional<PointArray> normals;
+  if (!normals_object.is_none())
+    normals = checkPointArray(normals_object, "normals");
+  Cloud::Ptr cloud(new Cloud);
+  copyInto(points, normals ? &*normals : nullptr, *cloud);
+  PipelineInput input;
+  input.cloud = cloud;
+  input.has_normals = normals.has_value();
+  input.has_sensor_origin = points.organized;
+  MeshingPipeline pipeline(options.options);
+  pipeline.setReportLevel(reportLevel(report));
+  PipelineResult result;
+  QuietConsole quiet;
+  double seconds = 0.0;
+  {
+    py::gil_scoped_release release;
+    const int saved = omp_get_max_threads();
+    if (options.options.threads > 0)
+      omp_set_num_threads(static_cast<int>(options.options.threads));
+    const auto start = std::chrono::steady_clock::now();
+    pipeline.run(input, result);
+    seconds
+      = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    omp_set_num_threads(saved);
+  }
+  return py::make_tuple(seconds, result.triangles.size());
+}
+
 } // namespace
 
 void
 bindPipeline(py::module_& m)
 {
+  m.def("_time_pipeline", &timePipeline, py::arg("points"), py::arg("normals"),
+        py::arg("options"), py::arg("report"),
+        "Benchmark hook (python/benchmarks/overhead.py): (seconds, faces) of "
+        "MeshingPipeline::run alone.");
   py::class_<Options>(m, "PipelineOptions", optionsDoc().c_str())
     .def(py::init([](const py::kwargs& kw) {
            Options o;
