@@ -12,8 +12,10 @@ measured two ways, interleaved and repeated:
   process's main thread, without the GIL (_core._time_pipeline);
 
 and, robust to the noise of a shared machine, the time the Python call adds in absolute
-terms: its wall time minus the library's own stages of the same run (what remains is
-the conversion, the worker thread, the faces' mapping and the arrays).
+terms: its wall time minus the library's own stages of the same run, less the same
+difference of the in-process run (MeshingPipeline::run's own work between its timed
+stages, e.g. dropping non-finite points); what remains is the conversion, the worker
+thread, the faces' mapping and the arrays.
 
     PYTHONPATH=build/python python3 python/benchmarks/overhead.py --repeat 5 \\
         --app build/apps/pcl_consensus_mesh ../shared/data/bunny_34834_normals.ply
@@ -78,14 +80,15 @@ def main():
                         stages = result.report["stage_seconds"]
                         library = sum(v for k, v in stages.items()
                                       if k not in ("convert", "output"))
-                        added.append(1000.0 * (t[which] - library))
+                        py_gap = t[which] - library
                     elif which == "app":
                         t[which], app_faces = app_pipeline_seconds(args.app, path,
                                                                    args.threads, work)
                     else:
-                        t[which], inproc_faces = _core._time_pipeline(
+                        t[which], inproc_faces, inproc_stages = _core._time_pipeline(
                             points, normals, options, "full")
                 assert faces == app_faces == inproc_faces
+                added.append(1000.0 * (py_gap - (t["inproc"] - inproc_stages)))
                 vs_app.append(t["python"] / t["app"])
                 vs_inproc.append(t["python"] / t["inproc"])
                 print("%-32s %8d %9.3f %9.3f %9.3f %8.4f %8.4f %9.2f" % (

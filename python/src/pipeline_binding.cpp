@@ -337,7 +337,8 @@ optionsDoc()
 
 /** The benchmark hook of python/benchmarks/overhead.py: MeshingPipeline::run alone on
  * the cloud already converted, in this thread without the GIL, as a C++ caller would
- * run it; returns (seconds, faces). Not a user API. */
+ * run it; returns (seconds, faces, the sum of its report's stage seconds). Not a user
+ * API. */
 py::tuple
 timePipeline(const py::object& points_object, const py::object& normals_object,
              const Options& options, const std::string& report)
@@ -368,7 +369,10 @@ timePipeline(const py::object& points_object, const py::object& normals_object,
       = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     omp_set_num_threads(saved);
   }
-  return py::make_tuple(seconds, result.triangles.size());
+  double stages = 0.0;
+  for (const auto& stage : result.report.mesh.stage_seconds)
+    stages += stage.second;
+  return py::make_tuple(seconds, result.triangles.size(), stages);
 }
 
 } // namespace
@@ -378,8 +382,8 @@ bindPipeline(py::module_& m)
 {
   m.def("_time_pipeline", &timePipeline, py::arg("points"), py::arg("normals"),
         py::arg("options"), py::arg("report"),
-        "Benchmark hook (python/benchmarks/overhead.py): (seconds, faces) of "
-        "MeshingPipeline::run alone.");
+        "Benchmark hook (python/benchmarks/overhead.py): (seconds, faces, stage "
+        "seconds) of MeshingPipeline::run alone.");
   py::class_<Options>(m, "PipelineOptions", optionsDoc().c_str())
     .def(py::init([](const py::kwargs& kw) {
            Options o;
