@@ -305,8 +305,10 @@ struct Pipeline
         case PipelineStatus::Cancelled:
           raiseCancelled("cancelled (request_stop())");
         default:
-          if (r.error.rfind("out of memory", 0) == 0)
-            throw std::bad_alloc();
+          if (r.error.rfind("out of memory", 0) == 0) {
+            PyErr_SetString(PyExc_MemoryError, r.error.c_str());
+            throw py::error_already_set();
+          }
           raiseNoMesh(r.error.empty() ? "no mesh produced" : r.error);
       }
     }
