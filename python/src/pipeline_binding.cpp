@@ -252,6 +252,7 @@ struct Pipeline
     options.validate();
 
     QuietConsole quiet;
+    OutOfMemoryWatch memory;
     control->reset();
     MeshResult out;
     out.result = std::make_shared<PipelineResult>();
@@ -305,8 +306,11 @@ struct Pipeline
         case PipelineStatus::Cancelled:
           raiseCancelled("cancelled (request_stop())");
         default:
-          if (r.error.rfind("out of memory", 0) == 0) {
-            PyErr_SetString(PyExc_MemoryError, r.error.c_str());
+          if (r.error.rfind("out of memory", 0) == 0 || memory.failed()) {
+            const std::string message
+              = "out of memory meshing " + name
+                + " (try method='tiled' with a smaller tile_points)";
+            PyErr_SetString(PyExc_MemoryError, message.c_str());
             throw py::error_already_set();
           }
           raiseNoMesh(r.error.empty() ? "no mesh produced" : r.error);

@@ -6,8 +6,10 @@
 
 #include <pcl/console/print.h>
 
+#include <atomic>
 #include <chrono>
 #include <exception>
+#include <new>
 #include <optional>
 #include <thread>
 
@@ -102,7 +104,36 @@ namespace {
 int g_quiet_depth = 0;    // guarded by the GIL
 bool g_quiet_runs = true; // until setQuietRuns(false)
 pcl::console::VERBOSITY_LEVEL g_saved_level = pcl::console::L_INFO;
+int g_oom_depth = 0; // guarded by the GIL
+std::new_handler g_saved_handler = nullptr;
+std::atomic<unsigned long long> g_failed_allocations{0};
+
+void
+onOutOfMemory()
+{
+  g_failed_allocations.fetch_add(1, std::memory_order_relaxed);
+  throw std::bad_alloc();
+}
 } // namespace
+
+OutOfMemoryWatch::OutOfMemoryWatch() :
+  start_(g_failed_allocations.load(std::memory_order_relaxed))
+{
+  if (g_oom_depth++ == 0)
+    g_saved_handler = std::set_new_handler(onOutOfMemory);
+}
+
+OutOfMemoryWatch::~OutOfMemoryWatch()
+{
+  if (--g_oom_depth == 0)
+    std::set_new_handler(g_saved_handler);
+}
+
+bool
+OutOfMemoryWatch::failed() const
+{
+  return g_failed_allocations.load(std::memory_order_relaxed) != start_;
+}
 
 void
 setQuietRuns(bool quiet)

@@ -80,5 +80,24 @@ public:
   QuietConsole& operator=(const QuietConsole&) = delete;
 };
 
+/** \brief While alive, a new-handler records that an allocation failed (then throws
+ * std::bad_alloc, as operator new does without one), as pcl_consensus_mesh does: the
+ * library turns a std::bad_alloc into a failed stage, so a run that ran out of memory may
+ * end as "no mesh", and this tells the two apart. Nested scopes are counted; create and
+ * destroy with the GIL held. */
+class OutOfMemoryWatch
+{
+public:
+  OutOfMemoryWatch();
+  ~OutOfMemoryWatch();
+  OutOfMemoryWatch(const OutOfMemoryWatch&) = delete;
+  OutOfMemoryWatch& operator=(const OutOfMemoryWatch&) = delete;
+  /** \brief True when an allocation failed since this scope began (any thread). */
+  bool failed() const;
+
+private:
+  unsigned long long start_;
+};
+
 } // namespace python
 } // namespace pcl_consensus

@@ -2,7 +2,9 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Bad input raises TypeError / ValueError with the library's message, never a crash."""
 
+import os
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -124,3 +126,26 @@ def test_io_errors(tmp_path):
         pc.read_cloud(str(bad))
     with pytest.raises(ValueError):
         pc.write_mesh(str(tmp_path / "x.unknown"), np.zeros((3, 3)), np.array([[0, 1, 2]]))
+
+
+def test_out_of_memory_is_a_memory_error():
+    # Under an address-space limit (a child process: the limit is process-wide) a run
+    # that cannot allocate raises MemoryError with the app's advice, never a crash.
+    code = """
+import os, resource, sys
+sys.path.insert(0, %r)
+from conftest import fibonacci_sphere
+import pcl_consensus as pc
+points, normals = fibonacci_sphere(300000)
+with open('/proc/self/status') as f:
+    vm = int([l for l in f if l.startswith('VmSize')][0].split()[1]) * 1024
+resource.setrlimit(resource.RLIMIT_AS, (vm + 300 * 2**20, resource.RLIM_INFINITY))
+try:
+    pc.mesh(points, normals)
+except MemoryError as e:
+    print('MemoryError:', e)
+""" % os.path.dirname(os.path.abspath(__file__))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert "MemoryError: out of memory meshing the input (try method='tiled'" in out.stdout
