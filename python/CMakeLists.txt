@@ -48,7 +48,9 @@ endif()
 message(STATUS "Python module pcl_consensus for ${Python3_EXECUTABLE} "
                "(${Python3_VERSION}, pybind11 ${pybind11_VERSION})")
 
-pybind11_add_module(pcl_consensus_python MODULE
+# NO_EXTRAS: no LTO (the module is glue over the static library; LTO only slows its
+# link), symbols still hidden.
+pybind11_add_module(pcl_consensus_python MODULE NO_EXTRAS
   src/module.cpp
   src/arrays.cpp
   src/run_watcher.cpp
@@ -56,6 +58,10 @@ pybind11_add_module(pcl_consensus_python MODULE
   src/classes_binding.cpp
   src/io_binding.cpp)
 target_link_libraries(pcl_consensus_python PRIVATE pcl_consensus)
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  # The static library's symbols stay inside the module (only PyInit__core is exported).
+  target_link_options(pcl_consensus_python PRIVATE "LINKER:--exclude-libs,ALL")
+endif()
 target_include_directories(pcl_consensus_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/pcl_consensus)
 set_target_properties(pcl_consensus_python PROPERTIES

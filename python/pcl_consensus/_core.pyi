@@ -144,7 +144,7 @@ class TangentDelaunaySampler(MeshSampler):
 class OrganizedGridSampler(MeshSampler):
     steps: List[int]
     depth_jump_ratios: List[float]
-    viewpoint: npt.NDArray[np.float32]
+    viewpoint: Tuple[float, float, float]
     alternate_diagonals: bool
     def __init__(self, **settings: Any) -> None: ...
     def set_lattice(self, width: int, height: int, pixel_of_point: Sequence[int]) -> None: ...

@@ -21,10 +21,10 @@
 #include <pcl_consensus/tangent_delaunay_sampler.h>
 #include <pcl_consensus/tiled_consensus_reconstruction.h>
 
-#include <pybind11/eigen.h>
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
+#include <array>
 #include <memory>
 #include <string>
 #include <utility>
@@ -319,8 +319,16 @@ MeshingPipeline do this for (H, W, 3) input by themselves (sampler='grid').)doc"
     .def_property(
       "depth_jump_ratios", &Grid::getDepthJumpRatios, &Grid::setDepthJumpRatios,
       "Depth-jump thresholds tau (pixel footprints, each > 0). Default [4, 12].")
-    .def_property("viewpoint", &Grid::getViewpoint, &Grid::setViewpoint,
-                  "The sensor position (default: the origin).")
+    .def_property(
+      "viewpoint",
+      [](const Grid& g) {
+        const Eigen::Vector3f v = g.getViewpoint();
+        return py::make_tuple(v.x(), v.y(), v.z());
+      },
+      [](Grid& g, const std::array<float, 3>& v) {
+        g.setViewpoint(Eigen::Vector3f(v[0], v[1], v[2]));
+      },
+      "The sensor position (x, y, z); default: the origin.")
     .def_property("alternate_diagonals", &Grid::getAlternateDiagonals,
                   &Grid::setAlternateDiagonals,
                   "Also the diagonals the quad would not choose. Default False.");
