@@ -556,7 +556,7 @@ PipelineOptions.)doc")
 Meshes points: float32/float64 (N, 3) or organized (H, W, 3) (NaN for invalid pixels),
 any memory order (read through its strides, copied once into the library's cloud).
 normals: optional, the same shape; missing or invalid ones are estimated
-(normals='auto'). progress: a callable taking a ProgressEvent, called in this thread.
+(normals_policy='auto'). progress: a callable taking a ProgressEvent, called in this thread.
 sensor_origin: (x, y, z) toward which estimated normals are oriented (organized input:
 default (0, 0, 0)). The GIL is released while meshing; Ctrl-C stops the run within
 about a second and raises KeyboardInterrupt. Raises ValueError (bad options or input,
