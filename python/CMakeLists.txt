@@ -54,7 +54,9 @@ pybind11_add_module(pcl_consensus_python MODULE NO_EXTRAS
   src/module.cpp
   src/arrays.cpp
   src/run_watcher.cpp
+  src/options_binding.cpp
   src/pipeline_binding.cpp
+  src/samplers_binding.cpp
   src/classes_binding.cpp
   src/io_binding.cpp)
 target_link_libraries(pcl_consensus_python PRIVATE pcl_consensus)

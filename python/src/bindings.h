@@ -23,7 +23,11 @@ void bindCommon(py::module_& m);
 /** \brief PipelineOptions, MeshingPipeline, MeshResult (pipeline.h). */
 void bindPipeline(py::module_& m);
 
-/** \brief The samplers, ConsensusExtractor, ConsensusReconstruction,
+/** \brief MeshSampler, BallPivotingSampler, TangentDelaunaySampler,
+ * OrganizedGridSampler (before bindClasses, which uses them). */
+void bindSamplers(py::module_& m);
+
+/** \brief ConsensusReconstruction (with the extractor settings),
  * TiledConsensusReconstruction and their Mesh result. */
 void bindClasses(py::module_& m);
 

@@ -107,6 +107,7 @@ PYBIND11_MODULE(_core, m)
   pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
   pp::bindCommon(m);
   pp::bindPipeline(m);
+  pp::bindSamplers(m);
   pp::bindClasses(m);
   pp::bindIo(m);
 }

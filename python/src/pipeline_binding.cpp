@@ -2,12 +2,13 @@
  * pcl_consensus — consensus meshing for the Point Cloud Library.
  * SPDX-License-Identifier: BSD-3-Clause
  *
- * PipelineOptions, MeshingPipeline and MeshResult (pipeline.h, pipeline_options.h).
- * Options go through the library's option table only (setPipelineOption): the names are
- * the app's (--tile-points is tile_points=), the values their text, the messages its.
+ * MeshingPipeline and MeshResult (pipeline.h): a run from NumPy arrays, watched off the
+ * GIL (run_watcher.h), its failures as exceptions with the library's message, its
+ * faces mapped back to input indices. The options are options_binding.cpp's.
  */
 #include "arrays.h"
 #include "bindings.h"
+#include "options.h"
 #include "run_watcher.h"
 
 #include <pcl_consensus/pipeline.h>
@@ -18,7 +19,6 @@
 
 #include <omp.h>
 
-#include <algorithm>
 #include <chrono>
 #include <limits>
 #include <memory>
@@ -34,121 +34,6 @@ namespace python {
 namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointNormal>;
-
-/** The Python spelling of a table name: tile-points -> tile_points. */
-std::string
-pythonName(std::string name)
-{
-  std::replace(name.begin(), name.end(), '-', '_');
-  return name;
-}
-
-/** An option's value as the table's text: True/False -> on/off, numbers as Python
- * prints them (floats round-trip), sequences comma-joined (radii=[1.0, 2.0]). */
-std::string
-optionText(const py::handle& value, const std::string& name)
-{
-  if (py::isinstance<py::bool_>(value))
-    return value.cast<bool>() ? "on" : "off";
-  if (py::isinstance<py::str>(value))
-    return value.cast<std::string>();
-  if (py::isinstance<py::float_>(value))
-    return py::repr(value);
-  if (py::isinstance<py::int_>(value))
-    return py::str(value);
-  if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)
-      || py::isinstance<py::array>(value)) {
-    std::string text;
-    for (const py::handle item : value)
-      text += (text.empty() ? "" : ",") + optionText(item, name);
-    return text;
-  }
-  // NumPy scalars and other numbers: their float() / int() value.
-  const py::module_ numbers = py::module_::import("numbers");
-  if (py::isinstance(value, numbers.attr("Integral")))
-    return py::str(py::int_(py::reinterpret_borrow<py::object>(value)));
-  if (py::isinstance(value, numbers.attr("Real")))
-    return py::repr(py::float_(py::reinterpret_borrow<py::object>(value)));
-  throw py::type_error("invalid value type " + std::string(py::str(py::type::of(value)))
-                       + " for option " + name
-                       + " (expected a str, bool, number or list of numbers)");
-}
-
-/** The table's name of \a name: normals_policy is "normals" (mesh(points, normals)
- * takes the normals array by that name, so the policy needs another). */
-std::string
-tableName(const std::string& name)
-{
-  return name == "normals_policy" || name == "normals-policy" ? "normals" : name;
-}
-
-/** PipelineOptions with what was given (the Python values, in order), so that
- * attributes read back what was set and None for a library default. */
-struct Options
-{
-  PipelineOptions options;
-  std::vector<std::pair<std::string, py::object>> given; ///< python name -> value
-
-  /** Sets \a name; TypeError for an unknown name or value type, ValueError (the
-   * table's message) for a bad value. None unsets (the library default again). */
-  void set(const std::string& name, const py::object& value)
-  {
-    const PipelineOptionSpec* spec = findPipelineOption(tableName(name));
-    const std::string shown = pythonName(name);
-    if (!spec)
-      throw py::type_error("unknown option " + shown);
-    const std::string key = pythonName(spec->name);
-    auto it = std::find_if(given.begin(), given.end(),
-                           [&key](const auto& g) { return g.first == key; });
-    if (value.is_none()) {
-      if (it != given.end())
-        given.erase(it);
-      rebuild();
-      return;
-    }
-    std::string error;
-    if (!setPipelineOption(options, spec->name, optionText(value, shown), error, shown))
-      throw py::value_error(error);
-    if (it != given.end())
-      it->second = value;
-    else
-      given.emplace_back(key, value);
-  }
-
-  py::object get(const std::string& name) const
-  {
-    const PipelineOptionSpec* spec = findPipelineOption(tableName(name));
-    if (!spec)
-      throw py::attribute_error("unknown option " + pythonName(name));
-    const std::string key = pythonName(spec->name);
-    for (const auto& g : given)
-      if (g.first == key)
-        return g.second;
-    return py::none();
-  }
-
-  /** validatePipelineOptions(): ValueError with its message. */
-  void validate() const
-  {
-    std::string error;
-    if (!validatePipelineOptions(options, false, error))
-      throw py::value_error(error);
-  }
-
-  void rebuild()
-  {
-    options = PipelineOptions{};
-    std::string error;
-    for (const auto& g : given)
-      setPipelineOption(options, g.first, optionText(g.second, g.first), error, g.first);
-  }
-
-  void update(const py::dict& values)
-  {
-    for (const auto& item : values)
-      set(py::str(item.first), py::reinterpret_borrow<py::object>(item.second));
-  }
-};
 
 ReportLevel
 reportLevel(const std::string& level)
@@ -325,22 +210,6 @@ struct Pipeline
   }
 };
 
-std::string
-optionsDoc()
-{
-  return "The options of MeshingPipeline: the library's option table, the same names "
-         "and\nvalues as pcl_consensus_mesh (--tile-points N is tile_points=N; "
-         "True/False "
-         "are on/off,\nlists are comma-joined; --normals is normals_policy= in mesh() "
-         "and run(), whose\n"
-         "normals argument is the array, and either name here). Set them as keyword "
-         "arguments, "
-         "attributes or set(name, value);\nan attribute reads back what was set, None "
-         "for the library default. A bad value\nraises ValueError with the table's "
-         "message, an unknown name TypeError.\n\n"
-         + pipelineOptionsUsage();
-}
-
 /** The benchmark hook of python/benchmarks/overhead.py: MeshingPipeline::run alone on
  * the cloud already converted, in this thread without the GIL, as a C++ caller would
  * run it; returns (seconds, faces, the sum of its report's stage seconds). Not a user
@@ -386,72 +255,11 @@ timePipeline(const py::object& points_object, const py::object& normals_object,
 void
 bindPipeline(py::module_& m)
 {
+  bindOptions(m);
   m.def("_time_pipeline", &timePipeline, py::arg("points"), py::arg("normals"),
         py::arg("options"), py::arg("report"),
         "Benchmark hook (python/benchmarks/overhead.py): (seconds, faces, stage "
         "seconds) of MeshingPipeline::run alone.");
-  py::class_<Options>(m, "PipelineOptions", optionsDoc().c_str())
-    .def(py::init([](const py::kwargs& kw) {
-           Options o;
-           o.update(kw);
-           return o;
-         }),
-         "PipelineOptions(**options): e.g. PipelineOptions(method='tiled', "
-         "tile_points=20000)")
-    .def("set", &Options::set, py::arg("name"), py::arg("value"),
-         "Sets one option (None: back to the library default).")
-    .def("get", &Options::get, py::arg("name"),
-         "The value given for option name, None when unset (library default).")
-    .def("update", &Options::update, py::arg("options"), "Sets several options.")
-    .def("validate", &Options::validate,
-         "Checks the combination (e.g. tile_points needs method='tiled'): ValueError "
-         "with the library's message.")
-    .def(
-      "to_dict",
-      [](const Options& o) {
-        py::dict d;
-        for (const auto& g : o.given)
-          d[py::str(g.first)] = g.second;
-        return d;
-      },
-      "The options given, {name: value}.")
-    .def_static(
-      "names",
-      [] {
-        std::vector<std::string> names;
-        for (const PipelineOptionSpec& s : pipelineOptionSpecs())
-          names.push_back(pythonName(s.name));
-        return names;
-      },
-      "Every option name, in the table's order.")
-    .def_static(
-      "help",
-      [](const std::string& name) {
-        const PipelineOptionSpec* s = findPipelineOption(tableName(name));
-        if (!s)
-          throw py::type_error("unknown option " + pythonName(name));
-        return std::string(s->value) + ": " + s->help;
-      },
-      py::arg("name"), "The table's help of option name (values, default).")
-    .def("__getattr__",
-         [](const Options& o, const std::string& name) { return o.get(name); })
-    .def("__setattr__", &Options::set)
-    .def("__dir__",
-         [](const Options&) {
-           std::vector<std::string> names
-             = {"set", "get", "update", "validate", "to_dict", "names", "help"};
-           for (const PipelineOptionSpec& s : pipelineOptionSpecs())
-             names.push_back(pythonName(s.name));
-           return names;
-         })
-    .def("__repr__", [](const Options& o) {
-      std::string s = "PipelineOptions(";
-      for (std::size_t i = 0; i < o.given.size(); ++i)
-        s += (i ? ", " : "") + o.given[i].first + "="
-             + std::string(py::repr(o.given[i].second));
-      return s + ")";
-    });
-
   py::class_<MeshResult>(m, "MeshResult", R"doc(
 What MeshingPipeline.run() and mesh() return. Faces index the input points (for an
 (H, W, 3) input: the flattened pixels, row * W + col); points dropped for a non-finite
