@@ -42,6 +42,8 @@ set(PCL_CONSENSUS_SOURCES
     src/core/triangle_clash_filter.cpp
     src/core/manifold_builder.cpp
     src/core/consensus_extractor.cpp
+    src/core/hole_triangulation.cpp
+    src/core/hole_filler.cpp
     src/samplers/ball_pivoting_index.cpp
     src/samplers/ball_pivoting.cpp
     src/samplers/ball_pivoting_sampler.cpp
@@ -80,6 +82,7 @@ add_library(pcl_consensus::pcl_consensus ALIAS pcl_consensus)
 target_include_directories(pcl_consensus PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
+target_include_directories(pcl_consensus PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(pcl_consensus SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_compile_definitions(pcl_consensus PUBLIC ${PCL_DEFINITIONS})
 target_link_libraries(pcl_consensus PUBLIC ${PCL_LIBRARIES} Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -74,6 +74,8 @@ pcl_consensus_add_test(test_rank_bitmap) # internal header src/core/rank_bitmap.
 target_include_directories(test_rank_bitmap PRIVATE ${PROJECT_SOURCE_DIR}/src)
 pcl_consensus_add_test(test_manifold_builder)
 pcl_consensus_add_test(test_consensus_extractor)
+pcl_consensus_add_test(test_hole_filler)
+target_include_directories(test_hole_filler PRIVATE ${PROJECT_SOURCE_DIR}/src)
 pcl_consensus_add_test(test_tiling)
 pcl_consensus_add_test(test_seam_zipper)
 pcl_consensus_add_test(test_consensus_reconstruction)

@@ -1,0 +1,765 @@
+/*
+ * pcl_consensus — consensus meshing for the Point Cloud Library.
+ * SPDX-License-Identifier: BSD-3-Clause
+ *
+ * HoleFiller: boundary loops closed by triangulated, refined and faired patches
+ * (Liepa 2003). docs/hole-filling.md describes the method and the loop rule.
+ */
+#include <pcl_consensus/geometry.h>
+#include <pcl_consensus/hole_filler.h>
+#include <pcl_consensus/triangle_clash_filter.h>
+
+#include "core/hole_triangulation.h"
+
+#include <pcl/PCLPointField.h>
+#include <pcl/console/print.h>
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseLU>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <new>
+#include <numeric>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace pcl_consensus {
+
+// Named, so that a unity build's other anonymous helpers cannot collide.
+namespace hole_fill {
+namespace {
+
+using Vec = Eigen::Vector3d;
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+inline std::uint64_t
+directedKey(std::uint32_t a, std::uint32_t b)
+{
+  return (std::uint64_t{a} << 32) | b;
+}
+
+inline std::uint64_t
+edgeKey(std::uint32_t a, std::uint32_t b)
+{
+  return a < b ? directedKey(a, b) : directedKey(b, a);
+}
+
+/** Edges, half-edges and vertex → faces of the input mesh, built once per fill(). */
+struct MeshIndex
+{
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> half_edges; ///< sorted (key, face)
+  std::vector<std::uint64_t> edges;                                ///< sorted, unique
+  std::vector<std::uint32_t> offsets, vertex_faces;                ///< CSR
+  std::unordered_set<std::uint64_t> added;                         ///< patch edges
+
+  void build(std::size_t vertices, const Triangles& faces)
+  {
+    half_edges.clear();
+    half_edges.reserve(3 * faces.size());
+    for (std::uint32_t f = 0; f < faces.size(); ++f)
+      for (int i = 0; i < 3; ++i)
+        half_edges.emplace_back(directedKey(faces[f].v[i], faces[f].v[(i + 1) % 3]), f);
+    std::sort(half_edges.begin(), half_edges.end());
+    edges.resize(half_edges.size());
+    for (std::size_t i = 0; i < half_edges.size(); ++i) {
+      const std::uint64_t k = half_edges[i].first;
+      edges[i] = edgeKey(static_cast<std::uint32_t>(k >> 32),
+                         static_cast<std::uint32_t>(k & 0xFFFFFFFFu));
+    }
+    std::sort(edges.begin(), edges.end());
+    offsets.assign(vertices + 1, 0);
+    for (const Triangle& t : faces)
+      for (int i = 0; i < 3; ++i)
+        ++offsets[t.v[i] + 1];
+    std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
+    vertex_faces.resize(offsets.back());
+    std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
+    for (std::uint32_t f = 0; f < faces.size(); ++f)
+      for (int i = 0; i < 3; ++i)
+        vertex_faces[fill[faces[f].v[i]]++] = f;
+  }
+  /** Faces of the undirected edge (a, b) in the input mesh. */
+  std::size_t edgeFaces(std::uint32_t a, std::uint32_t b) const
+  {
+    const auto r = std::equal_range(edges.begin(), edges.end(), edgeKey(a, b));
+    return static_cast<std::size_t>(r.second - r.first);
+  }
+  bool hasEdge(std::uint32_t a, std::uint32_t b) const
+  {
+    return edgeFaces(a, b) > 0 || added.count(edgeKey(a, b)) > 0;
+  }
+  /** The face holding the directed edge a → b, kNone when none. */
+  std::uint32_t faceOf(std::uint32_t a, std::uint32_t b) const
+  {
+    const auto it = std::lower_bound(half_edges.begin(), half_edges.end(),
+                                     std::make_pair(directedKey(a, b), std::uint32_t{0}));
+    return it != half_edges.end() && it->first == directedKey(a, b) ? it->second : kNone;
+  }
+};
+
+std::uint32_t
+findRoot(std::vector<std::uint32_t>& parent, std::uint32_t x)
+{
+  while (parent[x] != x)
+    x = parent[x] = parent[parent[x]];
+  return x;
+}
+
+/** Edge-connected components of the faces (root ids renumbered 0..C−1). */
+std::vector<std::uint32_t>
+faceComponents(const Triangles& faces, const MeshIndex& index)
+{
+  std::vector<std::uint32_t> parent(faces.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  // Faces of one undirected edge: both half-edge directions, found by key.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> by_edge;
+  by_edge.reserve(index.half_edges.size());
+  for (const auto& [k, f] : index.half_edges)
+    by_edge.emplace_back(edgeKey(static_cast<std::uint32_t>(k >> 32),
+                                 static_cast<std::uint32_t>(k & 0xFFFFFFFFu)),
+                         f);
+  std::sort(by_edge.begin(), by_edge.end());
+  for (std::size_t i = 1; i < by_edge.size(); ++i)
+    if (by_edge[i].first == by_edge[i - 1].first)
+      parent[findRoot(parent, by_edge[i].second)]
+        = findRoot(parent, by_edge[i - 1].second);
+  std::vector<std::uint32_t> id(faces.size(), kNone), comp(faces.size());
+  std::uint32_t next = 0;
+  for (std::uint32_t f = 0; f < faces.size(); ++f) {
+    const std::uint32_t r = findRoot(parent, f);
+    if (id[r] == kNone)
+      id[r] = next++;
+    comp[f] = id[r];
+  }
+  return comp;
+}
+
+std::vector<BoundaryLoop>
+loopsOf(const std::vector<Eigen::Vector3f>& positions, const MeshIndex& index,
+        const std::vector<std::uint32_t>& comp)
+{
+  // Patch edges (b → a) of the boundary half-edges (a → b), sorted by their origin.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> out; // (from, to)
+  for (const auto& [k, f] : index.half_edges) {
+    const std::uint32_t a = static_cast<std::uint32_t>(k >> 32);
+    const std::uint32_t b = static_cast<std::uint32_t>(k & 0xFFFFFFFFu);
+    if (a != b && index.edgeFaces(a, b) == 1)
+      out.emplace_back(b, a);
+  }
+  std::sort(out.begin(), out.end());
+  std::vector<char> used(out.size(), 0);
+  std::unordered_map<std::uint32_t, std::size_t> first; // vertex → first out edge
+  for (std::size_t i = out.size(); i-- > 0;)
+    first[out[i].first] = i;
+  const auto take = [&](std::uint32_t v) -> std::uint32_t {
+    const auto it = first.find(v);
+    if (it == first.end())
+      return kNone;
+    for (std::size_t i = it->second; i < out.size() && out[i].first == v; ++i)
+      if (!used[i]) {
+        used[i] = 1;
+        return out[i].second;
+      }
+    return kNone;
+  };
+  std::vector<BoundaryLoop> loops;
+  std::vector<std::uint32_t> path;
+  std::unordered_map<std::uint32_t, std::size_t> on_path;
+  const auto emit = [&](std::size_t from) {
+    BoundaryLoop loop;
+    loop.vertices.assign(path.begin() + static_cast<std::ptrdiff_t>(from), path.end());
+    const std::size_t k = loop.vertices.size();
+    const Vec o = positions[loop.vertices[0]].cast<double>();
+    Vec area = Vec::Zero();
+    for (std::size_t i = 0; i < k; ++i) {
+      const Vec a = positions[loop.vertices[i]].cast<double>();
+      const Vec b = positions[loop.vertices[(i + 1) % k]].cast<double>();
+      loop.length += (b - a).norm();
+      area += (a - o).cross(b - o);
+    }
+    loop.vector_area = 0.5 * area.norm();
+    const std::uint32_t f = index.faceOf(loop.vertices[1], loop.vertices[0]);
+    loop.component = f == kNone ? 0 : comp[f];
+    loops.push_back(std::move(loop));
+  };
+  for (std::size_t s = 0; s < out.size(); ++s) {
+    if (used[s])
+      continue;
+    used[s] = 1;
+    path.assign(1, out[s].first);
+    on_path.clear();
+    on_path[out[s].first] = 0;
+    std::uint32_t cur = out[s].second;
+    while (cur != kNone) {
+      const auto hit = on_path.find(cur);
+      if (hit != on_path.end()) { // a cycle closes at cur: cut it out
+        const std::size_t from = hit->second;
+        if (path.size() - from >= 3)
+          emit(from);
+        for (std::size_t i = from + 1; i < path.size(); ++i)
+          on_path.erase(path[i]);
+        path.resize(from + 1);
+      } else {
+        on_path[cur] = path.size();
+        path.push_back(cur);
+      }
+      cur = take(path.back());
+    }
+  }
+  return loops;
+}
+
+/** The patch of one loop while it is refined: faces over global vertex ids (new ones
+ * from \a base on), each undirected edge's two faces. */
+struct Patch
+{
+  std::uint32_t base = 0;
+  std::vector<Triangle> faces;
+  std::vector<Vec> added; ///< positions of base, base + 1, …
+  std::vector<double> added_scale;
+  std::unordered_map<std::uint64_t, std::array<std::uint32_t, 2>> edge_faces;
+  std::vector<std::uint32_t> loop; ///< the loop's vertices, sorted
+
+  bool onLoop(std::uint32_t v) const
+  {
+    return std::binary_search(loop.begin(), loop.end(), v);
+  }
+
+  void link(std::uint32_t a, std::uint32_t b, std::uint32_t f)
+  {
+    auto& e
+      = edge_faces.try_emplace(edgeKey(a, b), std::array<std::uint32_t, 2>{kNone, kNone})
+          .first->second;
+    (e[0] == kNone ? e[0] : e[1]) = f;
+  }
+  void relink(std::uint32_t a, std::uint32_t b, std::uint32_t from, std::uint32_t to)
+  {
+    auto& e = edge_faces[edgeKey(a, b)];
+    (e[0] == from ? e[0] : e[1]) = to;
+  }
+  void addFace(const Triangle& t)
+  {
+    const auto f = static_cast<std::uint32_t>(faces.size());
+    faces.push_back(t);
+    for (int i = 0; i < 3; ++i)
+      link(t.v[i], t.v[(i + 1) % 3], f);
+  }
+};
+
+/** Everything fill() shares between loops. */
+struct FillContext
+{
+  const HoleFillingOptions& options;
+  std::vector<Eigen::Vector3f>& positions;
+  Triangles& faces;
+  MeshIndex index;
+  std::vector<double> scale; ///< per input vertex: mean length of its edges
+  TriangleBoxGrid grid;      ///< boxes of faces (input and accepted patches)
+  std::vector<std::uint32_t> found;
+
+  Vec at(const Patch& p, std::uint32_t v) const
+  {
+    return v < p.base ? positions[v].cast<double>() : p.added[v - p.base];
+  }
+  double scaleOf(const Patch& p, std::uint32_t v) const
+  {
+    return v < p.base ? (v < scale.size() ? scale[v] : 0.0) : p.added_scale[v - p.base];
+  }
+  bool edgeUsed(const Patch& p, std::uint32_t a, std::uint32_t b) const
+  {
+    return p.edge_faces.count(edgeKey(a, b)) > 0 || index.hasEdge(a, b);
+  }
+
+  /** Liepa's edge relaxation: swaps (a, b) for the other diagonal of its two faces
+   * when the two angles facing it sum to more than π (not locally Delaunay). */
+  bool relax(Patch& p, std::uint32_t a, std::uint32_t b) const
+  {
+    const auto it = p.edge_faces.find(edgeKey(a, b));
+    if (it == p.edge_faces.end() || it->second[0] == kNone || it->second[1] == kNone)
+      return false;
+    std::uint32_t f = it->second[0], g = it->second[1];
+    // f holds x → y, g holds y → x; c and d are their third vertices.
+    const auto third = [&p](std::uint32_t face, std::uint32_t x, std::uint32_t y) {
+      const Triangle& t = p.faces[face];
+      for (int i = 0; i < 3; ++i)
+        if (t.v[i] == x && t.v[(i + 1) % 3] == y)
+          return t.v[(i + 2) % 3];
+      return kNone;
+    };
+    std::uint32_t x = a, y = b, c = third(f, a, b);
+    if (c == kNone) {
+      std::swap(f, g);
+      c = third(f, a, b);
+      if (c == kNone)
+        return false;
+    }
+    const std::uint32_t d = third(g, y, x);
+    if (d == kNone || c == d || edgeUsed(p, c, d))
+      return false;
+    const Vec px = at(p, x), py = at(p, y), pc = at(p, c), pd = at(p, d);
+    const auto angle = [](const Vec& apex, const Vec& u, const Vec& v) {
+      const Vec e = u - apex, h = v - apex;
+      return std::atan2(e.cross(h).norm(), e.dot(h));
+    };
+    if (angle(pc, px, py) + angle(pd, px, py) <= M_PI + 1e-9)
+      return false;
+    const Vec n_old = (py - px).cross(pc - px) + (px - py).cross(pd - py);
+    const Vec n1 = (pd - px).cross(pc - px), n2 = (py - pd).cross(pc - pd);
+    if (n1.dot(n_old) <= 0.0 || n2.dot(n_old) <= 0.0)
+      return false; // the quad is not convex enough: the swap would fold it
+    p.faces[f] = Triangle(x, d, c);
+    p.faces[g] = Triangle(d, y, c);
+    p.edge_faces.erase(it);
+    p.relink(x, d, g, f);
+    p.relink(y, c, f, g);
+    p.link(c, d, f);
+    p.link(c, d, g);
+    return true;
+  }
+
+  /** Liepa's refinement: centroid splits while a triangle is coarser than its
+   * corners' scale by the density factor, each followed by relaxations. */
+  void refine(Patch& p) const
+  {
+    const double alpha = options.density;
+    const std::size_t max_added = 200000; // a guard, far above any sane hole
+    for (int pass = 0; pass < 100; ++pass) {
+      bool split = false;
+      const std::size_t nf = p.faces.size();
+      for (std::size_t fi = 0; fi < nf && p.added.size() < max_added; ++fi) {
+        const Triangle t = p.faces[fi];
+        const Vec a = at(p, t.v[0]), b = at(p, t.v[1]), c = at(p, t.v[2]);
+        const Vec centre = (a + b + c) / 3.0;
+        const double s
+          = (scaleOf(p, t.v[0]) + scaleOf(p, t.v[1]) + scaleOf(p, t.v[2])) / 3.0;
+        bool coarse = true;
+        for (int i = 0; i < 3 && coarse; ++i) {
+          const double d = alpha * (centre - at(p, t.v[i])).norm();
+          coarse = d > s && d > scaleOf(p, t.v[i]);
+        }
+        if (!coarse)
+          continue;
+        const auto x = static_cast<std::uint32_t>(p.base + p.added.size());
+        p.added.push_back(centre);
+        p.added_scale.push_back(s);
+        const auto f = static_cast<std::uint32_t>(fi);
+        const auto f1 = static_cast<std::uint32_t>(p.faces.size());
+        p.faces[fi] = Triangle(t.v[0], t.v[1], x);
+        p.faces.push_back(Triangle(t.v[1], t.v[2], x));
+        p.faces.push_back(Triangle(t.v[2], t.v[0], x));
+        p.relink(t.v[1], t.v[2], f, f1);
+        p.relink(t.v[2], t.v[0], f, f1 + 1);
+        p.link(t.v[0], x, f);
+        p.link(t.v[0], x, f1 + 1);
+        p.link(t.v[1], x, f);
+        p.link(t.v[1], x, f1);
+        p.link(t.v[2], x, f1);
+        p.link(t.v[2], x, f1 + 1);
+        for (int i = 0; i < 3; ++i)
+          relax(p, t.v[i], t.v[(i + 1) % 3]);
+        split = true;
+      }
+      if (!split)
+        break;
+      for (int round = 0; round < 50; ++round) {
+        bool swapped = false;
+        std::vector<std::uint64_t> keys;
+        keys.reserve(p.edge_faces.size());
+        for (const auto& e : p.edge_faces)
+          keys.push_back(e.first);
+        for (const std::uint64_t k : keys)
+          swapped |= relax(p, static_cast<std::uint32_t>(k >> 32),
+                           static_cast<std::uint32_t>(k & 0xFFFFFFFFu));
+        if (!swapped)
+          break;
+      }
+    }
+  }
+
+  /** Thin-plate fairing: L²x = 0 at the new vertices (umbrella L), the loop and the
+   * ring of mesh vertices around it fixed. False when the solve fails. */
+  bool fair(Patch& p) const
+  {
+    const std::size_t u = p.added.size();
+    if (u == 0)
+      return true;
+    // Weighted neighbours of the region (loop and new vertices): each edge's weight is
+    // half the sum of the cotangents facing it (clamped positive), or 1 (umbrella).
+    std::unordered_map<std::uint32_t, std::vector<std::pair<std::uint32_t, double>>> nb;
+    const auto region = [&p](std::uint32_t v) { return v >= p.base || p.onLoop(v); };
+    const auto addNb = [&nb](std::uint32_t a, std::uint32_t b, double w) {
+      auto& l = nb[a];
+      for (auto& e : l)
+        if (e.first == b) {
+          e.second += w;
+          return;
+        }
+      l.emplace_back(b, w);
+    };
+    const bool cot = options.cotangent_weights;
+    const auto addFace = [&](const Triangle& t) {
+      for (int i = 0; i < 3; ++i) {
+        const std::uint32_t a = t.v[i], b = t.v[(i + 1) % 3], c = t.v[(i + 2) % 3];
+        double w = 1.0;
+        if (cot) {
+          const Vec e = at(p, a) - at(p, c), h = at(p, b) - at(p, c);
+          w = 0.5 * e.dot(h) / std::max(e.cross(h).norm(), 1e-300);
+        } else
+          w = 0.5; // two faces per edge: 1 in all
+        if (region(a))
+          addNb(a, b, w);
+        if (region(b))
+          addNb(b, a, w);
+      }
+    };
+    for (const Triangle& t : p.faces)
+      addFace(t);
+    // The mesh faces around the loop: the fixed ring, each face once.
+    std::vector<std::uint32_t> ring;
+    for (const std::uint32_t v : p.loop) {
+      if (v + 1 >= index.offsets.size())
+        continue;
+      for (std::uint32_t i = index.offsets[v]; i < index.offsets[v + 1]; ++i)
+        ring.push_back(index.vertex_faces[i]);
+    }
+    std::sort(ring.begin(), ring.end());
+    ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+    for (const std::uint32_t f : ring)
+      addFace(faces[f]);
+    for (auto& e : nb) {
+      double sum = 0.0;
+      for (auto& w : e.second)
+        sum += (w.second = std::max(w.second, 1e-3));
+      for (auto& w : e.second)
+        w.second /= sum;
+    }
+    using SpMat = Eigen::SparseMatrix<double>;
+    std::vector<Eigen::Triplet<double>> triplets;
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(u), 3);
+    std::unordered_map<std::uint32_t, double> row;
+    for (std::size_t r = 0; r < u; ++r) {
+      const auto v = static_cast<std::uint32_t>(p.base + r);
+      row.clear();
+      // (L L x)_v = Σ_w L_vw (L x)_w over w ∈ {v} ∪ N(v), L_vw the normalised weights.
+      const auto lapOf = [&](std::uint32_t w, double c) {
+        for (const auto& [z, wz] : nb[w])
+          row[z] += c * wz;
+        row[w] -= c;
+      };
+      lapOf(v, -1.0);
+      for (const auto& [w, ww] : nb[v])
+        lapOf(w, ww);
+      for (const auto& [z, c] : row) {
+        if (z >= p.base)
+          triplets.emplace_back(static_cast<int>(r), static_cast<int>(z - p.base), c);
+        else
+          rhs.row(static_cast<Eigen::Index>(r)) -= c * at(p, z).transpose();
+      }
+    }
+    SpMat a(static_cast<Eigen::Index>(u), static_cast<Eigen::Index>(u));
+    a.setFromTriplets(triplets.begin(), triplets.end());
+    Eigen::SparseLU<SpMat> solver;
+    solver.analyzePattern(a);
+    solver.factorize(a);
+    if (solver.info() != Eigen::Success)
+      return false;
+    const Eigen::MatrixXd x = solver.solve(rhs);
+    if (solver.info() != Eigen::Success || !x.allFinite())
+      return false;
+    for (std::size_t r = 0; r < u; ++r)
+      p.added[r] = x.row(static_cast<Eigen::Index>(r)).transpose();
+    return true;
+  }
+
+  /** Whether the patch faces clash with the mesh (grid) or with each other; the new
+   * positions must already be appended to positions. */
+  bool clashes(const std::vector<Triangle>& patch)
+  {
+    TriangleBoxGrid local;
+    local.reset(grid.getCellSize(), positions[patch[0].v[0]].cast<double>());
+    for (std::uint32_t i = 0; i < patch.size(); ++i) {
+      const TriangleBox box = TriangleBox::of(patch[i], positions);
+      grid.query(box, found);
+      for (const std::uint32_t f : found)
+        if (geometry::trianglesClash(patch[i], faces[f], positions))
+          return true;
+      local.query(box, found);
+      for (const std::uint32_t j : found)
+        if (geometry::trianglesClash(patch[i], patch[j], positions))
+          return true;
+      local.insert(i, box);
+    }
+    return false;
+  }
+
+  /** Closes one loop, or says why not. */
+  void close(const BoundaryLoop& loop, HoleRecord& record)
+  {
+    const std::vector<std::uint32_t>& lv = loop.vertices;
+    const std::size_t k = lv.size();
+    std::vector<Vec> p(k), outer(k);
+    for (std::size_t i = 0; i < k; ++i) {
+      p[i] = positions[lv[i]].cast<double>();
+      // The mesh face beyond edge i → i+1 holds it reversed.
+      const std::uint32_t f = index.faceOf(lv[(i + 1) % k], lv[i]);
+      outer[i] = f == kNone ? Vec::Zero()
+                            : geometry::triangleNormal(positions[faces[f].v[0]],
+                                                       positions[faces[f].v[1]],
+                                                       positions[faces[f].v[2]]);
+    }
+    std::vector<hole::LocalTriangle> local;
+    const std::size_t bad = hole::triangulateLoop(
+      p, outer, [&](int i, int j) { return index.hasEdge(lv[i], lv[j]); },
+      options.max_dp_edges, local);
+    if (bad > 0 || local.size() + 2 != k) {
+      record.reason = "no triangulation avoiding the mesh's edges";
+      return;
+    }
+    Patch patch;
+    patch.base = static_cast<std::uint32_t>(positions.size());
+    patch.loop = lv;
+    std::sort(patch.loop.begin(), patch.loop.end());
+    for (const auto& t : local)
+      patch.addFace(Triangle(lv[t[0]], lv[t[1]], lv[t[2]]));
+    const std::vector<Triangle> coarse = patch.faces;
+    std::vector<Vec> flat;
+    if (options.refine) {
+      refine(patch);
+      flat = patch.added;
+    }
+    const bool faired = options.fair && options.refine && fair(patch);
+    // Try the faired patch, then the flat refined one, then the coarse triangulation.
+    for (int attempt = faired ? 0 : 1; attempt < 3; ++attempt) {
+      const std::vector<Triangle>& tris = attempt < 2 ? patch.faces : coarse;
+      const std::vector<Vec>& added = attempt == 0 ? patch.added : flat;
+      if (attempt == 2)
+        positions.resize(patch.base);
+      else {
+        positions.resize(patch.base);
+        for (const Vec& v : added)
+          positions.push_back(v.cast<float>());
+      }
+      if (attempt < 2 && !options.refine)
+        continue;
+      if (clashes(tris))
+        continue;
+      for (const Triangle& t : tris) {
+        const auto id = static_cast<std::uint32_t>(faces.size());
+        faces.push_back(t);
+        grid.insert(id, TriangleBox::of(t, positions));
+        for (int i = 0; i < 3; ++i)
+          index.added.insert(edgeKey(t.v[i], t.v[(i + 1) % 3]));
+        record.patch_area += geometry::triangleArea(positions[t.v[0]], positions[t.v[1]],
+                                                    positions[t.v[2]]);
+      }
+      record.closed = true;
+      record.patch_faces = tris.size();
+      record.added_vertices = positions.size() - patch.base;
+      return;
+    }
+    positions.resize(patch.base);
+    record.reason = "patch would intersect the mesh";
+  }
+};
+
+} // namespace
+} // namespace hole_fill
+
+std::vector<BoundaryLoop>
+HoleFiller::findBoundaryLoops(const std::vector<Eigen::Vector3f>& positions,
+                              const Triangles& faces,
+                              std::vector<std::uint32_t>* components)
+{
+  for (const Triangle& t : faces)
+    for (int i = 0; i < 3; ++i)
+      if (t.v[i] >= positions.size()) {
+        PCL_ERROR("[pcl_consensus::HoleFiller::findBoundaryLoops] face index %u out of "
+                  "range (%zu positions)\n",
+                  t.v[i], positions.size());
+        return {};
+      }
+  hole_fill::MeshIndex index;
+  index.build(positions.size(), faces);
+  std::vector<std::uint32_t> comp = hole_fill::faceComponents(faces, index);
+  std::vector<BoundaryLoop> loops = hole_fill::loopsOf(positions, index, comp);
+  if (components)
+    *components = std::move(comp);
+  return loops;
+}
+
+bool
+HoleFiller::isClosedSurface(const std::vector<BoundaryLoop>& loops,
+                            std::uint32_t component, double area) const
+{
+  if (options_.single_view || !(area > 0.0))
+    return false;
+  const BoundaryLoop* widest = nullptr;
+  for (const BoundaryLoop& l : loops)
+    if (l.component == component && (!widest || l.vector_area > widest->vector_area))
+      widest = &l;
+  if (!widest)
+    return true; // already closed
+  return widest->vector_area <= options_.closed_area_ratio * area
+         && widest->length <= options_.closed_length_ratio * std::sqrt(area);
+}
+
+bool
+HoleFiller::fill(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
+                 HoleFillingReport& report, std::vector<Eigen::Vector3f>* normals) const
+{
+  report = HoleFillingReport();
+  report.first_patch_face = faces.size();
+  if (positions.size() >= hole_fill::kNone - 1) {
+    PCL_ERROR("[pcl_consensus::HoleFiller::fill] too many vertices (%zu)\n",
+              positions.size());
+    return false;
+  }
+  try {
+    std::vector<std::uint32_t> comp;
+    const std::vector<BoundaryLoop> loops = findBoundaryLoops(positions, faces, &comp);
+    if (loops.empty()) {
+      for (const Triangle& t : faces)
+        for (int i = 0; i < 3; ++i)
+          if (t.v[i] >= positions.size())
+            return false; // findBoundaryLoops reported it
+      return true;
+    }
+    const std::size_t n = positions.size();
+    hole_fill::FillContext ctx{options_, positions, faces, {}, {}, {}, {}};
+    ctx.index.build(n, faces);
+    // Scale of each vertex (Liepa's σ): the mean length of its edges.
+    ctx.scale.assign(n, 0.0);
+    std::vector<std::uint32_t> degree(n, 0);
+    double total_edge = 0.0;
+    std::vector<double> comp_area;
+    for (std::size_t f = 0; f < faces.size(); ++f) {
+      const Triangle& t = faces[f];
+      for (int i = 0; i < 3; ++i) {
+        const double l = (positions[t.v[i]] - positions[t.v[(i + 1) % 3]]).norm();
+        ctx.scale[t.v[i]] += l;
+        ctx.scale[t.v[(i + 1) % 3]] += l;
+        degree[t.v[i]] += 1;
+        degree[t.v[(i + 1) % 3]] += 1;
+        total_edge += l;
+      }
+      if (comp[f] >= comp_area.size())
+        comp_area.resize(comp[f] + 1, 0.0);
+      comp_area[comp[f]] += geometry::triangleArea(positions[t.v[0]], positions[t.v[1]],
+                                                   positions[t.v[2]]);
+    }
+    for (std::size_t v = 0; v < n; ++v)
+      if (degree[v] > 0)
+        ctx.scale[v] /= degree[v];
+    const double mean_edge = total_edge / std::max<std::size_t>(1, 3 * faces.size());
+    ctx.grid.reset(mean_edge > 0.0 ? 2.0 * mean_edge : 1.0,
+                   positions[faces[0].v[0]].cast<double>());
+    for (std::uint32_t f = 0; f < faces.size(); ++f)
+      ctx.grid.insert(f, TriangleBox::of(faces[f], positions));
+    std::vector<char> closed_comp(comp_area.size(), 0);
+    if (options_.watertight)
+      for (std::uint32_t c = 0; c < comp_area.size(); ++c)
+        closed_comp[c] = isClosedSurface(loops, c, comp_area[c]) ? 1 : 0;
+    report.loops.resize(loops.size());
+    for (std::size_t l = 0; l < loops.size(); ++l) {
+      const BoundaryLoop& loop = loops[l];
+      HoleRecord& rec = report.loops[l];
+      rec.edges = loop.vertices.size();
+      rec.length = loop.length;
+      const bool by_size = rec.edges <= options_.max_hole_edges;
+      const bool by_rule = options_.watertight && closed_comp[loop.component];
+      if (!by_size && !by_rule)
+        rec.reason = options_.watertight           ? "border of an open surface"
+                     : options_.max_hole_edges > 0 ? "more edges than the limit"
+                                                   : "not selected";
+      else if (rec.edges > options_.max_loop_edges)
+        rec.reason = "too long";
+      else
+        ctx.close(loop, rec);
+      if (rec.closed) {
+        ++report.holes_closed;
+        report.added_vertices += rec.added_vertices;
+        report.patch_faces += rec.patch_faces;
+        report.patch_area += rec.patch_area;
+      } else
+        ++report.holes_left;
+    }
+    if (normals && normals->size() == n) {
+      std::vector<Eigen::Vector3d> sum(positions.size() - n, Eigen::Vector3d::Zero());
+      for (std::size_t f = report.first_patch_face; f < faces.size(); ++f) {
+        const Triangle& t = faces[f];
+        const Eigen::Vector3d a = geometry::triangleAreaVector(
+          positions[t.v[0]].cast<double>(), positions[t.v[1]].cast<double>(),
+          positions[t.v[2]].cast<double>());
+        for (int i = 0; i < 3; ++i)
+          if (t.v[i] >= n)
+            sum[t.v[i] - n] += a;
+      }
+      for (const Eigen::Vector3d& s : sum)
+        normals->push_back(s.normalized().cast<float>());
+    }
+    return true;
+  } catch (const std::bad_alloc&) {
+    PCL_ERROR("[pcl_consensus::HoleFiller::fill] out of memory\n");
+    return false;
+  }
+}
+
+bool
+HoleFiller::fill(pcl::PolygonMesh& mesh, HoleFillingReport& report) const
+{
+  pcl::PCLPointCloud2& cloud = mesh.cloud;
+  int offset[6] = {-1, -1, -1, -1, -1, -1};
+  const char* names[6] = {"x", "y", "z", "normal_x", "normal_y", "normal_z"};
+  for (const pcl::PCLPointField& field : cloud.fields)
+    for (int i = 0; i < 6; ++i)
+      if (field.name == names[i] && field.datatype == pcl::PCLPointField::FLOAT32)
+        offset[i] = static_cast<int>(field.offset);
+  if (offset[0] < 0 || offset[1] < 0 || offset[2] < 0) {
+    PCL_ERROR("[pcl_consensus::HoleFiller::fill] the mesh's cloud has no FLOAT32 x, y, z "
+              "fields\n");
+    return false;
+  }
+  const bool has_normals = offset[3] >= 0 && offset[4] >= 0 && offset[5] >= 0;
+  const std::size_t n = std::size_t{cloud.width} * cloud.height;
+  if (cloud.data.size() < n * cloud.point_step) {
+    PCL_ERROR("[pcl_consensus::HoleFiller::fill] the mesh's cloud data is too short\n");
+    return false;
+  }
+  const auto get = [&cloud](std::size_t i, int off) {
+    float v;
+    std::memcpy(&v, &cloud.data[i * cloud.point_step + off], sizeof v);
+    return v;
+  };
+  std::vector<Eigen::Vector3f> positions(n), normals(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    positions[i] = {get(i, offset[0]), get(i, offset[1]), get(i, offset[2])};
+    if (has_normals)
+      normals[i] = {get(i, offset[3]), get(i, offset[4]), get(i, offset[5])};
+  }
+  Triangles faces;
+  for (const pcl::Vertices& poly : mesh.polygons)
+    for (std::size_t i = 1; i + 1 < poly.vertices.size(); ++i)
+      faces.emplace_back(poly.vertices[0], poly.vertices[i], poly.vertices[i + 1]);
+  if (!fill(positions, faces, report, &normals))
+    return false;
+  cloud.data.resize(positions.size() * cloud.point_step, 0);
+  for (std::size_t i = n; i < positions.size(); ++i)
+    for (int c = 0; c < 6; ++c) {
+      if (offset[c] < 0 || (c >= 3 && !has_normals))
+        continue;
+      const float v = c < 3 ? positions[i][c] : normals[i][c - 3];
+      std::memcpy(&cloud.data[i * cloud.point_step + offset[c]], &v, sizeof v);
+    }
+  cloud.width = static_cast<std::uint32_t>(positions.size());
+  cloud.height = 1;
+  cloud.row_step = cloud.point_step * cloud.width;
+  mesh.polygons.resize(faces.size());
+  for (std::size_t f = 0; f < faces.size(); ++f)
+    mesh.polygons[f].vertices.assign(faces[f].v.begin(), faces[f].v.end());
+  return true;
+}
+
+} // namespace pcl_consensus
