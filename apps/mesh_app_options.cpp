@@ -178,8 +178,8 @@ parseMeshAppOptions(int argc, const char* const* argv, MeshAppOptions& o,
       continue;
     }
     const AppOption* own = findAppOption(arg);
-    const bool library = !own && findPipelineOption(arg.substr(2)) != nullptr
-                         && arg.find('_') == std::string::npos;
+    const PipelineOptionSpec* spec = own ? nullptr : findPipelineOption(arg.substr(2));
+    const bool library = spec && arg.find('_') == std::string::npos;
     if (!own && !library) {
       error = "unknown option " + arg;
       return false;
@@ -188,7 +188,7 @@ parseMeshAppOptions(int argc, const char* const* argv, MeshAppOptions& o,
       error = arg + " takes no value";
       return false;
     }
-    if ((library || own->takes_value) && !has_inline) {
+    if ((library ? *spec->value != '\0' : own->takes_value) && !has_inline) {
       if (i + 1 >= argc) {
         error = "missing value for " + arg;
         return false;

@@ -4,6 +4,7 @@
  */
 #pragma once
 
+#include <pcl_consensus/hole_filler.h>
 #include <pcl_consensus/mesh_matching.h>
 #include <pcl_consensus/mesh_report.h>
 #include <pcl_consensus/pipeline_options.h>
@@ -73,6 +74,9 @@ struct PipelineRunInfo
   /// Pivots and seed attempts that read more than BallPivotingStats::kOverfullReads
   /// points (balls far larger than the local spacing: the slow case, issue 19).
   std::size_t overfull_pivots = 0;
+  /// Hole filling ran (--close-holes, --watertight): holes below is reported.
+  bool holes_filled = false;
+  HoleFillingReport holes; ///< the patches; faces from holes.first_patch_face on
   std::uint64_t seed = 0;
 };
 
@@ -89,7 +93,8 @@ struct PipelineReport
  * dropped_non_finite, normals, denoise_requested, denoise, [layer_ratio,
  * layer_thickness], [mls_radius, mls_points_moved], [meshes,
  * mesh_triangles, dropped_unmatched, dropped_degenerate, flipped_meshes], [cells],
- * [overfull_pivots], seed}. */
+ * [overfull_pivots], [holes {holes_closed, holes_left, added_vertices, patch_faces,
+ * patch_area, first_patch_face, left {"<loop>": {edges, length, reason}}}], seed}. */
 void writeJson(std::ostream& out, const PipelineReport& report, int indent = 2);
 
 /** \brief writeJson() into a string. */
@@ -132,11 +137,11 @@ struct PipelineResult
   std::string error; ///< one line when status != Ok
   /** The finite input points in input order, as meshed: their normals as used, their
    * positions moved when denoised. Vertex i of the mesh is point kept_indices[i] of the
-   * input cloud. */
+   * input cloud; vertices from kept_indices.size() on were added by hole filling. */
   pcl::PointCloud<pcl::PointNormal>::Ptr cloud;
   std::vector<std::uint32_t> kept_indices;
-  Triangles triangles;                ///< the mesh, indexing cloud
-  std::vector<float> scores;          ///< consensus score per face (empty for bpa)
+  Triangles triangles;       ///< the mesh, indexing cloud
+  std::vector<float> scores; ///< consensus score per face (empty for bpa; 0 for patches)
   std::vector<std::uint32_t> origins; ///< tiled: the cell (or stitch) of each face
   PipelineReport report;
 };
@@ -152,6 +157,7 @@ struct PipelineResult
  * 4. optional MLS projection (projectMovingLeastSquares);
  * 5. mesh by the method: ConsensusReconstruction over the samplers (or the given
  *    meshes), TiledConsensusReconstruction, or one plain BallPivoting run;
+ *    then, when asked (close_holes, watertight), HoleFiller's patches;
  * 6. the report (computeMeshReport, stage timings, peak memory, the run section).
  *
  * Never throws: every failure is a status with a one-line error. Stage times are

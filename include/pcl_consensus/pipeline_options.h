@@ -77,6 +77,11 @@ struct PipelineOptions
   DenoiseMode denoise = DenoiseMode::Auto;
   std::optional<double> mls_radius; ///< cloud units; default 2.5 × median spacing
   std::uint64_t seed = 0;           ///< recorded in the report
+  /** Close boundary loops of at most this many edges with faired patches (HoleFiller,
+   * docs/hole-filling.md); 0 = none (default). */
+  std::size_t close_holes = 0;
+  /** Close every loop of every component meant to be closed (HoleFiller). */
+  bool watertight = false;
 };
 
 /** \brief Names used on command lines and in reports ("consensus", "tsd", …). */

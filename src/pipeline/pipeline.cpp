@@ -132,6 +132,8 @@ public:
     if (!in_.meshes.empty())
       orientMeshes();
     mesh();
+    if (o_.close_holes > 0 || o_.watertight)
+      closeHoles();
     if (p_.report_level_ != ReportLevel::None)
       report();
     checkStop(); // a stop during the report still gives no mesh
@@ -619,6 +621,42 @@ private:
     r_.report.mesh.samples = cr.getVotes().getNumberOfSamples();
   }
 
+  /** Stage 5b (asked for): HoleFiller's patches. New vertices follow the points (their
+   * normals the patch's), patch faces follow the mesh's with score 0. A depth image is
+   * one view: none of its components is meant to be closed (--watertight). */
+  void closeHoles()
+  {
+    begin("holes");
+    Cloud& cloud = *r_.cloud;
+    std::vector<Eigen::Vector3f> positions(cloud.size()), normals(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      positions[i] = cloud[i].getVector3fMap();
+      normals[i] = cloud[i].getNormalVector3fMap();
+    }
+    HoleFillingOptions ho;
+    ho.max_hole_edges = o_.close_holes;
+    ho.watertight = o_.watertight;
+    ho.single_view = o_.watertight && imageLattice();
+    HoleFillingReport& holes = r_.report.run.holes;
+    if (!HoleFiller(ho).fill(positions, r_.triangles, holes, &normals))
+      fail(PipelineStatus::NoMesh, "hole filling failed on " + in_.name);
+    for (std::size_t i = cloud.size(); i < positions.size(); ++i) {
+      pcl::PointNormal p;
+      p.getVector3fMap() = positions[i];
+      p.getNormalVector3fMap() = normals[i];
+      p.curvature = 0.f;
+      cloud.push_back(p);
+    }
+    if (!r_.scores.empty())
+      r_.scores.resize(r_.triangles.size(), 0.f);
+    if (!r_.origins.empty())
+      r_.origins.resize(r_.triangles.size(), kNone);
+    r_.report.run.holes_filled = true;
+    end();
+    note("holes: %zu closed (%zu vertices, %zu faces added), %zu left",
+         holes.holes_closed, holes.added_vertices, holes.patch_faces, holes.holes_left);
+  }
+
   /** Stage 6: the report of the mesh over the points it was made of. */
   void report()
   {
@@ -706,6 +744,7 @@ MeshingPipeline::stageCount(const PipelineInput& input) const
   // consensus: sampling, extraction; tiled: cells, stitching; bpa: ball_pivoting.
   n += options_.method == MeshingMethod::Bpa ? 0 : 1;
   n += report_level_ != ReportLevel::None ? 1 : 0;
+  n += options_.close_holes > 0 || options_.watertight ? 1 : 0;
   return n;
 }
 

@@ -268,6 +268,26 @@ const std::vector<PipelineOptionSpec> kSpecs = {
      o.mls_radius = r;
      return true;
    }},
+  {"close-holes", "N",
+   "close holes of at most N edges with faired patches\n(1..1000000; new vertices after "
+   "the points, patch\nfaces score 0)",
+   [](PipelineOptions& o, S shown, S v, std::string& e) {
+     std::uint64_t n = 0;
+     if (!count(shown, v, 1, 1000000, n, e))
+       return false;
+     o.close_holes = static_cast<std::size_t>(n);
+     return true;
+   }},
+  {"watertight", "",
+   "close every hole of every component meant to be closed;\nborders of open surfaces "
+   "(terrain, depth frame) stay",
+   [](PipelineOptions& o, S shown, S v, std::string& e) {
+     std::optional<bool> on = true;
+     if (!v.empty() && !onOff(shown, v, on, e))
+       return false;
+     o.watertight = *on;
+     return true;
+   }},
   {"seed", "S",
    "recorded in the report; the current samplers are\ndeterministic, so it does not "
    "change the mesh",

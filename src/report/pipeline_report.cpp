@@ -52,6 +52,27 @@ writeJson(std::ostream& out, const PipelineReport& report, int indent)
     w.field("cells", run.cells);
   if (run.ball_pivoting)
     w.field("overfull_pivots", run.overfull_pivots);
+  if (run.holes_filled) {
+    const HoleFillingReport& h = run.holes;
+    w.begin("holes");
+    w.field("holes_closed", h.holes_closed);
+    w.field("holes_left", h.holes_left);
+    w.field("added_vertices", h.added_vertices);
+    w.field("patch_faces", h.patch_faces);
+    w.field("patch_area", h.patch_area);
+    w.field("first_patch_face", h.first_patch_face);
+    w.begin("left"); // loop index → why it stays open
+    for (std::size_t i = 0; i < h.loops.size(); ++i)
+      if (!h.loops[i].closed) {
+        w.begin(std::to_string(i).c_str());
+        w.field("edges", h.loops[i].edges);
+        w.field("length", h.loops[i].length);
+        w.field("reason", h.loops[i].reason);
+        w.end();
+      }
+    w.end();
+    w.end();
+  }
   w.field("seed", static_cast<std::size_t>(run.seed));
   w.end();
   w.end();
