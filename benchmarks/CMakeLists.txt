@@ -51,3 +51,20 @@ add_executable(bench_mls bench_mls.cpp)
 target_link_libraries(bench_mls PRIVATE pcl_consensus)
 target_include_directories(bench_mls PRIVATE ${PROJECT_SOURCE_DIR}/test)
 pcl_consensus_set_warnings(bench_mls)
+
+# HoleFiller beside CGAL's triangulate_refine_and_fair_hole (docs/hole-filling.md;
+# benchmarks/results/hole_filling.md is its output). CGAL is header-only (libcgal-dev).
+find_package(CGAL QUIET)
+if(CGAL_FOUND)
+  add_executable(bench_hole_filling bench_hole_filling.cpp)
+  target_link_libraries(bench_hole_filling PRIVATE pcl_consensus CGAL::CGAL)
+  set(hole_data "${PROJECT_SOURCE_DIR}/../shared/data")
+  if(PCL_CONSENSUS_TEST_DATA_DIR)
+    set(hole_data "${PCL_CONSENSUS_TEST_DATA_DIR}")
+  endif()
+  target_compile_definitions(bench_hole_filling PRIVATE CGAL_EIGEN3_ENABLED
+    PCL_CONSENSUS_TEST_DATA_DIR="${hole_data}")
+  target_include_directories(bench_hole_filling PRIVATE ${PROJECT_SOURCE_DIR}/test)
+else()
+  message(STATUS "CGAL not found (apt libcgal-dev): bench_hole_filling is not built")
+endif()
