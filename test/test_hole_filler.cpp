@@ -263,15 +263,28 @@ TEST(HoleFiller, ClashingPatchIsNotAdded)
   const std::size_t faces = m.faces.size();
   HoleFillingOptions o;
   o.max_hole_edges = 1000;
+  o.widen_rounds = 0;
   HoleFillingReport r;
-  ASSERT_TRUE(HoleFiller(o).fill(m.positions, m.faces, r));
+  GeneratedMesh kept = m;
+  ASSERT_TRUE(HoleFiller(o).fill(kept.positions, kept.faces, r));
   // The spike's own loop (3 edges) is closed by its reverse only as a duplicate: left.
   EXPECT_EQ(r.holes_closed, 0u);
   EXPECT_EQ(r.holes_left, 2u);
   for (const HoleRecord& h : r.loops)
     EXPECT_EQ(h.reason, "patch would intersect the mesh");
-  EXPECT_EQ(m.faces.size(), faces);
-  EXPECT_EQ(m.positions.size(), n + 3);
+  EXPECT_EQ(kept.faces.size(), faces);
+  EXPECT_EQ(kept.positions.size(), n + 3);
+  // Widened (the default): the faces around both loops go, the spike with them, and
+  // the wider hole closes.
+  o.widen_rounds = 2;
+  ASSERT_TRUE(HoleFiller(o).fill(m.positions, m.faces, r));
+  EXPECT_EQ(r.holes_closed, 1u);
+  EXPECT_EQ(r.holes_left, 0u);
+  EXPECT_GT(r.removed_faces, 1u);
+  EXPECT_EQ(r.patch_faces, m.faces.size() - r.first_patch_face);
+  expectWatertight(m);
+  for (const Triangle& t : m.faces) // the spike is gone
+    EXPECT_FALSE(t.contains(static_cast<std::uint32_t>(n)));
 }
 
 TEST(HoleFiller, PolygonMeshOverload)

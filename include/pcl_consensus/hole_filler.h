@@ -54,6 +54,11 @@ struct HoleFillingOptions
   std::size_t max_dp_edges = 120;
   /** Loops longer than this are never closed (reason "too long"); default 100000. */
   std::size_t max_loop_edges = 100000;
+  /** A loop whose every patch would cross the mesh (a fold or flap of the mesh at the
+   * hole's rim, a lone triangle) is widened: the faces touching its vertices are
+   * removed and the wider hole is tried again, at most this many times (default 2;
+   * 0 = never remove a face). HoleFillingReport::removed_faces counts them. */
+  std::size_t widen_rounds = 2;
 };
 
 /** \brief One boundary loop of a mesh: the vertices in the order of the patch that
@@ -87,8 +92,10 @@ struct HoleFillingReport
   std::size_t added_vertices = 0;
   std::size_t patch_faces = 0;
   double patch_area = 0.0;          ///< squared cloud units
+  std::size_t removed_faces = 0;    ///< faces removed to widen clashing holes
   std::size_t first_patch_face = 0; ///< faces from here on are patch faces
-  std::vector<HoleRecord> loops;    ///< every boundary loop found, in loop order
+  /** The loops closed (in the order closed), then the loops left open. */
+  std::vector<HoleRecord> loops;
 };
 
 /** \brief Closes boundary loops of an oriented manifold triangle mesh with faired
@@ -106,8 +113,9 @@ struct HoleFillingReport
  * and otherwise not added (reason "patch would intersect the mesh").
  *
  * Vertices added by patches are appended after the input positions (vertex i stays
- * input vertex i); patch faces are appended after the input faces, with the mesh's
- * orientation. Not thread-safe per instance; independent instances are.
+ * input vertex i); patch faces follow the input's faces (those kept, see
+ * HoleFillingOptions::widen_rounds), with the mesh's orientation. Not thread-safe per
+ * instance; independent instances are.
  */
 class HoleFiller
 {
@@ -157,6 +165,11 @@ public:
   std::string getClassName() const { return "HoleFiller"; }
 
 private:
+  /** One pass of fill() over the current mesh: closes the chosen loops, appends the
+   * patches (after the faces given), \a loops the loops found (as report.loops). */
+  bool fillRound(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
+                 HoleFillingReport& report, std::vector<BoundaryLoop>& loops) const;
+
   HoleFillingOptions options_;
 };
 

@@ -14,6 +14,7 @@
 #include <pcl/PCLPointField.h>
 #include <pcl/console/print.h>
 
+#include <Eigen/Geometry>
 #include <Eigen/Sparse>
 #include <Eigen/SparseLU>
 
@@ -34,6 +35,10 @@ namespace {
 
 using Vec = Eigen::Vector3d;
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+} // namespace
+/** The reason of a loop whose every patch clashes (fill() widens such holes). */
+const char* const kClashReason = "patch would intersect the mesh";
+namespace {
 
 inline std::uint64_t
 directedKey(std::uint32_t a, std::uint32_t b)
@@ -561,7 +566,7 @@ struct FillContext
       return;
     }
     positions.resize(patch.base);
-    record.reason = "patch would intersect the mesh";
+    record.reason = kClashReason;
   }
 };
 
@@ -610,6 +615,91 @@ bool
 HoleFiller::fill(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
                  HoleFillingReport& report, std::vector<Eigen::Vector3f>* normals) const
 {
+  const std::size_t n = positions.size(), input_faces = faces.size();
+  report = HoleFillingReport();
+  report.first_patch_face = input_faces;
+  std::vector<char> patch(faces.size(), 0);
+  std::vector<HoleRecord> closed;
+  HoleFillingReport round;
+  std::vector<BoundaryLoop> loops;
+  for (std::size_t r = 0;; ++r) {
+    if (!fillRound(positions, faces, round, loops))
+      return false; // only the first round can fail (bad input), before any change
+    patch.resize(faces.size(), 1);
+    for (const HoleRecord& rec : round.loops)
+      if (rec.closed)
+        closed.push_back(rec);
+    if (r >= options_.widen_rounds)
+      break;
+    // Loops whose every patch crosses the mesh (a fold or flap at the hole's rim): the
+    // faces around them go, and the wider hole is tried again.
+    std::vector<char> on_loop;
+    for (std::size_t l = 0; l < loops.size(); ++l) {
+      if (round.loops[l].reason != hole_fill::kClashReason)
+        continue;
+      on_loop.resize(positions.size(), 0);
+      for (const std::uint32_t v : loops[l].vertices)
+        on_loop[v] = 1;
+    }
+    if (on_loop.empty())
+      break;
+    std::size_t kept = 0;
+    for (std::size_t f = 0; f < faces.size(); ++f) {
+      const Triangle& t = faces[f];
+      if (on_loop[t.v[0]] || on_loop[t.v[1]] || on_loop[t.v[2]]) {
+        ++report.removed_faces;
+        continue;
+      }
+      faces[kept] = t;
+      patch[kept++] = patch[f];
+    }
+    faces.resize(kept);
+    patch.resize(kept);
+  }
+  // The input's faces first (in order), then the patches'.
+  Triangles ordered;
+  ordered.reserve(faces.size());
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::size_t f = 0; f < faces.size(); ++f)
+      if (patch[f] == pass)
+        ordered.push_back(faces[f]);
+  report.first_patch_face
+    = faces.size()
+      - static_cast<std::size_t>(std::count(patch.begin(), patch.end(), char{1}));
+  faces.swap(ordered);
+  report.loops = std::move(closed);
+  for (const HoleRecord& rec : round.loops)
+    if (!rec.closed)
+      report.loops.push_back(rec);
+  report.holes_closed = report.loops.size() - round.holes_left;
+  report.holes_left = round.holes_left;
+  report.added_vertices = positions.size() - n;
+  report.patch_faces = faces.size() - report.first_patch_face;
+  for (std::size_t f = report.first_patch_face; f < faces.size(); ++f)
+    report.patch_area += geometry::triangleArea(
+      positions[faces[f].v[0]], positions[faces[f].v[1]], positions[faces[f].v[2]]);
+  if (normals && normals->size() == n) {
+    std::vector<Eigen::Vector3d> sum(positions.size() - n, Eigen::Vector3d::Zero());
+    for (std::size_t f = report.first_patch_face; f < faces.size(); ++f) {
+      const Triangle& t = faces[f];
+      const Eigen::Vector3d a = geometry::triangleAreaVector(
+        positions[t.v[0]].cast<double>(), positions[t.v[1]].cast<double>(),
+        positions[t.v[2]].cast<double>());
+      for (int i = 0; i < 3; ++i)
+        if (t.v[i] >= n)
+          sum[t.v[i] - n] += a;
+    }
+    for (const Eigen::Vector3d& s : sum)
+      normals->push_back(s.normalized().cast<float>());
+  }
+  return true;
+}
+
+bool
+HoleFiller::fillRound(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
+                      HoleFillingReport& report,
+                      std::vector<BoundaryLoop>& loops_out) const
+{
   report = HoleFillingReport();
   report.first_patch_face = faces.size();
   if (positions.size() >= hole_fill::kNone - 1) {
@@ -618,18 +708,25 @@ HoleFiller::fill(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
     return false;
   }
   try {
-    std::vector<std::uint32_t> comp;
-    const std::vector<BoundaryLoop> loops = findBoundaryLoops(positions, faces, &comp);
-    if (loops.empty()) {
-      for (const Triangle& t : faces)
-        for (int i = 0; i < 3; ++i)
-          if (t.v[i] >= positions.size())
-            return false; // findBoundaryLoops reported it
-      return true;
-    }
+    for (const Triangle& t : faces)
+      for (int i = 0; i < 3; ++i)
+        if (t.v[i] >= positions.size()) {
+          PCL_ERROR("[pcl_consensus::HoleFiller::fill] face index %u out of range (%zu "
+                    "positions)\n",
+                    t.v[i], positions.size());
+          return false;
+        }
     const std::size_t n = positions.size();
     hole_fill::FillContext ctx{options_, positions, faces, {}, {}, {}, {}};
     ctx.index.build(n, faces);
+    // Components matter only to the watertight rule.
+    std::vector<std::uint32_t> comp = options_.watertight
+                                        ? hole_fill::faceComponents(faces, ctx.index)
+                                        : std::vector<std::uint32_t>(faces.size(), 0);
+    loops_out = hole_fill::loopsOf(positions, ctx.index, comp);
+    const std::vector<BoundaryLoop>& loops = loops_out;
+    if (loops.empty())
+      return true;
     // Scale of each vertex (Liepa's σ): the mean length of its edges.
     ctx.scale.assign(n, 0.0);
     std::vector<std::uint32_t> degree(n, 0);
@@ -654,22 +751,19 @@ HoleFiller::fill(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
       if (degree[v] > 0)
         ctx.scale[v] /= degree[v];
     const double mean_edge = total_edge / std::max<std::size_t>(1, 3 * faces.size());
-    ctx.grid.reset(mean_edge > 0.0 ? 2.0 * mean_edge : 1.0,
-                   positions[faces[0].v[0]].cast<double>());
-    for (std::uint32_t f = 0; f < faces.size(); ++f)
-      ctx.grid.insert(f, TriangleBox::of(faces[f], positions));
     std::vector<char> closed_comp(comp_area.size(), 0);
     if (options_.watertight)
       for (std::uint32_t c = 0; c < comp_area.size(); ++c)
         closed_comp[c] = isClosedSurface(loops, c, comp_area[c]) ? 1 : 0;
+    // The loops to close, and the reason of the others.
     report.loops.resize(loops.size());
+    std::vector<std::size_t> chosen;
     for (std::size_t l = 0; l < loops.size(); ++l) {
-      const BoundaryLoop& loop = loops[l];
       HoleRecord& rec = report.loops[l];
-      rec.edges = loop.vertices.size();
-      rec.length = loop.length;
+      rec.edges = loops[l].vertices.size();
+      rec.length = loops[l].length;
       const bool by_size = rec.edges <= options_.max_hole_edges;
-      const bool by_rule = options_.watertight && closed_comp[loop.component];
+      const bool by_rule = options_.watertight && closed_comp[loops[l].component];
       if (!by_size && !by_rule)
         rec.reason = options_.watertight           ? "border of an open surface"
                      : options_.max_hole_edges > 0 ? "more edges than the limit"
@@ -677,7 +771,46 @@ HoleFiller::fill(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
       else if (rec.edges > options_.max_loop_edges)
         rec.reason = "too long";
       else
-        ctx.close(loop, rec);
+        chosen.push_back(l);
+    }
+    // The clash grid holds the faces near the chosen loops only: each loop's box grown
+    // by its own extent (a faired patch bulges at most about that far) and two edges.
+    std::vector<TriangleBox> near;
+    for (const std::size_t l : chosen) {
+      TriangleBox b;
+      for (int c = 0; c < 3; ++c) {
+        b.min[c] = std::numeric_limits<float>::max();
+        b.max[c] = -b.min[c];
+      }
+      for (const std::uint32_t v : loops[l].vertices)
+        for (int c = 0; c < 3; ++c) {
+          b.min[c] = std::min(b.min[c], positions[v][c]);
+          b.max[c] = std::max(b.max[c], positions[v][c]);
+        }
+      const float grow = b.extent() + static_cast<float>(2.0 * mean_edge);
+      for (int c = 0; c < 3; ++c) {
+        b.min[c] -= grow;
+        b.max[c] += grow;
+      }
+      near.push_back(b);
+    }
+    ctx.grid.reset(mean_edge > 0.0 ? 2.0 * mean_edge : 1.0,
+                   positions[faces[0].v[0]].cast<double>());
+    for (std::uint32_t f = 0; f < faces.size() && !chosen.empty(); ++f) {
+      const TriangleBox box = TriangleBox::of(faces[f], positions);
+      bool inside = near.size() > 256;
+      for (std::size_t i = 0; i < near.size() && !inside; ++i) {
+        const TriangleBox& b = near[i];
+        inside = box.max[0] >= b.min[0] && box.min[0] <= b.max[0]
+                 && box.max[1] >= b.min[1] && box.min[1] <= b.max[1]
+                 && box.max[2] >= b.min[2] && box.min[2] <= b.max[2];
+      }
+      if (inside)
+        ctx.grid.insert(f, box);
+    }
+    for (const std::size_t l : chosen)
+      ctx.close(loops[l], report.loops[l]);
+    for (const HoleRecord& rec : report.loops) {
       if (rec.closed) {
         ++report.holes_closed;
         report.added_vertices += rec.added_vertices;
@@ -685,20 +818,6 @@ HoleFiller::fill(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
         report.patch_area += rec.patch_area;
       } else
         ++report.holes_left;
-    }
-    if (normals && normals->size() == n) {
-      std::vector<Eigen::Vector3d> sum(positions.size() - n, Eigen::Vector3d::Zero());
-      for (std::size_t f = report.first_patch_face; f < faces.size(); ++f) {
-        const Triangle& t = faces[f];
-        const Eigen::Vector3d a = geometry::triangleAreaVector(
-          positions[t.v[0]].cast<double>(), positions[t.v[1]].cast<double>(),
-          positions[t.v[2]].cast<double>());
-        for (int i = 0; i < 3; ++i)
-          if (t.v[i] >= n)
-            sum[t.v[i] - n] += a;
-      }
-      for (const Eigen::Vector3d& s : sum)
-        normals->push_back(s.normalized().cast<float>());
     }
     return true;
   } catch (const std::bad_alloc&) {

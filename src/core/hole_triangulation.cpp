@@ -7,6 +7,8 @@
  */
 #include "core/hole_triangulation.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <climits>
 #include <cmath>
