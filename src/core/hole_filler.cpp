@@ -16,6 +16,7 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
 #include <Eigen/SparseLU>
 
 #include <algorithm>
@@ -52,45 +53,36 @@ edgeKey(std::uint32_t a, std::uint32_t b)
   return a < b ? directedKey(a, b) : directedKey(b, a);
 }
 
-/** Edges, half-edges and vertex → faces of the input mesh, built once per fill(). */
+/** Vertex → faces of the mesh (CSR, a counting sort: O(F), no comparison sort), built
+ * once per round; the edge queries scan the few faces around a vertex. */
 struct MeshIndex
 {
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> half_edges; ///< sorted (key, face)
-  std::vector<std::uint64_t> edges;                                ///< sorted, unique
-  std::vector<std::uint32_t> offsets, vertex_faces;                ///< CSR
-  std::unordered_set<std::uint64_t> added;                         ///< patch edges
+  const Triangles* faces = nullptr;
+  std::vector<std::uint32_t> offsets, vertex_faces;
+  std::unordered_set<std::uint64_t> added; ///< edges of the patches added since
 
-  void build(std::size_t vertices, const Triangles& faces)
+  void build(std::size_t vertices, const Triangles& mesh)
   {
-    half_edges.clear();
-    half_edges.reserve(3 * faces.size());
-    for (std::uint32_t f = 0; f < faces.size(); ++f)
-      for (int i = 0; i < 3; ++i)
-        half_edges.emplace_back(directedKey(faces[f].v[i], faces[f].v[(i + 1) % 3]), f);
-    std::sort(half_edges.begin(), half_edges.end());
-    edges.resize(half_edges.size());
-    for (std::size_t i = 0; i < half_edges.size(); ++i) {
-      const std::uint64_t k = half_edges[i].first;
-      edges[i] = edgeKey(static_cast<std::uint32_t>(k >> 32),
-                         static_cast<std::uint32_t>(k & 0xFFFFFFFFu));
-    }
-    std::sort(edges.begin(), edges.end());
+    faces = &mesh;
     offsets.assign(vertices + 1, 0);
-    for (const Triangle& t : faces)
+    for (const Triangle& t : mesh)
       for (int i = 0; i < 3; ++i)
         ++offsets[t.v[i] + 1];
     std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
     vertex_faces.resize(offsets.back());
     std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
-    for (std::uint32_t f = 0; f < faces.size(); ++f)
+    for (std::uint32_t f = 0; f < mesh.size(); ++f)
       for (int i = 0; i < 3; ++i)
-        vertex_faces[fill[faces[f].v[i]]++] = f;
+        vertex_faces[fill[mesh[f].v[i]]++] = f;
   }
-  /** Faces of the undirected edge (a, b) in the input mesh. */
+  /** Faces (of the indexed mesh) holding the undirected edge (a, b). */
   std::size_t edgeFaces(std::uint32_t a, std::uint32_t b) const
   {
-    const auto r = std::equal_range(edges.begin(), edges.end(), edgeKey(a, b));
-    return static_cast<std::size_t>(r.second - r.first);
+    std::size_t count = 0;
+    if (a + 1 < offsets.size())
+      for (std::uint32_t i = offsets[a]; i < offsets[a + 1]; ++i)
+        count += (*faces)[vertex_faces[i]].contains(b) ? 1 : 0;
+    return count;
   }
   bool hasEdge(std::uint32_t a, std::uint32_t b) const
   {
@@ -99,9 +91,14 @@ struct MeshIndex
   /** The face holding the directed edge a → b, kNone when none. */
   std::uint32_t faceOf(std::uint32_t a, std::uint32_t b) const
   {
-    const auto it = std::lower_bound(half_edges.begin(), half_edges.end(),
-                                     std::make_pair(directedKey(a, b), std::uint32_t{0}));
-    return it != half_edges.end() && it->first == directedKey(a, b) ? it->second : kNone;
+    if (a + 1 < offsets.size())
+      for (std::uint32_t i = offsets[a]; i < offsets[a + 1]; ++i) {
+        const Triangle& t = (*faces)[vertex_faces[i]];
+        for (int j = 0; j < 3; ++j)
+          if (t.v[j] == a && t.v[(j + 1) % 3] == b)
+            return vertex_faces[i];
+      }
+    return kNone;
   }
 };
 
@@ -113,24 +110,21 @@ findRoot(std::vector<std::uint32_t>& parent, std::uint32_t x)
   return x;
 }
 
-/** Edge-connected components of the faces (root ids renumbered 0..C−1). */
+/** Edge-connected components of the faces (renumbered 0..C−1). O(F · degree). */
 std::vector<std::uint32_t>
 faceComponents(const Triangles& faces, const MeshIndex& index)
 {
   std::vector<std::uint32_t> parent(faces.size());
   std::iota(parent.begin(), parent.end(), 0u);
-  // Faces of one undirected edge: both half-edge directions, found by key.
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> by_edge;
-  by_edge.reserve(index.half_edges.size());
-  for (const auto& [k, f] : index.half_edges)
-    by_edge.emplace_back(edgeKey(static_cast<std::uint32_t>(k >> 32),
-                                 static_cast<std::uint32_t>(k & 0xFFFFFFFFu)),
-                         f);
-  std::sort(by_edge.begin(), by_edge.end());
-  for (std::size_t i = 1; i < by_edge.size(); ++i)
-    if (by_edge[i].first == by_edge[i - 1].first)
-      parent[findRoot(parent, by_edge[i].second)]
-        = findRoot(parent, by_edge[i - 1].second);
+  for (std::uint32_t f = 0; f < faces.size(); ++f)
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t a = faces[f].v[e], b = faces[f].v[(e + 1) % 3];
+      for (std::uint32_t i = index.offsets[a]; i < index.offsets[a + 1]; ++i) {
+        const std::uint32_t g = index.vertex_faces[i];
+        if (g != f && faces[g].contains(b))
+          parent[findRoot(parent, g)] = findRoot(parent, f);
+      }
+    }
   std::vector<std::uint32_t> id(faces.size(), kNone), comp(faces.size());
   std::uint32_t next = 0;
   for (std::uint32_t f = 0; f < faces.size(); ++f) {
@@ -148,12 +142,13 @@ loopsOf(const std::vector<Eigen::Vector3f>& positions, const MeshIndex& index,
 {
   // Patch edges (b → a) of the boundary half-edges (a → b), sorted by their origin.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> out; // (from, to)
-  for (const auto& [k, f] : index.half_edges) {
-    const std::uint32_t a = static_cast<std::uint32_t>(k >> 32);
-    const std::uint32_t b = static_cast<std::uint32_t>(k & 0xFFFFFFFFu);
-    if (a != b && index.edgeFaces(a, b) == 1)
-      out.emplace_back(b, a);
-  }
+  const Triangles& faces = *index.faces;
+  for (const Triangle& t : faces)
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t a = t.v[e], b = t.v[(e + 1) % 3];
+      if (a != b && index.edgeFaces(a, b) == 1)
+        out.emplace_back(b, a);
+    }
   std::sort(out.begin(), out.end());
   std::vector<char> used(out.size(), 0);
   std::unordered_map<std::uint32_t, std::size_t> first; // vertex → first out edge
@@ -405,7 +400,12 @@ struct FillContext
       l.emplace_back(b, w);
     };
     const bool cot = options.cotangent_weights;
+    std::unordered_map<std::uint32_t, double> area_of;
     const auto addFace = [&](const Triangle& t) {
+      const double third
+        = geometry::triangleArea(at(p, t.v[0]), at(p, t.v[1]), at(p, t.v[2])) / 3.0;
+      for (int i = 0; i < 3; ++i)
+        area_of[t.v[i]] += third;
       for (int i = 0; i < 3; ++i) {
         const std::uint32_t a = t.v[i], b = t.v[(i + 1) % 3], c = t.v[(i + 2) % 3];
         double w = 1.0;
@@ -434,12 +434,16 @@ struct FillContext
     ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
     for (const std::uint32_t f : ring)
       addFace(faces[f]);
+    // Rows (L M⁻¹ L x)_u = 0: L the (clamped) cotangent weights, M the barycentric
+    // vertex areas (a third of the faces around), the finite-element thin plate. Its
+    // unknowns' block is symmetric positive definite: SimplicialLDLT, SparseLU when
+    // that fails.
+    std::unordered_map<std::uint32_t, double> inv_mass;
     for (auto& e : nb) {
       double sum = 0.0;
       for (auto& w : e.second)
         sum += (w.second = std::max(w.second, 1e-3));
-      for (auto& w : e.second)
-        w.second /= sum;
+      inv_mass[e.first] = 1.0 / std::max(area_of[e.first], 1e-300);
     }
     using SpMat = Eigen::SparseMatrix<double>;
     std::vector<Eigen::Triplet<double>> triplets;
@@ -448,15 +452,22 @@ struct FillContext
     for (std::size_t r = 0; r < u; ++r) {
       const auto v = static_cast<std::uint32_t>(p.base + r);
       row.clear();
-      // (L L x)_v = Σ_w L_vw (L x)_w over w ∈ {v} ∪ N(v), L_vw the normalised weights.
+      // Σ_w L_vw (M⁻¹ L x)_w over w ∈ {v} ∪ N(v).
       const auto lapOf = [&](std::uint32_t w, double c) {
-        for (const auto& [z, wz] : nb[w])
-          row[z] += c * wz;
-        row[w] -= c;
+        const double m = inv_mass[w];
+        double sum = 0.0;
+        for (const auto& [z, wz] : nb[w]) {
+          row[z] += c * m * wz;
+          sum += wz;
+        }
+        row[w] -= c * m * sum;
       };
-      lapOf(v, -1.0);
-      for (const auto& [w, ww] : nb[v])
+      double sum_v = 0.0;
+      for (const auto& [w, ww] : nb[v]) {
         lapOf(w, ww);
+        sum_v += ww;
+      }
+      lapOf(v, -sum_v);
       for (const auto& [z, c] : row) {
         if (z >= p.base)
           triplets.emplace_back(static_cast<int>(r), static_cast<int>(z - p.base), c);
@@ -466,14 +477,20 @@ struct FillContext
     }
     SpMat a(static_cast<Eigen::Index>(u), static_cast<Eigen::Index>(u));
     a.setFromTriplets(triplets.begin(), triplets.end());
-    Eigen::SparseLU<SpMat> solver;
-    solver.analyzePattern(a);
-    solver.factorize(a);
-    if (solver.info() != Eigen::Success)
-      return false;
-    const Eigen::MatrixXd x = solver.solve(rhs);
-    if (solver.info() != Eigen::Success || !x.allFinite())
-      return false;
+    Eigen::MatrixXd x;
+    Eigen::SimplicialLDLT<SpMat> ldlt(a);
+    if (ldlt.info() == Eigen::Success)
+      x = ldlt.solve(rhs);
+    if (ldlt.info() != Eigen::Success || !x.allFinite()) {
+      Eigen::SparseLU<SpMat> lu;
+      lu.analyzePattern(a);
+      lu.factorize(a);
+      if (lu.info() != Eigen::Success)
+        return false;
+      x = lu.solve(rhs);
+      if (lu.info() != Eigen::Success || !x.allFinite())
+        return false;
+    }
     for (std::size_t r = 0; r < u; ++r)
       p.added[r] = x.row(static_cast<Eigen::Index>(r)).transpose();
     return true;
@@ -727,30 +744,36 @@ HoleFiller::fillRound(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
     const std::vector<BoundaryLoop>& loops = loops_out;
     if (loops.empty())
       return true;
-    // Scale of each vertex (Liepa's σ): the mean length of its edges.
+    // Scale of each loop vertex (Liepa's σ): the mean length of its edges.
     ctx.scale.assign(n, 0.0);
-    std::vector<std::uint32_t> degree(n, 0);
     double total_edge = 0.0;
-    std::vector<double> comp_area;
-    for (std::size_t f = 0; f < faces.size(); ++f) {
-      const Triangle& t = faces[f];
-      for (int i = 0; i < 3; ++i) {
-        const double l = (positions[t.v[i]] - positions[t.v[(i + 1) % 3]]).norm();
-        ctx.scale[t.v[i]] += l;
-        ctx.scale[t.v[(i + 1) % 3]] += l;
-        degree[t.v[i]] += 1;
-        degree[t.v[(i + 1) % 3]] += 1;
-        total_edge += l;
+    std::size_t edge_count = 0;
+    for (const BoundaryLoop& loop : loops)
+      for (const std::uint32_t v : loop.vertices) {
+        double sum = 0.0;
+        std::size_t count = 0;
+        for (std::uint32_t i = ctx.index.offsets[v]; i < ctx.index.offsets[v + 1]; ++i) {
+          const Triangle& t = faces[ctx.index.vertex_faces[i]];
+          for (int j = 0; j < 3; ++j)
+            if (t.v[j] != v) {
+              sum += (positions[t.v[j]] - positions[v]).norm();
+              ++count;
+            }
+        }
+        ctx.scale[v] = count > 0 ? sum / count : 0.0;
+        total_edge += sum;
+        edge_count += count;
       }
-      if (comp[f] >= comp_area.size())
-        comp_area.resize(comp[f] + 1, 0.0);
-      comp_area[comp[f]] += geometry::triangleArea(positions[t.v[0]], positions[t.v[1]],
-                                                   positions[t.v[2]]);
-    }
-    for (std::size_t v = 0; v < n; ++v)
-      if (degree[v] > 0)
-        ctx.scale[v] /= degree[v];
-    const double mean_edge = total_edge / std::max<std::size_t>(1, 3 * faces.size());
+    const double mean_edge = total_edge / std::max<std::size_t>(1, edge_count);
+    std::vector<double> comp_area;
+    if (options_.watertight)
+      for (std::size_t f = 0; f < faces.size(); ++f) {
+        const Triangle& t = faces[f];
+        if (comp[f] >= comp_area.size())
+          comp_area.resize(comp[f] + 1, 0.0);
+        comp_area[comp[f]] += geometry::triangleArea(positions[t.v[0]], positions[t.v[1]],
+                                                     positions[t.v[2]]);
+      }
     std::vector<char> closed_comp(comp_area.size(), 0);
     if (options_.watertight)
       for (std::uint32_t c = 0; c < comp_area.size(); ++c)
