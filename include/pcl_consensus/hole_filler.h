@@ -59,6 +59,11 @@ struct HoleFillingOptions
    * removed and the wider hole is tried again, at most this many times (default 2;
    * 0 = never remove a face). HoleFillingReport::removed_faces counts them. */
   std::size_t widen_rounds = 2;
+  /** With \a watertight: an open component (not meant to be closed) of less than this
+   * fraction of the largest component's area is a fragment (a lone triangle, a
+   * sliver strip) that no patch can close: its faces are removed like a widened
+   * hole's (reason "open fragment (removed)"). Default 0.01; 0 keeps fragments. */
+  double debris_area_ratio = 0.01;
 };
 
 /** \brief One boundary loop of a mesh: the vertices in the order of the patch that

@@ -94,7 +94,8 @@ struct PipelineReport
  * layer_thickness], [mls_radius, mls_points_moved], [meshes,
  * mesh_triangles, dropped_unmatched, dropped_degenerate, flipped_meshes], [cells],
  * [overfull_pivots], [holes {holes_closed, holes_left, added_vertices, patch_faces,
- * patch_area, first_patch_face, left {"<loop>": {edges, length, reason}}}], seed}. */
+ * patch_area, first_patch_face, removed_faces, left {"<loop>": {edges, length,
+ * reason}}}], seed}. */
 void writeJson(std::ostream& out, const PipelineReport& report, int indent = 2);
 
 /** \brief writeJson() into a string. */

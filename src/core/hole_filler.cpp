@@ -39,6 +39,8 @@ constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 } // namespace
 /** The reason of a loop whose every patch clashes (fill() widens such holes). */
 const char* const kClashReason = "patch would intersect the mesh";
+/** The reason of a loop of a small open fragment (watertight: removed). */
+const char* const kDebrisReason = "open fragment (removed)";
 namespace {
 
 inline std::uint64_t
@@ -142,13 +144,27 @@ loopsOf(const std::vector<Eigen::Vector3f>& positions, const MeshIndex& index,
 {
   // Patch edges (b → a) of the boundary half-edges (a → b), sorted by their origin.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> out; // (from, to)
+  // Vertex by vertex (each face read three times in all): a → b is a boundary
+  // half-edge when b follows a in exactly one face around a and precedes it in none.
   const Triangles& faces = *index.faces;
-  for (const Triangle& t : faces)
-    for (int e = 0; e < 3; ++e) {
-      const std::uint32_t a = t.v[e], b = t.v[(e + 1) % 3];
-      if (a != b && index.edgeFaces(a, b) == 1)
-        out.emplace_back(b, a);
+  std::vector<std::uint32_t> next, prev;
+  for (std::uint32_t a = 0; a + 1 < index.offsets.size(); ++a) {
+    next.clear();
+    prev.clear();
+    for (std::uint32_t i = index.offsets[a]; i < index.offsets[a + 1]; ++i) {
+      const Triangle& t = faces[index.vertex_faces[i]];
+      for (int j = 0; j < 3; ++j)
+        if (t.v[j] == a) {
+          next.push_back(t.v[(j + 1) % 3]);
+          prev.push_back(t.v[(j + 2) % 3]);
+          break;
+        }
     }
+    for (const std::uint32_t b : next)
+      if (b != a && std::count(next.begin(), next.end(), b) == 1
+          && std::find(prev.begin(), prev.end(), b) == prev.end())
+        out.emplace_back(b, a);
+  }
   std::sort(out.begin(), out.end());
   std::vector<char> used(out.size(), 0);
   std::unordered_map<std::uint32_t, std::size_t> first; // vertex → first out edge
@@ -652,7 +668,8 @@ HoleFiller::fill(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
     // faces around them go, and the wider hole is tried again.
     std::vector<char> on_loop;
     for (std::size_t l = 0; l < loops.size(); ++l) {
-      if (round.loops[l].reason != hole_fill::kClashReason)
+      if (round.loops[l].reason != hole_fill::kClashReason
+          && round.loops[l].reason != hole_fill::kDebrisReason)
         continue;
       on_loop.resize(positions.size(), 0);
       for (const std::uint32_t v : loops[l].vertices)
@@ -775,6 +792,10 @@ HoleFiller::fillRound(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
                                                      positions[t.v[2]]);
       }
     std::vector<char> closed_comp(comp_area.size(), 0);
+    const double debris_area
+      = options_.debris_area_ratio
+        * (comp_area.empty() ? 0.0
+                             : *std::max_element(comp_area.begin(), comp_area.end()));
     if (options_.watertight)
       for (std::uint32_t c = 0; c < comp_area.size(); ++c)
         closed_comp[c] = isClosedSurface(loops, c, comp_area[c]) ? 1 : 0;
@@ -787,7 +808,11 @@ HoleFiller::fillRound(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
       rec.length = loops[l].length;
       const bool by_size = rec.edges <= options_.max_hole_edges;
       const bool by_rule = options_.watertight && closed_comp[loops[l].component];
-      if (!by_size && !by_rule)
+      const bool debris = options_.watertight && !closed_comp[loops[l].component]
+                          && comp_area[loops[l].component] < debris_area;
+      if (!by_size && debris)
+        rec.reason = hole_fill::kDebrisReason;
+      else if (!by_size && !by_rule)
         rec.reason = options_.watertight           ? "border of an open surface"
                      : options_.max_hole_edges > 0 ? "more edges than the limit"
                                                    : "not selected";

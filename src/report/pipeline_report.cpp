@@ -61,6 +61,7 @@ writeJson(std::ostream& out, const PipelineReport& report, int indent)
     w.field("patch_faces", h.patch_faces);
     w.field("patch_area", h.patch_area);
     w.field("first_patch_face", h.first_patch_face);
+    w.field("removed_faces", h.removed_faces);
     w.begin("left"); // loop index → why it stays open
     for (std::size_t i = 0; i < h.loops.size(); ++i)
       if (!h.loops[i].closed) {
