@@ -141,7 +141,7 @@ endif()
 # (its --report and pcl_consensus_report reading the file back), every format.
 if(TARGET pcl_consensus_mesh AND TARGET pcl_consensus_report)
   foreach(case example formats bpa_and_mls samplers bunny_from_meshes kinect_nan estimated_normals
-          usage_errors input_errors no_mesh)
+          usage_errors input_errors no_mesh watertight)
     add_test(NAME app_mesh_${case}
       COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:pcl_consensus_mesh>
               -DREPORT_APP=$<TARGET_FILE:pcl_consensus_report>
@@ -154,7 +154,7 @@ if(TARGET pcl_consensus_mesh AND TARGET pcl_consensus_report)
   endforeach()
   # The cases on the shared data (need_data() in mesh_app_case.cmake).
   set_tests_properties(app_mesh_bunny_from_meshes app_mesh_kinect_nan
-                       app_mesh_estimated_normals PROPERTIES LABELS data)
+                       app_mesh_estimated_normals app_mesh_watertight PROPERTIES LABELS data)
 endif()
 
 # pcl_consensus_render: usage errors need no display; the picture itself is rendered only

@@ -221,6 +221,41 @@ elseif(CASE STREQUAL "kinect_nan")
   run(3 "no normals \\(--normals keep\\)" "${DATA}/office1_kinect_organized.pcd"
       "${W}/x.ply" --normals keep --quiet)
 
+elseif(CASE STREQUAL "watertight")
+  need_data()
+  # The bunny's open base is closed by --watertight (docs/hole-filling.md): no boundary
+  # edge, no clash, the points first and unchanged in number; --close-holes N leaves the
+  # loops longer than N; the default keeps the base open.
+  set(bunny "${DATA}/bunny_34834_normals.ply")
+  run(0 "" "${bunny}" "${W}/open.ply" --report "${W}/open.json" --quiet)
+  run(0 "holes: [1-9][0-9]* closed" "${bunny}" "${W}/closed.ply" --watertight
+      --report "${W}/closed.json" --color-by score)
+  check_report("${W}/closed.json" 0.99 0.99)
+  json_get(open_edges "${W}/open.json" boundary_edges)
+  json_get(edges "${W}/closed.json" boundary_edges)
+  json_get(inter "${W}/closed.json" faces_intersecting)
+  json_get(points "${W}/closed.json" points)
+  json_get(added "${W}/closed.json" run holes added_vertices)
+  json_get(left "${W}/closed.json" run holes holes_left)
+  json_get(first "${W}/closed.json" run holes first_patch_face)
+  json_get(faces "${W}/closed.json" faces)
+  math(EXPR expected_points "34834 + ${added}")
+  if(open_edges EQUAL 0 OR NOT edges EQUAL 0 OR NOT inter EQUAL 0 OR NOT left EQUAL 0
+     OR NOT points EQUAL expected_points OR NOT first LESS faces)
+    message(FATAL_ERROR "watertight: boundary ${open_edges} -> ${edges}, intersecting "
+                        "${inter}, points ${points} (added ${added}), left ${left}, "
+                        "first patch face ${first} of ${faces}")
+  endif()
+  check_readback("${W}/closed.ply" ${faces})
+  run(0 "" "${bunny}" "${W}/small.ply" --close-holes 3 --report "${W}/small.json" --quiet)
+  json_get(left "${W}/small.json" run holes holes_left)
+  file(READ "${W}/small.json" small)
+  if(left LESS 1 OR NOT small MATCHES "\"reason\": \"more edges than the limit\"")
+    message(FATAL_ERROR "--close-holes 3: ${left} left, no 'more edges than the limit'")
+  endif()
+  run(2 "invalid value '0' for --close-holes" "${bunny}" "${W}/x.ply" --close-holes 0)
+  run(2 "invalid value 'maybe' for --watertight" "${bunny}" "${W}/x.ply" --watertight=maybe)
+
 elseif(CASE STREQUAL "estimated_normals")
   need_data()
   # Unorganized cloud, its normals thrown away: estimated, MST-oriented. Meshing the file's
