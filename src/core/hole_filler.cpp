@@ -272,8 +272,11 @@ struct FillContext
   std::vector<Eigen::Vector3f>& positions;
   Triangles& faces;
   MeshIndex index;
-  std::vector<double> scale; ///< per input vertex: mean length of its edges
-  TriangleBoxGrid grid;      ///< boxes of faces (input and accepted patches)
+  std::vector<double> scale;      ///< per input vertex: mean length of its edges
+  TriangleBoxGrid grid;           ///< boxes of faces (input and accepted patches)
+  bool use_grid = false;          ///< many loops: grid holds the faces near all of them
+  std::vector<TriangleBox> boxes; ///< without the grid: every face's box
+  TriangleBoxGrid near;           ///< without the grid: the faces near one patch
   std::vector<std::uint32_t> found;
 
   Vec at(const Patch& p, std::uint32_t v) const
@@ -516,11 +519,34 @@ struct FillContext
    * positions must already be appended to positions. */
   bool clashes(const std::vector<Triangle>& patch)
   {
+    // Few loops: the faces whose box meets the patch's, by one scan of the boxes,
+    // into a small grid (cheaper than a grid of the whole mesh). Many: the grid.
+    TriangleBoxGrid* mesh_grid = &grid;
+    if (!use_grid) {
+      TriangleBox all = TriangleBox::of(patch[0], positions);
+      for (const Triangle& t : patch) {
+        const TriangleBox b = TriangleBox::of(t, positions);
+        for (int c = 0; c < 3; ++c) {
+          all.min[c] = std::min(all.min[c], b.min[c]);
+          all.max[c] = std::max(all.max[c], b.max[c]);
+        }
+      }
+      const float margin = 1e-3f * all.extent();
+      near.reset(grid.getCellSize(), positions[patch[0].v[0]].cast<double>());
+      for (std::uint32_t f = 0; f < boxes.size(); ++f) {
+        const TriangleBox& b = boxes[f];
+        if (b.max[0] + margin >= all.min[0] && b.min[0] - margin <= all.max[0]
+            && b.max[1] + margin >= all.min[1] && b.min[1] - margin <= all.max[1]
+            && b.max[2] + margin >= all.min[2] && b.min[2] - margin <= all.max[2])
+          near.insert(f, b);
+      }
+      mesh_grid = &near;
+    }
     TriangleBoxGrid local;
     local.reset(grid.getCellSize(), positions[patch[0].v[0]].cast<double>());
     for (std::uint32_t i = 0; i < patch.size(); ++i) {
       const TriangleBox box = TriangleBox::of(patch[i], positions);
-      grid.query(box, found);
+      mesh_grid->query(box, found);
       for (const std::uint32_t f : found)
         if (geometry::trianglesClash(patch[i], faces[f], positions))
           return true;
@@ -587,7 +613,9 @@ struct FillContext
       for (const Triangle& t : tris) {
         const auto id = static_cast<std::uint32_t>(faces.size());
         faces.push_back(t);
-        grid.insert(id, TriangleBox::of(t, positions));
+        boxes.push_back(TriangleBox::of(t, positions));
+        if (use_grid)
+          grid.insert(id, boxes.back());
         for (int i = 0; i < 3; ++i)
           index.added.insert(edgeKey(t.v[i], t.v[(i + 1) % 3]));
         record.patch_area += geometry::triangleArea(positions[t.v[0]], positions[t.v[1]],
@@ -751,7 +779,7 @@ HoleFiller::fillRound(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
           return false;
         }
     const std::size_t n = positions.size();
-    hole_fill::FillContext ctx{options_, positions, faces, {}, {}, {}, {}};
+    hole_fill::FillContext ctx{options_, positions, faces, {}, {}, {}, false, {}, {}, {}};
     ctx.index.build(n, faces);
     // Components matter only to the watertight rule.
     std::vector<std::uint32_t> comp = options_.watertight
@@ -821,10 +849,21 @@ HoleFiller::fillRound(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
       else
         chosen.push_back(l);
     }
-    // The clash grid holds the faces near the chosen loops only: each loop's box grown
-    // by its own extent (a faired patch bulges at most about that far) and two edges.
+    // Clash candidates: with few loops, every face's box (each patch scans them); with
+    // many, a grid of the faces near the chosen loops: each loop's box grown by its own
+    // extent (a faired patch bulges at most about that far) and two edges.
+    ctx.grid.reset(mean_edge > 0.0 ? 2.0 * mean_edge : 1.0,
+                   positions[faces[0].v[0]].cast<double>());
+    ctx.use_grid = chosen.size() > 32;
+    if (!ctx.use_grid && !chosen.empty()) {
+      ctx.boxes.resize(faces.size());
+      for (std::size_t f = 0; f < faces.size(); ++f)
+        ctx.boxes[f] = TriangleBox::of(faces[f], positions);
+    }
     std::vector<TriangleBox> near;
     for (const std::size_t l : chosen) {
+      if (!ctx.use_grid)
+        break;
       TriangleBox b;
       for (int c = 0; c < 3; ++c) {
         b.min[c] = std::numeric_limits<float>::max();
@@ -842,9 +881,7 @@ HoleFiller::fillRound(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
       }
       near.push_back(b);
     }
-    ctx.grid.reset(mean_edge > 0.0 ? 2.0 * mean_edge : 1.0,
-                   positions[faces[0].v[0]].cast<double>());
-    for (std::uint32_t f = 0; f < faces.size() && !chosen.empty(); ++f) {
+    for (std::uint32_t f = 0; f < faces.size() && ctx.use_grid; ++f) {
       const TriangleBox box = TriangleBox::of(faces[f], positions);
       bool inside = near.size() > 256;
       for (std::size_t i = 0; i < near.size() && !inside; ++i) {
