@@ -421,10 +421,31 @@ struct FillContext
     const bool cot = options.cotangent_weights;
     std::unordered_map<std::uint32_t, double> area_of;
     const auto addFace = [&](const Triangle& t) {
-      const double third
-        = geometry::triangleArea(at(p, t.v[0]), at(p, t.v[1]), at(p, t.v[2])) / 3.0;
-      for (int i = 0; i < 3; ++i)
-        area_of[t.v[i]] += third;
+      // Mixed Voronoi areas (Meyer et al. 2003): the Voronoi share of each corner when
+      // the triangle is not obtuse, else half the area to the obtuse corner and a
+      // quarter to the others.
+      const Vec q[3] = {at(p, t.v[0]), at(p, t.v[1]), at(p, t.v[2])};
+      const double area = 0.5 * (q[1] - q[0]).cross(q[2] - q[0]).norm();
+      int obtuse = -1;
+      double cot_at[3];
+      for (int i = 0; i < 3; ++i) {
+        const Vec e = q[(i + 1) % 3] - q[i], h = q[(i + 2) % 3] - q[i];
+        if (e.dot(h) < 0.0)
+          obtuse = i;
+        cot_at[i] = e.dot(h) / std::max(e.cross(h).norm(), 1e-300);
+      }
+      for (int i = 0; i < 3; ++i) {
+        double share;
+        if (obtuse >= 0)
+          share = (i == obtuse ? 0.5 : 0.25) * area;
+        else {
+          const int j = (i + 1) % 3, k = (i + 2) % 3;
+          share = 0.125
+                  * ((q[j] - q[i]).squaredNorm() * cot_at[k]
+                     + (q[k] - q[i]).squaredNorm() * cot_at[j]);
+        }
+        area_of[t.v[i]] += share;
+      }
       for (int i = 0; i < 3; ++i) {
         const std::uint32_t a = t.v[i], b = t.v[(i + 1) % 3], c = t.v[(i + 2) % 3];
         double w = 1.0;
@@ -453,8 +474,8 @@ struct FillContext
     ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
     for (const std::uint32_t f : ring)
       addFace(faces[f]);
-    // Rows (L M⁻¹ L x)_u = 0: L the (clamped) cotangent weights, M the barycentric
-    // vertex areas (a third of the faces around), the finite-element thin plate. Its
+    // Rows (L M⁻¹ L x)_u = 0: L the (clamped) cotangent weights, M the mixed Voronoi
+    // vertex areas, the finite-element thin plate. Its
     // unknowns' block is symmetric positive definite: SimplicialLDLT, SparseLU when
     // that fails.
     std::unordered_map<std::uint32_t, double> inv_mass;
