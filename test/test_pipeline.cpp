@@ -458,3 +458,49 @@ TEST(MeshingPipeline, OverfullBallPivotingIsCountedAndNotedOnce)
   for (const std::string& n : notes)
     EXPECT_NE(n.rfind("ball pivoting: ", 0), 0u) << n;
 }
+
+TEST(MeshingPipeline, WatertightClosesAPunchedSphere)
+{
+  // A sphere with a cap of points missing: the default keeps the hole; --watertight
+  // (through the option table) closes it, the points first, patch faces scored 0.
+  Cloud::Ptr sphere = test::evenSphere(3000);
+  Cloud::Ptr punched(new Cloud);
+  for (const auto& p : *sphere)
+    if (p.z < 0.8f)
+      punched->push_back(p);
+  PipelineResult open, closed;
+  ASSERT_TRUE(MeshingPipeline().run(inputOf(punched), open)) << open.error;
+  ASSERT_GT(open.report.mesh.boundary_edges, 0u);
+  EXPECT_FALSE(open.report.run.holes_filled);
+  PipelineOptions o;
+  std::string error;
+  ASSERT_TRUE(setPipelineOption(o, "watertight", "", error)) << error;
+  EXPECT_FALSE(setPipelineOption(o, "close-holes", "0", error));
+  MeshingPipeline pipeline(o);
+  EXPECT_EQ(pipeline.stageCount(inputOf(punched)),
+            MeshingPipeline().stageCount(inputOf(punched)) + 1);
+  ASSERT_TRUE(pipeline.run(inputOf(punched), closed)) << closed.error;
+  expectReportMatches(closed);
+  const HoleFillingReport& h = closed.report.run.holes;
+  EXPECT_TRUE(closed.report.run.holes_filled);
+  EXPECT_GE(h.holes_closed, 1u);
+  EXPECT_EQ(h.holes_left, 0u);
+  EXPECT_EQ(closed.report.mesh.boundary_edges, 0u);
+  EXPECT_EQ(closed.report.mesh.faces_intersecting, 0u);
+  EXPECT_EQ(closed.report.mesh.nonmanifold_edges, 0u);
+  // Vertex i is point i; the patch vertices follow, on the unit sphere's neighbourhood.
+  ASSERT_EQ(closed.kept_indices.size(), punched->size());
+  ASSERT_EQ(closed.cloud->size(), punched->size() + h.added_vertices);
+  for (std::size_t i = 0; i < punched->size(); ++i)
+    ASSERT_EQ((*closed.cloud)[i].getVector3fMap(), (*punched)[i].getVector3fMap());
+  for (std::size_t i = punched->size(); i < closed.cloud->size(); ++i) {
+    EXPECT_NEAR((*closed.cloud)[i].getVector3fMap().norm(), 1.f, 0.05f);
+    EXPECT_GT((*closed.cloud)[i].getNormalVector3fMap().z(), 0.5f);
+  }
+  ASSERT_EQ(closed.scores.size(), closed.triangles.size());
+  ASSERT_LT(h.first_patch_face, closed.triangles.size());
+  for (std::size_t f = h.first_patch_face; f < closed.triangles.size(); ++f)
+    EXPECT_EQ(closed.scores[f], 0.f);
+  EXPECT_NE(toJson(closed.report).find("\"holes_closed\""), std::string::npos);
+  EXPECT_EQ(toJson(open.report).find("\"holes\""), std::string::npos);
+}

@@ -107,19 +107,23 @@ struct HoleFillingReport
  * patches (Liepa 2003, "Filling holes in meshes"), docs/hole-filling.md.
  *
  * For each chosen loop: (a) the triangulation of the loop that minimises Liepa's weight
- * (largest dihedral angle, then area; triangles repeating an edge of the mesh are
- * avoided) by dynamic programming, O(k³) for k edges — longer loops are first split by
- * their shortest chord (HoleFillingOptions::max_dp_edges); (b) refinement: centroid
+ * (triangles repeating an edge of the mesh first, then the largest dihedral angle, then
+ * area) by dynamic programming, O(k³) for k edges — longer loops are first split at
+ * their narrowest waist (HoleFillingOptions::max_dp_edges); (b) refinement: centroid
  * splits while the patch triangles are larger than the surrounding edges (density √2)
- * and Delaunay edge swaps; (c) fairing: the new vertices solve the bi-Laplacian
- * (umbrella operator) with the loop and one ring of mesh vertices fixed (Eigen's
- * SparseLU); (d) the patch is tested against the mesh and itself with the clash tests of
- * geometry.h (classifyClash); a patch that clashes is retried unfaired, then unrefined,
- * and otherwise not added (reason "patch would intersect the mesh").
+ * and Delaunay edge swaps; (c) fairing: the new vertices solve the finite-element thin
+ * plate L M⁻¹ L x = 0 (cotangent weights, mixed Voronoi areas) with the loop and one
+ * ring of mesh vertices fixed (Eigen's SimplicialLDLT); (d) the patch is tested against
+ * the mesh and itself with the clash tests of geometry.h (classifyClash); a patch that
+ * clashes is retried unfaired, then unrefined; a loop all of whose patches clash is
+ * widened (the faces touching it removed, HoleFillingOptions::widen_rounds) and tried
+ * again, else left with the reason "patch would intersect the mesh".
  *
  * Vertices added by patches are appended after the input positions (vertex i stays
- * input vertex i); patch faces follow the input's faces (those kept, see
- * HoleFillingOptions::widen_rounds), with the mesh's orientation. Not thread-safe per
+ * input vertex i); the faces are the input's (less HoleFillingReport::removed_faces)
+ * in order, then the patches', with the mesh's orientation. Cost: O(F) to index the
+ * mesh, then per loop the O(k³) programme, a sparse solve over the patch and one scan
+ * of the face boxes (a grid when more than 32 loops are closed). Not thread-safe per
  * instance; independent instances are.
  */
 class HoleFiller
