@@ -44,6 +44,7 @@ set(PCL_CONSENSUS_SOURCES
     src/core/consensus_extractor.cpp
     src/core/hole_triangulation.cpp
     src/core/hole_boundary.cpp
+    src/core/hole_patch.cpp
     src/core/hole_filler.cpp
     src/samplers/ball_pivoting_index.cpp
     src/samplers/ball_pivoting.cpp
