@@ -189,7 +189,7 @@ row(const char* name, std::size_t edges, const char* method, const Result& r)
 
 void
 compare(const char* name, const GeneratedMesh& m, const Distance& d,
-        const Eigen::Vector3f& centre, float near)
+        const Eigen::Vector3f& centre, float near, int runs = 3)
 {
   const double spacing = meanEdge(m.positions, m.faces);
   const std::size_t clashing = countClashingFaces(m.positions, m.faces);
@@ -199,7 +199,7 @@ compare(const char* name, const GeneratedMesh& m, const Distance& d,
       edges = std::max(edges, l.vertices.size());
   // Best of three for the time (the machine is shared); results are deterministic.
   Result ours, cgal;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < runs; ++i) {
     Result o = runOurs(m, clashing, spacing, d, centre, near);
     Result c = runCgal(m, clashing, spacing, d, centre, near);
     if (i == 0 || o.seconds < ours.seconds)
@@ -233,6 +233,13 @@ main()
     const Eigen::Vector3f c(0.f, 0.f, 1.f);
     punchHole(m, c, 0.9f);
     compare("sphere 41k faces, r 0.9", m, sphere, c, 10.f);
+  }
+  {
+    // A fine mesh and a long, jagged loop (733 edges).
+    GeneratedMesh m = icosphere(8, 1.f, 0.1f);
+    const Eigen::Vector3f c(0.f, 0.f, 1.f);
+    punchHole(m, c, 0.5f);
+    compare("sphere 1.2M faces, r 0.5", m, sphere, c, 10.f, 1);
   }
   {
     GeneratedMesh m = torusMesh(120, 40);

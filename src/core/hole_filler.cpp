@@ -57,8 +57,11 @@ struct FillContext
 
   /** Whether the patch faces clash with the mesh (grid) or with each other; the new
    * positions must already be appended to positions. */
-  bool clashes(const std::vector<Triangle>& patch)
+  bool clashes(const std::vector<Triangle>& patch, std::vector<char>* marks = nullptr)
   {
+    if (marks)
+      marks->assign(patch.size(), 0);
+    bool any = false;
     // Few loops: the faces whose box meets the patch's, by one scan of the boxes,
     // into a small grid (cheaper than a grid of the whole mesh). Many: the grid.
     TriangleBoxGrid* mesh_grid = &grid;
@@ -88,15 +91,23 @@ struct FillContext
       const TriangleBox box = TriangleBox::of(patch[i], positions);
       mesh_grid->query(box, found);
       for (const std::uint32_t f : found)
-        if (geometry::trianglesClash(patch[i], faces[f], positions))
-          return true;
+        if (geometry::trianglesClash(patch[i], faces[f], positions)) {
+          if (!marks)
+            return true;
+          (*marks)[i] = 1;
+          any = true;
+        }
       local.query(box, found);
       for (const std::uint32_t j : found)
-        if (geometry::trianglesClash(patch[i], patch[j], positions))
-          return true;
+        if (geometry::trianglesClash(patch[i], patch[j], positions)) {
+          if (!marks)
+            return true;
+          (*marks)[i] = (*marks)[j] = 1;
+          any = true;
+        }
       local.insert(i, box);
     }
-    return false;
+    return any;
   }
 
   /** Closes one loop, or says why not. */
@@ -131,14 +142,49 @@ struct FillContext
       patch.addFace(Triangle(lv[t[0]], lv[t[1]], lv[t[2]]));
     const std::vector<Triangle> coarse = patch.faces;
     std::vector<Vec> flat;
+    std::vector<Triangle> flat_faces;
     if (options.refine) {
       shaper.refine(patch);
       flat = patch.added;
+      flat_faces = patch.faces;
     }
-    const bool faired = options.fair && options.refine && shaper.fair(patch);
+    bool faired = options.fair && options.refine && shaper.fair(patch);
+    // A faired patch that clashes (at a notch of the loop the smooth solution can cross
+    // the mesh's wedge): the new vertices of the clashing faces and their neighbours go
+    // back to their flat positions and stay there while the rest is faired again, at
+    // most three times.
+    std::vector<char> marks, pinned(patch.added.size(), 0);
+    for (int retry = 0; faired && retry < 3; ++retry) {
+      positions.resize(patch.base);
+      for (const Vec& v : patch.added)
+        positions.push_back(v.cast<float>());
+      if (!clashes(patch.faces, &marks))
+        break;
+      std::vector<char> near_clash(patch.added.size(), 0);
+      for (std::size_t f = 0; f < patch.faces.size(); ++f)
+        if (marks[f])
+          for (const std::uint32_t v : patch.faces[f].v)
+            if (v >= patch.base)
+              near_clash[v - patch.base] = 1;
+      for (const Triangle& t : patch.faces) // one ring more
+        if ((t.v[0] >= patch.base && near_clash[t.v[0] - patch.base] == 1)
+            || (t.v[1] >= patch.base && near_clash[t.v[1] - patch.base] == 1)
+            || (t.v[2] >= patch.base && near_clash[t.v[2] - patch.base] == 1))
+          for (const std::uint32_t v : t.v)
+            if (v >= patch.base && !near_clash[v - patch.base])
+              near_clash[v - patch.base] = 2;
+      for (std::size_t i = 0; i < pinned.size(); ++i)
+        if (near_clash[i] && !pinned[i]) {
+          pinned[i] = 1;
+          patch.added[i] = flat[i];
+        }
+      faired = shaper.fair(patch, &pinned);
+    }
     // Try the faired patch, then the flat refined one, then the coarse triangulation.
     for (int attempt = faired ? 0 : 1; attempt < 3; ++attempt) {
-      const std::vector<Triangle>& tris = attempt < 2 ? patch.faces : coarse;
+      const std::vector<Triangle>& tris = attempt == 0   ? patch.faces
+                                          : attempt == 1 ? flat_faces
+                                                         : coarse;
       const std::vector<Vec>& added = attempt == 0 ? patch.added : flat;
       if (attempt == 2)
         positions.resize(patch.base);

@@ -116,27 +116,41 @@ PatchShaper::refine(Patch& p) const
     }
     if (!split)
       break;
-    for (int round = 0; round < 50; ++round) {
-      bool swapped = false;
-      std::vector<std::uint64_t> keys;
-      keys.reserve(p.edge_faces.size());
-      for (const auto& e : p.edge_faces)
-        keys.push_back(e.first);
-      for (const std::uint64_t k : keys)
-        swapped |= relax(p, static_cast<std::uint32_t>(k >> 32),
-                         static_cast<std::uint32_t>(k & 0xFFFFFFFFu));
-      if (!swapped)
-        break;
-    }
+    relaxAll(p);
   }
+}
+
+bool
+PatchShaper::relaxAll(Patch& p) const
+{
+  bool any = false;
+  for (int round = 0; round < 50; ++round) {
+    bool swapped = false;
+    std::vector<std::uint64_t> keys;
+    keys.reserve(p.edge_faces.size());
+    for (const auto& e : p.edge_faces)
+      keys.push_back(e.first);
+    for (const std::uint64_t k : keys)
+      swapped |= relax(p, static_cast<std::uint32_t>(k >> 32),
+                       static_cast<std::uint32_t>(k & 0xFFFFFFFFu));
+    any |= swapped;
+    if (!swapped)
+      break;
+  }
+  return any;
 }
 
 /** Thin-plate fairing: L²x = 0 at the new vertices (umbrella L), the loop and the
  * ring of mesh vertices around it fixed. False when the solve fails. */
 bool
-PatchShaper::fair(Patch& p) const
+PatchShaper::fair(Patch& p, const std::vector<char>* pinned) const
 {
-  const std::size_t u = p.added.size();
+  // Unknowns: the new vertices but the pinned ones (kept where they are).
+  std::vector<int> col(p.added.size(), -1);
+  std::size_t u = 0;
+  for (std::size_t r = 0; r < p.added.size(); ++r)
+    if (!pinned || !(*pinned)[r])
+      col[r] = static_cast<int>(u++);
   if (u == 0)
     return true;
   // Weighted neighbours of the region (loop and new vertices): each edge's weight is
@@ -223,8 +237,11 @@ PatchShaper::fair(Patch& p) const
   std::vector<Eigen::Triplet<double>> triplets;
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(u), 3);
   std::unordered_map<std::uint32_t, double> row;
-  for (std::size_t r = 0; r < u; ++r) {
-    const auto v = static_cast<std::uint32_t>(p.base + r);
+  for (std::size_t k = 0; k < p.added.size(); ++k) {
+    if (col[k] < 0)
+      continue;
+    const auto r = static_cast<std::size_t>(col[k]);
+    const auto v = static_cast<std::uint32_t>(p.base + k);
     row.clear();
     // Σ_w L_vw (M⁻¹ L x)_w over w ∈ {v} ∪ N(v).
     const auto lapOf = [&](std::uint32_t w, double c) {
@@ -243,8 +260,8 @@ PatchShaper::fair(Patch& p) const
     }
     lapOf(v, -sum_v);
     for (const auto& [z, c] : row) {
-      if (z >= p.base)
-        triplets.emplace_back(static_cast<int>(r), static_cast<int>(z - p.base), c);
+      if (z >= p.base && col[z - p.base] >= 0)
+        triplets.emplace_back(static_cast<int>(r), col[z - p.base], c);
       else
         rhs.row(static_cast<Eigen::Index>(r)) -= c * at(p, z).transpose();
     }
@@ -265,8 +282,9 @@ PatchShaper::fair(Patch& p) const
     if (lu.info() != Eigen::Success || !x.allFinite())
       return false;
   }
-  for (std::size_t r = 0; r < u; ++r)
-    p.added[r] = x.row(static_cast<Eigen::Index>(r)).transpose();
+  for (std::size_t k = 0; k < p.added.size(); ++k)
+    if (col[k] >= 0)
+      p.added[k] = x.row(col[k]).transpose();
   return true;
 }
 

@@ -90,8 +90,12 @@ struct PatchShaper
   /** Liepa's refinement: centroid splits while a triangle is coarser than its corners'
    * scale by the density factor, each followed by relaxations. */
   void refine(Patch& p) const;
-  /** Thin-plate fairing of the new vertices (false when the solve fails). */
-  bool fair(Patch& p) const;
+  /** relax() over every interior edge until none swaps (at most 50 rounds); true when
+   * some edge swapped. */
+  bool relaxAll(Patch& p) const;
+  /** Thin-plate fairing of the new vertices (false when the solve fails); those with
+   * (*pinned)[i] set (one flag per new vertex) stay where they are. */
+  bool fair(Patch& p, const std::vector<char>* pinned = nullptr) const;
 };
 
 } // namespace hole
