@@ -210,18 +210,31 @@ TEST(HoleFiller, WatertightKeepsTheBorderOfAnOpenSurface)
     }
   punchHole(m, Eigen::Vector3f(0.5f, 0.5f, 0.f), 0.06f);
   ASSERT_EQ(HoleFiller::findBoundaryLoops(m.positions, m.faces).size(), 2u);
+  // A lone triangle beside the sheet: with no component meant to be closed it is no
+  // fragment to remove.
+  const auto lone = static_cast<std::uint32_t>(m.positions.size());
+  m.positions.emplace_back(0.5f, 0.5f, 0.3f);
+  m.positions.emplace_back(0.52f, 0.5f, 0.3f);
+  m.positions.emplace_back(0.5f, 0.52f, 0.3f);
+  m.faces.emplace_back(lone, lone + 1, lone + 2);
   HoleFillingOptions o;
   o.watertight = true;
   GeneratedMesh w = m;
   HoleFillingReport r;
   ASSERT_TRUE(HoleFiller(o).fill(w.positions, w.faces, r));
   EXPECT_EQ(r.holes_closed, 0u);
-  EXPECT_EQ(r.holes_left, 2u);
-  EXPECT_EQ(r.loops[0].reason, "border of an open surface");
+  EXPECT_EQ(r.holes_left, 3u);
+  EXPECT_EQ(r.removed_faces, 0u);
+  EXPECT_EQ(w.faces.size(), m.faces.size());
+  for (const HoleRecord& h : r.loops)
+    EXPECT_EQ(h.reason, "border of an open surface");
   o.max_hole_edges = 50;
   ASSERT_TRUE(HoleFiller(o).fill(m.positions, m.faces, r));
+  // The hole closes; the lone triangle's loop (3 edges) can only be closed by its own
+  // reverse, a clash: watertight widens it, which removes the triangle.
   EXPECT_EQ(r.holes_closed, 1u);
   EXPECT_EQ(r.holes_left, 1u);
+  EXPECT_EQ(r.removed_faces, 1u);
   EXPECT_EQ(countTopology(m.faces).boundary_edges, 4u * g);
   EXPECT_EQ(countClashingFaces(m.positions, m.faces), 0u);
 }
@@ -274,9 +287,10 @@ TEST(HoleFiller, ClashingPatchIsNotAdded)
     EXPECT_EQ(h.reason, "patch would intersect the mesh");
   EXPECT_EQ(kept.faces.size(), faces);
   EXPECT_EQ(kept.positions.size(), n + 3);
-  // Widened (the default): the faces around both loops go, the spike with them, and
-  // the wider hole closes.
+  // Widened (the default with watertight): the faces around both loops go, the spike
+  // (a fragment) with them, and the wider hole closes.
   o.widen_rounds = 2;
+  o.watertight = true;
   ASSERT_TRUE(HoleFiller(o).fill(m.positions, m.faces, r));
   EXPECT_EQ(r.holes_closed, 1u);
   EXPECT_EQ(r.holes_left, 0u);

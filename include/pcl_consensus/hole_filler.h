@@ -54,15 +54,19 @@ struct HoleFillingOptions
   std::size_t max_dp_edges = 120;
   /** Loops longer than this are never closed (reason "too long"); default 100000. */
   std::size_t max_loop_edges = 100000;
-  /** A loop whose every patch would cross the mesh (a fold or flap of the mesh at the
-   * hole's rim, a lone triangle) is widened: the faces touching its vertices are
-   * removed and the wider hole is tried again, at most this many times (default 2;
-   * 0 = never remove a face). HoleFillingReport::removed_faces counts them. */
+  /** With \a watertight: a loop whose every patch would cross the mesh (a fold or flap
+   * of the mesh at the hole's rim, a lone triangle) is widened: the faces touching its
+   * vertices are removed and the wider hole is tried again, at most this many times
+   * (default 2; 0 = never remove a face). Not done for loops chosen by size only (a
+   * widened hole may outgrow max_hole_edges). HoleFillingReport::removed_faces counts
+   * the faces removed. */
   std::size_t widen_rounds = 2;
   /** With \a watertight: an open component (not meant to be closed) of less than this
-   * fraction of the largest component's area is a fragment (a lone triangle, a
-   * sliver strip) that no patch can close: its faces are removed like a widened
-   * hole's (reason "open fragment (removed)"). Default 0.01; 0 keeps fragments. */
+   * fraction of the area of the largest component meant to be closed is a fragment (a
+   * lone triangle, a sliver strip beside the object) that no patch can close: its faces
+   * are removed like a widened hole's (reason "open fragment (removed)"). Without a
+   * component meant to be closed (a depth frame, a terrain) nothing is removed.
+   * Default 0.01; 0 keeps fragments. */
   double debris_area_ratio = 0.01;
 };
 

@@ -277,7 +277,8 @@ HoleFiller::fill(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
     for (const HoleRecord& rec : round.loops)
       if (rec.closed)
         closed.push_back(rec);
-    if (r >= options_.widen_rounds)
+    // Widening serves --watertight only: a widened hole may outgrow max_hole_edges.
+    if (r >= options_.widen_rounds || !options_.watertight)
       break;
     // Loops whose every patch crosses the mesh (a fold or flap at the hole's rim): the
     // faces around them go, and the wider hole is tried again.
@@ -407,13 +408,16 @@ HoleFiller::fillRound(std::vector<Eigen::Vector3f>& positions, Triangles& faces,
                                                      positions[t.v[2]]);
       }
     std::vector<char> closed_comp(comp_area.size(), 0);
-    const double debris_area
-      = options_.debris_area_ratio
-        * (comp_area.empty() ? 0.0
-                             : *std::max_element(comp_area.begin(), comp_area.end()));
     if (options_.watertight)
       for (std::uint32_t c = 0; c < comp_area.size(); ++c)
         closed_comp[c] = isClosedSurface(loops, c, comp_area[c]) ? 1 : 0;
+    // Fragments are measured against the largest component meant to be closed: without
+    // one (a depth frame, a terrain) nothing is a fragment.
+    double largest_closed = 0.0;
+    for (std::size_t c = 0; c < comp_area.size(); ++c)
+      if (closed_comp[c])
+        largest_closed = std::max(largest_closed, comp_area[c]);
+    const double debris_area = options_.debris_area_ratio * largest_closed;
     // The loops to close, and the reason of the others.
     report.loops.resize(loops.size());
     std::vector<std::size_t> chosen;
