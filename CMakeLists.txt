@@ -70,6 +70,10 @@ set(PCL_CONSENSUS_SOURCES
     src/core/manifold_builder.cpp
     src/core/consensus_extractor.cpp
     src/samplers/mesh_sampler.cpp
+    src/core/hole_triangulation.cpp
+    src/core/hole_boundary.cpp
+    src/core/hole_patch.cpp
+    src/core/hole_filler.cpp
     src/samplers/ball_pivoting_index.cpp
     src/samplers/ball_pivoting.cpp
     src/samplers/ball_pivoting_sampler.cpp

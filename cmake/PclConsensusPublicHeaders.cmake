@@ -8,6 +8,7 @@ set(PCL_CONSENSUS_PUBLIC_HEADERS
     include/pcl_consensus/triangle_filter.h
     include/pcl_consensus/manifold_builder.h
     include/pcl_consensus/consensus_extractor.h
+    include/pcl_consensus/hole_filler.h
     # samplers
     include/pcl_consensus/mesh_sampler.h
     include/pcl_consensus/guarded_reconstruction.h

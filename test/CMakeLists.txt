@@ -78,6 +78,8 @@ pcl_consensus_add_test(test_rank_bitmap) # internal header src/core/rank_bitmap.
 target_include_directories(test_rank_bitmap PRIVATE ${PROJECT_SOURCE_DIR}/src)
 pcl_consensus_add_test(test_manifold_builder)
 pcl_consensus_add_test(test_consensus_extractor)
+pcl_consensus_add_test(test_hole_filler)
+target_include_directories(test_hole_filler PRIVATE ${PROJECT_SOURCE_DIR}/src)
 pcl_consensus_add_test(test_tiling)
 pcl_consensus_add_test(test_seam_zipper)
 pcl_consensus_add_test(test_consensus_reconstruction)
@@ -176,7 +178,7 @@ endif()
 # (its --report and pcl_consensus_report reading the file back), every format.
 if(TARGET pcl_consensus_mesh AND TARGET pcl_consensus_report)
   foreach(case example formats bpa_and_mls samplers bunny_from_meshes kinect_nan estimated_normals
-          usage_errors input_errors no_mesh)
+          usage_errors input_errors no_mesh watertight)
     add_test(NAME app_mesh_${case}
       COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:pcl_consensus_mesh>
               -DREPORT_APP=$<TARGET_FILE:pcl_consensus_report>
@@ -189,7 +191,7 @@ if(TARGET pcl_consensus_mesh AND TARGET pcl_consensus_report)
   endforeach()
   # The cases on the shared data (need_data() in mesh_app_case.cmake).
   set_tests_properties(app_mesh_bunny_from_meshes app_mesh_kinect_nan
-                       app_mesh_estimated_normals PROPERTIES LABELS data)
+                       app_mesh_estimated_normals app_mesh_watertight PROPERTIES LABELS data)
 endif()
 
 # pcl_consensus_render: usage errors need no display; the picture itself is rendered only

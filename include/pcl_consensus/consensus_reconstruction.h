@@ -80,6 +80,12 @@ public:
   /** \brief The extraction settings, read-only. \return the extractor */
   const ConsensusExtractor& getExtractor() const { return extractor_; }
 
+  /** \brief Makes the extractor's quality (ScoreMode::Quality and VotesQuality) the
+   * radius ratio 2·r_in / r_circ of each candidate over this reconstruction's input cloud,
+   * as read when the extraction runs — what the app's `--score quality` uses. Replaces
+   * any quality function set before. */
+  void setRadiusRatioQuality();
+
   /** \brief Constraint triangles (input-cloud indices), added first and kept exactly
    * (docs/design.md §4.7). Default none.
    * \param[in] constraints the triangles, copied; empty for none

@@ -107,6 +107,11 @@ struct PipelineOptions
   /** Mesh points that are not surface too (--keep-outliers; default: left out when the
    * normals are estimated for an unorganized cloud). */
   bool keep_outliers = false;
+  /** Close boundary loops of at most this many edges with faired patches (HoleFiller,
+   * docs/hole-filling.md); 0 = none (default). */
+  std::size_t close_holes = 0;
+  /** Close every loop of every component meant to be closed (HoleFiller). */
+  bool watertight = false;
 };
 
 /** \brief Names used on command lines and in reports ("consensus", "tsd", …).

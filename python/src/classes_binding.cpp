@@ -15,7 +15,6 @@
 #include "run_watcher.h"
 
 #include <pcl_consensus/consensus_reconstruction.h>
-#include <pcl_consensus/geometry.h>
 #include <pcl_consensus/pipeline_options.h>
 #include <pcl_consensus/tiled_consensus_reconstruction.h>
 
@@ -56,16 +55,8 @@ struct ClassMesh
 void
 setRadiusRatioQuality(Cr& cr)
 {
-  if (cr.getExtractor().getScoreMode() == ScoreMode::Frequency)
-    return;
-  const Cr* own = &cr;
-  cr.getExtractor().setQualityFunction([own](const Triangle& t) {
-    const Cloud& c = *own->getInputCloud();
-    const Eigen::Vector3f a = c[t.v[0]].getVector3fMap();
-    const Eigen::Vector3f b = c[t.v[1]].getVector3fMap();
-    const Eigen::Vector3f d = c[t.v[2]].getVector3fMap();
-    return static_cast<float>(geometry::radiusRatio(a, b, d));
-  });
+  if (cr.getExtractor().getScoreMode() != ScoreMode::Frequency)
+    cr.setRadiusRatioQuality();
 }
 
 /** Runs \a rec over (points, normals) watched (RunWatcher): the cloud is copied off

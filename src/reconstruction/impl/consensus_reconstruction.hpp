@@ -26,6 +26,20 @@ template <typename PointNT> ConsensusReconstruction<PointNT>::ConsensusReconstru
 }
 
 template <typename PointNT>
+void
+ConsensusReconstruction<PointNT>::setRadiusRatioQuality()
+{
+  // The cloud is read at extraction time: a tiled cell's reconstruction meshes its own
+  // local cloud, set after this call.
+  extractor_.setQualityFunction([this](const Triangle& t) {
+    const pcl::PointCloud<PointNT>& c = *input_;
+    return static_cast<float>(geometry::radiusRatio(c[t.v[0]].getVector3fMap(),
+                                                    c[t.v[1]].getVector3fMap(),
+                                                    c[t.v[2]].getVector3fMap()));
+  });
+}
+
+template <typename PointNT>
 typename ConsensusReconstruction<PointNT>::SamplerPtr
 ConsensusReconstruction<PointNT>::makeDefaultSampler()
 {
