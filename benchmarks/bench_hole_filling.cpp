@@ -12,10 +12,10 @@
  * mesh's mean edge. benchmarks/results/hole_filling.md is this program's output:
  *   build/benchmarks/bench_hole_filling > benchmarks/results/hole_filling.md
  */
-#include <pcl_consensus/cloud_io.h>
 #include "core/geometry.h"
-#include <pcl_consensus/hole_filler.h>
 #include "core/triangle_clash_filter.h"
+#include <pcl_consensus/cloud_io.h>
+#include <pcl_consensus/hole_filler.h>
 
 #include "hole_meshes.h"
 

@@ -6,8 +6,8 @@
  * closed manifold, consistently oriented and free of clashes, close to the truth; open
  * surfaces keep their border; the PolygonMesh overload; error paths.
  */
-#include <pcl_consensus/hole_filler.h>
 #include "core/triangle_clash_filter.h"
+#include <pcl_consensus/hole_filler.h>
 
 #include "hole_meshes.h"
 #include "mesh_checks.h"

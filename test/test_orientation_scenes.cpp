@@ -8,8 +8,8 @@
  */
 #include "../examples/orientation_scenes.h"
 
-#include <pcl_consensus/cloud_io.h>
 #include "pipeline/normal_orientation.h"
+#include <pcl_consensus/cloud_io.h>
 #include <pcl_consensus/pipeline.h>
 
 #include <gtest/gtest.h>

@@ -256,6 +256,47 @@ TEST(TangentDelaunaySampler, SameVotesForAnyThreadCount)
   EXPECT_EQ(a, b);
 }
 
+namespace {
+/** A sampler whose prepare() runs under a given run control, as vote() runs it. */
+class ControlledPrepare : public Sampler
+{
+public:
+  bool prepareUnder(const RunControl* control)
+  {
+    this->prepare_control_ = control;
+    const bool ok = prepare();
+    this->prepare_control_ = nullptr;
+    return ok;
+  }
+};
+} // namespace
+
+// A stop request is answered inside prepare() (after the graph, inside the seed cover),
+// not only once the whole preparation is done: the Python module and the app rely on it
+// to stop large clouds within a second.
+TEST(TangentDelaunaySampler, PrepareAnswersAStopRequest)
+{
+  const auto cloud = test::evenSphere(3000, 1.f, 0.3f, 5);
+  ControlledPrepare s;
+  s.setK(60);
+  s.setInputCloud(cloud);
+  RunControl running, stopped;
+  stopped.requestStop();
+  ASSERT_TRUE(s.prepareUnder(&running));
+  const std::size_t seeds = s.getNumberOfSamples();
+  ASSERT_GT(seeds, 0u);
+  EXPECT_FALSE(s.prepareUnder(&stopped));
+  EXPECT_EQ(s.getNumberOfSamples(), 0u);
+  EXPECT_EQ(s.getNumberOfUsablePoints(), 0u);
+  // And the object is whole again afterwards: the same seeds as the first time.
+  ASSERT_TRUE(s.prepareUnder(nullptr));
+  EXPECT_EQ(s.getNumberOfSamples(), seeds);
+  // Through vote(): a stopped control gives no votes.
+  TriangleVotes votes;
+  EXPECT_FALSE(s.vote(votes, 1, &stopped));
+  EXPECT_EQ(votes.size(), 0u);
+}
+
 TEST(TangentDelaunaySampler, IndicesStrideAndSkippedPoints)
 {
   auto cloud = test::openPatch(1.f, 0.02f, 0.02f, 0.3f);

@@ -81,9 +81,9 @@ public:
   const ConsensusExtractor& getExtractor() const { return extractor_; }
 
   /** \brief Makes the extractor's quality (ScoreMode::Quality and VotesQuality) the
-   * radius ratio 2·r_in / r_circ of each candidate over this reconstruction's input cloud,
-   * as read when the extraction runs — what the app's `--score quality` uses. Replaces
-   * any quality function set before. */
+   * radius ratio 2·r_in / r_circ of each candidate over this reconstruction's input
+   * cloud, as read when the extraction runs — what the app's `--score quality` uses.
+   * Replaces any quality function set before. */
   void setRadiusRatioQuality();
 
   /** \brief Constraint triangles (input-cloud indices), added first and kept exactly

@@ -193,6 +193,11 @@ protected:
    * just before it calls prepare(); 1 until then. A prepare() whose result does not
    * depend on it may run its per-point passes on that many threads. */
   unsigned prepare_threads_ = 1;
+  /** \brief The run's control during prepare(): set by vote() just before it calls
+   * prepare(), null otherwise. A long prepare() polls stopRequested(prepare_control_)
+   * and returns false when it is set, so a stop request is answered within its units of
+   * work rather than after the whole preparation. */
+  const RunControl* prepare_control_ = nullptr;
 
 private:
   std::mutex in_place_; ///< held by the voteOn() running on this object

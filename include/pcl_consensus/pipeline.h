@@ -72,11 +72,11 @@ struct PipelineRunInfo
   std::size_t outliers_left_out = 0;
   DenoiseMode denoise_requested = DenoiseMode::None; ///< as asked (auto, none, mls)
   DenoiseMode denoise = DenoiseMode::None;           ///< what ran (none, mls or depth)
-  bool layers_measured = false; ///< auto: the layer test ran (layers below)
-  double layer_ratio = 0.0;     ///< LayerStats::ratio (thickness / spacing)
-  double layer_thickness = 0.0; ///< LayerStats::thickness, cloud units
-  double mls_radius = 0.0;          ///< mls: the projection radius used, cloud units
-  std::size_t mls_points_moved = 0; ///< mls: points the projection moved
+  bool layers_measured = false;       ///< auto: the layer test ran (layers below)
+  double layer_ratio = 0.0;           ///< LayerStats::ratio (thickness / spacing)
+  double layer_thickness = 0.0;       ///< LayerStats::thickness, cloud units
+  double mls_radius = 0.0;            ///< mls: the projection radius used, cloud units
+  std::size_t mls_points_moved = 0;   ///< mls: points the projection moved
   double depth_step = 0.0;            ///< depth: the quantisation coefficient k, 1/m
   std::size_t depth_points_moved = 0; ///< depth: points moved along their rays
   double depth_mean_shift = 0.0;      ///< depth: their mean move, cloud units
@@ -91,7 +91,7 @@ struct PipelineRunInfo
   /// Hole filling ran (--close-holes, --watertight): holes below is reported.
   bool holes_filled = false;
   HoleFillingReport holes; ///< the patches; faces from holes.first_patch_face on
-  std::uint64_t seed = 0; ///< PipelineOptions::seed, recorded as given
+  std::uint64_t seed = 0;  ///< PipelineOptions::seed, recorded as given
 };
 
 /** \brief The whole report of a run: the mesh measures (docs/design.md §9) and the run.
@@ -139,8 +139,8 @@ bool saveJson(const std::string& path, const PipelineReport& report, std::string
 /** \brief Estimated peak resident memory in bytes of MeshingPipeline::run on \a points
  * points with \a options: a linear fit, base + bytes per point by method and sampler,
  * to peaks measured with the app's --report peak_memory_bytes
- * (docs/notes/run-faults-and-progress.md); tiled runs add, per thread, the per-point cost of a
- * cell of tile_points. Meant for a refusal before the work (pcl_consensus_mesh
+ * (docs/notes/run-faults-and-progress.md); tiled runs add, per thread, the per-point cost
+ * of a cell of tile_points. Meant for a refusal before the work (pcl_consensus_mesh
  * --max-memory), so it errs high. O(1).
  * \param[in] options the run's options (method, sampler, tile_points, threads)
  * \param[in] points the input's point count
@@ -176,8 +176,8 @@ struct PipelineResult
   pcl::PointCloud<pcl::PointNormal>::Ptr cloud;
   std::vector<std::uint32_t> kept_indices; ///< input index of each point of cloud
   Triangles triangles;                     ///< the mesh, indexing cloud
-  std::vector<float> scores;               ///< consensus score per face (empty for bpa; 0 for patches)
-  std::vector<std::uint32_t> origins;      ///< tiled: the cell (or stitch) of each face
+  std::vector<float> scores; ///< consensus score per face (empty for bpa; 0 for patches)
+  std::vector<std::uint32_t> origins; ///< tiled: the cell (or stitch) of each face
   PipelineReport report; ///< the report, as far as the report level computes it
 };
 

@@ -60,7 +60,7 @@ enum class DenoiseMode
 struct ScanPosition
 {
   Eigen::Vector3f position = Eigen::Vector3f::Zero(); ///< where the scanner stood
-  bool has_range = false;  ///< first and last below are set
+  bool has_range = false;                             ///< first and last below are set
   std::uint64_t first = 0; ///< first input point index of this scan (inclusive)
   std::uint64_t last = 0;  ///< last input point index of this scan (inclusive)
 };

@@ -6,8 +6,8 @@
  * (Liepa 2003). docs/hole-filling.md describes the method and the loop rule.
  */
 #include "core/geometry.h"
-#include <pcl_consensus/hole_filler.h>
 #include "core/triangle_clash_filter.h"
+#include <pcl_consensus/hole_filler.h>
 
 #include "core/hole_boundary.h"
 #include "core/hole_patch.h"

@@ -6,9 +6,9 @@
  * each region's side by visibility through a voxel grid, the regions' signs by a second
  * spanning forest over the region graph.
  */
-#include "samplers/neighbour_graph.h"
-#include "pipeline/normal_orientation.h"
 #include "core/parallel.h"
+#include "pipeline/normal_orientation.h"
+#include "samplers/neighbour_graph.h"
 
 #include <pcl/common/point_tests.h>
 #include <pcl/console/print.h>

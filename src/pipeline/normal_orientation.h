@@ -44,7 +44,6 @@ bool estimateNormals(pcl::PointCloud<pcl::PointNormal>& cloud, unsigned k = 16,
 void orientNormalsTowardViewpoint(pcl::PointCloud<pcl::PointNormal>& cloud,
                                   const Eigen::Vector3f& viewpoint);
 
-
 /** \brief Flips every valid normal of \a cloud to face the scan position it was seen
  * from (n·(v − p) ≥ 0). The candidates of point i are the positions whose range holds
  * its input index (\a input_indices[i], or i when null), else every position without a

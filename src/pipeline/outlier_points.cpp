@@ -4,8 +4,8 @@
  */
 #include "pipeline/outlier_points.h"
 
-#include "samplers/neighbour_graph.h"
 #include "core/parallel.h"
+#include "samplers/neighbour_graph.h"
 
 #include <Eigen/Eigenvalues>
 

@@ -20,8 +20,8 @@
 #include <pcl_consensus/tiled_consensus_reconstruction.h>
 
 #include "pipeline/depth_denoise.h"
-#include "pipeline/lattice_normals.h"
 #include "pipeline/duplicate_points.h"
+#include "pipeline/lattice_normals.h"
 #include "pipeline/outlier_points.h"
 
 #include <pcl/common/time.h>
@@ -833,6 +833,8 @@ private:
   {
     for (const auto& kept : set_aside_)
       (*r_.cloud)[kept.first].getNormalVector3fMap() = kept.second;
+  }
+
   /** Stage 5b (asked for): HoleFiller's patches. New vertices follow the points (their
    * normals the patch's), patch faces follow the mesh's with score 0. A depth image is
    * one view: none of its components is meant to be closed (--watertight). */

@@ -6,8 +6,8 @@
  * Every front end parses through it, so the app, the ROS node and the MPI driver accept
  * the same values with the same messages.
  */
-#include <pcl_consensus/pipeline_options.h>
 #include "pipeline/normal_orientation.h"
+#include <pcl_consensus/pipeline_options.h>
 
 #include <algorithm>
 #include <charconv>

@@ -88,14 +88,15 @@ TangentDelaunayCore::release(std::unique_ptr<Scratch> scratch) const
   pool_.push_back(std::move(scratch));
 }
 
-void
-TangentDelaunayCore::selectSeeds(std::vector<std::uint32_t>& seeds) const
+bool
+TangentDelaunayCore::selectSeeds(std::vector<std::uint32_t>& seeds,
+                                 const RunControl* control) const
 {
   seeds.clear();
   const std::size_t n = points_.size();
   const std::size_t m = options_.seed_cover;
   if (n == 0 || m == 0)
-    return;
+    return true;
   // Cover counts in Morton order: a point becomes a seed when fewer than m earlier seeds
   // hold it among their first β·k points along the surface (for an even sampling the
   // disk of radius √β·d_max; counting points, not distance, adapts to density and to a
@@ -117,6 +118,12 @@ TangentDelaunayCore::selectSeeds(std::vector<std::uint32_t>& seeds) const
   for (std::uint32_t p = 0; p < n; ++p) {
     if (count[p] >= m)
       continue;
+    // ~1024 Dijkstras of β·k points between polls: milliseconds.
+    if ((seeds.size() & 1023) == 0 && stopRequested(control)) {
+      map.setMaxPoints(options_.k);
+      release(std::move(scratch));
+      return false;
+    }
     seeds.push_back(external_[p]);
     if (!map.computeDistances(p)) {
       ++count[p];
@@ -129,6 +136,7 @@ TangentDelaunayCore::selectSeeds(std::vector<std::uint32_t>& seeds) const
   }
   map.setMaxPoints(options_.k);
   release(std::move(scratch));
+  return true;
 }
 
 void

@@ -9,6 +9,7 @@
 #include "samplers/delaunay_2d.h"
 #include "samplers/exponential_map.h"
 #include "samplers/neighbour_graph.h"
+#include <pcl_consensus/progress.h>
 #include <pcl_consensus/tangent_delaunay_sampler.h>
 
 #include <Eigen/Core>
@@ -51,8 +52,11 @@ public:
    * points of the Dijkstra order of at least m seeds whose normal is within
    * cover_normal_angle of its own. Greedy in Morton order,
    * sequential, so the same for any thread count. Cost: one Dijkstra of β·k points per
-   * seed (~2.2·n·m/(β·k) seeds), a few percent of the sampling. */
-  void selectSeeds(std::vector<std::uint32_t>& seeds) const;
+   * seed (~2.2·n·m/(β·k) seeds), a few percent of the sampling. Polls \a control
+   * (may be null) every 1024 seeds: false, with \a seeds incomplete, when it was
+   * stopped. */
+  bool selectSeeds(std::vector<std::uint32_t>& seeds,
+                   const RunControl* control = nullptr) const;
 
   std::size_t size() const { return points_.size(); }
   void clear();

@@ -33,9 +33,10 @@ ConsensusReconstruction<PointNT>::setRadiusRatioQuality()
   // local cloud, set after this call.
   extractor_.setQualityFunction([this](const Triangle& t) {
     const pcl::PointCloud<PointNT>& c = *input_;
-    return static_cast<float>(geometry::radiusRatio(c[t.v[0]].getVector3fMap(),
-                                                    c[t.v[1]].getVector3fMap(),
-                                                    c[t.v[2]].getVector3fMap()));
+    const Eigen::Vector3f a = c[t.v[0]].getVector3fMap();
+    const Eigen::Vector3f b = c[t.v[1]].getVector3fMap();
+    const Eigen::Vector3f d = c[t.v[2]].getVector3fMap();
+    return static_cast<float>(geometry::radiusRatio(a, b, d));
   });
 }
 

@@ -19,7 +19,10 @@ MeshSampler<PointT>::vote(TriangleVotes& votes, unsigned threads,
                           const RunControl* control)
 {
   prepare_threads_ = static_cast<unsigned>(threadCount(threads, std::size_t{1} << 20));
-  if (stopRequested(control) || !prepare())
+  prepare_control_ = control;
+  const bool prepared = !stopRequested(control) && prepare();
+  prepare_control_ = nullptr;
+  if (!prepared)
     return false;
   const std::size_t n = getNumberOfSamples();
   const int nthreads = threadCount(threads, n);

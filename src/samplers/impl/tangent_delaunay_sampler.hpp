@@ -123,9 +123,21 @@ TangentDelaunaySampler<PointNT>::prepare()
       run_->cloud_index.clear();
       return false;
     }
-    if (o.seed_cover > 0)
-      run_->core.selectSeeds(run_->seeds);
-    else {
+    // A stop request between the graph and the seed cover, and inside the cover, is
+    // answered here (prepare_control_: MeshSampler::vote()); vote() then returns false.
+    if (stopRequested(this->prepare_control_)) {
+      run_->core.clear();
+      run_->cloud_index.clear();
+      return false;
+    }
+    if (o.seed_cover > 0) {
+      if (!run_->core.selectSeeds(run_->seeds, this->prepare_control_)) {
+        run_->core.clear();
+        run_->cloud_index.clear();
+        run_->seeds.clear();
+        return false;
+      }
+    } else {
       run_->seeds.reserve((n + stride_ - 1) / stride_);
       for (std::size_t s = 0; s < n; s += stride_)
         run_->seeds.push_back(static_cast<std::uint32_t>(s));
