@@ -27,14 +27,6 @@ namespace pcl_consensus {
 
 namespace {
 
-bool
-validNormal(const pcl::PointNormal& p)
-{
-  const float sq
-    = p.normal_x * p.normal_x + p.normal_y * p.normal_y + p.normal_z * p.normal_z;
-  return std::isfinite(sq) && sq > 1e-20f;
-}
-
 /** Union-find whose members carry a parity (0: same orientation as the root, 1:
  * opposite); path compression keeps the parities relative to the new parent. */
 class SignedSets

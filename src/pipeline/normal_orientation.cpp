@@ -33,14 +33,6 @@ namespace {
 
 const float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-bool
-validNormal(const pcl::PointNormal& p)
-{
-  const float sq
-    = p.normal_x * p.normal_x + p.normal_y * p.normal_y + p.normal_z * p.normal_z;
-  return std::isfinite(sq) && sq > 1e-20f;
-}
-
 void
 flip(pcl::PointNormal& p)
 {

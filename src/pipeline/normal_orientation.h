@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -20,6 +21,15 @@
 #include <vector>
 
 namespace pcl_consensus {
+
+/** \brief Whether \a p's normal can be used: finite and not (nearly) zero. O(1). */
+inline bool
+validNormal(const pcl::PointNormal& p)
+{
+  const float sq
+    = p.normal_x * p.normal_x + p.normal_y * p.normal_y + p.normal_z * p.normal_z;
+  return std::isfinite(sq) && sq > 1e-20f;
+}
 
 /** \brief Points of \a cloud whose normal is non-finite or (near) zero length. O(n). */
 std::size_t countInvalidNormals(const pcl::PointCloud<pcl::PointNormal>& cloud);

@@ -337,6 +337,8 @@ private:
       begin("normals", "from the pixel lattice");
       latticeNormalsOfFrame();
       how = "from the pixel lattice, oriented toward the sensor origin";
+      // A depth frame is seen from one point: --viewpoint if given, else its sensor.
+      r_.report.run.orientation = o_.viewpoint ? "viewpoint" : "sensor";
       end();
       return;
     }
@@ -466,8 +468,12 @@ private:
            in_.name + ": the pixel lattice is inconsistent");
     return lattice_;
   }
+  /** Where a depth frame was seen from: --viewpoint, else the input's sensor origin,
+   * else the frame's origin. */
   Eigen::Vector3f viewpoint() const
   {
+    if (o_.viewpoint)
+      return *o_.viewpoint;
     return in_.has_sensor_origin ? in_.sensor_origin : Eigen::Vector3f::Zero();
   }
   void latticeNormalsOfFrame()
