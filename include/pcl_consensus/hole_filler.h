@@ -75,7 +75,7 @@ struct HoleFillingOptions
  * use them reversed). */
 struct BoundaryLoop
 {
-  std::vector<std::uint32_t> vertices;
+  std::vector<std::uint32_t> vertices; ///< the loop's vertices, in patch order
   std::uint32_t component = 0; ///< edge-connected component of the faces around it
   double length = 0.0;         ///< sum of the loop's edge lengths
   double vector_area = 0.0;    ///< |Σ p_i × p_{i+1}| / 2, the area it spans
@@ -84,24 +84,24 @@ struct BoundaryLoop
 /** \brief What happened to one loop. */
 struct HoleRecord
 {
-  std::size_t edges = 0; ///< loop edges
-  double length = 0.0;   ///< loop length, cloud units
-  bool closed = false;   ///< a patch was added
-  std::string reason;    ///< why not, when not closed (one short phrase)
-  std::size_t patch_faces = 0;
-  std::size_t added_vertices = 0;
-  double patch_area = 0.0;
+  std::size_t edges = 0;          ///< loop edges
+  double length = 0.0;            ///< loop length, cloud units
+  bool closed = false;            ///< a patch was added
+  std::string reason;             ///< why not, when not closed (one short phrase)
+  std::size_t patch_faces = 0;    ///< faces of its patch (0 when not closed)
+  std::size_t added_vertices = 0; ///< vertices its patch added
+  double patch_area = 0.0;        ///< area of its patch, squared cloud units
 };
 
 /** \brief Totals of one HoleFiller::fill() call. */
 struct HoleFillingReport
 {
-  std::size_t holes_closed = 0;
-  std::size_t holes_left = 0; ///< loops not closed (each with its reason in \a loops)
-  std::size_t added_vertices = 0;
-  std::size_t patch_faces = 0;
-  double patch_area = 0.0;          ///< squared cloud units
-  std::size_t removed_faces = 0;    ///< faces removed to widen clashing holes
+  std::size_t holes_closed = 0;   ///< loops closed by a patch
+  std::size_t holes_left = 0;     ///< loops not closed (each with its reason in \a loops)
+  std::size_t added_vertices = 0; ///< vertices appended after the input's
+  std::size_t patch_faces = 0;    ///< faces appended by the patches
+  double patch_area = 0.0;        ///< squared cloud units
+  std::size_t removed_faces = 0;  ///< faces removed to widen clashing holes
   std::size_t first_patch_face = 0; ///< faces from here on are patch faces
   /** The loops closed (in the order closed), then the loops left open. */
   std::vector<HoleRecord> loops;
@@ -133,20 +133,28 @@ struct HoleFillingReport
 class HoleFiller
 {
 public:
-  using Ptr = std::shared_ptr<HoleFiller>;
-  using ConstPtr = std::shared_ptr<const HoleFiller>;
+  using Ptr = std::shared_ptr<HoleFiller>;            ///< shared pointer
+  using ConstPtr = std::shared_ptr<const HoleFiller>; ///< shared pointer to const
 
+  /** \brief A filler with the default options (closes nothing until told which loops). */
   HoleFiller() = default;
+  /** \brief A filler with \a options.
+   * \param[in] options which loops to close and how */
   explicit HoleFiller(const HoleFillingOptions& options) : options_(options) {}
 
-  /** \brief Options (default HoleFillingOptions{}: closes nothing). */
+  /** \brief Options (default HoleFillingOptions{}: closes nothing).
+   * \param[in] options which loops to close and how, copied */
   void setOptions(const HoleFillingOptions& options) { options_ = options; }
+  /** \brief The options. \return them */
   const HoleFillingOptions& getOptions() const { return options_; }
 
   /** \brief The boundary loops of (\a positions, \a faces): boundary half-edges are
    * those of an edge with exactly one face; loops through a vertex with several
    * boundary edges are split into simple cycles. O(F log F).
-   * \param[out] components the component of every face (edge-connected). */
+   * \param[in] positions the vertices
+   * \param[in] faces the triangles, indices into \a positions
+   * \param[out] components the component of every face (edge-connected); may be null
+   * \return the loops, each in the order of the patch that would close it */
   static std::vector<BoundaryLoop>
   findBoundaryLoops(const std::vector<Eigen::Vector3f>& positions, const Triangles& faces,
                     std::vector<std::uint32_t>* components = nullptr);
@@ -156,12 +164,20 @@ public:
    * largest vector area A_l and its length L satisfy A_l ≤ closed_area_ratio · area and
    * L ≤ closed_length_ratio · sqrt(area), and the mesh is not single_view. A terrain, a
    * depth frame or one side of a wall has an outer border enclosing about its whole
-   * area; a hole in a closed object encloses a small part of it. */
+   * area; a hole in a closed object encloses a small part of it.
+   * \param[in] loops every boundary loop of the mesh (findBoundaryLoops())
+   * \param[in] component the component asked about
+   * \param[in] area its surface area, squared cloud units
+   * \return true when its holes are holes, not the border of an open surface */
   bool isClosedSurface(const std::vector<BoundaryLoop>& loops, std::uint32_t component,
                        double area) const;
 
   /** \brief Closes the chosen loops: appends vertices to \a positions and faces to
-   * \a faces, fills \a report. \param[in,out] normals when not null and one per
+   * \a faces, fills \a report.
+   * \param[in,out] positions the vertices; the patches' new vertices are appended
+   * \param[in,out] faces the triangles; the patches' faces are appended
+   * \param[out] report what was closed, and why the rest was not
+   * \param[in,out] normals when not null and one per
    * position: normals of the new vertices (area-weighted patch face normals) are
    * appended too. \return false (PCL_ERROR, nothing changed) for a face index out of
    * range or more than 2^32 − 2 vertices. */
@@ -171,10 +187,14 @@ public:
 
   /** \brief fill() on a pcl::PolygonMesh: polygons are fanned into triangles (the output
    * holds triangles only); new points are appended to mesh.cloud with x, y, z (FLOAT32
-   * fields required) and normal_x/y/z when present, other fields zero. \return false
+   * fields required) and normal_x/y/z when present, other fields zero.
+   * \param[in,out] mesh the mesh, changed in place
+   * \param[out] report what was closed, and why the rest was not
+   * \return false
    * (PCL_ERROR, \a mesh unchanged) without float x, y, z fields or for a bad index. */
   bool fill(pcl::PolygonMesh& mesh, HoleFillingReport& report) const;
 
+  /** \brief The class name, for messages. \return "HoleFiller" */
   std::string getClassName() const { return "HoleFiller"; }
 
 private:

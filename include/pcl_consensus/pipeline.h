@@ -122,10 +122,15 @@ void writeJson(std::ostream& out, const PipelineReport& report, int indent = 2);
 /** \brief summaryLine() of the mesh (mesh_report.h) with the orientation before the
  * time: `..., non-manifold 0 (0 edges, 0 vertices), orientation global 2.5-d (3 of 120
  * regions flipped), 1.23 s`; "orientation" is left out when the input's normals were
- * kept; `, 400 outliers left out` follows when points were left out. */
+ * kept; `, 400 outliers left out` follows when points were left out.
+ * \param[in] report the run's report
+ * \return the line, without a newline */
 std::string summaryLine(const PipelineReport& report);
 
-/** \brief writeJson() into a string. */
+/** \brief writeJson() into a string.
+ * \param[in] report the mesh measures and the run section written
+ * \param[in] indent spaces per nesting level (default 2)
+ * \return the JSON text */
 std::string toJson(const PipelineReport& report, int indent = 2);
 
 /** \brief writeJson() into the file \a path, atomically (AtomicFile: complete or not at
