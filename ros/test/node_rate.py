@@ -9,28 +9,11 @@ table; ends the node and the master by their pids.
 """
 import argparse
 import os
-import signal
-import socket
 import subprocess
 import sys
 import time
-import xmlrpc.client
 
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def stop(proc):
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(timeout=10)
+from local_master import start_master, stop
 
 
 def main():
@@ -48,26 +31,12 @@ def main():
     ap.add_argument("--work", default="/tmp/pcl_consensus_node_rate")
     ap.add_argument("--rosmaster", default="/usr/bin/rosmaster")
     a = ap.parse_args(argv)
-    os.makedirs(a.work, exist_ok=True)
-    port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port,
-               ROS_IP="127.0.0.1", ROS_HOME=a.work, ROS_LOG_DIR=a.work)
-    env.pop("ROS_HOSTNAME", None)
-    master = subprocess.Popen([a.rosmaster, "--core", "-p", str(port)], env=env,
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                              start_new_session=True)
+    try:
+        master, env = start_master(a.rosmaster, a.work, "/node_rate")
+    except RuntimeError as e:
+        sys.exit("%s" % e)
     node = None
     try:
-        proxy = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
-        deadline = time.time() + 30
-        while True:
-            try:
-                proxy.getSystemState("/node_rate")
-                break
-            except OSError:
-                if time.time() > deadline or master.poll() is not None:
-                    sys.exit("rosmaster did not come up on port %d" % port)
-                time.sleep(0.2)
         log = open(os.path.join(a.work, "node.log"), "w")
         node = subprocess.Popen([a.node, "__name:=mesher"] + params, env=env, stdout=log,
                                 stderr=subprocess.STDOUT, start_new_session=True)

@@ -9,29 +9,10 @@ the master by their pids. Every wait has a timeout; nothing is left running.
 """
 import argparse
 import os
-import signal
-import socket
 import subprocess
 import sys
-import time
-import xmlrpc.client
 
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def stop(proc, name):
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(timeout=10)
-    return proc.returncode
+from local_master import start_master, stop
 
 
 def main():
@@ -48,26 +29,12 @@ def main():
     if not os.path.exists(a.rosmaster):
         print("SKIPPED: %s absent (python3-rosmaster)" % a.rosmaster)
         return 0
-    os.makedirs(a.work, exist_ok=True)
-    port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port,
-               ROS_IP="127.0.0.1", ROS_HOME=a.work, ROS_LOG_DIR=a.work)
-    env.pop("ROS_HOSTNAME", None)
-    master = subprocess.Popen([a.rosmaster, "--core", "-p", str(port)], env=env,
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                              start_new_session=True)
+    try:
+        master, env = start_master(a.rosmaster, a.work, "/ros_live")
+    except RuntimeError as e:
+        sys.exit("FAIL: %s" % e)
     node = None
     try:
-        proxy = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
-        deadline = time.time() + 30
-        while True:
-            try:
-                proxy.getSystemState("/ros_live")
-                break
-            except OSError:
-                if time.time() > deadline or master.poll() is not None:
-                    sys.exit("FAIL: rosmaster did not come up on port %d" % port)
-                time.sleep(0.2)
 
         # a bad parameter: exit 2, one ROS_ERROR line naming it
         bad = subprocess.run([a.node, "__name:=bad", "_method:=nonsense"], env=env,
@@ -104,9 +71,9 @@ def main():
         client = subprocess.run(client_args, env=dict(env, NODE_PID=str(node.pid)),
                                 timeout=1500)
         if loader is not None:
-            stop(loader, "nodelet loader")
+            stop(loader)
         alive = node.poll() is None
-        rc_node = stop(node, "node")
+        rc_node = stop(node)
         if not alive:
             sys.exit("FAIL: the node died (exit %s), see %s/node.log" % (rc_node, a.work))
         if client.returncode != 0:
@@ -116,8 +83,8 @@ def main():
         return 0
     finally:
         if node is not None:
-            stop(node, "node")
-        stop(master, "rosmaster")
+            stop(node)
+        stop(master)
 
 
 if __name__ == "__main__":

@@ -51,10 +51,28 @@ findDuplicatePoints(const std::vector<Eigen::Vector3f>& points, double tolerance
     }
     return repeats;
   }
+  // A flat hash grid of the representatives: open addressing over the cell keys, each
+  // cell's points an intrusive list in insertion (= index) order. The cells and the
+  // points in them are visited exactly as a map of per-cell vectors would visit them,
+  // without a node and a vector allocation per point (that was ~40% of a depth frame's
+  // whole app run). Cost: 27 probes per point, 24 bytes per point.
   const double cell = tolerance;
   const double t2 = tolerance * tolerance;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
-  grid.reserve(points.size());
+  constexpr std::uint64_t kEmpty = ~std::uint64_t(0); // cellKey() never sets bit 63
+  constexpr std::uint32_t kNone = ~std::uint32_t(0);
+  std::size_t capacity = 16;
+  while (capacity < 2 * points.size())
+    capacity <<= 1;
+  const std::size_t mask = capacity - 1;
+  std::vector<std::uint64_t> keys(capacity, kEmpty);
+  std::vector<std::uint32_t> head(capacity, kNone), tail(capacity, kNone);
+  std::vector<std::uint32_t> next(points.size(), kNone);
+  const auto slot = [&](std::uint64_t key) {
+    std::size_t h = static_cast<std::size_t>((key * 0x9e3779b97f4a7c15ull) >> 20) & mask;
+    while (keys[h] != kEmpty && keys[h] != key)
+      h = (h + 1) & mask;
+    return h;
+  };
   for (std::uint32_t i = 0; i < points.size(); ++i) {
     representative[i] = i;
     const Eigen::Vector3f& p = points[i];
@@ -64,19 +82,26 @@ findDuplicatePoints(const std::vector<Eigen::Vector3f>& points, double tolerance
     for (std::int64_t dx = -1; dx <= 1 && representative[i] == i; ++dx)
       for (std::int64_t dy = -1; dy <= 1 && representative[i] == i; ++dy)
         for (std::int64_t dz = -1; dz <= 1 && representative[i] == i; ++dz) {
-          const auto it = grid.find(cellKey(cx + dx, cy + dy, cz + dz));
-          if (it == grid.end())
-            continue;
-          for (const std::uint32_t j : it->second)
+          const std::size_t h = slot(cellKey(cx + dx, cy + dy, cz + dz));
+          for (std::uint32_t j = keys[h] == kEmpty ? kNone : head[h]; j != kNone;
+               j = next[j])
             if ((points[j] - p).cast<double>().squaredNorm() <= t2) {
               representative[i] = j;
               break;
             }
         }
-    if (representative[i] == i)
-      grid[cellKey(cx, cy, cz)].push_back(i);
-    else
+    if (representative[i] != i) {
       ++repeats;
+      continue;
+    }
+    const std::uint64_t key = cellKey(cx, cy, cz);
+    const std::size_t h = slot(key);
+    if (keys[h] == kEmpty) {
+      keys[h] = key;
+      head[h] = i;
+    } else
+      next[tail[h]] = i;
+    tail[h] = i;
   }
   return repeats;
 }
